@@ -1,0 +1,1 @@
+"""Planning: the domain's causal laws in ASP, solved by clingo shortest plans first."""

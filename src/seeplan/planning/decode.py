@@ -1,0 +1,35 @@
+"""clingo symbols to plans.  Nothing here parses solver text."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from clingo import Symbol, SymbolType
+
+from seeplan.world.shapes import Orientation
+from seeplan.world.task import Move, Plan
+
+
+def _name(s: Symbol) -> str:
+    if s.type is not SymbolType.Function or s.arguments:
+        raise ValueError(f"expected a constant, got {s}")
+    return s.name
+
+
+def decode_plan(symbols: Iterable[Symbol]) -> Plan:
+    """The plan of a model's ``move(O,L,R,T)`` atoms, ordered by T (1-based)."""
+    steps: dict[int, Move] = {}
+    for s in symbols:
+        if s.name != "move" or len(s.arguments) != 4:
+            continue
+        o, loc, r, t = s.arguments
+        steps[t.number] = Move(_name(o), _name(loc), Orientation(_name(r)))
+    times = sorted(steps)
+    if times != list(range(1, len(times) + 1)):
+        raise ValueError(f"plan steps are not 1..n: {times}")
+    return Plan(tuple(steps[t] for t in times))
+
+
+def move_symbol_args(m: Move, t: int) -> str:
+    """ASP text of ``move(O,L,R,t)`` for constraints (1-based t)."""
+    return f"move({m.obj},{m.to},{m.orientation.value},{t})"

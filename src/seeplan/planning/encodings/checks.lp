@@ -1,0 +1,41 @@
+% checks.lp -- the feasibility checks of the external predicates.
+%
+% Input : externals unstackable/4 and blocks/2 (assigned by the strategy; false
+%         by default, i.e. the check passes), in_front/2, move/4, tcell/3, ori_is/3
+% Output: stack_check(O,R,L,Rp,t)  move(O,L,R) at t needs unstackable_ext(O,R,L,Rp)
+%         reach_check(B,Rb,t)      a move at t needs reach_blocked_ext(B,Cb,Rb,_,C,_)
+%                                  for an object B at table cell Cb in front of the
+%                                  reached cell C
+%
+% reach_blocked_ext(B,Cb,Rb,O,C,R) = in_front(Cb,C) & blocks(B,Rb): in_front is
+% grid geometry (free knowledge); blocks(B,Rb) needs B's shape from perception.
+% The propagator of the INT strategy watches stack_check/5 and reach_check/3.
+
+#program base.
+#external unstackable(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
+#external blocks(B,R) : object(B), orient(R).
+
+#program step(t).
+
+% A stack onto object L lying in orientation Rp needs a stability check.
+stack_check(O,R,L,Rp,t) :- move(O,L,R,t), object(L), ori_is(L,Rp,t-1).
+
+% Reaching the moved object O at table cell Co: every other object B whose
+% table cell is in front of Co must be checked.
+reach_check(B,Rb,t) :- move(O,_,_,t), tcell(O,Co,t-1), in_front(Cb,Co),
+                       tcell(B,Cb,t-1), B != O, ori_is(B,Rb,t-1).
+
+% Reaching the destination: its table cell Cd (the cell itself, or the cell
+% under the object placed upon).
+dest_cell(L,L,t) :- move(_,L,_,t), cell(L).
+dest_cell(L,C,t) :- move(_,L,_,t), object(L), tcell(L,C,t-1).
+reach_check(B,Rb,t) :- move(O,L,_,t), dest_cell(L,Cd,t), in_front(Cb,Cd),
+                       tcell(B,Cb,t-1), B != O, ori_is(B,Rb,t-1).
+
+% nonexecutable move(obj,obj',orient) if ori_is(obj')=orient'
+%     where unstackable_ext(obj,orient,obj',orient')
+:- stack_check(O,R,L,Rp,t), unstackable(O,R,L,Rp).
+
+% nonexecutable move(obj,loc,orient) if is_below(Cb,B) & ori_is(B)=Rb & is_below(C,obj)
+%     where reach_blocked_ext(B,Cb,Rb,obj,C,_)     (and likewise for the destination)
+:- reach_check(B,Rb,t), blocks(B,Rb).

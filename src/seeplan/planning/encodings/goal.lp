@@ -1,0 +1,18 @@
+% goal.lp -- the goal test of the query, for the current horizon only.
+%
+% Input : goal_below/2, goal_at/2, goal_ori/2 (facts), below/3, is_at/3, ori_is/3
+% Output: goal_unmet/1; external query/1 switches the test on at horizon t.
+
+#program state(t).
+goal_unmet(t) :- goal_below(L,O), not below(L,O,t).
+goal_unmet(t) :- goal_at(O,L),    not is_at(O,L,t).
+goal_unmet(t) :- goal_ori(O,R),   not ori_is(O,R,t).
+
+#program check(t).
+#external query(t).
+
+% maxstep: goal  -- the goal holds after the last step ...
+:- query(t), goal_unmet(t).
+% ... and at no earlier time, so no plan is a padded copy of a shorter one.
+:- query(t), not goal_unmet(T), T = 0..t-1.
+

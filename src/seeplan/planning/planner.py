@@ -1,0 +1,184 @@
+"""Multi-shot incremental planning with clingo, shortest plans first.
+
+One :class:`Planner` owns one ``clingo.Control`` for one problem.  It grounds
+``step(h)``, ``state(h)`` and ``check(h)`` horizon by horizon and switches the
+goal test on with the external ``query(h)``.  With one action per step the
+horizon is the plan length, so the first satisfiable horizon gives the
+shortest plans and plans of different horizons never repeat.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from enum import Enum
+from importlib import resources
+from typing import Any
+
+import clingo
+from clingo import Function, Number, Symbol
+
+from seeplan.planning.decode import decode_plan, move_symbol_args
+from seeplan.planning.facts import failing_check_atoms, problem_facts
+from seeplan.world.task import Plan, Problem
+
+ENCODINGS = ("base.lp", "state.lp", "actions.lp", "checks.lp", "goal.lp")
+
+
+class Status(str, Enum):
+    SOLVED = "solved"
+    NO_PLAN = "no_plan"
+    TIMEOUT = "timeout"
+
+
+def encoding_text() -> str:
+    """The domain encoding: all ``.lp`` files shipped with the package."""
+    root = resources.files("seeplan.planning").joinpath("encodings")
+    return "\n".join(root.joinpath(f).read_text(encoding="utf-8") for f in ENCODINGS)
+
+
+def _log(code: clingo.MessageCode, message: str) -> None:
+    """Drop clingo's informational messages (atoms of later horizons are
+    undefined when a part is grounded); pass other messages on as warnings."""
+    if code in (clingo.MessageCode.AtomUndefined, clingo.MessageCode.OperationUndefined):
+        return
+    warnings.warn(f"clingo: {message}", RuntimeWarning, stacklevel=2)
+
+
+class Deadline:
+    """A wall-clock deadline; ``None`` seconds means none."""
+
+    def __init__(self, seconds: float | None) -> None:
+        self.end = None if seconds is None else time.monotonic() + seconds
+
+    def remaining(self) -> float | None:
+        return None if self.end is None else max(0.0, self.end - time.monotonic())
+
+    @property
+    def expired(self) -> bool:
+        return self.end is not None and time.monotonic() >= self.end
+
+
+class Planner:
+    """Incremental clingo planner for one problem."""
+
+    def __init__(
+        self,
+        problem: Problem,
+        *,
+        seed: int = 0,
+        propagator: Any | None = None,
+    ) -> None:
+        self.problem = problem
+        self.solver_calls = 0
+        self.interrupted = False
+        self._blocks = 0
+        self.ctl = clingo.Control(
+            ["0", f"--seed={seed}", "--sign-def=rnd", "--rand-freq=0.05"], logger=_log
+        )
+        self.ctl.add("base", [], encoding_text())
+        self.ctl.add("base", [], problem_facts(problem))
+        if propagator is not None:
+            self.ctl.register_propagator(propagator)
+        self.ctl.ground([("base", []), ("state", [Number(0)]), ("check", [Number(0)])])
+        self.horizon = 0
+
+    def extend(self, h: int) -> None:
+        """Ground the program up to horizon ``h``."""
+        while self.horizon < h:
+            t = Number(self.horizon + 1)
+            self.ctl.ground([("step", [t]), ("state", [t]), ("check", [t])])
+            self.horizon += 1
+
+    def assign(self, atoms: Iterable[Symbol], value: bool = True) -> None:
+        """Assign check externals (e.g. ``unstackable(...)`` true when it fails)."""
+        for a in atoms:
+            self.ctl.assign_external(a, value)
+
+    def block(self, plan: Plan) -> None:
+        """Forbid ``plan`` from now on (an integrity constraint over its moves)."""
+        if not plan.moves:
+            return
+        self.extend(len(plan))
+        body = ", ".join(move_symbol_args(m, t + 1) for t, m in enumerate(plan.moves))
+        self._blocks += 1
+        name = f"block_{self._blocks}"
+        self.ctl.add(name, [], f":- {body}.")
+        self.ctl.ground([(name, [])])
+
+    def solve(self, h: int, deadline: Deadline | None = None) -> Iterator[Plan]:
+        """Enumerate the plans of length exactly ``h``; leaving the iterator
+        early stops the search.  Sets ``interrupted`` when the deadline expired."""
+        self.extend(h)
+        for k in range(self.horizon + 1):
+            self.ctl.assign_external(Function("query", [Number(k)]), k == h)
+        self.solver_calls += 1
+        self.interrupted = False
+        deadline = deadline or Deadline(None)
+        with self.ctl.solve(yield_=True, async_=True) as handle:
+            while True:
+                handle.resume()
+                if not handle.wait(deadline.remaining()):
+                    handle.cancel()
+                    self.interrupted = True
+                    return
+                model = handle.model()
+                if model is None:
+                    return
+                plan = decode_plan(model.symbols(shown=True))
+                yield plan
+
+
+@dataclass
+class PlanResult:
+    """What ``plan_problem`` found."""
+
+    status: Status
+    plans: list[Plan] = field(default_factory=list)
+    solver_calls: int = 0
+    time_s: float = 0.0
+
+
+def enumerate_plans(
+    planner: Planner,
+    n_plans: int,
+    max_steps: int,
+    deadline: Deadline,
+) -> Iterator[Plan]:
+    """Up to ``n_plans`` plans, shortest first, up to ``max_steps`` steps."""
+    found = 0
+    for h in range(max_steps + 1):
+        for plan in planner.solve(h, deadline):
+            yield plan
+            found += 1
+            if found >= n_plans:
+                return
+        if planner.interrupted:
+            return
+
+
+def plan_problem(
+    problem: Problem,
+    *,
+    checks: bool = True,
+    n_plans: int = 1,
+    max_steps: int | None = None,
+    timeout: float | None = None,
+    seed: int = 0,
+) -> PlanResult:
+    """Shortest plans for ``problem``, with the checks decided by its true shapes
+    (``checks=True``) or ignored."""
+    start = time.monotonic()
+    deadline = Deadline(timeout)
+    planner = Planner(problem, seed=seed)
+    if checks:
+        planner.assign(failing_check_atoms(problem, problem.shapes.__getitem__, problem.objects))
+    steps = problem.max_steps if max_steps is None else max_steps
+    plans = list(enumerate_plans(planner, n_plans, steps, deadline))
+    if planner.interrupted:
+        status = Status.TIMEOUT
+    else:
+        status = Status.SOLVED if plans else Status.NO_PLAN
+    return PlanResult(status, plans, planner.solver_calls, time.monotonic() - start)

@@ -1,0 +1,106 @@
+"""An independent simulator that checks a plan step by step.
+
+It shares no code with the ASP encoding: preconditions, effects and the
+feasibility checks are re-stated here in Python from the domain description.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+from seeplan.world.checks import move_checks
+from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.state import State
+from seeplan.world.task import Move, Plan, Problem
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The validator's answer: ``ok``, or the failing step and why."""
+
+    ok: bool
+    step: int | None = None
+    reason: str = ""
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+    def __str__(self) -> str:
+        return "valid" if self.ok else f"step {self.step}: {self.reason}"
+
+
+def precondition_failure(p: Problem, s: State, m: Move) -> str | None:
+    """Why ``m`` is not executable in ``s`` (ignoring feasibility), or None."""
+    objects = s.is_at
+    if m.obj not in objects:
+        return f"{m.obj} is not an object"
+    if m.to not in objects and p.grid.cell(m.to) is None:
+        return f"{m.to} is not a location"
+    if m.to == m.obj:
+        return f"{m.obj} cannot be moved onto itself"
+    if objects[m.obj] == m.to:
+        return f"{m.obj} is already at {m.to}"
+    if s.on(m.obj) is not None:
+        return f"{s.on(m.obj)} is on {m.obj}"
+    if s.on(m.to) is not None:
+        return f"{s.on(m.to)} is already at {m.to}"
+    if m.to in objects and s.is_below(m.obj, m.to):
+        return f"{m.to} is above {m.obj}"
+    return None
+
+
+def feasibility_failure(
+    p: Problem, s: State, m: Move, shape_of: Callable[[str], Shape]
+) -> str | None:
+    """The first failing check of ``m`` in ``s`` under these shapes, or None."""
+    for check in move_checks(p.grid, s, m):
+        if check.fails(shape_of, p.thresholds):
+            return f"infeasible: {check}"
+    return None
+
+
+def successors(p: Problem, s: State, checks: bool) -> Iterator[tuple[Move, State]]:
+    """Every executable move in ``s`` and the state it leads to."""
+    for o in p.objects:
+        for to in p.locations():
+            for r in Orientation:
+                m = Move(o, to, r)
+                if precondition_failure(p, s, m):
+                    continue
+                if checks and feasibility_failure(p, s, m, p.shapes.__getitem__):
+                    continue
+                yield m, s.moved(o, to, r)
+
+
+def validate_plan(
+    p: Problem,
+    plan: Plan,
+    *,
+    checks: bool = True,
+    shape_of: Callable[[str], Shape] | None = None,
+) -> Verdict:
+    """Simulate ``plan`` from the initial state; the goal must hold after the
+    last step and at no earlier time."""
+    shape_of = shape_of or p.shapes.__getitem__
+    s = p.init
+    for t, m in enumerate(plan.moves):
+        if p.goal.holds(s):
+            return Verdict(False, t, "the goal already holds before this step")
+        why = precondition_failure(p, s, m)
+        if why is None and checks:
+            why = feasibility_failure(p, s, m, shape_of)
+        if why is not None:
+            return Verdict(False, t, f"{m}: {why}")
+        s = s.moved(m.obj, m.to, m.orientation)
+    if not p.goal.holds(s):
+        return Verdict(False, len(plan), "the goal does not hold after the last step")
+    return Verdict(True)
+
+
+def final_state(p: Problem, plan: Plan) -> State:
+    """The state after executing ``plan`` (preconditions are not checked)."""
+    s = p.init
+    for m in plan.moves:
+        s = s.moved(m.obj, m.to, m.orientation)
+    return s

@@ -1,0 +1,30 @@
+"""The tabletop world: grid, orientations, shapes, states, tasks and geometry.
+
+Pure Python: no clingo, no open3d.
+"""
+
+from seeplan.world.geometry import Thresholds, blocks, reach_blocked, stable, unstackable
+from seeplan.world.grid import Cell, Grid
+from seeplan.world.shapes import CATALOGUE, Orientation, Shape, shape_named
+from seeplan.world.state import State, StateError
+from seeplan.world.task import Goal, Move, Plan, Problem
+
+__all__ = [
+    "CATALOGUE",
+    "Cell",
+    "Goal",
+    "Grid",
+    "Move",
+    "Orientation",
+    "Plan",
+    "Problem",
+    "Shape",
+    "State",
+    "StateError",
+    "Thresholds",
+    "blocks",
+    "reach_blocked",
+    "shape_named",
+    "stable",
+    "unstackable",
+]

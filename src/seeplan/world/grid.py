@@ -1,0 +1,96 @@
+"""The work area: a rows × cols grid of cells and the in-front relation.
+
+Cells are named ``loc_<x>x<y>``: x is the row (0 = front, nearest the robot),
+y the column (0 = right).  The robot's shoulder stands at cell coordinates
+``shoulder`` (default (−1, −1), beyond the front-right corner).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from functools import cached_property
+
+_CELL_RE = re.compile(r"^loc_(\d+)x(\d+)$")
+
+
+@dataclass(frozen=True, order=True)
+class Cell:
+    """A grid cell by its integer coordinates."""
+
+    x: int
+    y: int
+
+    @property
+    def name(self) -> str:
+        return f"loc_{self.x}x{self.y}"
+
+    def __str__(self) -> str:
+        return self.name
+
+    @staticmethod
+    def parse(name: str) -> Cell | None:
+        """The cell a name denotes, or None when the name is not a cell name."""
+        m = _CELL_RE.match(name)
+        return Cell(int(m.group(1)), int(m.group(2))) if m else None
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The work area's geometry."""
+
+    rows: int = 5
+    cols: int = 3
+    pitch: float = 0.12
+    shoulder: tuple[float, float] = (-1.0, -1.0)
+
+    def __post_init__(self) -> None:
+        if self.rows < 1 or self.cols < 1:
+            raise ValueError("a grid needs at least one row and one column")
+        if self.pitch <= 0:
+            raise ValueError("the cell pitch must be positive")
+
+    @cached_property
+    def cells(self) -> tuple[Cell, ...]:
+        return tuple(Cell(x, y) for x in range(self.rows) for y in range(self.cols))
+
+    def contains(self, cell: Cell) -> bool:
+        return 0 <= cell.x < self.rows and 0 <= cell.y < self.cols
+
+    def cell(self, name: str) -> Cell | None:
+        """The grid cell with this name, or None if it is not on this grid."""
+        c = Cell.parse(name)
+        return c if c is not None and self.contains(c) else None
+
+    def front_of(self, cell: Cell) -> Cell | None:
+        """The cell in front of ``cell`` (toward the shoulder), if any.
+
+        It is the cell containing the point one pitch from the cell's centre
+        along the straight line toward the shoulder, when that point is on
+        the grid and is not the cell itself.
+        """
+        dx = self.shoulder[0] - cell.x
+        dy = self.shoulder[1] - cell.y
+        norm = math.hypot(dx, dy)
+        if norm == 0:
+            return None
+        px, py = cell.x + dx / norm, cell.y + dy / norm
+        front = Cell(math.floor(px + 0.5), math.floor(py + 0.5))
+        if front == cell or not self.contains(front):
+            return None
+        return front
+
+    def in_front(self, c1: Cell, c2: Cell) -> bool:
+        """in_front(c1, c2): c1 is the cell in front of c2."""
+        return self.front_of(c2) == c1
+
+    @cached_property
+    def in_front_pairs(self) -> tuple[tuple[Cell, Cell], ...]:
+        """All pairs (c1, c2) with in_front(c1, c2)."""
+        pairs = []
+        for c2 in self.cells:
+            c1 = self.front_of(c2)
+            if c1 is not None:
+                pairs.append((c1, c2))
+        return tuple(pairs)

@@ -1,0 +1,193 @@
+"""Instance files (YAML or JSON), validated with pydantic, and the packaged
+instances resolvable by name."""
+
+from __future__ import annotations
+
+import json
+import re
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from seeplan.world.geometry import Thresholds
+from seeplan.world.grid import Grid
+from seeplan.world.shapes import CATALOGUE, Orientation
+from seeplan.world.state import State, StateError
+from seeplan.world.task import Goal, Problem
+
+_NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+class InstanceError(ValueError):
+    """Bad instance input; ``str()`` is one line naming the file and the field."""
+
+    def __init__(self, source: str, field: str, message: str) -> None:
+        where = f"{source}: {field}" if field else source
+        super().__init__(f"{where}: {message}")
+        self.source, self.field, self.message = source, field, message
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class GridSpec(_Strict):
+    rows: Annotated[int, Field(ge=1, le=50)] = 5
+    cols: Annotated[int, Field(ge=1, le=50)] = 3
+    pitch: Annotated[float, Field(gt=0)] = 0.12
+    shoulder: tuple[float, float] = (-1.0, -1.0)
+
+
+class ObjectSpec(_Strict):
+    shape: str
+    at: str
+    orientation: Orientation
+
+    @field_validator("shape")
+    @classmethod
+    def _known_shape(cls, v: str) -> str:
+        if v not in CATALOGUE:
+            raise ValueError(f"unknown shape {v!r} (known: {', '.join(sorted(CATALOGUE))})")
+        return v
+
+
+class GoalSpec(_Strict):
+    below: tuple[str, str] | None = None
+    at: tuple[str, str] | None = None
+    orientation: tuple[str, Orientation] | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> GoalSpec:
+        if sum(v is not None for v in (self.below, self.at, self.orientation)) != 1:
+            raise ValueError("each goal item is exactly one of below, at, orientation")
+        return self
+
+
+class InstanceSpec(_Strict):
+    name: str
+    grid: GridSpec = GridSpec()
+    objects: dict[str, ObjectSpec]
+    goal: list[GoalSpec]
+    max_steps: Annotated[int, Field(ge=0)]
+    thresholds: Thresholds | None = None
+
+
+def _field(loc: tuple[Any, ...]) -> str:
+    return ".".join(str(p) for p in loc) or "(top level)"
+
+
+def _check_names(spec: InstanceSpec, grid: Grid, source: str) -> None:
+    for o in spec.objects:
+        if not _NAME_RE.match(o) or o.startswith("loc_"):
+            raise InstanceError(
+                source, f"objects.{o}", "object names are lower-case identifiers not starting with loc_"
+            )
+    locations = set(spec.objects) | {c.name for c in grid.cells}
+    for i, g in enumerate(spec.goal):
+        if g.below is not None:
+            loc, obj = g.below
+            pairs = [("below.0", loc, locations), ("below.1", obj, spec.objects)]
+        elif g.at is not None:
+            obj, loc = g.at
+            pairs = [("at.0", obj, spec.objects), ("at.1", loc, locations)]
+        else:
+            assert g.orientation is not None
+            pairs = [("orientation.0", g.orientation[0], spec.objects)]
+        for sub, name, allowed in pairs:
+            if name not in allowed:
+                kind = "object" if allowed is spec.objects else "location or object"
+                raise InstanceError(source, f"goal.{i}.{sub}", f"unknown {kind} {name!r}")
+
+
+def problem_from_spec(spec: InstanceSpec, source: str = "<instance>") -> Problem:
+    """Turn a validated spec into a Problem, checking cross-field constraints."""
+    g = spec.grid
+    grid = Grid(g.rows, g.cols, g.pitch, g.shoulder)
+    _check_names(spec, grid, source)
+    init = State.of(
+        {o: s.at for o, s in spec.objects.items()},
+        {o: s.orientation for o, s in spec.objects.items()},
+    )
+    try:
+        init.validate(grid)
+    except StateError as e:
+        raise InstanceError(source, e.field, e.message) from None
+    goal = Goal(
+        below=tuple(x.below for x in spec.goal if x.below),
+        at=tuple(x.at for x in spec.goal if x.at),
+        orientation=tuple(x.orientation for x in spec.goal if x.orientation),
+    )
+    return Problem(
+        name=spec.name,
+        grid=grid,
+        shapes={o: CATALOGUE[s.shape] for o, s in spec.objects.items()},
+        init=init,
+        goal=goal,
+        max_steps=spec.max_steps,
+        thresholds=spec.thresholds or Thresholds(),
+    )
+
+
+def parse_problem(text: str, source: str = "<instance>") -> Problem:
+    """Parse YAML (or JSON) text into a Problem."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark else ""
+        raise InstanceError(source, where, "not valid YAML") from None
+    if not isinstance(data, dict):
+        raise InstanceError(source, "", "expected a mapping with name, objects, goal, max_steps")
+    try:
+        spec = InstanceSpec.model_validate(data)
+    except ValidationError as e:
+        err = e.errors()[0]
+        msg = err["msg"].removeprefix("Value error, ")
+        raise InstanceError(source, _field(err["loc"]), msg) from None
+    return problem_from_spec(spec, source)
+
+
+def packaged_instances() -> list[str]:
+    files = resources.files("seeplan.world").joinpath("instances")
+    return sorted(p.name.removesuffix(".yaml") for p in files.iterdir() if p.name.endswith(".yaml"))
+
+
+def load_problem(name_or_path: str | Path) -> Problem:
+    """Load an instance file, or a packaged instance by name."""
+    path = Path(name_or_path)
+    if path.is_file():
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as e:
+            raise InstanceError(str(path), "", f"cannot read: {e}") from None
+        return parse_problem(text, str(path))
+    name = str(name_or_path)
+    if name in packaged_instances():
+        res = resources.files("seeplan.world").joinpath("instances", f"{name}.yaml")
+        return parse_problem(res.read_text(encoding="utf-8"), name)
+    known = ", ".join(packaged_instances())
+    raise InstanceError(name, "", f"no such file or packaged instance (packaged: {known})")
+
+
+def problem_to_dict(p: Problem) -> dict[str, Any]:
+    """The instance as a plain dict in the file format."""
+    goal: list[dict[str, Any]] = [{"below": list(b)} for b in p.goal.below]
+    goal += [{"at": list(a)} for a in p.goal.at]
+    goal += [{"orientation": [o, r.value]} for o, r in p.goal.orientation]
+    return {
+        "name": p.name,
+        "grid": {"rows": p.grid.rows, "cols": p.grid.cols, "pitch": p.grid.pitch},
+        "objects": {
+            o: {"shape": p.shapes[o].name, "at": p.init.is_at[o], "orientation": p.init.ori_is[o].value}
+            for o in p.objects
+        },
+        "goal": goal,
+        "max_steps": p.max_steps,
+    }
+
+
+def dumps_problem(p: Problem) -> str:
+    return json.dumps(problem_to_dict(p), indent=2)

@@ -1,0 +1,83 @@
+"""Planning problems, goals, moves and plans."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from seeplan.world.geometry import DEFAULT_THRESHOLDS, Thresholds
+from seeplan.world.grid import Grid
+from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.state import State
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A conjunction of is_below, is_at and ori_is conditions."""
+
+    below: tuple[tuple[str, str], ...] = ()  # (loc_or_obj, obj): loc under obj
+    at: tuple[tuple[str, str], ...] = ()  # (obj, loc_or_obj)
+    orientation: tuple[tuple[str, Orientation], ...] = ()  # (obj, r)
+
+    def holds(self, s: State) -> bool:
+        return (
+            all(s.is_below(loc, o) for loc, o in self.below)
+            and all(s.is_at[o] == loc for o, loc in self.at)
+            and all(s.ori_is[o] == r for o, r in self.orientation)
+        )
+
+
+@dataclass(frozen=True)
+class Move:
+    """move(obj, to, orientation)."""
+
+    obj: str
+    to: str
+    orientation: Orientation
+
+    def __str__(self) -> str:
+        return f"move({self.obj},{self.to},{self.orientation})"
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A sequence of moves; step t is ``moves[t]``."""
+
+    moves: tuple[Move, ...]
+
+    def __len__(self) -> int:
+        return len(self.moves)
+
+    def __str__(self) -> str:
+        return "\n".join(f"{t}: {m}." for t, m in enumerate(self.moves))
+
+    def to_dict(self) -> dict[str, object]:
+        """The plan in the JSON format of ``seeplan plan --json``."""
+        return {
+            "length": len(self.moves),
+            "steps": [
+                {"t": t, "object": m.obj, "to": m.to, "orientation": m.orientation.value}
+                for t, m in enumerate(self.moves)
+            ],
+        }
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A planning problem: objects with their (true) shapes, an initial state,
+    a goal and a bound on the plan length."""
+
+    name: str
+    grid: Grid
+    shapes: Mapping[str, Shape]
+    init: State
+    goal: Goal
+    max_steps: int
+    thresholds: Thresholds = field(default=DEFAULT_THRESHOLDS)
+
+    @property
+    def objects(self) -> tuple[str, ...]:
+        return tuple(sorted(self.shapes))
+
+    def locations(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.grid.cells) + self.objects

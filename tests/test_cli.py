@@ -1,0 +1,135 @@
+"""The `seeplan plan` command: output formats, exit codes, bad input."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from seeplan.cli import app
+
+runner = CliRunner()
+
+GOOD = """\
+name: mini
+objects:
+  obj1: {shape: nut_m30, at: loc_0x1, orientation: vert}
+  sco1: {shape: bolt_m20_100, at: loc_0x0, orientation: vert}
+goal:
+  - below: [loc_2x1, obj1]
+max_steps: 3
+"""
+
+
+def run(*args):
+    return runner.invoke(app, list(args))
+
+
+def test_text_output_one_step_per_line():
+    r = run("plan", "instance1")
+    assert r.exit_code == 0
+    lines = r.stdout.strip().splitlines()
+    assert len(lines) == 2
+    assert lines[0].startswith("0: move(sco1,") and lines[0].endswith(").")
+    assert lines[1].startswith("1: move(obj1,loc_2x1,")
+
+
+def test_blank_line_between_plans():
+    r = run("plan", "instance2", "--plans", "3")
+    assert r.exit_code == 0
+    assert r.stdout.strip().count("\n\n") == 2
+
+
+def test_json_output_contract():
+    r = run("plan", "instance1", "--json", "--plans", "2")
+    assert r.exit_code == 0
+    out = json.loads(r.stdout)
+    assert out["instance"] == "instance1" and out["status"] == "solved"
+    assert [p["length"] for p in out["plans"]] == [2, 2]
+    step = out["plans"][0]["steps"][0]
+    assert set(step) == {"t", "object", "to", "orientation"} and step["t"] == 0
+    assert out["stats"]["plans"] == 2 and out["stats"]["solver_calls"] >= 3
+    assert out["stats"]["time_s"] >= 0
+
+
+def test_checks_none_gives_the_blind_plan():
+    out = json.loads(run("plan", "instance1", "--checks", "none", "--json").stdout)
+    assert out["plans"][0]["length"] == 1
+
+
+def test_no_plan_exits_1():
+    r = run("plan", "instance3", "--max-steps", "3", "--json")
+    assert r.exit_code == 1
+    assert json.loads(r.stdout)["status"] == "no_plan"
+
+
+def test_instance_file_path(tmp_path):
+    f = tmp_path / "mini.yaml"
+    f.write_text(GOOD)
+    r = run("plan", str(f))
+    assert r.exit_code == 0 and "move(obj1,loc_2x1" in r.stdout
+
+
+def test_json_instance_file_accepted(tmp_path):
+    import yaml
+
+    f = tmp_path / "mini.json"
+    f.write_text(json.dumps(yaml.safe_load(GOOD)))
+    assert run("plan", str(f)).exit_code == 0
+
+
+BAD = [
+    # (replace this, with this, expected field in the message)
+    ("shape: nut_m30", "shape: nut_m99", "objects.obj1.shape"),
+    ("at: loc_0x1", "at: loc_9x9", "objects.obj1.at"),
+    ("orientation: vert}\n  sco1", "orientation: upright}\n  sco1", "objects.obj1.orientation"),
+    ("at: loc_0x1", "at: loc_0x0", "objects."),  # two objects in one place
+    ("below: [loc_2x1, obj1]", "below: [loc_2x1, obj7]", "goal.0.below.1"),
+    ("below: [loc_2x1, obj1]", "at: [obj1, nowhere]", "goal.0.at.1"),
+    ("max_steps: 3", "max_steps: -1", "max_steps"),
+    ("max_steps: 3", "max_steps: lots", "max_steps"),
+    ("name: mini\n", "", "name"),
+    ("goal:\n  - below: [loc_2x1, obj1]", "goal:\n  - {}", "goal.0"),
+]
+
+
+@pytest.mark.parametrize("old, new, field", BAD)
+def test_bad_input_one_line_naming_file_and_field(tmp_path, old, new, field):
+    assert old in GOOD
+    f = tmp_path / "bad.yaml"
+    f.write_text(GOOD.replace(old, new))
+    r = run("plan", str(f))
+    assert r.exit_code == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert str(f) in lines[0] and field in lines[0]
+    assert "Traceback" not in r.output
+
+
+def test_stack_that_loops(tmp_path):
+    f = tmp_path / "loop.yaml"
+    f.write_text(
+        "name: loop\nobjects:\n"
+        "  a: {shape: nut_m30, at: b, orientation: vert}\n"
+        "  b: {shape: nut_m30, at: a, orientation: vert}\n"
+        "goal: [{at: [a, loc_0x0]}]\nmax_steps: 2\n"
+    )
+    r = run("plan", str(f))
+    assert r.exit_code == 2 and "loops" in r.stderr and str(f) in r.stderr
+
+
+@pytest.mark.parametrize("content", ["objects: [unclosed", "- just\n- a list\n", "\x00\x01"])
+def test_not_yaml(tmp_path, content):
+    f = tmp_path / "junk.yaml"
+    f.write_text(content)
+    r = run("plan", str(f))
+    assert r.exit_code == 2 and str(f) in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_missing_file():
+    r = run("plan", "/no/such/instance.yaml")
+    assert r.exit_code == 2 and "/no/such/instance.yaml" in r.stderr
+
+
+def test_negative_max_steps_option():
+    r = run("plan", "instance1", "--max-steps", "-2")
+    assert r.exit_code == 2
