@@ -48,7 +48,8 @@ def test_json_output_contract():
     step = out["plans"][0]["steps"][0]
     assert set(step) == {"t", "object", "to", "orientation"} and step["t"] == 0
     assert out["stats"]["plans"] == 2 and out["stats"]["solver_calls"] >= 3
-    assert out["stats"]["time_s"] >= 0
+    assert out["stats"]["time_s"]["total"] >= out["stats"]["time_s"]["planning"] >= 0
+    assert out["strategy"] == "pre" and all(p["feasible"] for p in out["plans"])
 
 
 def test_checks_none_gives_the_blind_plan():
@@ -133,3 +134,41 @@ def test_missing_file():
 def test_negative_max_steps_option():
     r = run("plan", "instance1", "--max-steps", "-2")
     assert r.exit_code == 2
+
+
+@pytest.mark.parametrize("strategy", ["none", "pre", "filt", "repl", "int"])
+def test_strategy_json_contract(strategy):
+    r = run("plan", "instance1", "--strategy", strategy, "--json", "--plans", "2", "--seed", "1")
+    out = json.loads(r.stdout)
+    assert out["strategy"] == strategy
+    stats = out["stats"]
+    for k in ("perception_queries", "feasible_plans", "infeasible_plans", "solver_calls", "timed_out"):
+        assert k in stats
+    assert set(stats["time_s"]) == {"total", "planning", "perception"}
+    assert all(isinstance(p["feasible"], bool) for p in out["plans"])
+    assert stats["feasible_plans"] == sum(p["feasible"] for p in out["plans"])
+    assert r.exit_code == 0
+
+
+def test_repl_restart_and_latency():
+    r = run("plan", "instance2", "--strategy", "repl", "--restart", "--plans", "20",
+            "--query-latency", "0.01", "--json")
+    stats = json.loads(r.stdout)["stats"]
+    assert stats["perception_queries"] >= 1
+    assert stats["time_s"]["perception"] >= 0.01 * stats["perception_queries"] * 0.9
+
+
+def test_strategy_and_checks_conflict():
+    r = run("plan", "instance1", "--strategy", "int", "--checks", "all")
+    assert r.exit_code == 2 and "either" in r.stderr
+
+
+def test_unknown_strategy():
+    assert run("plan", "instance1", "--strategy", "magic").exit_code == 2
+
+
+def test_timeout_exit_code():
+    r = run("plan", "instance3", "--strategy", "filt", "--timeout", "0.2", "--json")
+    assert r.exit_code == 1
+    out = json.loads(r.stdout)
+    assert out["status"] == "timeout" and out["stats"]["timed_out"] is True

@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import json
 import sys
+from dataclasses import replace
 from enum import Enum
 from typing import Annotated, NoReturn
 
 import typer
 
-from seeplan.planning.planner import PlanResult, Status, plan_problem
+from rich.console import Console
+
+from seeplan.feasibility.oracle import GroundTruth, Oracle
+from seeplan.planning.planner import Status
+from seeplan.strategies import STRATEGIES, Options, StrategyResult
 from seeplan.world.loader import InstanceError, load_problem
 from seeplan.world.task import Problem
 
@@ -40,50 +45,96 @@ def _load(instance: str) -> Problem:
         _fail(str(e))
 
 
-def _print_result(problem: Problem, result: PlanResult, as_json: bool) -> None:
+class StrategyName(str, Enum):
+    none = "none"
+    pre = "pre"
+    filt = "filt"
+    repl = "repl"
+    int = "int"
+
+
+def _summary(problem: Problem, r: StrategyResult) -> str:
+    t = r.stats_dict()["time_s"]
+    return (
+        f"{problem.name} · {r.strategy}: {r.status.value}; {r.feasible_plans} feasible / "
+        f"{r.infeasible_plans} infeasible plans; {r.perception_queries} perception queries; "
+        f"{r.solver_calls} solver calls; {t['total']:.3f} s "
+        f"(planning {t['planning']:.3f} s, perception {t['perception']:.3f} s)"
+    )
+
+
+def _print_result(problem: Problem, r: StrategyResult, as_json: bool) -> None:
     if as_json:
         out = {
             "instance": problem.name,
-            "status": result.status.value,
-            "plans": [p.to_dict() for p in result.plans],
-            "stats": {
-                "plans": len(result.plans),
-                "solver_calls": result.solver_calls,
-                "time_s": round(result.time_s, 4),
-            },
+            "strategy": r.strategy,
+            "status": r.status.value,
+            "plans": [p.to_dict() for p in r.plans],
+            "stats": r.stats_dict(),
         }
         typer.echo(json.dumps(out, indent=2))
         return
-    if result.plans:
-        typer.echo("\n\n".join(str(p) if p.moves else "(empty plan)" for p in result.plans))
-    if result.status is not Status.SOLVED:
-        typer.echo(f"{problem.name}: {result.status.value}", err=True)
+    if r.plans:
+        typer.echo("\n\n".join(str(jp.plan) if jp.plan.moves else "(empty plan)" for jp in r.plans))
+    bad = [str(i + 1) for i, jp in enumerate(r.plans) if not jp.feasible]
+    if bad:
+        typer.echo(f"infeasible (by the true shapes): plan {', '.join(bad)}", err=True)
+    typer.echo(_summary(problem, r), err=True)
+
+
+def _run_with_progress(strategy: str, problem: Problem, oracle: Oracle, options: Options, quiet: bool):
+    """Run a strategy; on a terminal, show a live line of its progress."""
+    console = Console(stderr=True)
+    if quiet or not console.is_terminal:
+        return STRATEGIES[strategy](problem, oracle, options)
+    with console.status(f"{strategy}: planning {problem.name}") as status:
+
+        def tick(r: StrategyResult) -> None:
+            status.update(
+                f"{strategy}: {r.feasible_plans} feasible, {r.infeasible_plans} infeasible plans, "
+                f"{oracle.queries} queries"
+            )
+
+        return STRATEGIES[strategy](problem, oracle, replace(options, progress=tick))
 
 
 @app.command()
 def plan(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
+    strategy: Annotated[
+        StrategyName | None,
+        typer.Option(help="how perception is integrated (default: pre, i.e. --checks all)"),
+    ] = None,
     checks: Annotated[
-        ChecksMode, typer.Option(help="all: feasibility checks from the true shapes; none: ignore them")
-    ] = ChecksMode.all,
-    plans: Annotated[int, typer.Option(min=1, help="number of plans wanted")] = 1,
+        ChecksMode | None,
+        typer.Option(help="shorthand: all = --strategy pre, none = --strategy none"),
+    ] = None,
+    restart: Annotated[
+        bool, typer.Option(help="repl only: a new clingo Control per replanning")
+    ] = False,
+    plans: Annotated[int, typer.Option(min=1, help="number of feasible plans wanted")] = 1,
     max_steps: Annotated[
         int | None, typer.Option(min=0, help="longest plan (default: the instance's max_steps)")
     ] = None,
     timeout: Annotated[float | None, typer.Option(min=0.0, help="wall-clock limit, seconds")] = None,
     seed: Annotated[int, typer.Option(min=0, help="solver seed")] = 0,
+    query_latency: Annotated[
+        float, typer.Option(min=0.0, help="seconds each perception query sleeps")
+    ] = 0.0,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Find the shortest plans for INSTANCE."""
+    if strategy is not None and checks is not None:
+        _fail("give either --strategy or --checks, not both")
+    if restart and strategy is not StrategyName.repl:
+        _fail("--restart applies to --strategy repl only")
+    name = strategy.value if strategy else ("none" if checks is ChecksMode.none else "pre")
     problem = _load(instance)
-    result = plan_problem(
-        problem,
-        checks=checks is ChecksMode.all,
-        n_plans=plans,
-        max_steps=max_steps,
-        timeout=timeout,
-        seed=seed,
+    oracle = Oracle(GroundTruth(problem.shapes, latency=query_latency))
+    options = Options(
+        n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart
     )
+    result = _run_with_progress(name, problem, oracle, options, quiet=as_json)
     _print_result(problem, result, as_json)
     raise typer.Exit(EXIT_SOLVED if result.status is Status.SOLVED else EXIT_UNSOLVED)
 

@@ -14,7 +14,7 @@ blocker's shape only.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from seeplan.world.geometry import Thresholds, blocks, unstackable
@@ -97,3 +97,14 @@ def move_checks(grid: Grid, s: State, m: Move) -> list[Check]:
     for b, c_b in _blockers(grid, s, c_d, m.obj):
         checks.append(ReachCheck(b, c_b, s.ori_is[b], m.to, c_d))
     return checks
+
+
+def plan_checks(grid: Grid, init: State, moves: Iterable[Move]) -> list[tuple[int, Check]]:
+    """(step, check) for every check of every move of a plan, simulated from
+    ``init`` (later moves are checked in the state the earlier ones leave)."""
+    out: list[tuple[int, Check]] = []
+    s = init
+    for t, m in enumerate(moves):
+        out += [(t, c) for c in move_checks(grid, s, m)]
+        s = s.moved(m.obj, m.to, m.orientation)
+    return out

@@ -1,0 +1,26 @@
+"""FILT: plan blind, check each plan with the shapes its moves need, keep the
+feasible ones.  Nothing learnt goes back to the planner."""
+
+from __future__ import annotations
+
+from seeplan.feasibility.judge import judge_plan
+from seeplan.feasibility.oracle import Oracle
+from seeplan.planning.planner import Planner
+from seeplan.strategies.base import Options, Run, StrategyResult
+from seeplan.world.task import Problem
+
+
+def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
+    ctx = Run("filt", oracle, options)
+    planner = Planner(problem, seed=options.seed)
+    for h in range(options.steps(problem) + 1):
+        for plan in planner.solve(h, ctx.deadline):
+            if judge_plan(problem, plan, oracle.shape).feasible:
+                ctx.feasible(plan)
+                if ctx.enough():
+                    break
+            else:
+                ctx.infeasible(plan)
+        if ctx.enough() or planner.interrupted:
+            break
+    return ctx.finish(planner.solver_calls, planner.interrupted)

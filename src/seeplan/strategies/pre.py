@@ -1,0 +1,20 @@
+"""PRE: recognise every object first, hand all checks to the planner, then plan."""
+
+from __future__ import annotations
+
+from seeplan.feasibility.oracle import Oracle
+from seeplan.planning.facts import failing_check_atoms
+from seeplan.planning.planner import Planner, enumerate_plans
+from seeplan.strategies.base import Options, Run, StrategyResult
+from seeplan.world.task import Problem
+
+
+def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
+    ctx = Run("pre", oracle, options)
+    for obj in problem.objects:
+        oracle.shape(obj)
+    planner = Planner(problem, seed=options.seed)
+    planner.assign(failing_check_atoms(problem, oracle.shape, problem.objects))
+    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline):
+        ctx.feasible(plan)
+    return ctx.finish(planner.solver_calls, planner.interrupted)
