@@ -6,6 +6,7 @@ import json
 import sys
 from dataclasses import replace
 from enum import Enum
+from pathlib import Path
 from typing import Annotated, NoReturn
 
 import typer
@@ -16,7 +17,8 @@ from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.planning.planner import Status
 from seeplan.strategies import STRATEGIES, Options, StrategyResult
 from seeplan.world.loader import InstanceError, load_problem
-from seeplan.world.task import Problem
+from seeplan.world.shapes import Orientation
+from seeplan.world.task import Move, Plan, Problem
 
 app = typer.Typer(
     add_completion=False,
@@ -137,6 +139,54 @@ def plan(
     result = _run_with_progress(name, problem, oracle, options, quiet=as_json)
     _print_result(problem, result, as_json)
     raise typer.Exit(EXIT_SOLVED if result.status is Status.SOLVED else EXIT_UNSOLVED)
+
+
+def _plan_from_json(path: Path, index: int) -> Plan:
+    """Plan ``index`` of a ``seeplan plan --json`` output file."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        steps = data["plans"][index]["steps"]
+        moves = tuple(Move(s["object"], s["to"], Orientation(s["orientation"])) for s in steps)
+    except OSError as e:
+        _fail(f"{path}: cannot read: {e.strerror}")
+    except (ValueError, KeyError, IndexError, TypeError) as e:
+        _fail(f"{path}: plans.{index}: not a plan of `seeplan plan --json` output ({e})")
+    return Plan(moves)
+
+
+@app.command()
+def render(
+    instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
+    out: Annotated[Path, typer.Option("-o", "--out", help="scene folder to write")],
+    seed: Annotated[int, typer.Option(min=0, help="placement and noise seed")] = 0,
+    ideal: Annotated[bool, typer.Option(help="switch every sensor effect off")] = False,
+    after: Annotated[
+        Path | None, typer.Option(help="render the state after a plan (a `seeplan plan --json` file)")
+    ] = None,
+    plan_index: Annotated[int, typer.Option(min=0, help="which plan of --after")] = 0,
+) -> None:
+    """Render INSTANCE as the robot's Kinect sees it into a scene folder."""
+    from seeplan.planning.validate import final_state, validate_plan
+    from seeplan.scenes.scene import render_to_folder
+
+    problem = _load(instance)
+    state, label = None, "initial state"
+    if after is not None:
+        plan_ = _plan_from_json(after, plan_index)
+        verdict = validate_plan(problem, plan_, checks=False)
+        if not verdict:
+            _fail(f"{after}: plans.{plan_index} does not run on {problem.name}: {verdict}")
+        state, label = final_state(problem, plan_), f"after plan {plan_index} of {after.name}"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".seeplan-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        _fail(f"{out}: cannot write the scene folder: {e.strerror}")
+    elapsed = render_to_folder(problem, out, state=state, seed=seed, ideal=ideal, label=label)
+    typer.echo(str(out))
+    typer.echo(f"rendered {problem.name} ({label}, seed {seed}) in {elapsed:.2f} s", err=True)
 
 
 @app.command("instances")

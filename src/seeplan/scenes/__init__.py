@@ -1,0 +1,1 @@
+"""Synthetic Kinect-like RGB-D scenes of world states."""

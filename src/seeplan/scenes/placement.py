@@ -1,0 +1,100 @@
+"""Where each object of a world state stands: a seeded pose in the table frame.
+
+Each object stands at its cell centre with a random offset (up to ±1.5 cm
+per axis) and a yaw jitter (up to ±10°) about its orientation; a stacked
+object rests on top of its support (offset up to ±0.5 cm from the support's
+centre).  The same seed gives the same poses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from seeplan.world.grid import Grid
+from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.state import State
+
+MAX_OFFSET = 0.015
+MAX_STACK_OFFSET = 0.005
+MAX_YAW_DEG = 10.0
+
+
+@dataclass(frozen=True)
+class Placement:
+    obj: str
+    shape: Shape
+    cell: str
+    orientation: Orientation
+    pose: np.ndarray  # 4×4 table_from_object
+    top_z: float  # height of its top above the table, metres
+
+    def to_json(self) -> dict:
+        return {
+            "shape": self.shape.name,
+            "cell": self.cell,
+            "orientation": self.orientation.value,
+            "table_from_object": [[round(float(x), 9) for x in row] for row in self.pose],
+            "position": [round(float(x), 6) for x in self.pose[:3, 3]],
+            "top_z": round(self.top_z, 6),
+        }
+
+
+def _lay(r: Orientation) -> Rotation:
+    """Object frame (long axis +z, base at z=0) to its orientation about the origin."""
+    if r is Orientation.VERT:
+        return Rotation.identity()
+    to_x = Rotation.from_euler("y", 90, degrees=True)  # object z -> table x; a flat faces down
+    if r is Orientation.HORIZ_X:
+        return to_x
+    return Rotation.from_euler("z", 90, degrees=True) * to_x
+
+
+def _pose(shape: Shape, r: Orientation, xy: np.ndarray, base_z: float, yaw_deg: float) -> np.ndarray:
+    L = shape.length / 1000
+    lay = _lay(r)
+    # centre the object on its footprint: vertical ones stand on their base,
+    # lying ones are shifted back by half their length and lifted by half their depth
+    centre_offset = np.array([0, 0, 0.0]) if r is Orientation.VERT else lay.apply([0, 0, -L / 2])
+    lift = 0.0 if r is Orientation.VERT else shape.depth / 2000
+    rot = Rotation.from_euler("z", yaw_deg, degrees=True) * lay
+    T = np.eye(4)
+    T[:3, :3] = rot.as_matrix()
+    T[:3, 3] = np.array([xy[0], xy[1], base_z + lift]) + Rotation.from_euler(
+        "z", yaw_deg, degrees=True
+    ).apply(centre_offset)
+    return T
+
+
+def place(grid: Grid, shapes: dict[str, Shape], state: State, seed: int) -> list[Placement]:
+    """Poses for every object of ``state``, supports before what they carry."""
+    rng = np.random.default_rng(seed)
+    order = sorted(state.objects, key=lambda o: (len(state.supports(o)), o))
+    jitter = {o: (rng.uniform(-1, 1, 2), rng.uniform(-MAX_YAW_DEG, MAX_YAW_DEG)) for o in sorted(state.objects)}
+    placed: dict[str, Placement] = {}
+    for o in order:
+        loc, r, shape = state.is_at[o], state.ori_is[o], shapes[o]
+        offset, yaw = jitter[o]
+        if loc in placed:
+            below = placed[loc]
+            xy = below.pose[:3, 3][:2].copy()
+            if below.orientation is not Orientation.VERT:
+                xy = _footprint_centre(below)
+            xy += offset * MAX_STACK_OFFSET
+            base = below.top_z
+        else:
+            c = grid.cell(loc)
+            assert c is not None
+            xy = np.array([c.x * grid.pitch, c.y * grid.pitch]) + offset * MAX_OFFSET
+            base = 0.0
+        T = _pose(shape, r, xy, base, yaw)
+        placed[o] = Placement(o, shape, state.table_cell(o), r, T, base + shape.height(r) / 1000)
+    return [placed[o] for o in sorted(placed)]
+
+
+def _footprint_centre(p: Placement) -> np.ndarray:
+    """The centre of a lying object's footprint (its mid-length point)."""
+    mid = p.pose @ np.array([0, 0, p.shape.length / 2000, 1.0])
+    return mid[:2].copy()

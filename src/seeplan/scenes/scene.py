@@ -1,0 +1,57 @@
+"""Render a world state (an instance's initial state, or the state after a
+plan) into a scene folder."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from seeplan.scenes.camera import Camera
+from seeplan.scenes.folder import write_scene
+from seeplan.scenes.placement import place
+from seeplan.scenes.render import Frame, render
+from seeplan.scenes.sensor import SensorModel
+from seeplan.world.loader import problem_to_dict
+from seeplan.world.state import State
+from seeplan.world.task import Problem
+
+
+def render_state(
+    problem: Problem,
+    state: State | None = None,
+    *,
+    seed: int = 0,
+    sensor: SensorModel | None = None,
+    camera: Camera | None = None,
+) -> tuple[Frame, Camera, list]:
+    """A frame of ``state`` (default: the initial state)."""
+    state = state or problem.init
+    camera = camera or Camera.default(problem.grid)
+    sensor = sensor or SensorModel()
+    placements = place(problem.grid, dict(problem.shapes), state, seed)
+    return render(problem.grid, placements, camera, sensor, seed), camera, placements
+
+
+def render_to_folder(
+    problem: Problem,
+    out: Path,
+    *,
+    state: State | None = None,
+    seed: int = 0,
+    ideal: bool = False,
+    label: str = "initial state",
+) -> float:
+    """Render and write the scene folder; returns the rendering time in seconds."""
+    sensor = SensorModel.ideal() if ideal else SensorModel()
+    start = time.perf_counter()
+    frame, camera, placements = render_state(problem, state, seed=seed, sensor=sensor)
+    elapsed = time.perf_counter() - start
+    instance = problem_to_dict(problem)
+    if state is not None:
+        instance["objects"] = {
+            o: {**instance["objects"][o], "at": state.is_at[o], "orientation": state.ori_is[o].value}
+            for o in problem.objects
+        }
+    meta = {"seed": seed, "ideal": ideal, "state": label}
+    write_scene(out, frame, camera, problem.grid, instance, placements, meta)
+    return elapsed
