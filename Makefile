@@ -30,6 +30,7 @@ demo: setup
 bench: setup
 	$(PY) benchmarks/bench_planner.py
 	$(PY) benchmarks/bench_render.py
+	$(PY) benchmarks/bench_perception.py
 	$(PY) benchmarks/bench_strategies.py --latency 0 --latency 0.5
 
 clean:

@@ -189,6 +189,61 @@ def render(
     typer.echo(f"rendered {problem.name} ({label}, seed {seed}) in {elapsed:.2f} s", err=True)
 
 
+@app.command()
+def perceive(
+    scene: Annotated[Path, typer.Argument(help="scene folder, or a .pcd/.ply point cloud")],
+    task: Annotated[Path | None, typer.Option(help="task file naming the task objects")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    image: Annotated[Path | None, typer.Option(help="write an overlay PNG here")] = None,
+    as_instance: Annotated[
+        bool, typer.Option("--as-instance", help="print the perceived initial state as an instance file")
+    ] = False,
+) -> None:
+    """Bottom-up perception: find, place and name the objects of one frame."""
+    from seeplan.perception.associate import load_task
+    from seeplan.perception.io import PerceptionError, read_input
+    from seeplan.perception.perceive import perceive as run_perception
+    from seeplan.perception.perceive import to_problem
+
+    try:
+        spec = load_task(task) if task is not None else None
+        cloud = read_input(scene)
+        result = run_perception(cloud, spec)
+        problem = None
+        if as_instance:
+            if spec is None:
+                _fail("--as-instance needs --task (the goal and the task objects)")
+            problem = to_problem(result, spec, str(scene))
+    except (PerceptionError, InstanceError) as e:
+        _fail(str(e))
+    if image is not None:
+        from seeplan.perception.overlay import draw
+
+        try:
+            draw(result, image)
+        except OSError as e:
+            _fail(f"{image}: cannot write the image: {e.strerror}")
+    if problem is not None:
+        import yaml
+
+        from seeplan.world.loader import problem_to_dict
+
+        typer.echo(yaml.safe_dump(problem_to_dict(problem), sort_keys=False).rstrip())
+    elif as_json:
+        typer.echo(json.dumps(result.to_json(), indent=2))
+    else:
+        for b in result.objects:
+            where = b.cell or f"({b.centroid[0]:.3f}, {b.centroid[1]:.3f})"
+            typer.echo(f"{b.name}: {where} {b.orientation.value}  height {b.height * 1000:.0f} mm, "
+                       f"extents {b.extents[0] * 1000:.0f}x{b.extents[1] * 1000:.0f} mm, {b.points} points")
+        for b, why in result.partial:
+            typer.echo(f"partial: {b.points} points ({why})")
+    for msg in result.ambiguous:
+        typer.echo(f"ambiguous: {msg}", err=True)
+    typer.echo(f"{len(result.objects)} objects, {len(result.partial)} partial in {result.time_s:.2f} s",
+               err=True)
+
+
 @app.command("instances")
 def instances() -> None:
     """List the packaged instances."""

@@ -19,6 +19,7 @@ from seeplan.world.state import State, StateError
 from seeplan.world.task import Goal, Problem
 
 _NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
+UNKNOWN_SHAPE = "unknown"  # left to perception
 
 
 class InstanceError(ValueError):
@@ -49,7 +50,7 @@ class ObjectSpec(_Strict):
     @field_validator("shape")
     @classmethod
     def _known_shape(cls, v: str) -> str:
-        if v not in CATALOGUE:
+        if v not in CATALOGUE and v != UNKNOWN_SHAPE:
             raise ValueError(f"unknown shape {v!r} (known: {', '.join(sorted(CATALOGUE))})")
         return v
 
@@ -123,7 +124,7 @@ def problem_from_spec(spec: InstanceSpec, source: str = "<instance>") -> Problem
     return Problem(
         name=spec.name,
         grid=grid,
-        shapes={o: CATALOGUE[s.shape] for o, s in spec.objects.items()},
+        shapes={o: CATALOGUE[s.shape] for o, s in spec.objects.items() if s.shape in CATALOGUE},
         init=init,
         goal=goal,
         max_steps=spec.max_steps,
@@ -181,7 +182,11 @@ def problem_to_dict(p: Problem) -> dict[str, Any]:
         "name": p.name,
         "grid": {"rows": p.grid.rows, "cols": p.grid.cols, "pitch": p.grid.pitch},
         "objects": {
-            o: {"shape": p.shapes[o].name, "at": p.init.is_at[o], "orientation": p.init.ori_is[o].value}
+            o: {
+                "shape": p.shapes[o].name if o in p.shapes else UNKNOWN_SHAPE,
+                "at": p.init.is_at[o],
+                "orientation": p.init.ori_is[o].value,
+            }
             for o in p.objects
         },
         "goal": goal,

@@ -65,7 +65,8 @@ class Plan:
 @dataclass(frozen=True)
 class Problem:
     """A planning problem: objects with their (true) shapes, an initial state,
-    a goal and a bound on the plan length."""
+    a goal and a bound on the plan length.  ``shapes`` may leave objects out
+    (shape unknown, e.g. a perceived initial state)."""
 
     name: str
     grid: Grid
@@ -77,7 +78,12 @@ class Problem:
 
     @property
     def objects(self) -> tuple[str, ...]:
-        return tuple(sorted(self.shapes))
+        return tuple(sorted(self.init.is_at))
+
+    @property
+    def unknown_shapes(self) -> tuple[str, ...]:
+        """Objects whose shape the instance leaves to perception."""
+        return tuple(o for o in self.objects if o not in self.shapes)
 
     def locations(self) -> tuple[str, ...]:
         return tuple(c.name for c in self.grid.cells) + self.objects

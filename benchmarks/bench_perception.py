@@ -1,0 +1,69 @@
+"""Bottom-up perception benchmark: accuracy on rendered scenes (the three
+instances and 30 random seeded ones) and seconds per 640×480 frame; plus the
+real Kinect frame from ../shared/data/pcl when present."""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import track
+from rich.table import Table
+
+from seeplan.perception.io import read_input
+from seeplan.perception.perceive import perceive
+from seeplan.scenes.scene import render_to_folder
+from seeplan.world.loader import load_problem
+from seeplan.world.random_instances import random_problem
+from seeplan.world.shapes import Orientation
+
+KINECT = Path(__file__).resolve().parents[2] / "shared/data/pcl/milk_cartoon_all_small_clorox.pcd"
+
+
+def allowed(shape, r):
+    return r is Orientation.VERT or not shape.name.startswith(("nut", "tube"))
+
+
+def main() -> int:
+    problems = [load_problem(f"instance{i}") for i in (1, 2, 3)]
+    problems += [random_problem(900 + i, allowed=allowed) for i in range(30)]
+    total = found = cell = ori = false = 0
+    times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for k, p in enumerate(track(problems, description="render + perceive", transient=True)):
+            d = Path(tmp) / p.name
+            render_to_folder(p, d, seed=4000 + k)
+            truth = json.loads((d / "truth.json").read_text())["objects"]
+            r = perceive(read_input(d))
+            times.append(r.time_s)
+            by_cell = {b.cell: b for b in r.objects}
+            cells = {t["cell"] for t in truth.values()}
+            false += sum(b.cell not in cells for b in r.objects)
+            for t in truth.values():
+                total += 1
+                b = by_cell.get(t["cell"])
+                found += b is not None
+                cell += b is not None
+                ori += b is not None and b.orientation.value == t["orientation"]
+    t = Table(title=f"bottom-up perception on {len(problems)} rendered scenes")
+    for col in ("objects", "found", "cell ok", "orientation ok", "false objects", "median s/frame", "max s/frame"):
+        t.add_column(col, justify="right")
+    t.add_row(str(total), f"{found / total:.1%}", f"{cell / total:.1%}", f"{ori / total:.1%}", str(false),
+              f"{statistics.median(times):.3f}", f"{max(times):.3f}")
+    console = Console()
+    console.print(t)
+    if KINECT.is_file():
+        cloud = read_input(KINECT)
+        runs = [perceive(cloud) for _ in range(5)]
+        hs = ", ".join(f"{b.height:.3f}" for b in runs[0].objects)
+        console.print(f"real Kinect frame: {len(runs[0].objects)} objects, heights {hs} m, "
+                      f"median {statistics.median(r.time_s for r in runs):.3f} s/frame")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,2 @@
+"""Perception: bottom-up (io → segment → localize → associate) and top-down
+recognition on demand."""

@@ -1,0 +1,144 @@
+"""Reading RGB-D input: a calibrated scene folder or a bare point cloud file.
+
+Errors are :class:`PerceptionError`, whose message is one line naming the
+file and what is wrong with it.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from seeplan.scenes.camera import Camera
+from seeplan.world.grid import Grid
+
+
+class PerceptionError(ValueError):
+    """Bad perception input, or a scene that cannot be perceived."""
+
+
+@dataclass
+class Cloud:
+    """Points in the camera frame (NaN where there is no depth), their colours
+    in 0..1, the image shape when organized, and the calibration if known."""
+
+    xyz: np.ndarray  # (N, 3)
+    rgb: np.ndarray  # (N, 3)
+    image_shape: tuple[int, int] | None
+    camera: Camera | None
+    grid: Grid | None
+    source: str
+
+    @property
+    def calibrated(self) -> bool:
+        return self.camera is not None
+
+    @property
+    def organized(self) -> bool:
+        return self.image_shape is not None
+
+    def valid(self) -> np.ndarray:
+        return np.all(np.isfinite(self.xyz), axis=1) & (self.xyz[:, 2] > 0)
+
+
+def _read_png(path: Path) -> np.ndarray:
+    from PIL import Image, UnidentifiedImageError
+
+    if not path.is_file():
+        raise PerceptionError(f"{path}: missing")
+    try:
+        with Image.open(path) as im:
+            return np.asarray(im)
+    except (UnidentifiedImageError, OSError, SyntaxError) as e:
+        raise PerceptionError(f"{path}: not a readable PNG ({e})") from None
+
+
+def read_scene_folder(folder: Path) -> Cloud:
+    """A scene folder: color.png, depth.png and camera.json (nothing else is read)."""
+    cam_path = folder / "camera.json"
+    if not cam_path.is_file():
+        raise PerceptionError(f"{cam_path}: missing")
+    try:
+        meta = json.loads(cam_path.read_text(encoding="utf-8"))
+        camera = Camera.from_json(meta)
+        g = meta["grid"]
+        grid = Grid(int(g["rows"]), int(g["cols"]), float(g["pitch"]))
+        scale = float(meta["depth_scale"])
+    except (ValueError, KeyError, TypeError) as e:
+        raise PerceptionError(f"{cam_path}: not a valid camera file ({e})") from None
+    k = camera.intrinsics
+    color = _read_png(folder / "color.png")
+    depth = _read_png(folder / "depth.png")
+    if color.ndim != 3 or color.shape[:2] != (k.height, k.width) or color.shape[2] < 3:
+        raise PerceptionError(
+            f"{folder / 'color.png'}: expected {k.width}x{k.height} RGB, got shape {color.shape}"
+        )
+    if depth.shape != (k.height, k.width) or depth.dtype.kind not in "ui":
+        raise PerceptionError(
+            f"{folder / 'depth.png'}: expected {k.width}x{k.height} 16-bit depth, got {depth.shape} {depth.dtype}"
+        )
+    z = depth.astype(np.float64) / scale
+    rays = k.pixel_rays()
+    xyz = rays * np.where(z > 0, z, np.nan)[..., None]
+    cloud = Cloud(
+        xyz.reshape(-1, 3),
+        color[..., :3].reshape(-1, 3) / 255.0,
+        (k.height, k.width),
+        camera,
+        grid,
+        str(folder),
+    )
+    if not cloud.valid().any():
+        raise PerceptionError(f"{folder / 'depth.png'}: no valid depth")
+    return cloud
+
+
+def read_cloud_file(path: Path) -> Cloud:
+    """A PCD or PLY point cloud, organized or not; uncalibrated."""
+    import open3d as o3d
+
+    if not path.is_file():
+        raise PerceptionError(f"{path}: missing")
+    if path.suffix.lower() not in (".pcd", ".ply"):
+        raise PerceptionError(f"{path}: expected a .pcd or .ply point cloud or a scene folder")
+    pcd = o3d.io.read_point_cloud(str(path), remove_nan_points=False, remove_infinite_points=False)
+    xyz = np.asarray(pcd.points, dtype=np.float64)
+    if len(xyz) == 0:
+        raise PerceptionError(f"{path}: empty or unreadable point cloud")
+    rgb = np.asarray(pcd.colors) if pcd.has_colors() else np.full_like(xyz, 0.5)
+    shape = _pcd_organized_shape(path, len(xyz))
+    cloud = Cloud(xyz, rgb, shape, None, None, str(path))
+    if not cloud.valid().any():
+        raise PerceptionError(f"{path}: every point is NaN or invalid")
+    return cloud
+
+
+def _pcd_organized_shape(path: Path, n: int) -> tuple[int, int] | None:
+    """(height, width) from a PCD header when it is organized."""
+    if path.suffix.lower() != ".pcd":
+        return None
+    header: dict[str, str] = {}
+    with path.open("rb") as f:
+        for _ in range(20):
+            line = f.readline().decode("ascii", "replace").strip()
+            if not line or line.startswith("#"):
+                continue
+            key, _, value = line.partition(" ")
+            header[key.upper()] = value
+            if key.upper() == "DATA":
+                break
+    try:
+        w, h = int(header["WIDTH"]), int(header["HEIGHT"])
+    except (KeyError, ValueError):
+        return None
+    return (h, w) if h > 1 and w * h == n else None
+
+
+def read_input(path: Path) -> Cloud:
+    """A scene folder or a point cloud file."""
+    if path.is_dir():
+        return read_scene_folder(path)
+    return read_cloud_file(path)

@@ -1,0 +1,134 @@
+"""The bottom-up pipeline: one frame to named objects with cells and orientations."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from seeplan.perception.associate import TaskSpec, name_objects
+from seeplan.perception.io import Cloud, PerceptionError
+from seeplan.perception.localize import (
+    MIN_POINTS,
+    Blob,
+    describe,
+    partial_reason,
+    place_on_grid,
+)
+from seeplan.perception.segment import Support, cluster, find_support
+from seeplan.world.loader import UNKNOWN_SHAPE, InstanceSpec, problem_from_spec
+from seeplan.world.task import Problem
+
+
+@dataclass
+class Perception:
+    cloud: Cloud
+    support: Support
+    objects: list[Blob]
+    partial: list[tuple[Blob, str]]
+    ambiguous: list[str] = field(default_factory=list)
+    time_s: float = 0.0
+
+    def object(self, name: str) -> Blob:
+        for b in self.objects:
+            if b.name == name:
+                return b
+        raise KeyError(name)
+
+    def to_json(self) -> dict:
+        pl = self.support.plane
+        r = lambda v, n=4: [round(float(x), n) for x in v]  # noqa: E731
+        return {
+            "calibrated": self.cloud.calibrated,
+            "frame": "table" if self.cloud.calibrated else "support",
+            "plane": {"normal": r(pl.normal, 5), "d": round(pl.d, 5), "inliers": pl.inliers},
+            "objects": [
+                {
+                    "name": b.name,
+                    **({"cell": b.cell} if b.cell is not None else {}),
+                    "orientation": b.orientation.value,
+                    "centroid": r(b.centroid),
+                    "height": round(b.height, 4),
+                    "extents": r(b.extents),
+                    "axis": r(b.axis, 3),
+                    "color": r(b.color, 3),
+                    "points": b.points,
+                    **({"notes": b.notes} if b.notes else {}),
+                }
+                for b in self.objects
+            ],
+            "partial": [
+                {"centroid": r(b.centroid), "points": b.points, "reason": why} for b, why in self.partial
+            ],
+            "ambiguous": self.ambiguous,
+            "time_s": round(self.time_s, 4),
+        }
+
+
+def _ambiguities(objects: list[Blob]) -> list[str]:
+    msgs = []
+    by_cell: dict[str, list[Blob]] = {}
+    for b in objects:
+        if b.cell and b.cell != "off_grid":
+            by_cell.setdefault(b.cell, []).append(b)
+        msgs += [f"{b.name}: {n}" for n in b.notes]
+    for cell, bs in sorted(by_cell.items()):
+        if len(bs) > 1:
+            names = ", ".join(b.name for b in bs)
+            msgs.append(f"{cell}: {len(bs)} objects in one cell ({names}); stacks are not supported yet")
+    return msgs
+
+
+def perceive(cloud: Cloud, task: TaskSpec | None = None) -> Perception:
+    """Segment, localize and name the objects of one frame."""
+    start = time.perf_counter()
+    support = find_support(cloud)
+    objects, partial = [], []
+    for idx in cluster(support):
+        if len(idx) < MIN_POINTS:
+            continue
+        blob = describe(idx, support, cloud.rgb)
+        why = partial_reason(blob, support, cloud.image_shape)
+        if why:
+            partial.append((blob, why))
+            continue
+        if cloud.grid is not None:
+            place_on_grid(blob, support, cloud.grid)
+        objects.append(blob)
+    if task is not None and task.objects and cloud.grid is None:
+        raise PerceptionError(f"{cloud.source}: task objects need a calibrated scene with a grid")
+    name_objects(objects, task, cloud.grid)
+    objects.sort(key=lambda b: (not b.name.startswith("obj"), len(b.name), b.name))
+    result = Perception(cloud, support, objects, partial)
+    result.ambiguous = _ambiguities(objects)
+    result.time_s = time.perf_counter() - start
+    return result
+
+
+def centroid_pixels(p: Perception, blob: Blob) -> np.ndarray:
+    """(v, u) pixel coordinates of a blob's points (organized frames)."""
+    assert p.cloud.image_shape is not None
+    return np.stack(np.divmod(blob.indices, p.cloud.image_shape[1]), axis=1)
+
+
+def to_problem(p: Perception, task: TaskSpec, source: str = "<perceived>") -> Problem:
+    """The perceived initial state as a planning problem, shapes unknown."""
+    if p.cloud.grid is None:
+        raise PerceptionError(f"{p.cloud.source}: an instance needs a calibrated scene with a grid")
+    if p.ambiguous:
+        raise PerceptionError(f"{p.cloud.source}: ambiguous scene: {p.ambiguous[0]}")
+    off = [b.name for b in p.objects if b.cell == "off_grid"]
+    if off:
+        raise PerceptionError(f"{p.cloud.source}: off the grid: {', '.join(off)}")
+    spec = InstanceSpec(
+        name=task.name,
+        grid={"rows": p.cloud.grid.rows, "cols": p.cloud.grid.cols, "pitch": p.cloud.grid.pitch},
+        objects={
+            b.name: {"shape": UNKNOWN_SHAPE, "at": b.cell, "orientation": b.orientation}
+            for b in p.objects
+        },
+        goal=task.goal,
+        max_steps=task.max_steps,
+    )
+    return problem_from_spec(spec, source)

@@ -1,0 +1,74 @@
+"""Seeded random instances for scene tests, benchmarks and experiments.
+
+Objects stand on distinct cells (no stacks).  An object lying along x keeps
+the cells in front of and behind it free, one lying along y the cells beside
+it, so that neighbours never touch.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from seeplan.world.geometry import Thresholds
+from seeplan.world.grid import Cell, Grid
+from seeplan.world.shapes import CATALOGUE, Orientation, Shape
+from seeplan.world.state import State
+from seeplan.world.task import Goal, Problem
+
+Allowed = Callable[[Shape, Orientation], bool]
+
+
+def everything(shape: Shape, r: Orientation) -> bool:
+    return True
+
+
+def _blocked_by(c: Cell, r: Orientation) -> list[Cell]:
+    if r is Orientation.HORIZ_X:
+        return [Cell(c.x - 1, c.y), Cell(c.x + 1, c.y)]
+    if r is Orientation.HORIZ_Y:
+        return [Cell(c.x, c.y - 1), Cell(c.x, c.y + 1)]
+    return []
+
+
+def random_problem(
+    seed: int,
+    *,
+    grid: Grid | None = None,
+    n_objects: tuple[int, int] = (2, 5),
+    allowed: Allowed = everything,
+) -> Problem:
+    """A random initial state (goal: the first object at the grid's centre)."""
+    rng = np.random.default_rng(seed)
+    grid = grid or Grid()
+    n = int(rng.integers(n_objects[0], n_objects[1] + 1))
+    names = sorted(CATALOGUE)
+    pairs = [(s, r) for s in names for r in Orientation if allowed(CATALOGUE[s], r)]
+    at: dict[str, str] = {}
+    ori: dict[str, Orientation] = {}
+    shapes: dict[str, Shape] = {}
+    used: dict[Cell, Orientation] = {}
+    for i in range(n):
+        for _ in range(100):
+            c = grid.cells[int(rng.integers(len(grid.cells)))]
+            s, r = pairs[int(rng.integers(len(pairs)))]
+            if c in used or any(b in used for b in _blocked_by(c, r)):
+                continue
+            if any(c in _blocked_by(u, ru) for u, ru in used.items()):
+                continue
+            used[c] = r
+            o = f"o{i + 1}"
+            at[o], ori[o], shapes[o] = c.name, r, CATALOGUE[s]
+            break
+    first = sorted(at)[0]
+    centre = Cell(grid.rows // 2, grid.cols // 2).name
+    return Problem(
+        name=f"random{seed}",
+        grid=grid,
+        shapes=shapes,
+        init=State.of(at, ori),
+        goal=Goal(below=((centre, first),)),
+        max_steps=3,
+        thresholds=Thresholds(),
+    )

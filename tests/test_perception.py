@@ -1,0 +1,202 @@
+"""Bottom-up perception on rendered scenes and on a real Kinect frame."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+from typer.testing import CliRunner
+
+from seeplan.cli import app
+from seeplan.perception.associate import TaskSpec
+from seeplan.perception.io import PerceptionError, read_input
+from seeplan.perception.localize import Blob, orientation_from_extents, partial_reason
+from seeplan.perception.perceive import _ambiguities, perceive, to_problem
+from seeplan.scenes.scene import render_to_folder
+from seeplan.world.loader import load_problem, parse_problem
+from seeplan.world.random_instances import random_problem
+from seeplan.world.shapes import Orientation
+
+REAL = Path(__file__).resolve().parents[2] / "shared" / "data" / "pcl"
+KINECT = REAL / "milk_cartoon_all_small_clorox.pcd"
+runner = CliRunner()
+V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
+
+
+def standing_or_long(shape, r):
+    """The principal-extent rule misreads short round objects lying down (a nut
+    on its edge, a tube); top-down recognition refines those."""
+    return r is V or not shape.name.startswith(("nut", "tube"))
+
+
+@pytest.fixture(scope="module")
+def scenes(tmp_path_factory):
+    root = tmp_path_factory.mktemp("scenes")
+    problems = [load_problem(f"instance{i}") for i in (1, 2, 3)]
+    problems += [random_problem(500 + i, allowed=standing_or_long) for i in range(20)]
+    out = []
+    for k, p in enumerate(problems):
+        d = root / p.name
+        render_to_folder(p, d, seed=77 + k)
+        out.append((p, d, json.loads((d / "truth.json").read_text())["objects"]))
+    return out
+
+
+def test_accuracy_on_rendered_scenes(scenes):
+    total = found = cell_ok = ori_ok = false = 0
+    for _, d, truth in scenes:
+        result = perceive(read_input(d))
+        by_cell = {b.cell: b for b in result.objects}
+        assert len(by_cell) == len(result.objects)
+        true_cells = {t["cell"] for t in truth.values()}
+        false += sum(b.cell not in true_cells for b in result.objects)
+        for t in truth.values():
+            total += 1
+            b = by_cell.get(t["cell"])
+            found += b is not None
+            cell_ok += b is not None
+            ori_ok += b is not None and b.orientation.value == t["orientation"]
+        assert not result.ambiguous
+    assert total >= 60
+    assert found == total
+    assert cell_ok >= 0.99 * total
+    assert ori_ok >= 0.98 * total
+    assert false == 0
+
+
+def test_names_follow_the_documented_order(scenes):
+    task = TaskSpec(objects={"obj1": {"near": "loc_0x1"}})
+    p1 = perceive(read_input(scenes[0][1]), task)
+    assert {b.name: b.cell for b in p1.objects} == {"obj1": "loc_0x1", "sco1": "loc_0x0", "sco2": "loc_2x2"}
+    task2 = TaskSpec(objects={"obj1": {"near": "loc_0x0"}})
+    p2 = perceive(read_input(scenes[1][1]), task2)
+    assert {b.name: b.cell for b in p2.objects} == {"obj1": "loc_0x0", "sco1": "loc_4x2", "sco2": "loc_4x0"}
+
+
+def test_as_instance_reproduces_the_initial_state(scenes):
+    truth_problem, d, _ = scenes[2]  # instance3
+    task = TaskSpec(
+        name="instance3",
+        objects={"obj1": {"near": "loc_3x1"}, "obj2": {"near": "loc_2x2"}, "obj3": {"near": "loc_4x0"}},
+        goal=[{"below": ["loc_0x0", o]} for o in ("obj1", "obj2", "obj3")],
+        max_steps=4,
+    )
+    p = to_problem(perceive(read_input(d), task), task)
+    assert p.init == truth_problem.init
+    assert p.unknown_shapes == p.objects and p.max_steps == 4
+
+
+def test_points_are_kept_as_frame_indices(scenes):
+    _, d, truth = scenes[0]
+    cloud = read_input(d)
+    result = perceive(cloud)
+    for b in result.objects:
+        assert b.indices.dtype.kind == "i" and b.indices.max() < 640 * 480
+        assert np.all(np.isfinite(cloud.xyz[b.indices]))
+
+
+def test_real_kinect_frame_three_standing_objects():
+    if not KINECT.is_file():
+        pytest.skip(f"real Kinect data not found at {KINECT}")
+    result = perceive(read_input(KINECT))
+    assert not result.cloud.calibrated
+    assert len(result.objects) == 3
+    assert all(b.orientation is V for b in result.objects)
+    heights = sorted(b.height for b in result.objects)
+    assert 0.19 <= heights[0] and heights[-1] <= 0.28
+    assert all(b.cell is None for b in result.objects)
+    assert result.support.plane.inliers > 50_000
+
+
+def test_support_alone_is_not_a_plane():
+    if not (REAL / "milk_color.pcd").is_file():
+        pytest.skip("real data missing")
+    with pytest.raises(PerceptionError, match="no plane"):
+        perceive(read_input(REAL / "milk_color.pcd"))
+
+
+def test_orientation_rule():
+    ax_x, ax_y = np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    assert orientation_from_extents(0.11, (0.03, 0.03), ax_x) is V  # standing bolt
+    assert orientation_from_extents(0.03, (0.11, 0.03), ax_x) is X
+    assert orientation_from_extents(0.03, (0.11, 0.03), ax_y) is Y
+    assert orientation_from_extents(0.02, (0.05, 0.046), ax_x) is V  # a nut lying on its face
+
+
+def _blob(cell, name="a", notes=()):
+    return Blob(np.arange(3), np.zeros(3), 0.1, np.array([1.0, 0]), (0.03, 0.03), np.zeros(3),
+                cell=cell, name=name, notes=list(notes))
+
+
+def test_two_objects_in_one_cell_are_ambiguous():
+    msgs = _ambiguities([_blob("loc_1x1", "sco1"), _blob("loc_1x1", "sco2"), _blob("loc_0x0", "sco3")])
+    assert len(msgs) == 1 and "loc_1x1" in msgs[0] and "sco1" in msgs[0]
+
+
+def test_border_clusters_are_partial():
+    class S:
+        points = np.zeros((640 * 480, 3))
+
+    blob = _blob("loc_0x0")
+    blob.indices = np.array([0, 1, 641])
+    assert partial_reason(blob, S, (480, 640)) == "touches image border"
+    blob.indices = np.array([100 * 640 + 300])
+    assert partial_reason(blob, S, (480, 640)) is None
+    S.points = np.full((640 * 480, 3), 0.1)
+    assert partial_reason(blob, S, (480, 640)) == "does not stand on the support"
+
+
+def test_perceive_cli_json_image_and_instance(scenes, tmp_path):
+    d = scenes[0][1]
+    task = tmp_path / "task.yaml"
+    task.write_text("name: t1\nobjects: {obj1: {near: loc_0x1}}\ngoal: [{below: [loc_2x1, obj1]}]\nmax_steps: 3\n")
+    r = runner.invoke(app, ["perceive", str(d), "--task", str(task), "--json", "--image", str(tmp_path / "o.png")])
+    assert r.exit_code == 0
+    out = json.loads(r.stdout)
+    assert out["calibrated"] is True and out["plane"]["inliers"] > 10_000
+    assert {o["name"] for o in out["objects"]} == {"obj1", "sco1", "sco2"}
+    o = out["objects"][0]
+    assert set(o) >= {"name", "cell", "orientation", "centroid", "height", "extents", "color", "points"}
+    assert Image.open(tmp_path / "o.png").size == (640, 480)
+    r = runner.invoke(app, ["perceive", str(d), "--task", str(task), "--as-instance"])
+    assert r.exit_code == 0
+    p = parse_problem(r.stdout)
+    assert p.init == load_problem("instance1").init and p.unknown_shapes == p.objects
+
+
+def _copy_scene(src: Path, dst: Path) -> Path:
+    dst.mkdir()
+    for f in ("color.png", "depth.png", "camera.json"):
+        (dst / f).write_bytes((src / f).read_bytes())
+    return dst
+
+
+def test_perceive_bad_inputs(scenes, tmp_path):
+    src = scenes[0][1]
+    cases = []
+    cases.append(tmp_path / "missing")
+    corrupt = _copy_scene(src, tmp_path / "corrupt")
+    (corrupt / "depth.png").write_bytes(b"not a png")
+    cases.append(corrupt)
+    small = _copy_scene(src, tmp_path / "small")
+    Image.fromarray(np.zeros((240, 320), np.uint16)).save(small / "depth.png")
+    cases.append(small)
+    empty = _copy_scene(src, tmp_path / "empty")
+    Image.fromarray(np.zeros((480, 640), np.uint16)).save(empty / "depth.png")
+    cases.append(empty)
+    nan_pcd = tmp_path / "nan.pcd"
+    nan_pcd.write_text("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                       "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\nnan nan nan\nnan nan nan\n")
+    cases.append(nan_pcd)
+    for path in cases:
+        r = runner.invoke(app, ["perceive", str(path)])
+        assert r.exit_code == 2, (path, r.output)
+        assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.output
+
+
+def test_task_object_not_found(scenes, tmp_path):
+    task = tmp_path / "task.yaml"
+    task.write_text("objects: {obj1: {near: loc_4x1}}\n")
+    r = runner.invoke(app, ["perceive", str(scenes[0][1]), "--task", str(task)])
+    assert r.exit_code == 2 and "obj1" in r.stderr and "loc_4x1" in r.stderr
