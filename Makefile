@@ -31,6 +31,7 @@ bench: setup
 	$(PY) benchmarks/bench_planner.py
 	$(PY) benchmarks/bench_render.py
 	$(PY) benchmarks/bench_perception.py
+	$(PY) benchmarks/bench_recognition.py
 	$(PY) benchmarks/bench_strategies.py --latency 0 --latency 0.5
 
 clean:

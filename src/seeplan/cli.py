@@ -9,6 +9,7 @@ from enum import Enum
 from pathlib import Path
 from typing import Annotated, NoReturn
 
+import numpy as np
 import typer
 
 from rich.console import Console
@@ -100,6 +101,43 @@ def _run_with_progress(strategy: str, problem: Problem, oracle: Oracle, options:
         return STRATEGIES[strategy](problem, oracle, replace(options, progress=tick))
 
 
+def _model_db():
+    """The model database; builds it with a progress bar when not cached."""
+    from rich.progress import Progress
+
+    from seeplan.perception import models
+
+    db = models.load(models.cache_path())
+    if db is not None:
+        return db
+    with Progress(console=Console(stderr=True), transient=True) as bar:
+        job = bar.add_task("building the model database (once)", total=1)
+
+        def tick(i: int, n: int, what: str) -> None:
+            bar.update(job, completed=i, total=n, description=f"model database: {what}")
+
+        return models.get(progress=tick)
+
+
+def _scene_oracle(scene: Path, task: Path | None, strategy: str):
+    """A perceived scene's problem and its recognition oracle."""
+    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.perception.io import PerceptionError
+    from seeplan.perception.scene import scene_problem
+
+    try:
+        sp = scene_problem(scene, task)
+    except (PerceptionError, InstanceError) as e:
+        _fail(str(e))
+    source = RecognitionSource(sp.perception, _model_db())
+    problem = sp.problem
+    if strategy == "none" and not sp.has_truth:
+        # NONE's statistics need shapes: recognise them apart, uncounted.
+        judge = RecognitionSource(sp.perception, source.db)
+        problem = replace(problem, shapes={o: judge.recognise(o) for o in problem.objects})
+    return problem, Oracle(source)
+
+
 @app.command()
 def plan(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
@@ -121,18 +159,30 @@ def plan(
     timeout: Annotated[float | None, typer.Option(min=0.0, help="wall-clock limit, seconds")] = None,
     seed: Annotated[int, typer.Option(min=0, help="solver seed")] = 0,
     query_latency: Annotated[
-        float, typer.Option(min=0.0, help="seconds each perception query sleeps")
+        float, typer.Option(min=0.0, help="seconds each ground-truth query sleeps")
     ] = 0.0,
+    task: Annotated[
+        Path | None, typer.Option(help="task file, when INSTANCE is a scene folder")
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
-    """Find the shortest plans for INSTANCE."""
+    """Find the shortest plans for INSTANCE (an instance file, a packaged
+    instance, or a scene folder whose shapes are recognised on demand)."""
     if strategy is not None and checks is not None:
         _fail("give either --strategy or --checks, not both")
     if restart and strategy is not StrategyName.repl:
         _fail("--restart applies to --strategy repl only")
     name = strategy.value if strategy else ("none" if checks is ChecksMode.none else "pre")
-    problem = _load(instance)
-    oracle = Oracle(GroundTruth(problem.shapes, latency=query_latency))
+    if Path(instance).is_dir():
+        problem, oracle = _scene_oracle(Path(instance), task, name)
+    else:
+        if task is not None:
+            _fail("--task applies to a scene folder, not to an instance file")
+        problem = _load(instance)
+        if problem.unknown_shapes:
+            _fail(f"{instance}: shapes unknown for {', '.join(problem.unknown_shapes)}: "
+                  "plan from a scene folder to recognise them")
+        oracle = Oracle(GroundTruth(problem.shapes, latency=query_latency))
     options = Options(
         n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart
     )
@@ -242,6 +292,89 @@ def perceive(
         typer.echo(f"ambiguous: {msg}", err=True)
     typer.echo(f"{len(result.objects)} objects, {len(result.partial)} partial in {result.time_s:.2f} s",
                err=True)
+
+
+@app.command()
+def recognize(
+    scene: Annotated[Path, typer.Argument(help="scene folder")],
+    object_name: Annotated[str | None, typer.Option("--object", help="only this object")] = None,
+    task: Annotated[Path | None, typer.Option(help="task file naming the task objects")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Top-down recognition: the shape of each perceived object (or of one)."""
+    import time
+
+    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.perception.associate import load_task
+    from seeplan.perception.io import PerceptionError, read_input
+    from seeplan.perception.perceive import perceive as run_perception
+
+    start = time.perf_counter()
+    try:
+        task_path = task or (scene / "task.yaml" if (scene / "task.yaml").is_file() else None)
+        spec = load_task(task_path) if task_path else None
+        result = run_perception(read_input(scene), spec)
+    except (PerceptionError, InstanceError) as e:
+        _fail(str(e))
+    names = [b.name for b in result.objects]
+    if object_name is not None and object_name not in names:
+        _fail(f"{scene}: no perceived object {object_name!r} (perceived: {', '.join(names) or 'none'})")
+    source = RecognitionSource(result, _model_db())
+    rows = []
+    for b in result.objects:
+        if object_name is not None and b.name != object_name:
+            continue
+        source.recognise(b.name)
+        rec = source.results[b.name]
+        rows.append({"name": b.name, **({"cell": b.cell} if b.cell else {}), **rec.to_json()})
+        if not as_json:
+            ru = f", runner-up {rec.runner_up[0]} {rec.runner_up[1]:.2f}" if rec.runner_up else ""
+            ori = f" {rec.orientation.value}" if rec.orientation else ""
+            note = f"  ({rec.note})" if rec.note else ""
+            typer.echo(f"{b.name} {b.cell or ''}: {rec.shape}{ori} {rec.confidence:.2f}{ru}  "
+                       f"{rec.time_s:.2f} s{note}")
+    total = time.perf_counter() - start
+    if as_json:
+        typer.echo(json.dumps({"objects": rows, "time_s": round(total, 4)}, indent=2))
+    else:
+        typer.echo(f"{len(rows)} objects recognised in {total:.2f} s", err=True)
+
+
+models_app = typer.Typer(help="The recognition model database.", no_args_is_help=True)
+app.add_typer(models_app, name="models")
+
+
+@models_app.command("build")
+def models_build(
+    force: Annotated[bool, typer.Option(help="rebuild even when the cache is valid")] = False,
+) -> None:
+    """Build (or rebuild) the cached model database."""
+    from seeplan.perception import models
+
+    if force:
+        models.cache_path().unlink(missing_ok=True)
+    db = _model_db()
+    typer.echo(f"{len(db.views)} reference views of {len(db.shapes())} shapes: {db.path or '(not cached)'}")
+
+
+@models_app.command("info")
+def models_info() -> None:
+    """Where the database is cached, its key, and what it holds."""
+    from seeplan.perception import models
+
+    path = models.cache_path()
+    db = models.load(path)
+    typer.echo(f"cache: {path}")
+    typer.echo(f"key:   {models.cache_key()}")
+    if db is None:
+        typer.echo("state: not built (run `seeplan models build`)")
+        return
+    typer.echo(f"state: {len(db.views)} reference views, {path.stat().st_size / 1e6:.1f} MB")
+    for shape in db.shapes():
+        views = [v for v in db.views if v.shape == shape]
+        ext = np.mean([v.described.extents for v in views], axis=0) * 1000
+        typer.echo(f"  {shape:26s} {len(views):2d} views, sensed extents "
+                   f"{ext[0]:.0f} x {ext[1]:.0f} x {ext[2]:.0f} mm")
 
 
 @app.command("instances")

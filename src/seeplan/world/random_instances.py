@@ -38,11 +38,13 @@ def random_problem(
     grid: Grid | None = None,
     n_objects: tuple[int, int] = (2, 5),
     allowed: Allowed = everything,
+    objects: list[tuple[str, Orientation]] | None = None,
 ) -> Problem:
-    """A random initial state (goal: the first object at the grid's centre)."""
+    """A random initial state (goal: the first object at the grid's centre).
+    ``objects`` fixes the shapes and orientations, else they are drawn."""
     rng = np.random.default_rng(seed)
     grid = grid or Grid()
-    n = int(rng.integers(n_objects[0], n_objects[1] + 1))
+    n = len(objects) if objects else int(rng.integers(n_objects[0], n_objects[1] + 1))
     names = sorted(CATALOGUE)
     pairs = [(s, r) for s in names for r in Orientation if allowed(CATALOGUE[s], r)]
     at: dict[str, str] = {}
@@ -52,7 +54,7 @@ def random_problem(
     for i in range(n):
         for _ in range(100):
             c = grid.cells[int(rng.integers(len(grid.cells)))]
-            s, r = pairs[int(rng.integers(len(pairs)))]
+            s, r = objects[i] if objects else pairs[int(rng.integers(len(pairs)))]
             if c in used or any(b in used for b in _blocked_by(c, r)):
                 continue
             if any(c in _blocked_by(u, ru) for u, ru in used.items()):
@@ -61,7 +63,7 @@ def random_problem(
             o = f"o{i + 1}"
             at[o], ori[o], shapes[o] = c.name, r, CATALOGUE[s]
             break
-    first = sorted(at)[0]
+    first = sorted(at)[0]  # (an object that found no free cell in 100 draws is left out)
     centre = Cell(grid.rows // 2, grid.cols // 2).name
     return Problem(
         name=f"random{seed}",
@@ -72,3 +74,14 @@ def random_problem(
         max_steps=3,
         thresholds=Thresholds(),
     )
+
+
+def covering_problems(n_scenes: int, per_scene: int = 4, seed: int = 0) -> list[Problem]:
+    """Random scenes that together show every shape in every orientation
+    (round-robin over the pairs, each scene's objects on free cells)."""
+    pairs = [(s, r) for s in sorted(CATALOGUE) for r in Orientation]
+    out = []
+    for k in range(n_scenes):
+        objs = [pairs[(k * per_scene + j) % len(pairs)] for j in range(per_scene)]
+        out.append(random_problem(seed + k, objects=objs))
+    return out

@@ -1,0 +1,189 @@
+"""The model database: reference views of every catalogue shape as the sensor
+sees them, with their descriptors, built deterministically and cached.
+
+Each shape is rendered alone, with the scene camera and Kinect noise model,
+in every orientation at four places on the grid (12 views), and segmented by
+the bottom-up pipeline; the view's cluster is described (global extents and
+colour, FPFH).  The cache lives in ``$SEEPLAN_CACHE_DIR`` or the user's cache
+folder (``$XDG_CACHE_HOME/seeplan``, default ``~/.cache/seeplan``); its key
+covers the catalogue, the parameters and the package version.  A missing,
+stale or corrupt cache file is rebuilt, never an error.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+import zipfile
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from seeplan import __version__
+from seeplan.perception import descriptors as D
+from seeplan.world.grid import Grid
+from seeplan.world.shapes import CATALOGUE, Orientation
+from seeplan.world.state import State
+from seeplan.world.task import Goal, Problem
+
+VIEW_CELLS = ("loc_0x2", "loc_1x0", "loc_3x1", "loc_4x2")
+BUILD_SEED = 1_000_000  # noise seeds of reference views; scenes use other seeds
+
+
+@dataclass
+class View:
+    shape: str
+    orientation: Orientation
+    axis: np.ndarray  # the object's long axis in the support frame
+    described: D.Described
+
+
+@dataclass
+class ModelDatabase:
+    views: list[View]
+    key: str
+    path: Path | None = None
+
+    def shapes(self) -> list[str]:
+        return sorted({v.shape for v in self.views})
+
+    def global_matrix(self) -> np.ndarray:
+        return np.stack([v.described.global_vector for v in self.views])
+
+
+def params() -> dict:
+    return {
+        "voxel": D.VOXEL,
+        "normal_radius": D.NORMAL_RADIUS,
+        "fpfh_radius": D.FPFH_RADIUS,
+        "v_bins": D.V_BINS,
+        "cells": VIEW_CELLS,
+        "seed": BUILD_SEED,
+        "format": 1,
+    }
+
+
+def cache_key() -> str:
+    cat = {n: asdict(s) for n, s in sorted(CATALOGUE.items())}
+    blob = json.dumps({"catalogue": cat, "params": params(), "version": __version__}, sort_keys=True,
+                      default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def cache_dir() -> Path:
+    if os.environ.get("SEEPLAN_CACHE_DIR"):
+        return Path(os.environ["SEEPLAN_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "seeplan"
+
+
+def cache_path() -> Path:
+    return cache_dir() / f"models-{cache_key()}.npz"
+
+
+def _render_view(shape_name: str, r: Orientation, cell: str, seed: int) -> View | None:
+    from seeplan.perception.io import Cloud
+    from seeplan.perception.perceive import perceive
+    from seeplan.scenes.scene import render_state
+
+    grid = Grid()
+    p = Problem("view", grid, {"m": CATALOGUE[shape_name]}, State.of({"m": cell}, {"m": r}), Goal(), 0)
+    frame, cam, placements = render_state(p, seed=seed)
+    k = cam.intrinsics
+    rays = k.pixel_rays()
+    z = frame.depth_mm / 1000.0
+    xyz = (rays * np.where(z > 0, z, np.nan)[..., None]).reshape(-1, 3)
+    cloud = Cloud(xyz, frame.color.reshape(-1, 3) / 255.0, (k.height, k.width), cam, grid, "view")
+    result = perceive(cloud)
+    if len(result.objects) != 1:
+        return None
+    blob = result.objects[0]
+    pts = result.support.points[blob.indices]
+    viewpoint = result.support.frame_from_camera[:3, 3]
+    described = D.describe_points(pts, cloud.rgb[blob.indices], viewpoint)
+    if described is None:
+        return None
+    axis = placements[0].pose[:3, 2].copy()
+    return View(shape_name, r, axis, described)
+
+
+def build(progress: Callable[[int, int, str], None] | None = None) -> ModelDatabase:
+    """Render and describe every reference view (deterministic)."""
+    jobs = [(s, r, c) for s in sorted(CATALOGUE) for r in Orientation for c in VIEW_CELLS]
+    views = []
+    for i, (s, r, c) in enumerate(jobs):
+        if progress:
+            progress(i, len(jobs), f"{s} {r.value} {c}")
+        v = _render_view(s, r, c, BUILD_SEED + i)
+        if v is not None:
+            views.append(v)
+    if progress:
+        progress(len(jobs), len(jobs), "done")
+    return ModelDatabase(views, cache_key())
+
+
+def save(db: ModelDatabase, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays: dict[str, np.ndarray] = {
+        "key": np.array(db.key),
+        "shape": np.array([v.shape for v in db.views]),
+        "orientation": np.array([v.orientation.value for v in db.views]),
+        "axis": np.stack([v.axis for v in db.views]),
+        "extents": np.stack([v.described.extents for v in db.views]),
+        "color": np.stack([v.described.color for v in db.views]),
+        "npoints": np.array([len(v.described.points) for v in db.views]),
+        "points": np.concatenate([v.described.points for v in db.views]),
+        "fpfh": np.concatenate([v.described.fpfh for v in db.views]),
+    }
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
+    os.close(fd)
+    with open(tmp, "wb") as f:
+        np.savez_compressed(f, **arrays)
+    os.replace(tmp, path)  # atomic: a reader never sees half a file
+
+
+def load(path: Path) -> ModelDatabase | None:
+    """The cached database, or None if missing, stale or corrupt."""
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            if str(npz["key"]) != cache_key():
+                return None
+            z = {k: npz[k] for k in npz.files}  # decompress each array once
+        offsets = np.concatenate([[0], np.cumsum(z["npoints"])])
+        views = [
+            View(
+                str(z["shape"][i]),
+                Orientation(str(z["orientation"][i])),
+                z["axis"][i],
+                D.Described(
+                    z["points"][offsets[i] : offsets[i + 1]],
+                    z["fpfh"][offsets[i] : offsets[i + 1]],
+                    z["extents"][i],
+                    z["color"][i],
+                ),
+            )
+            for i in range(len(z["shape"]))
+        ]
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return None
+    if not views:
+        return None
+    return ModelDatabase(views, cache_key(), path)
+
+
+def get(progress: Callable[[int, int, str], None] | None = None, rebuild: bool = False) -> ModelDatabase:
+    """The database from the cache, building (and caching) it when needed."""
+    path = cache_path()
+    db = None if rebuild else load(path)
+    if db is None:
+        db = build(progress)
+        try:
+            save(db, path)
+            db.path = path
+        except OSError:
+            db.path = None  # an unwritable cache folder: keep the database in memory
+    return db

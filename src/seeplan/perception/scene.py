@@ -1,0 +1,61 @@
+"""A perceived scene as a planning problem: bottom-up perception of a scene
+folder with its task file gives the initial state, shapes unknown.
+
+When the folder holds ``truth.json`` (rendered scenes do), the true shapes
+are attached by cell for evaluation only (NONE's statistics, validation);
+strategies never read them.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from seeplan.perception.associate import TaskSpec, load_task
+from seeplan.perception.io import PerceptionError, read_scene_folder
+from seeplan.perception.perceive import Perception, perceive, to_problem
+from seeplan.world.shapes import CATALOGUE, Shape
+from seeplan.world.task import Problem
+
+
+@dataclass
+class ScenePlanning:
+    problem: Problem  # shapes: the truth when known (evaluation only), else empty
+    perception: Perception
+    task: TaskSpec
+    has_truth: bool
+
+
+def default_task_path(scene: Path) -> Path:
+    return scene / "task.yaml"
+
+
+def truth_shapes(scene: Path, perception: Perception) -> dict[str, Shape] | None:
+    """True shapes by perceived name, matched by cell, from truth.json."""
+    path = scene / "truth.json"
+    if not path.is_file():
+        return None
+    try:
+        objects = json.loads(path.read_text(encoding="utf-8"))["objects"]
+        by_cell = {t["cell"]: CATALOGUE[t["shape"]] for t in objects.values()}
+    except (ValueError, KeyError, TypeError):
+        return None
+    shapes = {b.name: by_cell[b.cell] for b in perception.objects if b.cell in by_cell}
+    return shapes if len(shapes) == len(perception.objects) else None
+
+
+def scene_problem(scene: Path, task_path: Path | None = None) -> ScenePlanning:
+    """Perceive a scene folder and turn it into a planning problem."""
+    if not scene.is_dir():
+        raise PerceptionError(f"{scene}: not a scene folder")
+    task_path = task_path or default_task_path(scene)
+    if not task_path.is_file():
+        raise PerceptionError(f"{task_path}: missing task file (give --task)")
+    task = load_task(task_path)
+    perception = perceive(read_scene_folder(scene), task)
+    problem = to_problem(perception, task, str(scene))
+    truth = truth_shapes(scene, perception)
+    if truth is not None:
+        problem = replace(problem, shapes=truth)
+    return ScenePlanning(problem, perception, task, truth is not None)
