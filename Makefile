@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system-deps test demo bench clean
+.PHONY: setup system-deps models test demo bench clean
 
 setup: system-deps $(STAMP)
 
@@ -24,8 +24,12 @@ $(STAMP): pyproject.toml
 test: setup
 	$(PY) -m pytest
 
-demo: setup
-	$(VENV)/bin/seeplan plan instance1
+# the recognition model database is part of the set-up (cached; fast when built)
+models: setup
+	@$(VENV)/bin/seeplan models build
+
+demo: models
+	$(VENV)/bin/seeplan demo
 
 bench: setup
 	$(PY) benchmarks/bench_planner.py

@@ -200,3 +200,10 @@ def test_task_object_not_found(scenes, tmp_path):
     task.write_text("objects: {obj1: {near: loc_4x1}}\n")
     r = runner.invoke(app, ["perceive", str(scenes[0][1]), "--task", str(task)])
     assert r.exit_code == 2 and "obj1" in r.stderr and "loc_4x1" in r.stderr
+
+
+def test_perception_is_deterministic(scenes):
+    cloud = read_input(scenes[2][1])
+    a, b = perceive(cloud).to_json(), perceive(cloud).to_json()
+    a.pop("time_s"), b.pop("time_s")
+    assert a == b

@@ -46,8 +46,13 @@ class TaskSpec(BaseModel):
 
 
 def load_task(path: Path) -> TaskSpec:
+    """A task file, or the shipped task of a packaged instance by name."""
+    from seeplan.world.tasks import packaged_task
+
+    shipped = None if path.exists() else packaged_task(str(path))
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        text = shipped if shipped is not None else path.read_text(encoding="utf-8")
+        data = yaml.safe_load(text)
     except OSError as e:
         raise InstanceError(str(path), "", f"cannot read: {e.strerror}") from None
     except yaml.YAMLError:

@@ -63,7 +63,7 @@ def params() -> dict:
         "v_bins": D.V_BINS,
         "cells": VIEW_CELLS,
         "seed": BUILD_SEED,
-        "format": 1,
+        "format": 2,
     }
 
 

@@ -50,7 +50,9 @@ def scene_problem(scene: Path, task_path: Path | None = None) -> ScenePlanning:
     if not scene.is_dir():
         raise PerceptionError(f"{scene}: not a scene folder")
     task_path = task_path or default_task_path(scene)
-    if not task_path.is_file():
+    from seeplan.world.tasks import packaged_task
+
+    if not task_path.is_file() and packaged_task(str(task_path)) is None:
         raise PerceptionError(f"{task_path}: missing task file (give --task)")
     task = load_task(task_path)
     perception = perceive(read_scene_folder(scene), task)

@@ -54,25 +54,33 @@ def _seed() -> None:
     o3d.utility.random.seed(0)
 
 
-def _ransac(pts: np.ndarray, threshold: float, iterations: int = 300) -> tuple[np.ndarray, float, np.ndarray]:
-    """Open3D's RANSAC plane, then a least-squares refit on its inliers (twice),
-    which makes the result independent of RANSAC's thread scheduling."""
-    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
-    _seed()
-    (a, b, c, d), idx = pcd.segment_plane(threshold, 3, iterations)
-    n = np.array([a, b, c])
-    s = np.linalg.norm(n)
-    n, d = n / s, d / s
-    for _ in range(2):
-        idx = np.flatnonzero(np.abs(pts @ n + d) < threshold)
+def _refit(pts: np.ndarray, n: np.ndarray, d: float, threshold: float) -> tuple[np.ndarray, float, np.ndarray]:
+    """Least-squares refits on the inliers until the inlier set is stable: the
+    fixed point does not depend on where it started, so the result is
+    deterministic whatever RANSAC's thread scheduling did."""
+    idx = np.flatnonzero(np.abs(pts @ n + d) < threshold)
+    for _ in range(20):
         if len(idx) < 3:
             break
         centre = pts[idx].mean(axis=0)
         normal = np.linalg.svd(pts[idx] - centre, full_matrices=False)[2][2]
-        n, d = (normal if normal @ n > 0 else -normal), 0.0
+        n = normal if normal @ n > 0 else -normal
         d = -float(n @ centre)
-    idx = np.flatnonzero(np.abs(pts @ n + d) < threshold)
+        new = np.flatnonzero(np.abs(pts @ n + d) < threshold)
+        if np.array_equal(new, idx):
+            break
+        idx = new
     return n, d, idx
+
+
+def _ransac(pts: np.ndarray, threshold: float, iterations: int = 300) -> tuple[np.ndarray, float, np.ndarray]:
+    """Open3D's RANSAC plane, then least-squares refits to a stable inlier set."""
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+    _seed()
+    (a, b, c, d), _ = pcd.segment_plane(threshold, 3, iterations)
+    n = np.array([a, b, c])
+    s = np.linalg.norm(n)
+    return _refit(pts, n / s, d / s, threshold)
 
 
 def _transform(T: np.ndarray, pts: np.ndarray) -> np.ndarray:
@@ -94,9 +102,8 @@ def calibrated_support(cloud: Cloud) -> Support:
     near_table = valid & in_xy & (np.abs(pts[:, 2]) < 0.02)
     if near_table.sum() < 100:
         raise PerceptionError(f"{cloud.source}: no table plane found near the calibrated table frame")
-    n, d, idx = _ransac(pts[near_table], PLANE_THRESHOLD)
-    if n[2] < 0:
-        n, d = -n, -d
+    # the calibration says the table is z = 0: refit from there (deterministic)
+    n, d, idx = _refit(pts[near_table], np.array([0.0, 0.0, 1.0]), 0.0, PLANE_THRESHOLD)
     if n[2] < 0.95 or len(idx) < 0.3 * near_table.sum():
         raise PerceptionError(f"{cloud.source}: no table plane found near the calibrated table frame")
     plane = Plane(n, float(d), int(len(idx)))

@@ -1,9 +1,10 @@
 """Render a world state (an instance's initial state, or the state after a
-plan) into a scene folder."""
+plan) into a scene folder, with the matching task file ``task.yaml``."""
 
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from seeplan.scenes.camera import Camera
@@ -12,6 +13,7 @@ from seeplan.scenes.placement import place
 from seeplan.scenes.render import Frame, render
 from seeplan.scenes.sensor import SensorModel
 from seeplan.world.loader import problem_to_dict
+from seeplan.world.tasks import task_yaml
 from seeplan.world.state import State
 from seeplan.world.task import Problem
 
@@ -54,4 +56,6 @@ def render_to_folder(
         }
     meta = {"seed": seed, "ideal": ideal, "state": label}
     write_scene(out, frame, camera, problem.grid, instance, placements, meta)
+    shown = problem if state is None else replace(problem, init=state)
+    (out / "task.yaml").write_text(task_yaml(shown))
     return elapsed

@@ -1,0 +1,1 @@
+"""End to end: a camera frame in, a feasible plan and pictures of it out."""

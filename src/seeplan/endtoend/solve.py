@@ -1,0 +1,109 @@
+"""The system the paper describes: bottom-up perception gives the initial
+state, the strategy plans, asking for recognition only when it must."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from seeplan.feasibility.oracle import Oracle
+from seeplan.feasibility.recognition import RecognitionSource
+from seeplan.perception.io import PerceptionError
+from seeplan.perception.models import ModelDatabase
+from seeplan.perception.recognize import Recognition
+from seeplan.perception.scene import ScenePlanning, scene_problem
+from seeplan.strategies import STRATEGIES, Options, StrategyResult
+from seeplan.world.loader import InstanceError
+from seeplan.world.shapes import Shape
+
+
+class StageError(RuntimeError):
+    """A failure in one stage of the chain; ``str()`` names the stage and the cause."""
+
+    def __init__(self, stage: str, cause: str) -> None:
+        super().__init__(f"{stage}: {cause}")
+        self.stage = stage
+
+
+@dataclass
+class Query:
+    object: str
+    recognition: Recognition
+
+    def to_json(self) -> dict:
+        r = self.recognition
+        return {"object": self.object, "shape": r.shape, "confidence": round(r.confidence, 3),
+                "time_s": round(r.time_s, 4)}
+
+
+@dataclass
+class Solved:
+    scene: Path
+    planning: ScenePlanning
+    result: StrategyResult
+    queries: list[Query] = field(default_factory=list)
+    db: ModelDatabase | None = None
+    time_s: float = 0.0
+
+    def recognised(self) -> dict[str, Shape]:
+        from seeplan.world.shapes import CATALOGUE
+
+        return {q.object: CATALOGUE[q.recognition.shape] for q in self.queries}
+
+    def to_json(self) -> dict:
+        r = self.result
+        return {
+            "scene": str(self.scene),
+            "perception": self.planning.perception.to_json(),
+            "queries": [q.to_json() for q in self.queries],
+            "instance": self.planning.problem.name,
+            "strategy": r.strategy,
+            "status": r.status.value,
+            "plans": [p.to_dict() for p in r.plans],
+            "stats": r.stats_dict(),
+        }
+
+
+def solve(
+    scene: Path,
+    task: Path | None,
+    strategy: str,
+    options: Options,
+    db_loader: Callable[[], ModelDatabase],
+    on_query: Callable[[Query], None] | None = None,
+    on_perceived: Callable[[ScenePlanning], None] | None = None,
+) -> Solved:
+    """Perceive ``scene``, then plan with ``strategy`` and the recognition oracle."""
+    start = time.perf_counter()
+    try:
+        sp = scene_problem(scene, task)
+    except InstanceError as e:
+        raise StageError("task", str(e)) from None
+    except PerceptionError as e:
+        raise StageError("perception", str(e)) from None
+    if on_perceived is not None:
+        on_perceived(sp)
+    try:
+        db = db_loader()
+    except (OSError, ValueError) as e:
+        raise StageError("recognition", f"model database: {e}") from None
+    queries: list[Query] = []
+
+    def log(obj: str, rec: Recognition) -> None:
+        q = Query(obj, rec)
+        queries.append(q)
+        if on_query is not None:
+            on_query(q)
+
+    oracle = Oracle(RecognitionSource(sp.perception, db, on_result=log))
+    problem = sp.problem
+    if strategy == "none" and not sp.has_truth:
+        judge = RecognitionSource(sp.perception, db)  # NONE's statistics only, uncounted
+        problem = replace(problem, shapes={o: judge.recognise(o) for o in problem.objects})
+    try:
+        result = STRATEGIES[strategy](problem, oracle, options)
+    except RuntimeError as e:
+        raise StageError("planning", str(e)) from None
+    return Solved(scene, sp, result, queries, db, time.perf_counter() - start)

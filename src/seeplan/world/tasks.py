@@ -1,0 +1,41 @@
+"""Task files: the task-relevant objects with where the task says they are,
+the goal and the bound on the plan length; derived from an instance, and
+shipped for the paper's three instances."""
+
+from __future__ import annotations
+
+from importlib import resources
+
+import yaml
+
+from seeplan.world.loader import problem_to_dict
+from seeplan.world.task import Problem
+
+
+def task_objects(p: Problem) -> list[str]:
+    """The task's objects: those named obj…, and any object the goal names."""
+    named = {o for o in p.objects if o.startswith("obj")}
+    named |= {o for _, o in p.goal.below} | {o for o, _ in p.goal.at} | {o for o, _ in p.goal.orientation}
+    named |= {loc for loc, _ in p.goal.below if loc in p.init.is_at}
+    named |= {loc for _, loc in p.goal.at if loc in p.init.is_at}
+    return sorted(named)
+
+
+def task_dict(p: Problem) -> dict:
+    d = problem_to_dict(p)
+    return {
+        "name": p.name,
+        "objects": {o: {"near": p.init.table_cell(o)} for o in task_objects(p)},
+        "goal": d["goal"],
+        "max_steps": p.max_steps,
+    }
+
+
+def task_yaml(p: Problem) -> str:
+    return yaml.safe_dump(task_dict(p), sort_keys=False, default_flow_style=None)
+
+
+def packaged_task(name: str) -> str | None:
+    """The shipped task file of a packaged instance, if any."""
+    res = resources.files("seeplan.world").joinpath("task_files", f"{name}.yaml")
+    return res.read_text(encoding="utf-8") if res.is_file() else None

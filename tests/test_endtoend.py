@@ -1,0 +1,116 @@
+"""End to end: from a rendered camera frame to a feasible plan and its pictures."""
+
+import json
+
+import pytest
+import yaml
+from PIL import Image
+from typer.testing import CliRunner
+
+from seeplan.cli import app
+from seeplan.endtoend.solve import StageError, solve
+from seeplan.perception import models
+from seeplan.planning.planner import plan_problem
+from seeplan.planning.validate import validate_plan
+from seeplan.scenes.scene import render_to_folder
+from seeplan.strategies import STRATEGIES, Options
+from seeplan.world.loader import load_problem
+from seeplan.world.tasks import packaged_task
+
+runner = CliRunner()
+NAMES = ("instance1", "instance2", "instance3")
+
+
+@pytest.fixture(scope="module")
+def scenes(tmp_path_factory):
+    out = {}
+    for k, name in enumerate(NAMES):
+        d = tmp_path_factory.mktemp(name)
+        render_to_folder(load_problem(name), d, seed=200 + k)
+        out[name] = d
+    return out
+
+
+@pytest.fixture(scope="module")
+def db():
+    return models.get()
+
+
+def test_render_writes_the_matching_task_file(scenes):
+    for name, d in scenes.items():
+        assert yaml.safe_load((d / "task.yaml").read_text()) == yaml.safe_load(packaged_task(name))
+
+
+@pytest.mark.parametrize("strategy", [s for s in STRATEGIES if s != "none"])
+@pytest.mark.parametrize("name", NAMES)
+def test_plans_from_frames_match_the_planning_core(scenes, db, name, strategy):
+    core = plan_problem(load_problem(name), checks=True)
+    solved = solve(scenes[name], None, strategy, Options(timeout=300), lambda: db)
+    r = solved.result
+    assert r.status.value == "solved"
+    plan = r.plans[0].plan
+    assert len(plan) == len(core.plans[0])
+    assert solved.planning.has_truth
+    assert validate_plan(solved.planning.problem, plan, checks=True)  # the true shapes
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_queries_pre_all_int_and_repl_fewer(scenes, db, name):
+    q = {s: solve(scenes[name], None, s, Options(), lambda: db).result.perception_queries
+         for s in ("pre", "int", "repl")}
+    n = len(load_problem(name).objects)
+    assert q["pre"] == n and q["int"] <= n and q["repl"] <= n
+
+
+def test_missing_task_object_is_named(scenes, tmp_path):
+    task = tmp_path / "task.yaml"
+    task.write_text("name: x\nobjects: {obj9: {near: loc_4x1}}\ngoal: [{at: [obj9, loc_0x0]}]\nmax_steps: 2\n")
+    r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--task", str(task)])
+    assert r.exit_code == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "perception" in lines[0] and "obj9" in lines[0] and "loc_4x1" in lines[0]
+    with pytest.raises(StageError):
+        solve(scenes["instance1"], task, "int", Options(), models.get)
+
+
+def test_bad_task_file_names_the_stage(scenes, tmp_path):
+    task = tmp_path / "task.yaml"
+    task.write_text("objects: [1, 2]\n")
+    r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--task", str(task)])
+    assert r.exit_code == 2 and r.stderr.startswith("seeplan: task:")
+    r = runner.invoke(app, ["solve", str(tmp_path / "nowhere")])
+    assert r.exit_code == 2 and "perception" in r.stderr
+
+
+def test_solve_json_and_pictures(scenes, tmp_path):
+    out = tmp_path / "out"
+    r = runner.invoke(app, ["solve", str(scenes["instance3"]), "--json", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    j = json.loads(r.stdout)
+    assert j["strategy"] == "int" and j["status"] == "solved"
+    assert {o["name"] for o in j["perception"]["objects"]} == {"obj1", "obj2", "obj3", "sco1"}
+    assert j["plans"][0]["length"] == 4 and j["plans"][0]["feasible"] is True
+    assert all(set(q) == {"object", "shape", "confidence", "time_s"} for q in j["queries"])
+    assert len(j["queries"]) == j["stats"]["perception_queries"]
+    assert json.loads((out / "plan.json").read_text())["plans"] == j["plans"]
+    for f in ("perception.png", "storyboard.png", "final.png"):
+        assert Image.open(out / f).size[0] >= 640
+    assert Image.open(out / "storyboard.png").size[0] > Image.open(out / "storyboard.png").size[1] * 2
+
+
+def test_solve_text_output_and_no_plan_exit(scenes, tmp_path):
+    r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--strategy", "repl"])
+    assert r.exit_code == 0
+    assert "perception: 3 objects" in r.stdout and "query sco1: bolt_m20_100" in r.stdout
+    assert "0: move(sco1," in r.stdout and "perception queries" in r.stdout
+    task = tmp_path / "short.yaml"
+    task.write_text(packaged_task("instance1").replace("max_steps: 3", "max_steps: 1"))
+    r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--task", str(task)])
+    assert r.exit_code == 1 and "no_plan" in r.stdout
+
+
+def test_demo_command(tmp_path):
+    r = runner.invoke(app, ["demo", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert "1: move(obj1,loc_2x1," in r.stdout
+    assert (tmp_path / "storyboard.png").is_file() and (tmp_path / "scene" / "color.png").is_file()
