@@ -35,6 +35,7 @@ VIEWS_PER_SHAPE = 2
 COVER_TOL = 0.004
 GOOD_FIT = 0.6  # local score above which the registration's orientation is trusted
 W_GLOBAL = 0.5
+RANSAC_ITERATIONS = 400
 
 o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
 
@@ -76,22 +77,51 @@ def global_distances(db: ModelDatabase, q: np.ndarray) -> np.ndarray:
     return (de**2).sum(axis=1) + ds**2 + dv**2 + dh**2
 
 
+def _kabsch(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Rigid transforms (…×4×4) taking point sets a onto b (…×k×3), least squares."""
+    ca, cb = a.mean(axis=-2, keepdims=True), b.mean(axis=-2, keepdims=True)
+    u, _, vt = np.linalg.svd(np.swapaxes(a - ca, -1, -2) @ (b - cb))
+    d = np.sign(np.linalg.det(np.swapaxes(vt, -1, -2) @ np.swapaxes(u, -1, -2)))
+    fix = np.broadcast_to(np.eye(3), d.shape + (3, 3)).copy()
+    fix[..., 2, 2] = d
+    R = np.swapaxes(vt, -1, -2) @ fix @ np.swapaxes(u, -1, -2)
+    T = np.broadcast_to(np.eye(4), d.shape + (4, 4)).copy()
+    T[..., :3, :3] = R
+    T[..., :3, 3] = cb[..., 0, :] - (R @ ca[..., 0, :, None])[..., 0]
+    return T
+
+
+def _ransac(view: D.Described, query: D.Described, rng: np.random.Generator) -> np.ndarray:
+    """RANSAC over mutual-nearest FPFH correspondences, seeded and vectorised.
+    (Open3D's feature RANSAC is multi-threaded and not reproducible, so the
+    hypotheses are drawn here with NumPy; Open3D computes the FPFH features
+    and refines with ICP.)"""
+    _, fwd = cKDTree(query.fpfh).query(view.fpfh)
+    _, back = cKDTree(view.fpfh).query(query.fpfh)
+    src = np.flatnonzero(back[fwd] == np.arange(len(fwd)))
+    if len(src) < 3:
+        src = np.arange(len(fwd))
+    a, b = view.points[src], query.points[fwd[src]]
+    picks = np.stack([rng.choice(len(src), 3, replace=False) for _ in range(RANSAC_ITERATIONS)])
+    pa, pb = a[picks], b[picks]  # (K, 3, 3)
+    da = np.linalg.norm(pa - np.roll(pa, 1, axis=1), axis=2)
+    db = np.linalg.norm(pb - np.roll(pb, 1, axis=1), axis=2)
+    # edge lengths must agree (as Open3D's edge-length checker) and not be degenerate
+    ok = np.all(np.minimum(da, db) >= 0.9 * np.maximum(da, db), axis=1) & (da.min(axis=1) >= 2 * D.VOXEL)
+    if not ok.any():
+        return np.eye(4)
+    T = _kabsch(pa[ok], pb[ok])  # (K', 4, 4)
+    moved = np.einsum("kij,mj->kmi", T[:, :3, :3], a) + T[:, None, :3, 3]
+    counts = (np.linalg.norm(moved - b[None], axis=2) < 1.5 * D.VOXEL).sum(axis=1)
+    return T[int(np.argmax(counts))]
+
+
 def _register(view: D.Described, query: D.Described, seed: int) -> tuple[np.ndarray, float]:
     """Pose the reference view onto the query; (transform, mutual coverage)."""
     reg = o3d.pipelines.registration
+    initial = _ransac(view, query, np.random.default_rng(seed))
     src, tgt = D.to_cloud(view.points), D.to_cloud(query.points)
-    fs, ft = reg.Feature(), reg.Feature()
-    fs.data, ft.data = view.fpfh.T.astype(np.float64), query.fpfh.T.astype(np.float64)
-    o3d.utility.random.seed(seed)
-    dist = 1.5 * D.VOXEL
-    ransac = reg.registration_ransac_based_on_feature_matching(
-        src, tgt, fs, ft, True, dist,
-        reg.TransformationEstimationPointToPoint(False), 3,
-        [reg.CorrespondenceCheckerBasedOnEdgeLength(0.9), reg.CorrespondenceCheckerBasedOnDistance(dist)],
-        reg.RANSACConvergenceCriteria(4000, 0.999),
-    )
-    icp = reg.registration_icp(src, tgt, COVER_TOL, ransac.transformation,
-                               reg.TransformationEstimationPointToPoint())
+    icp = reg.registration_icp(src, tgt, COVER_TOL, initial, reg.TransformationEstimationPointToPoint())
     T = icp.transformation
     posed = view.points @ T[:3, :3].T + T[:3, 3]
     d_q, _ = cKDTree(posed).query(query.points)

@@ -1,0 +1,1 @@
+"""Experiments: the paper's Table 1 and timing figures, resumable, local or on Dask."""

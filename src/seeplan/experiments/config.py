@@ -1,0 +1,92 @@
+"""What an experiment runs: its settings and its runs."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+from seeplan.strategies import STRATEGIES
+
+PERCEPTION_MODES = ("scene", "oracle")
+
+
+class SettingsError(ValueError):
+    """Bad experiment arguments (one line)."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    instances: tuple[str, ...] = ("instance1", "instance2", "instance3")
+    strategies: tuple[str, ...] = ("none", "filt", "pre", "repl", "int")
+    targets: tuple[int, ...] = (1, 100)
+    runs: int = 5
+    timeout: float = 2000.0
+    perception: str = "scene"
+    query_latency: float = 0.0
+
+    def __post_init__(self) -> None:
+        from seeplan.world.loader import packaged_instances
+
+        unknown = [s for s in self.strategies if s not in STRATEGIES]
+        if unknown:
+            raise SettingsError(f"--strategies: unknown {', '.join(unknown)} (known: {', '.join(STRATEGIES)})")
+        missing = [i for i in self.instances if i not in packaged_instances()]
+        if missing:
+            raise SettingsError(f"--instances: unknown {', '.join(missing)} "
+                                f"(known: {', '.join(packaged_instances())})")
+        if not self.instances or not self.strategies or not self.targets:
+            raise SettingsError("--instances, --strategies and --targets must not be empty")
+        if any(t < 1 for t in self.targets):
+            raise SettingsError("--targets: each target is a number of plans >= 1")
+        if self.runs < 1:
+            raise SettingsError("--runs must be >= 1")
+        if self.timeout <= 0:
+            raise SettingsError("--timeout must be > 0")
+        if self.perception not in PERCEPTION_MODES:
+            raise SettingsError(f"--perception: {self.perception!r} is not scene or oracle")
+        if self.query_latency < 0:
+            raise SettingsError("--query-latency must be >= 0")
+
+    @staticmethod
+    def quick(**over) -> Settings:
+        return Settings(**{"runs": 2, "timeout": 60.0, "targets": (1, 10), **over})
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+
+
+@dataclass(frozen=True, order=True)
+class RunSpec:
+    instance: str
+    strategy: str
+    target: int
+    seed: int
+
+    @property
+    def key(self) -> tuple[str, str, int, int]:
+        return (self.instance, self.strategy, self.target, self.seed)
+
+
+def plan_runs(s: Settings) -> list[RunSpec]:
+    """Every run, cheap cells first within an instance so results arrive early."""
+    return [
+        RunSpec(i, st, t, seed)
+        for i in s.instances
+        for t in s.targets
+        for st in s.strategies
+        for seed in range(s.runs)
+    ]
+
+
+def parse_list(text: str, what: str) -> tuple[str, ...]:
+    items = tuple(x.strip() for x in text.split(",") if x.strip())
+    if not items:
+        raise SettingsError(f"--{what}: give a comma-separated list")
+    return items
+
+
+def parse_targets(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(x) for x in parse_list(text, "targets"))
+    except ValueError:
+        raise SettingsError(f"--targets: {text!r} is not a comma-separated list of integers") from None

@@ -1,0 +1,77 @@
+"""Run an experiment: render the scenes, dispatch the runs not yet recorded,
+append each result as it arrives, then write the table, figures and summary."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from seeplan.experiments.config import RunSpec, Settings, SettingsError, plan_runs
+from seeplan.experiments.report import write_all
+from seeplan.experiments.runner import execute
+from seeplan.experiments.store import RunStore
+
+SETTINGS_FILE = "settings.json"
+
+
+def prepare(s: Settings, out: Path) -> None:
+    """Create ``out``; refuse to mix results of different settings."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / SETTINGS_FILE
+    mine = {k: v for k, v in s.to_json().items()}
+    if path.exists():
+        try:
+            theirs = json.loads(path.read_text())
+        except ValueError:
+            theirs = None
+        same = theirs is not None and all(theirs.get(k) == mine[k] for k in
+                                          ("timeout", "perception", "query_latency"))
+        if not same:
+            raise SettingsError(f"{out}: holds results made with other settings ({path}); use another --out")
+    path.write_text(json.dumps(mine, indent=2))
+
+
+def render_scenes(s: Settings, out: Path) -> dict[str, str]:
+    """One rendered scene per instance (seed 0), reused by every run."""
+    if s.perception != "scene":
+        return {}
+    from seeplan.perception import models
+    from seeplan.scenes.scene import render_to_folder
+    from seeplan.world.loader import load_problem
+
+    models.get()  # build the model database once, before the workers load it
+    dirs = {}
+    for inst in s.instances:
+        d = out / "scenes" / inst
+        if not (d / "depth.png").exists() or not (d / "task.yaml").exists():
+            render_to_folder(load_problem(inst), d, seed=0)
+        dirs[inst] = str(d)
+    return dirs
+
+
+def run_experiment(
+    s: Settings,
+    out: Path,
+    executor,
+    on_result: Callable[[RunSpec, dict, int, int], None] | None = None,
+) -> list[dict]:
+    start = time.monotonic()
+    prepare(s, out)
+    scenes = render_scenes(s, out)
+    store = RunStore(out / "runs.jsonl")
+    todo = [r for r in plan_runs(s) if r.key not in store]
+    jobs = [(r, s, scenes.get(r.instance)) for r in todo]
+    done = len(plan_runs(s)) - len(todo)
+    specs = {r.key: r for r in todo}
+    for rec in executor.run(execute, jobs):
+        store.append(rec)
+        done += 1
+        if on_result:
+            key = (rec["instance"], rec["strategy"], rec["target"], rec["seed"])
+            on_result(specs[key], rec, done, len(plan_runs(s)))
+    wanted = {r.key for r in plan_runs(s)}
+    records = [rec for key, rec in store.records.items() if key in wanted]
+    write_all(s, records, out, executor.name, time.monotonic() - start)
+    return records

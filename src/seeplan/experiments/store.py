@@ -1,0 +1,61 @@
+"""runs.jsonl: one JSON line per finished run, appended atomically.
+
+A line is written in one ``write`` of the whole line with its newline, then
+flushed and fsynced, so a run killed halfway loses only itself.  On opening,
+a truncated last line (no newline) is cut off, and unreadable lines are
+ignored, so those runs are simply run again.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+
+def record_key(rec: dict) -> tuple[str, str, int, int] | None:
+    try:
+        return (str(rec["instance"]), str(rec["strategy"]), int(rec["target"]), int(rec["seed"]))
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
+class RunStore:
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.records: dict[tuple, dict] = {}
+        self._load()
+
+    def _load(self) -> None:
+        if not self.path.exists():
+            return
+        data = self.path.read_bytes()
+        if data and not data.endswith(b"\n"):
+            keep = data.rfind(b"\n") + 1  # cut the truncated last line
+            with open(self.path, "r+b") as f:
+                f.truncate(keep)
+            data = data[:keep]
+        for line in data.decode("utf-8", "replace").splitlines():
+            try:
+                rec = json.loads(line)
+            except ValueError:
+                continue
+            key = record_key(rec) if isinstance(rec, dict) else None
+            if key is not None:
+                self.records[key] = rec
+
+    def __contains__(self, key: tuple) -> bool:
+        return key in self.records
+
+    def append(self, rec: dict) -> None:
+        line = (json.dumps(rec, sort_keys=True) + "\n").encode("utf-8")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, line)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        key = record_key(rec)
+        if key is not None:
+            self.records[key] = rec
