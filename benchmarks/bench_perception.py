@@ -4,7 +4,6 @@ real Kinect frame from ../shared/data/pcl when present."""
 
 from __future__ import annotations
 
-import json
 import statistics
 import sys
 import tempfile
@@ -15,6 +14,7 @@ from rich.progress import track
 from rich.table import Table
 
 from seeplan.perception.io import read_input
+from seeplan.perception.evaluate import score_bottom_up
 from seeplan.perception.perceive import perceive
 from seeplan.scenes.scene import render_to_folder
 from seeplan.world.loader import load_problem
@@ -31,29 +31,19 @@ def allowed(shape, r):
 def main() -> int:
     problems = [load_problem(f"instance{i}") for i in (1, 2, 3)]
     problems += [random_problem(900 + i, allowed=allowed) for i in range(30)]
-    total = found = cell = ori = false = 0
-    times = []
+    folders = []
     with tempfile.TemporaryDirectory() as tmp:
-        for k, p in enumerate(track(problems, description="render + perceive", transient=True)):
+        for k, p in enumerate(track(problems, description="render", transient=True)):
             d = Path(tmp) / p.name
             render_to_folder(p, d, seed=4000 + k)
-            truth = json.loads((d / "truth.json").read_text())["objects"]
-            r = perceive(read_input(d))
-            times.append(r.time_s)
-            by_cell = {b.cell: b for b in r.objects}
-            cells = {t["cell"] for t in truth.values()}
-            false += sum(b.cell not in cells for b in r.objects)
-            for t in truth.values():
-                total += 1
-                b = by_cell.get(t["cell"])
-                found += b is not None
-                cell += b is not None
-                ori += b is not None and b.orientation.value == t["orientation"]
+            folders.append(d)
+        sc = score_bottom_up(folders)
+    n = sc.total
     t = Table(title=f"bottom-up perception on {len(problems)} rendered scenes")
     for col in ("objects", "found", "cell ok", "orientation ok", "false objects", "median s/frame", "max s/frame"):
         t.add_column(col, justify="right")
-    t.add_row(str(total), f"{found / total:.1%}", f"{cell / total:.1%}", f"{ori / total:.1%}", str(false),
-              f"{statistics.median(times):.3f}", f"{max(times):.3f}")
+    t.add_row(str(n), f"{sc.found / n:.1%}", f"{sc.cell_ok / n:.1%}", f"{sc.orientation_ok / n:.1%}",
+              str(sc.false), f"{statistics.median(sc.times):.3f}", f"{max(sc.times):.3f}")
     console = Console()
     console.print(t)
     if KINECT.is_file():

@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 
 from seeplan.cli import app
 from seeplan.perception.associate import TaskSpec
+from seeplan.perception.evaluate import score_bottom_up
 from seeplan.perception.io import PerceptionError, read_input
 from seeplan.perception.localize import Blob, orientation_from_extents, partial_reason
 from seeplan.perception.perceive import _ambiguities, perceive, to_problem
@@ -44,25 +45,12 @@ def scenes(tmp_path_factory):
 
 
 def test_accuracy_on_rendered_scenes(scenes):
-    total = found = cell_ok = ori_ok = false = 0
-    for _, d, truth in scenes:
-        result = perceive(read_input(d))
-        by_cell = {b.cell: b for b in result.objects}
-        assert len(by_cell) == len(result.objects)
-        true_cells = {t["cell"] for t in truth.values()}
-        false += sum(b.cell not in true_cells for b in result.objects)
-        for t in truth.values():
-            total += 1
-            b = by_cell.get(t["cell"])
-            found += b is not None
-            cell_ok += b is not None
-            ori_ok += b is not None and b.orientation.value == t["orientation"]
-        assert not result.ambiguous
-    assert total >= 60
-    assert found == total
-    assert cell_ok >= 0.99 * total
-    assert ori_ok >= 0.98 * total
-    assert false == 0
+    score = score_bottom_up(d for _, d, _ in scenes)
+    assert score.total >= 60
+    assert score.found == score.total
+    assert score.cell_ok >= 0.99 * score.total
+    assert score.orientation_ok >= 0.98 * score.total
+    assert score.false == 0 and score.ambiguous == 0
 
 
 def test_names_follow_the_documented_order(scenes):

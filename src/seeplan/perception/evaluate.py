@@ -109,3 +109,43 @@ def save_confusion_png(ev: Evaluation, path: Path, title: str = "") -> None:
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})
     plt.close(fig)
+
+
+@dataclass
+class BottomUpScore:
+    """Bottom-up perception against truth.json: objects matched by position."""
+
+    total: int = 0
+    found: int = 0
+    cell_ok: int = 0
+    orientation_ok: int = 0
+    false: int = 0
+    ambiguous: int = 0
+    times: list[float] = field(default_factory=list)
+
+    def add(self, result, truth_objects: dict, match_radius: float = 0.06) -> None:
+        """Score one scene (``result`` a Perception, ``truth_objects`` truth.json's objects)."""
+        self.times.append(result.time_s)
+        self.ambiguous += len(result.ambiguous)
+        free = list(result.objects)
+        for t in truth_objects.values():
+            self.total += 1
+            T = np.asarray(t["table_from_object"])
+            centre = (T @ np.array([0, 0, CATALOGUE[t["shape"]].length / 2000, 1.0]))[:2]
+            dist = [float(np.linalg.norm(b.centroid[:2] - centre)) for b in free]
+            if not dist or min(dist) > match_radius:
+                continue
+            b = free.pop(int(np.argmin(dist)))
+            self.found += 1
+            self.cell_ok += b.cell == t["cell"]
+            self.orientation_ok += b.orientation.value == t["orientation"]
+        self.false += len(free)
+
+
+def score_bottom_up(folders: Iterable[Path]) -> BottomUpScore:
+    """Perceive each rendered scene folder and score it against its truth."""
+    score = BottomUpScore()
+    for d in folders:
+        truth = json.loads((d / "truth.json").read_text())["objects"]
+        score.add(perceive(read_scene_folder(d)), truth)
+    return score
