@@ -22,6 +22,7 @@ $(STAMP): pyproject.toml
 	@touch $@
 
 test: setup
+	$(VENV)/bin/ruff check src tests benchmarks
 	$(PY) -m pytest
 
 # the recognition model database is part of the set-up (cached; fast when built)

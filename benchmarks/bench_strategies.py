@@ -42,7 +42,7 @@ def measure(instance: str, variant, n_plans: int, seeds: int, latency: float, ti
         rows.append(
             (r.perception_queries, r.feasible_plans, r.infeasible_plans, r.time_planning, r.time_total, r.timed_out)
         )
-    med = [statistics.median(col) for col in list(zip(*rows))[:5]]
+    med = [statistics.median(col) for col in list(zip(*rows, strict=True))[:5]]
     return med, sum(r[5] for r in rows)
 
 

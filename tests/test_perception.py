@@ -8,6 +8,7 @@ import pytest
 from PIL import Image
 from typer.testing import CliRunner
 
+from conftest import shared_pcl_dir
 from seeplan.cli import app
 from seeplan.perception.associate import TaskSpec
 from seeplan.perception.evaluate import score_bottom_up
@@ -19,7 +20,7 @@ from seeplan.world.loader import load_problem, parse_problem
 from seeplan.world.random_instances import random_problem
 from seeplan.world.shapes import Orientation
 
-REAL = Path(__file__).resolve().parents[2] / "shared" / "data" / "pcl"
+REAL = shared_pcl_dir()
 KINECT = REAL / "milk_cartoon_all_small_clorox.pcd"
 runner = CliRunner()
 V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y

@@ -4,7 +4,6 @@ import time
 
 import pytest
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 from bfs import bfs_shortest_length
 from seeplan.feasibility import GroundTruth, Oracle

@@ -1,0 +1,5 @@
+"""python -m seeplan.cli"""
+
+from seeplan.cli import main
+
+main()

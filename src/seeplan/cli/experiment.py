@@ -1,0 +1,83 @@
+"""`seeplan experiment`: the paper's evaluation."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from seeplan.cli.common import _fail, app
+
+
+@app.command()
+def experiment(
+    instances: Annotated[str | None, typer.Option(help="comma-separated instances")] = None,
+    strategies: Annotated[str | None, typer.Option(help="comma-separated strategies")] = None,
+    targets: Annotated[str | None, typer.Option(help="comma-separated numbers of feasible plans")] = None,
+    runs: Annotated[int | None, typer.Option(help="runs per cell (seeds 0..runs-1)")] = None,
+    timeout: Annotated[float | None, typer.Option(help="seconds per run")] = None,
+    perception: Annotated[str, typer.Option(help="scene (rendered frames, real recognition) or oracle")] = "scene",
+    query_latency: Annotated[float, typer.Option(min=0.0, help="oracle mode: seconds per query")] = 0.0,
+    out: Annotated[Path | None, typer.Option(help="results folder (default results/<date-time>/)")] = None,
+    scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local")] = None,
+    workers: Annotated[int | None, typer.Option(min=1, help="local processes (default: the cores)")] = None,
+    quick: Annotated[bool, typer.Option(help="2 runs, 60 s timeout, targets 1 and 10")] = False,
+) -> None:
+    """Reproduce the paper's Table 1 and timing figures (resumable)."""
+    import time
+
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
+
+    from seeplan.experiments.config import Settings, SettingsError, parse_list, parse_targets
+    from seeplan.experiments.executors import DaskCluster, LocalPool
+    from seeplan.experiments.experiment import run_experiment
+
+    base = Settings.quick() if quick else Settings()
+    try:
+        settings = Settings(
+            instances=parse_list(instances, "instances") if instances else base.instances,
+            strategies=parse_list(strategies, "strategies") if strategies else base.strategies,
+            targets=parse_targets(targets) if targets else base.targets,
+            runs=runs if runs is not None else base.runs,
+            timeout=timeout if timeout is not None else base.timeout,
+            perception=perception,
+            query_latency=query_latency,
+        )
+    except SettingsError as e:
+        _fail(str(e))
+    folder = out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
+    try:
+        executor = DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)
+    except (RuntimeError, OSError, TimeoutError) as e:
+        _fail(f"--scheduler {scheduler}: cannot connect ({e})")
+    console = Console(stderr=True)
+    typer.echo(f"experiment into {folder} on {executor.name}", err=True)
+    columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("{task.fields[left]} left"), TimeRemainingColumn()]
+    try:
+        with Progress(*columns, console=console, transient=False) as bar:
+            job = bar.add_task("starting", total=None, left="?")
+
+            def on_result(spec, rec, done, total) -> None:
+                st = rec.get("stats") or {}
+                what = (f"{spec.instance} {spec.strategy} ->{spec.target} seed {spec.seed}: {rec['status']}"
+                        f", {st.get('feasible_plans', '-')} feasible / {st.get('infeasible_plans', '-')} "
+                        f"infeasible, {st.get('perception_queries', '-')} queries")
+                bar.update(job, completed=done, total=total, left=total - done, description=what)
+
+            run_experiment(settings, folder, executor, on_result)
+    except SettingsError as e:
+        _fail(str(e))
+    finally:
+        if hasattr(executor, "close"):
+            executor.close()
+    for f in ("runs.jsonl", "table1.md", "table1.csv", "fig_first.png", "fig_100.png", "summary.md"):
+        typer.echo(str(folder / f))

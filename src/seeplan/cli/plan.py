@@ -1,0 +1,135 @@
+"""`seeplan plan`: shortest plans for an instance or a perceived scene, under any strategy."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from seeplan.cli.common import (
+    EXIT_SOLVED,
+    EXIT_UNSOLVED,
+    ChecksMode,
+    StrategyName,
+    _fail,
+    _load,
+    _model_db,
+    _summary,
+    app,
+)
+from seeplan.feasibility.oracle import GroundTruth, Oracle
+from seeplan.planning.planner import Status
+from seeplan.strategies import STRATEGIES, Options, StrategyResult
+from seeplan.world.loader import InstanceError
+from seeplan.world.task import Problem
+
+
+def _print_result(problem: Problem, r: StrategyResult, as_json: bool) -> None:
+    if as_json:
+        out = {
+            "instance": problem.name,
+            "strategy": r.strategy,
+            "status": r.status.value,
+            "plans": [p.to_dict() for p in r.plans],
+            "stats": r.stats_dict(),
+        }
+        typer.echo(json.dumps(out, indent=2))
+        return
+    if r.plans:
+        typer.echo("\n\n".join(str(jp.plan) if jp.plan.moves else "(empty plan)" for jp in r.plans))
+    bad = [str(i + 1) for i, jp in enumerate(r.plans) if not jp.feasible]
+    if bad:
+        typer.echo(f"infeasible (by the true shapes): plan {', '.join(bad)}", err=True)
+    typer.echo(_summary(problem, r), err=True)
+
+
+def _run_with_progress(strategy: str, problem: Problem, oracle: Oracle, options: Options, quiet: bool):
+    """Run a strategy; on a terminal, show a live line of its progress."""
+    console = Console(stderr=True)
+    if quiet or not console.is_terminal:
+        return STRATEGIES[strategy](problem, oracle, options)
+    with console.status(f"{strategy}: planning {problem.name}") as status:
+
+        def tick(r: StrategyResult) -> None:
+            status.update(
+                f"{strategy}: {r.feasible_plans} feasible, {r.infeasible_plans} infeasible plans, "
+                f"{oracle.queries} queries"
+            )
+
+        return STRATEGIES[strategy](problem, oracle, replace(options, progress=tick))
+
+
+def _scene_oracle(scene: Path, task: Path | None, strategy: str):
+    """A perceived scene's problem and its recognition oracle."""
+    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.perception.io import PerceptionError
+    from seeplan.perception.scene import scene_problem
+
+    try:
+        sp = scene_problem(scene, task)
+    except (PerceptionError, InstanceError) as e:
+        _fail(str(e))
+    source = RecognitionSource(sp.perception, _model_db())
+    problem = sp.problem
+    if strategy == "none" and not sp.has_truth:
+        # NONE's statistics need shapes: recognise them apart, uncounted.
+        judge = RecognitionSource(sp.perception, source.db)
+        problem = replace(problem, shapes={o: judge.recognise(o) for o in problem.objects})
+    return problem, Oracle(source)
+
+
+@app.command()
+def plan(
+    instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
+    strategy: Annotated[
+        StrategyName | None,
+        typer.Option(help="how perception is integrated (default: pre, i.e. --checks all)"),
+    ] = None,
+    checks: Annotated[
+        ChecksMode | None,
+        typer.Option(help="shorthand: all = --strategy pre, none = --strategy none"),
+    ] = None,
+    restart: Annotated[
+        bool, typer.Option(help="repl only: a new clingo Control per replanning")
+    ] = False,
+    plans: Annotated[int, typer.Option(min=1, help="number of feasible plans wanted")] = 1,
+    max_steps: Annotated[
+        int | None, typer.Option(min=0, help="longest plan (default: the instance's max_steps)")
+    ] = None,
+    timeout: Annotated[float | None, typer.Option(min=0.0, help="wall-clock limit, seconds")] = None,
+    seed: Annotated[int, typer.Option(min=0, help="solver seed")] = 0,
+    query_latency: Annotated[
+        float, typer.Option(min=0.0, help="seconds each ground-truth query sleeps")
+    ] = 0.0,
+    task: Annotated[
+        Path | None, typer.Option(help="task file, when INSTANCE is a scene folder")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Find the shortest plans for INSTANCE (an instance file, a packaged
+    instance, or a scene folder whose shapes are recognised on demand)."""
+    if strategy is not None and checks is not None:
+        _fail("give either --strategy or --checks, not both")
+    if restart and strategy is not StrategyName.repl:
+        _fail("--restart applies to --strategy repl only")
+    name = strategy.value if strategy else ("none" if checks is ChecksMode.none else "pre")
+    if Path(instance).is_dir():
+        problem, oracle = _scene_oracle(Path(instance), task, name)
+    else:
+        if task is not None:
+            _fail("--task applies to a scene folder, not to an instance file")
+        problem = _load(instance)
+        if problem.unknown_shapes:
+            _fail(f"{instance}: shapes unknown for {', '.join(problem.unknown_shapes)}: "
+                  "plan from a scene folder to recognise them")
+        oracle = Oracle(GroundTruth(problem.shapes, latency=query_latency))
+    options = Options(
+        n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart
+    )
+    result = _run_with_progress(name, problem, oracle, options, quiet=as_json)
+    _print_result(problem, result, as_json)
+    raise typer.Exit(EXIT_SOLVED if result.status is Status.SOLVED else EXIT_UNSOLVED)

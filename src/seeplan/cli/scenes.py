@@ -1,0 +1,201 @@
+"""`seeplan render`, `perceive`, `recognize` and `models`: scenes, perception, recognition."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from seeplan.cli.common import _fail, _load, _model_db, app
+from seeplan.world.loader import InstanceError
+from seeplan.world.shapes import Orientation
+from seeplan.world.task import Move, Plan
+
+
+def _plan_from_json(path: Path, index: int) -> Plan:
+    """Plan ``index`` of a ``seeplan plan --json`` output file."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        steps = data["plans"][index]["steps"]
+        moves = tuple(Move(s["object"], s["to"], Orientation(s["orientation"])) for s in steps)
+    except OSError as e:
+        _fail(f"{path}: cannot read: {e.strerror}")
+    except (ValueError, KeyError, IndexError, TypeError) as e:
+        _fail(f"{path}: plans.{index}: not a plan of `seeplan plan --json` output ({e})")
+    return Plan(moves)
+
+
+@app.command()
+def render(
+    instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
+    out: Annotated[Path, typer.Option("-o", "--out", help="scene folder to write")],
+    seed: Annotated[int, typer.Option(min=0, help="placement and noise seed")] = 0,
+    ideal: Annotated[bool, typer.Option(help="switch every sensor effect off")] = False,
+    after: Annotated[
+        Path | None, typer.Option(help="render the state after a plan (a `seeplan plan --json` file)")
+    ] = None,
+    plan_index: Annotated[int, typer.Option(min=0, help="which plan of --after")] = 0,
+) -> None:
+    """Render INSTANCE as the robot's Kinect sees it into a scene folder."""
+    from seeplan.planning.validate import final_state, validate_plan
+    from seeplan.scenes.scene import render_to_folder
+
+    problem = _load(instance)
+    state, label = None, "initial state"
+    if after is not None:
+        plan_ = _plan_from_json(after, plan_index)
+        verdict = validate_plan(problem, plan_, checks=False)
+        if not verdict:
+            _fail(f"{after}: plans.{plan_index} does not run on {problem.name}: {verdict}")
+        state, label = final_state(problem, plan_), f"after plan {plan_index} of {after.name}"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".seeplan-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        _fail(f"{out}: cannot write the scene folder: {e.strerror}")
+    elapsed = render_to_folder(problem, out, state=state, seed=seed, ideal=ideal, label=label)
+    typer.echo(str(out))
+    typer.echo(f"rendered {problem.name} ({label}, seed {seed}) in {elapsed:.2f} s", err=True)
+
+
+@app.command()
+def perceive(
+    scene: Annotated[Path, typer.Argument(help="scene folder, or a .pcd/.ply point cloud")],
+    task: Annotated[Path | None, typer.Option(help="task file naming the task objects")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    image: Annotated[Path | None, typer.Option(help="write an overlay PNG here")] = None,
+    as_instance: Annotated[
+        bool, typer.Option("--as-instance", help="print the perceived initial state as an instance file")
+    ] = False,
+) -> None:
+    """Bottom-up perception: find, place and name the objects of one frame."""
+    from seeplan.perception.associate import load_task
+    from seeplan.perception.io import PerceptionError, read_input
+    from seeplan.perception.perceive import perceive as run_perception
+    from seeplan.perception.perceive import to_problem
+
+    try:
+        spec = load_task(task) if task is not None else None
+        cloud = read_input(scene)
+        result = run_perception(cloud, spec)
+        problem = None
+        if as_instance:
+            if spec is None:
+                _fail("--as-instance needs --task (the goal and the task objects)")
+            problem = to_problem(result, spec, str(scene))
+    except (PerceptionError, InstanceError) as e:
+        _fail(str(e))
+    if image is not None:
+        from seeplan.perception.overlay import draw
+
+        try:
+            draw(result, image)
+        except OSError as e:
+            _fail(f"{image}: cannot write the image: {e.strerror}")
+    if problem is not None:
+        import yaml
+
+        from seeplan.world.loader import problem_to_dict
+
+        typer.echo(yaml.safe_dump(problem_to_dict(problem), sort_keys=False).rstrip())
+    elif as_json:
+        typer.echo(json.dumps(result.to_json(), indent=2))
+    else:
+        for b in result.objects:
+            where = b.cell or f"({b.centroid[0]:.3f}, {b.centroid[1]:.3f})"
+            typer.echo(f"{b.name}: {where} {b.orientation.value}  height {b.height * 1000:.0f} mm, "
+                       f"extents {b.extents[0] * 1000:.0f}x{b.extents[1] * 1000:.0f} mm, {b.points} points")
+        for b, why in result.partial:
+            typer.echo(f"partial: {b.points} points ({why})")
+    for msg in result.ambiguous:
+        typer.echo(f"ambiguous: {msg}", err=True)
+    typer.echo(f"{len(result.objects)} objects, {len(result.partial)} partial in {result.time_s:.2f} s",
+               err=True)
+
+
+@app.command()
+def recognize(
+    scene: Annotated[Path, typer.Argument(help="scene folder")],
+    object_name: Annotated[str | None, typer.Option("--object", help="only this object")] = None,
+    task: Annotated[Path | None, typer.Option(help="task file naming the task objects")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Top-down recognition: the shape of each perceived object (or of one)."""
+    import time
+
+    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.perception.associate import load_task
+    from seeplan.perception.io import PerceptionError, read_input
+    from seeplan.perception.perceive import perceive as run_perception
+
+    start = time.perf_counter()
+    try:
+        task_path = task or (scene / "task.yaml" if (scene / "task.yaml").is_file() else None)
+        spec = load_task(task_path) if task_path else None
+        result = run_perception(read_input(scene), spec)
+    except (PerceptionError, InstanceError) as e:
+        _fail(str(e))
+    names = [b.name for b in result.objects]
+    if object_name is not None and object_name not in names:
+        _fail(f"{scene}: no perceived object {object_name!r} (perceived: {', '.join(names) or 'none'})")
+    source = RecognitionSource(result, _model_db())
+    rows = []
+    for b in result.objects:
+        if object_name is not None and b.name != object_name:
+            continue
+        source.recognise(b.name)
+        rec = source.results[b.name]
+        rows.append({"name": b.name, **({"cell": b.cell} if b.cell else {}), **rec.to_json()})
+        if not as_json:
+            ru = f", runner-up {rec.runner_up[0]} {rec.runner_up[1]:.2f}" if rec.runner_up else ""
+            ori = f" {rec.orientation.value}" if rec.orientation else ""
+            note = f"  ({rec.note})" if rec.note else ""
+            typer.echo(f"{b.name} {b.cell or ''}: {rec.shape}{ori} {rec.confidence:.2f}{ru}  "
+                       f"{rec.time_s:.2f} s{note}")
+    total = time.perf_counter() - start
+    if as_json:
+        typer.echo(json.dumps({"objects": rows, "time_s": round(total, 4)}, indent=2))
+    else:
+        typer.echo(f"{len(rows)} objects recognised in {total:.2f} s", err=True)
+
+
+models_app = typer.Typer(help="The recognition model database.", no_args_is_help=True)
+app.add_typer(models_app, name="models")
+
+
+@models_app.command("build")
+def models_build(
+    force: Annotated[bool, typer.Option(help="rebuild even when the cache is valid")] = False,
+) -> None:
+    """Build (or rebuild) the cached model database."""
+    from seeplan.perception import models
+
+    if force:
+        models.cache_path().unlink(missing_ok=True)
+    db = _model_db()
+    typer.echo(f"{len(db.views)} reference views of {len(db.shapes())} shapes: {db.path or '(not cached)'}")
+
+
+@models_app.command("info")
+def models_info() -> None:
+    """Where the database is cached, its key, and what it holds."""
+    from seeplan.perception import models
+
+    path = models.cache_path()
+    db = models.load(path)
+    typer.echo(f"cache: {path}")
+    typer.echo(f"key:   {models.cache_key()}")
+    if db is None:
+        typer.echo("state: not built (run `seeplan models build`)")
+        return
+    typer.echo(f"state: {len(db.views)} reference views, {path.stat().st_size / 1e6:.1f} MB")
+    for shape in db.shapes():
+        views = [v for v in db.views if v.shape == shape]
+        ext = np.mean([v.described.extents for v in views], axis=0) * 1000
+        typer.echo(f"  {shape:26s} {len(views):2d} views, sensed extents "
+                   f"{ext[0]:.0f} x {ext[1]:.0f} x {ext[2]:.0f} mm")

@@ -1,0 +1,127 @@
+"""`seeplan solve` and `seeplan demo`: from a camera frame to a plan and its pictures."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from seeplan.cli.common import (
+    EXIT_SOLVED,
+    EXIT_UNSOLVED,
+    StrategyName,
+    _fail,
+    _model_db,
+    _summary,
+    app,
+)
+from seeplan.planning.planner import Status
+from seeplan.strategies import Options
+from seeplan.world.loader import load_problem
+
+
+def _write_pictures(solved, out: Path) -> list[Path]:
+    """plan.json, perception.png, storyboard.png, final.png in ``out``."""
+    from seeplan.endtoend.storyboard import final_picture, storyboard
+    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.perception.overlay import draw
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "plan.json", out / "perception.png"]
+    (out / "plan.json").write_text(json.dumps(solved.to_json(), indent=2))
+    draw(solved.planning.perception, out / "perception.png")
+    plans = [jp.plan for jp in solved.result.plans if jp.feasible] or [jp.plan for jp in solved.result.plans]
+    if plans:
+        problem = solved.planning.problem
+        seen = solved.recognised()
+        storyboard(problem, plans[0], seen, out / "storyboard.png",
+                   f"{problem.name} · {solved.result.strategy}: {len(plans[0])} steps, "
+                   f"{len(seen)} of {len(problem.objects)} objects looked at")
+        # the final render needs every shape: recognise the rest, for the picture only
+        rest = RecognitionSource(solved.planning.perception, solved.db)
+        shapes = {o: seen.get(o) or rest.recognise(o) for o in problem.objects}
+        final_picture(problem, plans[0], shapes, out / "final.png")
+        written += [out / "storyboard.png", out / "final.png"]
+    return written
+
+
+def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
+           out: Path | None) -> int:
+    from seeplan.endtoend.solve import StageError
+    from seeplan.endtoend.solve import solve as run_solve
+
+    def on_query(q) -> None:
+        r = q.recognition
+        typer.echo(f"  query {q.object}: {r.shape} (confidence {r.confidence:.2f}) in {r.time_s:.2f} s")
+
+    def on_perceived(sp) -> None:
+        per = sp.perception
+        typer.echo(f"perception: {len(per.objects)} objects in {per.time_s:.2f} s")
+        for b in per.objects:
+            typer.echo(f"  {b.name:5s} {b.cell:8s} {b.orientation.value}")
+        typer.echo(f"planning with {strategy}; perception queries as they happen:")
+
+    try:
+        solved = run_solve(scene, task, strategy, options, _model_db,
+                           None if as_json else on_query, None if as_json else on_perceived)
+    except StageError as e:
+        _fail(str(e))
+    written: list[Path] = []
+    if out is not None:
+        try:
+            written = _write_pictures(solved, out)
+        except OSError as e:
+            _fail(f"output: {out}: {e.strerror or e}")
+    r = solved.result
+    if as_json:
+        typer.echo(json.dumps(solved.to_json(), indent=2))
+    else:
+        if not solved.queries:
+            typer.echo("  (none)")
+        for jp in r.plans:
+            flag = "" if jp.feasible else "  (infeasible by the true shapes)"
+            typer.echo(f"plan, {len(jp.plan)} steps{flag}:")
+            typer.echo(str(jp.plan) if jp.plan.moves else "(empty plan)")
+        typer.echo(_summary(solved.planning.problem, r))
+        for path in written:
+            typer.echo(f"wrote {path}")
+    return EXIT_SOLVED if r.status is Status.SOLVED else EXIT_UNSOLVED
+
+
+@app.command()
+def solve(
+    scene: Annotated[Path, typer.Argument(help="scene folder (color.png, depth.png, camera.json)")],
+    task: Annotated[Path | None, typer.Option(help="task file (default: SCENE/task.yaml)")] = None,
+    strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
+    plans: Annotated[int, typer.Option(min=1, help="number of feasible plans wanted")] = 1,
+    timeout: Annotated[float | None, typer.Option(min=0.0, help="wall-clock limit for planning, s")] = None,
+    seed: Annotated[int, typer.Option(min=0, help="solver seed")] = 0,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    out: Annotated[Path | None, typer.Option(help="write plan.json and the pictures here")] = None,
+) -> None:
+    """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
+    options = Options(n_plans=plans, timeout=timeout, seed=seed)
+    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out))
+
+
+@app.command()
+def demo(
+    out: Annotated[Path | None, typer.Option(help="folder for the scene and the pictures")] = None,
+    strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
+    seed: Annotated[int, typer.Option(min=0, help="scene and solver seed")] = 0,
+) -> None:
+    """Render instance 1 as the Kinect sees it and solve it end to end."""
+    import tempfile
+
+    from seeplan.scenes.scene import render_to_folder
+
+    folder = out or Path(tempfile.mkdtemp(prefix="seeplan-demo-"))
+    try:
+        render_to_folder(load_problem("instance1"), folder / "scene", seed=seed)
+    except OSError as e:
+        _fail(f"render: {folder}: {e.strerror or e}")
+    typer.echo(f"rendered instance1 into {folder / 'scene'}")
+    code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), False, folder)
+    raise typer.Exit(code)
