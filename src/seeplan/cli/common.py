@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-import json
-from dataclasses import replace
 from enum import Enum
-from pathlib import Path
 from typing import NoReturn
 
 import typer
 from rich.console import Console
 
-from seeplan.feasibility.oracle import Oracle
-from seeplan.strategies import STRATEGIES, Options, StrategyResult
+from seeplan.strategies import StrategyResult
 from seeplan.world.loader import InstanceError, load_problem
 from seeplan.world.task import Problem
 
@@ -61,41 +57,6 @@ def _summary(problem: Problem, r: StrategyResult) -> str:
     )
 
 
-def _print_result(problem: Problem, r: StrategyResult, as_json: bool) -> None:
-    if as_json:
-        out = {
-            "instance": problem.name,
-            "strategy": r.strategy,
-            "status": r.status.value,
-            "plans": [p.to_dict() for p in r.plans],
-            "stats": r.stats_dict(),
-        }
-        typer.echo(json.dumps(out, indent=2))
-        return
-    if r.plans:
-        typer.echo("\n\n".join(str(jp.plan) if jp.plan.moves else "(empty plan)" for jp in r.plans))
-    bad = [str(i + 1) for i, jp in enumerate(r.plans) if not jp.feasible]
-    if bad:
-        typer.echo(f"infeasible (by the true shapes): plan {', '.join(bad)}", err=True)
-    typer.echo(_summary(problem, r), err=True)
-
-
-def _run_with_progress(strategy: str, problem: Problem, oracle: Oracle, options: Options, quiet: bool):
-    """Run a strategy; on a terminal, show a live line of its progress."""
-    console = Console(stderr=True)
-    if quiet or not console.is_terminal:
-        return STRATEGIES[strategy](problem, oracle, options)
-    with console.status(f"{strategy}: planning {problem.name}") as status:
-
-        def tick(r: StrategyResult) -> None:
-            status.update(
-                f"{strategy}: {r.feasible_plans} feasible, {r.infeasible_plans} infeasible plans, "
-                f"{oracle.queries} queries"
-            )
-
-        return STRATEGIES[strategy](problem, oracle, replace(options, progress=tick))
-
-
 def _model_db():
     """The model database; builds it with a progress bar when not cached."""
     from rich.progress import Progress
@@ -112,22 +73,3 @@ def _model_db():
             bar.update(job, completed=i, total=n, description=f"model database: {what}")
 
         return models.get(progress=tick)
-
-
-def _scene_oracle(scene: Path, task: Path | None, strategy: str):
-    """A perceived scene's problem and its recognition oracle."""
-    from seeplan.feasibility.recognition import RecognitionSource
-    from seeplan.perception.io import PerceptionError
-    from seeplan.perception.scene import scene_problem
-
-    try:
-        sp = scene_problem(scene, task)
-    except (PerceptionError, InstanceError) as e:
-        _fail(str(e))
-    source = RecognitionSource(sp.perception, _model_db())
-    problem = sp.problem
-    if strategy == "none" and not sp.has_truth:
-        # NONE's statistics need shapes: recognise them apart, uncounted.
-        judge = RecognitionSource(sp.perception, source.db)
-        problem = replace(problem, shapes={o: judge.recognise(o) for o in problem.objects})
-    return problem, Oracle(source)

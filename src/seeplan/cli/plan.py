@@ -24,7 +24,6 @@ from seeplan.cli.common import (
 from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.planning.planner import Status
 from seeplan.strategies import STRATEGIES, Options, StrategyResult
-from seeplan.world.loader import InstanceError
 from seeplan.world.task import Problem
 
 
@@ -63,25 +62,6 @@ def _run_with_progress(strategy: str, problem: Problem, oracle: Oracle, options:
         return STRATEGIES[strategy](problem, oracle, replace(options, progress=tick))
 
 
-def _scene_oracle(scene: Path, task: Path | None, strategy: str):
-    """A perceived scene's problem and its recognition oracle."""
-    from seeplan.feasibility.recognition import RecognitionSource
-    from seeplan.perception.io import PerceptionError
-    from seeplan.perception.scene import scene_problem
-
-    try:
-        sp = scene_problem(scene, task)
-    except (PerceptionError, InstanceError) as e:
-        _fail(str(e))
-    source = RecognitionSource(sp.perception, _model_db())
-    problem = sp.problem
-    if strategy == "none" and not sp.has_truth:
-        # NONE's statistics need shapes: recognise them apart, uncounted.
-        judge = RecognitionSource(sp.perception, source.db)
-        problem = replace(problem, shapes={o: judge.recognise(o) for o in problem.objects})
-    return problem, Oracle(source)
-
-
 @app.command()
 def plan(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
@@ -117,8 +97,18 @@ def plan(
     if restart and strategy is not StrategyName.repl:
         _fail("--restart applies to --strategy repl only")
     name = strategy.value if strategy else ("none" if checks is ChecksMode.none else "pre")
-    if Path(instance).is_dir():
-        problem, oracle = _scene_oracle(Path(instance), task, name)
+    options = Options(
+        n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart
+    )
+    if Path(instance).is_dir():  # a perceived scene: the end-to-end pipeline, recognition on demand
+        from seeplan.endtoend.solve import StageError, solve
+
+        try:
+            solved = solve(Path(instance), task, name, options, _model_db)
+        except StageError as e:
+            _fail(str(e))
+        _print_result(solved.planning.problem, solved.result, as_json)
+        raise typer.Exit(EXIT_SOLVED if solved.result.status is Status.SOLVED else EXIT_UNSOLVED)
     else:
         if task is not None:
             _fail("--task applies to a scene folder, not to an instance file")
@@ -127,9 +117,6 @@ def plan(
             _fail(f"{instance}: shapes unknown for {', '.join(problem.unknown_shapes)}: "
                   "plan from a scene folder to recognise them")
         oracle = Oracle(GroundTruth(problem.shapes, latency=query_latency))
-    options = Options(
-        n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart
-    )
     result = _run_with_progress(name, problem, oracle, options, quiet=as_json)
     _print_result(problem, result, as_json)
     raise typer.Exit(EXIT_SOLVED if result.status is Status.SOLVED else EXIT_UNSOLVED)
