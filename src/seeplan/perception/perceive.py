@@ -5,7 +5,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 
 from seeplan.perception.associate import TaskSpec, name_objects
 from seeplan.perception.io import Cloud, PerceptionError
@@ -104,12 +103,6 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None) -> Perception:
     result.ambiguous = _ambiguities(objects)
     result.time_s = time.perf_counter() - start
     return result
-
-
-def centroid_pixels(p: Perception, blob: Blob) -> np.ndarray:
-    """(v, u) pixel coordinates of a blob's points (organized frames)."""
-    assert p.cloud.image_shape is not None
-    return np.stack(np.divmod(blob.indices, p.cloud.image_shape[1]), axis=1)
 
 
 def to_problem(p: Perception, task: TaskSpec, source: str = "<perceived>") -> Problem:

@@ -34,10 +34,6 @@ class SensorModel:
     def ideal() -> SensorModel:
         return SensorModel(False, False, False, False, None, None, False, 0.0)
 
-    @property
-    def is_ideal(self) -> bool:
-        return self == SensorModel.ideal()
-
 
 def axial_sigma(z: np.ndarray, theta: np.ndarray) -> np.ndarray:
     theta = np.clip(theta, 0.0, np.radians(89.0))

@@ -3,7 +3,6 @@ instances resolvable by name."""
 
 from __future__ import annotations
 
-import json
 import re
 from importlib import resources
 from pathlib import Path
@@ -192,7 +191,3 @@ def problem_to_dict(p: Problem) -> dict[str, Any]:
         "goal": goal,
         "max_steps": p.max_steps,
     }
-
-
-def dumps_problem(p: Problem) -> str:
-    return json.dumps(problem_to_dict(p), indent=2)

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
 
-from seeplan.world.grid import Cell, Grid
+from seeplan.world.grid import Grid
 from seeplan.world.shapes import Orientation
 
 
@@ -100,8 +100,3 @@ class State:
             holder[loc] = o
         for o in objects:
             self.supports(o)
-
-    def cell_of(self, obj: str) -> Cell:
-        c = Cell.parse(self.table_cell(obj))
-        assert c is not None
-        return c
