@@ -168,9 +168,7 @@ def uncalibrated_support(cloud: Cloud, max_planes: int = 4) -> Support:
     n, d, inl = best
     # refine on all near points close to the chosen plane
     close = near & (np.abs(np.nan_to_num(cloud.xyz) @ n + d) < 0.02)
-    n, d, idx = _ransac(cloud.xyz[close], PLANE_THRESHOLD)
-    if n @ best[0] < 0:
-        n, d = -n, -d
+    n, d, idx = _refit(cloud.xyz[close], n, d, PLANE_THRESHOLD)
     plane = Plane(n, float(d), int(len(idx)))
     T = _frame_on_plane(n, d, cloud.xyz[close][idx].mean(axis=0))
     pts_s = np.full_like(cloud.xyz, np.nan)
