@@ -19,6 +19,7 @@ import tempfile
 import zipfile
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -49,9 +50,18 @@ class ModelDatabase:
     path: Path | None = None
 
     def shapes(self) -> list[str]:
-        return sorted({v.shape for v in self.views})
+        return self._shapes
 
     def global_matrix(self) -> np.ndarray:
+        return self._global
+
+    @cached_property
+    def _shapes(self) -> list[str]:
+        return sorted({v.shape for v in self.views})
+
+    @cached_property
+    def _global(self) -> np.ndarray:
+        """Every view's global descriptor, stacked once (queried on every recognition)."""
         return np.stack([v.described.global_vector for v in self.views])
 
 
