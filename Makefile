@@ -38,6 +38,7 @@ bench: setup
 	$(PY) benchmarks/bench_perception.py
 	$(PY) benchmarks/bench_recognition.py
 	$(PY) benchmarks/bench_strategies.py --latency 0 --latency 0.5
+	$(PY) benchmarks/bench_int.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

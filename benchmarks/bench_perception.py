@@ -17,8 +17,8 @@ from seeplan.perception.io import read_input
 from seeplan.perception.evaluate import score_bottom_up
 from seeplan.perception.perceive import perceive
 from seeplan.scenes.scene import render_to_folder
-from seeplan.world.loader import load_problem
-from seeplan.world.random_instances import random_problem
+from seeplan.world.loader import load_instance
+from seeplan.world.random_instances import random_instance
 from seeplan.world.shapes import Orientation
 
 KINECT = Path(__file__).resolve().parents[2] / "shared/data/pcl/milk_cartoon_all_small_clorox.pcd"
@@ -29,8 +29,8 @@ def allowed(shape, r):
 
 
 def main() -> int:
-    problems = [load_problem(f"instance{i}") for i in (1, 2, 3)]
-    problems += [random_problem(900 + i, allowed=allowed) for i in range(30)]
+    problems = [load_instance(f"instance{i}") for i in (1, 2, 3)]
+    problems += [random_instance(900 + i, allowed=allowed) for i in range(30)]
     folders = []
     with tempfile.TemporaryDirectory() as tmp:
         for k, p in enumerate(track(problems, description="render", transient=True)):

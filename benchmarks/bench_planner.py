@@ -10,15 +10,15 @@ from rich.console import Console
 from rich.table import Table
 
 from seeplan.planning.planner import plan_problem
-from seeplan.world.loader import load_problem, packaged_instances
+from seeplan.world.loader import load_instance, packaged_instances
 
 RUNS = 5
 
 
-def median_time(problem, checks: bool, n_plans: int) -> tuple[float, int]:
+def median_time(inst, checks: bool, n_plans: int) -> tuple[float, int]:
     times, found = [], 0
     for seed in range(RUNS):
-        r = plan_problem(problem, checks=checks, n_plans=n_plans, seed=seed)
+        r = plan_problem(inst.problem, inst.shapes if checks else None, n_plans=n_plans, seed=seed)
         times.append(r.time_s)
         found = len(r.plans)
     return statistics.median(times), found
@@ -29,7 +29,7 @@ def main() -> int:
     for col in ("instance", "checks", "first plan (ms)", "100 plans (ms)", "plans found"):
         table.add_column(col, justify="right")
     for name in packaged_instances():
-        p = load_problem(name)
+        p = load_instance(name)
         for checks in (False, True):
             t1, _ = median_time(p, checks, 1)
             t100, n = median_time(p, checks, 100)

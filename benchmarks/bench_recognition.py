@@ -14,7 +14,7 @@ from rich.table import Table
 
 from seeplan.perception import models
 from seeplan.perception.evaluate import evaluate, save_confusion_png
-from seeplan.world.random_instances import covering_problems
+from seeplan.world.random_instances import covering_instances
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "confusion.png"
 
@@ -22,7 +22,7 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "confusion.png"
 def main() -> int:
     console = Console()
     db = models.get()
-    problems = covering_problems(30, seed=3000)
+    problems = covering_instances(30, seed=3000)
     with Progress(console=console, transient=True) as bar:
         job = bar.add_task("render, perceive, recognise", total=len(problems))
         ev = evaluate(db, problems, progress=lambda k: bar.update(job, completed=k + 1))

@@ -14,7 +14,7 @@ from rich.table import Table
 from seeplan.scenes.folder import backproject
 from seeplan.scenes.scene import render_state
 from seeplan.scenes.sensor import SensorModel
-from seeplan.world.loader import load_problem, packaged_instances
+from seeplan.world.loader import load_instance, packaged_instances
 
 SEEDS = 5
 
@@ -33,7 +33,7 @@ def main() -> int:
     for col in ("instance", "noisy s", "ideal s", "table residual ⟂ (mm, 0.6–1 m)"):
         table.add_column(col, justify="right")
     for name in packaged_instances():
-        p = load_problem(name)
+        p = load_instance(name)
         times = {True: [], False: []}
         rms = []
         for seed in range(SEEDS):

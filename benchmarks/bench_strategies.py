@@ -19,8 +19,9 @@ from rich.progress import Progress
 from rich.table import Table
 
 from seeplan.feasibility import GroundTruth, Oracle
-from seeplan.strategies import STRATEGIES, Options
-from seeplan.world.loader import load_problem, packaged_instances
+from seeplan.feasibility import TruthJudge
+from seeplan.strategies import Options, run_strategy
+from seeplan.world.loader import load_instance, packaged_instances
 
 VARIANTS = [("none", False), ("filt", False), ("pre", False), ("repl", False), ("repl", True), ("int", False)]
 TARGETS = (1, 100)
@@ -32,12 +33,14 @@ def label(name: str, restart: bool) -> str:
 
 
 def measure(instance: str, variant, n_plans: int, seeds: int, latency: float, timeout: float):
-    p = load_problem(instance)
+    inst = load_instance(instance)
     rows = []
     for seed in range(seeds):
-        oracle = Oracle(GroundTruth(p.shapes, latency=latency))
-        r = STRATEGIES[variant[0]](
-            p, oracle, Options(n_plans=n_plans, seed=seed, timeout=timeout, restart=variant[1])
+        oracle = Oracle(GroundTruth(inst.shapes, latency=latency))
+        r = run_strategy(
+            variant[0], inst.problem, oracle,
+            Options(n_plans=n_plans, seed=seed, timeout=timeout, restart=variant[1]),
+            TruthJudge(inst.problem, inst.shapes),
         )
         rows.append(
             (r.perception_queries, r.feasible_plans, r.infeasible_plans, r.time_planning, r.time_total, r.timed_out)

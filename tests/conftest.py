@@ -3,7 +3,7 @@ from pathlib import Path
 
 import pytest
 
-from seeplan.world.loader import load_problem
+from seeplan.world.loader import load_instance
 
 
 def shared_pcl_dir() -> Path:
@@ -22,4 +22,4 @@ INSTANCES = ("instance1", "instance2", "instance3")
 
 @pytest.fixture(params=INSTANCES)
 def instance(request):
-    return load_problem(request.param)
+    return load_instance(request.param)

@@ -168,7 +168,37 @@ def test_unknown_strategy():
 
 
 def test_timeout_exit_code():
-    r = run("plan", "instance3", "--strategy", "filt", "--timeout", "0.2", "--json")
+    r = run("plan", "instance3", "--strategy", "filt", "--plans", "1000000", "--timeout", "0.2", "--json")
     assert r.exit_code == 1
     out = json.loads(r.stdout)
     assert out["status"] == "timeout" and out["stats"]["timed_out"] is True
+
+
+def test_bound_json_contract():
+    r = run("bound", "instance3", "--json")
+    assert r.exit_code == 0
+    out = json.loads(r.stdout)
+    assert set(out) == {"instance", "prior", "bound", "certificate", "shortest", "time_s"}
+    assert (out["prior"], out["bound"], out["shortest"], len(out["certificate"])) == ("catalogue", 3, 4, 3)
+    r = run("bound", "instance3", "--prior", "none")
+    assert r.exit_code == 0 and "bound 4" in r.stdout
+
+
+def test_bound_bad_input_is_one_line():
+    for args in (["bound", "nosuch"], ["bound", "instance1", "--prior", "extents"]):
+        r = run(*args)
+        assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) >= 1
+
+
+@pytest.mark.parametrize("prior, queries", [("none", 1), ("catalogue", 1)])
+def test_plan_prior_option(prior, queries):
+    r = run("plan", "instance1", "--strategy", "int", "--prior", prior, "--json")
+    assert r.exit_code == 0
+    out = json.loads(r.stdout)
+    assert out["prior"] == prior and out["stats"]["prior"] == prior
+    assert out["stats"]["perception_queries"] == queries
+
+
+def test_extents_prior_needs_a_scene():
+    r = run("plan", "instance1", "--strategy", "int", "--prior", "extents")
+    assert r.exit_code == 2 and "scene" in r.stderr and len(r.stderr.strip().splitlines()) == 1

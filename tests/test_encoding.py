@@ -5,7 +5,7 @@ import pytest
 from seeplan.planning.planner import Status, plan_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.world import Orientation
-from seeplan.world.loader import load_problem, parse_problem
+from seeplan.world.loader import load_instance, parse_instance
 from seeplan.world.task import Move, Plan
 
 V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
@@ -23,61 +23,65 @@ SHORTEST = [
 
 @pytest.mark.parametrize("name, checks, length", SHORTEST)
 def test_shortest_lengths(name, checks, length):
-    r = plan_problem(load_problem(name), checks=checks)
+    inst = load_instance(name)
+    r = plan_problem(inst.problem, inst.shapes if checks else None)
     assert r.status is Status.SOLVED
     assert [len(p) for p in r.plans] == [length]
 
 
 def test_instance1_blind_plans_are_all_infeasible():
-    p = load_problem("instance1")
-    r = plan_problem(p, checks=False, n_plans=100, max_steps=1)
+    inst = load_instance("instance1")
+    p = inst.problem
+    r = plan_problem(p, n_plans=100, max_steps=1)
     assert len(r.plans) == 3  # the three orientations of move(obj1, loc_2x1, _)
-    assert all(not validate_plan(p, plan, checks=True) for plan in r.plans)
-    assert all(validate_plan(p, plan, checks=False) for plan in r.plans)
+    assert all(not validate_plan(p, plan, inst.shapes) for plan in r.plans)
+    assert all(validate_plan(p, plan) for plan in r.plans)
 
 
 def test_instance2_one_step_plans_are_exactly_the_three_orientations():
-    p = load_problem("instance2")
-    r = plan_problem(p, checks=True, n_plans=100, max_steps=1)
+    inst = load_instance("instance2")
+    r = plan_problem(inst.problem, inst.shapes, n_plans=100, max_steps=1)
     assert {plan for plan in r.plans} == {Plan((Move("obj1", "loc_2x1", r_),)) for r_ in (V, X, Y)}
 
 
 def test_instance3_blind_shortest_plans_all_infeasible():
-    p = load_problem("instance3")
-    r = plan_problem(p, checks=False, n_plans=10_000, max_steps=3)
+    inst = load_instance("instance3")
+    r = plan_problem(inst.problem, n_plans=10_000, max_steps=3)
     assert r.plans and all(len(plan) == 3 for plan in r.plans)
-    assert not any(validate_plan(p, plan, checks=True) for plan in r.plans)
+    assert not any(validate_plan(inst.problem, plan, inst.shapes) for plan in r.plans)
 
 
 def test_instance3_feasible_plans_end_with_a_standing_bolt():
-    p = load_problem("instance3")
-    r = plan_problem(p, checks=True, n_plans=50)
+    inst = load_instance("instance3")
+    r = plan_problem(inst.problem, inst.shapes, n_plans=50)
     assert len(r.plans) == 50
     for plan in r.plans:
-        assert validate_plan(p, plan, checks=True)
+        assert validate_plan(inst.problem, plan, inst.shapes)
         assert plan.moves[-1] == Move("obj3", plan.moves[-1].to, V)
 
 
 @pytest.mark.parametrize("checks", [False, True])
 def test_enumeration_continues_to_longer_horizons_without_repeats(instance, checks):
-    r = plan_problem(instance, checks=checks, n_plans=100)
+    shapes = instance.shapes if checks else None
+    r = plan_problem(instance.problem, shapes, n_plans=100)
     lengths = [len(p) for p in r.plans]
     assert lengths == sorted(lengths)
     assert len(set(r.plans)) == len(r.plans)
-    assert all(validate_plan(instance, plan, checks=checks) for plan in r.plans)
+    assert all(validate_plan(instance.problem, plan, shapes) for plan in r.plans)
 
 
 def test_no_plan_within_max_steps():
-    r = plan_problem(load_problem("instance3"), checks=True, max_steps=3)
+    inst = load_instance("instance3")
+    r = plan_problem(inst.problem, inst.shapes, max_steps=3)
     assert r.status is Status.NO_PLAN and r.plans == []
 
 
 def test_goal_already_true_gives_the_empty_plan():
-    p = parse_problem(
+    inst = parse_instance(
         "name: t\nobjects: {a: {shape: nut_m20, at: loc_1x1, orientation: vert}}\n"
         "goal: [{at: [a, loc_1x1]}]\nmax_steps: 2\n"
     )
-    r = plan_problem(p, n_plans=5)
+    r = plan_problem(inst.problem, inst.shapes, n_plans=5)
     assert r.status is Status.SOLVED and r.plans == [Plan(())]
 
 
@@ -92,25 +96,25 @@ def test_goal_already_true_gives_the_empty_plan():
     ],
 )
 def test_goal_kinds(goal, length):
-    p = parse_problem(
+    inst = parse_instance(
         "name: t\nobjects:\n"
         "  a: {shape: nut_m30, at: loc_1x1, orientation: vert}\n"
         "  b: {shape: aluprofil_s40_100_gray, at: loc_2x2, orientation: horiz_x}\n"
         f"goal: {goal}\nmax_steps: 3\n"
     )
-    r = plan_problem(p, checks=True)
+    r = plan_problem(inst.problem, inst.shapes)
     assert [len(x) for x in r.plans] == [length]
-    assert validate_plan(p, r.plans[0])
+    assert validate_plan(inst.problem, r.plans[0], inst.shapes)
 
 
 def test_timeout_reports_timeout():
-    r = plan_problem(load_problem("instance3"), checks=False, n_plans=10**9, timeout=0.3)
+    r = plan_problem(load_instance("instance3").problem, n_plans=10**9, timeout=0.3)
     assert r.status is Status.TIMEOUT
     assert r.time_s < 3.0
 
 
 def test_seed_gives_reproducible_plans():
-    p = load_problem("instance1")
-    a = plan_problem(p, n_plans=5, seed=3).plans
-    b = plan_problem(p, n_plans=5, seed=3).plans
+    inst = load_instance("instance1")
+    a = plan_problem(inst.problem, inst.shapes, n_plans=5, seed=3).plans
+    b = plan_problem(inst.problem, inst.shapes, n_plans=5, seed=3).plans
     assert a == b

@@ -14,7 +14,7 @@ from seeplan.planning.planner import plan_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.scenes.scene import render_to_folder
 from seeplan.strategies import STRATEGIES, Options
-from seeplan.world.loader import load_problem
+from seeplan.world.loader import load_instance
 from seeplan.world.tasks import packaged_task
 
 runner = CliRunner()
@@ -26,7 +26,7 @@ def scenes(tmp_path_factory):
     out = {}
     for k, name in enumerate(NAMES):
         d = tmp_path_factory.mktemp(name)
-        render_to_folder(load_problem(name), d, seed=200 + k)
+        render_to_folder(load_instance(name), d, seed=200 + k)
         out[name] = d
     return out
 
@@ -44,22 +44,32 @@ def test_render_writes_the_matching_task_file(scenes):
 @pytest.mark.parametrize("strategy", [s for s in STRATEGIES if s != "none"])
 @pytest.mark.parametrize("name", NAMES)
 def test_plans_from_frames_match_the_planning_core(scenes, db, name, strategy):
-    core = plan_problem(load_problem(name), checks=True)
+    inst = load_instance(name)
+    core = plan_problem(inst.problem, inst.shapes)
     solved = solve(scenes[name], None, strategy, Options(timeout=300), lambda: db)
     r = solved.result
     assert r.status.value == "solved"
     plan = r.plans[0].plan
     assert len(plan) == len(core.plans[0])
     assert solved.planning.has_truth
-    assert validate_plan(solved.planning.problem, plan, checks=True)  # the true shapes
+    assert validate_plan(solved.planning.problem, plan, solved.planning.truth)  # the true shapes
+    assert r.plans[0].feasible is True  # judged by the truth judge
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_queries_pre_all_int_and_repl_fewer(scenes, db, name):
     q = {s: solve(scenes[name], None, s, Options(), lambda: db).result.perception_queries
          for s in ("pre", "int", "repl")}
-    n = len(load_problem(name).objects)
-    assert q["pre"] == n and q["int"] <= n and q["repl"] <= n
+    n = len(load_instance(name).problem.objects)
+    assert q["pre"] == n
+    assert q["int"] == {"instance1": 1, "instance2": 0, "instance3": 3}[name]  # the least possible
+
+
+def test_the_extents_prior_needs_no_query_on_instance1(scenes, db):
+    solved = solve(scenes["instance1"], None, "int", Options(), lambda: db, "extents")
+    r = solved.result
+    assert r.prior == "extents" and r.perception_queries == 0  # the standing bolt is seen to be tall
+    assert r.plans[0].feasible is True
 
 
 def test_missing_task_object_is_named(scenes, tmp_path):

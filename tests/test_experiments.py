@@ -47,6 +47,11 @@ def test_quick_run_shows_the_papers_pattern(tmp_path):
     assert "# perception queries" in table and "FILT FIRST" in table and "INT 10" in table
     summary = (out / "summary.md").read_text()
     assert "fig_first.png" in summary and "Compared with the paper" in summary
+    assert "least possible queries (FIRST)" in table and "Against the least possible" in summary
+    assert all(r["prior"] == "catalogue" and r["stats"]["prior"] == "catalogue" for r in recs)
+    for inst, least in (("instance1", 1), ("instance2", 0), ("instance3", 3)):
+        assert f"| {inst} | {least} |" in summary
+        assert cs[(inst, "int", 1)].mean("perception_queries") == least  # INT reaches the bound
 
 
 def _spawn(out: Path, *extra: str) -> subprocess.Popen:

@@ -16,8 +16,8 @@ from seeplan.perception.io import PerceptionError, read_input
 from seeplan.perception.localize import Blob, orientation_from_extents, partial_reason
 from seeplan.perception.perceive import _ambiguities, perceive, to_problem
 from seeplan.scenes.scene import render_to_folder
-from seeplan.world.loader import load_problem, parse_problem
-from seeplan.world.random_instances import random_problem
+from seeplan.world.loader import load_instance, load_problem, parse_instance
+from seeplan.world.random_instances import random_instance
 from seeplan.world.shapes import Orientation
 
 REAL = shared_pcl_dir()
@@ -35,12 +35,13 @@ def standing_or_long(shape, r):
 @pytest.fixture(scope="module")
 def scenes(tmp_path_factory):
     root = tmp_path_factory.mktemp("scenes")
-    problems = [load_problem(f"instance{i}") for i in (1, 2, 3)]
-    problems += [random_problem(500 + i, allowed=standing_or_long) for i in range(20)]
+    instances = [load_instance(f"instance{i}") for i in (1, 2, 3)]
+    instances += [random_instance(500 + i, allowed=standing_or_long) for i in range(20)]
     out = []
-    for k, p in enumerate(problems):
+    for k, inst in enumerate(instances):
+        p = inst.problem
         d = root / p.name
-        render_to_folder(p, d, seed=77 + k)
+        render_to_folder(inst, d, seed=77 + k)
         out.append((p, d, json.loads((d / "truth.json").read_text())["objects"]))
     return out
 
@@ -73,7 +74,7 @@ def test_as_instance_reproduces_the_initial_state(scenes):
     )
     p = to_problem(perceive(read_input(d), task), task)
     assert p.init == truth_problem.init
-    assert p.unknown_shapes == p.objects and p.max_steps == 4
+    assert p.max_steps == 4
 
 
 def test_points_are_kept_as_frame_indices(scenes):
@@ -150,8 +151,9 @@ def test_perceive_cli_json_image_and_instance(scenes, tmp_path):
     assert Image.open(tmp_path / "o.png").size == (640, 480)
     r = runner.invoke(app, ["perceive", str(d), "--task", str(task), "--as-instance"])
     assert r.exit_code == 0
-    p = parse_problem(r.stdout)
-    assert p.init == load_problem("instance1").init and p.unknown_shapes == p.objects
+    inst = parse_instance(r.stdout)
+    assert inst.problem.init == load_problem("instance1").init
+    assert inst.unknown_shapes == inst.problem.objects
 
 
 def _copy_scene(src: Path, dst: Path) -> Path:

@@ -7,12 +7,13 @@ from bfs import bfs_shortest_length
 from seeplan.planning.planner import Status, plan_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.world import CATALOGUE, Goal, Grid, Orientation, Problem, State
+from seeplan.world.task import Instance
 
 SHAPES = sorted(CATALOGUE)
 
 
 @st.composite
-def problems(draw):
+def instances(draw):
     grid = Grid(rows=draw(st.integers(2, 3)), cols=draw(st.integers(1, 3)))
     n = draw(st.integers(1, 3))
     names = [f"o{i}" for i in range(n)]
@@ -34,21 +35,22 @@ def problems(draw):
             at_goal.append((o, draw(st.sampled_from(locs))))
         else:
             ori_goal.append((o, draw(st.sampled_from(list(Orientation)))))
-    return Problem(
+    problem = Problem(
         name="random",
         grid=grid,
-        shapes={o: CATALOGUE[draw(st.sampled_from(SHAPES))] for o in names},
         init=State.of(at, ori),
         goal=Goal(tuple(below), tuple(at_goal), tuple(ori_goal)),
         max_steps=draw(st.integers(0, 3)),
     )
+    return Instance(problem, {o: CATALOGUE[draw(st.sampled_from(SHAPES))] for o in names})
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(problems(), st.booleans())
-def test_planner_matches_bfs_and_validator(p, checks):
-    expected = bfs_shortest_length(p, checks)
-    r = plan_problem(p, checks=checks, n_plans=5)
+@given(instances(), st.booleans())
+def test_planner_matches_bfs_and_validator(inst, checks):
+    p, shapes = inst.problem, (inst.shapes if checks else None)
+    expected = bfs_shortest_length(p, shapes)
+    r = plan_problem(p, shapes, n_plans=5)
     if expected is None:
         assert r.status is Status.NO_PLAN
         return
@@ -56,4 +58,4 @@ def test_planner_matches_bfs_and_validator(p, checks):
     assert len(r.plans[0]) == expected
     assert len(set(r.plans)) == len(r.plans)
     for plan in r.plans:
-        assert validate_plan(p, plan, checks=checks), (plan, validate_plan(p, plan, checks=checks))
+        assert validate_plan(p, plan, shapes), (plan, validate_plan(p, plan, shapes))

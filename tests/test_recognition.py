@@ -18,8 +18,8 @@ from seeplan.perception.scene import scene_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.scenes.scene import render_to_folder
 from seeplan.strategies import STRATEGIES, Options
-from seeplan.world.loader import load_problem
-from seeplan.world.random_instances import covering_problems, random_problem
+from seeplan.world.loader import load_instance
+from seeplan.world.random_instances import covering_instances, random_instance
 from seeplan.world.shapes import Orientation
 
 runner = CliRunner()
@@ -38,7 +38,7 @@ def db():
 @pytest.fixture(scope="module")
 def scene3(tmp_path_factory):
     d = tmp_path_factory.mktemp("scene3")
-    render_to_folder(load_problem("instance3"), d, seed=31)
+    render_to_folder(load_instance("instance3"), d, seed=31)
     (d / "task.yaml").write_text(TASK3)
     return d
 
@@ -52,8 +52,8 @@ def test_database_covers_every_shape_and_orientation(db):
 
 
 def test_accuracy_on_covering_scenes(db, tmp_path):
-    problems = covering_problems(30, seed=8000)
-    ev = evaluate(db, problems, noise_seed=60_000)  # not the database's noise seeds
+    instances = covering_instances(30, seed=8000)
+    ev = evaluate(db, instances, noise_seed=60_000)  # not the database's noise seeds
     assert len(ev.trials) >= 110
     combos = {(t.truth_shape, t.truth_orientation) for t in ev.trials}
     assert len(combos) == 24
@@ -70,7 +70,7 @@ def test_accuracy_on_covering_scenes(db, tmp_path):
 
 
 def test_lying_nut_orientation_is_refined(db, tmp_path):
-    p = random_problem(5, objects=[("nut_m30", Orientation.HORIZ_X), ("nut_m20", Orientation.HORIZ_Y)])
+    p = random_instance(5, objects=[("nut_m30", Orientation.HORIZ_X), ("nut_m20", Orientation.HORIZ_Y)])
     render_to_folder(p, tmp_path, seed=12)
     truth = {t["cell"]: t for t in json.loads((tmp_path / "truth.json").read_text())["objects"].values()}
     r = perceive(read_scene_folder(tmp_path))
@@ -132,7 +132,7 @@ def test_recognition_oracle_plugs_into_every_strategy(db, scene3):
         assert oracle.queries == len(source.results) <= 4
         if name != "none":
             assert len(r.plans[0].plan) == 4
-            assert validate_plan(sp.problem, r.plans[0].plan)
+            assert validate_plan(sp.problem, r.plans[0].plan, sp.truth)
         if name == "pre":
             assert oracle.queries == 4
 

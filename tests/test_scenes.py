@@ -15,7 +15,7 @@ from seeplan.scenes.meshes import shape_mesh
 from seeplan.scenes.scene import render_state, render_to_folder
 from seeplan.scenes.sensor import SensorModel, axial_sigma, quantise_disparity
 from seeplan.world import CATALOGUE, Grid
-from seeplan.world.loader import load_problem
+from seeplan.world.loader import load_instance
 
 FILES = ("color.png", "depth.png", "camera.json", "cloud.pcd", "truth.json", "preview.png")
 
@@ -56,13 +56,13 @@ def _table_points(problem, sensor, seed=0):
 
 
 def test_ideal_table_plane_fits_the_table_frame():
-    _, _, pts, _, on = _table_points(load_problem("instance1"), SensorModel.ideal())
+    _, _, pts, _, on = _table_points(load_instance("instance1"), SensorModel.ideal())
     assert on.sum() > 50_000
     assert np.sqrt(np.mean(pts[on][:, 2] ** 2)) < 0.001
 
 
 def test_noisy_table_residual_matches_the_model():
-    frame, cam, pts, pts_c, on = _table_points(load_problem("instance2"), SensorModel())
+    frame, cam, pts, pts_c, on = _table_points(load_instance("instance2"), SensorModel())
     # depth residual along the ray, against the exact plane z = 0
     rays = pts_c / pts_c[..., 2:3]
     dirs = rays @ cam.table_from_camera[:3, :3].T
@@ -81,13 +81,13 @@ def test_noisy_table_residual_matches_the_model():
 @pytest.mark.parametrize("name", ["instance1", "instance2", "instance3"])
 @pytest.mark.parametrize("ideal", [True, False])
 def test_each_object_back_projects_into_its_cell(name, ideal):
-    p = load_problem(name)
+    p = load_instance(name)
     sensor = SensorModel.ideal() if ideal else SensorModel()
     frame, cam, placements = render_state(p, seed=5, sensor=sensor)
     pts_c = backproject(frame.depth_mm / 1000.0, cam)
     T = cam.table_from_camera
     pts = pts_c @ T[:3, :3].T + T[:3, 3]
-    g = p.grid
+    g = p.problem.grid
     for i, pl in enumerate(placements):
         mine = (frame.object_ids == i) & np.isfinite(pts[..., 2])
         assert mine.sum() > 50, pl.obj
@@ -100,7 +100,7 @@ def test_each_object_back_projects_into_its_cell(name, ideal):
 
 
 def test_folder_files_sizes_and_types(tmp_path):
-    render_to_folder(load_problem("instance1"), tmp_path, seed=1)
+    render_to_folder(load_instance("instance1"), tmp_path, seed=1)
     assert all((tmp_path / f).is_file() for f in FILES)
     color = np.asarray(Image.open(tmp_path / "color.png"))
     depth = np.asarray(Image.open(tmp_path / "depth.png"))
@@ -127,7 +127,7 @@ def test_folder_files_sizes_and_types(tmp_path):
 
 
 def test_same_seed_identical_bytes_other_seed_differs(tmp_path):
-    p = load_problem("instance3")
+    p = load_instance("instance3")
     for d, seed in (("a", 4), ("b", 4), ("c", 5)):
         render_to_folder(p, tmp_path / d, seed=seed)
     for f in FILES:
@@ -136,7 +136,7 @@ def test_same_seed_identical_bytes_other_seed_differs(tmp_path):
 
 
 def test_sensor_effects_each_switch_off():
-    p = load_problem("instance1")
+    p = load_instance("instance1")
     ideal, _, _ = render_state(p, seed=2, sensor=SensorModel.ideal())
     noisy, _, _ = render_state(p, seed=2, sensor=SensorModel())
     assert (noisy.depth_mm == 0).sum() > (ideal.depth_mm == 0).sum()  # shadows, dropout, grazing
@@ -146,12 +146,13 @@ def test_sensor_effects_each_switch_off():
 
 
 def test_stacked_object_rests_on_its_support():
-    p = load_problem("instance3")
+    inst = load_instance("instance3")
+    p = inst.problem
     s = p.init.moved("sco1", "loc_4x2", p.init.ori_is["sco1"])
     s = s.moved("obj2", "loc_0x0", p.init.ori_is["obj2"]).moved("obj1", "obj2", p.init.ori_is["obj2"])
     from seeplan.scenes.placement import place
 
-    placed = {pl.obj: pl for pl in place(p.grid, dict(p.shapes), s, seed=0)}
+    placed = {pl.obj: pl for pl in place(p.grid, dict(inst.shapes), s, seed=0)}
     assert placed["obj1"].top_z == pytest.approx(0.040)
     assert placed["obj1"].cell == "loc_0x0"
 

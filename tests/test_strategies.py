@@ -6,12 +6,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from bfs import bfs_shortest_length
-from seeplan.feasibility import GroundTruth, Oracle
-from seeplan.planning.planner import Status
+from seeplan.feasibility import GroundTruth, Oracle, TruthJudge, simple_prior
+from seeplan.planning.planner import Status, plan_problem
 from seeplan.planning.validate import validate_plan
-from seeplan.strategies import STRATEGIES, Options
-from seeplan.world.loader import load_problem
-from test_properties import problems
+from seeplan.strategies import STRATEGIES, Options, run_strategy
+from seeplan.world.loader import load_instance
+from test_properties import instances
 
 VARIANTS = [(name, False) for name in STRATEGIES] + [("repl", True)]
 IDS = [f"{n}{'-restart' if r else ''}" for n, r in VARIANTS]
@@ -19,10 +19,10 @@ CHECKED = [(n, r) for n, r in VARIANTS if n != "none"]
 CHECKED_IDS = [f"{n}{'-restart' if r else ''}" for n, r in CHECKED]
 
 
-def solve(problem, name, restart=False, **kw):
-    oracle = Oracle(GroundTruth(problem.shapes))
-    opts = Options(restart=restart, timeout=kw.pop("timeout", 300), **kw)
-    return STRATEGIES[name](problem, oracle, opts)
+def solve(inst, name, restart=False, prior="catalogue", **kw):
+    oracle = Oracle(GroundTruth(inst.shapes))
+    opts = Options(restart=restart, timeout=kw.pop("timeout", 300), prior=simple_prior(prior), **kw)
+    return run_strategy(name, inst.problem, oracle, opts, TruthJudge(inst.problem, inst.shapes))
 
 
 @pytest.fixture(params=VARIANTS, ids=IDS)
@@ -34,8 +34,8 @@ def variant(request):
 def test_feasible_plans_pass_the_validator(instance, variant, n_plans):
     r = solve(instance, *variant, n_plans=n_plans)
     for jp in r.plans:
-        assert bool(validate_plan(instance, jp.plan, checks=True)) is jp.feasible
-        assert validate_plan(instance, jp.plan, checks=False)
+        assert bool(validate_plan(instance.problem, jp.plan, instance.shapes)) is jp.feasible
+        assert validate_plan(instance.problem, jp.plan)
     assert r.feasible_plans == sum(jp.feasible for jp in r.plans)
 
 
@@ -47,7 +47,7 @@ def test_no_plan_is_returned_twice(instance, variant):
 
 
 def test_same_seed_same_result(variant):
-    p = load_problem("instance1")
+    p = load_instance("instance1")
     a = solve(p, *variant, n_plans=5, seed=7)
     b = solve(p, *variant, n_plans=5, seed=7)
     assert a.plans == b.plans
@@ -59,7 +59,7 @@ def test_same_seed_same_result(variant):
 
 
 def test_seeds_change_the_solver_choices():
-    p = load_problem("instance1")
+    p = load_instance("instance1")
     firsts = {solve(p, "pre", seed=s).plans[0].plan for s in range(6)}
     assert len(firsts) > 1
 
@@ -67,14 +67,14 @@ def test_seeds_change_the_solver_choices():
 @pytest.mark.parametrize("name, restart", CHECKED, ids=CHECKED_IDS)
 @pytest.mark.parametrize("instance_name, length", [("instance1", 2), ("instance2", 1), ("instance3", 4)])
 def test_first_feasible_plan_length(name, restart, instance_name, length):
-    r = solve(load_problem(instance_name), name, restart, n_plans=1)
+    r = solve(load_instance(instance_name), name, restart, n_plans=1)
     assert r.status is Status.SOLVED
     assert [len(jp.plan) for jp in r.plans] == [length]
     assert r.plans[0].feasible
 
 
 def test_none_reports_the_blind_plan_judged_by_the_truth():
-    r = solve(load_problem("instance1"), "none")
+    r = solve(load_instance("instance1"), "none")
     assert r.perception_queries == 0
     assert len(r.plans) == 1 and len(r.plans[0].plan) == 1 and not r.plans[0].feasible
     assert r.infeasible_plans == 1 and r.feasible_plans == 0
@@ -86,63 +86,75 @@ def test_pre_and_int_produce_no_infeasible_plan(instance, name):
         assert solve(instance, name, n_plans=n).infeasible_plans == 0
 
 
-@pytest.mark.parametrize("seed", range(3))
-def test_int_asks_no_more_than_pre(instance, seed):
-    for n in (1, 100):
-        pre = solve(instance, "pre", n_plans=n, seed=seed)
-        lazy = solve(instance, "int", n_plans=n, seed=seed)
-        assert pre.perception_queries == len(instance.objects)
-        assert lazy.perception_queries <= pre.perception_queries
+@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("prior, expected", [("catalogue", {"instance1": 1, "instance2": 0, "instance3": 3}),
+                                             ("none", {"instance1": 1, "instance2": 0, "instance3": 4})])
+def test_int_first_plan_asks_exactly_the_least_possible(instance, seed, prior, expected):
+    r = solve(instance, "int", seed=seed, prior=prior)
+    assert r.perception_queries == expected[instance.name]
+    pre = solve(instance, "pre", seed=seed, prior=prior)
+    assert pre.perception_queries == len(instance.problem.objects)
+
+
+def test_the_prior_is_reported():
+    r = solve(load_instance("instance1"), "int", prior="none")
+    assert r.prior == "none" and r.stats_dict()["prior"] == "none"
 
 
 @pytest.mark.parametrize("name, restart", [("filt", False), ("repl", False), ("repl", True), ("int", False)])
 def test_instance2_first_plan_needs_no_query(name, restart):
-    r = solve(load_problem("instance2"), name, restart)
+    r = solve(load_instance("instance2"), name, restart)
     assert r.perception_queries == 0 and r.feasible_plans == 1
 
 
-def test_int_makes_one_solve_call_per_horizon():
-    r = solve(load_problem("instance3"), "int")
-    assert r.solver_calls == 5  # horizons 0..4
+def test_int_needs_no_query_to_refute_the_empty_plan_and_asks_sco1_first():
+    inst = load_instance("instance1")
+    oracle = Oracle(GroundTruth(inst.shapes))
+    STRATEGIES["int"](inst.problem, oracle, Options())
+    assert oracle.known == ("sco1",)  # the standing bolt in front of obj1, nothing else
 
 
 def test_filt_finishes_instance3():
     start = time.monotonic()
-    r = solve(load_problem("instance3"), "filt", timeout=600)
+    inst = load_instance("instance3")
+    r = solve(inst, "filt", timeout=600)
     assert r.status is Status.SOLVED and len(r.plans[0].plan) == 4
-    assert r.infeasible_plans > 1000  # every blind 3-step plan is checked and dropped
+    blind3 = plan_problem(inst.problem, n_plans=10**6, max_steps=3).plans
+    assert len(blind3) > 100
+    assert r.infeasible_plans >= len(blind3)  # every blind 3-step plan is checked and dropped
     assert time.monotonic() - start < 600
 
 
 def test_timeout_is_reported_with_what_was_found():
-    r = solve(load_problem("instance3"), "filt", timeout=0.3)
+    r = solve(load_instance("instance3"), "filt", timeout=0.3, n_plans=10**6)
     assert r.status is Status.TIMEOUT and r.timed_out
     assert r.time_total < 5
 
 
 def test_no_plan_within_max_steps(variant):
-    r = solve(load_problem("instance3"), *variant, max_steps=2)
+    r = solve(load_instance("instance3"), *variant, max_steps=2)
     assert r.status is Status.NO_PLAN and r.plans == []
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(problems())
-def test_strategies_agree_with_bfs(p):
-    expected = bfs_shortest_length(p, checks=True)
+@given(instances())
+def test_strategies_agree_with_bfs(inst):
+    p = inst.problem
+    expected = bfs_shortest_length(p, inst.shapes)
     for name, restart in CHECKED:
-        r = solve(p, name, restart, n_plans=3)
+        r = solve(inst, name, restart, n_plans=3)
         if expected is None:
             assert r.status is Status.NO_PLAN, name
             continue
         assert r.status is Status.SOLVED, name
         assert len(r.plans[0].plan) == expected, name
-        assert all(validate_plan(p, jp.plan) for jp in r.plans), name
+        assert all(validate_plan(p, jp.plan, inst.shapes) for jp in r.plans), name
         if name in ("pre", "int"):
             assert r.infeasible_plans == 0
 
 
 def test_oracle_counts_caches_and_times():
-    p = load_problem("instance1")
+    p = load_instance("instance1")
     o = Oracle(GroundTruth(p.shapes, latency=0.01))
     assert o.shape("obj1") is o.shape("obj1")
     o.shape("sco1")
@@ -151,8 +163,8 @@ def test_oracle_counts_caches_and_times():
 
 
 def test_query_latency_counts_as_perception_time():
-    p = load_problem("instance3")
+    p = load_instance("instance3")
     o = Oracle(GroundTruth(p.shapes, latency=0.05))
-    r = STRATEGIES["pre"](p, o, Options())
+    r = STRATEGIES["pre"](p.problem, o, Options())
     assert r.time_perception >= 4 * 0.05
     assert r.time_total >= r.time_perception

@@ -2,7 +2,7 @@ import pytest
 
 from seeplan.world import CATALOGUE, Cell, Grid, Orientation, blocks, stable
 from seeplan.world.checks import ReachCheck, StackCheck, move_checks
-from seeplan.world.loader import load_problem
+from seeplan.world.loader import load_instance, load_problem
 from seeplan.world.task import Move
 
 V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
@@ -80,10 +80,11 @@ def test_footprints_follow_the_orientation():
 
 
 def test_instance1_checks_of_the_blind_move():
-    p = load_problem("instance1")
+    inst = load_instance("instance1")
+    p = inst.problem
     checks = move_checks(p.grid, p.init, Move("obj1", "loc_2x1", Y))
     assert checks == [ReachCheck("sco1", "loc_0x0", V, "obj1", "loc_0x1")]
-    assert checks[0].fails(p.shapes.__getitem__, p.thresholds)
+    assert checks[0].fails(inst.shapes.__getitem__, p.thresholds)
 
 
 def test_stack_check_generated_for_object_destination():

@@ -9,8 +9,8 @@ import typer
 from rich.console import Console
 
 from seeplan.strategies import StrategyResult
-from seeplan.world.loader import InstanceError, load_problem
-from seeplan.world.task import Problem
+from seeplan.world.loader import InstanceError, load_instance
+from seeplan.world.task import Instance, Problem
 
 app = typer.Typer(
     add_completion=False,
@@ -32,11 +32,22 @@ def _fail(message: str) -> NoReturn:
     raise typer.Exit(EXIT_BAD_INPUT)
 
 
-def _load(instance: str) -> Problem:
+def _load(instance: str) -> Instance:
     try:
-        return load_problem(instance)
+        return load_instance(instance)
     except InstanceError as e:
         _fail(str(e))
+
+
+class PriorName(str, Enum):
+    none = "none"
+    catalogue = "catalogue"
+    extents = "extents"
+
+
+PRIOR_HELP = ("candidate shapes of objects not yet recognised: none (the paper: a check needs every "
+              "shape it names), catalogue (any catalogue shape), extents (scene input only: the shapes "
+              "that fit the measured size)")
 
 
 class StrategyName(str, Enum):
@@ -50,7 +61,7 @@ class StrategyName(str, Enum):
 def _summary(problem: Problem, r: StrategyResult) -> str:
     t = r.stats_dict()["time_s"]
     return (
-        f"{problem.name} · {r.strategy}: {r.status.value}; {r.feasible_plans} feasible / "
+        f"{problem.name} · {r.strategy} (prior {r.prior}): {r.status.value}; {r.feasible_plans} feasible / "
         f"{r.infeasible_plans} infeasible plans; {r.perception_queries} perception queries; "
         f"{r.solver_calls} solver calls; {t['total']:.3f} s "
         f"(planning {t['planning']:.3f} s, perception {t['perception']:.3f} s)"

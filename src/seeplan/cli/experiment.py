@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import _fail, app
+from seeplan.cli.common import PRIOR_HELP, PriorName, _fail, app
 
 
 @app.command()
@@ -20,6 +20,7 @@ def experiment(
     timeout: Annotated[float | None, typer.Option(help="seconds per run")] = None,
     perception: Annotated[str, typer.Option(help="scene (rendered frames, real recognition) or oracle")] = "scene",
     query_latency: Annotated[float, typer.Option(min=0.0, help="oracle mode: seconds per query")] = 0.0,
+    prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     out: Annotated[Path | None, typer.Option(help="results folder (default results/<date-time>/)")] = None,
     scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local")] = None,
     workers: Annotated[int | None, typer.Option(min=1, help="local processes (default: the cores)")] = None,
@@ -50,6 +51,7 @@ def experiment(
             timeout=timeout if timeout is not None else base.timeout,
             perception=perception,
             query_latency=query_latency,
+            prior=prior.value,
         )
     except SettingsError as e:
         _fail(str(e))

@@ -13,7 +13,9 @@ from rich.console import Console
 from seeplan.cli.common import (
     EXIT_SOLVED,
     EXIT_UNSOLVED,
+    PRIOR_HELP,
     ChecksMode,
+    PriorName,
     StrategyName,
     _fail,
     _load,
@@ -21,10 +23,12 @@ from seeplan.cli.common import (
     _summary,
     app,
 )
+from seeplan.feasibility.judge import TruthJudge
 from seeplan.feasibility.oracle import GroundTruth, Oracle
+from seeplan.feasibility.priors import simple_prior
 from seeplan.planning.planner import Status
-from seeplan.strategies import STRATEGIES, Options, StrategyResult
-from seeplan.world.task import Problem
+from seeplan.strategies import Options, StrategyResult, run_strategy
+from seeplan.world.task import Instance, Problem
 
 
 def _print_result(problem: Problem, r: StrategyResult, as_json: bool) -> None:
@@ -32,6 +36,7 @@ def _print_result(problem: Problem, r: StrategyResult, as_json: bool) -> None:
         out = {
             "instance": problem.name,
             "strategy": r.strategy,
+            "prior": r.prior,
             "status": r.status.value,
             "plans": [p.to_dict() for p in r.plans],
             "stats": r.stats_dict(),
@@ -40,17 +45,20 @@ def _print_result(problem: Problem, r: StrategyResult, as_json: bool) -> None:
         return
     if r.plans:
         typer.echo("\n\n".join(str(jp.plan) if jp.plan.moves else "(empty plan)" for jp in r.plans))
-    bad = [str(i + 1) for i, jp in enumerate(r.plans) if not jp.feasible]
+    bad = [str(i + 1) for i, jp in enumerate(r.plans) if jp.feasible is False]
     if bad:
         typer.echo(f"infeasible (by the true shapes): plan {', '.join(bad)}", err=True)
     typer.echo(_summary(problem, r), err=True)
 
 
-def _run_with_progress(strategy: str, problem: Problem, oracle: Oracle, options: Options, quiet: bool):
-    """Run a strategy; on a terminal, show a live line of its progress."""
+def _run_with_progress(strategy: str, inst: Instance, oracle: Oracle, options: Options, quiet: bool):
+    """Run a strategy, its plans judged by the instance's truth; on a
+    terminal, show a live line of its progress."""
     console = Console(stderr=True)
+    problem = inst.problem
+    truth = TruthJudge(problem, inst.shapes)
     if quiet or not console.is_terminal:
-        return STRATEGIES[strategy](problem, oracle, options)
+        return run_strategy(strategy, problem, oracle, options, truth)
     with console.status(f"{strategy}: planning {problem.name}") as status:
 
         def tick(r: StrategyResult) -> None:
@@ -59,7 +67,7 @@ def _run_with_progress(strategy: str, problem: Problem, oracle: Oracle, options:
                 f"{oracle.queries} queries"
             )
 
-        return STRATEGIES[strategy](problem, oracle, replace(options, progress=tick))
+        return run_strategy(strategy, problem, oracle, replace(options, progress=tick), truth)
 
 
 @app.command()
@@ -82,6 +90,7 @@ def plan(
     ] = None,
     timeout: Annotated[float | None, typer.Option(min=0.0, help="wall-clock limit, seconds")] = None,
     seed: Annotated[int, typer.Option(min=0, help="solver seed")] = 0,
+    prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     query_latency: Annotated[
         float, typer.Option(min=0.0, help="seconds each ground-truth query sleeps")
     ] = 0.0,
@@ -104,7 +113,7 @@ def plan(
         from seeplan.endtoend.solve import StageError, solve
 
         try:
-            solved = solve(Path(instance), task, name, options, _model_db)
+            solved = solve(Path(instance), task, name, options, _model_db, prior.value)
         except StageError as e:
             _fail(str(e))
         _print_result(solved.planning.problem, solved.result, as_json)
@@ -112,11 +121,14 @@ def plan(
     else:
         if task is not None:
             _fail("--task applies to a scene folder, not to an instance file")
-        problem = _load(instance)
-        if problem.unknown_shapes:
-            _fail(f"{instance}: shapes unknown for {', '.join(problem.unknown_shapes)}: "
+        inst = _load(instance)
+        if inst.unknown_shapes:
+            _fail(f"{instance}: shapes unknown for {', '.join(inst.unknown_shapes)}: "
                   "plan from a scene folder to recognise them")
-        oracle = Oracle(GroundTruth(problem.shapes, latency=query_latency))
-    result = _run_with_progress(name, problem, oracle, options, quiet=as_json)
-    _print_result(problem, result, as_json)
+        if prior is PriorName.extents:
+            _fail("--prior extents needs a scene folder (it reads the measured sizes)")
+        oracle = Oracle(GroundTruth(inst.shapes, latency=query_latency))
+    options = replace(options, prior=simple_prior(prior.value))
+    result = _run_with_progress(name, inst, oracle, options, quiet=as_json)
+    _print_result(inst.problem, result, as_json)
     raise typer.Exit(EXIT_SOLVED if result.status is Status.SOLVED else EXIT_UNSOLVED)

@@ -43,11 +43,12 @@ def render(
     from seeplan.planning.validate import final_state, validate_plan
     from seeplan.scenes.scene import render_to_folder
 
-    problem = _load(instance)
+    inst = _load(instance)
+    problem = inst.problem
     state, label = None, "initial state"
     if after is not None:
         plan_ = _plan_from_json(after, plan_index)
-        verdict = validate_plan(problem, plan_, checks=False)
+        verdict = validate_plan(problem, plan_)
         if not verdict:
             _fail(f"{after}: plans.{plan_index} does not run on {problem.name}: {verdict}")
         state, label = final_state(problem, plan_), f"after plan {plan_index} of {after.name}"
@@ -58,7 +59,7 @@ def render(
         probe.unlink()
     except OSError as e:
         _fail(f"{out}: cannot write the scene folder: {e.strerror}")
-    elapsed = render_to_folder(problem, out, state=state, seed=seed, ideal=ideal, label=label)
+    elapsed = render_to_folder(inst, out, state=state, seed=seed, ideal=ideal, label=label)
     typer.echo(str(out))
     typer.echo(f"rendered {problem.name} ({label}, seed {seed}) in {elapsed:.2f} s", err=True)
 
@@ -100,9 +101,10 @@ def perceive(
     if problem is not None:
         import yaml
 
-        from seeplan.world.loader import problem_to_dict
+        from seeplan.world.loader import instance_to_dict
+        from seeplan.world.task import Instance
 
-        typer.echo(yaml.safe_dump(problem_to_dict(problem), sort_keys=False).rstrip())
+        typer.echo(yaml.safe_dump(instance_to_dict(Instance(problem, {})), sort_keys=False).rstrip())
     elif as_json:
         typer.echo(json.dumps(result.to_json(), indent=2))
     else:

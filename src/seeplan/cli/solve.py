@@ -11,6 +11,8 @@ import typer
 from seeplan.cli.common import (
     EXIT_SOLVED,
     EXIT_UNSOLVED,
+    PRIOR_HELP,
+    PriorName,
     StrategyName,
     _fail,
     _model_db,
@@ -19,7 +21,7 @@ from seeplan.cli.common import (
 )
 from seeplan.planning.planner import Status
 from seeplan.strategies import Options
-from seeplan.world.loader import load_problem
+from seeplan.world.loader import load_instance
 
 
 def _write_pictures(solved, out: Path) -> list[Path]:
@@ -48,7 +50,7 @@ def _write_pictures(solved, out: Path) -> list[Path]:
 
 
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
-           out: Path | None) -> int:
+           out: Path | None, prior: str = "catalogue") -> int:
     from seeplan.endtoend.solve import StageError
     from seeplan.endtoend.solve import solve as run_solve
 
@@ -64,7 +66,7 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
         typer.echo(f"planning with {strategy}; perception queries as they happen:")
 
     try:
-        solved = run_solve(scene, task, strategy, options, _model_db,
+        solved = run_solve(scene, task, strategy, options, _model_db, prior,
                            None if as_json else on_query, None if as_json else on_perceived)
     except StageError as e:
         _fail(str(e))
@@ -81,7 +83,7 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
         if not solved.queries:
             typer.echo("  (none)")
         for jp in r.plans:
-            flag = "" if jp.feasible else "  (infeasible by the true shapes)"
+            flag = "  (infeasible by the true shapes)" if jp.feasible is False else ""
             typer.echo(f"plan, {len(jp.plan)} steps{flag}:")
             typer.echo(str(jp.plan) if jp.plan.moves else "(empty plan)")
         typer.echo(_summary(solved.planning.problem, r))
@@ -98,12 +100,13 @@ def solve(
     plans: Annotated[int, typer.Option(min=1, help="number of feasible plans wanted")] = 1,
     timeout: Annotated[float | None, typer.Option(min=0.0, help="wall-clock limit for planning, s")] = None,
     seed: Annotated[int, typer.Option(min=0, help="solver seed")] = 0,
+    prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     out: Annotated[Path | None, typer.Option(help="write plan.json and the pictures here")] = None,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
     options = Options(n_plans=plans, timeout=timeout, seed=seed)
-    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out))
+    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value))
 
 
 @app.command()
@@ -119,7 +122,7 @@ def demo(
 
     folder = out or Path(tempfile.mkdtemp(prefix="seeplan-demo-"))
     try:
-        render_to_folder(load_problem("instance1"), folder / "scene", seed=seed)
+        render_to_folder(load_instance("instance1"), folder / "scene", seed=seed)
     except OSError as e:
         _fail(f"render: {folder}: {e.strerror or e}")
     typer.echo(f"rendered instance1 into {folder / 'scene'}")

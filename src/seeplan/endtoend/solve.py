@@ -8,13 +8,15 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from seeplan.feasibility.judge import TruthJudge
 from seeplan.feasibility.oracle import Oracle
+from seeplan.feasibility.priors import Prior, simple_prior
 from seeplan.feasibility.recognition import RecognitionSource
 from seeplan.perception.io import PerceptionError
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.recognize import Recognition
 from seeplan.perception.scene import ScenePlanning, scene_problem
-from seeplan.strategies import STRATEGIES, Options, StrategyResult
+from seeplan.strategies import Options, StrategyResult, run_strategy
 from seeplan.world.loader import InstanceError
 from seeplan.world.shapes import Shape
 
@@ -60,10 +62,21 @@ class Solved:
             "queries": [q.to_json() for q in self.queries],
             "instance": self.planning.problem.name,
             "strategy": r.strategy,
+            "prior": r.prior,
             "status": r.status.value,
             "plans": [p.to_dict() for p in r.plans],
             "stats": r.stats_dict(),
         }
+
+
+def scene_prior(name: str, sp: ScenePlanning) -> Prior:
+    """The prior of this name for a perceived scene (``extents`` reads the
+    bottom-up measures of its objects)."""
+    if name == "extents":
+        from seeplan.perception.extents import extents_prior
+
+        return extents_prior(sp.perception)
+    return simple_prior(name)
 
 
 def solve(
@@ -72,6 +85,7 @@ def solve(
     strategy: str,
     options: Options,
     db_loader: Callable[[], ModelDatabase],
+    prior: str = "catalogue",
     on_query: Callable[[Query], None] | None = None,
     on_perceived: Callable[[ScenePlanning], None] | None = None,
 ) -> Solved:
@@ -99,11 +113,14 @@ def solve(
 
     oracle = Oracle(RecognitionSource(sp.perception, db, on_result=log))
     problem = sp.problem
-    if strategy == "none" and not sp.has_truth:
+    truth = sp.truth
+    if strategy == "none" and truth is None:
         judge = RecognitionSource(sp.perception, db)  # NONE's statistics only, uncounted
-        problem = replace(problem, shapes={o: judge.recognise(o) for o in problem.objects})
+        truth = {o: judge.recognise(o) for o in problem.objects}
+    options = replace(options, prior=scene_prior(prior, sp))
     try:
-        result = STRATEGIES[strategy](problem, oracle, options)
+        result = run_strategy(strategy, problem, oracle, options,
+                              TruthJudge(problem, truth) if truth is not None else None)
     except RuntimeError as e:
         raise StageError("planning", str(e)) from None
     return Solved(scene, sp, result, queries, db, time.perf_counter() - start)

@@ -15,7 +15,7 @@ from seeplan.planning.validate import final_state  # noqa: E402
 from seeplan.scenes.meshes import material_of  # noqa: E402
 from seeplan.world.shapes import Orientation, Shape  # noqa: E402
 from seeplan.world.state import State  # noqa: E402
-from seeplan.world.task import Plan, Problem  # noqa: E402
+from seeplan.world.task import Instance, Plan, Problem  # noqa: E402
 
 HIGHLIGHT = "#e6194b"
 
@@ -120,11 +120,9 @@ def storyboard(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, head
 
 def final_picture(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, seed: int = 0) -> None:
     """The rendered scene after the plan, from the camera's view, grid drawn."""
-    from dataclasses import replace
-
     from seeplan.scenes.folder import grid_overlay
     from seeplan.scenes.scene import render_state
 
     state = final_state(p, plan)
-    frame, camera, _ = render_state(replace(p, shapes=shapes), state, seed=seed)
+    frame, camera, _ = render_state(Instance(p, shapes), state, seed=seed)
     grid_overlay(frame.color, camera, p.grid).save(out)

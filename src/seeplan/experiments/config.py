@@ -22,6 +22,7 @@ class Settings:
     timeout: float = 2000.0
     perception: str = "scene"
     query_latency: float = 0.0
+    prior: str = "catalogue"
 
     def __post_init__(self) -> None:
         from seeplan.world.loader import packaged_instances
@@ -45,6 +46,12 @@ class Settings:
             raise SettingsError(f"--perception: {self.perception!r} is not scene or oracle")
         if self.query_latency < 0:
             raise SettingsError("--query-latency must be >= 0")
+        from seeplan.feasibility.priors import PRIORS
+
+        if self.prior not in PRIORS:
+            raise SettingsError(f"--prior: {self.prior!r} is not one of {', '.join(PRIORS)}")
+        if self.prior == "extents" and self.perception != "scene":
+            raise SettingsError("--prior extents needs --perception scene (it reads the measured sizes)")
 
     @staticmethod
     def quick(**over) -> Settings:

@@ -27,7 +27,7 @@ def prepare(s: Settings, out: Path) -> None:
         except ValueError:
             theirs = None
         same = theirs is not None and all(theirs.get(k) == mine[k] for k in
-                                          ("timeout", "perception", "query_latency"))
+                                          ("timeout", "perception", "query_latency", "prior"))
         if not same:
             raise SettingsError(f"{out}: holds results made with other settings ({path}); use another --out")
     path.write_text(json.dumps(mine, indent=2))
@@ -39,16 +39,39 @@ def render_scenes(s: Settings, out: Path) -> dict[str, str]:
         return {}
     from seeplan.perception import models
     from seeplan.scenes.scene import render_to_folder
-    from seeplan.world.loader import load_problem
+    from seeplan.world.loader import load_instance
 
     models.get()  # build the model database once, before the workers load it
     dirs = {}
     for inst in s.instances:
         d = out / "scenes" / inst
         if not (d / "depth.png").exists() or not (d / "task.yaml").exists():
-            render_to_folder(load_problem(inst), d, seed=0)
+            render_to_folder(load_instance(inst), d, seed=0)
         dirs[inst] = str(d)
     return dirs
+
+
+def instance_bounds(s: Settings, scenes: dict[str, str]) -> dict[str, int]:
+    """The least possible queries to the first plan of each instance, under
+    the experiment's prior (for a scene: its perceived state and prior)."""
+    from seeplan.feasibility.priors import simple_prior
+    from seeplan.planning.bound import least_queries
+    from seeplan.world.loader import load_instance
+    from seeplan.world.task import Instance
+
+    out = {}
+    for inst in s.instances:
+        if inst in scenes:
+            from seeplan.endtoend.solve import scene_prior
+            from seeplan.perception.scene import scene_problem
+
+            sp = scene_problem(Path(scenes[inst]))
+            if sp.truth is None:
+                continue
+            out[inst] = least_queries(Instance(sp.problem, sp.truth), scene_prior(s.prior, sp)).bound
+        else:
+            out[inst] = least_queries(load_instance(inst), simple_prior(s.prior)).bound
+    return out
 
 
 def run_experiment(
@@ -73,5 +96,5 @@ def run_experiment(
             on_result(specs[key], rec, done, len(plan_runs(s)))
     wanted = {r.key for r in plan_runs(s)}
     records = [rec for key, rec in store.records.items() if key in wanted]
-    write_all(s, records, out, executor.name, time.monotonic() - start)
+    write_all(s, records, out, executor.name, time.monotonic() - start, instance_bounds(s, scenes))
     return records

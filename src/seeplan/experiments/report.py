@@ -63,7 +63,12 @@ def _value(cell: Cell | None, metric: str) -> str:
     return text + (f" ({', '.join(notes)})" if notes else "")
 
 
-def table_markdown(s: Settings, cs: dict) -> str:
+BOUND_LABEL = "least possible queries (FIRST)"
+
+
+def table_markdown(s: Settings, cs: dict, bounds: dict[str, int] | None = None) -> str:
+    """Table 1; ``bounds`` adds the hindsight bound (``seeplan bound``) under
+    each FIRST column."""
     out = []
     head = ["", *[f"{st.upper()} {target_label(t)}" for t in s.targets for st in s.strategies]]
     for inst in s.instances:
@@ -73,11 +78,34 @@ def table_markdown(s: Settings, cs: dict) -> str:
         for metric, label in METRICS:
             row = [label] + [_value(cs.get((inst, st, t)), metric) for t in s.targets for st in s.strategies]
             out.append("| " + " | ".join(row) + " |")
+        if bounds and inst in bounds:
+            row = [BOUND_LABEL] + [str(bounds[inst]) if t == 1 else "" for t in s.targets for _ in s.strategies]
+            out.append("| " + " | ".join(row) + " |")
         out.append("")
     return "\n".join(out)
 
 
-def write_csv(s: Settings, cs: dict, path: Path) -> None:
+def against_bound(s: Settings, cs: dict, bounds: dict[str, int]) -> list[str]:
+    """Each strategy's mean queries to the first plan against the least possible."""
+    if 1 not in s.targets or not bounds:
+        return ["(no FIRST target, or no bound: nothing to compare)"]
+    head = ["instance", "least possible", *[st.upper() for st in s.strategies]]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for inst in s.instances:
+        if inst not in bounds:
+            continue
+        row = [inst, str(bounds[inst])]
+        for st in s.strategies:
+            m = cs[(inst, st, 1)].mean("perception_queries") if (inst, st, 1) in cs else None
+            row.append("–" if m is None else f"{m:.1f} ({m - bounds[inst]:+.1f})")
+        lines.append("| " + " | ".join(row) + " |")
+    lines += ["", "Mean perception queries to the first feasible plan, and in brackets the excess over the "
+              "least possible (`seeplan bound`, a hindsight bound under the same prior: it knows the answers "
+              "before asking, so an online strategy cannot always reach it). NONE asks nothing and plans blind."]
+    return lines
+
+
+def write_csv(s: Settings, cs: dict, path: Path, bounds: dict[str, int] | None = None) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["instance", "metric", "target", "strategy", "mean", "runs", "timed_out", "errors",
@@ -93,6 +121,8 @@ def write_csv(s: Settings, cs: dict, path: Path) -> None:
                         tt = {p: (statistics.fmean(c.times(p)) if c.ok else "") for p in ("total", "planning", "perception")}
                         w.writerow([inst, metric, t, st, "" if m is None else round(m, 3), len(c.runs),
                                     c.timed_out, c.errors, _r(tt["total"]), _r(tt["planning"]), _r(tt["perception"])])
+            if bounds and inst in bounds:
+                w.writerow([inst, "least_possible_queries", 1, "", bounds[inst], "", "", "", "", "", ""])
 
 
 def _r(x):
@@ -195,7 +225,8 @@ def comparison(s: Settings, cs: dict) -> list[str]:
     return lines
 
 
-def summary(s: Settings, cs: dict, out: Path, executor: str, wall_s: float, n_records: int) -> str:
+def summary(s: Settings, cs: dict, out: Path, executor: str, wall_s: float, n_records: int,
+            bounds: dict[str, int] | None = None) -> str:
     import os
 
     mem = ""
@@ -209,11 +240,12 @@ def summary(s: Settings, cs: dict, out: Path, executor: str, wall_s: float, n_re
         f"- python {platform.python_version()}; {_versions()}",
         f"- settings: instances {', '.join(s.instances)}; strategies {', '.join(s.strategies)}; "
         f"targets {', '.join(map(str, s.targets))}; {s.runs} runs (seeds 0..{s.runs - 1}); "
-        f"timeout {s.timeout:g} s; perception {s.perception}"
+        f"timeout {s.timeout:g} s; prior {s.prior}; perception {s.perception}"
         + (f" (query latency {s.query_latency:g} s)" if s.perception == "oracle" else
            " (rendered Kinect scene, bottom-up perception once per instance, recognition per query)"),
         f"- executed on {executor}; {n_records} runs recorded; {wall_s:.0f} s wall time for this invocation",
-        "", "## Table 1", "", table_markdown(s, cs), "## Timing",
+        "", "## Table 1", "", table_markdown(s, cs, bounds),
+        "## Against the least possible", "", *against_bound(s, cs, bounds or {}), "", "## Timing",
         "", "![time to the first feasible plan](fig_first.png)", "",
         f"![time to {max(s.targets)} feasible plans](fig_100.png)", "",
         "## Compared with the paper", "", *comparison(s, cs), "",
@@ -221,10 +253,11 @@ def summary(s: Settings, cs: dict, out: Path, executor: str, wall_s: float, n_re
     return "\n".join(text)
 
 
-def write_all(s: Settings, records: list[dict], out: Path, executor: str, wall_s: float) -> None:
+def write_all(s: Settings, records: list[dict], out: Path, executor: str, wall_s: float,
+              bounds: dict[str, int] | None = None) -> None:
     cs = cells(records)
-    (out / "table1.md").write_text(table_markdown(s, cs))
-    write_csv(s, cs, out / "table1.csv")
+    (out / "table1.md").write_text(table_markdown(s, cs, bounds))
+    write_csv(s, cs, out / "table1.csv", bounds)
     figure(s, cs, min(s.targets), out / "fig_first.png")
     figure(s, cs, max(s.targets), out / "fig_100.png")
-    (out / "summary.md").write_text(summary(s, cs, out, executor, wall_s, len(records)))
+    (out / "summary.md").write_text(summary(s, cs, out, executor, wall_s, len(records), bounds))

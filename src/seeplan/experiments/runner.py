@@ -38,27 +38,36 @@ def _scene(scene_dir: Path):
 
 def execute(spec: RunSpec, settings: Settings, scene_dir: str | None) -> dict:
     """Run one cell's seed; never raises: failures are recorded."""
+    from seeplan.feasibility.judge import TruthJudge
     from seeplan.feasibility.oracle import GroundTruth, Oracle
-    from seeplan.strategies import STRATEGIES, Options
-    from seeplan.world.loader import load_problem
+    from seeplan.feasibility.priors import simple_prior
+    from seeplan.strategies import Options, run_strategy
+    from seeplan.world.loader import load_instance
 
     rec: dict = {"instance": spec.instance, "strategy": spec.strategy, "target": spec.target,
-                 "seed": spec.seed, "perception": settings.perception, "status": "error",
+                 "seed": spec.seed, "perception": settings.perception, "prior": settings.prior,
+                 "status": "error",
                  "stats": None, "error": None}
     start = time.perf_counter()
     try:
         if settings.perception == "scene":
             from seeplan.feasibility.recognition import RecognitionSource
 
+            from seeplan.endtoend.solve import scene_prior
+
             sp, bottom_up = _scene(Path(scene_dir))
-            problem = sp.problem
+            problem, truth = sp.problem, sp.truth
             oracle = Oracle(RecognitionSource(sp.perception, _db()))
+            prior = scene_prior(settings.prior, sp)
             rec["bottom_up_s"] = round(bottom_up, 4)
         else:
-            problem = load_problem(spec.instance)
-            oracle = Oracle(GroundTruth(problem.shapes, latency=settings.query_latency))
-        options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed)
-        result = STRATEGIES[spec.strategy](problem, oracle, options)
+            inst = load_instance(spec.instance)
+            problem, truth = inst.problem, inst.shapes
+            oracle = Oracle(GroundTruth(inst.shapes, latency=settings.query_latency))
+            prior = simple_prior(settings.prior)
+        options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed, prior=prior)
+        judge = TruthJudge(problem, truth) if truth is not None else None
+        result = run_strategy(spec.strategy, problem, oracle, options, judge)
         rec["status"] = result.status.value
         rec["stats"] = result.stats_dict()
         rec["plan_lengths"] = sorted({len(jp.plan) for jp in result.plans})

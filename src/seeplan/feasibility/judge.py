@@ -1,10 +1,12 @@
-"""Judging a whole plan with shapes from an oracle (FILT, REPL, statistics)."""
+"""Judging plans: a strategy's judge asks only what it must; the truth judge
+holds the true shapes and gives the statistics."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Mapping
 from dataclasses import dataclass
 
+from seeplan.feasibility.knowledge import Knowledge
 from seeplan.world.checks import Check, plan_checks
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
@@ -12,7 +14,7 @@ from seeplan.world.task import Plan, Problem
 
 @dataclass(frozen=True)
 class PlanJudgement:
-    """Which checks of a plan fail."""
+    """The failing checks of a plan, as (step, check), in step order."""
 
     failures: tuple[tuple[int, Check], ...]
 
@@ -21,10 +23,37 @@ class PlanJudgement:
         return not self.failures
 
 
-def judge_plan(p: Problem, plan: Plan, shape_of: Callable[[str], Shape]) -> PlanJudgement:
-    """Decide every check the plan's moves need, asking ``shape_of`` for the
-    shapes those checks need (and no others)."""
-    failures = tuple(
-        (t, c) for t, c in plan_checks(p.grid, p.init, plan.moves) if c.fails(shape_of, p.thresholds)
+def judge_plan(p: Problem, plan: Plan, knowledge: Knowledge) -> PlanJudgement:
+    """The first failing check of ``plan``: one that what is known already
+    decides to fail, else the first in step order, asking fail-first for the
+    shapes each check still needs; stops at the first failure."""
+    checks = plan_checks(p.grid, p.init, plan.moves)
+    for t, c in checks:
+        if knowledge.decide(c) is True:
+            return PlanJudgement(((t, c),))
+    for t, c in checks:
+        if knowledge.resolve(c):
+            return PlanJudgement(((t, c),))
+    return PlanJudgement(())
+
+
+def truth_failures(p: Problem, plan: Plan, shapes: Mapping[str, Shape]) -> PlanJudgement:
+    """Every check of ``plan`` that fails under the true shapes."""
+    return PlanJudgement(
+        tuple((t, c) for t, c in plan_checks(p.grid, p.init, plan.moves)
+              if c.fails(shapes.__getitem__, p.thresholds))
     )
-    return PlanJudgement(failures)
+
+
+class TruthJudge:
+    """Judges plans by the true shapes, for the statistics only: it is never
+    handed to a strategy, and asking it is not perception."""
+
+    def __init__(self, problem: Problem, shapes: Mapping[str, Shape]) -> None:
+        missing = [o for o in problem.objects if o not in shapes]
+        if missing:
+            raise ValueError(f"true shapes unknown for {', '.join(missing)}")
+        self.problem, self.shapes = problem, dict(shapes)
+
+    def __call__(self, plan: Plan) -> bool:
+        return truth_failures(self.problem, plan, self.shapes).feasible

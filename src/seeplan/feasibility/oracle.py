@@ -3,11 +3,13 @@
 A :class:`ShapeSource` computes one object's shape (ground truth, or top-down
 recognition from a point cloud in a later layer).  :class:`Oracle` wraps any
 source: each object's shape is computed at most once, and the number of
-distinct objects computed is the number of perception queries.
+distinct objects computed is the number of perception queries.  A lock
+keeps the counts exact should a query ever come from a second thread.
 """
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Mapping
 from typing import Protocol, runtime_checkable
@@ -46,14 +48,18 @@ class Oracle:
         self._cache: dict[str, Shape] = {}
         self.query_times: dict[str, float] = {}
         self.order: list[str] = []
+        self._lock = threading.Lock()
 
     def shape(self, obj: str) -> Shape:
         """The shape of ``obj``; the first request runs a perception query."""
-        if obj not in self._cache:
-            start = time.perf_counter()
-            self._cache[obj] = self.source.recognise(obj)
-            self.query_times[obj] = time.perf_counter() - start
-            self.order.append(obj)
+        if obj in self._cache:
+            return self._cache[obj]
+        with self._lock:
+            if obj not in self._cache:
+                start = time.perf_counter()
+                self._cache[obj] = self.source.recognise(obj)
+                self.query_times[obj] = time.perf_counter() - start
+                self.order.append(obj)
         return self._cache[obj]
 
     def knows(self, obj: str) -> bool:

@@ -16,7 +16,7 @@ from seeplan.perception.perceive import perceive
 from seeplan.perception.recognize import Recognition, recognise
 from seeplan.scenes.scene import render_to_folder
 from seeplan.world.shapes import CATALOGUE
-from seeplan.world.task import Problem
+from seeplan.world.task import Instance
 
 
 @dataclass
@@ -62,14 +62,14 @@ class Evaluation:
 
 def evaluate(
     db: ModelDatabase,
-    problems: Iterable[Problem],
+    instances: Iterable[Instance],
     noise_seed: int = 50_000,
     progress: Callable[[int], None] | None = None,
 ) -> Evaluation:
-    """Render each problem, perceive it, recognise every object found in a true cell."""
+    """Render each instance, perceive it, recognise every object found in a true cell."""
     ev = Evaluation()
     with tempfile.TemporaryDirectory() as tmp:
-        for k, p in enumerate(problems):
+        for k, p in enumerate(instances):
             d = Path(tmp) / f"{k}"
             render_to_folder(p, d, seed=noise_seed + k)
             truth = {t["cell"]: t for t in json.loads((d / "truth.json").read_text())["objects"].values()}

@@ -29,7 +29,7 @@ from seeplan.perception import descriptors as D
 from seeplan.world.grid import Grid
 from seeplan.world.shapes import CATALOGUE, Orientation
 from seeplan.world.state import State
-from seeplan.world.task import Goal, Problem
+from seeplan.world.task import Goal, Instance, Problem
 
 VIEW_CELLS = ("loc_0x2", "loc_1x0", "loc_3x1", "loc_4x2")
 BUILD_SEED = 1_000_000  # noise seeds of reference views; scenes use other seeds
@@ -101,8 +101,8 @@ def _render_view(shape_name: str, r: Orientation, cell: str, seed: int) -> View 
     from seeplan.scenes.scene import render_state
 
     grid = Grid()
-    p = Problem("view", grid, {"m": CATALOGUE[shape_name]}, State.of({"m": cell}, {"m": r}), Goal(), 0)
-    frame, cam, placements = render_state(p, seed=seed)
+    p = Problem("view", grid, State.of({"m": cell}, {"m": r}), Goal(), 0)
+    frame, cam, placements = render_state(Instance(p, {"m": CATALOGUE[shape_name]}), seed=seed)
     k = cam.intrinsics
     rays = k.pixel_rays()
     z = frame.depth_mm / 1000.0

@@ -16,7 +16,7 @@ from seeplan.perception.localize import (
     place_on_grid,
 )
 from seeplan.perception.segment import Support, cluster, find_support
-from seeplan.world.loader import UNKNOWN_SHAPE, InstanceSpec, problem_from_spec
+from seeplan.world.loader import UNKNOWN_SHAPE, InstanceSpec, instance_from_spec
 from seeplan.world.task import Problem
 
 
@@ -124,4 +124,4 @@ def to_problem(p: Perception, task: TaskSpec, source: str = "<perceived>") -> Pr
         goal=task.goal,
         max_steps=task.max_steps,
     )
-    return problem_from_spec(spec, source)
+    return instance_from_spec(spec, source).problem

@@ -2,14 +2,14 @@
 folder with its task file gives the initial state, shapes unknown.
 
 When the folder holds ``truth.json`` (rendered scenes do), the true shapes
-are attached by cell for evaluation only (NONE's statistics, validation);
-strategies never read them.
+are read by cell for evaluation only (the truth judge, validation);
+strategies never see them.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from seeplan.perception.associate import TaskSpec, load_task
@@ -21,10 +21,14 @@ from seeplan.world.task import Problem
 
 @dataclass
 class ScenePlanning:
-    problem: Problem  # shapes: the truth when known (evaluation only), else empty
+    problem: Problem
     perception: Perception
     task: TaskSpec
-    has_truth: bool
+    truth: dict[str, Shape] | None  # the true shapes, when the scene says (evaluation only)
+
+    @property
+    def has_truth(self) -> bool:
+        return self.truth is not None
 
 
 def default_task_path(scene: Path) -> Path:
@@ -57,7 +61,4 @@ def scene_problem(scene: Path, task_path: Path | None = None) -> ScenePlanning:
     task = load_task(task_path)
     perception = perceive(read_scene_folder(scene), task)
     problem = to_problem(perception, task, str(scene))
-    truth = truth_shapes(scene, perception)
-    if truth is not None:
-        problem = replace(problem, shapes=truth)
-    return ScenePlanning(problem, perception, task, truth is not None)
+    return ScenePlanning(problem, perception, task, truth_shapes(scene, perception))

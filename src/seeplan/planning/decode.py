@@ -6,6 +6,7 @@ from collections.abc import Iterable
 
 from clingo import Symbol, SymbolType
 
+from seeplan.world.checks import Check, ReachCheck, StackCheck
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan
 
@@ -33,3 +34,18 @@ def decode_plan(symbols: Iterable[Symbol]) -> Plan:
 def move_symbol_args(m: Move, t: int) -> str:
     """ASP text of ``move(O,L,R,t)`` for constraints (1-based t)."""
     return f"move({m.obj},{m.to},{m.orientation.value},{t})"
+
+
+def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
+    """The world check objects of a model's ``stack_check/5`` and
+    ``reach_check/6`` atoms, as (0-based step, check), sorted."""
+    out: list[tuple[int, Check]] = []
+    for s in symbols:
+        args = s.arguments
+        if s.name == "stack_check" and len(args) == 5:
+            o, r, lower, r_l = (_name(a) for a in args[:4])
+            out.append((args[4].number - 1, StackCheck(o, Orientation(r), lower, Orientation(r_l))))
+        elif s.name == "reach_check" and len(args) == 6:
+            b, cb, rb, x, cx = (_name(a) for a in args[:5])
+            out.append((args[5].number - 1, ReachCheck(b, cb, Orientation(rb), x, cx)))
+    return sorted(out, key=lambda tc: (tc[0], str(tc[1])))

@@ -1,19 +1,22 @@
-"""The world as ASP facts (program ``base``).  Shapes are never written: they
-reach the planner only through the check externals."""
+"""The world as ASP facts (program ``base``), and the check externals.
+Shapes are never written: they reach the planner only through the
+externals of the checks' bases (:mod:`seeplan.world.checks`)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
+from functools import lru_cache
 
 from clingo import Function, Symbol
 
-from seeplan.world.geometry import blocks, unstackable
-from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.checks import Basis, StackCheck, all_bases
+from seeplan.world.shapes import Orientation
 from seeplan.world.task import Problem
 
 ORIENTS = tuple(Orientation)
 
 
+@lru_cache(maxsize=4096)
 def const(name: str) -> Symbol:
     return Function(name, [])
 
@@ -36,32 +39,35 @@ def problem_facts(p: Problem) -> str:
     return "\n".join(lines) + "\n"
 
 
-def unstackable_atom(o: str, r: Orientation, lower: str, r_l: Orientation) -> Symbol:
-    return Function("unstackable", [const(o), const(r.value), const(lower), const(r_l.value)])
+def _args(b: Basis) -> list[Symbol]:
+    if isinstance(b, StackCheck):
+        return [const(b.upper), const(b.r_upper.value), const(b.lower), const(b.r_lower.value)]
+    return [const(b.blocker), const(b.r_blocker.value)]
 
 
-def blocks_atom(b: str, r: Orientation) -> Symbol:
-    return Function("blocks", [const(b), const(r.value)])
+def basis_atom(b: Basis) -> Symbol:
+    """The external that, true, makes every check on this basis fail:
+    ``unstackable(O,R,L,Rl)`` or ``blocks(B,R)`` (checks.lp)."""
+    return Function("unstackable" if isinstance(b, StackCheck) else "blocks", _args(b))
 
 
-def failing_check_atoms(
-    p: Problem, shape_of: Callable[[str], Shape], known: Iterable[str]
-) -> list[Symbol]:
-    """The check externals that fail given the shapes of the ``known`` objects:
-    every ``unstackable`` over two known objects and every ``blocks`` of a
-    known object.  Assigning them true hands the checks to the planner for
-    all time steps."""
-    known = sorted(set(known))
-    th = p.thresholds
-    atoms = [
-        blocks_atom(b, r) for b in known for r in ORIENTS if blocks(shape_of(b), r, th)
-    ]
-    for o in known:
-        for lower in known:
-            if o == lower:
-                continue
-            for r in ORIENTS:
-                for r_l in ORIENTS:
-                    if unstackable(shape_of(o), r, shape_of(lower), r_l, th):
-                        atoms.append(unstackable_atom(o, r, lower, r_l))
-    return atoms
+def open_atom(b: Basis) -> Symbol:
+    """The external that marks the basis undecided (knowledge.lp)."""
+    return Function("open_unstackable" if isinstance(b, StackCheck) else "open_blocks", _args(b))
+
+
+def failing_check_atoms(decide: Callable[[Basis], bool | None], objects: Iterable[str]) -> list[Symbol]:
+    """The externals of every basis over ``objects`` decided to fail.
+    Assigning them true hands the checks to the planner for all time steps."""
+    return [basis_atom(b) for b in all_bases(objects) if decide(b) is True]
+
+
+def knowledge_assignment(decisions: Mapping[Basis, bool | None]) -> list[tuple[Symbol, bool]]:
+    """Both externals of every basis: fails (basis atom true), open (open atom
+    true) or passes (both false)."""
+    out = []
+    for b, d in decisions.items():
+        out.append((basis_atom(b), d is True))
+        out.append((open_atom(b), d is None))
+    return out
+

@@ -11,17 +11,18 @@ from __future__ import annotations
 
 import time
 import warnings
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from importlib import resources
-from typing import Any
 
 import clingo
 from clingo import Function, Number, Symbol
 
-from seeplan.planning.decode import decode_plan, move_symbol_args
+from seeplan.planning.decode import decode_checks, decode_plan, move_symbol_args
 from seeplan.planning.facts import failing_check_atoms, problem_facts
+from seeplan.world.checks import Check, decide, known
+from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
 
 ENCODINGS = ("base.lp", "state.lp", "actions.lp", "checks.lp", "goal.lp")
@@ -33,10 +34,11 @@ class Status(str, Enum):
     TIMEOUT = "timeout"
 
 
-def encoding_text() -> str:
-    """The domain encoding: all ``.lp`` files shipped with the package."""
+def encoding_text(extra: Iterable[str] = ()) -> str:
+    """The domain encoding (the ``.lp`` files shipped with the package), and
+    any ``extra`` encoding files (``knowledge.lp`` for INT)."""
     root = resources.files("seeplan.planning").joinpath("encodings")
-    return "\n".join(root.joinpath(f).read_text(encoding="utf-8") for f in ENCODINGS)
+    return "\n".join(root.joinpath(f).read_text(encoding="utf-8") for f in (*ENCODINGS, *extra))
 
 
 def _log(code: clingo.MessageCode, message: str) -> None:
@@ -69,19 +71,19 @@ class Planner:
         problem: Problem,
         *,
         seed: int = 0,
-        propagator: Any | None = None,
+        extra: Iterable[str] = (),
     ) -> None:
         self.problem = problem
         self.solver_calls = 0
         self.interrupted = False
         self._blocks = 0
+        self.last_cost: list[int] = []
         self.ctl = clingo.Control(
-            ["0", f"--seed={seed}", "--sign-def=rnd", "--rand-freq=0.05"], logger=_log
+            ["0", f"--seed={seed}", "--sign-def=rnd", "--rand-freq=0.05", "--opt-mode=ignore"],
+            logger=_log,
         )
-        self.ctl.add("base", [], encoding_text())
+        self.ctl.add("base", [], encoding_text(extra))
         self.ctl.add("base", [], problem_facts(problem))
-        if propagator is not None:
-            self.ctl.register_propagator(propagator)
         self.ctl.ground([("base", []), ("state", [Number(0)]), ("check", [Number(0)])])
         self.horizon = 0
 
@@ -97,20 +99,24 @@ class Planner:
         for a in atoms:
             self.ctl.assign_external(a, value)
 
+    def assign_each(self, values: Iterable[tuple[Symbol, bool]]) -> None:
+        """Assign externals, each to its own value."""
+        for a, v in values:
+            self.ctl.assign_external(a, v)
+
     def block(self, plan: Plan) -> None:
-        """Forbid ``plan`` from now on (an integrity constraint over its moves)."""
-        if not plan.moves:
-            return
+        """Forbid ``plan`` from now on (an integrity constraint over its moves;
+        the empty plan: the goal test at horizon 0)."""
         self.extend(len(plan))
-        body = ", ".join(move_symbol_args(m, t + 1) for t, m in enumerate(plan.moves))
+        body = ", ".join(move_symbol_args(m, t + 1) for t, m in enumerate(plan.moves)) or "query(0)"
         self._blocks += 1
         name = f"block_{self._blocks}"
         self.ctl.add(name, [], f":- {body}.")
         self.ctl.ground([(name, [])])
 
-    def solve(self, h: int, deadline: Deadline | None = None) -> Iterator[Plan]:
-        """Enumerate the plans of length exactly ``h``; leaving the iterator
-        early stops the search.  Sets ``interrupted`` when the deadline expired."""
+    def _models(self, h: int, deadline: Deadline | None, atoms: bool) -> Iterator[list[Symbol]]:
+        """The symbols of each model at horizon ``h`` (shown, or all atoms);
+        ``last_cost`` holds the cost of the model last yielded."""
         self.extend(h)
         for k in range(self.horizon + 1):
             self.ctl.assign_external(Function("query", [Number(k)]), k == h)
@@ -127,8 +133,35 @@ class Planner:
                 model = handle.model()
                 if model is None:
                     return
-                plan = decode_plan(model.symbols(shown=True))
-                yield plan
+                self.last_cost = list(model.cost)
+                yield model.symbols(atoms=True) if atoms else model.symbols(shown=True)
+
+    def solve(self, h: int, deadline: Deadline | None = None) -> Iterator[Plan]:
+        """Enumerate the plans of length exactly ``h``; leaving the iterator
+        early stops the search.  Sets ``interrupted`` when the deadline expired."""
+        for symbols in self._models(h, deadline, atoms=False):
+            yield decode_plan(symbols)
+
+    def solve_checked(
+        self, h: int, deadline: Deadline | None = None
+    ) -> Iterator[tuple[Plan, list[tuple[int, Check]]]]:
+        """Like :meth:`solve`, with the checks each plan's model makes true."""
+        for symbols in self._models(h, deadline, atoms=True):
+            yield decode_plan(symbols), decode_checks(symbols)
+
+    def best(self, h: int, deadline: Deadline | None = None) -> tuple[Plan, int] | None:
+        """A plan of length ``h`` optimal under the program's ``#minimize``,
+        and its cost (None when there is none, or the deadline expired first)."""
+        self.ctl.configuration.solve.opt_mode = "opt"
+        try:
+            last, cost = None, 0
+            for symbols in self._models(h, deadline, atoms=False):
+                last, cost = symbols, sum(self.last_cost)
+        finally:
+            self.ctl.configuration.solve.opt_mode = "ignore"
+        if self.interrupted or last is None:
+            return None
+        return decode_plan(last), cost
 
 
 @dataclass
@@ -161,20 +194,21 @@ def enumerate_plans(
 
 def plan_problem(
     problem: Problem,
+    shapes: Mapping[str, Shape] | None = None,
     *,
-    checks: bool = True,
     n_plans: int = 1,
     max_steps: int | None = None,
     timeout: float | None = None,
     seed: int = 0,
 ) -> PlanResult:
-    """Shortest plans for ``problem``, with the checks decided by its true shapes
-    (``checks=True``) or ignored."""
+    """Shortest plans for ``problem``, with the checks decided by ``shapes``
+    (every object's), or ignored when ``shapes`` is None."""
     start = time.monotonic()
     deadline = Deadline(timeout)
     planner = Planner(problem, seed=seed)
-    if checks:
-        planner.assign(failing_check_atoms(problem, problem.shapes.__getitem__, problem.objects))
+    if shapes is not None:
+        truth = known(shapes.__getitem__)
+        planner.assign(failing_check_atoms(lambda b: decide(b, truth, problem.thresholds), problem.objects))
     steps = problem.max_steps if max_steps is None else max_steps
     plans = list(enumerate_plans(planner, n_plans, steps, deadline))
     if planner.interrupted:

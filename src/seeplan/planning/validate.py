@@ -1,12 +1,13 @@
 """An independent simulator that checks a plan step by step.
 
-It shares no code with the ASP encoding: preconditions, effects and the
-feasibility checks are re-stated here in Python from the domain description.
+It shares no code with the ASP encoding: preconditions and effects are
+re-stated here in Python from the domain description, and the feasibility
+checks are those of :mod:`seeplan.world.checks`, decided by given shapes.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 from seeplan.world.checks import move_checks
@@ -50,46 +51,41 @@ def precondition_failure(p: Problem, s: State, m: Move) -> str | None:
     return None
 
 
-def feasibility_failure(
-    p: Problem, s: State, m: Move, shape_of: Callable[[str], Shape]
-) -> str | None:
+def feasibility_failure(p: Problem, s: State, m: Move, shapes: Mapping[str, Shape]) -> str | None:
     """The first failing check of ``m`` in ``s`` under these shapes, or None."""
     for check in move_checks(p.grid, s, m):
-        if check.fails(shape_of, p.thresholds):
+        if check.fails(shapes.__getitem__, p.thresholds):
             return f"infeasible: {check}"
     return None
 
 
-def successors(p: Problem, s: State, checks: bool) -> Iterator[tuple[Move, State]]:
-    """Every executable move in ``s`` and the state it leads to."""
+def successors(
+    p: Problem, s: State, shapes: Mapping[str, Shape] | None
+) -> Iterator[tuple[Move, State]]:
+    """Every executable move in ``s`` (feasible under ``shapes``; None: ignore
+    the checks) and the state it leads to."""
     for o in p.objects:
         for to in p.locations():
             for r in Orientation:
                 m = Move(o, to, r)
                 if precondition_failure(p, s, m):
                     continue
-                if checks and feasibility_failure(p, s, m, p.shapes.__getitem__):
+                if shapes is not None and feasibility_failure(p, s, m, shapes):
                     continue
                 yield m, s.moved(o, to, r)
 
 
-def validate_plan(
-    p: Problem,
-    plan: Plan,
-    *,
-    checks: bool = True,
-    shape_of: Callable[[str], Shape] | None = None,
-) -> Verdict:
+def validate_plan(p: Problem, plan: Plan, shapes: Mapping[str, Shape] | None = None) -> Verdict:
     """Simulate ``plan`` from the initial state; the goal must hold after the
-    last step and at no earlier time."""
-    shape_of = shape_of or p.shapes.__getitem__
+    last step and at no earlier time.  With ``shapes``, every check must pass
+    under them; without, the checks are ignored."""
     s = p.init
     for t, m in enumerate(plan.moves):
         if p.goal.holds(s):
             return Verdict(False, t, "the goal already holds before this step")
         why = precondition_failure(p, s, m)
-        if why is None and checks:
-            why = feasibility_failure(p, s, m, shape_of)
+        if why is None and shapes is not None:
+            why = feasibility_failure(p, s, m, shapes)
         if why is not None:
             return Verdict(False, t, f"{m}: {why}")
         s = s.moved(m.obj, m.to, m.orientation)

@@ -12,30 +12,31 @@ from seeplan.scenes.folder import write_scene
 from seeplan.scenes.placement import place
 from seeplan.scenes.render import Frame, render
 from seeplan.scenes.sensor import SensorModel
-from seeplan.world.loader import problem_to_dict
+from seeplan.world.loader import instance_to_dict
 from seeplan.world.tasks import task_yaml
 from seeplan.world.state import State
-from seeplan.world.task import Problem
+from seeplan.world.task import Instance
 
 
 def render_state(
-    problem: Problem,
+    instance: Instance,
     state: State | None = None,
     *,
     seed: int = 0,
     sensor: SensorModel | None = None,
     camera: Camera | None = None,
 ) -> tuple[Frame, Camera, list]:
-    """A frame of ``state`` (default: the initial state)."""
+    """A frame of ``state`` (default: the initial state), drawn with the true shapes."""
+    problem = instance.problem
     state = state or problem.init
     camera = camera or Camera.default(problem.grid)
     sensor = sensor or SensorModel()
-    placements = place(problem.grid, dict(problem.shapes), state, seed)
+    placements = place(problem.grid, dict(instance.shapes), state, seed)
     return render(problem.grid, placements, camera, sensor, seed), camera, placements
 
 
 def render_to_folder(
-    problem: Problem,
+    instance: Instance,
     out: Path,
     *,
     state: State | None = None,
@@ -44,18 +45,19 @@ def render_to_folder(
     label: str = "initial state",
 ) -> float:
     """Render and write the scene folder; returns the rendering time in seconds."""
+    problem = instance.problem
     sensor = SensorModel.ideal() if ideal else SensorModel()
     start = time.perf_counter()
-    frame, camera, placements = render_state(problem, state, seed=seed, sensor=sensor)
+    frame, camera, placements = render_state(instance, state, seed=seed, sensor=sensor)
     elapsed = time.perf_counter() - start
-    instance = problem_to_dict(problem)
+    as_dict = instance_to_dict(instance)
     if state is not None:
-        instance["objects"] = {
-            o: {**instance["objects"][o], "at": state.is_at[o], "orientation": state.ori_is[o].value}
+        as_dict["objects"] = {
+            o: {**as_dict["objects"][o], "at": state.is_at[o], "orientation": state.ori_is[o].value}
             for o in problem.objects
         }
     meta = {"seed": seed, "ideal": ideal, "state": label}
-    write_scene(out, frame, camera, problem.grid, instance, placements, meta)
+    write_scene(out, frame, camera, problem.grid, as_dict, placements, meta)
     shown = problem if state is None else replace(problem, init=state)
     (out / "task.yaml").write_text(task_yaml(shown))
     return elapsed

@@ -1,6 +1,7 @@
 """Integration strategies, one module each, registered in one dict.
 
-Every strategy is ``run(problem, oracle, options) -> StrategyResult``.
+Every strategy is ``run(problem, oracle, options) -> StrategyResult``;
+:func:`run_strategy` runs one and, given the truth, judges its plans.
 """
 
 from collections.abc import Callable
@@ -8,7 +9,7 @@ from collections.abc import Callable
 from seeplan.feasibility.oracle import Oracle
 from seeplan.strategies import filt, integrated, none, pre, repl
 from seeplan.strategies.base import JudgedPlan, Options, StrategyResult
-from seeplan.world.task import Problem
+from seeplan.world.task import Plan, Problem
 
 Strategy = Callable[[Problem, Oracle, Options], StrategyResult]
 
@@ -20,4 +21,17 @@ STRATEGIES: dict[str, Strategy] = {
     "int": integrated.run,
 }
 
-__all__ = ["STRATEGIES", "JudgedPlan", "Options", "Strategy", "StrategyResult"]
+
+def run_strategy(
+    name: str,
+    problem: Problem,
+    oracle: Oracle,
+    options: Options,
+    truth: Callable[[Plan], bool] | None = None,
+) -> StrategyResult:
+    """Run strategy ``name``; with ``truth`` (a truth judge), judge its plans."""
+    result = STRATEGIES[name](problem, oracle, options)
+    return result.judged_by(truth) if truth is not None else result
+
+
+__all__ = ["STRATEGIES", "JudgedPlan", "Options", "Strategy", "StrategyResult", "run_strategy"]

@@ -1,8 +1,10 @@
 """What every strategy takes and returns.
 
 A strategy is a function ``run(problem, oracle, options) -> StrategyResult``.
-The problem's shapes are the ground truth: strategies never read them, they
-ask the oracle; only the statistics of NONE judge plans against them.
+It sees shapes only through its oracle, and decides checks through a
+:class:`~seeplan.feasibility.knowledge.Knowledge` of the oracle's answers
+and the options' prior.  Whether its plans are truly feasible is judged
+afterwards by a separate judge that holds the truth (:meth:`StrategyResult.judged_by`).
 """
 
 from __future__ import annotations
@@ -12,7 +14,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import Oracle
+from seeplan.feasibility.priors import CataloguePrior, Prior
 from seeplan.planning.planner import Deadline, Status
 from seeplan.world.task import Plan, Problem
 
@@ -26,6 +30,7 @@ class Options:
     timeout: float | None = None
     seed: int = 0
     restart: bool = False  # REPL only: a new clingo Control per replanning
+    prior: Prior = field(default_factory=CataloguePrior)  # candidate shapes of unknown objects
     progress: Callable[[StrategyResult], None] | None = None  # called after each plan
 
     def steps(self, p: Problem) -> int:
@@ -34,8 +39,11 @@ class Options:
 
 @dataclass(frozen=True)
 class JudgedPlan:
+    """A returned plan; ``feasible`` is None when nobody judged it (NONE
+    without a truth judge)."""
+
     plan: Plan
-    feasible: bool
+    feasible: bool | None
 
     def to_dict(self) -> dict[str, Any]:
         return {**self.plan.to_dict(), "feasible": self.feasible}
@@ -46,6 +54,7 @@ class StrategyResult:
     """Status, plans and metrics of one run."""
 
     strategy: str
+    prior: str = "catalogue"
     status: Status = Status.NO_PLAN
     plans: list[JudgedPlan] = field(default_factory=list)
     perception_queries: int = 0
@@ -55,9 +64,18 @@ class StrategyResult:
     time_perception: float = 0.0
     timed_out: bool = False
 
+    rejected_plans: int = 0  # plans the strategy produced and rejected itself
+
     @property
     def feasible_plans(self) -> int:
-        return sum(p.feasible for p in self.plans)
+        return sum(p.feasible is True for p in self.plans)
+
+    def judged_by(self, truth: Callable[[Plan], bool]) -> StrategyResult:
+        """Judge every returned plan by the truth; ``infeasible_plans`` counts
+        the plans rejected by the strategy and the returned ones the truth rejects."""
+        self.plans = [JudgedPlan(jp.plan, truth(jp.plan)) for jp in self.plans]
+        self.infeasible_plans = self.rejected_plans + sum(not jp.feasible for jp in self.plans)
+        return self
 
     @property
     def time_planning(self) -> float:
@@ -65,6 +83,7 @@ class StrategyResult:
 
     def stats_dict(self) -> dict[str, Any]:
         return {
+            "prior": self.prior,
             "plans": len(self.plans),
             "perception_queries": self.perception_queries,
             "feasible_plans": self.feasible_plans,
@@ -83,22 +102,28 @@ class Run:
     """Book-keeping shared by the strategies: the clock, the deadline, the
     result being filled in."""
 
-    def __init__(self, name: str, oracle: Oracle, options: Options) -> None:
+    def __init__(self, name: str, problem: Problem, oracle: Oracle, options: Options) -> None:
         self.start = time.monotonic()
         self.deadline = Deadline(options.timeout)
         self.oracle = oracle
         self.options = options
-        self.result = StrategyResult(name)
+        self.knowledge = Knowledge(oracle, problem.thresholds, options.prior)
+        self.result = StrategyResult(name, prior=options.prior.name)
 
     def feasible(self, plan: Plan) -> None:
+        """A plan the strategy found feasible and returns."""
         self.result.plans.append(JudgedPlan(plan, True))
         self._tick()
 
-    def infeasible(self, plan: Plan, report: bool = False) -> None:
-        """Count an infeasible plan; ``report`` keeps it in the result (NONE)."""
+    def unjudged(self, plan: Plan) -> None:
+        """A plan returned without a verdict (NONE)."""
+        self.result.plans.append(JudgedPlan(plan, None))
+        self._tick()
+
+    def infeasible(self, plan: Plan) -> None:
+        """A plan the strategy produced and rejected."""
+        self.result.rejected_plans += 1
         self.result.infeasible_plans += 1
-        if report:
-            self.result.plans.append(JudgedPlan(plan, False))
         self._tick()
 
     def _tick(self) -> None:

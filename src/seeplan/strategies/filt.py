@@ -1,5 +1,6 @@
-"""FILT: plan blind, check each plan with the shapes its moves need, keep the
-feasible ones.  Nothing learnt goes back to the planner."""
+"""FILT: plan blind, judge each plan step by step (stopping at its first
+failing check), keep the feasible ones.  Nothing learnt goes back to the
+planner."""
 
 from __future__ import annotations
 
@@ -11,11 +12,11 @@ from seeplan.world.task import Problem
 
 
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
-    ctx = Run("filt", oracle, options)
+    ctx = Run("filt", problem, oracle, options)
     planner = Planner(problem, seed=options.seed)
     for h in range(options.steps(problem) + 1):
         for plan in planner.solve(h, ctx.deadline):
-            if judge_plan(problem, plan, oracle.shape).feasible:
+            if judge_plan(problem, plan, ctx.knowledge).feasible:
                 ctx.feasible(plan)
                 if ctx.enough():
                     break

@@ -1,112 +1,127 @@
-"""INT (ours): the checks are evaluated lazily inside the solver's search.
+"""INT (ours): decide what is already known, ask only what a plan still needs.
 
-A clingo propagator looks at every complete candidate plan (total
-assignment).  For each check atom the candidate makes true
-(``stack_check/5``, ``reach_check/3`` of ``checks.lp``) it decides the check:
-from shapes already known if it can, otherwise by querying the oracle for
-the shapes that check needs, one check at a time, stopping at the first
-failure.  A failing check becomes a nogood for all time steps, so the
-solver never outputs an infeasible plan and never asks about it again.
-Checks that need no shapes (a reach check whose front cell is empty) have no
-atom and never cause a query.  One solve call per horizon.
+Every check basis (:mod:`seeplan.world.checks`) is three-valued under the
+knowledge so far (the oracle's answers and the prior's candidate shapes):
+known to fail, known to pass, or open.  The planner holds that knowledge as
+externals (``checks.lp``, ``knowledge.lp``), so no knowledge is ever
+re-grounded.  Within each horizon:
+
+1. **The cheapest candidate.**  Solve with ``#minimize`` over the unknown
+   objects that a plan's open checks need: a plan needing the fewest new
+   queries, every check known to fail excluded.  None: every plan of the
+   horizon is refuted, so go to the next horizon.
+2. **Free plans.**  When the cheapest needs no query, solve with every open
+   check forbidden (``decided_only``): each plan found is feasible with no
+   new query.  Return them all (up to the target), block them, and go to 1.
+3. **Fail-first.**  Otherwise ask for the candidate's unknown object most
+   likely to refute it; after every answer re-decide every check of the
+   candidate, and ask again only while one is still open.  Refuted or
+   proven, the new knowledge goes to the planner and the loop returns to 1.
+
+INT returns no infeasible plan (every returned plan has all its checks
+decided to pass), shortest plans first (a horizon is left only when every
+plan of it is refuted), and, enumerated to the end, the same plans as PRE.
+Queries are asked from this thread only, between solver calls.
 """
 
 from __future__ import annotations
 
-from clingo import PropagateControl, PropagateInit, Symbol
+from clingo import Function, Symbol
 
+from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import Oracle
+from seeplan.planning.facts import basis_atom, const, open_atom
 from seeplan.planning.planner import Planner
 from seeplan.strategies.base import Options, Run, StrategyResult
-from seeplan.world.geometry import blocks, unstackable
-from seeplan.world.shapes import Orientation
-from seeplan.world.task import Problem
+from seeplan.world.checks import all_bases, plan_checks
+from seeplan.world.task import Plan, Problem
 
-Key = tuple[str, ...]  # ("stack", O, R, L, Rp) or ("reach", B, Rb)
-
-
-def _key(sym: Symbol) -> Key:
-    kind = "stack" if sym.name == "stack_check" else "reach"
-    return (kind, *(a.name for a in sym.arguments[:-1]))
+DECIDED_ONLY: Symbol = Function("decided_only", [])
 
 
-class LazyChecks:
-    """The propagator: decides check atoms on total assignments."""
+class KnowledgePlanner:
+    """A planner that holds a :class:`Knowledge` as externals."""
 
-    def __init__(self, problem: Problem, oracle: Oracle) -> None:
-        self.problem, self.oracle = problem, oracle
-        self.fails: dict[Key, bool] = {}
-        self.lits_of: dict[Key, list[int]] = {}
-        self.keys_of: dict[int, list[Key]] = {}
+    def __init__(self, problem: Problem, knowledge: Knowledge, seed: int) -> None:
+        self.problem, self.knowledge = problem, knowledge
+        self.planner = Planner(problem, seed=seed, extra=("knowledge.lp",))
+        self.bases = [(b, basis_atom(b), open_atom(b)) for b in all_bases(problem.objects)]
+        self.unknown = [(o, Function("unknown", [const(o)])) for o in problem.objects]
+        self._assigned: dict[Symbol, bool] = {}
+        self._synced: set[str] | None = None  # the objects known at the last sync
 
-    def needs(self, key: Key) -> tuple[str, ...]:
-        return (key[1], key[3]) if key[0] == "stack" else (key[1],)
+    def sync(self) -> None:
+        """Assign the externals that changed since the last call: a basis
+        fails (its atom true), is open (its open atom true) or passes.  Only
+        the bases that need a newly answered object can have changed."""
+        kn = self.knowledge
+        now = set(kn.oracle.known)
+        new = now - self._synced if self._synced is not None else None
+        self._synced = now
+        values = []
+        for b, fails, undecided in self.bases:
+            if new is not None and new.isdisjoint(b.needs):
+                continue
+            d = kn.decide(b)
+            values += [(fails, d is True), (undecided, d is None)]
+        values += [(atom, not kn.oracle.knows(o)) for o, atom in self.unknown]
+        changed = [(a, v) for a, v in values if self._assigned.get(a, False) != v]
+        self.planner.assign_each(changed)
+        self._assigned.update(changed)
 
-    def evaluate(self, key: Key) -> bool:
-        """Whether the check fails; queries the oracle for missing shapes."""
-        if key not in self.fails:
-            th, shape = self.problem.thresholds, self.oracle.shape
-            if key[0] == "stack":
-                _, o, r, lower, r_l = key
-                f = unstackable(shape(o), Orientation(r), shape(lower), Orientation(r_l), th)
-            else:
-                f = blocks(shape(key[1]), Orientation(key[2]), th)
-            self.fails[key] = f
-        return self.fails[key]
+    def open_checks(self, plan: Plan) -> list:
+        return [c for _, c in plan_checks(self.problem.grid, self.problem.init, plan.moves)
+                if self.knowledge.decide(c) is None]
 
-    def init(self, init: PropagateInit) -> None:
-        self.lits_of, self.keys_of = {}, {}
-        for name, arity in (("stack_check", 5), ("reach_check", 3)):
-            for atom in init.symbolic_atoms.by_signature(name, arity):
-                lit = init.solver_literal(atom.literal)
-                key = _key(atom.symbol)
-                self.lits_of.setdefault(key, []).append(lit)
-                self.keys_of.setdefault(lit, []).append(key)
-        for lit in self.keys_of:
-            init.add_watch(lit)
-        for key in sorted(k for k, f in self.fails.items() if f):
-            for lit in self.lits_of.get(key, ()):
-                init.add_clause([-lit])
 
-    def propagate(self, ctl: PropagateControl, changes: list[int]) -> None:
-        """Reject at once a check literal already known to fail."""
-        for lit in changes:
-            if any(self.fails.get(k) for k in self.keys_of[lit]):
-                if not ctl.add_clause([-lit], lock=True) or not ctl.propagate():
-                    return
-
-    def _candidate_failure(self, ctl: PropagateControl) -> Key | None:
-        a = ctl.assignment
-        true_keys = sorted({k for lit, ks in self.keys_of.items() if a.is_true(lit) for k in ks})
-        # First what the known shapes decide, then query, one check at a time.
-        known = [k for k in true_keys if all(map(self.oracle.knows, self.needs(k)))]
-        unknown = [k for k in true_keys if k not in set(known)]
-        for key in known + unknown:
-            if self.evaluate(key):
-                return key
-        return None
-
-    def check(self, ctl: PropagateControl) -> None:
-        key = self._candidate_failure(ctl)
-        if key is None:
+def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> None:
+    """Ask fail-first until no check of ``candidate`` is open, or one fails."""
+    kn = kp.knowledge
+    if not kp.open_checks(candidate):
+        raise RuntimeError(f"INT: the candidate {candidate.moves} has no open check; "
+                           "the encoding's checks and seeplan.world.checks disagree")
+    while True:
+        pending = kp.open_checks(candidate)
+        if not pending:
             return
-        a = ctl.assignment
-        # Forbid the check at every time step; the violated literal goes last.
-        for lit in sorted(self.lits_of[key], key=a.is_true):
-            if not ctl.add_clause([-lit], lock=True):
-                return
+        kn.oracle.shape(kn.fail_first(pending))
+        if any(kn.decide(c) is True for c in pending):
+            return
+
+
+def _free_plans(ctx: Run, planner: Planner, h: int) -> None:
+    """Return every plan of horizon ``h`` whose checks are all decided to
+    pass (up to the target), then block them."""
+    planner.assign([DECIDED_ONLY], True)
+    free = []
+    models = planner.solve(h, ctx.deadline)
+    for plan in models:
+        ctx.feasible(plan)
+        free.append(plan)
+        if ctx.enough():
+            break
+    models.close()
+    planner.assign([DECIDED_ONLY], False)
+    if not ctx.enough():
+        for plan in free:
+            planner.block(plan)
 
 
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
-    ctx = Run("int", oracle, options)
-    planner = Planner(problem, seed=options.seed, propagator=LazyChecks(problem, oracle))
+    ctx = Run("int", problem, oracle, options)
+    kp = KnowledgePlanner(problem, ctx.knowledge, options.seed)
+    planner = kp.planner
     for h in range(options.steps(problem) + 1):
-        models = planner.solve(h, ctx.deadline)
-        for plan in models:
-            ctx.feasible(plan)
-            if ctx.enough():
+        while not ctx.enough() and not planner.interrupted:
+            kp.sync()
+            found = planner.best(h, ctx.deadline)
+            if found is None:  # every plan of this horizon is refuted (or time is up)
                 break
-        models.close()
+            candidate, new_queries = found
+            if new_queries == 0:  # a plan needing no query: all such plans, then look again
+                _free_plans(ctx, planner, h)
+            else:
+                _ask_until_decided(kp, candidate)
         if ctx.enough() or planner.interrupted:
             break
     return ctx.finish(planner.solver_calls, planner.interrupted)

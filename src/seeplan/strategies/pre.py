@@ -10,11 +10,11 @@ from seeplan.world.task import Problem
 
 
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
-    ctx = Run("pre", oracle, options)
+    ctx = Run("pre", problem, oracle, options)
     for obj in problem.objects:
         oracle.shape(obj)
     planner = Planner(problem, seed=options.seed)
-    planner.assign(failing_check_atoms(problem, oracle.shape, problem.objects))
+    planner.assign(failing_check_atoms(ctx.knowledge.decide, problem.objects))
     for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline):
         ctx.feasible(plan)
     return ctx.finish(planner.solver_calls, planner.interrupted)

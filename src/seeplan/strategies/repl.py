@@ -1,5 +1,6 @@
-"""REPL: check each plan; after an infeasible one, hand every check the known
-shapes now decide to the planner (lifted over all time steps) and solve again.
+"""REPL: judge each plan step by step (stopping at its first failing check);
+after an infeasible one, hand every check that what is now known decides to
+fail to the planner (lifted over all time steps) and solve again.
 
 Multi-shot (default): one clingo Control; knowledge enters by assigning the
 check externals, no regrounding.  ``restart``: a new Control for each
@@ -12,6 +13,7 @@ from __future__ import annotations
 from clingo import Symbol
 
 from seeplan.feasibility.judge import judge_plan
+from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.planner import Planner
@@ -22,8 +24,8 @@ from seeplan.world.task import Plan, Problem
 class _Replanner:
     """The current planner, the knowledge handed to it, and the plans to block."""
 
-    def __init__(self, problem: Problem, oracle: Oracle, options: Options) -> None:
-        self.problem, self.oracle, self.options = problem, oracle, options
+    def __init__(self, problem: Problem, knowledge: Knowledge, options: Options) -> None:
+        self.problem, self.knowledge, self.options = problem, knowledge, options
         self.assigned: list[Symbol] = []
         self.returned: list[Plan] = []  # feasible plans of the current horizon
         self.unblocked: list[Plan] = []
@@ -42,9 +44,9 @@ class _Replanner:
         self.unblocked.append(plan)
 
     def learn(self) -> None:
-        """Hand the planner every check the known shapes decide."""
+        """Hand the planner every check that what is known decides to fail."""
         seen = set(self.assigned)
-        atoms = failing_check_atoms(self.problem, self.oracle.shape, self.oracle.known)
+        atoms = failing_check_atoms(self.knowledge.decide, self.problem.objects)
         new = [a for a in atoms if a not in seen]
         self.assigned += new
         if self.options.restart:
@@ -61,15 +63,15 @@ class _Replanner:
 
 
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
-    ctx = Run("repl", oracle, options)
-    rp = _Replanner(problem, oracle, options)
+    ctx = Run("repl", problem, oracle, options)
+    rp = _Replanner(problem, ctx.knowledge, options)
     for h in range(options.steps(problem) + 1):
         rp.next_horizon()
         while True:
             replan = False
             models = rp.planner.solve(h, ctx.deadline)
             for plan in models:
-                if judge_plan(problem, plan, oracle.shape).feasible:
+                if judge_plan(problem, plan, ctx.knowledge).feasible:
                     ctx.feasible(plan)
                     rp.returned_plan(plan)
                     if ctx.enough():

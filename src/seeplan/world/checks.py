@@ -1,4 +1,8 @@
-"""Which feasibility checks a move needs, and what they need to be decided.
+"""The feasibility checks: which checks a move needs, and how a check is
+decided, fully or under partial knowledge.  This module is the only
+definition; the ASP encoding's check atoms are tested equal to
+:func:`move_checks`, and every strategy, the bound and the validator decide
+through :func:`decide`.
 
 A move ``move(o, l, r)`` in state s needs:
 
@@ -8,20 +12,30 @@ A move ``move(o, l, r)`` in state s needs:
   front of the destination's table cell (placing at l).
 
 A check whose front cell holds no object is decided without shapes, so it is
-never generated.  Stack checks need both shapes; reach checks need the
-blocker's shape only.
+never generated.
+
+Every check rests on a *basis*, the proposition that decides it and that the
+planner receives as an external atom: a stack check is its own basis; a reach
+check rests on :class:`Blocks` (is the blocker, lying as it lies, taller than
+the reach clearance?), whatever is reached behind it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from itertools import product
 
 from seeplan.world.geometry import Thresholds, blocks, unstackable
 from seeplan.world.grid import Grid
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
 from seeplan.world.task import Move
+
+ShapeOf = Callable[[str], Shape]
+# The shapes an object may have: one when known, several under a prior,
+# None when nothing is known (a check that needs it stays open).
+Candidates = Callable[[str], Sequence[Shape] | None]
 
 
 @dataclass(frozen=True)
@@ -33,15 +47,43 @@ class StackCheck:
     lower: str
     r_lower: Orientation
 
+    kind = "unstackable"
+
     @property
     def needs(self) -> tuple[str, ...]:
         return (self.upper, self.lower)
 
-    def fails(self, shape: Callable[[str], Shape], th: Thresholds) -> bool:
+    @property
+    def basis(self) -> StackCheck:
+        return self
+
+    def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
         return unstackable(shape(self.upper), self.r_upper, shape(self.lower), self.r_lower, th)
 
     def __str__(self) -> str:
         return f"unstackable({self.upper},{self.r_upper},{self.lower},{self.r_lower})"
+
+
+@dataclass(frozen=True)
+class Blocks:
+    """blocks(blocker, r_blocker): the basis of every reach check past this blocker."""
+
+    blocker: str
+    r_blocker: Orientation
+
+    @property
+    def needs(self) -> tuple[str, ...]:
+        return (self.blocker,)
+
+    @property
+    def basis(self) -> Blocks:
+        return self
+
+    def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
+        return blocks(shape(self.blocker), self.r_blocker, th)
+
+    def __str__(self) -> str:
+        return f"blocks({self.blocker},{self.r_blocker})"
 
 
 @dataclass(frozen=True)
@@ -55,12 +97,18 @@ class ReachCheck:
     target: str  # the object reached, or the destination location
     c_target: str
 
+    kind = "reach_blocked"
+
     @property
     def needs(self) -> tuple[str, ...]:
         return (self.blocker,)
 
-    def fails(self, shape: Callable[[str], Shape], th: Thresholds) -> bool:
-        return blocks(shape(self.blocker), self.r_blocker, th)
+    @property
+    def basis(self) -> Blocks:
+        return Blocks(self.blocker, self.r_blocker)
+
+    def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
+        return self.basis.fails(shape, th)
 
     def __str__(self) -> str:
         return (
@@ -70,6 +118,44 @@ class ReachCheck:
 
 
 Check = StackCheck | ReachCheck
+Basis = StackCheck | Blocks
+
+
+def decide(check: Check | Basis, candidates: Candidates, th: Thresholds) -> bool | None:
+    """Three-valued: True when the check fails for every combination of the
+    candidate shapes of the objects it needs, False when it passes for every
+    one, None (open) otherwise, or when an object it needs has no candidates."""
+    names = check.needs
+    sets = [candidates(o) for o in names]
+    if any(not s for s in sets):
+        return None
+    outcome: bool | None = None
+    for combo in product(*sets):
+        by_name = dict(zip(names, combo, strict=True))
+        f = check.fails(by_name.__getitem__, th)
+        if outcome is None:
+            outcome = f
+        elif f != outcome:
+            return None
+    return outcome
+
+
+def known(shape: ShapeOf) -> Candidates:
+    """Candidates when every shape is known."""
+    return lambda o: (shape(o),)
+
+
+def all_bases(objects: Iterable[str]) -> Iterator[Basis]:
+    """Every basis over these objects: the domain of the check externals."""
+    objs = sorted(set(objects))
+    for b in objs:
+        for r in Orientation:
+            yield Blocks(b, r)
+    for o in objs:
+        for lower in objs:
+            if o != lower:
+                for r, r_l in product(Orientation, Orientation):
+                    yield StackCheck(o, r, lower, r_l)
 
 
 def _blockers(grid: Grid, s: State, cell: str, exclude: str) -> list[tuple[str, str]]:
@@ -86,7 +172,7 @@ def _blockers(grid: Grid, s: State, cell: str, exclude: str) -> list[tuple[str, 
 
 
 def move_checks(grid: Grid, s: State, m: Move) -> list[Check]:
-    """The checks that decide whether ``m`` is feasible in ``s``."""
+    """The checks that decide whether ``m`` is feasible in ``s``, stack check first."""
     checks: list[Check] = []
     if m.to in s.is_at:
         checks.append(StackCheck(m.obj, m.orientation, m.to, s.ori_is[m.to]))

@@ -15,7 +15,7 @@ from seeplan.world.geometry import Thresholds
 from seeplan.world.grid import Grid
 from seeplan.world.shapes import CATALOGUE, Orientation
 from seeplan.world.state import State, StateError
-from seeplan.world.task import Goal, Problem
+from seeplan.world.task import Goal, Instance, Problem
 
 _NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 UNKNOWN_SHAPE = "unknown"  # left to perception
@@ -102,8 +102,8 @@ def _check_names(spec: InstanceSpec, grid: Grid, source: str) -> None:
                 raise InstanceError(source, f"goal.{i}.{sub}", f"unknown {kind} {name!r}")
 
 
-def problem_from_spec(spec: InstanceSpec, source: str = "<instance>") -> Problem:
-    """Turn a validated spec into a Problem, checking cross-field constraints."""
+def instance_from_spec(spec: InstanceSpec, source: str = "<instance>") -> Instance:
+    """Turn a validated spec into an Instance, checking cross-field constraints."""
     g = spec.grid
     grid = Grid(g.rows, g.cols, g.pitch, g.shoulder)
     _check_names(spec, grid, source)
@@ -120,19 +120,20 @@ def problem_from_spec(spec: InstanceSpec, source: str = "<instance>") -> Problem
         at=tuple(x.at for x in spec.goal if x.at),
         orientation=tuple(x.orientation for x in spec.goal if x.orientation),
     )
-    return Problem(
+    problem = Problem(
         name=spec.name,
         grid=grid,
-        shapes={o: CATALOGUE[s.shape] for o, s in spec.objects.items() if s.shape in CATALOGUE},
         init=init,
         goal=goal,
         max_steps=spec.max_steps,
         thresholds=spec.thresholds or Thresholds(),
     )
+    shapes = {o: CATALOGUE[s.shape] for o, s in spec.objects.items() if s.shape in CATALOGUE}
+    return Instance(problem, shapes)
 
 
-def parse_problem(text: str, source: str = "<instance>") -> Problem:
-    """Parse YAML (or JSON) text into a Problem."""
+def parse_instance(text: str, source: str = "<instance>") -> Instance:
+    """Parse YAML (or JSON) text into an Instance."""
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:
@@ -147,7 +148,12 @@ def parse_problem(text: str, source: str = "<instance>") -> Problem:
         err = e.errors()[0]
         msg = err["msg"].removeprefix("Value error, ")
         raise InstanceError(source, _field(err["loc"]), msg) from None
-    return problem_from_spec(spec, source)
+    return instance_from_spec(spec, source)
+
+
+def parse_problem(text: str, source: str = "<instance>") -> Problem:
+    """Parse YAML (or JSON) text into a Problem (the shapes dropped)."""
+    return parse_instance(text, source).problem
 
 
 def packaged_instances() -> list[str]:
@@ -156,6 +162,11 @@ def packaged_instances() -> list[str]:
 
 
 def load_problem(name_or_path: str | Path) -> Problem:
+    """The problem of an instance file or packaged instance (the shapes dropped)."""
+    return load_instance(name_or_path).problem
+
+
+def load_instance(name_or_path: str | Path) -> Instance:
     """Load an instance file, or a packaged instance by name."""
     path = Path(name_or_path)
     if path.is_file():
@@ -163,31 +174,29 @@ def load_problem(name_or_path: str | Path) -> Problem:
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as e:
             raise InstanceError(str(path), "", f"cannot read: {e}") from None
-        return parse_problem(text, str(path))
+        return parse_instance(text, str(path))
     name = str(name_or_path)
     if name in packaged_instances():
         res = resources.files("seeplan.world").joinpath("instances", f"{name}.yaml")
-        return parse_problem(res.read_text(encoding="utf-8"), name)
+        return parse_instance(res.read_text(encoding="utf-8"), name)
     known = ", ".join(packaged_instances())
     raise InstanceError(name, "", f"no such file or packaged instance (packaged: {known})")
 
 
-def problem_to_dict(p: Problem) -> dict[str, Any]:
+def instance_to_dict(inst: Instance) -> dict[str, Any]:
     """The instance as a plain dict in the file format."""
-    goal: list[dict[str, Any]] = [{"below": list(b)} for b in p.goal.below]
-    goal += [{"at": list(a)} for a in p.goal.at]
-    goal += [{"orientation": [o, r.value]} for o, r in p.goal.orientation]
+    p, shapes = inst.problem, inst.shapes
     return {
         "name": p.name,
         "grid": {"rows": p.grid.rows, "cols": p.grid.cols, "pitch": p.grid.pitch},
         "objects": {
             o: {
-                "shape": p.shapes[o].name if o in p.shapes else UNKNOWN_SHAPE,
+                "shape": shapes[o].name if o in shapes else UNKNOWN_SHAPE,
                 "at": p.init.is_at[o],
                 "orientation": p.init.ori_is[o].value,
             }
             for o in p.objects
         },
-        "goal": goal,
+        "goal": p.goal.to_list(),
         "max_steps": p.max_steps,
     }

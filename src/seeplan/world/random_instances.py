@@ -8,6 +8,7 @@ it, so that neighbours never touch.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -15,7 +16,7 @@ from seeplan.world.geometry import Thresholds
 from seeplan.world.grid import Cell, Grid
 from seeplan.world.shapes import CATALOGUE, Orientation, Shape
 from seeplan.world.state import State
-from seeplan.world.task import Goal, Problem
+from seeplan.world.task import Goal, Instance, Problem
 
 Allowed = Callable[[Shape, Orientation], bool]
 
@@ -32,14 +33,14 @@ def _blocked_by(c: Cell, r: Orientation) -> list[Cell]:
     return []
 
 
-def random_problem(
+def random_instance(
     seed: int,
     *,
     grid: Grid | None = None,
     n_objects: tuple[int, int] = (2, 5),
     allowed: Allowed = everything,
     objects: list[tuple[str, Orientation]] | None = None,
-) -> Problem:
+) -> Instance:
     """A random initial state (goal: the first object at the grid's centre).
     ``objects`` fixes the shapes and orientations, else they are drawn."""
     rng = np.random.default_rng(seed)
@@ -65,23 +66,43 @@ def random_problem(
             break
     first = sorted(at)[0]  # (an object that found no free cell in 100 draws is left out)
     centre = Cell(grid.rows // 2, grid.cols // 2).name
-    return Problem(
+    problem = Problem(
         name=f"random{seed}",
         grid=grid,
-        shapes=shapes,
         init=State.of(at, ori),
         goal=Goal(below=((centre, first),)),
         max_steps=3,
         thresholds=Thresholds(),
     )
+    return Instance(problem, shapes)
 
 
-def covering_problems(n_scenes: int, per_scene: int = 4, seed: int = 0) -> list[Problem]:
+def covering_instances(n_scenes: int, per_scene: int = 4, seed: int = 0) -> list[Instance]:
     """Random scenes that together show every shape in every orientation
     (round-robin over the pairs, each scene's objects on free cells)."""
     pairs = [(s, r) for s in sorted(CATALOGUE) for r in Orientation]
     out = []
     for k in range(n_scenes):
         objs = [pairs[(k * per_scene + j) % len(pairs)] for j in range(per_scene)]
-        out.append(random_problem(seed + k, objects=objs))
+        out.append(random_instance(seed + k, objects=objs))
     return out
+
+
+def random_task_instance(seed: int, n_objects: tuple[int, int] = (3, 5), max_steps: int = 4) -> Instance:
+    """A random layout (as :func:`random_instance`) with a random goal: one
+    object placed at a random cell, or stacked on another, or two objects
+    stacked on one cell.  For the strategy and bound benchmarks."""
+    inst = random_instance(seed, n_objects=n_objects)
+    p = inst.problem
+    rng = np.random.default_rng(10_000 + seed)
+    objs = list(p.objects)
+    a, b = (str(x) for x in rng.choice(objs, size=2, replace=False))
+    cell = p.grid.cells[int(rng.integers(len(p.grid.cells)))].name
+    kind = int(rng.integers(3))
+    if kind == 0:
+        goal = Goal(below=((cell, a),))
+    elif kind == 1:
+        goal = Goal(below=((b, a),))
+    else:
+        goal = Goal(below=((cell, a), (cell, b)))
+    return Instance(replace(p, name=f"task{seed}", goal=goal, max_steps=max_steps), inst.shapes)

@@ -26,6 +26,13 @@ class Goal:
             and all(s.ori_is[o] == r for o, r in self.orientation)
         )
 
+    def to_list(self) -> list[dict[str, list[str]]]:
+        """The goal items in the file format."""
+        items: list[dict[str, list[str]]] = [{"below": list(b)} for b in self.below]
+        items += [{"at": list(a)} for a in self.at]
+        items += [{"orientation": [o, r.value]} for o, r in self.orientation]
+        return items
+
 
 @dataclass(frozen=True)
 class Move:
@@ -64,13 +71,11 @@ class Plan:
 
 @dataclass(frozen=True)
 class Problem:
-    """A planning problem: objects with their (true) shapes, an initial state,
-    a goal and a bound on the plan length.  ``shapes`` may leave objects out
-    (shape unknown, e.g. a perceived initial state)."""
+    """A planning problem: an initial state, a goal and a bound on the plan
+    length.  It holds no shapes: a strategy learns them from its oracle."""
 
     name: str
     grid: Grid
-    shapes: Mapping[str, Shape]
     init: State
     goal: Goal
     max_steps: int
@@ -80,10 +85,25 @@ class Problem:
     def objects(self) -> tuple[str, ...]:
         return tuple(sorted(self.init.is_at))
 
+    def locations(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.grid.cells) + self.objects
+
+
+@dataclass(frozen=True)
+class Instance:
+    """A problem and the true shapes of its objects, as an instance file or a
+    rendered scene states them.  The truth is for rendering and for judging
+    results; strategies never see it.  ``shapes`` may leave objects out
+    (shape unknown, e.g. a perceived initial state)."""
+
+    problem: Problem
+    shapes: Mapping[str, Shape]
+
+    @property
+    def name(self) -> str:
+        return self.problem.name
+
     @property
     def unknown_shapes(self) -> tuple[str, ...]:
         """Objects whose shape the instance leaves to perception."""
-        return tuple(o for o in self.objects if o not in self.shapes)
-
-    def locations(self) -> tuple[str, ...]:
-        return tuple(c.name for c in self.grid.cells) + self.objects
+        return tuple(o for o in self.problem.objects if o not in self.shapes)

@@ -8,7 +8,6 @@ from importlib import resources
 
 import yaml
 
-from seeplan.world.loader import problem_to_dict
 from seeplan.world.task import Problem
 
 
@@ -22,11 +21,10 @@ def task_objects(p: Problem) -> list[str]:
 
 
 def task_dict(p: Problem) -> dict:
-    d = problem_to_dict(p)
     return {
         "name": p.name,
         "objects": {o: {"near": p.init.table_cell(o)} for o in task_objects(p)},
-        "goal": d["goal"],
+        "goal": p.goal.to_list(),
         "max_steps": p.max_steps,
     }
 

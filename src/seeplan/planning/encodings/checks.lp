@@ -2,14 +2,16 @@
 %
 % Input : externals unstackable/4 and blocks/2 (assigned by the strategy; false
 %         by default, i.e. the check passes), in_front/2, move/4, tcell/3, ori_is/3
-% Output: stack_check(O,R,L,Rp,t)  move(O,L,R) at t needs unstackable_ext(O,R,L,Rp)
-%         reach_check(B,Rb,t)      a move at t needs reach_blocked_ext(B,Cb,Rb,_,C,_)
-%                                  for an object B at table cell Cb in front of the
-%                                  reached cell C
+% Output: stack_check(O,R,L,Rp,t)    move(O,L,R) at t needs unstackable_ext(O,R,L,Rp)
+%         reach_check(B,Cb,Rb,X,C,t) a move at t needs reach_blocked_ext(B,Cb,Rb,X,C,_):
+%                                    object B, lying Rb at table cell Cb, stands in front
+%                                    of the reached cell C of X (the moved object or the
+%                                    destination)
+% These atoms are the checks of seeplan.world.checks.move_checks, tested equal to it.
 %
 % reach_blocked_ext(B,Cb,Rb,O,C,R) = in_front(Cb,C) & blocks(B,Rb): in_front is
 % grid geometry (free knowledge); blocks(B,Rb) needs B's shape from perception.
-% The propagator of the INT strategy watches stack_check/5 and reach_check/3.
+% INT's knowledge.lp reads stack_check/5 and reach_check/6.
 
 #program base.
 #external unstackable(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
@@ -22,15 +24,15 @@ stack_check(O,R,L,Rp,t) :- move(O,L,R,t), object(L), ori_is(L,Rp,t-1).
 
 % Reaching the moved object O at table cell Co: every other object B whose
 % table cell is in front of Co must be checked.
-reach_check(B,Rb,t) :- move(O,_,_,t), tcell(O,Co,t-1), in_front(Cb,Co),
-                       tcell(B,Cb,t-1), B != O, ori_is(B,Rb,t-1).
+reach_check(B,Cb,Rb,O,Co,t) :- move(O,_,_,t), tcell(O,Co,t-1), in_front(Cb,Co),
+                               tcell(B,Cb,t-1), B != O, ori_is(B,Rb,t-1).
 
 % Reaching the destination: its table cell Cd (the cell itself, or the cell
 % under the object placed upon).
 dest_cell(L,L,t) :- move(_,L,_,t), cell(L).
 dest_cell(L,C,t) :- move(_,L,_,t), object(L), tcell(L,C,t-1).
-reach_check(B,Rb,t) :- move(O,L,_,t), dest_cell(L,Cd,t), in_front(Cb,Cd),
-                       tcell(B,Cb,t-1), B != O, ori_is(B,Rb,t-1).
+reach_check(B,Cb,Rb,L,Cd,t) :- move(O,L,_,t), dest_cell(L,Cd,t), in_front(Cb,Cd),
+                               tcell(B,Cb,t-1), B != O, ori_is(B,Rb,t-1).
 
 % nonexecutable move(obj,obj',orient) if ori_is(obj')=orient'
 %     where unstackable_ext(obj,orient,obj',orient')
@@ -38,4 +40,4 @@ reach_check(B,Rb,t) :- move(O,L,_,t), dest_cell(L,Cd,t), in_front(Cb,Cd),
 
 % nonexecutable move(obj,loc,orient) if is_below(Cb,B) & ori_is(B)=Rb & is_below(C,obj)
 %     where reach_blocked_ext(B,Cb,Rb,obj,C,_)     (and likewise for the destination)
-:- reach_check(B,Rb,t), blocks(B,Rb).
+:- reach_check(B,_,Rb,_,_,t), blocks(B,Rb).

@@ -1,0 +1,52 @@
+"""`seeplan bound`: the least possible perception queries, in hindsight."""
+
+from __future__ import annotations
+
+import json
+from enum import Enum
+from typing import Annotated
+
+import typer
+
+from seeplan.cli.common import _fail, _load, app
+
+
+class BoundPrior(str, Enum):
+    none = "none"
+    catalogue = "catalogue"
+
+
+MAX_OBJECTS = 8  # 2^8 subsets; beyond that the exact search is not meant to run
+
+
+@app.command()
+def bound(
+    instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
+    prior: Annotated[BoundPrior, typer.Option(help="none (the paper: a check needs every shape it "
+                                                   "names) or catalogue (any catalogue shape)")
+                     ] = BoundPrior.catalogue,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """The fewest objects whose shapes prove a shortest feasible plan feasible
+    and refute every shorter plan, under the prior's decisions.
+
+    A hindsight bound: it knows the answers before asking. An online strategy
+    learns an answer only by asking, so it cannot always reach the bound; INT
+    never asks fewer. Exact, by subsets of increasing size (for instances of
+    up to 8 objects)."""
+    from seeplan.feasibility.priors import simple_prior
+    from seeplan.planning.bound import least_queries
+
+    inst = _load(instance)
+    if inst.unknown_shapes:
+        _fail(f"{instance}: shapes unknown for {', '.join(inst.unknown_shapes)}: the bound needs the truth")
+    n = len(inst.problem.objects)
+    if n > MAX_OBJECTS:
+        _fail(f"{instance}: {n} objects; the exact bound is for at most {MAX_OBJECTS}")
+    b = least_queries(inst, simple_prior(prior.value))
+    if as_json:
+        typer.echo(json.dumps(b.to_json(), indent=2))
+        return
+    shortest = "no feasible plan within max_steps" if b.shortest is None else f"shortest plan {b.shortest} steps"
+    cert = ", ".join(b.certificate) or "nothing"
+    typer.echo(f"{b.instance} (prior {b.prior}): bound {b.bound} ({cert}); {shortest}; {b.time_s:.2f} s")

@@ -1,0 +1,95 @@
+"""What a strategy knows of the shapes: the oracle's answers, and its prior
+for every object not asked yet.  Every check is decided here, through the
+one three-valued :func:`seeplan.world.checks.decide`, and queries are asked
+fail-first."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from seeplan.feasibility.oracle import Oracle
+from seeplan.feasibility.priors import CataloguePrior, Prior
+from seeplan.world.checks import Basis, Check, StackCheck, decide
+from seeplan.world.geometry import Thresholds
+from seeplan.world.shapes import Shape
+
+
+class Knowledge:
+    """Decides checks from the shapes known so far and the prior's candidates."""
+
+    def __init__(self, oracle: Oracle, thresholds: Thresholds, prior: Prior | None = None) -> None:
+        self.oracle = oracle
+        self.prior = prior or CataloguePrior()
+        self.thresholds = thresholds
+        self._cache: dict[tuple, bool | None] = {}
+        self._names: dict[tuple[str, bool], tuple[str, ...] | None] = {}
+
+    def candidates(self, obj: str) -> Sequence[Shape] | None:
+        if self.oracle.knows(obj):
+            return (self.oracle.shape(obj),)
+        return self.prior.candidates(obj)
+
+    def _key(self, b: Basis) -> tuple:
+        """What a decision depends on: the kind of basis, its orientations and
+        the candidate shapes of the objects it needs (not their names)."""
+        orients = (b.r_upper, b.r_lower) if isinstance(b, StackCheck) else (b.r_blocker,)
+        return (type(b), orients, tuple(self._candidate_names(o) for o in b.needs))
+
+    def _candidate_names(self, obj: str) -> tuple[str, ...] | None:
+        key = (obj, self.oracle.knows(obj))
+        if key not in self._names:
+            c = self.candidates(obj)
+            self._names[key] = None if c is None else tuple(s.name for s in c)
+        return self._names[key]
+
+    def decide(self, check: Check | Basis) -> bool | None:
+        """True: fails; False: passes; None: open under what is known."""
+        b = check.basis
+        key = self._key(b)
+        if key not in self._cache:
+            self._cache[key] = decide(b, self.candidates, self.thresholds)
+        return self._cache[key]
+
+    def decisions(self, bases: Iterable[Basis]) -> dict[Basis, bool | None]:
+        return {b: self.decide(b) for b in bases}
+
+    def unknown(self, check: Check | Basis) -> list[str]:
+        return [o for o in check.needs if not self.oracle.knows(o)]
+
+    def refutation_odds(self, obj: str, open_checks: Sequence[Check]) -> float:
+        """The fraction of ``obj``'s candidate shapes under which one of the
+        open checks would be decided to fail (1 when it has no candidates to
+        weigh: nothing is known either way)."""
+        cands = self.prior.candidates(obj)
+        if not cands:
+            return 0.0
+        mine = [c for c in open_checks if obj in c.basis.needs]
+        hits = 0
+        for shape in cands:
+            def cand(o: str, shape: Shape = shape) -> Sequence[Shape] | None:
+                return (shape,) if o == obj else self.candidates(o)
+            hits += any(decide(c.basis, cand, self.thresholds) is True for c in mine)
+        return hits / len(cands)
+
+    def fail_first(self, open_checks: Sequence[Check]) -> str:
+        """The unknown object whose answer is most likely to refute one of
+        these open checks; ties go to the object in the most open checks,
+        then to the lower object of a stack, then by name."""
+        objs = sorted({o for c in open_checks for o in self.unknown(c)})
+        if not objs:
+            raise ValueError("no open check needs an unknown object")
+
+        def score(o: str) -> tuple:
+            n = sum(o in c.basis.needs for c in open_checks)
+            lower = sum(getattr(c, "lower", None) == o for c in open_checks)
+            return (-self.refutation_odds(o, open_checks), -n, -lower, o)
+
+        return min(objs, key=score)
+
+    def resolve(self, check: Check) -> bool:
+        """Decide ``check``, asking fail-first for the shapes it still needs."""
+        d = self.decide(check)
+        while d is None:
+            self.oracle.shape(self.fail_first([check]))
+            d = self.decide(check)
+        return d
