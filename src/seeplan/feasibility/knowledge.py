@@ -56,6 +56,30 @@ class Knowledge:
     def unknown(self, check: Check | Basis) -> list[str]:
         return [o for o in check.needs if not self.oracle.knows(o)]
 
+    def may_prove(self, check: Check | Basis, obj: str) -> bool:
+        """Whether some candidate answer for ``obj`` alone would decide the
+        check to pass."""
+        b = check.basis
+        key = ("may_prove", self._key(b), b.needs.index(obj))
+        if key not in self._cache:
+            self._cache[key] = any(
+                decide(b, lambda o, s=shape: (s,) if o == obj else self.candidates(o), self.thresholds)
+                is False
+                for shape in self.prior.candidates(obj) or ()
+            )
+        return bool(self._cache[key])
+
+    def proof_queries(self, check: Check | Basis) -> tuple[str, ...]:
+        """The fewest unknown objects whose answers may prove an open check:
+        one that alone may (the lower of a stack first), else all it needs."""
+        unknown = self.unknown(check)
+        if self.decide(check) is not None or len(unknown) < 2:
+            return tuple(unknown)
+        for o in sorted(unknown, key=lambda o: getattr(check.basis, "lower", None) != o):
+            if self.may_prove(check, o):
+                return (o,)
+        return tuple(unknown)
+
     def refutation_odds(self, obj: str, open_checks: Sequence[Check]) -> float:
         """The fraction of ``obj``'s candidate shapes under which one of the
         open checks would be decided to fail (1 when it has no candidates to

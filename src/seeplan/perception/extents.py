@@ -1,26 +1,29 @@
 """The ``extents`` prior: the catalogue shapes that fit an object's
 bottom-up size, before any recognition.
 
-A shape fits a blob when, in some orientation, its nominal height and
-footprint match the measured ones within the sensor's error at the blob's
-distance z from the camera, taken from the Kinect model
-(:mod:`seeplan.scenes.sensor`):
+Occlusion, the projector's shadow and dark-surface dropout only ever remove
+points, so a measured size is a lower bound of the true one, up to the
+sensor's error.  A shape is therefore ruled out only when, in every
+orientation, it is too small to produce what was seen: its nominal height or
+one of its footprint spans, plus the error at the blob's distance z from the
+camera taken from the Kinect model (:mod:`seeplan.scenes.sensor`), falls
+short of the measured one.
 
-* σz(z) axial noise (Nguyen et al.) and ΔZ(z) = k z² one disparity step;
-  σL(z) = lateral noise in pixels × z / f and one pixel p(z) = z / f.
+* σz(z) axial noise (Nguyen et al.), ΔZ(z) = k z² one disparity step; σL(z)
+  the lateral noise in pixels × z / f, and one pixel p(z) = z / f.
 * Height is measured as the 99th percentile of the point heights, so it
-  reads high by about 2.33 σz: it must lie in
-  [h − 3σz − ΔZ, h + 2.33σz + 3σz + ΔZ].
-* Footprint extents are the 1st–99th percentile spans along and across the
+  reads high by about 2.33 σz: it must be at most h + 2.33σz + 3σz + ΔZ.
+* Footprint spans are the 1st–99th percentile extents along and across the
   principal axis: each of the two edges spreads by 2.33 σL plus a mixed
-  pixel, and thin parts (a bolt's shank behind its head) can lose 3σL + 2p;
-  a span must lie in [a − 3σL − 2p, a·κ + 2(2.33σL + p) + 3σL], where κ = √2
-  for a square footprint (its principal axis is arbitrary, up to the
-  diagonal) and 1 otherwise.
+  pixel, so a span must be at most a·κ + 2(2.33σL + p) + 3σL, where κ = √2
+  for a square footprint (its principal axis may run along the diagonal)
+  and 1 otherwise.
 
-Matching any orientation, not only the perceived one, keeps the true shape
-a candidate when bottom-up perception gets the orientation wrong; the
-checks are still decided in the perceived orientation, as the plan is.
+Fitting any orientation, not only the perceived one, keeps the true shape a
+candidate when bottom-up perception gets the orientation wrong; the checks
+are still decided in the perceived orientation, as the plan is.  A standing
+bolt (115 mm measured) then fits only the bolt, which blocks a reach; a
+small object fits most of the catalogue and decides little.
 """
 
 from __future__ import annotations
@@ -49,18 +52,17 @@ def tolerances(z: float, fx: float) -> dict[str, float]:
 
 
 def fits(shape: Shape, height_mm: float, extents_mm: tuple[float, float], tol: dict[str, float]) -> bool:
-    """Whether ``shape`` in some orientation matches the measured size."""
+    """Whether ``shape`` in some orientation is large enough to have produced
+    the measured size."""
     sz, dz, sl, px = tol["sigma_z"], tol["step_z"], tol["sigma_l"], tol["pixel"]
     long_, short = max(extents_mm), min(extents_mm)
     for r in Orientation:
-        h = shape.height(r)
-        if not (h - SIGMAS * sz - dz <= height_mm <= h + (HEIGHT_BIAS_SIGMAS + SIGMAS) * sz + dz):
+        if height_mm > shape.height(r) + (HEIGHT_BIAS_SIGMAS + SIGMAS) * sz + dz:
             continue
         a, b = sorted(shape.footprint(r), reverse=True)
         kappa = math.sqrt(2) if a == b else 1.0
-        lo = SIGMAS * sl + 2 * px
-        hi = 2 * (HEIGHT_BIAS_SIGMAS * sl + px) + SIGMAS * sl
-        if a - lo <= long_ <= a * kappa + hi and b - lo <= short <= b * kappa + hi:
+        spread = 2 * (HEIGHT_BIAS_SIGMAS * sl + px) + SIGMAS * sl
+        if long_ <= a * kappa + spread and short <= b * kappa + spread:
             return True
     return False
 

@@ -39,21 +39,23 @@ def problem_facts(p: Problem) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _args(b: Basis) -> list[Symbol]:
+def basis_args(b: Basis) -> list[Symbol]:
     if isinstance(b, StackCheck):
         return [const(b.upper), const(b.r_upper.value), const(b.lower), const(b.r_lower.value)]
     return [const(b.blocker), const(b.r_blocker.value)]
 
 
+@lru_cache(maxsize=65536)
 def basis_atom(b: Basis) -> Symbol:
     """The external that, true, makes every check on this basis fail:
     ``unstackable(O,R,L,Rl)`` or ``blocks(B,R)`` (checks.lp)."""
-    return Function("unstackable" if isinstance(b, StackCheck) else "blocks", _args(b))
+    return Function("unstackable" if isinstance(b, StackCheck) else "blocks", basis_args(b))
 
 
+@lru_cache(maxsize=65536)
 def open_atom(b: Basis) -> Symbol:
     """The external that marks the basis undecided (knowledge.lp)."""
-    return Function("open_unstackable" if isinstance(b, StackCheck) else "open_blocks", _args(b))
+    return Function("open_unstackable" if isinstance(b, StackCheck) else "open_blocks", basis_args(b))
 
 
 def failing_check_atoms(decide: Callable[[Basis], bool | None], objects: Iterable[str]) -> list[Symbol]:

@@ -10,9 +10,10 @@ re-grounded.  Within each horizon:
    objects that a plan's open checks need: a plan needing the fewest new
    queries, every check known to fail excluded.  None: every plan of the
    horizon is refuted, so go to the next horizon.
-2. **Free plans.**  When the cheapest needs no query, solve with every open
-   check forbidden (``decided_only``): each plan found is feasible with no
-   new query.  Return them all (up to the target), block them, and go to 1.
+2. **Free plans.**  When the cheapest needs no query, it is feasible: return
+   it; then solve with every open check forbidden (``decided_only``): each
+   plan found is feasible with no new query.  Return them all (up to the
+   target), block them, and go to 1.
 3. **Fail-first.**  Otherwise ask for the candidate's unknown object most
    likely to refute it; after every answer re-decide every check of the
    candidate, and ask again only while one is still open.  Refuted or
@@ -30,10 +31,10 @@ from clingo import Function, Symbol
 
 from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import Oracle
-from seeplan.planning.facts import basis_atom, const, open_atom
+from seeplan.planning.facts import basis_args, basis_atom, const, open_atom
 from seeplan.planning.planner import Planner
 from seeplan.strategies.base import Options, Run, StrategyResult
-from seeplan.world.checks import all_bases, plan_checks
+from seeplan.world.checks import StackCheck, all_bases, plan_checks
 from seeplan.world.task import Plan, Problem
 
 DECIDED_ONLY: Symbol = Function("decided_only", [])
@@ -46,6 +47,8 @@ class KnowledgePlanner:
         self.problem, self.knowledge = problem, knowledge
         self.planner = Planner(problem, seed=seed, extra=("knowledge.lp",))
         self.bases = [(b, basis_atom(b), open_atom(b)) for b in all_bases(problem.objects)]
+        self.asks = {b: [(o, Function("asks", [*basis_args(b), const(o)])) for o in b.needs]
+                     for b, _, _ in self.bases if isinstance(b, StackCheck)}
         self.unknown = [(o, Function("unknown", [const(o)])) for o in problem.objects]
         self._assigned: dict[Symbol, bool] = {}
         self._synced: set[str] | None = None  # the objects known at the last sync
@@ -64,6 +67,9 @@ class KnowledgePlanner:
                 continue
             d = kn.decide(b)
             values += [(fails, d is True), (undecided, d is None)]
+            if b in self.asks:
+                ask = kn.proof_queries(b) if d is None else ()
+                values += [(atom, o in ask) for o, atom in self.asks[b]]
         values += [(atom, not kn.oracle.knows(o)) for o, atom in self.unknown]
         changed = [(a, v) for a, v in values if self._assigned.get(a, False) != v]
         self.planner.assign_each(changed)
@@ -118,7 +124,11 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
             if found is None:  # every plan of this horizon is refuted (or time is up)
                 break
             candidate, new_queries = found
-            if new_queries == 0:  # a plan needing no query: all such plans, then look again
+            if new_queries == 0:  # feasible already; then every other such plan, and look again
+                ctx.feasible(candidate)
+                if ctx.enough():
+                    break
+                planner.block(candidate)
                 _free_plans(ctx, planner, h)
             else:
                 _ask_until_decided(kp, candidate)

@@ -7,6 +7,9 @@
 %         externals open_unstackable/4, open_blocks/2: the basis is undecided
 %                   (neither known to fail nor known to pass);
 %                   unknown/1: the object's shape has not been asked yet;
+%                   asks(O,R,L,Rp,X): X is in the fewest unknown objects of an
+%                   open stack check whose answers may prove it (the lower
+%                   alone, when some answer for it decides the check);
 %                   decided_only: only plans whose checks are all decided.
 % Output: open_check/1, needs_query/2, and a #minimize over needs_query:
 %         the fewest objects whose shapes a candidate still needs.
@@ -15,6 +18,7 @@
 #external open_unstackable(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
 #external open_blocks(B,R) : object(B), orient(R).
 #external unknown(O) : object(O).
+#external asks(O,R,L,Rp,X) : object(O), object(L), O != L, orient(R), orient(Rp), X = (O;L).
 #external decided_only.
 
 #program step(t).
@@ -27,7 +31,6 @@ open_check(t) :- reach_check(B,_,Rb,_,_,t), open_blocks(B,Rb).
 :- decided_only, open_check(t).
 
 % phase 2: a plan that needs the fewest new queries
-needs_query(O,t) :- stack_check(O,R,L,Rp,t), open_unstackable(O,R,L,Rp), unknown(O).
-needs_query(L,t) :- stack_check(O,R,L,Rp,t), open_unstackable(O,R,L,Rp), unknown(L).
+needs_query(X,t) :- stack_check(O,R,L,Rp,t), open_unstackable(O,R,L,Rp), asks(O,R,L,Rp,X).
 needs_query(B,t) :- reach_check(B,_,Rb,_,_,t), open_blocks(B,Rb), unknown(B).
 #minimize { 1,O : needs_query(O,t) }.
