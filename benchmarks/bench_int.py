@@ -95,8 +95,12 @@ def part1(n: int, seeds: int, console: Console) -> None:
                   f"INT − bound {statistics.fmean(gap):.2f} on average (target ≤ 0.3)")
     console.print("distribution of INT − bound (mean over seeds, rounded to 0.2): "
                   + ", ".join(f"{k:+.1f}: {v}" for k, v in sorted(Counter(round(g * 5) / 5 for g in gap).items())))
-    worse = [r[0].name for r in rows if r[2]["int"] > r[2]["repl"] + 1e-9]
-    console.print(f"instances where INT asks more than REPL: {len(worse)} {worse} (target 0)")
+    worse = [r[0] for r in rows if r[2]["int"] > r[2]["repl"] + 1e-9]
+    console.print(f"instances where INT asks more than REPL: {len(worse)} {[i.name for i in worse]} (target 0)")
+    for inst in worse:  # more seeds: a difference of solver choices, or of policy?
+        more = {st: statistics.fmean(run(inst, st, s).perception_queries for s in range(40))
+                for st in ("int", "repl")}
+        console.print(f"  {inst.name} over 40 seeds: INT {more['int']:.2f}, REPL {more['repl']:.2f}")
     console.print(f"infeasible plans returned by INT: {sum(r[4] for r in rows)} (target 0)")
     ratios = [r[3]["int"] / r[3]["pre"] for r in rows if r[3]["pre"] > 0]
     console.print(f"INT/PRE planning time, median over instances: {statistics.median(ratios):.2f} "
@@ -154,7 +158,8 @@ def part2(n_scenes: int, console: Console) -> None:
     q = {p: [r[1][p].perception_queries for r in rows] for p in ("catalogue", "extents")}
     more = [r[0] for r in rows if r[1]["extents"].perception_queries > r[1]["catalogue"].perception_queries]
     infeasible = sum(jp.feasible is False for r in rows for p in r[1].values() for jp in p.plans)
-    unsolved = [r[0] for r in rows if any(x.status.value != "solved" for x in r[1].values())]
+    unsolved = [f"{r[0]} ({'/'.join(x.status.value for x in r[1].values())})" for r in rows
+                if any(x.status.value != "solved" for x in r[1].values())]
     decided = sum(r[2][0] for r in rows)
     wrong = sum(r[2][1] for r in rows)
     table = Table(title=f"INT on {len(rows)} rendered scenes (recognition oracle): extents against catalogue")
@@ -169,7 +174,8 @@ def part2(n_scenes: int, console: Console) -> None:
                           str(r[1]["extents"].perception_queries))
     console.print(table)
     console.print(f"scenes where extents asks more than catalogue: {len(more)} {more} (target 0)")
-    console.print(f"plans infeasible by the true shapes: {infeasible} (target 0); unsolved runs: {unsolved}")
+    console.print(f"plans infeasible by the true shapes: {infeasible} (target 0); "
+                  f"not solved (catalogue/extents): {unsolved}")
     console.print(f"checks the extents prior decides before any query: {decided}; wrongly: {wrong} (target 0)")
     if skipped:
         console.print(f"skipped {len(skipped)} scenes bottom-up perception could not turn into a state: "

@@ -5,7 +5,7 @@ fail-first."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 
 from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import CataloguePrior, Prior
@@ -49,9 +49,6 @@ class Knowledge:
         if key not in self._cache:
             self._cache[key] = decide(b, self.candidates, self.thresholds)
         return self._cache[key]
-
-    def decisions(self, bases: Iterable[Basis]) -> dict[Basis, bool | None]:
-        return {b: self.decide(b) for b in bases}
 
     def unknown(self, check: Check | Basis) -> list[str]:
         return [o for o in check.needs if not self.oracle.knows(o)]

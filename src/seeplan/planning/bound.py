@@ -12,8 +12,8 @@ Every run of INT ends holding such a certificate (it refuted each shorter
 horizon and proved a plan from what it asked), so INT never asks fewer.
 
 Exact: subsets of the objects by increasing size, each checked with clingo
-(the planner holding the subset's decisions as externals, ``knowledge.lp``'s
-``decided_only`` for the proof).  Knowledge only adds decisions, so the
+(:class:`~seeplan.planning.knowing.KnowledgePlanner` holding the subset's
+decisions as externals, ``knowledge.lp``'s ``decided_only`` for the proof).  Knowledge only adds decisions, so the
 first certificate found is a smallest one.  2^n subsets at worst: meant for
 the small instances (up to about 6 objects and 4 steps).
 """
@@ -21,20 +21,15 @@ the small instances (up to about 6 objects and 4 steps).
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
 
-from clingo import Function
-
+from seeplan.feasibility.knowledge import Knowledge
+from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.feasibility.priors import Prior
-from seeplan.planning.facts import knowledge_assignment
-from seeplan.planning.planner import Planner, plan_problem
-from seeplan.world.checks import all_bases, decide
-from seeplan.world.shapes import Shape
+from seeplan.planning.knowing import KnowledgePlanner
+from seeplan.planning.planner import plan_problem
 from seeplan.world.task import Instance
-
-DECIDED_ONLY = Function("decided_only", [])
 
 
 @dataclass
@@ -53,25 +48,13 @@ class Bound:
                 "time_s": round(self.time_s, 4)}
 
 
-def _exists(planner: Planner, h: int) -> bool:
-    models = planner.solve(h)
-    try:
-        return next(models, None) is not None
-    finally:
-        models.close()
-
-
-def _certifies(planner: Planner, shortest: int | None, max_steps: int) -> bool:
-    """Whether the externals now assigned prove a plan of length ``shortest``
-    and refute every shorter one."""
-    if shortest is not None:
-        planner.assign([DECIDED_ONLY], True)
-        proved = _exists(planner, shortest)
-        planner.assign([DECIDED_ONLY], False)
-        if not proved:
-            return False
+def _certifies(kp: KnowledgePlanner, shortest: int | None, max_steps: int) -> bool:
+    """Whether the knowledge now synced proves a plan of length ``shortest``
+    and refutes every shorter one."""
+    if shortest is not None and not kp.exists(shortest, decided_only=True):
+        return False
     last = shortest - 1 if shortest is not None else max_steps
-    return not any(_exists(planner, h) for h in range(last, -1, -1))
+    return not any(kp.exists(h, decided_only=False) for h in range(last, -1, -1))
 
 
 def least_queries(inst: Instance, prior: Prior) -> Bound:
@@ -80,21 +63,19 @@ def least_queries(inst: Instance, prior: Prior) -> Bound:
     p, truth = inst.problem, inst.shapes
     found = plan_problem(p, truth)
     shortest = len(found.plans[0]) if found.plans else None
-    planner = Planner(p, extra=("knowledge.lp",))
-    bases = list(all_bases(p.objects))
-    pool = list(p.objects)
+    kp: KnowledgePlanner | None = None
     tried = 0
-    for k in range(len(pool) + 1):
-        for subset in combinations(pool, k):
+    for k in range(len(p.objects) + 1):
+        for subset in combinations(p.objects, k):
             tried += 1
-            chosen = set(subset)
-
-            def candidates(o: str, chosen: set[str] = chosen) -> Sequence[Shape] | None:
-                return (truth[o],) if o in chosen else prior.candidates(o)
-
-            decisions = {b: decide(b, candidates, p.thresholds) for b in bases}
-            planner.assign_each(knowledge_assignment(decisions))
-            if _certifies(planner, shortest, p.max_steps):
+            oracle = Oracle(GroundTruth(truth))
+            for o in subset:
+                oracle.shape(o)
+            knowledge = Knowledge(oracle, p.thresholds, prior)
+            if kp is None:
+                kp = KnowledgePlanner(p, knowledge)
+            kp.sync(knowledge)
+            if _certifies(kp, shortest, p.max_steps):
                 return Bound(p.name, prior.name, k, tuple(subset), shortest,
                              time.perf_counter() - start, tried)
     raise AssertionError("the true shapes of every object always certify")  # pragma: no cover

@@ -4,7 +4,7 @@ externals of the checks' bases (:mod:`seeplan.world.checks`)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable
 from functools import lru_cache
 
 from clingo import Function, Symbol
@@ -62,14 +62,3 @@ def failing_check_atoms(decide: Callable[[Basis], bool | None], objects: Iterabl
     """The externals of every basis over ``objects`` decided to fail.
     Assigning them true hands the checks to the planner for all time steps."""
     return [basis_atom(b) for b in all_bases(objects) if decide(b) is True]
-
-
-def knowledge_assignment(decisions: Mapping[Basis, bool | None]) -> list[tuple[Symbol, bool]]:
-    """Both externals of every basis: fails (basis atom true), open (open atom
-    true) or passes (both false)."""
-    out = []
-    for b, d in decisions.items():
-        out.append((basis_atom(b), d is True))
-        out.append((open_atom(b), d is None))
-    return out
-

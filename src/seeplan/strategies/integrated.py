@@ -27,57 +27,11 @@ Queries are asked from this thread only, between solver calls.
 
 from __future__ import annotations
 
-from clingo import Function, Symbol
-
-from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import Oracle
-from seeplan.planning.facts import basis_args, basis_atom, const, open_atom
+from seeplan.planning.knowing import DECIDED_ONLY, KnowledgePlanner
 from seeplan.planning.planner import Planner
 from seeplan.strategies.base import Options, Run, StrategyResult
-from seeplan.world.checks import StackCheck, all_bases, plan_checks
 from seeplan.world.task import Plan, Problem
-
-DECIDED_ONLY: Symbol = Function("decided_only", [])
-
-
-class KnowledgePlanner:
-    """A planner that holds a :class:`Knowledge` as externals."""
-
-    def __init__(self, problem: Problem, knowledge: Knowledge, seed: int) -> None:
-        self.problem, self.knowledge = problem, knowledge
-        self.planner = Planner(problem, seed=seed, extra=("knowledge.lp",))
-        self.bases = [(b, basis_atom(b), open_atom(b)) for b in all_bases(problem.objects)]
-        self.asks = {b: [(o, Function("asks", [*basis_args(b), const(o)])) for o in b.needs]
-                     for b, _, _ in self.bases if isinstance(b, StackCheck)}
-        self.unknown = [(o, Function("unknown", [const(o)])) for o in problem.objects]
-        self._assigned: dict[Symbol, bool] = {}
-        self._synced: set[str] | None = None  # the objects known at the last sync
-
-    def sync(self) -> None:
-        """Assign the externals that changed since the last call: a basis
-        fails (its atom true), is open (its open atom true) or passes.  Only
-        the bases that need a newly answered object can have changed."""
-        kn = self.knowledge
-        now = set(kn.oracle.known)
-        new = now - self._synced if self._synced is not None else None
-        self._synced = now
-        values = []
-        for b, fails, undecided in self.bases:
-            if new is not None and new.isdisjoint(b.needs):
-                continue
-            d = kn.decide(b)
-            values += [(fails, d is True), (undecided, d is None)]
-            if b in self.asks:
-                ask = kn.proof_queries(b) if d is None else ()
-                values += [(atom, o in ask) for o, atom in self.asks[b]]
-        values += [(atom, not kn.oracle.knows(o)) for o, atom in self.unknown]
-        changed = [(a, v) for a, v in values if self._assigned.get(a, False) != v]
-        self.planner.assign_each(changed)
-        self._assigned.update(changed)
-
-    def open_checks(self, plan: Plan) -> list:
-        return [c for _, c in plan_checks(self.problem.grid, self.problem.init, plan.moves)
-                if self.knowledge.decide(c) is None]
 
 
 def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> None:
