@@ -97,11 +97,13 @@ def against_bound(s: Settings, cs: dict, bounds: dict[str, int]) -> list[str]:
         row = [inst, str(bounds[inst])]
         for st in s.strategies:
             m = cs[(inst, st, 1)].mean("perception_queries") if (inst, st, 1) in cs else None
-            row.append("–" if m is None else f"{m:.1f} ({m - bounds[inst]:+.1f})")
+            excess = "blind" if st == "none" else f"{m - bounds[inst]:+.1f}" if m is not None else ""
+            row.append("–" if m is None else f"{m:.1f} ({excess})")
         lines.append("| " + " | ".join(row) + " |")
     lines += ["", "Mean perception queries to the first feasible plan, and in brackets the excess over the "
               "least possible (`seeplan bound`, a hindsight bound under the same prior: it knows the answers "
-              "before asking, so an online strategy cannot always reach it). NONE asks nothing and plans blind."]
+              "before asking, so an online strategy cannot always reach it). NONE asks nothing and plans blind: its plans "
+              "may be infeasible."]
     return lines
 
 

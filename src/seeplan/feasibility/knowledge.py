@@ -53,17 +53,17 @@ class Knowledge:
     def unknown(self, check: Check | Basis) -> list[str]:
         return [o for o in check.needs if not self.oracle.knows(o)]
 
+    def if_answer(self, check: Check | Basis, obj: str, shape: Shape) -> bool | None:
+        """The decision of ``check`` were ``shape`` the answer for ``obj``."""
+        return decide(check.basis, lambda o: (shape,) if o == obj else self.candidates(o), self.thresholds)
+
     def may_prove(self, check: Check | Basis, obj: str) -> bool:
         """Whether some candidate answer for ``obj`` alone would decide the
         check to pass."""
         b = check.basis
         key = ("may_prove", self._key(b), b.needs.index(obj))
         if key not in self._cache:
-            self._cache[key] = any(
-                decide(b, lambda o, s=shape: (s,) if o == obj else self.candidates(o), self.thresholds)
-                is False
-                for shape in self.prior.candidates(obj) or ()
-            )
+            self._cache[key] = any(self.if_answer(b, obj, s) is False for s in self.prior.candidates(obj) or ())
         return bool(self._cache[key])
 
     def proof_queries(self, check: Check | Basis) -> tuple[str, ...]:
@@ -79,17 +79,12 @@ class Knowledge:
 
     def refutation_odds(self, obj: str, open_checks: Sequence[Check]) -> float:
         """The fraction of ``obj``'s candidate shapes under which one of the
-        open checks would be decided to fail (1 when it has no candidates to
-        weigh: nothing is known either way)."""
+        open checks would be decided to fail (0 without a prior to weigh)."""
         cands = self.prior.candidates(obj)
         if not cands:
             return 0.0
         mine = [c for c in open_checks if obj in c.basis.needs]
-        hits = 0
-        for shape in cands:
-            def cand(o: str, shape: Shape = shape) -> Sequence[Shape] | None:
-                return (shape,) if o == obj else self.candidates(o)
-            hits += any(decide(c.basis, cand, self.thresholds) is True for c in mine)
+        hits = sum(any(self.if_answer(c, obj, s) is True for c in mine) for s in cands)
         return hits / len(cands)
 
     def fail_first(self, open_checks: Sequence[Check]) -> str:
