@@ -39,7 +39,7 @@ def _write_pictures(solved, out: Path) -> list[Path]:
         problem = solved.planning.problem
         seen = solved.recognised()
         storyboard(problem, plans[0], seen, out / "storyboard.png",
-                   f"{problem.name} · {solved.result.strategy}: {len(plans[0])} steps, "
+                   f"{problem.name} · {solved.result.strategy} (prior {solved.result.prior}): {len(plans[0])} steps, "
                    f"{len(seen)} of {len(problem.objects)} objects looked at")
         # the final render needs every shape: recognise the rest, for the picture only
         rest = RecognitionSource(solved.planning.perception, solved.db)
