@@ -124,3 +124,25 @@ def test_demo_command(tmp_path):
     assert r.exit_code == 0, r.output
     assert "1: move(obj1,loc_2x1," in r.stdout
     assert (tmp_path / "storyboard.png").is_file() and (tmp_path / "scene" / "color.png").is_file()
+
+
+def test_recognised_orientations_correct_the_state_and_the_plan(scenes, db, monkeypatch):
+    """Bottom-up perception swapped horiz_x and horiz_y: recognition refines
+    them, the state is corrected and the plan made from the corrected state."""
+    from seeplan.perception import localize
+    from seeplan.world import Orientation
+
+    swap = {Orientation.HORIZ_X: Orientation.HORIZ_Y, Orientation.HORIZ_Y: Orientation.HORIZ_X}
+    rule = localize.orientation_from_extents
+    monkeypatch.setattr(localize, "orientation_from_extents", lambda *a: swap.get(rule(*a), rule(*a)))
+    solved = solve(scenes["instance3"], None, "int", Options(timeout=300), lambda: db)
+    inst = load_instance("instance3")
+    assert {(c.object, c.before, c.after) for c in solved.corrections} == {
+        ("obj1", Orientation.HORIZ_Y, Orientation.HORIZ_X), ("obj2", Orientation.HORIZ_X, Orientation.HORIZ_Y),
+        ("obj3", Orientation.HORIZ_Y, Orientation.HORIZ_X)}
+    assert solved.planned.init == inst.problem.init  # the corrected state is the true one
+    plan = solved.result.plans[0].plan
+    assert validate_plan(inst.problem, plan, inst.shapes)
+    out = solved.to_json()
+    assert {"object": "obj1", "from": "horiz_y", "to": "horiz_x"} in out["corrections"]
+    assert len({q.object for q in solved.queries}) == len(solved.queries)  # nothing asked twice

@@ -13,7 +13,7 @@ from seeplan.cli import app
 from seeplan.perception.associate import TaskSpec
 from seeplan.perception.evaluate import score_bottom_up
 from seeplan.perception.io import PerceptionError, read_input
-from seeplan.perception.localize import Blob, orientation_from_extents, partial_reason
+from seeplan.perception.localize import Blob, FrameEdges, orientation_from_extents, partial_reason
 from seeplan.perception.perceive import _ambiguities, perceive, to_problem
 from seeplan.scenes.scene import render_to_folder
 from seeplan.world.loader import load_instance, load_problem, parse_instance
@@ -112,6 +112,12 @@ def test_orientation_rule():
     assert orientation_from_extents(0.03, (0.11, 0.03), ax_x) is X
     assert orientation_from_extents(0.03, (0.11, 0.03), ax_y) is Y
     assert orientation_from_extents(0.02, (0.05, 0.046), ax_x) is V  # a nut lying on its face
+    # a nut on its edge: its axis is the short footprint direction, across the principal axis
+    assert orientation_from_extents(0.033, (0.036, 0.022), ax_x) is Y
+    assert orientation_from_extents(0.033, (0.036, 0.022), ax_y) is X
+    assert orientation_from_extents(0.049, (0.051, 0.031), ax_y) is X  # an M30 nut on its edge
+    assert orientation_from_extents(0.033, (0.049, 0.031), ax_x) is X  # a lying tube: its long axis
+    assert orientation_from_extents(0.102, (0.056, 0.049), ax_x) is V  # a standing S40, seen diagonally
 
 
 def _blob(cell, name="a", notes=()):
@@ -128,13 +134,25 @@ def test_border_clusters_are_partial():
     class S:
         points = np.zeros((640 * 480, 3))
 
+    edges = FrameEdges.of(np.ones((480, 640), bool))
     blob = _blob("loc_0x0")
     blob.indices = np.array([0, 1, 641])
-    assert partial_reason(blob, S, (480, 640)) == "touches image border"
+    assert partial_reason(blob, S, edges) == "touches frame edge"
     blob.indices = np.array([100 * 640 + 300])
-    assert partial_reason(blob, S, (480, 640)) is None
+    assert partial_reason(blob, S, edges) is None
     S.points = np.full((640 * 480, 3), 0.1)
-    assert partial_reason(blob, S, (480, 640)) == "does not stand on the support"
+    assert partial_reason(blob, S, edges) == "does not stand on the support"
+
+
+def test_the_edge_of_the_valid_band_is_the_frame_edge():
+    valid = np.ones((480, 640), bool)
+    valid[:, 610:] = False  # a Kinect's dead band along the right border
+    valid[:, :200][:100] = False  # a region that sees nothing is not a band
+    edges = FrameEdges.of(valid)
+    px = lambda v, u: np.array([v * 640 + u])  # noqa: E731
+    assert edges.touches(px(240, 608)) and not edges.touches(px(240, 600))
+    assert not edges.touches(px(50, 201))  # beside the large empty region: not cut by the frame
+    assert edges.touches(px(479, 300)) and edges.touches(px(240, 1))
 
 
 def test_perceive_cli_json_image_and_instance(scenes, tmp_path):
@@ -198,3 +216,49 @@ def test_perception_is_deterministic(scenes):
     a, b = perceive(cloud).to_json(), perceive(cloud).to_json()
     a.pop("time_s"), b.pop("time_s")
     assert a == b
+
+
+def _cut(cloud, width: int, band: int):
+    """The organized frame cut to ``width`` columns, the last ``band`` of them without depth."""
+    h, w = cloud.image_shape
+    xyz = cloud.xyz.reshape(h, w, 3)[:, :width].copy()
+    xyz[:, width - band:] = np.nan
+    rgb = cloud.rgb.reshape(h, w, 3)[:, :width]
+    return type(cloud)(xyz.reshape(-1, 3), rgb.reshape(-1, 3), (h, width), None, None, "cut")
+
+
+def test_real_frame_objects_cut_by_the_valid_band_are_partial():
+    path = REAL / "milk_cartoon_all_small_clorox.pcd"
+    if not path.is_file():
+        pytest.skip("real data missing")
+    cloud = read_input(path)
+    whole = perceive(cloud)
+    assert len(whole.objects) == 3
+    edges = FrameEdges.of(cloud.valid().reshape(cloud.image_shape))
+    assert edges.last_col.max() < 639 and edges.first_col.min() > 0  # the real dead band
+    assert not any(edges.touches(b.indices) for b in whole.objects)
+    right = max(whole.objects, key=lambda b: np.divmod(b.indices, 640)[1].max())
+    u_max = int(np.divmod(right.indices, 640)[1].max())
+    cut = perceive(_cut(cloud, u_max + 20, 40))  # a 40-pixel dead band through the rightmost object
+    assert len(cut.objects) == 2
+    assert any(why == "touches frame edge" for _, why in cut.partial)
+
+
+def test_round_trip_of_every_shape_and_orientation(tmp_path):
+    """Every catalogue shape in every orientation, twice (other cells, other
+    seeds): the perceived cell and orientation are the rendered ones."""
+    from seeplan.world.random_instances import covering_instances
+
+    seen, wrong = set(), []
+    for k, inst in enumerate(covering_instances(12, seed=4400)):
+        d = tmp_path / str(k)
+        render_to_folder(inst, d, seed=4500 + k)
+        truth = json.loads((d / "truth.json").read_text())["objects"]
+        found = {b.cell: b for b in perceive(read_input(d)).objects}
+        for t in truth.values():
+            seen.add((t["shape"], t["orientation"]))
+            b = found.get(t["cell"])
+            if b is None or b.orientation.value != t["orientation"]:
+                wrong.append((t["shape"], t["orientation"], t["cell"], b and b.orientation.value))
+    assert len(seen) == 24
+    assert wrong == []

@@ -36,7 +36,7 @@ def _write_pictures(solved, out: Path) -> list[Path]:
     draw(solved.planning.perception, out / "perception.png")
     plans = [jp.plan for jp in solved.result.plans if jp.feasible] or [jp.plan for jp in solved.result.plans]
     if plans:
-        problem = solved.planning.problem
+        problem = solved.planned
         seen = solved.recognised()
         storyboard(problem, plans[0], seen, out / "storyboard.png",
                    f"{problem.name} · {solved.result.strategy} (prior {solved.result.prior}): {len(plans[0])} steps, "
@@ -82,6 +82,8 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
     else:
         if not solved.queries:
             typer.echo("  (none)")
+        for c in solved.corrections:
+            typer.echo(f"  correction: {c.object} is {c.after}, not {c.before} (recognition); re-planned")
         for jp in r.plans:
             flag = "  (infeasible by the true shapes)" if jp.feasible is False else ""
             typer.echo(f"plan, {len(jp.plan)} steps{flag}:")

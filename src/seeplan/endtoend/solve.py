@@ -18,7 +18,9 @@ from seeplan.perception.recognize import Recognition
 from seeplan.perception.scene import ScenePlanning, scene_problem
 from seeplan.strategies import Options, StrategyResult, run_strategy
 from seeplan.world.loader import InstanceError
-from seeplan.world.shapes import Shape
+from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.state import State
+from seeplan.world.task import Problem
 
 
 class StageError(RuntimeError):
@@ -40,6 +42,33 @@ class Query:
                 "time_s": round(r.time_s, 4)}
 
 
+@dataclass(frozen=True)
+class Correction:
+    """Recognition refined an object's orientation: the plan starts from the corrected state."""
+
+    object: str
+    before: Orientation
+    after: Orientation
+
+    def to_json(self) -> dict:
+        return {"object": self.object, "from": self.before.value, "to": self.after.value}
+
+    def __str__(self) -> str:
+        return f"{self.object}: {self.before} -> {self.after}"
+
+
+def corrections_of(problem: Problem, results: dict[str, Recognition]) -> list[Correction]:
+    """The objects whose refined orientation differs from the state's."""
+    return [Correction(o, problem.init.ori_is[o], rec.orientation) for o, rec in sorted(results.items())
+            if rec.orientation is not None and rec.orientation != problem.init.ori_is[o]]
+
+
+def corrected(problem: Problem, fixes: list[Correction]) -> Problem:
+    ori = dict(problem.init.ori_is)
+    ori.update({c.object: c.after for c in fixes})
+    return replace(problem, init=State.of(problem.init.is_at, ori))
+
+
 @dataclass
 class Solved:
     scene: Path
@@ -48,6 +77,13 @@ class Solved:
     queries: list[Query] = field(default_factory=list)
     db: ModelDatabase | None = None
     time_s: float = 0.0
+    corrections: list[Correction] = field(default_factory=list)
+    corrected_problem: Problem | None = None  # planned from, when recognition corrected the state
+
+    @property
+    def planned(self) -> Problem:
+        """The problem the plans start from: the perceived one, corrected."""
+        return self.corrected_problem or self.planning.problem
 
     def recognised(self) -> dict[str, Shape]:
         from seeplan.world.shapes import CATALOGUE
@@ -60,6 +96,7 @@ class Solved:
             "scene": str(self.scene),
             "perception": self.planning.perception.to_json(),
             "queries": [q.to_json() for q in self.queries],
+            "corrections": [c.to_json() for c in self.corrections],
             "instance": self.planning.problem.name,
             "strategy": r.strategy,
             "prior": r.prior,
@@ -111,16 +148,28 @@ def solve(
         if on_query is not None:
             on_query(q)
 
-    oracle = Oracle(RecognitionSource(sp.perception, db, on_result=log))
+    source = RecognitionSource(sp.perception, db, on_result=log)
+    oracle = Oracle(source)
     problem = sp.problem
     truth = sp.truth
     if strategy == "none" and truth is None:
         judge = RecognitionSource(sp.perception, db)  # NONE's statistics only, uncounted
         truth = {o: judge.recognise(o) for o in problem.objects}
     options = replace(options, prior=scene_prior(prior, sp))
-    try:
-        result = run_strategy(strategy, problem, oracle, options,
-                              TruthJudge(problem, truth) if truth is not None else None)
-    except RuntimeError as e:
-        raise StageError("planning", str(e)) from None
-    return Solved(scene, sp, result, queries, db, time.perf_counter() - start)
+    fixes: list[Correction] = []
+    calls, elapsed = 0, 0.0
+    while True:  # re-plan from the corrected state until recognition corrects nothing more
+        try:
+            result = run_strategy(strategy, problem, oracle, options,
+                                  TruthJudge(problem, truth) if truth is not None else None)
+        except RuntimeError as e:
+            raise StageError("planning", str(e)) from None
+        calls, elapsed = calls + result.solver_calls, elapsed + result.time_total
+        new = corrections_of(problem, source.results)
+        if not new:
+            break
+        fixes += new
+        problem = corrected(problem, new)
+    result.solver_calls, result.time_total = calls, elapsed
+    return Solved(scene, sp, result, queries, db, time.perf_counter() - start, fixes,
+                  problem if fixes else None)

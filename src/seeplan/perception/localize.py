@@ -12,10 +12,10 @@ from seeplan.world.grid import Cell, Grid
 from seeplan.world.shapes import Orientation
 
 MIN_POINTS = 40  # smaller clusters are dropped
-BORDER_PX = 2  # a cluster this close to the image border is cut by it
+EDGE_PX = 3  # a cluster this close to the frame edge is cut by it
+MAX_BAND_PX = 48  # an invalid run this short from the image border is the sensor's dead band
 FLOAT_GAP = 0.025  # lowest point higher than this above the support: not standing on it
 VERT_RATIO = 1.2
-ASPECT = 1.5
 SPAN_FRACTION = 0.25  # this much of a cluster in another cell: it spans two cells
 
 
@@ -40,13 +40,28 @@ class Blob:
 
 
 def orientation_from_extents(height: float, extents: tuple[float, float], axis: np.ndarray) -> Orientation:
-    """vert if tall; else lying along x or y if elongated; else vert (flat and compact)."""
+    """Where the object's own axis points, from its three extents.
+
+    The orientation names follow the object's axis: the long axis of a rod
+    (bolt, profile, tube), the short one of a disc (a nut, whose axis is its
+    thickness).  So the axis is the extent *least like the other two* (the
+    largest distance, in log scale, to the nearer of the others) among the
+    height and the footprint's spans along the principal axis and across it:
+    the height gives ``vert``, a footprint span lies along x or y.  A standing
+    rod (height at least ``VERT_RATIO`` times the longer span) is ``vert``
+    whatever its footprint, as before.  A lying disc's axis is then its short
+    footprint direction, a standing disc is ``vert``.
+    """
     long_, short = extents
     if height >= VERT_RATIO * long_:
         return Orientation.VERT
-    if long_ >= ASPECT * max(short, 1e-6):
-        return Orientation.HORIZ_X if abs(axis[0]) >= abs(axis[1]) else Orientation.HORIZ_Y
-    return Orientation.VERT
+    logs = np.log(np.maximum([height, long_, short], 1e-6))
+    unlike = [min(abs(logs[i] - logs[j]) for j in range(3) if j != i) for i in range(3)]
+    k = int(np.argmax(unlike))
+    if k == 0:
+        return Orientation.VERT
+    direction = axis if k == 1 else np.array([-axis[1], axis[0]])
+    return Orientation.HORIZ_X if abs(direction[0]) >= abs(direction[1]) else Orientation.HORIZ_Y
 
 
 def describe(indices: np.ndarray, support: Support, rgb: np.ndarray) -> Blob:
@@ -90,14 +105,51 @@ def place_on_grid(blob: Blob, support: Support, grid: Grid) -> None:
         )
 
 
-def partial_reason(blob: Blob, support: Support, image_shape: tuple[int, int] | None) -> str | None:
-    """Why a cluster is not a whole object standing on the support, if it is not."""
-    if image_shape is not None:
-        h, w = image_shape
-        v, u = np.divmod(blob.indices, w)
-        if (u.min() < BORDER_PX or v.min() < BORDER_PX or u.max() >= w - BORDER_PX
-                or v.max() >= h - BORDER_PX):
-            return "touches image border"
+@dataclass(frozen=True)
+class FrameEdges:
+    """Where the valid depth of an organized frame ends along each image
+    border: per row, the first and last valid column; per column, the first
+    and last valid row; each with whether the invalid run from there to the
+    border is short enough to be the sensor's dead band (a Kinect has no
+    depth in a band of several pixels along its borders, wider on the right)
+    rather than a region that sees nothing."""
+
+    first_col: np.ndarray
+    last_col: np.ndarray
+    first_row: np.ndarray
+    last_row: np.ndarray
+    shape: tuple[int, int]
+
+    @staticmethod
+    def of(valid: np.ndarray) -> FrameEdges:
+        """From the (h, w) mask of valid depth."""
+        h, w = valid.shape
+        any_r, any_c = valid.any(axis=1), valid.any(axis=0)
+        first_col = np.where(any_r, valid.argmax(axis=1), w)
+        last_col = np.where(any_r, w - 1 - valid[:, ::-1].argmax(axis=1), -1)
+        first_row = np.where(any_c, valid.argmax(axis=0), h)
+        last_row = np.where(any_c, h - 1 - valid[::-1, :].argmax(axis=0), -1)
+        return FrameEdges(first_col, last_col, first_row, last_row, (h, w))
+
+    def touches(self, indices: np.ndarray) -> bool:
+        """Whether these pixels come within ``EDGE_PX`` of the frame edge: the
+        image border, or the edge of the valid depth next to a border band."""
+        h, w = self.shape
+        v, u = np.divmod(indices, w)
+        fc, lc, fr, lr = self.first_col[v], self.last_col[v], self.first_row[u], self.last_row[u]
+        return bool(
+            np.any((u <= fc + EDGE_PX) & (fc <= MAX_BAND_PX))
+            or np.any((u >= lc - EDGE_PX) & (w - 1 - lc <= MAX_BAND_PX))
+            or np.any((v <= fr + EDGE_PX) & (fr <= MAX_BAND_PX))
+            or np.any((v >= lr - EDGE_PX) & (h - 1 - lr <= MAX_BAND_PX))
+        )
+
+
+def partial_reason(blob: Blob, support: Support, edges: FrameEdges | None) -> str | None:
+    """Why a cluster is not a whole object standing on the support, if it is
+    not: cut by the frame edge (organized frames), or not standing on it."""
+    if edges is not None and edges.touches(blob.indices):
+        return "touches frame edge"
     lowest = float(np.percentile(support.points[blob.indices][:, 2], 2))
     if lowest > FLOAT_GAP:
         return "does not stand on the support"

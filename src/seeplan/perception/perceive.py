@@ -11,6 +11,7 @@ from seeplan.perception.io import Cloud, PerceptionError
 from seeplan.perception.localize import (
     MIN_POINTS,
     Blob,
+    FrameEdges,
     describe,
     partial_reason,
     place_on_grid,
@@ -83,12 +84,13 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None) -> Perception:
     """Segment, localize and name the objects of one frame."""
     start = time.perf_counter()
     support = find_support(cloud)
+    edges = FrameEdges.of(cloud.valid().reshape(cloud.image_shape)) if cloud.organized else None
     objects, partial = [], []
     for idx in cluster(support):
         if len(idx) < MIN_POINTS:
             continue
         blob = describe(idx, support, cloud.rgb)
-        why = partial_reason(blob, support, cloud.image_shape)
+        why = partial_reason(blob, support, edges)
         if why:
             partial.append((blob, why))
             continue
