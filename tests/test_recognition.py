@@ -69,7 +69,7 @@ def test_accuracy_on_covering_scenes(db, tmp_path):
     assert (tmp_path / "c.png").stat().st_size > 1000
 
 
-def test_lying_nut_orientation_is_refined(db, tmp_path):
+def test_lying_nut_orientation_bottom_up_and_refined(db, tmp_path):
     p = random_instance(5, objects=[("nut_m30", Orientation.HORIZ_X), ("nut_m20", Orientation.HORIZ_Y)])
     render_to_folder(p, tmp_path, seed=12)
     truth = {t["cell"]: t for t in json.loads((tmp_path / "truth.json").read_text())["objects"].values()}
@@ -79,8 +79,8 @@ def test_lying_nut_orientation_is_refined(db, tmp_path):
         rec = recognise(db, r.support.points[b.indices], r.cloud.rgb[b.indices], vp, b.name)
         t = truth[b.cell]
         assert rec.shape == t["shape"]
-        assert b.orientation.value != t["orientation"]  # principal extents mislead ...
-        assert rec.orientation is not None and rec.orientation.value == t["orientation"]  # ... this fixes it
+        assert b.orientation.value == t["orientation"]  # a disc's axis is its short extent
+        assert rec.orientation is not None and rec.orientation.value == t["orientation"]
 
 
 def test_query_is_reproducible(db, scene3):
