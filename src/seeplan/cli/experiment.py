@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
@@ -9,22 +10,48 @@ import typer
 from rich.console import Console
 
 from seeplan.cli.common import PRIOR_HELP, PriorName, _fail, app
+from seeplan.experiments.config import Settings
+from seeplan.strategies import STRATEGIES
+from seeplan.world.loader import packaged_instances
+
+
+class Perception(str, Enum):
+    scene = "scene"
+    oracle = "oracle"
+
+
+_D = Settings()
+_Q = Settings.quick()
+
+
+def _csv(xs) -> str:
+    return ",".join(map(str, xs))
 
 
 @app.command()
 def experiment(
-    instances: Annotated[str | None, typer.Option(help="comma-separated instances")] = None,
-    strategies: Annotated[str | None, typer.Option(help="comma-separated strategies")] = None,
-    targets: Annotated[str | None, typer.Option(help="comma-separated numbers of feasible plans")] = None,
-    runs: Annotated[int | None, typer.Option(help="runs per cell (seeds 0..runs-1)")] = None,
-    timeout: Annotated[float | None, typer.Option(help="seconds per run")] = None,
-    perception: Annotated[str, typer.Option(help="scene (rendered frames, real recognition) or oracle")] = "scene",
-    query_latency: Annotated[float, typer.Option(min=0.0, help="oracle mode: seconds per query")] = 0.0,
+    instances: Annotated[str | None, typer.Option(
+        help=f"comma-separated instances, of: {_csv(packaged_instances())} (default: {_csv(_D.instances)})")] = None,
+    strategies: Annotated[str | None, typer.Option(
+        help=f"comma-separated strategies, of: {_csv(STRATEGIES)} (default: {_csv(_D.strategies)})")] = None,
+    targets: Annotated[str | None, typer.Option(
+        help=f"comma-separated numbers of feasible plans (default: {_csv(_D.targets)}; "
+             f"--quick {_csv(_Q.targets)})")] = None,
+    runs: Annotated[int | None, typer.Option(
+        help=f"runs per cell, seeds 0..runs-1 (default: {_D.runs}; --quick {_Q.runs})")] = None,
+    timeout: Annotated[float | None, typer.Option(
+        help=f"seconds per run (default: {_D.timeout:g}; --quick {_Q.timeout:g})")] = None,
+    perception: Annotated[Perception, typer.Option(
+        help="scene: rendered frames, bottom-up perception, real recognition; oracle: the true shapes "
+             "with --query-latency")] = Perception.scene,
+    query_latency: Annotated[float, typer.Option(min=0.0, help="oracle mode only: seconds per query")] = 0.0,
     prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
-    out: Annotated[Path | None, typer.Option(help="results folder (default results/<date-time>/)")] = None,
-    scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local")] = None,
+    out: Annotated[Path | None, typer.Option(help="results folder (default: results/<date-time>/)")] = None,
+    scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local "
+                                                       "(default: a local process pool)")] = None,
     workers: Annotated[int | None, typer.Option(min=1, help="local processes (default: the cores)")] = None,
-    quick: Annotated[bool, typer.Option(help="2 runs, 60 s timeout, targets 1 and 10")] = False,
+    quick: Annotated[bool, typer.Option(
+        help=f"{_Q.runs} runs, {_Q.timeout:g} s timeout, targets {_csv(_Q.targets)}")] = False,
 ) -> None:
     """Reproduce the paper's Table 1 and timing figures (resumable)."""
     import time
@@ -37,7 +64,7 @@ def experiment(
         TimeRemainingColumn,
     )
 
-    from seeplan.experiments.config import Settings, SettingsError, parse_list, parse_targets
+    from seeplan.experiments.config import SettingsError, parse_list, parse_targets
     from seeplan.experiments.executors import DaskCluster, LocalPool
     from seeplan.experiments.experiment import run_experiment
 
@@ -49,7 +76,7 @@ def experiment(
             targets=parse_targets(targets) if targets else base.targets,
             runs=runs if runs is not None else base.runs,
             timeout=timeout if timeout is not None else base.timeout,
-            perception=perception,
+            perception=perception.value,
             query_latency=query_latency,
             prior=prior.value,
         )

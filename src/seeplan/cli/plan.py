@@ -112,6 +112,9 @@ def plan(
     if Path(instance).is_dir():  # a perceived scene: the end-to-end pipeline, recognition on demand
         from seeplan.endtoend.solve import StageError, solve
 
+        if query_latency:
+            _fail("--query-latency applies to instance files (the ground-truth oracle); "
+                  "a scene's objects are recognised, at recognition's own cost")
         try:
             solved = solve(Path(instance), task, name, options, _model_db, prior.value)
         except StageError as e:

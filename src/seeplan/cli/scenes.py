@@ -66,8 +66,15 @@ def render(
 
 @app.command()
 def perceive(
-    scene: Annotated[Path, typer.Argument(help="scene folder, or a .pcd/.ply point cloud")],
-    task: Annotated[Path | None, typer.Option(help="task file naming the task objects")] = None,
+    scene: Annotated[Path, typer.Argument(help="scene folder, a .pcd/.ply point cloud, or a ROS bag "
+                                               "(.bag, or a ROS 2 folder with metadata.yaml)")],
+    task: Annotated[Path | None, typer.Option(help="task file naming the task objects "
+                                                   "(default: SCENE/task.yaml when there is one)")] = None,
+    topic: Annotated[str | None, typer.Option(help="bag: the PointCloud2 or depth Image topic "
+                                                   "(default: its only PointCloud2 topic)")] = None,
+    index: Annotated[int | None, typer.Option(min=0, help="bag: which message of the topic (default 0)")] = None,
+    camera: Annotated[Path | None, typer.Option(help="bag or cloud: camera.json with table_from_camera "
+                                                     "and grid, to place objects on the grid")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     image: Annotated[Path | None, typer.Option(help="write an overlay PNG here")] = None,
     as_instance: Annotated[
@@ -76,13 +83,17 @@ def perceive(
 ) -> None:
     """Bottom-up perception: find, place and name the objects of one frame."""
     from seeplan.perception.associate import load_task
-    from seeplan.perception.io import PerceptionError, read_input
+    from seeplan.perception.io import PerceptionError, calibrated, read_input
     from seeplan.perception.perceive import perceive as run_perception
     from seeplan.perception.perceive import to_problem
 
+    if task is None and scene.is_dir() and (scene / "task.yaml").is_file():
+        task = scene / "task.yaml"  # as recognize, plan and solve do
     try:
         spec = load_task(task) if task is not None else None
-        cloud = read_input(scene)
+        cloud = read_input(scene, topic, index)
+        if camera is not None:
+            cloud = calibrated(cloud, camera)
         result = run_perception(cloud, spec)
         problem = None
         if as_instance:

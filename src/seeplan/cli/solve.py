@@ -50,7 +50,7 @@ def _write_pictures(solved, out: Path) -> list[Path]:
 
 
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
-           out: Path | None, prior: str = "catalogue") -> int:
+           out: Path | None, prior: str = "catalogue", frame: dict | None = None) -> int:
     from seeplan.endtoend.solve import StageError
     from seeplan.endtoend.solve import solve as run_solve
 
@@ -67,7 +67,7 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
 
     try:
         solved = run_solve(scene, task, strategy, options, _model_db, prior,
-                           None if as_json else on_query, None if as_json else on_perceived)
+                           None if as_json else on_query, None if as_json else on_perceived, **(frame or {}))
     except StageError as e:
         _fail(str(e))
     written: list[Path] = []
@@ -96,8 +96,12 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
 
 @app.command()
 def solve(
-    scene: Annotated[Path, typer.Argument(help="scene folder (color.png, depth.png, camera.json)")],
+    scene: Annotated[Path, typer.Argument(help="scene folder (color.png, depth.png, camera.json), or a ROS "
+                                               "bag (.bag, or a ROS 2 folder) with --camera")],
     task: Annotated[Path | None, typer.Option(help="task file (default: SCENE/task.yaml)")] = None,
+    topic: Annotated[str | None, typer.Option(help="bag: the PointCloud2 or depth Image topic")] = None,
+    index: Annotated[int | None, typer.Option(min=0, help="bag: which message of the topic (default 0)")] = None,
+    camera: Annotated[Path | None, typer.Option(help="bag: camera.json with table_from_camera and grid")] = None,
     strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
     plans: Annotated[int, typer.Option(min=1, help="number of feasible plans wanted")] = 1,
     timeout: Annotated[float | None, typer.Option(min=0.0, help="wall-clock limit for planning, s")] = None,
@@ -108,7 +112,8 @@ def solve(
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
     options = Options(n_plans=plans, timeout=timeout, seed=seed)
-    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value))
+    frame = {"topic": topic, "index": index, "camera": camera}
+    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value, frame))
 
 
 @app.command()

@@ -125,11 +125,16 @@ def solve(
     prior: str = "catalogue",
     on_query: Callable[[Query], None] | None = None,
     on_perceived: Callable[[ScenePlanning], None] | None = None,
+    *,
+    topic: str | None = None,
+    index: int | None = None,
+    camera: Path | None = None,
 ) -> Solved:
-    """Perceive ``scene``, then plan with ``strategy`` and the recognition oracle."""
+    """Perceive ``scene`` (a scene folder, or a bag's frame with ``camera``),
+    then plan with ``strategy`` and the recognition oracle."""
     start = time.perf_counter()
     try:
-        sp = scene_problem(scene, task)
+        sp = scene_problem(scene, task, topic=topic, index=index, camera=camera)
     except InstanceError as e:
         raise StageError("task", str(e)) from None
     except PerceptionError as e:

@@ -46,6 +46,9 @@ class Settings:
             raise SettingsError(f"--perception: {self.perception!r} is not scene or oracle")
         if self.query_latency < 0:
             raise SettingsError("--query-latency must be >= 0")
+        if self.query_latency and self.perception == "scene":
+            raise SettingsError("--query-latency applies to --perception oracle; a scene's objects are "
+                                "recognised, at recognition's own cost")
         from seeplan.feasibility.priors import PRIORS
 
         if self.prior not in PRIORS:

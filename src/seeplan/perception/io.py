@@ -56,9 +56,8 @@ def _read_png(path: Path) -> np.ndarray:
         raise PerceptionError(f"{path}: not a readable PNG ({e})") from None
 
 
-def read_scene_folder(folder: Path) -> Cloud:
-    """A scene folder: color.png, depth.png and camera.json (nothing else is read)."""
-    cam_path = folder / "camera.json"
+def read_camera(cam_path: Path) -> tuple[Camera, Grid, float]:
+    """A ``camera.json``: the camera, the grid and the depth scale."""
     if not cam_path.is_file():
         raise PerceptionError(f"{cam_path}: missing")
     try:
@@ -69,6 +68,19 @@ def read_scene_folder(folder: Path) -> Cloud:
         scale = float(meta["depth_scale"])
     except (ValueError, KeyError, TypeError) as e:
         raise PerceptionError(f"{cam_path}: not a valid camera file ({e})") from None
+    return camera, grid, scale
+
+
+def calibrated(cloud: Cloud, cam_path: Path) -> Cloud:
+    """An uncalibrated frame (a bag's, a PCD's) with the camera and grid of a
+    ``camera.json`` (the points stay in the camera frame)."""
+    camera, grid, _ = read_camera(cam_path)
+    return Cloud(cloud.xyz, cloud.rgb, cloud.image_shape, camera, grid, cloud.source)
+
+
+def read_scene_folder(folder: Path) -> Cloud:
+    """A scene folder: color.png, depth.png and camera.json (nothing else is read)."""
+    camera, grid, scale = read_camera(folder / "camera.json")
     k = camera.intrinsics
     color = _read_png(folder / "color.png")
     depth = _read_png(folder / "depth.png")
@@ -103,7 +115,7 @@ def read_cloud_file(path: Path) -> Cloud:
     if not path.is_file():
         raise PerceptionError(f"{path}: missing")
     if path.suffix.lower() not in (".pcd", ".ply"):
-        raise PerceptionError(f"{path}: expected a .pcd or .ply point cloud or a scene folder")
+        raise PerceptionError(f"{path}: expected a scene folder, a .pcd or .ply point cloud, or a ROS bag")
     pcd = o3d.io.read_point_cloud(str(path), remove_nan_points=False, remove_infinite_points=False)
     xyz = np.asarray(pcd.points, dtype=np.float64)
     if len(xyz) == 0:
@@ -137,8 +149,15 @@ def _pcd_organized_shape(path: Path, n: int) -> tuple[int, int] | None:
     return (h, w) if h > 1 and w * h == n else None
 
 
-def read_input(path: Path) -> Cloud:
-    """A scene folder or a point cloud file."""
+def read_input(path: Path, topic: str | None = None, index: int | None = None) -> Cloud:
+    """A scene folder, a point cloud file, or a frame of a ROS bag (message
+    ``index`` of ``topic``: see :mod:`seeplan.perception.rosbag`)."""
+    from seeplan.perception.rosbag import is_bag, read_bag
+
+    if is_bag(path):
+        return read_bag(path, topic, index or 0)
+    if topic is not None or index is not None:
+        raise PerceptionError(f"{path}: --topic and --index apply to ROS bags (.bag, or a folder with metadata.yaml)")
     if path.is_dir():
         return read_scene_folder(path)
     return read_cloud_file(path)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from seeplan.perception.associate import TaskSpec, load_task
-from seeplan.perception.io import PerceptionError, read_scene_folder
+from seeplan.perception.io import PerceptionError, calibrated, read_input
 from seeplan.perception.perceive import Perception, perceive, to_problem
 from seeplan.world.shapes import CATALOGUE, Shape
 from seeplan.world.task import Problem
@@ -49,16 +49,33 @@ def truth_shapes(scene: Path, perception: Perception) -> dict[str, Shape] | None
     return shapes if len(shapes) == len(perception.objects) else None
 
 
-def scene_problem(scene: Path, task_path: Path | None = None) -> ScenePlanning:
-    """Perceive a scene folder and turn it into a planning problem."""
-    if not scene.is_dir():
-        raise PerceptionError(f"{scene}: not a scene folder")
-    task_path = task_path or default_task_path(scene)
+def scene_problem(
+    scene: Path,
+    task_path: Path | None = None,
+    *,
+    topic: str | None = None,
+    index: int | None = None,
+    camera: Path | None = None,
+) -> ScenePlanning:
+    """Perceive a scene folder (or a frame of a ROS bag, calibrated by a
+    ``camera.json``) and turn it into a planning problem."""
+    from seeplan.perception.rosbag import is_bag
     from seeplan.world.tasks import packaged_task
 
+    bag = is_bag(scene)
+    if not scene.is_dir() and not bag:
+        raise PerceptionError(f"{scene}: not a scene folder or a ROS bag")
+    if bag and camera is None:
+        raise PerceptionError(f"{scene}: planning from a bag needs --camera camera.json (the table and grid)")
+    if bag and task_path is None:
+        raise PerceptionError(f"{scene}: planning from a bag needs --task")
+    task_path = task_path or default_task_path(scene)
     if not task_path.is_file() and packaged_task(str(task_path)) is None:
         raise PerceptionError(f"{task_path}: missing task file (give --task)")
     task = load_task(task_path)
-    perception = perceive(read_scene_folder(scene), task)
+    cloud = read_input(scene, topic, index)
+    if bag:
+        cloud = calibrated(cloud, camera)
+    perception = perceive(cloud, task)
     problem = to_problem(perception, task, str(scene))
     return ScenePlanning(problem, perception, task, truth_shapes(scene, perception))
