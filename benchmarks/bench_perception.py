@@ -19,18 +19,13 @@ from seeplan.perception.perceive import perceive
 from seeplan.scenes.scene import render_to_folder
 from seeplan.world.loader import load_instance
 from seeplan.world.random_instances import random_instance
-from seeplan.world.shapes import Orientation
 
 KINECT = Path(__file__).resolve().parents[2] / "shared/data/pcl/milk_cartoon_all_small_clorox.pcd"
 
 
-def allowed(shape, r):
-    return r is Orientation.VERT or not shape.name.startswith(("nut", "tube"))
-
-
 def main() -> int:
     problems = [load_instance(f"instance{i}") for i in (1, 2, 3)]
-    problems += [random_instance(900 + i, allowed=allowed) for i in range(30)]
+    problems += [random_instance(900 + i) for i in range(30)]  # every shape in every orientation
     folders = []
     with tempfile.TemporaryDirectory() as tmp:
         for k, p in enumerate(track(problems, description="render", transient=True)):

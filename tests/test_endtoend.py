@@ -146,3 +146,21 @@ def test_recognised_orientations_correct_the_state_and_the_plan(scenes, db, monk
     out = solved.to_json()
     assert {"object": "obj1", "from": "horiz_y", "to": "horiz_x"} in out["corrections"]
     assert len({q.object for q in solved.queries}) == len(solved.queries)  # nothing asked twice
+
+
+def test_rerun_recordings_are_written_and_reopen(scenes, tmp_path):
+    from rerun.chunk import RrdReader
+
+    def entities(path):
+        return {str(c.entity_path) for c in RrdReader(path).stream().to_chunks()}
+
+    r = runner.invoke(app, ["perceive", str(scenes["instance1"]), "--rerun", str(tmp_path / "p.rrd")])
+    assert r.exit_code == 0, r.output
+    got = entities(tmp_path / "p.rrd")
+    assert {"/world/cloud", "/world/support", "/world/grid", "/world/objects/obj1", "/world/objects/sco1"} <= got
+    r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--rerun", str(tmp_path / "s.rrd")])
+    assert r.exit_code == 0, r.output
+    got = entities(tmp_path / "s.rrd")
+    assert {"/queries", "/world/objects/sco1/shape", "/plan/move", "/plan/log"} <= got
+    r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--rerun", str(tmp_path / "no" / "such" / "s.rrd")])
+    assert r.exit_code == 2 and "cannot write" in r.stderr

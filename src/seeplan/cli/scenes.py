@@ -77,6 +77,7 @@ def perceive(
                                                      "and grid, to place objects on the grid")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     image: Annotated[Path | None, typer.Option(help="write an overlay PNG here")] = None,
+    rerun: Annotated[Path | None, typer.Option(help="log the pass for the Rerun viewer to this .rrd file")] = None,
     as_instance: Annotated[
         bool, typer.Option("--as-instance", help="print the perceived initial state as an instance file")
     ] = False,
@@ -109,6 +110,15 @@ def perceive(
             draw(result, image)
         except OSError as e:
             _fail(f"{image}: cannot write the image: {e.strerror}")
+    if rerun is not None:
+        from seeplan.endtoend.viewer import log_perception, open_recording
+
+        try:
+            rec = open_recording(rerun)
+            log_perception(rec, result)
+            rec.flush()
+        except (OSError, RuntimeError) as e:
+            _fail(f"{rerun}: cannot write the recording: {e}")
     if problem is not None:
         import yaml
 

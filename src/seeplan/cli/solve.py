@@ -49,8 +49,23 @@ def _write_pictures(solved, out: Path) -> list[Path]:
     return written
 
 
+def _record(solved, path: Path) -> None:
+    """The pass as a Rerun recording: perception, the queries, the first plan."""
+    from seeplan.endtoend.viewer import log_perception, log_plan, log_query, open_recording
+
+    rec = open_recording(path)
+    log_perception(rec, solved.planning.perception)
+    for q in solved.queries:
+        r = q.recognition
+        log_query(rec, q.object, r.shape, r.confidence, r.orientation.value if r.orientation else None)
+    if solved.result.plans:
+        log_plan(rec, solved.planned, solved.result.plans[0].plan, solved.planning.perception)
+    rec.flush()
+
+
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
-           out: Path | None, prior: str = "catalogue", frame: dict | None = None) -> int:
+           out: Path | None, prior: str = "catalogue", frame: dict | None = None,
+           rerun: Path | None = None) -> int:
     from seeplan.endtoend.solve import StageError
     from seeplan.endtoend.solve import solve as run_solve
 
@@ -71,6 +86,12 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
     except StageError as e:
         _fail(str(e))
     written: list[Path] = []
+    if rerun is not None:
+        try:
+            _record(solved, rerun)
+            written.append(rerun)
+        except (OSError, RuntimeError) as e:
+            _fail(f"{rerun}: cannot write the recording: {e}")
     if out is not None:
         try:
             written = _write_pictures(solved, out)
@@ -109,11 +130,12 @@ def solve(
     prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     out: Annotated[Path | None, typer.Option(help="write plan.json and the pictures here")] = None,
+    rerun: Annotated[Path | None, typer.Option(help="log the pass for the Rerun viewer to this .rrd file")] = None,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
     options = Options(n_plans=plans, timeout=timeout, seed=seed)
     frame = {"topic": topic, "index": index, "camera": camera}
-    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value, frame))
+    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value, frame, rerun))
 
 
 @app.command()

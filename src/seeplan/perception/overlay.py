@@ -46,6 +46,12 @@ def _outline(uv: np.ndarray) -> list[tuple[float, float]]:
     return [tuple(uv[i]) for i in hull.vertices]
 
 
+def _inside(d, font, text: str, at, size) -> tuple[float, float]:
+    """``at``, moved so that the text centred there stays inside the image."""
+    half = d.textlength(text, font=font) / 2 + 3
+    return float(np.clip(at[0], half, size[0] - half)), float(np.clip(at[1], 14, size[1] - 4))
+
+
 def draw(p: Perception, out: Path) -> None:
     img = _base_image(p).convert("RGBA")
     layer = Image.new("RGBA", img.size, (0, 0, 0, 0))
@@ -56,8 +62,9 @@ def draw(p: Perception, out: Path) -> None:
         poly = _outline(uv)
         if len(poly) > 2:
             d.polygon(poly, fill=(128, 128, 128, 150), outline=(200, 200, 200, 255))
-        x, y = uv.mean(axis=0)
-        d.text((x, y), f"partial: {why}", fill=(220, 220, 220, 255), font=font, anchor="mm",
+        text = f"partial: {why}"
+        x, y = _inside(d, font, text, uv.mean(axis=0), img.size)
+        d.text((x, y), text, fill=(220, 220, 220, 255), font=font, anchor="mm",
                stroke_width=1, stroke_fill=(40, 40, 40, 255))
     for k, blob in enumerate(p.objects):
         colour = PALETTE[k % len(PALETTE)]
@@ -65,8 +72,8 @@ def draw(p: Perception, out: Path) -> None:
         poly = _outline(uv)
         if len(poly) > 2:
             d.polygon(poly, outline=(*colour, 255), width=2)
-        x, y = uv[:, 0].mean(), uv[:, 1].min() - 10
         label = " ".join(s for s in (blob.name, blob.cell, blob.orientation.value) if s)
+        x, y = _inside(d, font, label, (uv[:, 0].mean(), uv[:, 1].min() - 10), img.size)
         d.text((x, y), label, fill=(*colour, 255), font=font, anchor="mb",
                stroke_width=2, stroke_fill=(0, 0, 0, 255))
     d.text((6, 6), f"{len(p.objects)} objects, {len(p.partial)} partial, {p.time_s * 1000:.0f} ms",
