@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
@@ -13,11 +12,6 @@ from seeplan.cli.common import PRIOR_HELP, PriorName, _fail, app
 from seeplan.experiments.config import Settings
 from seeplan.strategies import STRATEGIES
 from seeplan.world.loader import packaged_instances
-
-
-class Perception(str, Enum):
-    scene = "scene"
-    oracle = "oracle"
 
 
 _D = Settings()
@@ -41,9 +35,9 @@ def experiment(
         help=f"runs per cell, seeds 0..runs-1 (default: {_D.runs}; --quick {_Q.runs})")] = None,
     timeout: Annotated[float | None, typer.Option(
         help=f"seconds per run (default: {_D.timeout:g}; --quick {_Q.timeout:g})")] = None,
-    perception: Annotated[Perception, typer.Option(
-        help="scene: rendered frames, bottom-up perception, real recognition; oracle: the true shapes "
-             "with --query-latency")] = Perception.scene,
+    perception: Annotated[str, typer.Option(
+        help="scene | oracle. scene: rendered frames, bottom-up perception, real recognition; oracle: the "
+             "true shapes with --query-latency")] = "scene",
     query_latency: Annotated[float, typer.Option(min=0.0, help="oracle mode only: seconds per query")] = 0.0,
     prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     out: Annotated[Path | None, typer.Option(help="results folder (default: results/<date-time>/)")] = None,
@@ -76,7 +70,7 @@ def experiment(
             targets=parse_targets(targets) if targets else base.targets,
             runs=runs if runs is not None else base.runs,
             timeout=timeout if timeout is not None else base.timeout,
-            perception=perception.value,
+            perception=perception,
             query_latency=query_latency,
             prior=prior.value,
         )
