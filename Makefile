@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system-deps models test demo bench clean
+.PHONY: setup system-deps models test demo bench physics clean
 
 setup: system-deps $(STAMP)
 
@@ -18,7 +18,7 @@ system-deps:
 $(STAMP): pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[vision,test,cluster,ros,viewer]'
+	$(PY) -m pip install -q -e '.[vision,test,cluster,ros,viewer,physics]'
 	@touch $@
 
 test: setup
@@ -39,6 +39,13 @@ bench: setup
 	$(PY) benchmarks/bench_recognition.py
 	$(PY) benchmarks/bench_strategies.py --latency 0 --latency 0.5
 	$(PY) benchmarks/bench_int.py
+	$(VENV)/bin/seeplan physics table --out docs/physics
+	$(PY) benchmarks/bench_physics.py
+
+# the stability rule against MuJoCo (576 pairs; cached) and plan replays
+physics: setup
+	$(VENV)/bin/seeplan physics table --out docs/physics
+	$(PY) benchmarks/bench_physics.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

@@ -20,3 +20,24 @@ def test_bench_int_quick(capsys):
     assert "infeasible plans returned by INT: 0" in out
     assert "asks fewer than the bound (impossible): 0" in out
     assert "wrongly: 0" in out
+
+
+def test_bench_physics_quick(capsys):
+    assert _load("bench_physics").main(["--quick"]) == 0
+    out = capsys.readouterr().out
+    assert "feasible plans replayed" in out and "instances with a mismatch: none" in out
+    assert "blind plans FILT rejects as unstackable" in out
+
+
+def test_physics_table_quick(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from seeplan.cli import app
+
+    r = CliRunner().invoke(app, ["physics", "table", "--quick", "--json", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.stdout)
+    assert len(out["pairs"]) == 24 and 0 <= out["agreement"] <= 1 and out["parameters"]["trials"] == 5
+    assert (tmp_path / "physics.png").is_file() and (tmp_path / "summary.txt").read_text().startswith("rule and")

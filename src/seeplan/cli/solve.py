@@ -63,9 +63,26 @@ def _record(solved, path: Path) -> None:
     rec.flush()
 
 
+def _simulation(solved) -> dict | None:
+    """The first plan replayed in MuJoCo, with the true shapes when the scene
+    has them, else the recognised ones (the others recognised for this only)."""
+    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.physics.replay import replay
+    from seeplan.world.task import Instance
+
+    if not solved.result.plans:
+        return None
+    problem = solved.planned
+    shapes = solved.planning.truth
+    if shapes is None:
+        seen, rest = solved.recognised(), RecognitionSource(solved.planning.perception, solved.db)
+        shapes = {o: seen.get(o) or rest.recognise(o) for o in problem.objects}
+    return replay(Instance(problem, shapes), solved.result.plans[0].plan).to_json()
+
+
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
            out: Path | None, prior: str = "catalogue", frame: dict | None = None,
-           rerun: Path | None = None) -> int:
+           rerun: Path | None = None, simulate: bool = False) -> int:
     from seeplan.endtoend.solve import StageError
     from seeplan.endtoend.solve import solve as run_solve
 
@@ -98,8 +115,9 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
         except OSError as e:
             _fail(f"output: {out}: {e.strerror or e}")
     r = solved.result
+    sim = _simulation(solved) if simulate else None
     if as_json:
-        typer.echo(json.dumps(solved.to_json(), indent=2))
+        typer.echo(json.dumps({**solved.to_json(), **({"simulation": sim} if simulate else {})}, indent=2))
     else:
         if not solved.queries:
             typer.echo("  (none)")
@@ -110,6 +128,10 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
             typer.echo(f"plan, {len(jp.plan)} steps{flag}:")
             typer.echo(str(jp.plan) if jp.plan.moves else "(empty plan)")
         typer.echo(_summary(solved.planning.problem, r))
+        if sim is not None:
+            fell = [f"{s['t']}: {', '.join(s['fell'])}" for s in sim["steps"] if s["fell"]]
+            typer.echo("simulated in MuJoCo: " + ("every step as the plan predicts" if sim["matches"]
+                                                   else f"does NOT match (fell: {'; '.join(fell)})"))
         for path in written:
             typer.echo(f"wrote {path}")
     return EXIT_SOLVED if r.status is Status.SOLVED else EXIT_UNSOLVED
@@ -131,11 +153,13 @@ def solve(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     out: Annotated[Path | None, typer.Option(help="write plan.json and the pictures here")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log the pass for the Rerun viewer to this .rrd file")] = None,
+    simulate: Annotated[bool, typer.Option(help="replay the plan found in MuJoCo (seeplan simulate)")] = False,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
     options = Options(n_plans=plans, timeout=timeout, seed=seed)
     frame = {"topic": topic, "index": index, "camera": camera}
-    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value, frame, rerun))
+    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value, frame, rerun,
+                            simulate))
 
 
 @app.command()

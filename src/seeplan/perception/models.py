@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from seeplan import __version__
+from seeplan.cache import cache_dir
 from seeplan.perception import descriptors as D
 from seeplan.world.grid import Grid
 from seeplan.world.shapes import CATALOGUE, Orientation
@@ -82,13 +83,6 @@ def cache_key() -> str:
     blob = json.dumps({"catalogue": cat, "params": params(), "version": __version__}, sort_keys=True,
                       default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
-
-def cache_dir() -> Path:
-    if os.environ.get("SEEPLAN_CACHE_DIR"):
-        return Path(os.environ["SEEPLAN_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "seeplan"
 
 
 def cache_path() -> Path:

@@ -52,7 +52,9 @@ def _lay(r: Orientation) -> Rotation:
     return Rotation.from_euler("z", 90, degrees=True) * to_x
 
 
-def _pose(shape: Shape, r: Orientation, xy: np.ndarray, base_z: float, yaw_deg: float) -> np.ndarray:
+def object_pose(shape: Shape, r: Orientation, xy: np.ndarray, base_z: float, yaw_deg: float) -> np.ndarray:
+    """table_from_object of a shape lying ``r`` with its footprint centred at ``xy`` on a support at
+    ``base_z`` (metres), turned by ``yaw_deg`` about the vertical."""
     L = shape.length / 1000
     lay = _lay(r)
     # centre the object on its footprint: vertical ones stand on their base,
@@ -68,20 +70,22 @@ def _pose(shape: Shape, r: Orientation, xy: np.ndarray, base_z: float, yaw_deg: 
     return T
 
 
-def place(grid: Grid, shapes: dict[str, Shape], state: State, seed: int) -> list[Placement]:
-    """Poses for every object of ``state``, supports before what they carry."""
+def place(grid: Grid, shapes: dict[str, Shape], state: State, seed: int, jitter: bool = True) -> list[Placement]:
+    """Poses for every object of ``state``, supports before what they carry
+    (``jitter=False``: at the cell and support centres exactly, no yaw)."""
     rng = np.random.default_rng(seed)
     order = sorted(state.objects, key=lambda o: (len(state.supports(o)), o))
-    jitter = {o: (rng.uniform(-1, 1, 2), rng.uniform(-MAX_YAW_DEG, MAX_YAW_DEG)) for o in sorted(state.objects)}
+    draws = {o: (rng.uniform(-1, 1, 2), rng.uniform(-MAX_YAW_DEG, MAX_YAW_DEG)) for o in sorted(state.objects)}
+    scale = 1.0 if jitter else 0.0
     placed: dict[str, Placement] = {}
     for o in order:
         loc, r, shape = state.is_at[o], state.ori_is[o], shapes[o]
-        offset, yaw = jitter[o]
+        offset, yaw = draws[o][0] * scale, draws[o][1] * scale
         if loc in placed:
             below = placed[loc]
             xy = below.pose[:3, 3][:2].copy()
             if below.orientation is not Orientation.VERT:
-                xy = _footprint_centre(below)
+                xy = footprint_centre(below.shape, below.pose)
             xy += offset * MAX_STACK_OFFSET
             base = below.top_z
         else:
@@ -89,12 +93,12 @@ def place(grid: Grid, shapes: dict[str, Shape], state: State, seed: int) -> list
             assert c is not None
             xy = np.array([c.x * grid.pitch, c.y * grid.pitch]) + offset * MAX_OFFSET
             base = 0.0
-        T = _pose(shape, r, xy, base, yaw)
+        T = object_pose(shape, r, xy, base, yaw)
         placed[o] = Placement(o, shape, state.table_cell(o), r, T, base + shape.height(r) / 1000)
     return [placed[o] for o in sorted(placed)]
 
 
-def _footprint_centre(p: Placement) -> np.ndarray:
+def footprint_centre(shape: Shape, pose: np.ndarray) -> np.ndarray:
     """The centre of a lying object's footprint (its mid-length point)."""
-    mid = p.pose @ np.array([0, 0, p.shape.length / 2000, 1.0])
+    mid = pose @ np.array([0, 0, shape.length / 2000, 1.0])
     return mid[:2].copy()

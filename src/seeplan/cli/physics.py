@@ -1,0 +1,142 @@
+"""`seeplan physics table` and `seeplan simulate`: the stability rule and plans in MuJoCo."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from seeplan.cli.common import EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, app
+
+physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
+app.add_typer(physics_app, name="physics")
+
+TABLE_HELP = """For every pair of (upper shape, orientation) on (lower shape, orientation) of the
+catalogue, 24 x 24 = 576 pairs, place the upper as the planner would (centred on the lower,
+contact face down, released 0.5 mm above it) in 5 trials with seeded placement error of
+±3 mm offset and ±5° yaw, simulate 2 s (1 ms steps, friction 0.5); physics calls the pair
+stable when in at least 4 of the 5 trials the upper ends within 5 mm and 10° of its placed
+pose and still rests on the lower. These parameters are fixed, never tuned to the rule.
+Cached by the parameters and the catalogue."""
+
+
+def _physics():
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        _fail("physics needs MuJoCo: pip install 'seeplan[physics]'")
+
+
+@physics_app.command("table", help=TABLE_HELP)
+def table(
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    out: Annotated[Path | None, typer.Option(help="write physics.png and summary.txt here")] = None,
+    force: Annotated[bool, typer.Option(help="recompute even when cached")] = False,
+    quick: Annotated[bool, typer.Option(help="24 pairs only (each upper once), not cached: a smoke test")] = False,
+) -> None:
+    import time
+
+    from rich.progress import Progress
+
+    _physics()
+    from seeplan.physics import report
+    from seeplan.physics import table as tbl
+
+    if out is not None:
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            _fail(f"{out}: cannot write here: {e.strerror or e}")
+    start = time.perf_counter()
+    n = 24 if quick else 576
+    with Progress(console=Console(stderr=True), transient=True) as bar:
+        job = bar.add_task(f"physics: {n} pairs × 5 trials", total=n)
+        tick = lambda k, _: bar.update(job, completed=k)  # noqa: E731
+        if quick:
+            results, cached = tbl.compute(tick, subset=tbl.quick_pairs()), False
+        else:
+            results, cached = tbl.table(progress=tick, use_cache=not force)
+    elapsed = time.perf_counter() - start
+    agree = sum(r.agrees for r in results)
+    if out is not None:
+        report.matrix_png(results, out / "physics.png")
+        (out / "summary.txt").write_text(report.summary(results) + "\n")
+    if as_json:
+        typer.echo(json.dumps({"pairs": [asdict(r) for r in results], "agreement": round(agree / len(results), 4),
+                               "parameters": asdict(tbl.PARAMETERS), "cached": cached,
+                               "time_s": round(elapsed, 2)}, indent=2))
+        return
+    typer.echo(report.summary(results))
+    typer.echo(f"{'from the cache' if cached else 'computed'} in {elapsed:.1f} s"
+               + (f"; wrote {out / 'physics.png'}, {out / 'summary.txt'}" if out else ""), err=True)
+
+
+def _plan_file(path: Path) -> tuple[dict, int]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as e:
+        _fail(f"{path}: cannot read: {e.strerror or e}")
+    except ValueError:
+        _fail(f"{path}: not JSON (give the output of `seeplan plan --json` or solve's plan.json)")
+    if not isinstance(data, dict) or not isinstance(data.get("plans"), list):
+        _fail(f"{path}: plans: missing (give the output of `seeplan plan --json` or solve's plan.json)")
+    return data, len(data["plans"])
+
+
+def simulate_plan(inst, plan, as_json: bool, out: Path | None) -> int:
+    """Replay ``plan`` on ``inst``; print; the exit code."""
+    from seeplan.physics.replay import replay
+
+    r = replay(inst, plan)
+    if out is not None:
+        from seeplan.physics.report import frames_png
+
+        try:
+            frames_png(inst, r, out)
+        except OSError as e:
+            _fail(f"{out}: cannot write the frames: {e.strerror or e}")
+    if as_json:
+        typer.echo(json.dumps(r.to_json(), indent=2))
+    else:
+        for s in r.steps:
+            state = "settled" if s.settled else "still moving"
+            fell = f"; fell or misplaced: {', '.join(s.fell)}" if s.fell else ""
+            typer.echo(f"{s.t}: {s.move}  {state}, moved up to {s.max_displacement_mm:.1f} mm{fell}")
+        typer.echo("matches the plan's states" if r.matches else "does NOT match the plan's states")
+    return EXIT_SOLVED if r.matches else EXIT_UNSOLVED
+
+
+@app.command()
+def simulate(
+    plan: Annotated[Path, typer.Argument(help="a `seeplan plan --json` output or solve's plan.json")],
+    instance: Annotated[str | None, typer.Option(help="instance file or packaged name (default: the plan's)")] = None,
+    plan_index: Annotated[int, typer.Option(min=0, help="which plan of the file")] = 0,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    out: Annotated[Path | None, typer.Option(help="write one frame per step and strip.png here")] = None,
+) -> None:
+    """Replay a plan in MuJoCo: lift each moved object, place it at its
+    destination pose, let it settle 1 s, and compare every object's cell,
+    orientation and height with the state the plan predicts. Exit 0 when
+    every step matches, 1 when one does not, 2 on bad input."""
+    _physics()
+    from seeplan.cli.scenes import _plan_from_json
+    from seeplan.planning.validate import validate_plan
+
+    data, n = _plan_file(plan)
+    if plan_index >= n:
+        _fail(f"{plan}: plans.{plan_index}: the file has {n} plan(s)")
+    name = instance or data.get("instance")
+    if not name:
+        _fail(f"{plan}: instance: missing; give --instance")
+    inst = _load(str(name))
+    if inst.unknown_shapes:
+        _fail(f"{name}: shapes unknown for {', '.join(inst.unknown_shapes)}: the simulation needs them")
+    moves = _plan_from_json(plan, plan_index)
+    verdict = validate_plan(inst.problem, moves)
+    if not verdict:
+        _fail(f"{plan}: plans.{plan_index} does not run on {inst.name}: {verdict}")
+    raise typer.Exit(simulate_plan(inst, moves, as_json, out))

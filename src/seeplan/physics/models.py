@@ -1,0 +1,120 @@
+"""Catalogue objects as MuJoCo bodies, from the renderer's geometry.
+
+Each body is built in the object's own frame, as :mod:`seeplan.scenes.meshes`
+builds its mesh: the long (symmetry) axis along +z, the base at z = 0,
+metres, at the catalogue's dimensions, with the renderer's cross-section
+loops (``hexagon``, ``circle``, ``square``).  Placed by the renderer's own
+pose function (:mod:`seeplan.scenes.placement`).
+
+Concave parts are a **union of convex primitives**, never a convex hull: a
+nut or a tube is a ring of ``RING_PIECES`` convex prisms, each bounded by its
+stretch of the outer loop and a chord of the bore, so the hole stays open
+(the chord sits at most 1 − cos(15°) = 3.4 % of the bore radius inside
+it).  A bolt is a cylinder (the shank) and a convex hexagonal prism (the
+head); a profile is a box.  Masses come from the material: steel
+(7850 kg/m³) for bolts and nuts, aluminium (2700 kg/m³) for profiles and
+tubes, over the solid volume.  Friction 0.5 for every contact.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from seeplan.scenes.meshes import hexagon
+from seeplan.world.shapes import Shape
+
+STEEL, ALUMINIUM = 7850.0, 2700.0  # kg/m³
+FRICTION = 0.5
+RING_PIECES = 12
+BOLT_HEAD = 0.0125  # m, as the renderer
+SHANK_RADIUS = 0.010
+BORES = {"nut_m20": 0.0175, "nut_m30": 0.0262, "tube_r20": 0.020}  # m, as the renderer
+
+
+def density(shape: Shape) -> float:
+    return STEEL if shape.name.startswith(("bolt", "nut")) else ALUMINIUM
+
+
+def _outer_radius(shape: Shape, theta: float) -> float:
+    """The outer loop's radius at angle ``theta``: a hexagon with a flat
+    facing +x (the renderer's), or a circle."""
+    w = shape.width / 1000
+    if shape.name.startswith("nut"):
+        rel = (theta + math.pi / 6) % (math.pi / 3) - math.pi / 6
+        return (w / 2) / math.cos(rel)
+    return w / 2
+
+
+def _prism(loop: np.ndarray, z0: float, z1: float) -> np.ndarray:
+    return np.vstack([np.column_stack([loop, np.full(len(loop), z)]) for z in (z0, z1)])
+
+
+def ring_pieces(shape: Shape) -> list[np.ndarray]:
+    """The convex prisms (vertices, metres) whose union is a nut or tube ring."""
+    bore = BORES.get(shape.name, shape.width / 1000 * 0.57) / 2
+    length = shape.length / 1000
+    step = 2 * math.pi / RING_PIECES
+    corners = [math.pi / 6 + k * math.pi / 3 for k in range(6)] if shape.name.startswith("nut") else []
+    pieces = []
+    for k in range(RING_PIECES):
+        a0, a1 = k * step, (k + 1) * step
+        angles = [a0] + sorted(c for c in corners if a0 < c < a1) + [a1]
+        outer = [(_outer_radius(shape, a) * math.cos(a), _outer_radius(shape, a) * math.sin(a)) for a in angles]
+        inner = [(bore * math.cos(a1), bore * math.sin(a1)), (bore * math.cos(a0), bore * math.sin(a0))]
+        pieces.append(_prism(np.array(outer + inner), 0.0, length))
+    return pieces
+
+
+def _fmt(v) -> str:
+    return " ".join(f"{x:.6g}" for x in np.ravel(v))
+
+
+def geoms(shape: Shape, prefix: str) -> tuple[list[str], list[str]]:
+    """(mesh assets, geoms) of one body, as MJCF elements, in the object's frame."""
+    rho = density(shape)
+    common = f'density="{rho}" friction="{FRICTION} 0.005 0.0001"'
+    L, W = shape.length / 1000, shape.width / 1000
+    if shape.name.startswith("bolt"):
+        head = _prism(hexagon(W), L - BOLT_HEAD, L)
+        shank = L - BOLT_HEAD
+        assets = [f'<mesh name="{prefix}_head" vertex="{_fmt(head)}"/>']
+        body = [f'<geom type="cylinder" size="{SHANK_RADIUS} {shank / 2}" pos="0 0 {shank / 2}" {common}/>',
+                f'<geom type="mesh" mesh="{prefix}_head" {common}/>']
+        return assets, body
+    if shape.name.startswith(("nut", "tube")):
+        pieces = ring_pieces(shape)
+        assets = [f'<mesh name="{prefix}_p{k}" vertex="{_fmt(p)}"/>' for k, p in enumerate(pieces)]
+        body = [f'<geom type="mesh" mesh="{prefix}_p{k}" {common}/>' for k in range(len(pieces))]
+        return assets, body
+    return [], [f'<geom type="box" size="{W / 2} {shape.depth / 2000} {L / 2}" pos="0 0 {L / 2}" {common}/>']
+
+
+def _quat(rot: np.ndarray) -> str:
+    from scipy.spatial.transform import Rotation
+
+    x, y, z, w = Rotation.from_matrix(rot).as_quat()
+    return _fmt([w, x, y, z])
+
+
+def scene_xml(bodies: list[tuple[str, Shape, np.ndarray]], timestep: float = 0.001) -> str:
+    """A world with a table plane and free bodies (name, shape, 4×4 pose of its own frame)."""
+    assets, parts = [], []
+    for name, shape, pose in bodies:
+        a, g = geoms(shape, name)
+        assets += a
+        parts.append(f'<body name="{name}" pos="{_fmt(pose[:3, 3])}" quat="{_quat(pose[:3, :3])}">'
+                     f'<freejoint/>{"".join(g)}</body>')
+    return (f'<mujoco><option timestep="{timestep}" integrator="implicitfast"/>'
+            f'<asset>{"".join(assets)}</asset><worldbody>'
+            f'<geom name="table" type="plane" size="2 2 0.1" friction="{FRICTION} 0.005 0.0001"/>'
+            f'{"".join(parts)}</worldbody></mujoco>')
+
+
+def build(bodies: list[tuple[str, Shape, np.ndarray]]):
+    """The compiled model and fresh data."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(scene_xml(bodies))
+    return model, mujoco.MjData(model)

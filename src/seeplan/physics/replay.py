@@ -1,0 +1,141 @@
+"""Replay a plan in MuJoCo: the initial state built from the true shapes,
+each move a lift-and-place at the destination pose (on the table cell, or
+on top of the stack there, as the renderer places it), then 1 s to settle.
+
+After each step every object's observed state, its table cell, its
+orientation and how high it rests, is compared with the state the plan
+predicts; an object whose state differs has fallen (or slid off).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from seeplan.physics.models import build
+from seeplan.scenes.placement import place
+from seeplan.world.grid import Cell
+from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.state import State
+from seeplan.world.task import Instance, Plan
+
+SETTLE_S = 1.0
+TIMESTEP_S = 0.001
+LEVEL_TOL_M = 0.01  # resting this much lower (or higher) than predicted: not where the plan says
+REST_SPEED = 0.01  # m/s: slower than this at the end is settled
+
+
+@dataclass
+class Step:
+    t: int
+    move: str
+    settled: bool
+    fell: list[str]
+    max_displacement_mm: float
+    poses: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+    def to_json(self) -> dict:
+        return {"t": self.t, "move": self.move, "settled": self.settled, "fell": self.fell,
+                "max_displacement_mm": round(self.max_displacement_mm, 2)}
+
+
+@dataclass
+class Replay:
+    steps: list[Step]
+    initial: dict[str, np.ndarray]
+
+    @property
+    def matches(self) -> bool:
+        return all(not s.fell for s in self.steps)
+
+    def to_json(self) -> dict:
+        return {"steps": [s.to_json() for s in self.steps], "matches": self.matches}
+
+
+def _placements(inst: Instance, state: State) -> dict[str, np.ndarray]:
+    """The renderer's poses of a state, without its jitter: cell centres, no yaw."""
+    return {p.obj: p.pose for p in place(inst.problem.grid, dict(inst.shapes), state, seed=0, jitter=False)}
+
+
+def orientation_of(pose: np.ndarray) -> Orientation:
+    """Where the object's own axis (+z of its frame) points."""
+    ax = pose[:3, 2]
+    if abs(ax[2]) >= max(abs(ax[0]), abs(ax[1])):
+        return Orientation.VERT
+    return Orientation.HORIZ_X if abs(ax[0]) >= abs(ax[1]) else Orientation.HORIZ_Y
+
+
+def _footprint_xy(shape: Shape, pose: np.ndarray) -> np.ndarray:
+    return (pose @ np.array([0, 0, shape.length / 2000, 1.0]))[:2]
+
+
+def _state_errors(inst: Instance, state: State, poses: dict[str, np.ndarray]) -> list[str]:
+    """The objects whose observed cell, orientation or height differ from ``state``'s."""
+    grid = inst.problem.grid
+    expected = _placements(inst, state)
+    bad = []
+    for o in state.objects:
+        shape, pose = inst.shapes[o], poses[o]
+        xy = _footprint_xy(shape, pose)
+        cell = Cell(int(np.floor(xy[0] / grid.pitch + 0.5)), int(np.floor(xy[1] / grid.pitch + 0.5)))
+        level = abs(_footprint_z(shape, pose) - _footprint_z(shape, expected[o]))
+        if cell.name != state.table_cell(o) or orientation_of(pose) is not state.ori_is[o] or level > LEVEL_TOL_M:
+            bad.append(o)
+    return bad
+
+
+def _footprint_z(shape: Shape, pose: np.ndarray) -> float:
+    return float((pose @ np.array([0, 0, shape.length / 2000, 1.0]))[2])
+
+
+def _pose_of(data, body: int) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = data.xmat[body].reshape(3, 3)
+    T[:3, 3] = data.xpos[body]
+    return T
+
+
+def _set_pose(model, data, body: int, pose: np.ndarray) -> None:
+    from scipy.spatial.transform import Rotation
+
+    adr = model.jnt_qposadr[model.body_jntadr[body]]
+    x, y, z, w = Rotation.from_matrix(pose[:3, :3]).as_quat()
+    data.qpos[adr:adr + 7] = [*pose[:3, 3], w, x, y, z]
+    dof = model.jnt_dofadr[model.body_jntadr[body]]
+    data.qvel[dof:dof + 6] = 0.0
+
+
+def replay(inst: Instance, plan: Plan) -> Replay:
+    """Simulate ``plan`` from the instance's initial state."""
+    import mujoco
+
+    p = inst.problem
+    start = _placements(inst, p.init)
+    model, data = build([(o, inst.shapes[o], start[o]) for o in p.objects])
+    model.opt.timestep = TIMESTEP_S
+    ids = {o: model.body(o).id for o in p.objects}
+    mujoco.mj_forward(model, data)
+    mujoco.mj_step(model, data, nstep=int(SETTLE_S / TIMESTEP_S))  # let the initial state settle
+    initial = {o: _pose_of(data, b) for o, b in ids.items()}
+    steps, state = [], p.init
+    for t, m in enumerate(plan.moves):
+        state = state.moved(m.obj, m.to, m.orientation)
+        target = _placements(inst, state)[m.obj]
+        _set_pose(model, data, ids[m.obj], target)
+        mujoco.mj_forward(model, data)
+        before = {o: _pose_of(data, b) for o, b in ids.items()}
+        mujoco.mj_step(model, data, nstep=int(SETTLE_S / TIMESTEP_S))
+        after = {o: _pose_of(data, b) for o, b in ids.items()}
+        shift = max(float(np.linalg.norm(after[o][:3, 3] - before[o][:3, 3])) for o in ids) * 1000
+        speed = float(np.abs(data.qvel).max()) if model.nv else 0.0
+        steps.append(Step(t, str(m), speed < REST_SPEED, _state_errors(inst, state, after), shift, after))
+    return Replay(steps, initial)
+
+
+
+def replay_job(job: tuple[Instance, Plan, int]) -> tuple[str, bool, bool]:
+    """For process pools: (instance name, matches, something fell at or after step ``from_step``)."""
+    inst, plan, from_step = job
+    r = replay(inst, plan)
+    return inst.name, r.matches, any(s.fell for s in r.steps[from_step:])

@@ -1,0 +1,103 @@
+"""Physics: the MuJoCo models, obvious pairs, plan replays, bad input (the full table is in make physics)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+mujoco = pytest.importorskip("mujoco")
+
+from seeplan.cli import app  # noqa: E402
+from seeplan.feasibility import GroundTruth, Oracle  # noqa: E402
+from seeplan.physics.models import ALUMINIUM, BORES, STEEL, build, density, ring_pieces  # noqa: E402
+from seeplan.physics.replay import replay  # noqa: E402
+from seeplan.physics.table import run_pair  # noqa: E402
+from seeplan.planning.planner import plan_problem  # noqa: E402
+from seeplan.strategies import STRATEGIES, Options  # noqa: E402
+from seeplan.world import CATALOGUE, Orientation  # noqa: E402
+from seeplan.world.loader import load_instance  # noqa: E402
+
+V, X = Orientation.VERT, Orientation.HORIZ_X
+runner = CliRunner()
+
+
+def _mass(name):
+    model, _ = build([("a", CATALOGUE[name], np.eye(4))])
+    return model.body("a").mass[0]
+
+
+def test_masses_follow_the_material_and_the_volume():
+    assert density(CATALOGUE["nut_m20"]) == STEEL and density(CATALOGUE["tube_r20"]) == ALUMINIUM
+    f20 = CATALOGUE["aluprofil_f20_100_gray"]
+    assert _mass(f20.name) == pytest.approx(0.020 * 0.020 * 0.100 * ALUMINIUM, rel=1e-6)
+    bolt = 0.0125 * (math.sqrt(3) / 2) * 0.030**2 + math.pi * 0.010**2 * 0.100
+    assert _mass("bolt_m20_100") == pytest.approx(bolt * STEEL, rel=0.01)
+    nut = ((math.sqrt(3) / 2) * 0.046**2 - math.pi * (BORES["nut_m30"] / 2) ** 2) * 0.0256
+    assert _mass("nut_m30") == pytest.approx(nut * STEEL, rel=0.03)  # the bore's chords fill a little
+
+
+@pytest.mark.parametrize("name", ["nut_m20", "nut_m30", "tube_r20"])
+def test_rings_keep_their_hole(name):
+    shape = CATALOGUE[name]
+    pts = np.vstack(ring_pieces(shape))
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    bore = BORES[name] / 2
+    assert r.min() >= bore * math.cos(math.pi / 12) - 1e-9  # no piece reaches into the bore
+    assert r.max() == pytest.approx(shape.width / 1000 / (math.sqrt(3) if name.startswith("nut") else 2), rel=1e-6) \
+        or r.max() == pytest.approx(shape.width / 2000, rel=1e-6)
+    assert pts[:, 2].min() == 0 and pts[:, 2].max() == pytest.approx(shape.length / 1000)
+
+
+def test_a_nut_on_a_nut_is_stable():
+    r = run_pair(CATALOGUE["nut_m30"], V, CATALOGUE["nut_m30"], V)
+    assert r.rule and r.physics and r.trials_stable == 5
+
+
+def test_a_bolt_on_a_standing_bolts_head_falls():
+    bolt = CATALOGUE["bolt_m20_100"]
+    r = run_pair(bolt, X, bolt, V)
+    assert not r.rule and not r.physics and r.max_displacement_mm > 20
+
+
+def test_instance3_plan_replays_as_predicted():
+    inst = load_instance("instance3")
+    plan = plan_problem(inst.problem, inst.shapes).plans[0]
+    r = replay(inst, plan)
+    assert r.matches and len(r.steps) == 4 and all(s.settled for s in r.steps)
+
+
+def test_instance3_blind_plan_falls():
+    inst = load_instance("instance3")
+    blind = STRATEGIES["none"](inst.problem, Oracle(GroundTruth(inst.shapes)), Options(seed=3)).plans[0].plan
+    r = replay(inst, blind)
+    assert not r.matches and r.steps[1].fell == ["obj1"]
+
+
+def test_simulate_cli(tmp_path):
+    plan = tmp_path / "p.json"
+    plan.write_text(runner.invoke(app, ["plan", "instance3", "--json"]).stdout)
+    r = runner.invoke(app, ["simulate", str(plan), "--json", "--out", str(tmp_path / "frames")])
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.stdout)["matches"] is True
+    assert (tmp_path / "frames" / "strip.png").stat().st_size > 1000
+    blind = tmp_path / "b.json"
+    blind.write_text(runner.invoke(app, ["plan", "instance3", "--strategy", "none", "--seed", "3", "--json"]).stdout)
+    assert runner.invoke(app, ["simulate", str(blind)]).exit_code == 1
+
+
+@pytest.mark.parametrize("content, args, needle", [
+    ("not json", [], "not JSON"),
+    ('{"instance": "instance3"}', [], "plans"),
+    ('{"instance": "instance3", "plans": []}', [], "plans.0"),
+    ('{"plans": [{"steps": []}]}', [], "--instance"),
+    ('{"instance": "nosuch", "plans": [{"steps": []}]}', [], "nosuch"),
+    ('{"instance": "instance3", "plans": [{"steps": [{"object": "obj1", "to": "obj1", "orientation": "vert"}]}]}',
+     [], "does not run"),
+])
+def test_simulate_bad_input(tmp_path, content, args, needle):
+    f = tmp_path / "p.json"
+    f.write_text(content)
+    r = runner.invoke(app, ["simulate", str(f), *args])
+    assert r.exit_code == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.output
