@@ -10,16 +10,16 @@ from typer.testing import CliRunner
 mujoco = pytest.importorskip("mujoco")
 
 from seeplan.cli import app  # noqa: E402
-from seeplan.feasibility import GroundTruth, Oracle  # noqa: E402
 from seeplan.physics.models import ALUMINIUM, BORES, STEEL, build, density, ring_pieces  # noqa: E402
 from seeplan.physics.replay import replay  # noqa: E402
 from seeplan.physics.table import run_pair  # noqa: E402
 from seeplan.planning.planner import plan_problem  # noqa: E402
-from seeplan.strategies import STRATEGIES, Options  # noqa: E402
 from seeplan.world import CATALOGUE, Orientation  # noqa: E402
+from seeplan.planning.validate import validate_plan  # noqa: E402
 from seeplan.world.loader import load_instance  # noqa: E402
+from seeplan.world.task import Move, Plan  # noqa: E402
 
-V, X = Orientation.VERT, Orientation.HORIZ_X
+V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
 runner = CliRunner()
 
 
@@ -68,10 +68,15 @@ def test_instance3_plan_replays_as_predicted():
     assert r.matches and len(r.steps) == 4 and all(s.settled for s in r.steps)
 
 
+# A blind plan of instance 3 (NONE returned it on main before issue 14's encoding change): the
+# bolt lying across the nut, then the two profiles on the lying bolt.
+BLIND3 = Plan((Move("obj3", "sco1", Y), Move("obj1", "obj3", X), Move("obj2", "obj1", X)))
+
+
 def test_instance3_blind_plan_falls():
     inst = load_instance("instance3")
-    blind = STRATEGIES["none"](inst.problem, Oracle(GroundTruth(inst.shapes)), Options(seed=3)).plans[0].plan
-    r = replay(inst, blind)
+    assert validate_plan(inst.problem, BLIND3) and not validate_plan(inst.problem, BLIND3, inst.shapes)
+    r = replay(inst, BLIND3)
     assert not r.matches and r.steps[1].fell == ["obj1"]
 
 
@@ -83,7 +88,7 @@ def test_simulate_cli(tmp_path):
     assert json.loads(r.stdout)["matches"] is True
     assert (tmp_path / "frames" / "strip.png").stat().st_size > 1000
     blind = tmp_path / "b.json"
-    blind.write_text(runner.invoke(app, ["plan", "instance3", "--strategy", "none", "--seed", "3", "--json"]).stdout)
+    blind.write_text(json.dumps({"instance": "instance3", "plans": [BLIND3.to_dict()]}))
     assert runner.invoke(app, ["simulate", str(blind)]).exit_code == 1
 
 

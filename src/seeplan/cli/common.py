@@ -68,6 +68,36 @@ def _summary(problem: Problem, r: StrategyResult) -> str:
     )
 
 
+def _explanation(problem: Problem, r: StrategyResult) -> dict | None:
+    """Why there is no plan (``--explain``): None unless the status is no_plan.
+    Only the checks the strategy decided count; unseen shapes are named."""
+    from seeplan.planning.explain import explain
+    from seeplan.planning.planner import Status
+
+    if r.status is not Status.NO_PLAN:
+        return None
+    kn = r.knowledge
+    if kn is None or r.strategy == "none":
+        return explain(problem, lambda b: None, lambda o: None, problem.objects).to_json()
+    unseen = [o for o in problem.objects if not kn.oracle.knows(o)]
+    return explain(problem, kn.decide, kn.candidates, unseen).to_json()
+
+
+def _why_lines(r: StrategyResult) -> list[str]:
+    """The first reason under each infeasible plan, and the rejected ones counted."""
+    lines = [f"plan {i + 1} is infeasible: step {jp.why[0]['step']}: {jp.why[0]['reason']}"
+             for i, jp in enumerate(r.plans) if jp.feasible is False and jp.why]
+    if r.rejected_plans:
+        first = r.rejected[0].why[0] if r.rejected and r.rejected[0].why else None
+        lines.append(f"rejected {r.rejected_plans} plans" + (
+            f"; the first at step {first['step']}: {first['reason']}" if first else ""))
+    return lines
+
+
+REJECTED_HELP = "how many rejected plans to list in --json, with why (0: none)"
+EXPLAIN_HELP = "when there is no plan, say why: a minimal set of goals, checks and the step bound"
+
+
 def _model_db():
     """The model database; builds it with a progress bar when not cached."""
     from rich.progress import Progress

@@ -13,14 +13,18 @@ from rich.console import Console
 from seeplan.cli.common import (
     EXIT_SOLVED,
     EXIT_UNSOLVED,
+    EXPLAIN_HELP,
     PRIOR_HELP,
+    REJECTED_HELP,
     ChecksMode,
     PriorName,
     StrategyName,
+    _explanation,
     _fail,
     _load,
     _model_db,
     _summary,
+    _why_lines,
     app,
 )
 from seeplan.feasibility.judge import TruthJudge
@@ -31,7 +35,8 @@ from seeplan.strategies import Options, StrategyResult, run_strategy
 from seeplan.world.task import Instance, Problem
 
 
-def _print_result(problem: Problem, r: StrategyResult, as_json: bool) -> None:
+def _print_result(problem: Problem, r: StrategyResult, as_json: bool, explain: bool = False) -> None:
+    explanation = _explanation(problem, r) if explain else None
     if as_json:
         out = {
             "instance": problem.name,
@@ -39,15 +44,18 @@ def _print_result(problem: Problem, r: StrategyResult, as_json: bool) -> None:
             "prior": r.prior,
             "status": r.status.value,
             "plans": [p.to_dict() for p in r.plans],
+            "rejected": [p.to_dict() for p in r.rejected],
             "stats": r.stats_dict(),
+            **({"explanation": explanation} if explanation is not None else {}),
         }
         typer.echo(json.dumps(out, indent=2))
         return
     if r.plans:
         typer.echo("\n\n".join(str(jp.plan) if jp.plan.moves else "(empty plan)" for jp in r.plans))
-    bad = [str(i + 1) for i, jp in enumerate(r.plans) if jp.feasible is False]
-    if bad:
-        typer.echo(f"infeasible (by the true shapes): plan {', '.join(bad)}", err=True)
+    for line in _why_lines(r):
+        typer.echo(line, err=True)
+    if explanation is not None:
+        typer.echo(explanation["text"])
     typer.echo(_summary(problem, r), err=True)
 
 
@@ -97,6 +105,8 @@ def plan(
     task: Annotated[
         Path | None, typer.Option(help="task file, when INSTANCE is a scene folder")
     ] = None,
+    rejected: Annotated[int, typer.Option(min=0, help=REJECTED_HELP)] = 20,
+    explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
@@ -107,7 +117,7 @@ def plan(
         _fail("--restart applies to --strategy repl only")
     name = strategy.value if strategy else ("none" if checks is ChecksMode.none else "pre")
     options = Options(
-        n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart
+        n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart, rejected=rejected
     )
     if Path(instance).is_dir():  # a perceived scene: the end-to-end pipeline, recognition on demand
         from seeplan.endtoend.solve import StageError, solve
@@ -119,7 +129,7 @@ def plan(
             solved = solve(Path(instance), task, name, options, _model_db, prior.value)
         except StageError as e:
             _fail(str(e))
-        _print_result(solved.planning.problem, solved.result, as_json)
+        _print_result(solved.planned, solved.result, as_json, explain)
         raise typer.Exit(EXIT_SOLVED if solved.result.status is Status.SOLVED else EXIT_UNSOLVED)
     else:
         if task is not None:
@@ -133,5 +143,5 @@ def plan(
         oracle = Oracle(GroundTruth(inst.shapes, latency=query_latency))
     options = replace(options, prior=simple_prior(prior.value))
     result = _run_with_progress(name, inst, oracle, options, quiet=as_json)
-    _print_result(inst.problem, result, as_json)
+    _print_result(replace(inst.problem, max_steps=options.steps(inst.problem)), result, as_json, explain)
     raise typer.Exit(EXIT_SOLVED if result.status is Status.SOLVED else EXIT_UNSOLVED)

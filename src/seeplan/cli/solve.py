@@ -11,12 +11,16 @@ import typer
 from seeplan.cli.common import (
     EXIT_SOLVED,
     EXIT_UNSOLVED,
+    EXPLAIN_HELP,
     PRIOR_HELP,
+    REJECTED_HELP,
     PriorName,
     StrategyName,
+    _explanation,
     _fail,
     _model_db,
     _summary,
+    _why_lines,
     app,
 )
 from seeplan.planning.planner import Status
@@ -38,9 +42,12 @@ def _write_pictures(solved, out: Path) -> list[Path]:
     if plans:
         problem = solved.planned
         seen = solved.recognised()
+        shown = next(jp for jp in solved.result.plans if jp.plan == plans[0])
         storyboard(problem, plans[0], seen, out / "storyboard.png",
                    f"{problem.name} · {solved.result.strategy} (prior {solved.result.prior}): {len(plans[0])} steps, "
-                   f"{len(seen)} of {len(problem.objects)} objects looked at")
+                   f"{len(seen)} of {len(problem.objects)} objects looked at"
+                   + (" — infeasible by the true shapes" if shown.feasible is False else ""),
+                   shown.why if shown.feasible is False else ())
         # the final render needs every shape: recognise the rest, for the picture only
         rest = RecognitionSource(solved.planning.perception, solved.db)
         shapes = {o: seen.get(o) or rest.recognise(o) for o in problem.objects}
@@ -82,7 +89,7 @@ def _simulation(solved) -> dict | None:
 
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
            out: Path | None, prior: str = "catalogue", frame: dict | None = None,
-           rerun: Path | None = None, simulate: bool = False) -> int:
+           rerun: Path | None = None, simulate: bool = False, explain: bool = False) -> int:
     from seeplan.endtoend.solve import StageError
     from seeplan.endtoend.solve import solve as run_solve
 
@@ -116,8 +123,11 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
             _fail(f"output: {out}: {e.strerror or e}")
     r = solved.result
     sim = _simulation(solved) if simulate else None
+    explanation = _explanation(solved.planned, r) if explain else None
     if as_json:
-        typer.echo(json.dumps({**solved.to_json(), **({"simulation": sim} if simulate else {})}, indent=2))
+        extra = {**({"simulation": sim} if simulate else {}),
+                 **({"explanation": explanation} if explanation is not None else {})}
+        typer.echo(json.dumps({**solved.to_json(), **extra}, indent=2))
     else:
         if not solved.queries:
             typer.echo("  (none)")
@@ -127,6 +137,10 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
             flag = "  (infeasible by the true shapes)" if jp.feasible is False else ""
             typer.echo(f"plan, {len(jp.plan)} steps{flag}:")
             typer.echo(str(jp.plan) if jp.plan.moves else "(empty plan)")
+        for line in _why_lines(r):
+            typer.echo(line)
+        if explanation is not None:
+            typer.echo(explanation["text"])
         typer.echo(_summary(solved.planning.problem, r))
         if sim is not None:
             fell = [f"{s['t']}: {', '.join(s['fell'])}" for s in sim["steps"] if s["fell"]]
@@ -154,12 +168,14 @@ def solve(
     out: Annotated[Path | None, typer.Option(help="write plan.json and the pictures here")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log the pass for the Rerun viewer to this .rrd file")] = None,
     simulate: Annotated[bool, typer.Option(help="replay the plan found in MuJoCo (seeplan simulate)")] = False,
+    rejected: Annotated[int, typer.Option(min=0, help=REJECTED_HELP)] = 20,
+    explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
-    options = Options(n_plans=plans, timeout=timeout, seed=seed)
+    options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected)
     frame = {"topic": topic, "index": index, "camera": camera}
     raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value, frame, rerun,
-                            simulate))
+                            simulate, explain))
 
 
 @app.command()

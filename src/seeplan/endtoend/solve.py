@@ -102,6 +102,7 @@ class Solved:
             "prior": r.prior,
             "status": r.status.value,
             "plans": [p.to_dict() for p in r.plans],
+            "rejected": [p.to_dict() for p in r.rejected],
             "stats": r.stats_dict(),
         }
 

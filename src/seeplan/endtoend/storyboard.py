@@ -99,21 +99,43 @@ def _panel(ax, p: Problem, s: State, shapes: dict[str, Shape], title: str, moved
     ax.set_title(title, fontsize=8)
 
 
-def storyboard(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, heading: str = "") -> None:
-    """One top-down panel per step; the moved object and its destination highlighted."""
+INFEASIBLE = "#f58231"
+
+
+def storyboard(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, heading: str = "",
+               why: tuple[dict, ...] = ()) -> None:
+    """One top-down panel per step; the moved object and its destination
+    highlighted; the steps of an infeasible plan that fail (``why``) framed
+    in orange, with the reason under them."""
+    import textwrap
+
     n = len(plan) + 1
-    fig, axes = plt.subplots(1, n, figsize=(2.6 * n, 3.9), dpi=120, squeeze=False)
+    fig, axes = plt.subplots(1, n, figsize=(2.6 * n, 3.9 + (0.6 if why else 0)), dpi=120, squeeze=False)
+    failing = {}
+    for w in why:
+        failing.setdefault(w["step"], w["reason"])
     s = p.init
     _panel(axes[0][0], p, s, shapes, "initial state", None, None)
     for t, m in enumerate(plan.moves):
         before = s
         s = s.moved(m.obj, m.to, m.orientation)
-        _panel(axes[0][t + 1], p, s, shapes, f"{t}: {m}", m.obj, before)
-    fig.suptitle(heading or f"{p.name}: {len(plan)}-step plan (robot at the bottom right)", fontsize=9)
-    fig.text(0.5, 0.01, "seen from above: the robot's side at the bottom, column 0 on the right; "
-             "red: the moved object and its destination; dashed '?': shape never looked at",
-             ha="center", fontsize=7, color="#555555")
-    fig.tight_layout(rect=(0, 0.03, 1, 0.95))
+        ax = axes[0][t + 1]
+        _panel(ax, p, s, shapes, f"{t}: {m}" + (" — INFEASIBLE" if t in failing else ""), m.obj, before)
+        if t in failing:
+            for side in ax.spines.values():
+                side.set_edgecolor(INFEASIBLE)
+                side.set_linewidth(3)
+            ax.title.set_color(INFEASIBLE)
+            ax.set_xlabel("\n".join(textwrap.wrap(failing[t], 44)), fontsize=5.5, color=INFEASIBLE)
+    width = 30 * n  # characters that fit across the figure
+    title = heading or f"{p.name}: {len(plan)}-step plan (robot at the bottom right)"
+    fig.suptitle("\n".join(textwrap.wrap(title, width)), fontsize=9)
+    legend = ("seen from above: the robot's side at the bottom, column 0 on the right; red: the moved object "
+              "and its destination; dashed '?': shape never looked at"
+              + ("; orange: a step that fails, and why" if why else ""))
+    fig.text(0.5, 0.01, "\n".join(textwrap.wrap(legend, int(width * 1.4))), ha="center", fontsize=7,
+             color="#555555")
+    fig.tight_layout(rect=(0, 0.09 if n < 4 else 0.04, 1, 0.92 if n < 4 else 0.95))
     fig.savefig(out, metadata={"Software": None})
     plt.close(fig)
 

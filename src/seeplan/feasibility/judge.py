@@ -24,14 +24,10 @@ class PlanJudgement:
 
 
 def judge_plan(p: Problem, plan: Plan, knowledge: Knowledge) -> PlanJudgement:
-    """The first failing check of ``plan``: one that what is known already
-    decides to fail, else the first in step order, asking fail-first for the
-    shapes each check still needs; stops at the first failure."""
-    checks = plan_checks(p.grid, p.init, plan.moves)
-    for t, c in checks:
-        if knowledge.decide(c) is True:
-            return PlanJudgement(((t, c),))
-    for t, c in checks:
+    """The first failing check of ``plan`` in step order: each check decided
+    from what is known, else by asking fail-first for the shapes it still
+    needs; stops at the first failure (so it is the validator's)."""
+    for t, c in plan_checks(p.grid, p.init, plan.moves):
         if knowledge.resolve(c):
             return PlanJudgement(((t, c),))
     return PlanJudgement(())
@@ -57,3 +53,12 @@ class TruthJudge:
 
     def __call__(self, plan: Plan) -> bool:
         return truth_failures(self.problem, plan, self.shapes).feasible
+
+    def why(self, plan: Plan) -> list[dict]:
+        """Every failing check of ``plan`` under the true shapes, in step order, with its reason."""
+        from seeplan.world.checks import known
+        from seeplan.world.reasons import why_entry
+
+        shapes = known(self.shapes.__getitem__)
+        return [why_entry(t, c, shapes, self.problem.thresholds)
+                for t, c in truth_failures(self.problem, plan, self.shapes).failures]

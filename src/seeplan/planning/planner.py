@@ -94,6 +94,15 @@ class Planner:
             self.ctl.ground([("step", [t]), ("state", [t]), ("check", [t])])
             self.horizon += 1
 
+    def _horizon_on(self, h: int) -> None:
+        """Solve for plans of exactly ``h`` steps: the goal test at ``h``, the
+        steps up to ``h`` on and any grounded beyond it off."""
+        self.extend(h)
+        for k in range(self.horizon + 1):
+            self.ctl.assign_external(Function("query", [Number(k)]), k == h)
+            if k >= 1:
+                self.ctl.assign_external(Function("step_on", [Number(k)]), k <= h)
+
     def assign(self, atoms: Iterable[Symbol], value: bool = True) -> None:
         """Assign check externals (e.g. ``unstackable(...)`` true when it fails)."""
         for a in atoms:
@@ -114,16 +123,15 @@ class Planner:
         self.ctl.add(name, [], f":- {body}.")
         self.ctl.ground([(name, [])])
 
-    def _models(self, h: int, deadline: Deadline | None, atoms: bool) -> Iterator[list[Symbol]]:
+    def _models(self, h: int, deadline: Deadline | None, atoms: bool,
+                assumptions: Iterable[tuple[Symbol, bool]] = ()) -> Iterator[list[Symbol]]:
         """The symbols of each model at horizon ``h`` (shown, or all atoms);
         ``last_cost`` holds the cost of the model last yielded."""
-        self.extend(h)
-        for k in range(self.horizon + 1):
-            self.ctl.assign_external(Function("query", [Number(k)]), k == h)
+        self._horizon_on(h)
         self.solver_calls += 1
         self.interrupted = False
         deadline = deadline or Deadline(None)
-        with self.ctl.solve(yield_=True, async_=True) as handle:
+        with self.ctl.solve(yield_=True, async_=True, assumptions=list(assumptions)) as handle:
             while True:
                 handle.resume()
                 if not handle.wait(deadline.remaining()):
@@ -141,6 +149,22 @@ class Planner:
         early stops the search.  Sets ``interrupted`` when the deadline expired."""
         for symbols in self._models(h, deadline, atoms=False):
             yield decode_plan(symbols)
+
+    def core(self, h: int, assumptions: list[tuple[Symbol, bool]]) -> list[tuple[Symbol, bool]] | None:
+        """None when a plan of length ``h`` exists under the assumptions, else
+        an unsatisfiable core: the assumptions that rule every such plan out."""
+        self._horizon_on(h)
+        self.solver_calls += 1
+        by_literal = {}
+        for sym, value in assumptions:
+            self.ctl.assign_external(sym, None)  # free: an assumption on an unassigned external acts as false
+            atom = self.ctl.symbolic_atoms[sym]
+            if atom is not None:
+                by_literal[atom.literal if value else -atom.literal] = (sym, value)
+        with self.ctl.solve(yield_=True, assumptions=list(assumptions)) as handle:
+            for _ in handle:
+                return None  # a plan exists: no need to enumerate
+            return [by_literal[lit] for lit in handle.core() if lit in by_literal]
 
     def solve_checked(
         self, h: int, deadline: Deadline | None = None

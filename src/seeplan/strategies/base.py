@@ -31,6 +31,7 @@ class Options:
     seed: int = 0
     restart: bool = False  # REPL only: a new clingo Control per replanning
     prior: Prior = field(default_factory=CataloguePrior)  # candidate shapes of unknown objects
+    rejected: int = 20  # how many rejected plans to keep, with why they fail
     progress: Callable[[StrategyResult], None] | None = None  # called after each plan
 
     def steps(self, p: Problem) -> int:
@@ -39,14 +40,17 @@ class Options:
 
 @dataclass(frozen=True)
 class JudgedPlan:
-    """A returned plan; ``feasible`` is None when nobody judged it (NONE
-    without a truth judge)."""
+    """A returned or rejected plan; ``feasible`` is None when nobody judged
+    it (NONE without a truth judge); ``why`` lists its failing checks found,
+    in step order, as ``{step, check, objects, reason}``."""
 
     plan: Plan
     feasible: bool | None
+    why: tuple[dict, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        return {**self.plan.to_dict(), "feasible": self.feasible}
+        out = {**self.plan.to_dict(), "feasible": self.feasible}
+        return {**out, "why": list(self.why)} if self.feasible is False else out
 
 
 @dataclass
@@ -65,15 +69,21 @@ class StrategyResult:
     timed_out: bool = False
 
     rejected_plans: int = 0  # plans the strategy produced and rejected itself
+    rejected: list[JudgedPlan] = field(default_factory=list)  # the first of them, with why
+    knowledge: Any = field(default=None, repr=False)  # what the strategy knew at the end
 
     @property
     def feasible_plans(self) -> int:
         return sum(p.feasible is True for p in self.plans)
 
     def judged_by(self, truth: Callable[[Plan], bool]) -> StrategyResult:
-        """Judge every returned plan by the truth; ``infeasible_plans`` counts
-        the plans rejected by the strategy and the returned ones the truth rejects."""
-        self.plans = [JudgedPlan(jp.plan, truth(jp.plan)) for jp in self.plans]
+        """Judge every returned plan by the truth (a judge whose ``why(plan)``,
+        if it has one, explains the infeasible ones); ``infeasible_plans``
+        counts the plans rejected by the strategy and the returned ones the
+        truth rejects."""
+        why = getattr(truth, "why", lambda plan: ())
+        self.plans = [JudgedPlan(jp.plan, ok, () if ok else tuple(why(jp.plan)))
+                      for jp in self.plans for ok in (truth(jp.plan),)]
         self.infeasible_plans = self.rejected_plans + sum(not jp.feasible for jp in self.plans)
         return self
 
@@ -120,10 +130,17 @@ class Run:
         self.result.plans.append(JudgedPlan(plan, None))
         self._tick()
 
-    def infeasible(self, plan: Plan) -> None:
-        """A plan the strategy produced and rejected."""
-        self.result.rejected_plans += 1
-        self.result.infeasible_plans += 1
+    def infeasible(self, plan: Plan, failures: tuple = ()) -> None:
+        """A plan the strategy produced and rejected, for these (step, check) failures."""
+        from seeplan.world.reasons import why_entry
+
+        r = self.result
+        r.rejected_plans += 1
+        r.infeasible_plans += 1
+        if len(r.rejected) < self.options.rejected:
+            kn = self.knowledge
+            r.rejected.append(JudgedPlan(plan, False, tuple(
+                why_entry(t, c, kn.candidates, kn.thresholds) for t, c in failures)))
         self._tick()
 
     def _tick(self) -> None:
@@ -144,5 +161,6 @@ class Run:
             r.status = Status.SOLVED if r.plans else Status.NO_PLAN
         r.perception_queries = self.oracle.queries
         r.time_perception = self.oracle.perception_time
+        r.knowledge = self.knowledge
         r.time_total = time.monotonic() - self.start
         return r

@@ -16,12 +16,13 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     planner = Planner(problem, seed=options.seed)
     for h in range(options.steps(problem) + 1):
         for plan in planner.solve(h, ctx.deadline):
-            if judge_plan(problem, plan, ctx.knowledge).feasible:
+            verdict = judge_plan(problem, plan, ctx.knowledge)
+            if verdict.feasible:
                 ctx.feasible(plan)
                 if ctx.enough():
                     break
             else:
-                ctx.infeasible(plan)
+                ctx.infeasible(plan, verdict.failures)
         if ctx.enough() or planner.interrupted:
             break
     return ctx.finish(planner.solver_calls, planner.interrupted)

@@ -71,13 +71,14 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
             replan = False
             models = rp.planner.solve(h, ctx.deadline)
             for plan in models:
-                if judge_plan(problem, plan, ctx.knowledge).feasible:
+                verdict = judge_plan(problem, plan, ctx.knowledge)
+                if verdict.feasible:
                     ctx.feasible(plan)
                     rp.returned_plan(plan)
                     if ctx.enough():
                         break
                 else:
-                    ctx.infeasible(plan)
+                    ctx.infeasible(plan, verdict.failures)
                     replan = True
                     break
             models.close()

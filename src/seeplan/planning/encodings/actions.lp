@@ -1,13 +1,16 @@
 % actions.lp -- the action move(obj,loc,orient): effects, inertia, preconditions.
 %
-% Input : object/1, loc/1, orient/1, is_at/3, ori_is/3, below/3 at time t-1
+% Input : object/1, loc/1, orient/1, is_at/3, ori_is/3, below/3 at time t-1;
+%         external step_on(t): step t is within the horizon being solved
 % Output: move(O,L,R,t)  the action executed between time t-1 and t
 %         is_at/3, ori_is/3 at time t
 
 #program step(t).
+#external step_on(t).
 
 % Exactly one action per step (no concurrency, no no-op): the horizon is the plan length.
-1 { move(O,L,R,t) : object(O), loc(L), orient(R), O != L } 1.
+% Steps grounded beyond the horizon being solved are switched off (no action, inertia only).
+1 { move(O,L,R,t) : object(O), loc(L), orient(R), O != L } 1 :- step_on(t).
 moved(O,t) :- move(O,_,_,t).
 
 % move(obj,loc,orient) causes is_at(obj)=loc

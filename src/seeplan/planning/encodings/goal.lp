@@ -1,12 +1,19 @@
 % goal.lp -- the goal test of the query, for the current horizon only.
 %
 % Input : goal_below/2, goal_at/2, goal_ori/2 (facts), below/3, is_at/3, ori_is/3
+%         externals drop_goal(below(L,O)), drop_goal(at(O,L)), drop_goal(ori(O,R)):
+%         a goal conjunct left out (false by default; explanations assume them)
 % Output: goal_unmet/1; external query/1 switches the test on at horizon t.
 
+#program base.
+#external drop_goal(below(L,O)) : goal_below(L,O).
+#external drop_goal(at(O,L))    : goal_at(O,L).
+#external drop_goal(ori(O,R))   : goal_ori(O,R).
+
 #program state(t).
-goal_unmet(t) :- goal_below(L,O), not below(L,O,t).
-goal_unmet(t) :- goal_at(O,L),    not is_at(O,L,t).
-goal_unmet(t) :- goal_ori(O,R),   not ori_is(O,R,t).
+goal_unmet(t) :- goal_below(L,O), not below(L,O,t), not drop_goal(below(L,O)).
+goal_unmet(t) :- goal_at(O,L),    not is_at(O,L,t),  not drop_goal(at(O,L)).
+goal_unmet(t) :- goal_ori(O,R),   not ori_is(O,R,t), not drop_goal(ori(O,R)).
 
 #program check(t).
 #external query(t).

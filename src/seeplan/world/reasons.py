@@ -1,0 +1,91 @@
+"""Why a check fails, in one sentence with the figures that decided it.
+
+The sentence follows the rule of :mod:`seeplan.world.geometry` clause by
+clause, in its order: the lower offers no top; the upper has no contact
+face; the overlap against ``min_overlap``; the tipping angle against
+``min_tip_deg``; a blocker's height against the reach clearance.  When a
+prior decided the check without every shape, the sentence says so.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from seeplan.world.checks import Blocks, Candidates, Check, ReachCheck, StackCheck
+from seeplan.world.geometry import Thresholds
+from seeplan.world.shapes import Orientation, Shape
+
+
+def _pose(r: Orientation) -> str:
+    return "standing" if r is Orientation.VERT else f"lying along {r.value[-1]}"
+
+
+def _named(obj: str, shapes: Sequence[Shape] | None, r: Orientation) -> str:
+    if shapes and len(shapes) == 1:
+        return f"{obj} ({shapes[0].name}, {_pose(r)})"
+    return f"{obj} ({_pose(r)}, shape not looked at)"
+
+
+def _stack(c: StackCheck, u: Shape, lo: Shape, th: Thresholds) -> str:
+    upper, lower = _named(c.upper, [u], c.r_upper), _named(c.lower, [lo], c.r_lower)
+    if not lo.offers_top(c.r_lower):
+        return f"{lower} offers no top, so {c.upper} cannot stand on it"
+    if not u.has_contact_face(c.r_upper):
+        return f"{upper} has no contact face: a round object lying rolls"
+    ux, uy = u.footprint(c.r_upper)
+    lx, ly = lo.footprint(c.r_lower)
+    ox, oy = min(ux, lx), min(uy, ly)
+    overlap = ox * oy / (ux * uy)
+    if overlap < th.min_overlap:
+        return (f"{upper} overlaps {lower} by {overlap:.2f} of its {ux:g}×{uy:g} mm footprint "
+                f"(on {lx:g}×{ly:g} mm), below {th.min_overlap:g}")
+    tip = math.degrees(math.atan2(min(ox, oy) / 2, u.height(c.r_upper) / 2))
+    if tip >= th.min_tip_deg:
+        return f"{upper} rests stably on {lower}"  # not a failing check
+    return (f"{upper} would tip on {lower}: tipping angle {tip:.1f}° ({u.height(c.r_upper):g} mm high on a "
+            f"{min(ox, oy):g} mm side), below {th.min_tip_deg:g}°")
+
+
+def reason(check: Check | Blocks, candidates: Candidates, th: Thresholds) -> str:
+    """The sentence for a failing check, from the shapes it was decided with
+    (one each when known; several when a prior decided it)."""
+    if isinstance(check, (ReachCheck, Blocks)):
+        b = check.blocker
+        shapes = candidates(b)
+        if shapes and len(shapes) == 1:
+            h = shapes[0].height(check.r_blocker)
+            text = f"{_named(b, shapes, check.r_blocker)}, {h:g} mm high, is taller than the {th.reach_clearance_mm:g} mm clearance"
+        else:
+            text = (f"{_named(b, shapes, check.r_blocker)} is taller than the {th.reach_clearance_mm:g} mm clearance "
+                    "whatever its shape")
+        if isinstance(check, ReachCheck):
+            text += f" and stands in front of {check.target} ({check.c_target}): it blocks the reach"
+        return text
+    u, lo = candidates(check.upper), candidates(check.lower)
+    if u and lo and len(u) == 1 and len(lo) == 1:
+        return _stack(check, u[0], lo[0], th)
+    if lo and len(lo) == 1 and not lo[0].offers_top(check.r_lower):
+        return f"{_named(check.lower, lo, check.r_lower)} offers no top, whatever {check.upper} is"
+    if u and len(u) == 1 and not u[0].has_contact_face(check.r_upper):
+        return f"{_named(check.upper, u, check.r_upper)} has no contact face, whatever {check.lower} is"
+    return (f"nothing {_pose(check.r_upper)} rests on anything {_pose(check.r_lower)}, whatever their shapes: "
+            f"{_named(check.upper, u, check.r_upper)} on {_named(check.lower, lo, check.r_lower)}")
+
+
+def objects_of(check: Check | Blocks) -> list[str]:
+    if isinstance(check, StackCheck):
+        return [check.upper, check.lower]
+    if isinstance(check, ReachCheck):
+        return [check.blocker, check.target]
+    return [check.blocker]
+
+
+def kind_of(check: Check | Blocks) -> str:
+    return "unstackable" if isinstance(check, StackCheck) else "reach_blocked"
+
+
+def why_entry(step: int | None, check: Check | Blocks, candidates: Candidates, th: Thresholds) -> dict:
+    """``{step, check, objects, reason}`` (no ``step`` for a lifted check)."""
+    out = {"check": kind_of(check), "objects": objects_of(check), "reason": reason(check, candidates, th)}
+    return {"step": step, **out} if step is not None else out
