@@ -57,7 +57,7 @@ def test_quick_run_shows_the_papers_pattern(tmp_path):
 def _spawn(out: Path, *extra: str) -> subprocess.Popen:
     args = [sys.executable, "-m", "seeplan.cli", "experiment", "--out", str(out), "--perception", "oracle",
             "--instances", "instance3,instance1", "--strategies", "filt,pre", "--targets", "1",
-            "--runs", "3", "--workers", "1", *extra]
+            "--runs", "3", *(extra or ("--workers", "1"))]
     return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
@@ -143,3 +143,43 @@ def test_plan_runs_covers_every_cell():
     s = Settings.quick()
     runs = plan_runs(s)
     assert len(runs) == len(set(runs)) == 3 * 5 * 2 * 2
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                if int((d / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                    kids.append(int(d.name))
+            except (OSError, ValueError, IndexError):
+                continue
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
+def test_kill_9_leaves_no_worker_behind(tmp_path):
+    out = tmp_path / "pool"
+    proc = _spawn(out, "--workers", "2")
+    runs = out / "runs.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (not runs.exists() or not runs.read_text().strip()):
+        time.sleep(0.2)
+    workers = _children(proc.pid)
+    assert workers, "the pool has workers"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.2)
+    assert not [w for w in workers if _alive(w)]
+    keys = [(x["instance"], x["strategy"], x["target"], x["seed"]) for x in _records(out)]
+    assert len(keys) == len(set(keys)) >= 1  # no row lost or duplicated so far

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from enum import Enum
+from pathlib import Path
 from typing import NoReturn
 
 import typer
@@ -30,6 +31,26 @@ class ChecksMode(str, Enum):
 def _fail(message: str) -> NoReturn:
     typer.echo(f"seeplan: {message}", err=True)
     raise typer.Exit(EXIT_BAD_INPUT)
+
+
+def _output_dir(path: Path, what: str) -> None:
+    """Exit 2 now, before the work, unless ``path`` can be an output folder."""
+    from seeplan.files import OutputError, check_output_dir
+
+    try:
+        check_output_dir(path, what)
+    except OutputError as e:
+        _fail(str(e))
+
+
+def _output_file(path: Path, what: str, suffixes: tuple[str, ...] = ()) -> None:
+    """Exit 2 now, before the work, unless ``path`` can be written as such a file."""
+    from seeplan.files import OutputError, check_output_file
+
+    try:
+        check_output_file(path, what, suffixes)
+    except OutputError as e:
+        _fail(str(e))
 
 
 def _load(instance: str) -> Instance:

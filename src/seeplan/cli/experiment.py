@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import PRIOR_HELP, PriorName, _fail, app
+from seeplan.cli.common import PRIOR_HELP, PriorName, _fail, _output_dir, app
 from seeplan.experiments.config import Settings
 from seeplan.strategies import STRATEGIES
 from seeplan.world.loader import packaged_instances
@@ -38,12 +38,12 @@ def experiment(
     perception: Annotated[str, typer.Option(
         help="scene | oracle. scene: rendered frames, bottom-up perception, real recognition; oracle: the "
              "true shapes with --query-latency")] = "scene",
-    query_latency: Annotated[float, typer.Option(min=0.0, help="oracle mode only: seconds per query")] = 0.0,
+    query_latency: Annotated[float, typer.Option(min=0.0, max=3600.0, help="oracle mode only: seconds per query, 0..3600")] = 0.0,
     prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     out: Annotated[Path | None, typer.Option(help="results folder (default: results/<date-time>/)")] = None,
     scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local "
                                                        "(default: a local process pool)")] = None,
-    workers: Annotated[int | None, typer.Option(min=1, help="local processes (default: the cores)")] = None,
+    workers: Annotated[int | None, typer.Option(min=1, max=256, help="local processes, 1..256 (default: the cores)")] = None,
     quick: Annotated[bool, typer.Option(
         help=f"{_Q.runs} runs, {_Q.timeout:g} s timeout, targets {_csv(_Q.targets)}")] = False,
 ) -> None:
@@ -65,9 +65,9 @@ def experiment(
     base = Settings.quick() if quick else Settings()
     try:
         settings = Settings(
-            instances=parse_list(instances, "instances") if instances else base.instances,
-            strategies=parse_list(strategies, "strategies") if strategies else base.strategies,
-            targets=parse_targets(targets) if targets else base.targets,
+            instances=parse_list(instances, "instances") if instances is not None else base.instances,
+            strategies=parse_list(strategies, "strategies") if strategies is not None else base.strategies,
+            targets=parse_targets(targets) if targets is not None else base.targets,
             runs=runs if runs is not None else base.runs,
             timeout=timeout if timeout is not None else base.timeout,
             perception=perception,
@@ -77,6 +77,7 @@ def experiment(
     except SettingsError as e:
         _fail(str(e))
     folder = out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
+    _output_dir(folder, "--out")  # before any work
     try:
         executor = DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)
     except (RuntimeError, OSError, TimeoutError) as e:

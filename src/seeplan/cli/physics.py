@@ -10,7 +10,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, app
+from seeplan.cli.common import EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
 
 physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
 app.add_typer(physics_app, name="physics")
@@ -42,15 +42,14 @@ def table(
 
     from rich.progress import Progress
 
+    from seeplan.files import write_text_atomic
+
     _physics()
     from seeplan.physics import report
     from seeplan.physics import table as tbl
 
     if out is not None:
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            _fail(f"{out}: cannot write here: {e.strerror or e}")
+        _output_dir(out, "--out")
     start = time.perf_counter()
     n = 24 if quick else 576
     with Progress(console=Console(stderr=True), transient=True) as bar:
@@ -64,7 +63,7 @@ def table(
     agree = sum(r.agrees for r in results)
     if out is not None:
         report.matrix_png(results, out / "physics.png")
-        (out / "summary.txt").write_text(report.summary(results) + "\n")
+        write_text_atomic(out / "summary.txt", report.summary(results) + "\n")
     if as_json:
         typer.echo(json.dumps({"pairs": [asdict(r) for r in results], "agreement": round(agree / len(results), 4),
                                "parameters": asdict(tbl.PARAMETERS), "cached": cached,
@@ -126,6 +125,8 @@ def simulate(
     from seeplan.cli.scenes import _plan_from_json
     from seeplan.planning.validate import validate_plan
 
+    if out is not None:
+        _output_dir(out, "--out")
     data, n = _plan_file(plan)
     if plan_index >= n:
         _fail(f"{plan}: plans.{plan_index}: the file has {n} plan(s)")

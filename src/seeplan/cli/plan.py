@@ -92,20 +92,20 @@ def plan(
     restart: Annotated[
         bool, typer.Option(help="repl only: a new clingo Control per replanning")
     ] = False,
-    plans: Annotated[int, typer.Option(min=1, help="number of feasible plans wanted")] = 1,
+    plans: Annotated[int, typer.Option(min=1, max=10**7, help="number of feasible plans wanted, 1..10^7")] = 1,
     max_steps: Annotated[
-        int | None, typer.Option(min=0, help="longest plan (default: the instance's max_steps)")
+        int | None, typer.Option(min=0, max=50, help="longest plan, 0..50 (default: the instance's max_steps)")
     ] = None,
-    timeout: Annotated[float | None, typer.Option(min=0.0, help="wall-clock limit, seconds")] = None,
-    seed: Annotated[int, typer.Option(min=0, help="solver seed")] = 0,
+    timeout: Annotated[float | None, typer.Option(min=0.0, max=1e6, help="wall-clock limit, seconds, 0..10^6")] = None,
+    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="solver seed, 0..2^31-1")] = 0,
     prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     query_latency: Annotated[
-        float, typer.Option(min=0.0, help="seconds each ground-truth query sleeps")
+        float, typer.Option(min=0.0, max=3600.0, help="seconds each ground-truth query sleeps, 0..3600")
     ] = 0.0,
     task: Annotated[
         Path | None, typer.Option(help="task file, when INSTANCE is a scene folder")
     ] = None,
-    rejected: Annotated[int, typer.Option(min=0, help=REJECTED_HELP)] = 20,
+    rejected: Annotated[int, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = 20,
     explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:

@@ -9,10 +9,20 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from seeplan.cli.common import _fail, _load, _model_db, app
+from seeplan.cli.common import _fail, _load, _model_db, _output_dir, _output_file, app
 from seeplan.world.loader import InstanceError
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan
+
+
+def _plan_instance(path: Path) -> str | None:
+    """The instance a plan file names, if it names one."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, UnicodeDecodeError):
+        return None
+    name = data.get("instance") if isinstance(data, dict) else None
+    return name if isinstance(name, str) else None
 
 
 def _plan_from_json(path: Path, index: int) -> Plan:
@@ -23,7 +33,7 @@ def _plan_from_json(path: Path, index: int) -> Plan:
         moves = tuple(Move(s["object"], s["to"], Orientation(s["orientation"])) for s in steps)
     except OSError as e:
         _fail(f"{path}: cannot read: {e.strerror}")
-    except (ValueError, KeyError, IndexError, TypeError) as e:
+    except (ValueError, KeyError, IndexError, TypeError, AttributeError) as e:
         _fail(f"{path}: plans.{index}: not a plan of `seeplan plan --json` output ({e})")
     return Plan(moves)
 
@@ -32,7 +42,7 @@ def _plan_from_json(path: Path, index: int) -> Plan:
 def render(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
     out: Annotated[Path, typer.Option("-o", "--out", help="scene folder to write")],
-    seed: Annotated[int, typer.Option(min=0, help="placement and noise seed")] = 0,
+    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="placement and noise seed, 0..2^31-1")] = 0,
     ideal: Annotated[bool, typer.Option(help="switch every sensor effect off")] = False,
     after: Annotated[
         Path | None, typer.Option(help="render the state after a plan (a `seeplan plan --json` file)")
@@ -47,19 +57,19 @@ def render(
     problem = inst.problem
     state, label = None, "initial state"
     if after is not None:
+        named = _plan_instance(after)
+        if named is not None and named != problem.name:
+            _fail(f"{after}: instance: the plan is for {named}, not {problem.name}")
         plan_ = _plan_from_json(after, plan_index)
         verdict = validate_plan(problem, plan_)
         if not verdict:
             _fail(f"{after}: plans.{plan_index} does not run on {problem.name}: {verdict}")
         state, label = final_state(problem, plan_), f"after plan {plan_index} of {after.name}"
+    _output_dir(out, "--out")
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".seeplan-write-test"
-        probe.write_bytes(b"")
-        probe.unlink()
+        elapsed = render_to_folder(inst, out, state=state, seed=seed, ideal=ideal, label=label)
     except OSError as e:
-        _fail(f"{out}: cannot write the scene folder: {e.strerror}")
-    elapsed = render_to_folder(inst, out, state=state, seed=seed, ideal=ideal, label=label)
+        _fail(f"--out {out}: cannot write the scene folder ({e.strerror or e}); nothing was left half-written")
     typer.echo(str(out))
     typer.echo(f"rendered {problem.name} ({label}, seed {seed}) in {elapsed:.2f} s", err=True)
 
@@ -72,7 +82,7 @@ def perceive(
                                                    "(default: SCENE/task.yaml when there is one)")] = None,
     topic: Annotated[str | None, typer.Option(help="bag: the PointCloud2 or depth Image topic "
                                                    "(default: its only PointCloud2 topic)")] = None,
-    index: Annotated[int | None, typer.Option(min=0, help="bag: which message of the topic (default 0)")] = None,
+    index: Annotated[int | None, typer.Option(min=0, max=10**9, help="bag: which message of the topic (default 0)")] = None,
     camera: Annotated[Path | None, typer.Option(help="bag or cloud: camera.json with table_from_camera "
                                                      "and grid, to place objects on the grid")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
@@ -90,6 +100,10 @@ def perceive(
 
     if task is None and scene.is_dir() and (scene / "task.yaml").is_file():
         task = scene / "task.yaml"  # as recognize, plan and solve do
+    if image is not None:
+        _output_file(image, "--image", (".png", ".jpg", ".jpeg"))
+    if rerun is not None:
+        _output_file(rerun, "--rerun", (".rrd",))
     try:
         spec = load_task(task) if task is not None else None
         cloud = read_input(scene, topic, index)

@@ -19,6 +19,8 @@ from seeplan.cli.common import (
     _explanation,
     _fail,
     _model_db,
+    _output_dir,
+    _output_file,
     _summary,
     _why_lines,
     app,
@@ -34,9 +36,11 @@ def _write_pictures(solved, out: Path) -> list[Path]:
     from seeplan.feasibility.recognition import RecognitionSource
     from seeplan.perception.overlay import draw
 
+    from seeplan.files import write_text_atomic
+
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "plan.json", out / "perception.png"]
-    (out / "plan.json").write_text(json.dumps(solved.to_json(), indent=2))
+    write_text_atomic(out / "plan.json", json.dumps(solved.to_json(), indent=2))
     draw(solved.planning.perception, out / "perception.png")
     plans = [jp.plan for jp in solved.result.plans if jp.feasible] or [jp.plan for jp in solved.result.plans]
     if plans:
@@ -92,6 +96,11 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
            rerun: Path | None = None, simulate: bool = False, explain: bool = False) -> int:
     from seeplan.endtoend.solve import StageError
     from seeplan.endtoend.solve import solve as run_solve
+
+    if out is not None:
+        _output_dir(out, "--out")  # before the work, so no result is lost to a bad path
+    if rerun is not None:
+        _output_file(rerun, "--rerun", (".rrd",))
 
     def on_query(q) -> None:
         r = q.recognition
@@ -157,18 +166,18 @@ def solve(
                                                "bag (.bag, or a ROS 2 folder) with --camera")],
     task: Annotated[Path | None, typer.Option(help="task file (default: SCENE/task.yaml)")] = None,
     topic: Annotated[str | None, typer.Option(help="bag: the PointCloud2 or depth Image topic")] = None,
-    index: Annotated[int | None, typer.Option(min=0, help="bag: which message of the topic (default 0)")] = None,
+    index: Annotated[int | None, typer.Option(min=0, max=10**9, help="bag: which message of the topic (default 0)")] = None,
     camera: Annotated[Path | None, typer.Option(help="bag: camera.json with table_from_camera and grid")] = None,
     strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
-    plans: Annotated[int, typer.Option(min=1, help="number of feasible plans wanted")] = 1,
-    timeout: Annotated[float | None, typer.Option(min=0.0, help="wall-clock limit for planning, s")] = None,
-    seed: Annotated[int, typer.Option(min=0, help="solver seed")] = 0,
+    plans: Annotated[int, typer.Option(min=1, max=10**7, help="number of feasible plans wanted, 1..10^7")] = 1,
+    timeout: Annotated[float | None, typer.Option(min=0.0, max=1e6, help="wall-clock limit for planning, s, 0..10^6")] = None,
+    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="solver seed, 0..2^31-1")] = 0,
     prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     out: Annotated[Path | None, typer.Option(help="write plan.json and the pictures here")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log the pass for the Rerun viewer to this .rrd file")] = None,
     simulate: Annotated[bool, typer.Option(help="replay the plan found in MuJoCo (seeplan simulate)")] = False,
-    rejected: Annotated[int, typer.Option(min=0, help=REJECTED_HELP)] = 20,
+    rejected: Annotated[int, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = 20,
     explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
@@ -182,7 +191,7 @@ def solve(
 def demo(
     out: Annotated[Path | None, typer.Option(help="folder for the scene and the pictures")] = None,
     strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
-    seed: Annotated[int, typer.Option(min=0, help="scene and solver seed")] = 0,
+    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="scene and solver seed, 0..2^31-1")] = 0,
 ) -> None:
     """Render instance 1 as the Kinect sees it and solve it end to end."""
     import tempfile

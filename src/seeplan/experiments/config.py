@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 from seeplan.strategies import STRATEGIES
@@ -38,14 +39,16 @@ class Settings:
             raise SettingsError("--instances, --strategies and --targets must not be empty")
         if any(t < 1 for t in self.targets):
             raise SettingsError("--targets: each target is a number of plans >= 1")
-        if self.runs < 1:
-            raise SettingsError("--runs must be >= 1")
-        if self.timeout <= 0:
-            raise SettingsError("--timeout must be > 0")
+        if any(t > 10**7 for t in self.targets):
+            raise SettingsError("--targets: each target is at most 10^7 plans")
+        if not 1 <= self.runs <= 1000:
+            raise SettingsError("--runs must be in 1..1000")
+        if not (math.isfinite(self.timeout) and 0 < self.timeout <= 1e6):
+            raise SettingsError("--timeout must be a finite number of seconds in (0, 10^6]")
         if self.perception not in PERCEPTION_MODES:
             raise SettingsError(f"--perception: {self.perception!r} is not scene or oracle")
-        if self.query_latency < 0:
-            raise SettingsError("--query-latency must be >= 0")
+        if not (math.isfinite(self.query_latency) and 0 <= self.query_latency <= 3600):
+            raise SettingsError("--query-latency must be a finite number of seconds in [0, 3600]")
         if self.query_latency and self.perception == "scene":
             raise SettingsError("--query-latency applies to --perception oracle; a scene's objects are "
                                 "recognised, at recognition's own cost")

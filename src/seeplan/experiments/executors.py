@@ -12,6 +12,25 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 
+PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent() -> None:
+    """Worker initializer: on Linux, the kernel kills this worker when its
+    parent dies (even by kill -9), so no worker outlives the experiment."""
+    import ctypes
+    import signal
+    import sys
+
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        except OSError:  # pragma: no cover
+            pass
+    if os.getppid() == 1:  # the parent died before the call took effect
+        os._exit(1)
+
+
 class LocalPool:
     """A process pool of ``workers`` processes (spawned: clingo and Open3D
     are not fork-safe)."""
@@ -25,7 +44,8 @@ class LocalPool:
             for job in jobs:
                 yield fn(*job)
             return
-        with ProcessPoolExecutor(self.workers, mp_context=mp.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(self.workers, mp_context=mp.get_context("spawn"),
+                                 initializer=die_with_parent) as pool:
             futures = [pool.submit(fn, *job) for job in jobs]
             try:
                 for f in as_completed(futures):

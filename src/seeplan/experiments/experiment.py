@@ -11,6 +11,7 @@ from pathlib import Path
 from seeplan.experiments.config import RunSpec, Settings, SettingsError, plan_runs
 from seeplan.experiments.report import write_all
 from seeplan.experiments.runner import execute
+from seeplan.files import write_text_atomic
 from seeplan.experiments.store import RunStore
 
 SETTINGS_FILE = "settings.json"
@@ -18,7 +19,12 @@ SETTINGS_FILE = "settings.json"
 
 def prepare(s: Settings, out: Path) -> None:
     """Create ``out``; refuse to mix results of different settings."""
-    out.mkdir(parents=True, exist_ok=True)
+    from seeplan.files import OutputError, check_output_dir
+
+    try:
+        check_output_dir(out)
+    except OutputError as e:
+        raise SettingsError(str(e)) from None
     path = out / SETTINGS_FILE
     mine = {k: v for k, v in s.to_json().items()}
     if path.exists():
@@ -30,7 +36,7 @@ def prepare(s: Settings, out: Path) -> None:
                                           ("timeout", "perception", "query_latency", "prior"))
         if not same:
             raise SettingsError(f"{out}: holds results made with other settings ({path}); use another --out")
-    path.write_text(json.dumps(mine, indent=2))
+    write_text_atomic(path, json.dumps(mine, indent=2))
 
 
 def render_scenes(s: Settings, out: Path) -> dict[str, str]:

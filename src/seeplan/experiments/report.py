@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import platform
 import statistics
 from collections import defaultdict
@@ -16,6 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from seeplan.experiments.config import Settings  # noqa: E402
+from seeplan.files import write_text_atomic  # noqa: E402
 
 METRICS = (("perception_queries", "# perception queries"), ("feasible_plans", "# feasible plans"),
            ("infeasible_plans", "# infeasible plans"))
@@ -108,23 +110,24 @@ def against_bound(s: Settings, cs: dict, bounds: dict[str, int]) -> list[str]:
 
 
 def write_csv(s: Settings, cs: dict, path: Path, bounds: dict[str, int] | None = None) -> None:
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["instance", "metric", "target", "strategy", "mean", "runs", "timed_out", "errors",
-                    "mean_total_s", "mean_planning_s", "mean_perception_s"])
-        for inst in s.instances:
-            for metric, _ in METRICS:
-                for t in s.targets:
-                    for st in s.strategies:
-                        c = cs.get((inst, st, t))
-                        if c is None:
-                            continue
-                        m = c.mean(metric)
-                        tt = {p: (statistics.fmean(c.times(p)) if c.ok else "") for p in ("total", "planning", "perception")}
-                        w.writerow([inst, metric, t, st, "" if m is None else round(m, 3), len(c.runs),
-                                    c.timed_out, c.errors, _r(tt["total"]), _r(tt["planning"]), _r(tt["perception"])])
-            if bounds and inst in bounds:
-                w.writerow([inst, "least_possible_queries", 1, "", bounds[inst], "", "", "", "", "", ""])
+    f = io.StringIO(newline="")  # written whole, then renamed into place
+    w = csv.writer(f)
+    w.writerow(["instance", "metric", "target", "strategy", "mean", "runs", "timed_out", "errors",
+                "mean_total_s", "mean_planning_s", "mean_perception_s"])
+    for inst in s.instances:
+        for metric, _ in METRICS:
+            for t in s.targets:
+                for st in s.strategies:
+                    c = cs.get((inst, st, t))
+                    if c is None:
+                        continue
+                    m = c.mean(metric)
+                    tt = {p: (statistics.fmean(c.times(p)) if c.ok else "") for p in ("total", "planning", "perception")}
+                    w.writerow([inst, metric, t, st, "" if m is None else round(m, 3), len(c.runs),
+                                c.timed_out, c.errors, _r(tt["total"]), _r(tt["planning"]), _r(tt["perception"])])
+        if bounds and inst in bounds:
+            w.writerow([inst, "least_possible_queries", 1, "", bounds[inst], "", "", "", "", "", ""])
+    write_text_atomic(path, f.getvalue())
 
 
 def _r(x):
@@ -258,8 +261,8 @@ def summary(s: Settings, cs: dict, out: Path, executor: str, wall_s: float, n_re
 def write_all(s: Settings, records: list[dict], out: Path, executor: str, wall_s: float,
               bounds: dict[str, int] | None = None) -> None:
     cs = cells(records)
-    (out / "table1.md").write_text(table_markdown(s, cs, bounds))
+    write_text_atomic(out / "table1.md", table_markdown(s, cs, bounds))
     write_csv(s, cs, out / "table1.csv", bounds)
     figure(s, cs, min(s.targets), out / "fig_first.png")
     figure(s, cs, max(s.targets), out / "fig_100.png")
-    (out / "summary.md").write_text(summary(s, cs, out, executor, wall_s, len(records), bounds))
+    write_text_atomic(out / "summary.md", summary(s, cs, out, executor, wall_s, len(records), bounds))

@@ -54,7 +54,9 @@ def load_task(path: Path) -> TaskSpec:
         text = shipped if shipped is not None else path.read_text(encoding="utf-8")
         data = yaml.safe_load(text)
     except OSError as e:
-        raise InstanceError(str(path), "", f"cannot read: {e.strerror}") from None
+        raise InstanceError(str(path), "", f"cannot read: {e.strerror or e}") from None
+    except UnicodeDecodeError:
+        raise InstanceError(str(path), "", "not a text file (expected a YAML task file)") from None
     except yaml.YAMLError:
         raise InstanceError(str(path), "", "not valid YAML") from None
     if not isinstance(data, dict):

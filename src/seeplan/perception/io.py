@@ -9,8 +9,10 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from seeplan.scenes.camera import Camera
 from seeplan.world.grid import Grid
@@ -56,19 +58,60 @@ def _read_png(path: Path) -> np.ndarray:
         raise PerceptionError(f"{path}: not a readable PNG ({e})") from None
 
 
+class _GridSpec(BaseModel):
+    model_config = ConfigDict(extra="ignore")
+    rows: Annotated[int, Field(ge=1, le=50)]
+    cols: Annotated[int, Field(ge=1, le=50)]
+    pitch: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)]
+
+
+class CameraSpec(BaseModel):
+    """``camera.json``: positive focal lengths and depth scale, a principal
+    point inside the image, ``table_from_camera`` a rigid transform."""
+
+    model_config = ConfigDict(extra="ignore")
+    width: Annotated[int, Field(ge=1, le=10_000)]
+    height: Annotated[int, Field(ge=1, le=10_000)]
+    fx: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    fy: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    cx: Annotated[float, Field(allow_inf_nan=False)]
+    cy: Annotated[float, Field(allow_inf_nan=False)]
+    depth_scale: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    table_from_camera: list[list[Annotated[float, Field(allow_inf_nan=False)]]]
+    grid: _GridSpec
+
+    @model_validator(mode="after")
+    def _geometry(self) -> CameraSpec:
+        if not (0 <= self.cx < self.width and 0 <= self.cy < self.height):
+            raise ValueError("the principal point (cx, cy) must lie inside the image")
+        T = np.array(self.table_from_camera, dtype=float)
+        if T.shape != (4, 4):
+            raise ValueError("table_from_camera: must be a 4x4 matrix")
+        if not np.allclose(T[3], [0, 0, 0, 1]):
+            raise ValueError("table_from_camera: the last row must be 0 0 0 1")
+        R = T[:3, :3]
+        if not np.allclose(R.T @ R, np.eye(3), atol=1e-4) or np.linalg.det(R) < 0:
+            raise ValueError("table_from_camera: the rotation must be orthonormal (a rigid transform)")
+        return self
+
+
 def read_camera(cam_path: Path) -> tuple[Camera, Grid, float]:
     """A ``camera.json``: the camera, the grid and the depth scale."""
     if not cam_path.is_file():
         raise PerceptionError(f"{cam_path}: missing")
     try:
         meta = json.loads(cam_path.read_text(encoding="utf-8"))
-        camera = Camera.from_json(meta)
-        g = meta["grid"]
-        grid = Grid(int(g["rows"]), int(g["cols"]), float(g["pitch"]))
-        scale = float(meta["depth_scale"])
-    except (ValueError, KeyError, TypeError) as e:
-        raise PerceptionError(f"{cam_path}: not a valid camera file ({e})") from None
-    return camera, grid, scale
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        raise PerceptionError(f"{cam_path}: not a JSON camera file ({type(e).__name__})") from None
+    try:
+        spec = CameraSpec.model_validate(meta)
+    except ValidationError as e:
+        err = e.errors()[0]
+        field = ".".join(str(x) for x in err["loc"]) or "(top level)"
+        raise PerceptionError(f"{cam_path}: {field}: {err['msg'].removeprefix('Value error, ')}") from None
+    camera = Camera.from_json(spec.model_dump())
+    g = spec.grid
+    return camera, Grid(g.rows, g.cols, g.pitch), spec.depth_scale
 
 
 def calibrated(cloud: Cloud, cam_path: Path) -> Cloud:
@@ -112,6 +155,7 @@ def read_cloud_file(path: Path) -> Cloud:
     """A PCD or PLY point cloud, organized or not; uncalibrated."""
     import open3d as o3d
 
+    o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)  # keep stdout for results
     if not path.is_file():
         raise PerceptionError(f"{path}: missing")
     if path.suffix.lower() not in (".pcd", ".ply"):

@@ -150,6 +150,19 @@ def save(db: ModelDatabase, path: Path) -> None:
     os.replace(tmp, path)  # atomic: a reader never sees half a file
 
 
+def _consistent(z: dict, n: int) -> bool:
+    """Whether the cached arrays describe ``n`` views that fit together."""
+    try:
+        per_view = [z[k] for k in ("orientation", "axis", "extents", "color", "npoints")]
+        if any(len(a) != n for a in per_view) or (z["npoints"] < 0).any():
+            return False
+        total = int(z["npoints"].sum())
+        return (len(z["points"]) == total and len(z["fpfh"]) == total and z["points"].ndim == 2
+                and z["points"].shape[1] == 3 and z["fpfh"].ndim == 2)
+    except (KeyError, TypeError, ValueError, AttributeError):
+        return False
+
+
 def load(path: Path) -> ModelDatabase | None:
     """The cached database, or None if missing, stale or corrupt."""
     try:
@@ -157,6 +170,9 @@ def load(path: Path) -> ModelDatabase | None:
             if str(npz["key"]) != cache_key():
                 return None
             z = {k: npz[k] for k in npz.files}  # decompress each array once
+        n = len(z["shape"])
+        if not _consistent(z, n):
+            return None  # the right key, but arrays that do not fit together: rebuild
         offsets = np.concatenate([[0], np.cumsum(z["npoints"])])
         views = [
             View(

@@ -3,10 +3,12 @@ plan) into a scene folder, with the matching task file ``task.yaml``."""
 
 from __future__ import annotations
 
+import shutil
 import time
 from dataclasses import replace
 from pathlib import Path
 
+from seeplan.files import commit_dir, staged_dir
 from seeplan.scenes.camera import Camera
 from seeplan.scenes.folder import write_scene
 from seeplan.scenes.placement import place
@@ -57,7 +59,12 @@ def render_to_folder(
             for o in problem.objects
         }
     meta = {"seed": seed, "ideal": ideal, "state": label}
-    write_scene(out, frame, camera, problem.grid, as_dict, placements, meta)
-    shown = problem if state is None else replace(problem, init=state)
-    (out / "task.yaml").write_text(task_yaml(shown))
+    staged = staged_dir(out)  # written whole, then moved in: nothing half-written on failure
+    try:
+        write_scene(staged, frame, camera, problem.grid, as_dict, placements, meta)
+        shown = problem if state is None else replace(problem, init=state)
+        (staged / "task.yaml").write_text(task_yaml(shown))
+        commit_dir(staged, out)
+    finally:
+        shutil.rmtree(staged, ignore_errors=True)
     return elapsed

@@ -34,11 +34,20 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
 class GridSpec(_Strict):
     rows: Annotated[int, Field(ge=1, le=50)] = 5
     cols: Annotated[int, Field(ge=1, le=50)] = 3
-    pitch: Annotated[float, Field(gt=0)] = 0.12
-    shoulder: tuple[float, float] = (-1.0, -1.0)
+    pitch: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 0.12
+    shoulder: tuple[Finite, Finite] = (-1.0, -1.0)
+
+
+class ThresholdSpec(_Strict):
+    min_overlap: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 0.5
+    min_tip_deg: Annotated[float, Field(ge=0, le=90, allow_inf_nan=False)] = 8.0
+    reach_clearance_mm: Annotated[float, Field(ge=0, le=10_000, allow_inf_nan=False)] = 60.0
 
 
 class ObjectSpec(_Strict):
@@ -71,8 +80,8 @@ class InstanceSpec(_Strict):
     grid: GridSpec = GridSpec()
     objects: dict[str, ObjectSpec]
     goal: list[GoalSpec]
-    max_steps: Annotated[int, Field(ge=0)]
-    thresholds: Thresholds | None = None
+    max_steps: Annotated[int, Field(ge=0, le=50)]
+    thresholds: ThresholdSpec | None = None
 
 
 def _field(loc: tuple[Any, ...]) -> str:
@@ -126,7 +135,7 @@ def instance_from_spec(spec: InstanceSpec, source: str = "<instance>") -> Instan
         init=init,
         goal=goal,
         max_steps=spec.max_steps,
-        thresholds=spec.thresholds or Thresholds(),
+        thresholds=Thresholds(**spec.thresholds.model_dump()) if spec.thresholds else Thresholds(),
     )
     shapes = {o: CATALOGUE[s.shape] for o, s in spec.objects.items() if s.shape in CATALOGUE}
     return Instance(problem, shapes)

@@ -1,0 +1,64 @@
+"""Writing results so that nothing is half-written: a file goes to a
+temporary name in the same folder and is renamed at the end; an output
+folder is checked before the work that fills it."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+
+class OutputError(ValueError):
+    """An output path that cannot be written (one line)."""
+
+
+def check_output_dir(path: Path, what: str = "--out") -> None:
+    """Fail now, before any work, unless ``path`` is (or can be) a writable folder."""
+    if path.exists() and not path.is_dir():
+        raise OutputError(f"{what} {path}: is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.NamedTemporaryFile(dir=path, prefix=".seeplan-probe-", delete=True)
+        probe.close()
+    except OSError as e:
+        raise OutputError(f"{what} {path}: cannot write here ({e.strerror or e})") from None
+
+
+def check_output_file(path: Path, what: str, suffixes: tuple[str, ...] = ()) -> None:
+    """Fail now unless ``path`` can be written as a file (of one of ``suffixes``)."""
+    if path.is_dir():
+        raise OutputError(f"{what} {path}: is a folder, not a file")
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise OutputError(f"{what} {path}: expected a file ending in {' or '.join(suffixes)}")
+    check_output_dir(path.parent if str(path.parent) else Path("."), what)
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` in one rename."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def staged_dir(out: Path) -> Path:
+    """A fresh temporary folder beside ``out`` to write into first."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    return Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp-"))
+
+
+def commit_dir(staged: Path, out: Path) -> None:
+    """Move the staged folder's files into ``out``, each by one rename; a new
+    ``out`` is the staged folder renamed."""
+    if not out.exists():
+        os.replace(staged, out)
+        return
+    for f in staged.iterdir():
+        os.replace(f, out / f.name)
+    shutil.rmtree(staged, ignore_errors=True)
