@@ -162,5 +162,6 @@ def test_rerun_recordings_are_written_and_reopen(scenes, tmp_path):
     assert r.exit_code == 0, r.output
     got = entities(tmp_path / "s.rrd")
     assert {"/queries", "/world/objects/sco1/shape", "/plan/move", "/plan/log"} <= got
-    r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--rerun", str(tmp_path / "no" / "such" / "s.rrd")])
-    assert r.exit_code == 2 and "cannot write" in r.stderr
+    (tmp_path / "afile").write_text("x")
+    r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--rerun", str(tmp_path / "afile" / "s.rrd")])
+    assert r.exit_code == 2 and "is a file" in r.stderr  # refused before the work
