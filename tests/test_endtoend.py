@@ -165,3 +165,46 @@ def test_rerun_recordings_are_written_and_reopen(scenes, tmp_path):
     (tmp_path / "afile").write_text("x")
     r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--rerun", str(tmp_path / "afile" / "s.rrd")])
     assert r.exit_code == 2 and "is a file" in r.stderr  # refused before the work
+
+
+def _truth_recognizer(scene):
+    truth = {t["cell"]: t["shape"] for t in json.loads((scene / "truth.json").read_text())["objects"].values()}
+
+    def answer(cluster, candidates):
+        assert cluster.points.shape[1] == 3 and len(cluster.extents) == 3 and cluster.mask is not None
+        return truth[cluster.cell], 1.0
+    return answer
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_plugin_answering_from_the_truth_is_the_ground_truth_oracle(scenes, db, name):
+    from seeplan.feasibility import GroundTruth, Oracle
+    from seeplan.perception.scene import scene_problem
+    from seeplan.strategies import run_strategy
+
+    solved = solve(scenes[name], None, "int", Options(n_plans=5), lambda: db,
+                   recognizer=_truth_recognizer(scenes[name]))
+    sp = scene_problem(scenes[name])
+    ref = run_strategy("int", sp.problem, Oracle(GroundTruth(sp.truth)), Options(n_plans=5))
+    assert [jp.plan for jp in solved.result.plans] == [jp.plan for jp in ref.plans]
+    assert solved.result.perception_queries == ref.perception_queries == len(solved.queries)
+
+
+def test_plugin_errors_name_the_callable_and_the_object(scenes, db, tmp_path, monkeypatch):
+    def broken(cluster, candidates):
+        raise ValueError("no GPU")
+
+    def wrong(cluster, candidates):
+        return "teapot", 0.9
+
+    for rec, needle in ((broken, "no GPU"), (wrong, "teapot")):
+        with pytest.raises(StageError) as e:
+            solve(scenes["instance1"], None, "int", Options(), lambda: db, recognizer=rec)
+        assert str(e.value).startswith("recognition: recognizer") and "sco1" in str(e.value) and needle in str(e.value)
+    (tmp_path / "myrec.py").write_text("def answer(cluster, candidates):\n    return 'bolt_m20_100', 2.0\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--recognizer", "myrec:answer"])
+    assert r.exit_code == 2 and "confidence" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    for spec in ("nosuchmodule:f", "myrec", "myrec:nosuch"):
+        r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--recognizer", spec])
+        assert r.exit_code == 2 and "--recognizer" in r.stderr, spec

@@ -179,10 +179,20 @@ def solve(
     simulate: Annotated[bool, typer.Option(help="replay the plan found in MuJoCo (seeplan simulate)")] = False,
     rejected: Annotated[int, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = 20,
     explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
+    recognizer: Annotated[str | None, typer.Option(
+        help="package.module:callable answering (cluster, candidates) -> (shape, confidence), used "
+             "instead of the built-in recognition")] = None,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected)
     frame = {"topic": topic, "index": index, "camera": camera}
+    if recognizer is not None:
+        from seeplan.feasibility.plugin import PluginError, load_recognizer
+
+        try:
+            frame["recognizer"] = load_recognizer(recognizer)
+        except PluginError as e:
+            _fail(str(e))
     raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value, frame, rerun,
                             simulate, explain))
 

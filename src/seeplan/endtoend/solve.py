@@ -10,6 +10,7 @@ from pathlib import Path
 
 from seeplan.feasibility.judge import TruthJudge
 from seeplan.feasibility.oracle import Oracle
+from seeplan.feasibility.plugin import PluginError
 from seeplan.feasibility.priors import Prior, simple_prior
 from seeplan.feasibility.recognition import RecognitionSource
 from seeplan.perception.io import PerceptionError
@@ -130,6 +131,7 @@ def solve(
     topic: str | None = None,
     index: int | None = None,
     camera: Path | None = None,
+    recognizer: Callable | None = None,
 ) -> Solved:
     """Perceive ``scene`` (a scene folder, or a bag's frame with ``camera``),
     then plan with ``strategy`` and the recognition oracle."""
@@ -154,7 +156,12 @@ def solve(
         if on_query is not None:
             on_query(q)
 
-    source = RecognitionSource(sp.perception, db, on_result=log)
+    if recognizer is not None:
+        from seeplan.feasibility.plugin import PluginSource
+
+        source = PluginSource(sp.perception, recognizer, on_result=log)
+    else:
+        source = RecognitionSource(sp.perception, db, on_result=log)
     oracle = Oracle(source)
     problem = sp.problem
     truth = sp.truth
@@ -168,6 +175,8 @@ def solve(
         try:
             result = run_strategy(strategy, problem, oracle, options,
                                   TruthJudge(problem, truth) if truth is not None else None)
+        except PluginError as e:
+            raise StageError("recognition", str(e)) from None
         except RuntimeError as e:
             raise StageError("planning", str(e)) from None
         calls, elapsed = calls + result.solver_calls, elapsed + result.time_total

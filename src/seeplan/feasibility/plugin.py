@@ -1,0 +1,102 @@
+"""A pluggable recognizer: any callable that names the shape of one
+perceived cluster.  Wrapped in :class:`~seeplan.feasibility.oracle.Oracle`
+like the built-in recognition, its queries are counted and cached the same.
+
+    def my_net(cluster: Cluster, candidates: Sequence[str]) -> tuple[str, float]:
+        ...  # cluster.points (N×3, table frame, m), .colors, .extents, ...
+        return "nut_m20", 0.93
+
+``seeplan solve --recognizer package.module:callable`` loads one.  An
+exception, or an answer outside the candidates or a confidence outside
+[0, 1], is a :class:`PluginError` naming the callable and the object.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from seeplan.perception.perceive import Perception
+from seeplan.world.shapes import CATALOGUE, Orientation, Shape
+
+
+@dataclass(frozen=True)
+class Cluster:
+    """What bottom-up perception saw of one object."""
+
+    name: str
+    points: np.ndarray  # N×3, table frame (support frame when uncalibrated), metres
+    colors: np.ndarray  # N×3, 0–1
+    extents: tuple[float, float, float]  # height and the two footprint spans, metres
+    orientation: Orientation  # bottom-up's
+    cell: str | None
+    mask: np.ndarray | None  # pixel indices when the frame is organized, else None
+
+
+class Recognizer(Protocol):
+    def __call__(self, cluster: Cluster, candidates: Sequence[str]) -> tuple[str, float]: ...
+
+
+class PluginError(RuntimeError):
+    """A recognizer that failed or answered out of bounds (one line)."""
+
+
+def load_recognizer(spec: str) -> Recognizer:
+    """``package.module:callable`` (the callable may be an attribute path)."""
+    module, sep, attr = spec.partition(":")
+    if not sep or not module or not attr:
+        raise PluginError(f"--recognizer {spec!r}: expected package.module:callable")
+    try:
+        obj = importlib.import_module(module)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+    except (ImportError, AttributeError) as e:
+        raise PluginError(f"--recognizer {spec}: cannot load it ({type(e).__name__}: {e})") from None
+    if not callable(obj):
+        raise PluginError(f"--recognizer {spec}: not callable")
+    return obj
+
+
+def cluster_of(p: Perception, obj: str) -> Cluster:
+    b = p.object(obj)
+    return Cluster(obj, p.support.points[b.indices].copy(), p.cloud.rgb[b.indices].copy(),
+                   (b.height, b.extents[0], b.extents[1]), b.orientation, b.cell,
+                   b.indices.copy() if p.cloud.organized else None)
+
+
+class PluginSource:
+    """The shape source of a recognizer callable over one perceived scene."""
+
+    def __init__(self, perception: Perception, recognizer: Recognizer, name: str | None = None,
+                 on_result=None) -> None:
+        self.perception, self.recognizer, self.on_result = perception, recognizer, on_result
+        self.name = name or getattr(recognizer, "__qualname__", None) or repr(recognizer)
+        self.candidates = sorted(CATALOGUE)
+        self.results: dict = {}  # object -> Recognition (no refined orientation)
+
+    def recognise(self, obj: str) -> Shape:
+        import time
+
+        from seeplan.perception.recognize import Recognition
+
+        start = time.perf_counter()
+        try:
+            answer = self.recognizer(cluster_of(self.perception, obj), list(self.candidates))
+            shape, confidence = answer
+            confidence = float(confidence)
+        except Exception as e:  # a plug-in's failure is reported, never a traceback
+            raise PluginError(f"recognizer {self.name} on {obj}: {type(e).__name__}: {e}") from None
+        if shape not in self.candidates:
+            raise PluginError(f"recognizer {self.name} on {obj}: {shape!r} is not one of the candidates")
+        if not 0.0 <= confidence <= 1.0:
+            raise PluginError(f"recognizer {self.name} on {obj}: confidence {confidence} is not in [0, 1]")
+        rec = Recognition(shape, confidence, None, None, None, time_s=time.perf_counter() - start,
+                          note=f"by {self.name}")
+        self.results[obj] = rec
+        if self.on_result is not None:
+            self.on_result(obj, rec)
+        return CATALOGUE[shape]
