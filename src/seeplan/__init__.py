@@ -1,7 +1,31 @@
 """seeplan: look only where the plan needs it.
 
 Integration of 3D object recognition and task planning for tabletop
-manipulation (after Duff, Erdem & Patoglu 2013).
+manipulation (after Duff, Erdem & Patoglu 2013).  The Python API
+(:mod:`seeplan.api`) is importable from here::
+
+    import seeplan
+    res = seeplan.plan("instance1", strategy="int")
+    print(res.status, res.plans[0], res.stats.perception_queries)
 """
 
+from typing import TYPE_CHECKING
+
 __version__ = "0.1.0"
+
+_API = ("load_instance", "plan", "read_frame", "perceive", "solve", "PlanResult", "explain_result")
+
+if TYPE_CHECKING:  # pragma: no cover
+    from seeplan.api import PlanResult, explain_result, load_instance, perceive, plan, read_frame, solve  # noqa: F401
+
+
+def __getattr__(name: str):
+    """The API loads on first use, so ``import seeplan`` stays light (no clingo, no Open3D)."""
+    if name in _API:
+        from seeplan import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'seeplan' has no attribute {name!r}")
+
+
+__all__ = ["__version__", *_API]

@@ -90,18 +90,10 @@ def _summary(problem: Problem, r: StrategyResult) -> str:
 
 
 def _explanation(problem: Problem, r: StrategyResult) -> dict | None:
-    """Why there is no plan (``--explain``): None unless the status is no_plan.
-    Only the checks the strategy decided count; unseen shapes are named."""
-    from seeplan.planning.explain import explain
-    from seeplan.planning.planner import Status
+    """Why there is no plan (``--explain``), as the API says it."""
+    from seeplan.api import explain_result
 
-    if r.status is not Status.NO_PLAN:
-        return None
-    kn = r.knowledge
-    if kn is None or r.strategy == "none":
-        return explain(problem, lambda b: None, lambda o: None, problem.objects).to_json()
-    unseen = [o for o in problem.objects if not kn.oracle.knows(o)]
-    return explain(problem, kn.decide, kn.candidates, unseen).to_json()
+    return explain_result(problem, r)
 
 
 def _why_lines(r: StrategyResult) -> list[str]:

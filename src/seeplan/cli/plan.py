@@ -36,19 +36,11 @@ from seeplan.world.task import Instance, Problem
 
 
 def _print_result(problem: Problem, r: StrategyResult, as_json: bool, explain: bool = False) -> None:
+    from seeplan.api import PlanResult
+
     explanation = _explanation(problem, r) if explain else None
     if as_json:
-        out = {
-            "instance": problem.name,
-            "strategy": r.strategy,
-            "prior": r.prior,
-            "status": r.status.value,
-            "plans": [p.to_dict() for p in r.plans],
-            "rejected": [p.to_dict() for p in r.rejected],
-            "stats": r.stats_dict(),
-            **({"explanation": explanation} if explanation is not None else {}),
-        }
-        typer.echo(json.dumps(out, indent=2))
+        typer.echo(json.dumps(PlanResult(problem, r, explanation).to_json(), indent=2))
         return
     if r.plans:
         typer.echo("\n\n".join(str(jp.plan) if jp.plan.moves else "(empty plan)" for jp in r.plans))

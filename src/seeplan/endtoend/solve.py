@@ -144,6 +144,24 @@ def solve(
         raise StageError("perception", str(e)) from None
     if on_perceived is not None:
         on_perceived(sp)
+    return solve_perceived(sp, strategy, options, db_loader, prior, on_query, recognizer=recognizer,
+                           scene=scene, start=start)
+
+
+def solve_perceived(
+    sp: ScenePlanning,
+    strategy: str,
+    options: Options,
+    db_loader: Callable[[], ModelDatabase],
+    prior: str = "catalogue",
+    on_query: Callable[[Query], None] | None = None,
+    *,
+    recognizer: Callable | None = None,
+    scene: Path | None = None,
+    start: float | None = None,
+) -> Solved:
+    """Plan from a perceived scene with ``strategy``, recognising on demand."""
+    start = time.perf_counter() if start is None else start
     try:
         db = db_loader()
     except (OSError, ValueError) as e:
@@ -186,5 +204,5 @@ def solve(
         fixes += new
         problem = corrected(problem, new)
     result.solver_calls, result.time_total = calls, elapsed
-    return Solved(scene, sp, result, queries, db, time.perf_counter() - start, fixes,
-                  problem if fixes else None)
+    return Solved(scene or Path(sp.perception.cloud.source), sp, result, queries, db,
+                  time.perf_counter() - start, fixes, problem if fixes else None)
