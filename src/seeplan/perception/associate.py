@@ -42,7 +42,7 @@ class TaskSpec(BaseModel):
     name: str = "perceived"
     objects: dict[str, TaskObject] = {}
     goal: list[GoalSpec] = []
-    max_steps: Annotated[int, Field(ge=0)] = 3
+    max_steps: Annotated[int, Field(ge=0, le=50)] = 3
 
 
 def load_task(path: Path) -> TaskSpec:
