@@ -2,9 +2,10 @@
 
 import json
 import shutil
+from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
@@ -142,7 +143,22 @@ json_values = st.recursive(st.none() | st.booleans() | st.integers() | st.floats
 def test_random_files_to_every_reader(files, kind, content):
     p = files["root"] / f"random{SUFFIX[kind]}"
     p.write_bytes(content)
+    assume(not _valid(kind, p))  # e.g. `{}` is a legitimate task file that names no object
     assert_clean_error(runner.invoke(app, ENTRY_POINTS[kind](p, files)))
+
+
+def _valid(kind: str, p: Path) -> bool:
+    from seeplan.perception.associate import load_task
+    from seeplan.world.loader import InstanceError, load_instance
+
+    loaders = {"task": load_task, "instance": load_instance}
+    if kind not in loaders:
+        return False  # plan files are checked by the commands themselves
+    try:
+        loaders[kind](p)
+    except (InstanceError, ValueError):
+        return False
+    return True
 
 
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
