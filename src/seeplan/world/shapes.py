@@ -1,4 +1,5 @@
-"""Orientations and the shape catalogue of RoboCup@Work objects.
+"""Orientations, shapes, and the catalogue of RoboCup@Work objects (read
+from the packaged catalogue file, :mod:`seeplan.world.catalogue`).
 
 Dimensions are in millimetres: ``length`` along the long (or symmetry)
 axis, then ``width`` and ``depth``.
@@ -69,20 +70,14 @@ class Shape:
         return False
 
 
-def _catalogue(*shapes: Shape) -> dict[str, Shape]:
-    return {s.name: s for s in shapes}
+def _packaged() -> dict[str, Shape]:
+    """The RoboCup@Work catalogue, from its packaged file (world/catalogues/robocup.yaml)."""
+    from seeplan.world.catalogue import packaged_catalogue
+
+    return packaged_catalogue().shapes
 
 
-CATALOGUE: dict[str, Shape] = _catalogue(
-    Shape("bolt_m20_100", 112.5, 30, 30, True, Top.NEVER),
-    Shape("nut_m20", 18, 30, 30, True, Top.ONLY_VERT),
-    Shape("nut_m30", 25.6, 46, 46, True, Top.ONLY_VERT),
-    Shape("aluprofil_f20_100_gray", 100, 20, 20, False, Top.ALWAYS),
-    Shape("aluprofil_f20_100_black", 100, 20, 20, False, Top.ALWAYS),
-    Shape("aluprofil_s40_100_gray", 100, 40, 40, False, Top.ALWAYS),
-    Shape("aluprofil_s40_100_black", 100, 40, 40, False, Top.ALWAYS),
-    Shape("tube_r20", 45, 30, 30, True, Top.ONLY_VERT),
-)
+CATALOGUE: dict[str, Shape] = _packaged()
 
 
 def shape_named(name: str) -> Shape:

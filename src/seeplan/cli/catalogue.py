@@ -1,0 +1,73 @@
+"""`seeplan catalogue show`: the shapes, and what the rules derive from them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from seeplan.cli.common import _fail, _output_file, app
+
+catalogue_app = typer.Typer(no_args_is_help=True, help="The shape catalogue.")
+app.add_typer(catalogue_app, name="catalogue")
+
+
+@catalogue_app.command("show")
+def show(
+    file: Annotated[Path | None, typer.Argument(help="a catalogue YAML file (default: the packaged one)")] = None,
+    image: Annotated[Path | None, typer.Option(help="write a picture of every shape here (PNG)")] = None,
+) -> None:
+    """Each entry with its derived facts: when it offers a top, whether it
+    rolls lying, whether it blocks a reach standing or lying."""
+    from seeplan.world.catalogue import CatalogueError, load_catalogue, packaged_catalogue
+    from seeplan.world.geometry import DEFAULT_THRESHOLDS, blocks
+    from seeplan.world.shapes import Orientation
+
+    if image is not None:
+        _output_file(image, "--image", (".png",))
+    try:
+        cat = load_catalogue(file) if file is not None else packaged_catalogue()
+    except CatalogueError as e:
+        _fail(str(e))
+    typer.echo(f"{cat.name} ({cat.source}, {len(cat.specs)} shapes, content {cat.content_hash})")
+    for name, shape in cat.shapes.items():
+        spec = cat.specs[name]
+        tops = [r.value for r in Orientation if shape.offers_top(r)] or ["never"]
+        blocking = [r.value for r in Orientation if blocks(shape, r, DEFAULT_THRESHOLDS)] or ["never"]
+        typer.echo(f"{name}: {shape.length:g}×{shape.width:g}×{shape.depth:g} mm, {spec.body.primitive or 'mesh'}"
+                   f"; carries when {', '.join(tops)}; {'rolls' if shape.round else 'rests flat'} when lying"
+                   f"; blocks a reach when {', '.join(blocking)}")
+    if image is not None:
+        _picture(cat, image)
+        typer.echo(f"wrote {image}", err=True)
+
+
+def _picture(cat, path: Path) -> None:
+    """Each shape drawn from the side in its three orientations, to scale, in its colour."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from seeplan.world.shapes import Orientation
+
+    n = len(cat.specs)
+    fig, axes = plt.subplots(n, 3, figsize=(6, 1.3 * n), dpi=100, squeeze=False)
+    span = max(max(s.length, s.width, s.depth) for s in cat.shapes.values())
+    for i, (name, shape) in enumerate(cat.shapes.items()):
+        colour = [c / 255 for c in cat.specs[name].color]
+        for j, r in enumerate(Orientation):
+            ax = axes[i][j]
+            w, h = shape.footprint(r)[0], shape.height(r)
+            ax.add_patch(plt.Rectangle((-w / 2, 0), w, h, fc=colour, ec="black", lw=0.6))
+            ax.set_xlim(-span / 2 - 5, span / 2 + 5)
+            ax.set_ylim(0, span + 5)
+            ax.set_aspect("equal")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_title(f"{name} {r.value}" if j == 0 else r.value, fontsize=6)
+    fig.suptitle(f"{cat.name}: side views (x to the right), to scale", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Software": None})
+    plt.close(fig)
