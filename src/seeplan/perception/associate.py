@@ -29,7 +29,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from seeplan.perception.io import PerceptionError
 from seeplan.perception.localize import Blob
 from seeplan.world.grid import Grid
-from seeplan.world.loader import GoalSpec, InstanceError
+from seeplan.world.loader import GoalSpec, InstanceError, first_error
 
 
 class TaskObject(BaseModel):
@@ -64,9 +64,7 @@ def load_task(path: Path) -> TaskSpec:
     try:
         return TaskSpec.model_validate(data)
     except ValidationError as e:
-        err = e.errors()[0]
-        field = ".".join(str(x) for x in err["loc"])
-        raise InstanceError(str(path), field, err["msg"].removeprefix("Value error, ")) from None
+        raise InstanceError(str(path), *first_error(e)) from None
 
 
 def name_objects(blobs: list[Blob], task: TaskSpec | None, grid: Grid | None) -> None:

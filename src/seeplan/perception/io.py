@@ -106,9 +106,9 @@ def read_camera(cam_path: Path) -> tuple[Camera, Grid, float]:
     try:
         spec = CameraSpec.model_validate(meta)
     except ValidationError as e:
-        err = e.errors()[0]
-        field = ".".join(str(x) for x in err["loc"]) or "(top level)"
-        raise PerceptionError(f"{cam_path}: {field}: {err['msg'].removeprefix('Value error, ')}") from None
+        from seeplan.world.loader import first_error
+
+        raise PerceptionError("{}: {}: {}".format(cam_path, *first_error(e))) from None
     camera = Camera.from_json(spec.model_dump())
     g = spec.grid
     return camera, Grid(g.rows, g.cols, g.pitch), spec.depth_scale

@@ -89,9 +89,9 @@ def parse_catalogue(text: str, source: str) -> Catalogue:
     try:
         spec = CatalogueSpec.model_validate(data)
     except ValidationError as e:
-        err = e.errors()[0]
-        field = ".".join(str(x) for x in err["loc"]) or "(top level)"
-        raise CatalogueError(f"{source}: {field}: {err['msg'].removeprefix('Value error, ')}") from None
+        from seeplan.world.loader import first_error
+
+        raise CatalogueError("{}: {}: {}".format(source, *first_error(e))) from None
     digest = hashlib.sha256(spec.model_dump_json().encode()).hexdigest()[:16]
     return Catalogue(spec.name, dict(spec.shapes), digest, source)
 

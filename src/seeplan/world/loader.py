@@ -88,6 +88,12 @@ def _field(loc: tuple[Any, ...]) -> str:
     return ".".join(str(p) for p in loc) or "(top level)"
 
 
+def first_error(e: ValidationError) -> tuple[str, str]:
+    """(field, message) of a pydantic error's first problem, for one-line errors."""
+    err = e.errors()[0]
+    return _field(err["loc"]), err["msg"].removeprefix("Value error, ")
+
+
 def _check_names(spec: InstanceSpec, grid: Grid, source: str) -> None:
     for o in spec.objects:
         if not _NAME_RE.match(o) or o.startswith("loc_"):
@@ -154,9 +160,7 @@ def parse_instance(text: str, source: str = "<instance>") -> Instance:
     try:
         spec = InstanceSpec.model_validate(data)
     except ValidationError as e:
-        err = e.errors()[0]
-        msg = err["msg"].removeprefix("Value error, ")
-        raise InstanceError(source, _field(err["loc"]), msg) from None
+        raise InstanceError(source, *first_error(e)) from None
     return instance_from_spec(spec, source)
 
 
