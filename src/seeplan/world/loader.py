@@ -164,11 +164,6 @@ def parse_instance(text: str, source: str = "<instance>") -> Instance:
     return instance_from_spec(spec, source)
 
 
-def parse_problem(text: str, source: str = "<instance>") -> Problem:
-    """Parse YAML (or JSON) text into a Problem (the shapes dropped)."""
-    return parse_instance(text, source).problem
-
-
 def packaged_instances() -> list[str]:
     files = resources.files("seeplan.world").joinpath("instances")
     return sorted(p.name.removesuffix(".yaml") for p in files.iterdir() if p.name.endswith(".yaml"))
