@@ -10,7 +10,10 @@ from typer.testing import CliRunner
 mujoco = pytest.importorskip("mujoco")
 
 from seeplan.cli import app  # noqa: E402
-from seeplan.physics.models import ALUMINIUM, BORES, STEEL, build, density, ring_pieces  # noqa: E402
+from seeplan.physics.models import build, density, ring_pieces  # noqa: E402
+
+STEEL, ALUMINIUM = 7850.0, 2700.0  # kg/m³, as the packaged catalogue says
+BORES = {"nut_m20": 0.0175, "nut_m30": 0.0262, "tube_r20": 0.020}  # m
 from seeplan.physics.replay import replay  # noqa: E402
 from seeplan.physics.table import run_pair  # noqa: E402
 from seeplan.planning.planner import plan_problem  # noqa: E402

@@ -13,10 +13,28 @@ from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-_API = ("load_instance", "plan", "read_frame", "perceive", "solve", "PlanResult", "explain_result")
+_API = ("load_instance", "plan", "read_frame", "perceive", "bottom_up", "solve", "solve_scene", "PlanResult",
+        "explain_result", "load_catalogue", "use_catalogue", "ROBOCUP", "Catalogue", "CatalogueError",
+        "StageError")
 
 if TYPE_CHECKING:  # pragma: no cover
-    from seeplan.api import PlanResult, explain_result, load_instance, perceive, plan, read_frame, solve  # noqa: F401
+    from seeplan.api import (  # noqa: F401
+        ROBOCUP,
+        Catalogue,
+        CatalogueError,
+        PlanResult,
+        StageError,
+        bottom_up,
+        explain_result,
+        load_catalogue,
+        load_instance,
+        perceive,
+        plan,
+        read_frame,
+        solve,
+        solve_scene,
+        use_catalogue,
+    )
 
 
 def __getattr__(name: str):

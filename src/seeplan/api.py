@@ -3,11 +3,16 @@ nodes.  Results are dataclasses whose ``to_json()`` is the CLI's JSON; the
 CLI's ``plan`` and ``solve`` print exactly these.
 
     import seeplan
+    cat = seeplan.load_catalogue("my-lab.yaml")     # or seeplan.ROBOCUP
+    frame = seeplan.read_frame("scene/")            # scene folder, PCD/PLY, or a bag (topic=…)
+    seen = seeplan.perceive(frame, task="scene/task.yaml", catalogue=cat)
+    out = seeplan.solve(seen, strategy="int", recognizer=my_net)
     inst = seeplan.load_instance("instance1")
     res = seeplan.plan(inst, strategy="int")
-    frame = seeplan.read_frame("scene/")            # scene folder, PCD/PLY, or a bag (topic=…)
-    seen = seeplan.perceive(frame, task="scene/task.yaml")
-    out = seeplan.solve(seen, strategy="int", recognizer=my_net)
+
+A ``catalogue=`` argument makes that catalogue the process's active one
+(:func:`use_catalogue`): shape names in instance and task files, the rules'
+shapes, priors, rendering, recognition and physics all follow it.
 """
 
 from __future__ import annotations
@@ -17,16 +22,44 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from seeplan.endtoend.solve import Solved, solve_perceived
+from seeplan.endtoend.solve import Query, Solved, StageError, solve_perceived  # noqa: F401  (StageError: API)
 from seeplan.feasibility.judge import TruthJudge
 from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.feasibility.priors import simple_prior
 from seeplan.perception.io import Cloud, calibrated, read_input
+from seeplan.perception.perceive import Perception
 from seeplan.perception.scene import ScenePlanning
 from seeplan.planning.planner import Status
 from seeplan.strategies import Options, StrategyResult, run_strategy
+from seeplan.world.catalogue import Catalogue, CatalogueError, packaged_catalogue
+from seeplan.world.catalogue import load_catalogue as _load_catalogue
+from seeplan.world.catalogue import use_catalogue as _use_catalogue
 from seeplan.world.loader import load_instance as _load_instance
 from seeplan.world.task import Instance, Plan, Problem
+
+
+def load_catalogue(path: str | Path) -> Catalogue:
+    """A catalogue file (raises ``CatalogueError``, one line naming the file
+    and the field; a mesh that is unreadable or not watertight included)."""
+    cat = _load_catalogue(path)
+    if any(s.body.kind == "mesh" for s in cat.shapes.values()):
+        from seeplan.scenes.meshes import MeshError, check_meshes
+
+        try:
+            check_meshes(cat.shapes.values())
+        except MeshError as e:
+            raise CatalogueError(str(e)) from None
+    return cat
+
+
+def use_catalogue(catalogue: Catalogue) -> Catalogue:
+    """Make ``catalogue`` the active one; returns the one it replaces."""
+    return _use_catalogue(catalogue)
+
+
+def _activate(catalogue: Catalogue | None) -> None:
+    if catalogue is not None:
+        _use_catalogue(catalogue)
 
 
 @dataclass
@@ -57,15 +90,18 @@ class PlanResult:
         return {**out, "explanation": self.explanation} if self.explanation is not None else out
 
 
-def load_instance(name_or_path: str | Path) -> Instance:
+def load_instance(name_or_path: str | Path, *, catalogue: Catalogue | None = None) -> Instance:
     """An instance file, or a packaged instance by name (``instance1`` …)."""
+    _activate(catalogue)
     return _load_instance(name_or_path)
 
 
 def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1, *, prior: str = "catalogue",
          seed: int = 0, timeout: float | None = None, max_steps: int | None = None, rejected: int = 20,
-         query_latency: float = 0.0, restart: bool = False, explain: bool = False) -> PlanResult:
+         query_latency: float = 0.0, restart: bool = False, explain: bool = False,
+         catalogue: Catalogue | None = None) -> PlanResult:
     """Shortest plans for an instance (its true shapes answer the queries)."""
+    _activate(catalogue)
     inst = instance if isinstance(instance, Instance) else _load_instance(instance)
     options = Options(n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart,
                       rejected=rejected, prior=simple_prior(prior))
@@ -97,9 +133,21 @@ def read_frame(path: str | Path, *, topic: str | None = None, index: int | None 
     return calibrated(cloud, Path(camera)) if camera is not None else cloud
 
 
-def perceive(frame: Cloud | str | Path, task: str | Path | None = None) -> ScenePlanning:
+def bottom_up(frame: Cloud, task: Any = None) -> Perception:
+    """Bottom-up perception alone: the support, the objects with their cells
+    and orientations, named by the task (a task file or a loaded one) when
+    given, else ``obj…``."""
+    from seeplan.perception.associate import load_task
+    from seeplan.perception.perceive import perceive as run
+
+    return run(frame, load_task(Path(task)) if isinstance(task, str | Path) else task)
+
+
+def perceive(frame: Cloud | str | Path, task: str | Path | None = None, *,
+             catalogue: Catalogue | None = None) -> ScenePlanning:
     """Bottom-up perception of a frame with its task file (a scene folder's
     ``task.yaml`` by default): the initial state to plan from."""
+    _activate(catalogue)
     from seeplan.perception.associate import load_task
     from seeplan.perception.perceive import perceive as bottom_up
     from seeplan.perception.perceive import to_problem
@@ -118,11 +166,39 @@ def perceive(frame: Cloud | str | Path, task: str | Path | None = None) -> Scene
                          truth_shapes(source, seen) if source.is_dir() else None)
 
 
+def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str = "int",
+                options: Options | None = None, *, prior: str = "catalogue",
+                on_query: Callable[[Query], None] | None = None,
+                on_perceived: Callable[[ScenePlanning], None] | None = None,
+                topic: str | None = None, index: int | None = None, camera: str | Path | None = None,
+                recognizer: Callable | None = None, db_loader: Callable[[], Any] | None = None,
+                catalogue: Catalogue | None = None) -> Solved:
+    """``seeplan solve`` as a call: perceive a scene folder (or a bag's frame
+    with ``camera``), plan, recognise on demand; ``on_query`` and
+    ``on_perceived`` see the stages as they happen.  Raises ``StageError``
+    (``.stage`` and a one-line message) for bad input at any stage."""
+    from seeplan.endtoend.solve import solve as run
+    from seeplan.perception import models
+
+    _activate(catalogue)
+    return run(Path(scene), Path(task) if task is not None else None, strategy, options or Options(),
+               db_loader or models.get, prior, on_query, on_perceived, topic=topic, index=index,
+               camera=Path(camera) if camera is not None else None, recognizer=recognizer)
+
+
 def solve(seen: ScenePlanning, strategy: str = "int", plans: int = 1, *, recognizer: Callable | None = None,
-          prior: str = "catalogue", seed: int = 0, timeout: float | None = None, rejected: int = 20) -> Solved:
+          prior: str = "catalogue", seed: int = 0, timeout: float | None = None, rejected: int = 20,
+          catalogue: Catalogue | None = None) -> Solved:
     """Plan from a perceived scene, recognising on demand (the built-in
     recognition, or ``recognizer(cluster, candidates) -> (shape, confidence)``)."""
     from seeplan.perception import models
 
+    _activate(catalogue)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected)
     return solve_perceived(seen, strategy, options, models.get, prior, recognizer=recognizer)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "ROBOCUP":  # the packaged catalogue, read on first use
+        return packaged_catalogue()
+    raise AttributeError(f"module 'seeplan.api' has no attribute {name!r}")

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import _fail, _load, app
+from seeplan.cli.common import CatalogueOption, _use_catalogue, _fail, _load, app
 
 
 class BoundPrior(str, Enum):
@@ -26,6 +26,7 @@ def bound(
                                                    "names) or catalogue (any catalogue shape)")
                      ] = BoundPrior.catalogue,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """The fewest objects whose shapes prove a shortest feasible plan feasible
     and refute every shorter plan, under the prior's decisions.
@@ -34,6 +35,7 @@ def bound(
     learns an answer only by asking, so it cannot always reach the bound; INT
     never asks fewer. Exact, by subsets of increasing size (for instances of
     up to 8 objects)."""
+    _use_catalogue(catalogue)
     from seeplan.feasibility.priors import simple_prior
     from seeplan.planning.bound import least_queries
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from enum import Enum
 from pathlib import Path
-from typing import NoReturn
+from typing import Annotated, NoReturn
 
 import typer
 from rich.console import Console
@@ -127,3 +127,28 @@ def _model_db():
             bar.update(job, completed=i, total=n, description=f"model database: {what}")
 
         return models.get(progress=tick)
+
+
+CatalogueOption = Annotated[Path | None, typer.Option(
+    "--catalogue", help="the shape catalogue (YAML; default: the packaged RoboCup@Work one)",
+    show_default=False)]
+
+
+def _use_catalogue(path: Path | None) -> None:
+    """Activate the catalogue of ``--catalogue`` (exit 2 with one line when it is bad)."""
+    if path is None:
+        return
+    from seeplan.world.catalogue import CatalogueError, load_catalogue, use_catalogue
+
+    try:
+        cat = load_catalogue(path)
+        if any(s.body.kind == "mesh" for s in cat.shapes.values()):
+            from seeplan.scenes.meshes import MeshError, check_meshes
+
+            try:
+                check_meshes(cat.shapes.values())
+            except MeshError as e:
+                raise CatalogueError(str(e)) from None
+    except CatalogueError as e:
+        _fail(str(e))
+    use_catalogue(cat)  # for the rest of the process (and its workers)

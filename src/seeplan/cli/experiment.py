@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import PRIOR_HELP, PriorName, _fail, _output_dir, app
+from seeplan.cli.common import CatalogueOption, _use_catalogue, PRIOR_HELP, PriorName, _fail, _output_dir, app
 from seeplan.experiments.config import Settings
 from seeplan.strategies import STRATEGIES
 from seeplan.world.loader import packaged_instances
@@ -46,8 +46,10 @@ def experiment(
     workers: Annotated[int | None, typer.Option(min=1, max=256, help="local processes, 1..256 (default: the cores)")] = None,
     quick: Annotated[bool, typer.Option(
         help=f"{_Q.runs} runs, {_Q.timeout:g} s timeout, targets {_csv(_Q.targets)}")] = False,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Reproduce the paper's Table 1 and timing figures (resumable)."""
+    _use_catalogue(catalogue)
     import time
 
     from rich.progress import (

@@ -10,13 +10,13 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
+from seeplan.cli.common import CatalogueOption, _use_catalogue, EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
 
 physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
 app.add_typer(physics_app, name="physics")
 
 TABLE_HELP = """For every pair of (upper shape, orientation) on (lower shape, orientation) of the
-catalogue, 24 x 24 = 576 pairs, place the upper as the planner would (centred on the lower,
+catalogue (24 x 24 = 576 pairs for the packaged one), place the upper as the planner would (centred on the lower,
 contact face down, released 0.5 mm above it) in 5 trials with seeded placement error of
 ±3 mm offset and ±5° yaw, simulate 2 s (1 ms steps, friction 0.5); physics calls the pair
 stable when in at least 4 of the 5 trials the upper ends within 5 mm and 10° of its placed
@@ -36,8 +36,11 @@ def table(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     out: Annotated[Path | None, typer.Option(help="write physics.png and summary.txt here")] = None,
     force: Annotated[bool, typer.Option(help="recompute even when cached")] = False,
-    quick: Annotated[bool, typer.Option(help="24 pairs only (each upper once), not cached: a smoke test")] = False,
+    quick: Annotated[bool, typer.Option(help="one pair per (shape, orientation) as the upper (24 for the "
+                                             "packaged catalogue), not cached: a smoke test")] = False,
+    catalogue: CatalogueOption = None,
 ) -> None:
+    _use_catalogue(catalogue)
     import time
 
     from rich.progress import Progress
@@ -51,7 +54,7 @@ def table(
     if out is not None:
         _output_dir(out, "--out")
     start = time.perf_counter()
-    n = 24 if quick else 576
+    n = len(tbl.items()) if quick else len(tbl.pairs())
     with Progress(console=Console(stderr=True), transient=True) as bar:
         job = bar.add_task(f"physics: {n} pairs × 5 trials", total=n)
         tick = lambda k, _: bar.update(job, completed=k)  # noqa: E731
@@ -116,11 +119,13 @@ def simulate(
     plan_index: Annotated[int, typer.Option(min=0, help="which plan of the file")] = 0,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     out: Annotated[Path | None, typer.Option(help="write one frame per step and strip.png here")] = None,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Replay a plan in MuJoCo: lift each moved object, place it at its
     destination pose, let it settle 1 s, and compare every object's cell,
     orientation and height with the state the plan predicts. Exit 0 when
     every step matches, 1 when one does not, 2 on bad input."""
+    _use_catalogue(catalogue)
     _physics()
     from seeplan.cli.scenes import _plan_from_json
     from seeplan.planning.validate import validate_plan

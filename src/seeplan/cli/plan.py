@@ -11,6 +11,8 @@ import typer
 from rich.console import Console
 
 from seeplan.cli.common import (
+    CatalogueOption,
+    _use_catalogue,
     EXIT_SOLVED,
     EXIT_UNSOLVED,
     EXPLAIN_HELP,
@@ -100,9 +102,11 @@ def plan(
     rejected: Annotated[int, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = 20,
     explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
     instance, or a scene folder whose shapes are recognised on demand)."""
+    _use_catalogue(catalogue)
     if strategy is not None and checks is not None:
         _fail("give either --strategy or --checks, not both")
     if restart and strategy is not StrategyName.repl:

@@ -9,7 +9,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from seeplan.cli.common import _fail, _load, _model_db, _output_dir, _output_file, app
+from seeplan.cli.common import CatalogueOption, _use_catalogue, _fail, _load, _model_db, _output_dir, _output_file, app
 from seeplan.world.loader import InstanceError
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan
@@ -48,8 +48,10 @@ def render(
         Path | None, typer.Option(help="render the state after a plan (a `seeplan plan --json` file)")
     ] = None,
     plan_index: Annotated[int, typer.Option(min=0, help="which plan of --after")] = 0,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Render INSTANCE as the robot's Kinect sees it into a scene folder."""
+    _use_catalogue(catalogue)
     from seeplan.planning.validate import final_state, validate_plan
     from seeplan.scenes.scene import render_to_folder
 
@@ -91,11 +93,13 @@ def perceive(
     as_instance: Annotated[
         bool, typer.Option("--as-instance", help="print the perceived initial state as an instance file")
     ] = False,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Bottom-up perception: find, place and name the objects of one frame."""
+    _use_catalogue(catalogue)
+    from seeplan.api import bottom_up, read_frame
     from seeplan.perception.associate import load_task
-    from seeplan.perception.io import PerceptionError, calibrated, read_input
-    from seeplan.perception.perceive import perceive as run_perception
+    from seeplan.perception.io import PerceptionError
     from seeplan.perception.perceive import to_problem
 
     if task is None and scene.is_dir() and (scene / "task.yaml").is_file():
@@ -106,10 +110,7 @@ def perceive(
         _output_file(rerun, "--rerun", (".rrd",))
     try:
         spec = load_task(task) if task is not None else None
-        cloud = read_input(scene, topic, index)
-        if camera is not None:
-            cloud = calibrated(cloud, camera)
-        result = run_perception(cloud, spec)
+        result = bottom_up(read_frame(scene, topic=topic, index=index, camera=camera), spec)
         problem = None
         if as_instance:
             if spec is None:
@@ -161,8 +162,10 @@ def recognize(
     object_name: Annotated[str | None, typer.Option("--object", help="only this object")] = None,
     task: Annotated[Path | None, typer.Option(help="task file naming the task objects")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Top-down recognition: the shape of each perceived object (or of one)."""
+    _use_catalogue(catalogue)
     import time
 
     from seeplan.feasibility.recognition import RecognitionSource
@@ -208,8 +211,10 @@ app.add_typer(models_app, name="models")
 @models_app.command("build")
 def models_build(
     force: Annotated[bool, typer.Option(help="rebuild even when the cache is valid")] = False,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Build (or rebuild) the cached model database."""
+    _use_catalogue(catalogue)
     from seeplan.perception import models
 
     if force:
@@ -219,8 +224,9 @@ def models_build(
 
 
 @models_app.command("info")
-def models_info() -> None:
+def models_info(catalogue: CatalogueOption = None) -> None:
     """Where the database is cached, its key, and what it holds."""
+    _use_catalogue(catalogue)
     from seeplan.perception import models
 
     path = models.cache_path()

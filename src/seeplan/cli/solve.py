@@ -9,6 +9,8 @@ from typing import Annotated
 import typer
 
 from seeplan.cli.common import (
+    CatalogueOption,
+    _use_catalogue,
     EXIT_SOLVED,
     EXIT_UNSOLVED,
     EXPLAIN_HELP,
@@ -94,8 +96,7 @@ def _simulation(solved) -> dict | None:
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
            out: Path | None, prior: str = "catalogue", frame: dict | None = None,
            rerun: Path | None = None, simulate: bool = False, explain: bool = False) -> int:
-    from seeplan.endtoend.solve import StageError
-    from seeplan.endtoend.solve import solve as run_solve
+    from seeplan.api import StageError, solve_scene
 
     if out is not None:
         _output_dir(out, "--out")  # before the work, so no result is lost to a bad path
@@ -114,8 +115,9 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
         typer.echo(f"planning with {strategy}; perception queries as they happen:")
 
     try:
-        solved = run_solve(scene, task, strategy, options, _model_db, prior,
-                           None if as_json else on_query, None if as_json else on_perceived, **(frame or {}))
+        solved = solve_scene(scene, task, strategy, options, prior=prior, db_loader=_model_db,
+                             on_query=None if as_json else on_query,
+                             on_perceived=None if as_json else on_perceived, **(frame or {}))
     except StageError as e:
         _fail(str(e))
     written: list[Path] = []
@@ -182,8 +184,10 @@ def solve(
     recognizer: Annotated[str | None, typer.Option(
         help="package.module:callable answering (cluster, candidates) -> (shape, confidence), used "
              "instead of the built-in recognition")] = None,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
+    _use_catalogue(catalogue)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected)
     frame = {"topic": topic, "index": index, "camera": camera}
     if recognizer is not None:
@@ -202,8 +206,10 @@ def demo(
     out: Annotated[Path | None, typer.Option(help="folder for the scene and the pictures")] = None,
     strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
     seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="scene and solver seed, 0..2^31-1")] = 0,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Render instance 1 as the Kinect sees it and solve it end to end."""
+    _use_catalogue(catalogue)
     import tempfile
 
     from seeplan.scenes.scene import render_to_folder

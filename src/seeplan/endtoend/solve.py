@@ -82,6 +82,19 @@ class Solved:
     corrected_problem: Problem | None = None  # planned from, when recognition corrected the state
 
     @property
+    def status(self):
+        return self.result.status
+
+    @property
+    def plans(self) -> list:
+        """The plans found (``seeplan.world.task.Plan``)."""
+        return [jp.plan for jp in self.result.plans]
+
+    @property
+    def stats(self) -> StrategyResult:
+        return self.result
+
+    @property
     def planned(self) -> Problem:
         """The problem the plans start from: the perceived one, corrected."""
         return self.corrected_problem or self.planning.problem

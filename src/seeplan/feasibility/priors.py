@@ -38,11 +38,13 @@ class NoPrior:
 
 @dataclass(frozen=True)
 class CataloguePrior:
+    """Any shape of the active catalogue (or of ``shapes`` when given)."""
+
     name: str = "catalogue"
-    shapes: tuple[Shape, ...] = tuple(CATALOGUE.values())
+    shapes: tuple[Shape, ...] | None = None
 
     def candidates(self, obj: str) -> Sequence[Shape] | None:
-        return self.shapes
+        return self.shapes if self.shapes is not None else tuple(CATALOGUE.values())
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import perceive
 from seeplan.perception.recognize import Recognition, recognise
 from seeplan.scenes.scene import render_to_folder
-from seeplan.world.shapes import CATALOGUE
+from seeplan.world.shapes import CATALOGUE, Orientation
 from seeplan.world.task import Instance
 
 
@@ -41,11 +41,16 @@ class Evaluation:
         return float(np.mean([pick(t) == t.truth_shape for t in self.trials]))
 
     def orientation_accuracy(self) -> tuple[float, float]:
-        """(bottom-up alone, refined by recognition where it is sure)."""
-        bu = np.mean([t.bottom_up_orientation == t.truth_orientation for t in self.trials])
+        """(bottom-up alone, refined by recognition where it is sure); an
+        orientation that looks alike the true one (a cube's) is right."""
+        def right(t: Trial, said: str) -> bool:
+            shape = CATALOGUE[t.truth_shape]
+            return shape.looks_alike(Orientation(said), Orientation(t.truth_orientation))
+
+        bu = np.mean([right(t, t.bottom_up_orientation) for t in self.trials])
         ref = np.mean([
-            (t.recognition.orientation.value if t.recognition.orientation else t.bottom_up_orientation)
-            == t.truth_orientation for t in self.trials
+            right(t, t.recognition.orientation.value if t.recognition.orientation else t.bottom_up_orientation)
+            for t in self.trials
         ])
         return float(bu), float(ref)
 
@@ -138,7 +143,8 @@ class BottomUpScore:
             b = free.pop(int(np.argmin(dist)))
             self.found += 1
             self.cell_ok += b.cell == t["cell"]
-            self.orientation_ok += b.orientation.value == t["orientation"]
+            shape = CATALOGUE[t["shape"]]
+            self.orientation_ok += shape.looks_alike(b.orientation, Orientation(t["orientation"]))
         self.false += len(free)
 
 

@@ -6,7 +6,8 @@ in every orientation at four places on the grid (12 views), and segmented by
 the bottom-up pipeline; the view's cluster is described (global extents and
 colour, FPFH).  The cache lives in ``$SEEPLAN_CACHE_DIR`` or the user's cache
 folder (``$XDG_CACHE_HOME/seeplan``, default ``~/.cache/seeplan``); its key
-covers the catalogue, the parameters and the package version.  A missing,
+covers the active catalogue's content hash, the parameters and the package
+version.  A missing,
 stale or corrupt cache file is rebuilt, never an error.
 """
 
@@ -18,7 +19,7 @@ import os
 import tempfile
 import zipfile
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
@@ -79,9 +80,10 @@ def params() -> dict:
 
 
 def cache_key() -> str:
-    cat = {n: asdict(s) for n, s in sorted(CATALOGUE.items())}
-    blob = json.dumps({"catalogue": cat, "params": params(), "version": __version__}, sort_keys=True,
-                      default=str)
+    from seeplan.world.catalogue import active_catalogue
+
+    blob = json.dumps({"catalogue": active_catalogue().content_hash, "params": params(), "version": __version__},
+                      sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 

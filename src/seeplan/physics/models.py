@@ -6,14 +6,16 @@ metres, at the catalogue's dimensions, with the renderer's cross-section
 loops (``hexagon``, ``circle``, ``square``).  Placed by the renderer's own
 pose function (:mod:`seeplan.scenes.placement`).
 
-Concave parts are a **union of convex primitives**, never a convex hull: a
-nut or a tube is a ring of ``RING_PIECES`` convex prisms, each bounded by its
-stretch of the outer loop and a chord of the bore, so the hole stays open
-(the chord sits at most 1 − cos(15°) = 3.4 % of the bore radius inside
-it).  A bolt is a cylinder (the shank) and a convex hexagonal prism (the
-head); a profile is a box.  Masses come from the material: steel
-(7850 kg/m³) for bolts and nuts, aluminium (2700 kg/m³) for profiles and
-tubes, over the solid volume.  Friction 0.5 for every contact.
+Bodies follow the catalogue entry's ``body``.  Concave parts are a **union
+of convex primitives**, never a convex hull: a nut (``hex_prism`` with a
+bore) or a ``tube`` is a ring of ``RING_PIECES`` convex prisms, each bounded
+by its stretch of the outer loop and a chord of the bore, so the hole stays
+open (the chord sits at most 1 − cos(15°) = 3.4 % of the bore radius inside
+it).  A ``bolt`` is a cylinder (the shank) and a convex hexagonal prism (the
+head); a ``box`` is a box, a ``cylinder`` a cylinder.  A ``mesh`` body
+collides as its convex hull (MuJoCo's own convexification): exact for
+convex parts, an approximation for concave ones.  Masses come from the
+entry's ``density`` over the solid volume.  Friction 0.5 for every contact.
 """
 
 from __future__ import annotations
@@ -25,23 +27,19 @@ import numpy as np
 from seeplan.scenes.meshes import hexagon
 from seeplan.world.shapes import Shape
 
-STEEL, ALUMINIUM = 7850.0, 2700.0  # kg/m³
 FRICTION = 0.5
 RING_PIECES = 12
-BOLT_HEAD = 0.0125  # m, as the renderer
-SHANK_RADIUS = 0.010
-BORES = {"nut_m20": 0.0175, "nut_m30": 0.0262, "tube_r20": 0.020}  # m, as the renderer
 
 
 def density(shape: Shape) -> float:
-    return STEEL if shape.name.startswith(("bolt", "nut")) else ALUMINIUM
+    return shape.density
 
 
 def _outer_radius(shape: Shape, theta: float) -> float:
     """The outer loop's radius at angle ``theta``: a hexagon with a flat
     facing +x (the renderer's), or a circle."""
     w = shape.width / 1000
-    if shape.name.startswith("nut"):
+    if shape.body.kind == "hex_prism":
         rel = (theta + math.pi / 6) % (math.pi / 3) - math.pi / 6
         return (w / 2) / math.cos(rel)
     return w / 2
@@ -53,10 +51,10 @@ def _prism(loop: np.ndarray, z0: float, z1: float) -> np.ndarray:
 
 def ring_pieces(shape: Shape) -> list[np.ndarray]:
     """The convex prisms (vertices, metres) whose union is a nut or tube ring."""
-    bore = BORES.get(shape.name, shape.width / 1000 * 0.57) / 2
+    bore = shape.body.inner_diameter / 2000
     length = shape.length / 1000
     step = 2 * math.pi / RING_PIECES
-    corners = [math.pi / 6 + k * math.pi / 3 for k in range(6)] if shape.name.startswith("nut") else []
+    corners = [math.pi / 6 + k * math.pi / 3 for k in range(6)] if shape.body.kind == "hex_prism" else []
     pieces = []
     for k in range(RING_PIECES):
         a0, a1 = k * step, (k + 1) * step
@@ -76,18 +74,30 @@ def geoms(shape: Shape, prefix: str) -> tuple[list[str], list[str]]:
     rho = density(shape)
     common = f'density="{rho}" friction="{FRICTION} 0.005 0.0001"'
     L, W = shape.length / 1000, shape.width / 1000
-    if shape.name.startswith("bolt"):
-        head = _prism(hexagon(W), L - BOLT_HEAD, L)
-        shank = L - BOLT_HEAD
+    kind = shape.body.kind
+    if kind == "bolt":
+        head_h = shape.body.head_height / 1000
+        head = _prism(hexagon(W), L - head_h, L)
+        shank = L - head_h
         assets = [f'<mesh name="{prefix}_head" vertex="{_fmt(head)}"/>']
-        body = [f'<geom type="cylinder" size="{SHANK_RADIUS} {shank / 2}" pos="0 0 {shank / 2}" {common}/>',
-                f'<geom type="mesh" mesh="{prefix}_head" {common}/>']
+        body = [f'<geom type="cylinder" size="{shape.body.shank_diameter / 2000} {shank / 2}" pos="0 0 {shank / 2}"'
+                f' {common}/>', f'<geom type="mesh" mesh="{prefix}_head" {common}/>']
         return assets, body
-    if shape.name.startswith(("nut", "tube")):
+    if kind in ("hex_prism", "tube") and shape.body.inner_diameter is not None:
         pieces = ring_pieces(shape)
         assets = [f'<mesh name="{prefix}_p{k}" vertex="{_fmt(p)}"/>' for k, p in enumerate(pieces)]
         body = [f'<geom type="mesh" mesh="{prefix}_p{k}" {common}/>' for k in range(len(pieces))]
         return assets, body
+    if kind == "hex_prism":
+        return ([f'<mesh name="{prefix}_hex" vertex="{_fmt(_prism(hexagon(W), 0.0, L))}"/>'],
+                [f'<geom type="mesh" mesh="{prefix}_hex" {common}/>'])
+    if kind == "cylinder":
+        return [], [f'<geom type="cylinder" size="{W / 2} {L / 2}" pos="0 0 {L / 2}" {common}/>']
+    if kind == "mesh":
+        from seeplan.scenes.meshes import shape_mesh
+
+        v = np.asarray(shape_mesh(shape).vertices)
+        return [f'<mesh name="{prefix}_m" vertex="{_fmt(v)}"/>'], [f'<geom type="mesh" mesh="{prefix}_m" {common}/>']
     return [], [f'<geom type="box" size="{W / 2} {shape.depth / 2000} {L / 2}" pos="0 0 {L / 2}" {common}/>']
 
 

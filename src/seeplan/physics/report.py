@@ -1,4 +1,4 @@
-"""Pictures and words for the physics results: the 24 × 24 agreement
+"""Pictures and words for the physics results: the n × n agreement
 matrix, each disagreement explained, and the replay frames."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
-from seeplan.physics.table import PairResult, pairs  # noqa: E402
+from seeplan.physics.table import PairResult, items  # noqa: E402
 from seeplan.world.geometry import DEFAULT_THRESHOLDS  # noqa: E402
 from seeplan.world.shapes import CATALOGUE, Orientation  # noqa: E402
 
@@ -28,8 +28,6 @@ def label(shape: str, r: str) -> str:
 
 def why(r: PairResult) -> str:
     """Which way a disagreement goes, and why the rule (or the model) gets it wrong."""
-    from seeplan.physics.models import BORES, SHANK_RADIUS
-
     u, lo = CATALOGUE[r.upper], CATALOGUE[r.lower]
     ru, rl = Orientation(r.upper_orientation), Orientation(r.lower_orientation)
     th = DEFAULT_THRESHOLDS
@@ -37,10 +35,11 @@ def why(r: PairResult) -> str:
     lx, ly = lo.footprint(rl)
     overlap = min(ux, lx) * min(uy, ly) / (ux * uy)
     if r.rule and not r.physics:
-        bore = BORES.get(lo.name, 0) * 1000
-        standing_bolt = u.name.startswith("bolt") and ru is Orientation.VERT
-        face = f"Ø{SHANK_RADIUS * 2000:.0f} mm shank end" if standing_bolt else f"{ux:g}×{uy:g} mm footprint"
-        width = SHANK_RADIUS * 2000 if standing_bolt else max(ux, uy)
+        bore = lo.body.inner_diameter or 0
+        standing_bolt = u.body.kind == "bolt" and ru is Orientation.VERT
+        shank = u.body.shank_diameter or 0
+        face = f"Ø{shank:.0f} mm shank end" if standing_bolt else f"{ux:g}×{uy:g} mm footprint"
+        width = shank if standing_bolt else max(ux, uy)
         if rl is Orientation.VERT and bore and width < bore * 1.05:
             cause = (f"its {face} fits the {bore:.1f} mm bore of the {lo.name} and sinks into the hole; "
                      "the rule takes the top as solid")
@@ -49,16 +48,16 @@ def why(r: PairResult) -> str:
                      f"{r.max_displacement_mm:.0f} mm: it rolls or slides off a top the rule takes as flat")
         return f"rule stable, physics falls ({r.trials_stable}/5 trials stay): {cause}"
     if not lo.offers_top(rl):
-        if lo.name.startswith("bolt"):
-            cause = "a standing bolt's hex head is a flat 30 mm top; the rule says bolts offer none"
-        elif lo.name.startswith("nut"):
+        if lo.body.kind == "bolt":
+            cause = f"a standing bolt's hex head is a flat {lo.width:g} mm top; the rule says bolts offer none"
+        elif lo.body.kind == "hex_prism":
             cause = "a hex nut on its edge has a flat on top; the rule lets a nut carry only when standing"
         else:
             cause = f"the rule says a {lo.name} {rl} offers no top, but the centred weight balances on it"
     elif not u.has_contact_face(ru):
         cause = (f"a lying {u.name} rests on hex flats (a hexagon does not roll); the rule treats every "
-                 "round shape lying as rolling" if not u.name.startswith("tube") else
-                 "the lying tube is released at rest and centred, and nothing pushes it to roll")
+                 "round shape lying as rolling" if u.body.kind == "hex_prism" else
+                 f"the lying {u.name} is released at rest and centred, and nothing pushes it to roll")
     elif overlap < th.min_overlap:
         cause = (f"overlap {overlap:.2f} < {th.min_overlap}, but the weight is centred over the support and "
                  "without a push nothing tips it: the overlap threshold is a safety margin")
@@ -80,9 +79,10 @@ def matrix_png(results: list[PairResult], path: Path) -> None:
     """Rows: the upper; columns: the lower.  Green: both stable; grey: both
     unstable; red: the rule says stable, physics falls; orange: the rule
     says unstable, physics stays; disagreements marked with ✕."""
-    keys = [(u.name, ru.value) for u, ru, _, _ in pairs()[:: 24]]  # the 24 uppers, in order
+    keys = [(u.name, ru.value) for u, ru in items()]  # the uppers (and lowers), in order
+    n = len(keys)
     index = {k: i for i, k in enumerate(keys)}
-    img = np.zeros((24, 24, 3))
+    img = np.zeros((n, n, 3))
     colours = {(True, True): (0.55, 0.8, 0.55), (False, False): (0.85, 0.85, 0.85),
                (True, False): (0.9, 0.3, 0.3), (False, True): (1.0, 0.65, 0.2)}
     for r in results:
@@ -95,8 +95,8 @@ def matrix_png(results: list[PairResult], path: Path) -> None:
             i, j = index[(r.upper, r.upper_orientation)], index[(r.lower, r.lower_orientation)]
             ax.text(j, i, "✕", ha="center", va="center", fontsize=7, color="black")
     names = [label(*k) for k in keys]
-    ax.set_xticks(range(24), names, rotation=90, fontsize=7)
-    ax.set_yticks(range(24), names, fontsize=7)
+    ax.set_xticks(range(n), names, rotation=90, fontsize=7)
+    ax.set_yticks(range(n), names, fontsize=7)
     ax.set_xlabel("lower (shape, orientation)")
     ax.set_ylabel("upper (shape, orientation)")
     agree = sum(r.agrees for r in results)

@@ -66,10 +66,15 @@ class PairResult:
         return self.rule == self.physics
 
 
+def items() -> list[tuple[Shape, Orientation]]:
+    """Every (shape, orientation) of the active catalogue (24 for the packaged one)."""
+    return [(CATALOGUE[s], r) for s in sorted(CATALOGUE) for r in Orientation]
+
+
 def pairs() -> list[tuple[Shape, Orientation, Shape, Orientation]]:
-    """The 24 × 24 (shape, orientation) pairs, upper first."""
-    items = [(CATALOGUE[s], r) for s in sorted(CATALOGUE) for r in Orientation]
-    return [(u, ru, lo, rl) for (u, ru), (lo, rl) in product(items, items)]
+    """The n × n (shape, orientation) pairs, upper first (576 for the packaged catalogue)."""
+    every = items()
+    return [(u, ru, lo, rl) for (u, ru), (lo, rl) in product(every, every)]
 
 
 def rotation_deg(a: np.ndarray, b: np.ndarray) -> float:
@@ -121,8 +126,9 @@ def run_pair(upper: Shape, r_u: Orientation, lower: Shape, r_l: Orientation,
 
 
 def cache_key(p: Parameters = PARAMETERS) -> str:
-    blob = json.dumps({"v": VERSION, "p": asdict(p),
-                       "catalogue": [asdict(s) for s in CATALOGUE.values()]}, sort_keys=True, default=str)
+    from seeplan.world.catalogue import active_catalogue
+
+    blob = json.dumps({"v": VERSION, "p": asdict(p), "catalogue": active_catalogue().content_hash}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -136,9 +142,9 @@ def _job(args) -> dict:
 
 
 def quick_pairs() -> list[tuple[Shape, Orientation, Shape, Orientation]]:
-    """24 of the pairs: every (shape, orientation) once as the upper, on a lower spread over the rest."""
-    every = pairs()
-    return [every[i * 24 + (i * 7) % 24] for i in range(24)]
+    """n of the pairs: every (shape, orientation) once as the upper, on a lower spread over the rest."""
+    every, n = pairs(), len(items())
+    return [every[i * n + (i * 7) % n] for i in range(n)]
 
 
 def compute(progress: Callable[[int, int], None] | None = None, workers: int | None = None,

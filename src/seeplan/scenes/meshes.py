@@ -15,7 +15,7 @@ from functools import lru_cache
 import numpy as np
 import open3d as o3d
 
-from seeplan.world.shapes import Shape
+from seeplan.world.shapes import Body, Shape
 
 N_LOOP = 48  # vertices per cross-section loop (a multiple of 6)
 
@@ -27,18 +27,9 @@ class Material:
     dropout: float  # fraction of depth pixels a Kinect loses on this surface
 
 
-BARE_STEEL = Material("bare steel", (0.63, 0.64, 0.66), 0.03)
-GREY_ANODISED = Material("grey anodised", (0.72, 0.73, 0.75), 0.01)
-BLACK_ANODISED = Material("black anodised", (0.13, 0.13, 0.14), 0.12)
-BLACK_PLASTIC = Material("black plastic", (0.08, 0.08, 0.08), 0.10)
-
-
 def material_of(shape: Shape) -> Material:
-    if shape.name.startswith("aluprofil"):
-        return BLACK_ANODISED if shape.name.endswith("black") else GREY_ANODISED
-    if shape.name.startswith("tube"):
-        return BLACK_PLASTIC
-    return BARE_STEEL
+    """The shape's surface, from its catalogue entry (sRGB colour and dropout)."""
+    return Material(shape.name, tuple(c / 255 for c in shape.color), shape.dropout)
 
 
 def circle(radius: float, n: int = N_LOOP) -> np.ndarray:
@@ -64,9 +55,14 @@ def hexagon(across_flats: float, n: int = N_LOOP) -> np.ndarray:
 
 def square(side: float, n: int = N_LOOP) -> np.ndarray:
     """A square resampled to ``n`` points by angle (star-shaped about the centre)."""
+    return rectangle(side, side, n)
+
+
+def rectangle(width: float, depth: float, n: int = N_LOOP) -> np.ndarray:
+    """A ``width`` (x) × ``depth`` (y) rectangle resampled to ``n`` points by angle."""
     a = np.arange(n) * 2 * np.pi / n
     c, s = np.cos(a), np.sin(a)
-    scale = (side / 2) / np.maximum(np.abs(c), np.abs(s))
+    scale = 1.0 / np.maximum(np.abs(c) / (width / 2), np.abs(s) / (depth / 2))
     return np.stack([c * scale, s * scale], axis=1)
 
 
@@ -117,24 +113,65 @@ def hollow(outer: np.ndarray, inner: np.ndarray, length: float) -> o3d.geometry.
     return _mesh(verts, tris)
 
 
+class MeshError(ValueError):
+    """A catalogue mesh that cannot be used; ``str()`` is one line naming the file."""
+
+
 @lru_cache(maxsize=None)
-def _mesh_for(name: str, length: float, width: float) -> o3d.geometry.TriangleMesh:
-    L, W = length / 1000, width / 1000
-    if name.startswith("bolt"):
-        head = 0.0125
-        shank = circle(0.010)
+def _mesh_for(body: Body, length: float, width: float, depth: float) -> o3d.geometry.TriangleMesh:
+    L, W, D = length / 1000, width / 1000, depth / 1000
+    mm = 1 / 1000
+    if body.kind == "bolt":
+        head = body.head_height * mm
+        shank = circle(body.shank_diameter * mm / 2)
         hexa = hexagon(W)
         return loft([(shank, 0.0), (shank, L - head), (hexa, L - head), (hexa, L)])
-    if name.startswith("nut"):
-        bore = {"nut_m20": 0.0175, "nut_m30": 0.0262}.get(name, W * 0.57)
-        return hollow(hexagon(W), circle(bore / 2), L)
-    if name.startswith("tube"):
-        return hollow(circle(W / 2), circle(0.010), L)
-    return loft([(square(W), 0.0), (square(W), L)])
+    if body.kind == "hex_prism":
+        if body.inner_diameter is None:
+            return loft([(hexagon(W), 0.0), (hexagon(W), L)])
+        return hollow(hexagon(W), circle(body.inner_diameter * mm / 2), L)
+    if body.kind == "tube":
+        return hollow(circle(W / 2), circle(body.inner_diameter * mm / 2), L)
+    if body.kind == "cylinder":
+        return loft([(circle(W / 2), 0.0), (circle(W / 2), L)])
+    if body.kind == "mesh":
+        return read_mesh(body.mesh, (length, width, depth))
+    return loft([(rectangle(W, D), 0.0), (rectangle(W, D), L)])
+
+
+def read_mesh(path: str, dims_mm: tuple[float, float, float]) -> o3d.geometry.TriangleMesh:
+    """A catalogue mesh (STL/OBJ/PLY, millimetres, long axis along z), checked
+    watertight and against the entry's dimensions (within 5 %), moved to the
+    object frame: centred on the z axis, base at z = 0, metres."""
+    if not path.lower().endswith((".stl", ".obj", ".ply")):
+        raise MeshError(f"{path}: a catalogue mesh must be STL, OBJ or PLY")
+    m = o3d.io.read_triangle_mesh(path)
+    if len(m.triangles) == 0:
+        raise MeshError(f"{path}: no triangles (unreadable or empty mesh)")
+    m.remove_duplicated_vertices()
+    if not m.is_watertight():
+        raise MeshError(f"{path}: the mesh is not watertight")
+    lo, hi = m.get_min_bound(), m.get_max_bound()
+    size = hi - lo  # x, y, z in mm
+    want = np.array([dims_mm[1], dims_mm[2], dims_mm[0]])
+    if np.any(np.abs(size - want) > 0.05 * want):
+        raise MeshError(f"{path}: the mesh measures {size[2]:.3g}×{size[0]:.3g}×{size[1]:.3g} mm "
+                        f"(z×x×y), not the entry's length×width×depth {dims_mm[0]:g}×{dims_mm[1]:g}×{dims_mm[2]:g}")
+    m.translate([-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]])
+    m.scale(1 / 1000, center=(0, 0, 0))
+    m.compute_vertex_normals()
+    return m
+
+
+def check_meshes(shapes) -> None:
+    """Raise MeshError for the first shape whose mesh cannot be used."""
+    for shape in shapes:
+        if shape.body.kind == "mesh":
+            _mesh_for(shape.body, shape.length, shape.width, shape.depth)
 
 
 def shape_mesh(shape: Shape) -> o3d.geometry.TriangleMesh:
     """A fresh copy of the shape's mesh in its own frame (metres)."""
-    m = o3d.geometry.TriangleMesh(_mesh_for(shape.name, shape.length, shape.width))
+    m = o3d.geometry.TriangleMesh(_mesh_for(shape.body, shape.length, shape.width, shape.depth))
     m.paint_uniform_color(material_of(shape).rgb)
     return m

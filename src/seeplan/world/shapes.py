@@ -1,13 +1,13 @@
-"""Orientations, shapes, and the catalogue of RoboCup@Work objects (read
-from the packaged catalogue file, :mod:`seeplan.world.catalogue`).
+"""Orientations, shapes, and the active catalogue (read from a catalogue
+file, :mod:`seeplan.world.catalogue`; by default the packaged RoboCup@Work one).
 
 Dimensions are in millimetres: ``length`` along the long (or symmetry)
-axis, then ``width`` and ``depth``.
+axis (the object frame's z), then ``width`` (x) and ``depth`` (y).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 
 
@@ -35,8 +35,22 @@ class Top(str, Enum):
 
 
 @dataclass(frozen=True)
+class Body:
+    """What a shape looks like, for rendering, recognition and physics: a
+    primitive (``box``, ``cylinder``, ``tube``, ``hex_prism``, ``bolt``) or a
+    ``mesh`` (an absolute path; millimetres, long axis along z)."""
+
+    kind: str = "box"
+    inner_diameter: float | None = None  # mm: a tube's or a nut's bore
+    head_height: float | None = None  # mm: a bolt's head
+    shank_diameter: float | None = None  # mm: a bolt's shank
+    mesh: str | None = None
+
+
+@dataclass(frozen=True)
 class Shape:
-    """One catalogue entry."""
+    """One catalogue entry: what the rules use (compared), and how it looks
+    and weighs (not compared: the rules never see them)."""
 
     name: str
     length: float
@@ -44,6 +58,10 @@ class Shape:
     depth: float
     round: bool
     top: Top
+    body: Body = field(default=Body(), compare=False)
+    color: tuple[float, float, float] = field(default=(128, 128, 128), compare=False)  # sRGB 0..255
+    density: float = field(default=1000.0, compare=False)  # kg/m³
+    dropout: float = field(default=0.03, compare=False)  # depth pixels a Kinect loses on it
 
     def footprint(self, r: Orientation) -> tuple[float, float]:
         """(x-extent, y-extent) in mm when lying in orientation ``r``."""
@@ -61,6 +79,14 @@ class Shape:
         """Whether it can rest flat on a support: not when round and lying."""
         return not (self.round and r.lying)
 
+    def looks_alike(self, r: Orientation, other: Orientation) -> bool:
+        """Whether the two orientations are the same to the rules and the
+        sensor (same footprint, height, contact face and top): a cube's
+        three, never a rod's.  Perception cannot, and need not, tell them apart."""
+        return (self.footprint(r) == self.footprint(other) and self.height(r) == self.height(other)
+                and self.has_contact_face(r) == self.has_contact_face(other)
+                and self.offers_top(r) == self.offers_top(other))
+
     def offers_top(self, r: Orientation) -> bool:
         """Whether something can be stacked on it in orientation ``r``."""
         if self.top is Top.ALWAYS:
@@ -70,14 +96,17 @@ class Shape:
         return False
 
 
-def _packaged() -> dict[str, Shape]:
-    """The RoboCup@Work catalogue, from its packaged file (world/catalogues/robocup.yaml)."""
-    from seeplan.world.catalogue import packaged_catalogue
+def _initial() -> dict[str, Shape]:
+    """The catalogue of ``$SEEPLAN_CATALOGUE`` if set (how worker processes
+    inherit ``--catalogue``), else the packaged RoboCup@Work one."""
+    from seeplan.world.catalogue import initial_catalogue
 
-    return packaged_catalogue().shapes
+    return initial_catalogue().shapes
 
 
-CATALOGUE: dict[str, Shape] = _packaged()
+# The active catalogue's shapes, by name.  One dict for the process:
+# :func:`seeplan.world.catalogue.use_catalogue` replaces its contents.
+CATALOGUE: dict[str, Shape] = _initial()
 
 
 def shape_named(name: str) -> Shape:
