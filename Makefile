@@ -18,7 +18,7 @@ system-deps:
 $(STAMP): pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[vision,test,cluster,ros,viewer,physics]'
+	$(PY) -m pip install -q -e '.[vision,test,cluster,ros,viewer,physics,peers]'
 	@touch $@
 
 test: setup

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from enum import Enum
 from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
@@ -72,6 +73,12 @@ def _run_with_progress(strategy: str, inst: Instance, oracle: Oracle, options: O
         return run_strategy(strategy, problem, oracle, replace(options, progress=tick), truth)
 
 
+class PlannerName(str, Enum):
+    clingo = "clingo"
+    fd = "fd"
+    symk = "symk"
+
+
 @app.command()
 def plan(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
@@ -102,6 +109,10 @@ def plan(
     rejected: Annotated[int, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = 20,
     explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    planner: Annotated[PlannerName, typer.Option(
+        help="clingo (every strategy), or a PDDL peer through unified-planning: fd (Fast Downward, A* "
+             "with LM-cut, one shortest plan), symk (SymK top-k, --plans N); peers take none and pre only")
+    ] = PlannerName.clingo,
     catalogue: CatalogueOption = None,
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
@@ -113,8 +124,10 @@ def plan(
         _fail("--restart applies to --strategy repl only")
     name = strategy.value if strategy else ("none" if checks is ChecksMode.none else "pre")
     options = Options(
-        n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart, rejected=rejected
+        n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart, rejected=rejected,
+        planner=planner.value,
     )
+    _check_planner(name, options)
     if Path(instance).is_dir():  # a perceived scene: the end-to-end pipeline, recognition on demand
         from seeplan.endtoend.solve import StageError, solve
 
@@ -140,4 +153,21 @@ def plan(
     options = replace(options, prior=simple_prior(prior.value))
     result = _run_with_progress(name, inst, oracle, options, quiet=as_json)
     _print_result(replace(inst.problem, max_steps=options.steps(inst.problem)), result, as_json, explain)
+    if result.status is Status.ERROR:
+        _fail(f"{options.planner}: {result.error}")
     raise typer.Exit(EXIT_SOLVED if result.status is Status.SOLVED else EXIT_UNSOLVED)
+
+
+
+def _check_planner(strategy: str, options: Options) -> None:
+    """Exit 2 with one line for a lazy strategy on a peer, or a peer not installed."""
+    if options.planner == "clingo":
+        return
+    from seeplan.planning.peers import PeerUnavailable, _engine_module
+    from seeplan.strategies.peer import LazyWithPeer, check_peer_strategy
+
+    try:
+        check_peer_strategy(strategy, options.planner, options.n_plans)
+        _engine_module(options.planner)
+    except (LazyWithPeer, PeerUnavailable) as e:
+        _fail(str(e))

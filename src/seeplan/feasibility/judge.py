@@ -62,3 +62,11 @@ class TruthJudge:
         shapes = known(self.shapes.__getitem__)
         return [why_entry(t, c, shapes, self.problem.thresholds)
                 for t, c in truth_failures(self.problem, plan, self.shapes).failures]
+
+
+def truth_decide(inst):
+    """``basis -> fails`` from an instance's true shapes (PRE's view of every check)."""
+    from seeplan.world.checks import decide, known
+
+    shape = inst.shapes.__getitem__
+    return lambda b: bool(decide(b, known(shape), inst.problem.thresholds))

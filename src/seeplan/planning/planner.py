@@ -32,6 +32,7 @@ class Status(str, Enum):
     SOLVED = "solved"
     NO_PLAN = "no_plan"
     TIMEOUT = "timeout"
+    ERROR = "error"  # a peer planner failed (its message says why)
 
 
 def encoding_text(extra: Iterable[str] = ()) -> str:

@@ -29,7 +29,12 @@ def run_strategy(
     options: Options,
     truth: Callable[[Plan], bool] | None = None,
 ) -> StrategyResult:
-    """Run strategy ``name``; with ``truth`` (a truth judge), judge its plans."""
+    """Run strategy ``name``; with ``truth`` (a truth judge), judge its plans.
+    A lazy strategy with a PDDL planner (``options.planner``) raises
+    :class:`seeplan.strategies.peer.LazyWithPeer`."""
+    from seeplan.strategies.peer import check_peer_strategy
+
+    check_peer_strategy(name, options.planner, options.n_plans)
     result = STRATEGIES[name](problem, oracle, options)
     return result.judged_by(truth) if truth is not None else result
 

@@ -33,6 +33,7 @@ class Options:
     prior: Prior = field(default_factory=CataloguePrior)  # candidate shapes of unknown objects
     rejected: int = 20  # how many rejected plans to keep, with why they fail
     progress: Callable[[StrategyResult], None] | None = None  # called after each plan
+    planner: str = "clingo"  # or a peer: fd, symk (none and pre only)
 
     def steps(self, p: Problem) -> int:
         return p.max_steps if self.max_steps is None else self.max_steps
@@ -71,6 +72,8 @@ class StrategyResult:
     rejected_plans: int = 0  # plans the strategy produced and rejected itself
     rejected: list[JudgedPlan] = field(default_factory=list)  # the first of them, with why
     knowledge: Any = field(default=None, repr=False)  # what the strategy knew at the end
+    planner: str = "clingo"
+    error: str = ""  # why, when status is error
 
     @property
     def feasible_plans(self) -> int:
@@ -105,6 +108,8 @@ class StrategyResult:
                 "perception": round(self.time_perception, 4),
             },
             "timed_out": self.timed_out,
+            "planner": self.planner,
+            **({"error": self.error} if self.error else {}),
         }
 
 
@@ -118,7 +123,7 @@ class Run:
         self.oracle = oracle
         self.options = options
         self.knowledge = Knowledge(oracle, problem.thresholds, options.prior)
-        self.result = StrategyResult(name, prior=options.prior.name)
+        self.result = StrategyResult(name, prior=options.prior.name, planner=options.planner)
 
     def feasible(self, plan: Plan) -> None:
         """A plan the strategy found feasible and returns."""

@@ -14,6 +14,10 @@ from seeplan.world.task import Problem
 
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("none", problem, oracle, options)
+    if options.planner != "clingo":
+        from seeplan.strategies import peer
+
+        return peer.run(ctx, problem, None, judged=False)
     planner = Planner(problem, seed=options.seed)
     for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline):
         ctx.unjudged(plan)

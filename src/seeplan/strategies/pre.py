@@ -13,6 +13,10 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("pre", problem, oracle, options)
     for obj in problem.objects:
         oracle.shape(obj)
+    if options.planner != "clingo":
+        from seeplan.strategies import peer
+
+        return peer.run(ctx, problem, lambda b: bool(ctx.knowledge.decide(b)), judged=True)
     planner = Planner(problem, seed=options.seed)
     planner.assign(failing_check_atoms(ctx.knowledge.decide, problem.objects))
     for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline):

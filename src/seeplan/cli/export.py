@@ -1,0 +1,47 @@
+"""`seeplan export`: the instance as PDDL, for the planners people already use."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from seeplan.cli.common import CatalogueOption, ChecksMode, _fail, _load, _output_dir, _use_catalogue, app
+
+
+@app.command()
+def export(
+    instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
+    pddl: Annotated[Path, typer.Option(help="folder to write domain.pddl and problem.pddl in")],
+    checks: Annotated[ChecksMode, typer.Option(
+        help="none, or all: the checks decided from the instance's true shapes (PRE's view) as static facts")
+    ] = ChecksMode.none,
+    optimal: Annotated[bool, typer.Option(
+        help="the form for optimal planners (what --planner fd runs): leaves out 'the goal first reached "
+             "at the last step', which a shortest plan satisfies anyway, and deletes old values blindly")
+    ] = False,
+    catalogue: CatalogueOption = None,
+) -> None:
+    """Write DIR/domain.pddl and DIR/problem.pddl: the domain the ASP encodes
+    (STRIPS, typing, negative preconditions, equality, action costs; the
+    header comment says which), a move as pick/place(/release)."""
+    _use_catalogue(catalogue)
+    from seeplan.feasibility.judge import truth_decide
+    from seeplan.files import write_text_atomic
+    from seeplan.planning.pddl import export as to_pddl
+
+    inst = _load(instance)
+    if checks is ChecksMode.all and inst.unknown_shapes:
+        _fail(f"{instance}: --checks all needs every shape; unknown for {', '.join(inst.unknown_shapes)}")
+    _output_dir(pddl, "--pddl")
+    fails = truth_decide(inst) if checks is ChecksMode.all else None
+    ex = to_pddl(inst.problem, fails, first_reach=not optimal)
+    pddl.mkdir(parents=True, exist_ok=True)
+    for name, text in (("domain.pddl", ex.domain), ("problem.pddl", ex.problem)):
+        try:
+            write_text_atomic(pddl / name, text)
+        except OSError as e:
+            _fail(f"{pddl / name}: cannot write: {e.strerror or e}")
+    typer.echo(f"wrote {pddl / 'domain.pddl'}, {pddl / 'problem.pddl'} "
+               f"({'optimal' if optimal else 'exact'} form, checks {checks.value})")

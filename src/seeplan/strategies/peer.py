@@ -1,0 +1,52 @@
+"""NONE and PRE with a planning peer (Fast Downward, SymK) instead of clingo.
+
+The peer gets the PDDL export (:mod:`seeplan.planning.pddl`): no checks for
+NONE, every check decided from the recognised shapes for PRE.  The lazy
+strategies need checks inside or between solver calls, which a one-shot
+PDDL planner does not offer.
+"""
+
+from __future__ import annotations
+
+from seeplan.planning.peers import run_peer
+from seeplan.planning.planner import Status
+from seeplan.strategies.base import Run, StrategyResult
+from seeplan.world.task import Problem
+
+PEER_STRATEGIES = ("none", "pre")
+
+
+class LazyWithPeer(ValueError):
+    """A lazy strategy asked of a PDDL planner; ``str()`` is the one-line reason."""
+
+
+def check_peer_strategy(strategy: str, planner: str, n_plans: int) -> None:
+    """Raise LazyWithPeer unless ``strategy`` and ``n_plans`` can run on ``planner``."""
+    if planner == "clingo":
+        return
+    if strategy not in PEER_STRATEGIES:
+        raise LazyWithPeer(f"--strategy {strategy} needs checks inside or between solver calls, which a "
+                           f"one-shot PDDL planner ({planner}) does not offer: use --strategy none or pre")
+    if planner == "fd" and n_plans > 1:
+        raise LazyWithPeer("--planner fd finds one shortest plan: use --planner symk for --plans N")
+
+
+def run(ctx: Run, problem: Problem, fails, judged: bool) -> StrategyResult:
+    """Plans from the peer of ``ctx.options.planner``; ``judged``: they are
+    feasible by construction (PRE), else returned unjudged (NONE)."""
+    o = ctx.options
+    steps = o.steps(problem)
+    bounded = problem if steps == problem.max_steps else _with_steps(problem, steps)
+    r = run_peer(bounded, o.planner, o.n_plans, fails, o.timeout)
+    for plan in r.plans[: o.n_plans]:
+        ctx.feasible(plan) if judged else ctx.unjudged(plan)
+    result = ctx.finish(1, r.status == "timeout")
+    if r.status == "error":
+        result.status, result.error = Status.ERROR, r.message or "the planner failed"
+    return result
+
+
+def _with_steps(problem: Problem, steps: int) -> Problem:
+    from dataclasses import replace
+
+    return replace(problem, max_steps=steps)

@@ -1,0 +1,105 @@
+"""The PDDL export and the planning peers (Fast Downward, SymK) behind seeplan plan."""
+
+import json
+from collections import Counter
+
+import pytest
+from typer.testing import CliRunner
+
+from seeplan.cli import app
+from seeplan.feasibility.judge import truth_decide
+from seeplan.planning.pddl import export, plan_from_actions
+from seeplan.planning.planner import Deadline, Planner, enumerate_plans, plan_problem
+from seeplan.planning.validate import validate_plan
+from seeplan.world.loader import load_instance
+from seeplan.world.random_instances import random_task_instance
+
+runner = CliRunner()
+INSTANCES = ("instance1", "instance2", "instance3")
+
+
+def _shortest(inst, checks: bool) -> int:
+    plans = plan_problem(inst.problem, inst.shapes if checks else None, n_plans=1).plans
+    return len(plans[0]) if plans else -1
+
+
+@pytest.mark.parametrize("name", INSTANCES)
+def test_export_header_names_the_requirements(name):
+    ex = export(load_instance(name).problem, None)
+    first = ex.domain.splitlines()[0]
+    assert first.startswith(";;") and "negative preconditions" in first and "action costs" in first
+    assert "(:requirements :strips :typing :negative-preconditions :equality :action-costs)" in ex.domain
+    assert "when" not in ex.domain and "forall" not in ex.domain and ":derived" not in ex.domain
+
+
+def test_plans_map_back_from_pick_place_release():
+    acts = [("pick", ["sco1", "loc_0x0"]), ("place-cell", ["sco1", "loc_1x0", "horiz_x"]), ("release", ["loc_0x0"]),
+            ("pick", ["obj1", "loc_0x1"]), ("place-cell", ["obj1", "loc_2x1", "vert"]), ("release", ["loc_0x1"])]
+    plan = plan_from_actions(acts)
+    assert [str(m) for m in plan.moves] == ["move(sco1,loc_1x0,horiz_x)", "move(obj1,loc_2x1,vert)"]
+
+
+
+
+
+def _peer_instances():
+    return [load_instance(n) for n in INSTANCES] + [random_task_instance(s) for s in (1, 4, 7)]
+
+
+@pytest.mark.parametrize("checks", [False, True], ids=["none", "all"])
+def test_fd_finds_the_reference_shortest_length_and_its_plans_validate(checks):
+    pytest.importorskip("up_fast_downward")
+    from seeplan.planning.peers import run_peer
+
+    for inst in _peer_instances():
+        want = _shortest(inst, checks)
+        r = run_peer(inst.problem, "fd", 1, truth_decide(inst) if checks else None, timeout=120)
+        if want < 0:
+            assert r.status == "no_plan", inst.problem.name
+            continue
+        assert r.status == "solved" and len(r.plans) == 1, (inst.problem.name, r)
+        assert len(r.plans[0]) == want, inst.problem.name
+        assert validate_plan(inst.problem, r.plans[0], inst.shapes if checks else None), inst.problem.name
+
+
+def test_symk_100_plans_of_instance1_match_clingo_below_the_longest_length():
+    pytest.importorskip("up_symk")
+    r = runner.invoke(app, ["plan", "instance1", "--planner", "symk", "--checks", "none", "--plans", "100",
+                            "--json"])
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.stdout)
+    assert out["stats"]["planner"] == "symk" and out["status"] == "solved"
+    plans = [tuple((s["object"], s["to"], s["orientation"]) for s in p["steps"]) for p in out["plans"]]
+    assert len(plans) == 100 and len(set(plans)) == 100
+    inst = load_instance("instance1")
+    from seeplan.world.shapes import Orientation
+    from seeplan.world.task import Move, Plan
+
+    for p in plans:
+        assert validate_plan(inst.problem, Plan(tuple(Move(o, t, Orientation(r)) for o, t, r in p)))
+    ours = Counter(len(p) for p in enumerate_plans(Planner(inst.problem), 100, inst.problem.max_steps, Deadline(None)))
+    theirs = Counter(len(p) for p in plans)
+    longest = max(theirs)
+    assert {k: v for k, v in theirs.items() if k < longest} == {k: v for k, v in ours.items() if k < longest}
+
+
+def test_a_lazy_strategy_with_a_pddl_planner_is_one_line_exit_2():
+    for strategy in ("filt", "repl", "int"):
+        r = runner.invoke(app, ["plan", "instance1", "--planner", "fd", "--strategy", strategy])
+        assert r.exit_code == 2 and r.stderr.count("\n") == 1
+        assert "one-shot PDDL planner" in r.stderr and f"--strategy {strategy}" in r.stderr
+    r = runner.invoke(app, ["plan", "instance1", "--planner", "fd", "--plans", "5"])
+    assert r.exit_code == 2 and "symk" in r.stderr
+
+
+def test_export_cli_writes_both_files(tmp_path):
+    r = runner.invoke(app, ["export", "instance3", "--pddl", str(tmp_path / "p"), "--checks", "all"])
+    assert r.exit_code == 0, r.output
+    dom, prob = (tmp_path / "p" / "domain.pddl").read_text(), (tmp_path / "p" / "problem.pddl").read_text()
+    assert "(unstackable" in prob and "(blocks" in prob and "(:goal (and (handempty)" in prob
+    assert "(:action release" in dom
+    r = runner.invoke(app, ["export", "instance1", "--pddl", str(tmp_path / "q"), "--optimal"])
+    assert r.exit_code == 0 and "(:action release" not in (tmp_path / "q" / "domain.pddl").read_text()
+    (tmp_path / "file").write_text("x")
+    r = runner.invoke(app, ["export", "instance1", "--pddl", str(tmp_path / "file")])
+    assert r.exit_code == 2 and r.stderr.startswith("seeplan: ")
