@@ -73,8 +73,12 @@ class Planner:
         *,
         seed: int = 0,
         extra: Iterable[str] = (),
+        levers: bool = False,
     ) -> None:
         self.problem = problem
+        self.levers = levers
+        if levers:
+            extra = (*extra, "levers.lp")
         self.solver_calls = 0
         self.interrupted = False
         self._blocks = 0
@@ -204,8 +208,16 @@ def enumerate_plans(
     n_plans: int,
     max_steps: int,
     deadline: Deadline,
+    orient_free: bool = False,
 ) -> Iterator[Plan]:
-    """Up to ``n_plans`` plans, shortest first, up to ``max_steps`` steps."""
+    """Up to ``n_plans`` plans, shortest first, up to ``max_steps`` steps.
+    A planner with levers uses them (:mod:`seeplan.planning.levers`);
+    ``orient_free``: no check fails and no goal names an orientation."""
+    if planner.levers:
+        from seeplan.planning.levers import lever_plans
+
+        yield from lever_plans(planner, n_plans, max_steps, deadline, orient_free)
+        return
     found = 0
     for h in range(max_steps + 1):
         for plan in planner.solve(h, deadline):

@@ -18,8 +18,9 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         from seeplan.strategies import peer
 
         return peer.run(ctx, problem, None, judged=False)
-    planner = Planner(problem, seed=options.seed)
-    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline):
+    planner = Planner(problem, seed=options.seed, levers=options.levers)
+    orient_free = not problem.goal.orientation
+    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline, orient_free):
         ctx.unjudged(plan)
     # NONE never asks for more than it was told: "solved" means the planner
     # produced a plan, feasible or not.

@@ -17,8 +17,10 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         from seeplan.strategies import peer
 
         return peer.run(ctx, problem, lambda b: bool(ctx.knowledge.decide(b)), judged=True)
-    planner = Planner(problem, seed=options.seed)
-    planner.assign(failing_check_atoms(ctx.knowledge.decide, problem.objects))
-    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline):
+    planner = Planner(problem, seed=options.seed, levers=options.levers)
+    failing = failing_check_atoms(ctx.knowledge.decide, problem.objects)
+    planner.assign(failing)
+    orient_free = not failing and not problem.goal.orientation
+    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline, orient_free):
         ctx.feasible(plan)
     return ctx.finish(planner.solver_calls, planner.interrupted)

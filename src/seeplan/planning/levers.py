@@ -1,0 +1,59 @@
+"""Levers against the wall: search control that leaves the plan set of the
+shortest horizon unchanged (``levers.lp``; tested on random instances).
+
+* Lever 1, redundant constraint: no object moves twice in a row except
+  back to where it stood.  A shortest plan never does (the single move
+  from the start is a shorter plan with the same checks), so the constraint
+  is on up to and at the first horizon with plans, and off beyond it, where
+  longer plans may well contain such pairs.
+* Lever 2, orientation symmetry (only when no check fails and no goal
+  names an orientation): every horizon below the shortest is refuted with
+  ``vert`` moves only; at the first horizon where a ``vert`` plan exists,
+  the lever is switched off and the horizon enumerated in full.  (A plan
+  with other orientations has a ``vert`` twin with the same states' cells,
+  so both switch on at the same horizon.)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+from clingo import Function
+
+from seeplan.world.task import Plan
+
+
+def _switch(planner, name: str, value: bool) -> None:
+    planner.ctl.assign_external(Function(name, []), value)
+
+
+def lever_plans(planner, n_plans: int, max_steps: int, deadline, orient_free: bool) -> Iterator[Plan]:
+    _switch(planner, "prune", True)
+    _switch(planner, "prune_orient", orient_free)
+    found, seen = 0, set()
+    orient_on, prune_on = orient_free, True
+    for h in range(max_steps + 1):
+        if orient_on:
+            first = next(iter(planner.solve(h, deadline)), None)
+            if planner.interrupted:
+                return
+            if first is None:
+                continue
+            orient_on = False
+            _switch(planner, "prune_orient", False)
+            if n_plans == 1:  # a plan of the shortest horizon: done
+                yield first
+                return
+        for plan in planner.solve(h, deadline):
+            if plan in seen:
+                continue
+            seen.add(plan)
+            yield plan
+            found += 1
+            if found >= n_plans:
+                return
+        if planner.interrupted:
+            return
+        if found and prune_on:  # past the shortest horizon: longer plans may move an object twice
+            prune_on = False
+            _switch(planner, "prune", False)

@@ -1,0 +1,74 @@
+"""The levers (levers.lp) keep the plan set of the shortest horizon unchanged."""
+
+import pytest
+
+from seeplan.feasibility.judge import truth_decide
+from seeplan.feasibility.oracle import GroundTruth, Oracle
+from seeplan.planning.facts import failing_check_atoms
+from seeplan.planning.planner import Deadline, Planner, enumerate_plans
+from seeplan.strategies import Options, run_strategy
+from seeplan.world.loader import load_instance
+from seeplan.world.random_instances import random_task_instance
+from seeplan.world.shapes import Orientation
+from seeplan.world.task import Goal, Instance
+from dataclasses import replace
+
+def _planner(inst, strategy, levers):
+    planner = Planner(inst.problem, levers=levers)
+    failing = []
+    if strategy == "pre":
+        failing = failing_check_atoms(truth_decide(inst), inst.problem.objects)
+        planner.assign(failing)
+    return planner, not failing and not inst.problem.goal.orientation
+
+
+def _plans(inst, strategy, levers):
+    """The plans of the shortest horizon (as the planner with or without levers gives them)."""
+    planner, orient_free = _planner(inst, strategy, levers)
+    plans, shortest = set(), None
+    for plan in enumerate_plans(planner, 10**7, inst.problem.max_steps, Deadline(None), orient_free):
+        if shortest is not None and len(plan) > shortest:
+            break
+        shortest = len(plan)
+        plans.add(plan)
+    return plans, shortest
+
+
+def _instances():
+    out = [load_instance(n) for n in ("instance1", "instance2", "instance3")]
+    out += [random_task_instance(s, max_steps=4) for s in range(14)]
+    # an orientation goal switches lever 2 off
+    i1 = load_instance("instance1")
+    out.append(Instance(replace(i1.problem, name="ori", goal=Goal(below=i1.problem.goal.below,
+                                                                   orientation=(("obj1", Orientation.VERT),))), i1.shapes))
+    # re-orient in place: away and back, the one double move a shortest plan may hold
+    out.append(Instance(replace(i1.problem, name="turn", goal=Goal(at=(("obj1", "loc_0x1"),),
+                                                                    orientation=(("obj1", Orientation.HORIZ_X),)),
+                                max_steps=4), i1.shapes))
+    return out
+
+
+@pytest.mark.parametrize("strategy", ["none", "pre"])
+def test_levers_keep_the_shortest_plan_set(strategy):
+    compared = 0
+    for inst in _instances():
+        with_levers, h1 = _plans(inst, strategy, True)
+        without, h0 = _plans(inst, strategy, False)
+        assert h1 == h0 and with_levers == without, inst.problem.name
+        compared += bool(without)
+    assert compared >= 10
+
+
+def test_the_first_plan_with_levers_is_a_shortest_plan():
+    from seeplan.planning.validate import validate_plan
+
+    for inst in _instances()[:8]:
+        for strategy in ("none", "pre"):
+            r = run_strategy(strategy, inst.problem, Oracle(GroundTruth(inst.shapes)), Options(levers=True))
+            _, shortest = _plans(inst, strategy, False)
+            if shortest is None:
+                assert not r.plans
+                continue
+            plan = r.plans[0].plan
+            assert len(plan) == shortest
+            assert validate_plan(inst.problem, plan, inst.shapes if strategy == "pre" else None)
