@@ -21,8 +21,11 @@ def record_key(rec: dict) -> tuple[str, str, int, int] | None:
 
 
 class RunStore:
-    def __init__(self, path: Path) -> None:
+    """The records of one runs.jsonl, by key (``key(record)``; None: not a record)."""
+
+    def __init__(self, path: Path, key=record_key) -> None:
         self.path = path
+        self.key = key
         self.records: dict[tuple, dict] = {}
         self._load()
 
@@ -40,7 +43,7 @@ class RunStore:
                 rec = json.loads(line)
             except ValueError:
                 continue
-            key = record_key(rec) if isinstance(rec, dict) else None
+            key = self.key(rec) if isinstance(rec, dict) else None
             if key is not None:
                 self.records[key] = rec
 
@@ -56,6 +59,6 @@ class RunStore:
             os.fsync(fd)
         finally:
             os.close(fd)
-        key = record_key(rec)
+        key = self.key(rec)
         if key is not None:
             self.records[key] = rec

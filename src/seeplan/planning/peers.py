@@ -71,38 +71,45 @@ def _child(planner: str, domain: str, problem: str, n_plans: int, bound: int | N
     os.setsid()  # its own process group: the parent kills it whole on timeout
     try:
         _engine_module(planner)
-        from unified_planning.engines import PlanGenerationResultStatus as S
         from unified_planning.io import PDDLReader
-        from unified_planning.shortcuts import AnytimePlanner, OneshotPlanner, get_environment
+        from unified_planning.shortcuts import get_environment
 
         get_environment().credits_stream = None
         out.put(("start",))
         start = time.perf_counter()
         with tempfile.TemporaryDirectory(prefix="seeplan-pddl-") as d:
+            os.chdir(d)  # the planners write their files (SymK: found_plans/) here, never into the caller's folder
             Path(d, "domain.pddl").write_text(domain)
             Path(d, "problem.pddl").write_text(problem)
             task = PDDLReader().parse_problem(str(Path(d, "domain.pddl")), str(Path(d, "problem.pddl")))
-        status = "no_plan"
-        if planner == "fd":
-            with OneshotPlanner(name=ENGINES["fd"]) as engine:
-                r = engine.solve(task)
-            if r.plan is not None:
-                out.put(("plan", _actions(r.plan)))
-                status = "solved"
-            elif r.status not in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY):
-                status = "error"
-        else:
-            params = {"number_of_plans": n_plans}
-            if bound is not None:
-                params["plan_cost_bound"] = bound + 1  # SymK's bound is exclusive
-            with AnytimePlanner(name=ENGINES["symk"], params=params) as engine:
-                for r in engine.get_solutions(task):
-                    if r.plan is not None:
-                        out.put(("plan", _actions(r.plan)))
-                        status = "solved"
+            status = _solve(planner, task, n_plans, bound, out)
         out.put(("done", status, time.perf_counter() - start, ""))
     except Exception as e:  # reported as the run's error, one line
         out.put(("done", "error", 0.0, f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"))
+
+
+def _solve(planner: str, task, n_plans: int, bound: int | None, out) -> str:
+    """Run the engine on the unified-planning task; each plan goes to ``out`` as found."""
+    from unified_planning.engines import PlanGenerationResultStatus as S
+    from unified_planning.shortcuts import AnytimePlanner, OneshotPlanner
+
+    status = "no_plan"
+    if planner == "fd":
+        with OneshotPlanner(name=ENGINES["fd"]) as engine:
+            r = engine.solve(task)
+        if r.plan is not None:
+            out.put(("plan", _actions(r.plan)))
+            return "solved"
+        return status if r.status in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY) else "error"
+    params = {"number_of_plans": n_plans}
+    if bound is not None:
+        params["plan_cost_bound"] = bound + 1  # SymK's bound is exclusive
+    with AnytimePlanner(name=ENGINES["symk"], params=params) as engine:
+        for r in engine.get_solutions(task):
+            if r.plan is not None:
+                out.put(("plan", _actions(r.plan)))
+                status = "solved"
+    return status
 
 
 def _actions(plan) -> list[tuple[str, list[str]]]:

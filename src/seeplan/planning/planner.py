@@ -89,15 +89,24 @@ class Planner:
         )
         self.ctl.add("base", [], encoding_text(extra))
         self.ctl.add("base", [], problem_facts(problem))
+        start = time.perf_counter()
         self.ctl.ground([("base", []), ("state", [Number(0)]), ("check", [Number(0)])])
         self.horizon = 0
+        self.ground_time = time.perf_counter() - start  # seconds spent grounding, in total
+        self.solve_time = 0.0  # seconds spent searching, in total
+
+    def ground_size(self) -> int:
+        """Atoms in the ground program so far (clingo's symbolic atoms)."""
+        return len(self.ctl.symbolic_atoms)
 
     def extend(self, h: int) -> None:
         """Ground the program up to horizon ``h``."""
+        start = time.perf_counter()
         while self.horizon < h:
             t = Number(self.horizon + 1)
             self.ctl.ground([("step", [t]), ("state", [t]), ("check", [t])])
             self.horizon += 1
+        self.ground_time += time.perf_counter() - start
 
     def _horizon_on(self, h: int) -> None:
         """Solve for plans of exactly ``h`` steps: the goal test at ``h``, the
@@ -138,8 +147,11 @@ class Planner:
         deadline = deadline or Deadline(None)
         with self.ctl.solve(yield_=True, async_=True, assumptions=list(assumptions)) as handle:
             while True:
+                start = time.perf_counter()
                 handle.resume()
-                if not handle.wait(deadline.remaining()):
+                done = handle.wait(deadline.remaining())
+                self.solve_time += time.perf_counter() - start
+                if not done:
                     handle.cancel()
                     self.interrupted = True
                     return

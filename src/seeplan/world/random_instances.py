@@ -106,3 +106,44 @@ def random_task_instance(seed: int, n_objects: tuple[int, int] = (3, 5), max_ste
     else:
         goal = Goal(below=((cell, a), (cell, b)))
     return Instance(replace(p, name=f"task{seed}", goal=goal, max_steps=max_steps), inst.shapes)
+
+
+def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, int] = (3, 8),
+                   goals: tuple[int, int] = (1, 4), max_steps: int = 10) -> Instance:
+    """A scale-study instance: ``n_objects`` random shapes and orientations on
+    distinct cells of ``grid``; a seeded random walk of feasible moves (under
+    the true shapes) of ``walk`` steps; a goal of one to four of the moved
+    objects as the walk left them, placed (``below: [cell, o]``) or stacked
+    (``below: [p, o]``).  The walk is a feasible plan, so the shortest
+    feasible length is at most its length."""
+    from seeplan.planning.validate import successors
+
+    if n_objects > len(grid.cells):
+        raise ValueError(f"{n_objects} objects do not fit on {len(grid.cells)} cells")
+    rng = np.random.default_rng(seed)
+    names = sorted(CATALOGUE)
+    cells = [grid.cells[i] for i in rng.permutation(len(grid.cells))[:n_objects]]
+    at, ori, shapes = {}, {}, {}
+    for i, c in enumerate(cells):
+        o = f"o{i + 1:02d}"
+        at[o], ori[o] = c.name, list(Orientation)[int(rng.integers(3))]
+        shapes[o] = CATALOGUE[names[int(rng.integers(len(names)))]]
+    name = f"scale-{grid.rows}x{grid.cols}-n{n_objects}-s{seed}"
+    base = Problem(name, grid, State.of(at, ori), Goal(), max_steps, Thresholds())
+    s, moved = base.init, []
+    for _ in range(int(rng.integers(walk[0], walk[1] + 1))):
+        options = list(successors(base, s, shapes))
+        if not options:
+            break
+        onto = [m for m in options if m[0].to in s.is_at] if rng.random() < 0.4 else []
+        m, s = (onto or options)[int(rng.integers(len(onto or options)))]
+        moved.append(m.obj)
+    chosen = list(dict.fromkeys(reversed(moved)))[: int(rng.integers(goals[0], goals[1] + 1))]
+    below = []
+    for o in sorted(chosen):
+        support = s.is_at[o]
+        below.append((support, o) if support in s.is_at and rng.random() < 0.7 else (s.table_cell(o), o))
+    goal = Goal(below=tuple(below))
+    if not below or goal.holds(base.init):
+        return scale_instance(seed + 7919, n_objects, grid, walk=walk, goals=goals, max_steps=max_steps)
+    return Instance(replace(base, goal=goal), shapes)

@@ -1,0 +1,106 @@
+"""`seeplan scale`: clingo against Fast Downward and SymK as instances grow (resumable)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from seeplan.cli.common import _fail, _output_dir, app
+from seeplan.experiments.scale import ScaleSettings
+
+_D = ScaleSettings()
+QUICK = ScaleSettings(objects=(3, 4), grids=("5x3", "6x4"), runs=1, timeout=10.0)
+
+
+def _ints(text: str) -> tuple[int, ...]:
+    """``3..12`` or ``3,5,8``."""
+    from seeplan.experiments.scale import ScaleError
+
+    try:
+        if ".." in text:
+            lo, hi = (int(x) for x in text.split(".."))
+            values = tuple(range(lo, hi + 1))
+        else:
+            values = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        raise ScaleError(f"--objects: {text!r} is not a range (3..12) or a list (3,5,8)") from None
+    if not values or any(not 1 <= v <= 60 for v in values):
+        raise ScaleError(f"--objects: {text!r}: give 1..60 objects")
+    return values
+
+
+@app.command()
+def scale(
+    objects: Annotated[str | None, typer.Option(help="object counts: 3..12 or 3,5,8 (default 3..12; --quick 3,4)")] = None,
+    grids: Annotated[str | None, typer.Option(help="grids ROWSxCOLS, comma-separated (default 5x3,6x4,8x6; "
+                                                   "--quick 5x3,6x4)")] = None,
+    runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 1)")] = None,
+    timeout: Annotated[float | None, typer.Option(min=1.0, max=1e5, help="seconds per run (default 30; --quick 10)")] = None,
+    planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo+levers, fd, symk, bound")] =
+        ",".join(_D.planners),
+    quick: Annotated[bool, typer.Option(help="a handful of instances in a few minutes: the smoke test")] = False,
+    scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local "
+                                                       "(default: a local process pool)")] = None,
+    workers: Annotated[int, typer.Option(min=1, max=256, help="local processes (default 1: timings undisturbed)")] = 1,
+    out: Annotated[Path | None, typer.Option(help="results folder")] = None,
+) -> None:
+    """Time to the first shortest plan (clingo, clingo with levers, Fast Downward) and to 100 plans
+    (clingo, SymK), checks none and PRE, and the queries of PRE, REPL, INT and the bound, on seeded
+    random instances; writes scale.csv, scale.md, fig_scale.png and fig_queries.png."""
+    from seeplan.experiments.scale import ROWS, ScaleError, run_study
+
+    if out is None:
+        _fail("--out DIR is required (the study resumes from it)")
+    base = QUICK if quick else _D
+    try:
+        chosen = tuple(p for p in planners.split(",") if p)
+        known = {r[0] for r in ROWS}
+        bad = [p for p in chosen if p not in known]
+        if bad or not chosen:
+            raise ScaleError(f"--planners: {', '.join(bad) or 'none given'}: choose of {', '.join(sorted(known))}")
+        s = ScaleSettings(objects=_ints(objects) if objects else base.objects,
+                          grids=tuple(g for g in grids.split(",") if g) if grids else base.grids,
+                          runs=runs or base.runs, timeout=timeout or base.timeout, planners=chosen)
+        s.instances()  # checks the grids
+    except ScaleError as e:
+        _fail(str(e))
+    if any(p in ("fd", "symk") for p in s.planners):
+        from seeplan.planning.peers import PeerUnavailable, _engine_module
+
+        try:
+            for p in ("fd", "symk"):
+                if p in s.planners:
+                    _engine_module(p)
+        except PeerUnavailable as e:
+            _fail(str(e))
+    _output_dir(out, "--out")
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from seeplan.experiments.executors import DaskCluster, LocalPool
+
+    try:
+        executor = DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)
+    except (RuntimeError, OSError, TimeoutError) as e:
+        _fail(f"--scheduler {scheduler}: cannot connect ({e})")
+    typer.echo(f"scale study into {out} on {executor.name}", err=True)
+    try:
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                      console=Console(stderr=True)) as bar:
+            job = bar.add_task("starting", total=None)
+
+            def on_result(rec: dict, done: int, total: int) -> None:
+                bar.update(job, completed=done, total=total,
+                           description=f"{rec['instance']} {rec['planner']} {rec['strategy']} {rec['target']}: "
+                                       f"{rec['status']}")
+
+            run_study(s, out, executor, on_result)
+    except ScaleError as e:
+        _fail(str(e))
+    finally:
+        if hasattr(executor, "close"):
+            executor.close()
+    for f in ("runs.jsonl", "scale.csv", "scale.md", "fig_scale.png", "fig_queries.png"):
+        typer.echo(str(out / f))

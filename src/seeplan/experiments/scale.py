@@ -1,0 +1,221 @@
+"""The scale study: clingo against Fast Downward and SymK, and the
+strategies' perception queries, as objects and grids grow.
+
+Each instance (:func:`seeplan.world.random_instances.scale_instance`) is
+measured in the same run on every row of :data:`ROWS`: (planner, strategy,
+target).  ``first``: time to the first shortest plan; ``100``: time to 100
+plans (all of them when there are fewer).  Runs go through the resumable
+store (``runs.jsonl``, one line per finished run) and the local or Dask
+executors: a killed study resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+ROWS: tuple[tuple[str, str, str], ...] = (
+    ("clingo", "none", "first"), ("clingo+levers", "none", "first"), ("fd", "none", "first"),
+    ("clingo", "pre", "first"), ("clingo+levers", "pre", "first"), ("fd", "pre", "first"),
+    ("clingo", "none", "100"), ("symk", "none", "100"),
+    ("clingo", "pre", "100"), ("symk", "pre", "100"),
+    ("clingo", "repl", "first"), ("clingo", "int", "first"), ("bound", "bound", "first"),
+)
+PEERS = ("fd", "symk")
+BOUND_MAX_OBJECTS = 6  # the bound tries subsets of the objects: 2^n planner calls
+SETTINGS_FILE = "settings.json"
+
+
+class ScaleError(ValueError):
+    """Bad study settings; ``str()`` is one line."""
+
+
+@dataclass(frozen=True)
+class ScaleSettings:
+    objects: tuple[int, ...] = tuple(range(3, 13))
+    grids: tuple[str, ...] = ("5x3", "6x4", "8x6")
+    runs: int = 1
+    timeout: float = 30.0
+    planners: tuple[str, ...] = ("clingo", "clingo+levers", "fd", "symk", "bound")
+    max_steps: int = 10
+
+    def instances(self) -> list[tuple[str, int, int]]:
+        """(grid, objects, seed) of every instance; objects that do not fit a grid are left out."""
+        out = []
+        for g in self.grids:
+            rows, cols = _grid(g)
+            for n in self.objects:
+                if n <= rows * cols:
+                    out += [(g, n, 1000 * n + r) for r in range(self.runs)]
+        return out
+
+    def rows(self) -> list[tuple[str, str, str]]:
+        return [r for r in ROWS if r[0] in self.planners or (r[0] == "clingo" and "clingo" in self.planners)]
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+def _grid(text: str) -> tuple[int, int]:
+    try:
+        rows, cols = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise ScaleError(f"--grids: {text!r} is not ROWSxCOLS (like 5x3)") from None
+    if not (1 <= rows <= 20 and 1 <= cols <= 20):
+        raise ScaleError(f"--grids: {text!r}: rows and columns must be 1..20")
+    return rows, cols
+
+
+def make_instance(grid: str, n: int, seed: int, max_steps: int):
+    from seeplan.world.grid import Grid
+    from seeplan.world.random_instances import scale_instance
+
+    rows, cols = _grid(grid)
+    return scale_instance(seed, n, Grid(rows, cols), max_steps=max_steps)
+
+
+def record_key(rec: dict) -> tuple | None:
+    try:
+        return (str(rec["instance"]), str(rec["planner"]), str(rec["strategy"]), str(rec["target"]))
+    except (KeyError, TypeError):
+        return None
+
+
+def execute(grid: str, n: int, seed: int, row: tuple[str, str, str], timeout: float, max_steps: int) -> dict:
+    """One row of one instance; never raises (a failure is an ``error`` record)."""
+    planner, strategy, target = row
+    inst = make_instance(grid, n, seed, max_steps)
+    rec = {"instance": inst.problem.name, "objects": n, "grid": grid, "seed": seed, "planner": planner,
+           "strategy": strategy, "target": target, "status": "error", "time_s": None, "length": None,
+           "queries": None, "plans": 0}
+    try:
+        if planner in PEERS:
+            rec.update(_peer(inst, planner, strategy, target, timeout))
+        elif planner == "bound":
+            rec.update(_bound(inst))
+        elif strategy in ("none", "pre"):
+            rec.update(_clingo(inst, strategy, target, timeout, planner == "clingo+levers"))
+        else:
+            rec.update(_strategy(inst, strategy, timeout))
+    except Exception as e:  # recorded, never lost
+        rec["message"] = f"{type(e).__name__}: {e}"
+    return rec
+
+
+def _n(target: str) -> int:
+    return 1 if target == "first" else int(target)
+
+
+def _clingo(inst, strategy: str, target: str, timeout: float, levers: bool) -> dict:
+    """clingo's none or pre, instrumented: grounding and search time, ground size, horizon."""
+    from seeplan.feasibility.judge import truth_decide
+    from seeplan.planning.facts import failing_check_atoms
+    from seeplan.planning.planner import Deadline, Planner, enumerate_plans
+
+    start = time.perf_counter()
+    p = inst.problem
+    planner = Planner(p, levers=levers)
+    failing = failing_check_atoms(truth_decide(inst), p.objects) if strategy == "pre" else []
+    planner.assign(failing)
+    deadline = Deadline(timeout)
+    plans = list(enumerate_plans(planner, _n(target), p.max_steps, deadline,
+                                 orient_free=not failing and not p.goal.orientation))
+    elapsed = time.perf_counter() - start
+    status = "timeout" if planner.interrupted else ("solved" if plans else "no_plan")
+    return {"status": status, "time_s": round(elapsed, 4), "length": len(plans[0]) if plans else None,
+            "queries": len(p.objects) if strategy == "pre" else 0, "plans": len(plans),
+            "ground_s": round(planner.ground_time, 4), "search_s": round(planner.solve_time, 4),
+            "atoms": planner.ground_size(), "horizon": planner.horizon}
+
+
+def _peer(inst, planner: str, strategy: str, target: str, timeout: float) -> dict:
+    from seeplan.feasibility.judge import truth_decide
+    from seeplan.planning.peers import run_peer
+
+    fails = truth_decide(inst) if strategy == "pre" else None
+    r = run_peer(inst.problem, planner, _n(target), fails, timeout)
+    out = {"status": r.status, "time_s": round(r.time_s, 4), "plans": len(r.plans),
+           "length": len(r.plans[0]) if r.plans else None, "queries": len(inst.problem.objects) if strategy == "pre" else 0}
+    return {**out, "message": r.message} if r.message else out
+
+
+def _strategy(inst, strategy: str, timeout: float) -> dict:
+    from seeplan.feasibility.judge import TruthJudge
+    from seeplan.feasibility.oracle import GroundTruth, Oracle
+    from seeplan.strategies import Options, run_strategy
+
+    r = run_strategy(strategy, inst.problem, Oracle(GroundTruth(inst.shapes)), Options(timeout=timeout),
+                     TruthJudge(inst.problem, inst.shapes))
+    return {"status": r.status.value, "time_s": round(r.time_total, 4), "queries": r.perception_queries,
+            "length": len(r.plans[0].plan) if r.plans else None, "plans": len(r.plans),
+            "infeasible": r.infeasible_plans}
+
+
+def _bound(inst) -> dict:
+    from seeplan.feasibility.priors import CataloguePrior
+    from seeplan.planning.bound import least_queries
+
+    start = time.perf_counter()
+    b = least_queries(inst, CataloguePrior())
+    return {"status": "solved" if b.shortest is not None else "no_plan", "time_s": round(time.perf_counter() - start, 4),
+            "queries": b.bound, "length": b.shortest}
+
+
+def planned_runs(s: ScaleSettings) -> list[tuple]:
+    """(grid, objects, seed, row) of every run of the study, in order."""
+    runs = []
+    for g, n, seed in s.instances():
+        for row in s.rows():
+            if row[0] == "bound" and n > BOUND_MAX_OBJECTS:
+                continue
+            runs.append((g, n, seed, row))
+    return runs
+
+
+def prepare(s: ScaleSettings, out: Path) -> None:
+    """Create ``out``; refuse to mix results of other settings."""
+    from seeplan.files import OutputError, check_output_dir, write_text_atomic
+
+    try:
+        check_output_dir(out)
+    except OutputError as e:
+        raise ScaleError(str(e)) from None
+    path = out / SETTINGS_FILE
+    mine = {"timeout": s.timeout, "max_steps": s.max_steps}
+    if path.exists():
+        try:
+            theirs = json.loads(path.read_text())
+        except ValueError:
+            theirs = None
+        if not isinstance(theirs, dict) or any(theirs.get(k) != v for k, v in mine.items()):
+            raise ScaleError(f"{out}: holds results made with another timeout or step bound ({path}); "
+                             "use another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(path, json.dumps({**s.to_json(), **mine}, indent=2))
+
+
+def run_study(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, int], None] | None = None
+              ) -> list[dict]:
+    """Every run not yet in ``out/runs.jsonl``, appended as it finishes; then the report."""
+    from seeplan.experiments.scale_report import write_report
+    from seeplan.experiments.store import RunStore
+
+    prepare(s, out)
+    store = RunStore(out / "runs.jsonl", key=record_key)
+    runs = planned_runs(s)
+    names = {(g, n, seed): make_instance(g, n, seed, s.max_steps).problem.name for g, n, seed in s.instances()}
+    wanted = {(names[(g, n, seed)], *row) for g, n, seed, row in runs}
+    todo = [(g, n, seed, row, s.timeout, s.max_steps) for g, n, seed, row in runs
+            if (names[(g, n, seed)], *row) not in store]
+    done = len(runs) - len(todo)
+    for rec in executor.run(execute, todo):
+        store.append(rec)
+        done += 1
+        if on_result:
+            on_result(rec, done, len(runs))
+    records = [rec for key, rec in store.records.items() if key in wanted]
+    write_report(s, records, out)
+    return records

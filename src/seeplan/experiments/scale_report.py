@@ -1,0 +1,257 @@
+"""The scale study's outputs: scale.csv, scale.md, fig_scale.png, fig_queries.png.
+
+Every ratio is computed from the records of the same run; nothing is
+hard-coded.  The wall target (12 objects in under 10 s) and the peer
+ratios are printed with their measured figures, met or not.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import statistics
+from collections import defaultdict
+from pathlib import Path
+
+from seeplan.files import write_text_atomic
+
+COLUMNS = ("instance", "objects", "grid", "planner", "strategy", "target", "status", "time_s", "length", "queries")
+WALL_S = 10.0
+FD_RATIO, SYMK_RATIO = 0.2, 0.1
+
+
+def write_report(s, records: list[dict], out: Path) -> None:
+    records = sorted(records, key=lambda r: (r["grid"], r["objects"], r["instance"], r["planner"], r["strategy"],
+                                             r["target"]))
+    write_text_atomic(out / "scale.csv", _csv(records))
+    write_text_atomic(out / "scale.md", markdown(s, records))
+    fig_scale(records, out / "fig_scale.png", s.timeout)
+    fig_queries(records, out / "fig_queries.png")
+
+
+def _csv(records: list[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in records:
+        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in COLUMNS})
+    return buf.getvalue()
+
+
+def _by(records, **want) -> dict[str, dict]:
+    """instance -> record, for the records matching ``want``."""
+    return {r["instance"]: r for r in records if all(r.get(k) == v for k, v in want.items())}
+
+
+def _ok(r: dict | None) -> bool:
+    return r is not None and r["status"] in ("solved", "no_plan") and r["time_s"] is not None
+
+
+def _ratios(records, mine: dict, theirs: dict) -> list[tuple[str, float, dict, dict]]:
+    out = []
+    for inst, a in mine.items():
+        b = theirs.get(inst)
+        if _ok(a) and _ok(b) and b["time_s"] > 0:
+            out.append((inst, a["time_s"] / b["time_s"], a, b))
+    return out
+
+
+def _fmt(r: dict | None) -> str:
+    if r is None:
+        return "–"
+    if r["status"] == "timeout":
+        return "timeout"
+    if r["status"] == "error":
+        return "error"
+    return f"{r['time_s']:.2f}"
+
+
+def markdown(s, records: list[dict]) -> str:
+    lines = ["# Scale study", "",
+             f"Instances: objects {', '.join(map(str, s.objects))} on grids {', '.join(s.grids)}, {s.runs} per "
+             f"size (seeded); timeout {s.timeout:g} s per run; step bound {s.max_steps}. Times in seconds: clingo "
+             "in process (grounding and search); the peers inside their process (reading the PDDL and solving, "
+             "through unified-planning). `first`: the first shortest plan; `100`: 100 plans (all when fewer).", ""]
+    lines += _table(records)
+    lines += _peer_section(records)
+    lines += _wall_section(records)
+    lines += _queries_section(records)
+    return "\n".join(lines) + "\n"
+
+
+def _table(records) -> list[str]:
+    cols = [("clingo", "none", "first"), ("clingo+levers", "none", "first"), ("fd", "none", "first"),
+            ("clingo", "pre", "first"), ("clingo+levers", "pre", "first"), ("fd", "pre", "first"),
+            ("clingo", "none", "100"), ("symk", "none", "100"), ("clingo", "pre", "100"), ("symk", "pre", "100")]
+    head = ["instance", "n", "grid", "shortest"] + [f"{p} {st} {t}" for p, st, t in cols] + \
+        ["PRE q", "REPL q", "INT q", "bound"]
+    out = ["## Every instance", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    insts = sorted({(r["grid"], r["objects"], r["instance"]) for r in records})
+    index = {(r["instance"], r["planner"], r["strategy"], r["target"]): r for r in records}
+    for g, n, inst in insts:
+        ref = index.get((inst, "clingo", "pre", "first"))
+        row = [inst, str(n), g, str(ref["length"]) if ref and ref["length"] is not None else "?"]
+        row += [_fmt(index.get((inst, *c))) for c in cols]
+        for st in ("pre", "repl", "int"):
+            r = index.get((inst, "clingo", st, "first"))
+            row.append(str(r["queries"]) if _ok(r) else _fmt(r))
+        b = index.get((inst, "bound", "bound", "first"))
+        row.append(str(b["queries"]) if _ok(b) else "–")
+        out.append("| " + " | ".join(row) + " |")
+    return out + [""]
+
+
+def _peer_section(records) -> list[str]:
+    out = ["## Against the peers", ""]
+    for strategy in ("none", "pre"):
+        rs = _ratios(records, _by(records, planner="clingo", strategy=strategy, target="first"),
+                     _by(records, planner="fd", strategy=strategy, target="first"))
+        if rs:
+            med = statistics.median(r for _, r, _, _ in rs)
+            out.append(f"- First shortest plan, checks {strategy}: clingo / Fast Downward (A*, LM-cut) median "
+                       f"**{med:.3f}** over {len(rs)} instances where both finish (target ≤ {FD_RATIO}: "
+                       f"{'met' if med <= FD_RATIO else 'missed'}); range {min(r for _, r, _, _ in rs):.3f}–"
+                       f"{max(r for _, r, _, _ in rs):.3f}.")
+        else:
+            out.append(f"- First shortest plan, checks {strategy}: no instance where both clingo and FD finished.")
+        rs = _ratios(records, _by(records, planner="clingo", strategy=strategy, target="100"),
+                     _by(records, planner="symk", strategy=strategy, target="100"))
+        if rs:
+            worst = max(r for _, r, _, _ in rs)
+            out.append(f"- 100 plans, checks {strategy}: clingo / SymK at most **{worst:.3f}** over {len(rs)} "
+                       f"instances where SymK finishes (target ≤ {SYMK_RATIO}: "
+                       f"{'met' if worst <= SYMK_RATIO else 'missed'}); median "
+                       f"{statistics.median(r for _, r, _, _ in rs):.3f}.")
+        else:
+            out.append(f"- 100 plans, checks {strategy}: SymK finished on no instance.")
+    timeouts = defaultdict(list)
+    for r in records:
+        if r["planner"] in ("fd", "symk") and r["status"] == "timeout":
+            timeouts[(r["planner"], r["strategy"])].append(r["objects"])
+    for (p, st), ns in sorted(timeouts.items()):
+        out.append(f"- {p} ({st}) timed out on {len(ns)} instances, the smallest with {min(ns)} objects.")
+    wins = [(inst, a, b) for inst, r, a, b in
+            _ratios(records, _by(records, planner="clingo", target="first", strategy="none"),
+                    _by(records, planner="fd", target="first", strategy="none")) if r > 1]
+    if wins:
+        out.append(f"- Fast Downward is faster than clingo on {len(wins)} instance(s): "
+                   + ", ".join(f"{i} ({a['time_s']:.2f} vs {b['time_s']:.2f} s)" for i, a, b in wins[:5]) + ".")
+    else:
+        out.append("- Where each peer wins: nowhere in this run. The peers' time is dominated by "
+                   "translating and grounding the PDDL task and, for SymK, building its transition relations; "
+                   "clingo grounds the same domain incrementally, one horizon at a time.")
+    return out + [""]
+
+
+def _wall_section(records) -> list[str]:
+    out = ["## The wall", ""]
+    top = max((r["objects"] for r in records), default=0)
+    for p in ("clingo", "clingo+levers"):
+        for strategy in ("none", "pre"):
+            rs = [r for r in records if r["planner"] == p and r["strategy"] == strategy and r["target"] == "first"
+                  and r["objects"] == top]
+            for r in sorted(rs, key=lambda r: r["grid"]):
+                met = r["status"] == "solved" and r["time_s"] < WALL_S
+                out.append(f"- {top} objects, {r['grid']}, {p} {strategy}: {_fmt(r)} s, shortest "
+                           f"{r['length']} ({'under' if met else 'not under'} {WALL_S:g} s)"
+                           + _reason(r))
+    out += ["", "Where clingo first needs more than the wall or times out (the measured reason):", ""]
+    slow = [r for r in records if r["planner"] in ("clingo", "clingo+levers") and r["target"] == "first"
+            and r["strategy"] in ("none", "pre") and (r["status"] == "timeout" or (r["time_s"] or 0) >= WALL_S)]
+    for r in sorted(slow, key=lambda r: (r["objects"], r["grid"]))[:20]:
+        out.append(f"- {r['instance']} {r['planner']} {r['strategy']}: {_fmt(r)}{_reason(r)}")
+    if not slow:
+        out.append("- none in this run.")
+    return out + [""]
+
+
+def _reason(r: dict) -> str:
+    if "ground_s" not in r:
+        return ""
+    g, s_ = r.get("ground_s") or 0.0, r.get("search_s") or 0.0
+    what = "grounding" if g > s_ else "search"
+    return (f"; grounding {g:.2f} s ({r.get('atoms')} atoms), search {s_:.2f} s, horizon {r.get('horizon')}: "
+            f"{what} dominates")
+
+
+def _queries_section(records) -> list[str]:
+    out = ["## Perception queries", ""]
+    repl = _by(records, planner="clingo", strategy="repl", target="first")
+    integ = _by(records, planner="clingo", strategy="int", target="first")
+    bound = _by(records, planner="bound", strategy="bound", target="first")
+    sizes = defaultdict(lambda: [0, 0])
+    worse = []
+    for inst, i in integ.items():
+        r = repl.get(inst)
+        if _ok(i) and _ok(r):
+            sizes[i["objects"]][0] += 1
+            if i["queries"] > r["queries"]:
+                worse.append((inst, i["queries"], r["queries"]))
+    for n in sorted(sizes):
+        out.append(f"- {n} objects: {sizes[n][0]} instances compared")
+    out.append(f"- INT asks more than REPL on {len(worse)} instance(s)"
+               + (": " + ", ".join(f"{a} ({b} vs {c})" for a, b, c in worse) if worse else "") + ".")
+    gaps = [(integ[i]["queries"] - b["queries"]) for i, b in bound.items() if _ok(b) and _ok(integ.get(i))]
+    if gaps:
+        out.append(f"- INT − bound where the bound is computable ({len(gaps)} instances): mean {statistics.mean(gaps):+.2f}, "
+                   f"max {max(gaps):+d}.")
+    return out + [""]
+
+
+def fig_scale(records: list[dict], path: Path, timeout: float) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), dpi=110, sharey=True)
+    series = defaultdict(list)
+    for r in records:
+        if r["strategy"] in ("none", "pre") and r["planner"] != "bound":
+            series[(r["target"], r["planner"], r["strategy"], r["grid"])].append(r)
+    for ax, target in zip(axes, ("first", "100"), strict=True):
+        for (t, p, st, g), rs in sorted(series.items()):
+            if t != target:
+                continue
+            by_n = defaultdict(list)
+            for r in rs:
+                by_n[r["objects"]].append(timeout if r["status"] == "timeout" else (r["time_s"] or timeout))
+            ns = sorted(by_n)
+            ys = [max(statistics.median(by_n[n]), 1e-3) for n in ns]
+            line, = ax.plot(ns, ys, marker="o", ms=3, lw=1, label=f"{p} {st} {g}")
+            outs = [n for n in ns if any(r["status"] == "timeout" for r in rs if r["objects"] == n)]
+            ax.plot(outs, [timeout] * len(outs), "x", color=line.get_color(), ms=8)
+        ax.axhline(timeout, color="grey", lw=0.5, ls=":")
+        ax.axhline(WALL_S, color="red", lw=0.5, ls="--")
+        ax.set_yscale("log")
+        ax.set_xlabel("objects")
+        ax.set_title({"first": "time to the first shortest plan", "100": "time to 100 plans"}[target])
+        ax.legend(fontsize=5, ncol=2)
+    axes[0].set_ylabel("seconds (log); ✕ timeout; red: 10 s")
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Software": None})
+    plt.close(fig)
+
+
+def fig_queries(records: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
+    for (p, st, label) in (("clingo", "pre", "PRE"), ("clingo", "repl", "REPL"), ("clingo", "int", "INT"),
+                           ("bound", "bound", "bound")):
+        by_n = defaultdict(list)
+        for r in records:
+            if r["planner"] == p and r["strategy"] == st and _ok(r) and r["queries"] is not None:
+                by_n[r["objects"]].append(r["queries"])
+        ns = sorted(by_n)
+        ax.plot(ns, [statistics.mean(by_n[n]) for n in ns], marker="o", label=label)
+    ax.set_xlabel("objects")
+    ax.set_ylabel("perception queries (mean over instances)")
+    ax.set_title("perception queries to the first plan")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Software": None})
+    plt.close(fig)

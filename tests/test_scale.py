@@ -1,0 +1,94 @@
+"""The scale study: --quick writes its four outputs; a killed study resumes."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from seeplan.cli import app
+from seeplan.experiments.scale_report import COLUMNS
+from seeplan.planning.validate import validate_plan
+from seeplan.world.grid import Grid
+from seeplan.world.random_instances import scale_instance
+
+runner = CliRunner()
+
+
+def test_scale_instances_are_seeded_and_their_walk_bounds_the_shortest_length():
+    from seeplan.planning.planner import plan_problem
+
+    for n, grid in ((3, Grid(5, 3)), (6, Grid(6, 4)), (12, Grid(8, 6))):
+        a, b = scale_instance(5, n, grid), scale_instance(5, n, grid)
+        assert a.problem == b.problem and len(a.problem.objects) == n
+        assert 1 <= len(a.problem.goal.below) <= 4 and not a.problem.goal.holds(a.problem.init)
+    small = scale_instance(2, 4, Grid(5, 3))
+    found = plan_problem(small.problem, small.shapes)
+    assert found.plans and len(found.plans[0]) <= 8 and validate_plan(small.problem, found.plans[0], small.shapes)
+
+
+def test_scale_quick_writes_all_four_outputs(tmp_path):
+    pytest.importorskip("up_symk")
+    r = runner.invoke(app, ["scale", "--quick", "--out", str(tmp_path / "s")])
+    assert r.exit_code == 0, r.output
+    d = tmp_path / "s"
+    rows = list(csv.DictReader((d / "scale.csv").open()))
+    assert tuple(rows[0]) == COLUMNS
+    planners = {(x["planner"], x["strategy"], x["target"]) for x in rows}
+    assert {("clingo", "none", "first"), ("fd", "pre", "first"), ("symk", "none", "100"),
+            ("clingo", "int", "first"), ("bound", "bound", "first")} <= planners
+    assert all(x["status"] in ("solved", "no_plan", "timeout", "error") for x in rows)
+    errors = [(x["instance"], x["planner"], x["strategy"]) for x in rows if x["status"] == "error"]
+    assert not errors, errors
+    # every shortest length agrees between clingo and fd, where fd finished
+    by = {(x["instance"], x["planner"], x["strategy"], x["target"]): x for x in rows}
+    for (inst, p, st, _target), x in by.items():
+        if p == "fd" and x["status"] == "solved":
+            assert x["length"] == by[(inst, "clingo", st, "first")]["length"]
+    md = (d / "scale.md").read_text()
+    assert "## Against the peers" in md and "## The wall" in md and "## Perception queries" in md
+    for png in ("fig_scale.png", "fig_queries.png"):
+        assert (d / png).stat().st_size > 5000
+
+
+def _records(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def test_a_killed_scale_study_resumes(tmp_path):
+    pytest.importorskip("up_fast_downward")
+    out = tmp_path / "k"
+    cmd = [str(Path(sys.executable).parent / "seeplan"), "scale", "--objects", "3,4", "--grids", "5x3",
+           "--planners", "clingo,fd", "--timeout", "20", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    runs = out / "runs.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (not runs.exists() or len(runs.read_text().splitlines()) < 3):
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = _records(runs)
+    assert 3 <= len(before)
+    r = runner.invoke(app, ["scale", "--objects", "3,4", "--grids", "5x3", "--planners", "clingo,fd",
+                            "--timeout", "20", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    after = _records(runs)
+    keys = [(x["instance"], x["planner"], x["strategy"], x["target"]) for x in after]
+    assert len(keys) == len(set(keys))  # nothing run twice
+    assert after[: len(before)] == before  # nothing lost or redone
+    assert len(after) == 2 * 8  # 2 instances × (clingo none/pre × first/100, fd none/pre, repl, int)
+    assert (out / "scale.csv").exists()
+
+
+def test_scale_bad_input_is_one_line(tmp_path):
+    for args in (["--objects", "three"], ["--grids", "5by3"], ["--planners", "gurobi"]):
+        r = runner.invoke(app, ["scale", *args, "--out", str(tmp_path / "x")])
+        assert r.exit_code == 2 and r.stderr.startswith("seeplan: ") and r.stderr.count("\n") == 1, r.stderr
+    r = runner.invoke(app, ["scale", "--quick"])
+    assert r.exit_code == 2 and "--out" in r.stderr
