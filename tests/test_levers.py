@@ -19,14 +19,14 @@ def _planner(inst, strategy, levers):
     if strategy == "pre":
         failing = failing_check_atoms(truth_decide(inst), inst.problem.objects)
         planner.assign(failing)
-    return planner, not failing and not inst.problem.goal.orientation
+    return planner, (not failing and not inst.problem.goal.orientation, not failing)
 
 
 def _plans(inst, strategy, levers):
     """The plans of the shortest horizon (as the planner with or without levers gives them)."""
-    planner, orient_free = _planner(inst, strategy, levers)
+    planner, (orient_free, cells_free) = _planner(inst, strategy, levers)
     plans, shortest = set(), None
-    for plan in enumerate_plans(planner, 10**7, inst.problem.max_steps, Deadline(None), orient_free):
+    for plan in enumerate_plans(planner, 10**7, inst.problem.max_steps, Deadline(None), orient_free, cells_free):
         if shortest is not None and len(plan) > shortest:
             break
         shortest = len(plan)

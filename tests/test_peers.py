@@ -27,8 +27,10 @@ def _shortest(inst, checks: bool) -> int:
 def test_export_header_names_the_requirements(name):
     ex = export(load_instance(name).problem, None)
     first = ex.domain.splitlines()[0]
-    assert first.startswith(";;") and "negative preconditions" in first and "action costs" in first
-    assert "(:requirements :strips :typing :negative-preconditions :equality :action-costs)" in ex.domain
+    assert first.startswith(";;") and "negative preconditions" in first and "equality" in first
+    assert "(:requirements :strips :typing :negative-preconditions :equality)" in ex.domain
+    opt = export(load_instance(name).problem, None, first_reach=False).domain
+    assert "(:requirements :strips :typing :negative-preconditions :equality :action-costs)" in opt
     assert "when" not in ex.domain and "forall" not in ex.domain and ":derived" not in ex.domain
 
 

@@ -122,7 +122,7 @@ def _clingo(inst, strategy: str, target: str, timeout: float, levers: bool) -> d
     planner.assign(failing)
     deadline = Deadline(timeout)
     plans = list(enumerate_plans(planner, _n(target), p.max_steps, deadline,
-                                 orient_free=not failing and not p.goal.orientation))
+                                 orient_free=not failing and not p.goal.orientation, cells_free=not failing))
     elapsed = time.perf_counter() - start
     status = "timeout" if planner.interrupted else ("solved" if plans else "no_plan")
     return {"status": status, "time_s": round(elapsed, 4), "length": len(plans[0]) if plans else None,

@@ -12,6 +12,12 @@ shortest horizon unchanged (``levers.lp``; tested on random instances).
   the lever is switched off and the horizon enumerated in full.  (A plan
   with other orientations has a ``vert`` twin with the same states' cells,
   so both switch on at the same horizon.)
+* Lever 3, cell symmetry (only when no check fails): the spare cells
+  (empty at the start, named by no goal) are interchangeable, so shorter
+  horizons are refuted with the spare cells taken in order (a move to one
+  needs every smaller one used before); switched off with lever 2.  (Any
+  plan becomes such a plan by renaming spare cells in the order of first
+  use: same length, same goal.)
 """
 
 from __future__ import annotations
@@ -27,20 +33,24 @@ def _switch(planner, name: str, value: bool) -> None:
     planner.ctl.assign_external(Function(name, []), value)
 
 
-def lever_plans(planner, n_plans: int, max_steps: int, deadline, orient_free: bool) -> Iterator[Plan]:
+def lever_plans(planner, n_plans: int, max_steps: int, deadline, orient_free: bool,
+                cells_free: bool = False) -> Iterator[Plan]:
+    """``orient_free``: lever 2 applies; ``cells_free`` (no check fails): lever 3 applies."""
     _switch(planner, "prune", True)
     _switch(planner, "prune_orient", orient_free)
+    _switch(planner, "prune_cells", cells_free)
     found, seen = 0, set()
-    orient_on, prune_on = orient_free, True
+    symmetric, prune_on = orient_free or cells_free, True
     for h in range(max_steps + 1):
-        if orient_on:
+        if symmetric:
             first = next(iter(planner.solve(h, deadline)), None)
             if planner.interrupted:
                 return
             if first is None:
                 continue
-            orient_on = False
+            symmetric = False
             _switch(planner, "prune_orient", False)
+            _switch(planner, "prune_cells", False)
             if n_plans == 1:  # a plan of the shortest horizon: done
                 yield first
                 return

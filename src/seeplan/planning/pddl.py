@@ -3,15 +3,19 @@
 One domain file per instance (the instance's cells, objects and
 orientations are domain constants, so goal-specific fluents can name them)
 and one problem file.  Requirements: ``:strips :typing
-:negative-preconditions :equality :action-costs``, all supported by Fast
-Downward and SymK; no conditional effects, no quantifiers, no derived
-predicates, so A* with LM-cut applies.
+:negative-preconditions :equality``, all supported by Fast Downward and
+SymK, and ``:action-costs`` in the optimal form; no conditional effects,
+no quantifiers, no derived predicates, so A* with LM-cut applies.
 
-A move is three actions, ``pick`` (cost 0), ``place`` (cost 1) and
-``release`` (cost 0, it forgets where the object came from): the plan's
-cost is its number of moves, every plan runs them in this order, and their
-other parameters follow from the state, so PDDL plans and seeplan plans
-correspond one to one.  The split keeps grounding small (each part takes
+A move is three actions, ``pick``, ``place`` and ``release`` (it forgets
+where the object came from; the optimal form folds it into ``place``):
+every plan runs them in this order, so a PDDL plan's length is 3 (or 2)
+times its number of moves, and the other parameters follow from the state,
+so PDDL plans and seeplan plans correspond one to one and shortest is
+shortest.  The optimal form (for A*) adds ``:action-costs``: ``pick``
+costs 0 and ``place`` 1, so a plan's cost is its number of moves; the
+top-k form has unit costs (zero-cost actions made SymK's plan
+reconstruction ten times slower), so cost is three times the moves.  The split keeps grounding small (each part takes
 only the parameters it needs; one action per move would ground the product
 of source and destination), and no action deletes an atom its
 precondition does not hold (the planners' translators turn such blind
@@ -62,7 +66,7 @@ from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan, Problem
 
 NOCELL = "nocell"
-REQUIREMENTS = "(:requirements :strips :typing :negative-preconditions :equality :action-costs)"
+REQUIREMENTS = "(:requirements :strips :typing :negative-preconditions :equality)"
 
 
 @dataclass(frozen=True)
@@ -235,27 +239,32 @@ class _Model:
                       "(unstackable ?o - obj ?r - orient ?p - obj ?rp - orient)"]
         consts = [f"  {' '.join(self.cells)}{' ' + NOCELL if self.checks is not None else ''} - cell",
                   f"  {' '.join(self.objects)} - obj", f"  {' '.join(r.value for r in Orientation)} - orient"]
+        costs = not self.first_reach  # the optimal form: pick costs 0, place 1
+        req = REQUIREMENTS[:-1] + (" :action-costs)" if costs else ")")
         lines = [f";; seeplan domain for {self.p.name}: {self._header()}",
-                 f"(define (domain seeplan-{self.p.name})", f"  {REQUIREMENTS}",
+                 f"(define (domain seeplan-{self.p.name})", f"  {req}",
                  "  (:types cell obj - loc orient)", "  (:constants", *consts, "  )",
-                 "  (:predicates " + " ".join(preds) + ")", "  (:functions (total-cost) - number)"]
+                 "  (:predicates " + " ".join(preds) + ")"]
+        if costs:
+            lines.append("  (:functions (total-cost) - number)")
         for name, params, pre, dele, add, cost in self.actions():
             lines += [f"  (:action {name}", f"    :parameters ({params})",
                       f"    :precondition (and {' '.join(pre)})",
                       f"    :effect (and {' '.join(f'(not {d})' for d in dele)} {' '.join(add)}"
-                      f" (increase (total-cost) {cost})))"]
+                      + (f" (increase (total-cost) {cost})" if costs else "") + "))"]
         lines.append(")")
         return "\n".join(lines) + "\n"
 
     def _header(self) -> str:
-        return ("STRIPS with typing, negative preconditions, equality and action costs (Fast Downward and SymK); "
+        return ("STRIPS with typing, negative preconditions and equality"
+                + ("" if self.first_reach else ", action costs") + " (Fast Downward and SymK); "
                 f"checks {'compiled from the true shapes' if self.checks is not None else 'none'}; "
                 f"goal first reached at the last step {'enforced' if self.first_reach else 'implied by optimality'}; "
                 "see seeplan.planning.pddl")
 
     def problem(self) -> str:
         s = self.p.init
-        init = ["(handempty)", "(= (total-cost) 0)"]
+        init = ["(handempty)"] + ([] if self.first_reach else ["(= (total-cost) 0)"])
         for o in self.objects:
             init += [_lit("at", o, s.is_at[o]), _lit("ori", o, s.ori_is[o].value)]
         taken = set(s.is_at.values())
@@ -279,7 +288,8 @@ class _Model:
         return "\n".join([f";; seeplan problem {self.p.name} (domain seeplan-{self.p.name})",
                           f"(define (problem {self.p.name})", f"  (:domain seeplan-{self.p.name})",
                           "  (:init", *[f"    {a}" for a in init], "  )",
-                          f"  (:goal (and {goal}))", "  (:metric minimize (total-cost))", ")"]) + "\n"
+                          f"  (:goal (and {goal}))",
+                          *([] if self.first_reach else ["  (:metric minimize (total-cost))"]), ")"]) + "\n"
 
 
 def export(p: Problem, fails: Callable | None = None, *, first_reach: bool = True) -> Export:

@@ -103,7 +103,7 @@ def _solve(planner: str, task, n_plans: int, bound: int | None, out) -> str:
         return status if r.status in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY) else "error"
     params = {"number_of_plans": n_plans}
     if bound is not None:
-        params["plan_cost_bound"] = bound + 1  # SymK's bound is exclusive
+        params["plan_cost_bound"] = 3 * bound + 1  # three unit-cost actions a move; SymK's bound is exclusive
     with AnytimePlanner(name=ENGINES["symk"], params=params) as engine:
         for r in engine.get_solutions(task):
             if r.plan is not None:

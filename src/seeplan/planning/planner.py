@@ -221,14 +221,16 @@ def enumerate_plans(
     max_steps: int,
     deadline: Deadline,
     orient_free: bool = False,
+    cells_free: bool = False,
 ) -> Iterator[Plan]:
     """Up to ``n_plans`` plans, shortest first, up to ``max_steps`` steps.
     A planner with levers uses them (:mod:`seeplan.planning.levers`);
-    ``orient_free``: no check fails and no goal names an orientation."""
+    ``orient_free``: no check fails and no goal names an orientation;
+    ``cells_free``: no check fails."""
     if planner.levers:
         from seeplan.planning.levers import lever_plans
 
-        yield from lever_plans(planner, n_plans, max_steps, deadline, orient_free)
+        yield from lever_plans(planner, n_plans, max_steps, deadline, orient_free, cells_free)
         return
     found = 0
     for h in range(max_steps + 1):

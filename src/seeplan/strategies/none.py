@@ -20,7 +20,8 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         return peer.run(ctx, problem, None, judged=False)
     planner = Planner(problem, seed=options.seed, levers=options.levers)
     orient_free = not problem.goal.orientation
-    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline, orient_free):
+    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline, orient_free,
+                                 cells_free=True):
         ctx.unjudged(plan)
     # NONE never asks for more than it was told: "solved" means the planner
     # produced a plan, feasible or not.

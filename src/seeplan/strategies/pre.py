@@ -21,6 +21,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     failing = failing_check_atoms(ctx.knowledge.decide, problem.objects)
     planner.assign(failing)
     orient_free = not failing and not problem.goal.orientation
-    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline, orient_free):
+    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline, orient_free,
+                                 cells_free=not failing):
         ctx.feasible(plan)
     return ctx.finish(planner.solver_calls, planner.interrupted)
