@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system-deps models test demo bench physics clean
+.PHONY: setup system-deps models test demo bench physics scale clean
 
 setup: system-deps $(STAMP)
 
@@ -31,6 +31,10 @@ models: setup
 
 demo: models
 	$(VENV)/bin/seeplan demo
+
+# the full scale study: clingo against Fast Downward and SymK (hours)
+scale: setup
+	$(VENV)/bin/seeplan scale --out docs/scale
 
 bench: setup
 	$(PY) benchmarks/bench_planner.py

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import _fail, _output_dir, app
+from seeplan.cli.common import CatalogueOption, _fail, _output_dir, _use_catalogue, app
 from seeplan.experiments.scale import ScaleSettings
 
 _D = ScaleSettings()
@@ -46,10 +46,12 @@ def scale(
                                                        "(default: a local process pool)")] = None,
     workers: Annotated[int, typer.Option(min=1, max=256, help="local processes (default 1: timings undisturbed)")] = 1,
     out: Annotated[Path | None, typer.Option(help="results folder")] = None,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Time to the first shortest plan (clingo, clingo with levers, Fast Downward) and to 100 plans
     (clingo, SymK), checks none and PRE, and the queries of PRE, REPL, INT and the bound, on seeded
     random instances; writes scale.csv, scale.md, fig_scale.png and fig_queries.png."""
+    _use_catalogue(catalogue)
     from seeplan.experiments.scale import ROWS, ScaleError, run_study
 
     if out is None:

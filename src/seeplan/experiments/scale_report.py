@@ -209,6 +209,10 @@ def fig_scale(records: list[dict], path: Path, timeout: float) -> None:
     for r in records:
         if r["strategy"] in ("none", "pre") and r["planner"] != "bound":
             series[(r["target"], r["planner"], r["strategy"], r["grid"])].append(r)
+    keys = sorted({(p, st) for _, p, st, _ in series})
+    colour = {k: plt.cm.tab10(i % 10) for i, k in enumerate(keys)}  # one colour per planner and checks
+    grids = sorted({g for *_, g in series})
+    dash = {g: ("-", "--", ":", "-.")[i % 4] for i, g in enumerate(grids)}  # one line style per grid
     for ax, target in zip(axes, ("first", "100"), strict=True):
         for (t, p, st, g), rs in sorted(series.items()):
             if t != target:
@@ -218,12 +222,13 @@ def fig_scale(records: list[dict], path: Path, timeout: float) -> None:
                 by_n[r["objects"]].append(timeout if r["status"] == "timeout" else (r["time_s"] or timeout))
             ns = sorted(by_n)
             ys = [max(statistics.median(by_n[n]), 1e-3) for n in ns]
-            line, = ax.plot(ns, ys, marker="o", ms=3, lw=1, label=f"{p} {st} {g}")
+            ax.plot(ns, ys, marker="o", ms=3, lw=1.2, color=colour[(p, st)], ls=dash[g], label=f"{p} {st} {g}")
             outs = [n for n in ns if any(r["status"] == "timeout" for r in rs if r["objects"] == n)]
-            ax.plot(outs, [timeout] * len(outs), "x", color=line.get_color(), ms=8)
+            ax.plot(outs, [timeout] * len(outs), "x", color=colour[(p, st)], ms=8)
         ax.axhline(timeout, color="grey", lw=0.5, ls=":")
         ax.axhline(WALL_S, color="red", lw=0.5, ls="--")
         ax.set_yscale("log")
+        ax.xaxis.get_major_locator().set_params(integer=True)
         ax.set_xlabel("objects")
         ax.set_title({"first": "time to the first shortest plan", "100": "time to 100 plans"}[target])
         ax.legend(fontsize=5, ncol=2)
@@ -240,6 +245,8 @@ def fig_queries(records: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
+    styles = {"PRE": ("o", "-", -0.06), "REPL": ("s", "--", -0.02), "INT": ("^", ":", 0.02),
+              "bound": ("x", "-.", 0.06)}  # nudged apart: the lines often coincide
     for (p, st, label) in (("clingo", "pre", "PRE"), ("clingo", "repl", "REPL"), ("clingo", "int", "INT"),
                            ("bound", "bound", "bound")):
         by_n = defaultdict(list)
@@ -247,10 +254,12 @@ def fig_queries(records: list[dict], path: Path) -> None:
             if r["planner"] == p and r["strategy"] == st and _ok(r) and r["queries"] is not None:
                 by_n[r["objects"]].append(r["queries"])
         ns = sorted(by_n)
-        ax.plot(ns, [statistics.mean(by_n[n]) for n in ns], marker="o", label=label)
+        marker, ls, dx = styles[label]
+        ax.plot([n + dx for n in ns], [statistics.mean(by_n[n]) for n in ns], marker=marker, ls=ls, label=label)
+    ax.xaxis.get_major_locator().set_params(integer=True)
     ax.set_xlabel("objects")
     ax.set_ylabel("perception queries (mean over instances)")
-    ax.set_title("perception queries to the first plan")
+    ax.set_title("perception queries to the first plan\n(points nudged apart where they coincide)", fontsize=10)
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})
