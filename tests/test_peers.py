@@ -105,3 +105,26 @@ def test_export_cli_writes_both_files(tmp_path):
     (tmp_path / "file").write_text("x")
     r = runner.invoke(app, ["export", "instance1", "--pddl", str(tmp_path / "file")])
     assert r.exit_code == 2 and r.stderr.startswith("seeplan: ")
+
+
+def test_filt_over_topk_asks_for_more_until_enough_are_feasible(monkeypatch):
+    """FILT on SymK's top-k, with the peer replaced by clingo's blind plans in cost order."""
+    from seeplan.feasibility.oracle import GroundTruth, Oracle
+    from seeplan.planning.peers import PeerRun
+    from seeplan.strategies import Options, run_strategy, peer
+
+    inst = load_instance("instance1")
+    blind = list(enumerate_plans(Planner(inst.problem), 1000, inst.problem.max_steps, Deadline(None)))
+    asked = []
+
+    def fake(problem, planner, k, fails, timeout):
+        asked.append(k)
+        return PeerRun(planner, "solved", blind[:k], 0.1)
+
+    monkeypatch.setattr(peer, "run_peer", fake)
+    r = run_strategy("filt", inst.problem, Oracle(GroundTruth(inst.shapes)), Options(n_plans=5, planner="symk"))
+    assert r.status.value == "solved" and r.feasible_plans == 5 and asked[:2] == [5, 20]
+    assert all(validate_plan(inst.problem, jp.plan, inst.shapes) for jp in r.plans)
+    assert r.rejected_plans >= 3  # the three blind one-step plans are infeasible
+    ours = run_strategy("filt", inst.problem, Oracle(GroundTruth(inst.shapes)), Options(n_plans=5))
+    assert r.perception_queries == ours.perception_queries

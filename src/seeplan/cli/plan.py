@@ -111,7 +111,7 @@ def plan(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     planner: Annotated[PlannerName, typer.Option(
         help="clingo (every strategy), or a PDDL peer through unified-planning: fd (Fast Downward, A* "
-             "with LM-cut, one shortest plan), symk (SymK top-k, --plans N); peers take none and pre only")
+             "with LM-cut, one shortest plan), symk (SymK top-k, --plans N); peers take none and pre (and filt with symk)")
     ] = PlannerName.clingo,
     catalogue: CatalogueOption = None,
 ) -> None:

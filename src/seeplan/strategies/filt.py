@@ -13,6 +13,10 @@ from seeplan.world.task import Problem
 
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("filt", problem, oracle, options)
+    if options.planner == "symk":
+        from seeplan.strategies import peer
+
+        return peer.run_filt(ctx, problem)
     planner = Planner(problem, seed=options.seed)
     for h in range(options.steps(problem) + 1):
         for plan in planner.solve(h, ctx.deadline):

@@ -1,9 +1,11 @@
 """NONE and PRE with a planning peer (Fast Downward, SymK) instead of clingo.
 
 The peer gets the PDDL export (:mod:`seeplan.planning.pddl`): no checks for
-NONE, every check decided from the recognised shapes for PRE.  The lazy
-strategies need checks inside or between solver calls, which a one-shot
-PDDL planner does not offer.
+NONE, every check decided from the recognised shapes for PRE.  FILT runs on
+SymK's top-k: blind plans, cheapest first, judged in step order as FILT
+judges clingo's (asking for k, then 4k, ... plans until enough are
+feasible or there are no more).  REPL and INT need checks inside or
+between solver calls, which a one-shot PDDL planner does not offer.
 """
 
 from __future__ import annotations
@@ -24,9 +26,12 @@ def check_peer_strategy(strategy: str, planner: str, n_plans: int) -> None:
     """Raise LazyWithPeer unless ``strategy`` and ``n_plans`` can run on ``planner``."""
     if planner == "clingo":
         return
+    if strategy == "filt" and planner == "symk":
+        return
     if strategy not in PEER_STRATEGIES:
         raise LazyWithPeer(f"--strategy {strategy} needs checks inside or between solver calls, which a "
-                           f"one-shot PDDL planner ({planner}) does not offer: use --strategy none or pre")
+                           f"one-shot PDDL planner ({planner}) does not offer: use --strategy none or pre"
+                           + (" (or filt with --planner symk)" if strategy == "filt" else ""))
     if planner == "fd" and n_plans > 1:
         raise LazyWithPeer("--planner fd finds one shortest plan: use --planner symk for --plans N")
 
@@ -50,3 +55,36 @@ def _with_steps(problem: Problem, steps: int) -> Problem:
     from dataclasses import replace
 
     return replace(problem, max_steps=steps)
+
+
+def run_filt(ctx: Run, problem: Problem) -> StrategyResult:
+    """FILT over SymK's top-k plans."""
+    from seeplan.feasibility.judge import judge_plan
+
+    o = ctx.options
+    steps = o.steps(problem)
+    bounded = problem if steps == problem.max_steps else _with_steps(problem, steps)
+    k, judged, calls, status = max(o.n_plans, 1), set(), 0, "solved"
+    while True:
+        remaining = ctx.deadline.remaining()
+        r = run_peer(bounded, "symk", k, None, remaining)
+        calls += 1
+        status = r.status
+        for plan in r.plans:
+            if plan in judged:
+                continue
+            judged.add(plan)
+            verdict = judge_plan(problem, plan, ctx.knowledge)
+            if verdict.feasible:
+                ctx.feasible(plan)
+                if ctx.enough():
+                    break
+            else:
+                ctx.infeasible(plan, verdict.failures)
+        if ctx.enough() or status != "solved" or len(r.plans) < k:
+            break
+        k *= 4
+    result = ctx.finish(calls, status == "timeout")
+    if status == "error":
+        result.status, result.error = Status.ERROR, r.message or "the planner failed"
+    return result
