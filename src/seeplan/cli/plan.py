@@ -163,11 +163,11 @@ def _check_planner(strategy: str, options: Options) -> None:
     """Exit 2 with one line for a lazy strategy on a peer, or a peer not installed."""
     if options.planner == "clingo":
         return
-    from seeplan.planning.peers import PeerUnavailable, _engine_module
+    from seeplan.planning.peers import PeerUnavailable, require
     from seeplan.strategies.peer import LazyWithPeer, check_peer_strategy
 
     try:
         check_peer_strategy(strategy, options.planner, options.n_plans)
-        _engine_module(options.planner)
+        require(options.planner)
     except (LazyWithPeer, PeerUnavailable) as e:
         _fail(str(e))

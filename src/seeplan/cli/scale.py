@@ -70,12 +70,12 @@ def scale(
     except ScaleError as e:
         _fail(str(e))
     if any(p in ("fd", "symk") for p in s.planners):
-        from seeplan.planning.peers import PeerUnavailable, _engine_module
+        from seeplan.planning.peers import PeerUnavailable, require
 
         try:
             for p in ("fd", "symk"):
                 if p in s.planners:
-                    _engine_module(p)
+                    require(p)
         except PeerUnavailable as e:
             _fail(str(e))
     _output_dir(out, "--out")

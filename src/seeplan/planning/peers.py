@@ -44,15 +44,8 @@ class PeerRun:
     message: str = ""
 
 
-def available(planner: str) -> bool:
-    try:
-        _engine_module(planner)
-    except PeerUnavailable:
-        return False
-    return True
-
-
-def _engine_module(planner: str):
+def require(planner: str):
+    """The engine's module; PeerUnavailable (one line: what to install) when missing."""
     try:
         import unified_planning  # noqa: F401
 
@@ -70,7 +63,7 @@ def _child(planner: str, domain: str, problem: str, n_plans: int, bound: int | N
     """In the child: read the PDDL, solve, send ("plan", actions), then ("done", status, time, message)."""
     os.setsid()  # its own process group: the parent kills it whole on timeout
     try:
-        _engine_module(planner)
+        require(planner)
         from unified_planning.io import PDDLReader
         from unified_planning.shortcuts import get_environment
 
@@ -122,7 +115,7 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails=None,
     ``n_plans`` cheapest, distinct), with the checks ``fails`` compiled in."""
     if planner not in ENGINES:
         raise ValueError(f"unknown peer {planner!r} (known: {', '.join(ENGINES)})")
-    _engine_module(planner)
+    require(planner)
     ex = export(problem, fails, first_reach=(planner == "symk"))
     ctx = mp.get_context("spawn")
     out = ctx.Queue()
