@@ -128,3 +128,40 @@ def test_filt_over_topk_asks_for_more_until_enough_are_feasible(monkeypatch):
     assert r.rejected_plans >= 3  # the three blind one-step plans are infeasible
     ours = run_strategy("filt", inst.problem, Oracle(GroundTruth(inst.shapes)), Options(n_plans=5))
     assert r.perception_queries == ours.perception_queries
+
+
+def _peer_processes(caller: int) -> list[int]:
+    from pathlib import Path
+
+    needle = f"SEEPLAN_PEER_RUN={caller}-".encode()
+    out = []
+    for env in Path("/proc").glob("[0-9]*/environ"):
+        try:
+            if any(v.startswith(needle) for v in env.read_bytes().split(b"\0")):
+                out.append(int(env.parent.name))
+        except (OSError, ValueError):
+            continue
+    return out
+
+
+def test_no_planner_outlives_its_killed_caller():
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    pytest.importorskip("up_symk")
+    script = ("from seeplan.world.loader import load_instance\nfrom seeplan.planning.peers import run_peer\n"
+              "run_peer(load_instance('instance3').problem, 'symk', 100, None, 300)\n")
+    proc = subprocess.Popen([sys.executable, "-c", script], start_new_session=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(_peer_processes(proc.pid)) < 2:  # the child and the planner
+        time.sleep(0.2)
+    assert len(_peer_processes(proc.pid)) >= 2
+    os.killpg(proc.pid, signal.SIGKILL)  # the caller and its group; unified-planning's planner has its own session
+    proc.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and _peer_processes(proc.pid):
+        time.sleep(0.2)
+    assert _peer_processes(proc.pid) == []

@@ -17,13 +17,16 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import queue
-import signal
+import subprocess
+import sys
 import tempfile
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from seeplan.planning.pddl import export, plan_from_actions
+from seeplan.planning.peerwatch import ENV, kill_marked
 from seeplan.world.task import Plan, Problem
 
 PLANNERS = ("clingo", "fd", "symk")
@@ -61,7 +64,6 @@ def require(planner: str):
 
 def _child(planner: str, domain: str, problem: str, n_plans: int, bound: int | None, out) -> None:
     """In the child: read the PDDL, solve, send ("plan", actions), then ("done", status, time, message)."""
-    os.setsid()  # its own process group: the parent kills it whole on timeout
     try:
         require(planner)
         from unified_planning.io import PDDLReader
@@ -122,7 +124,19 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails=None,
     child = ctx.Process(target=_child, args=(planner, ex.domain, ex.problem, n_plans, problem.max_steps, out),
                         daemon=True)
     wall = time.perf_counter()
-    child.start()
+    marker = f"{os.getpid()}-{uuid.uuid4().hex}"
+    watchdog = subprocess.Popen([sys.executable, "-m", "seeplan.planning.peerwatch", str(os.getpid()), marker],
+                                start_new_session=True, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+    before = os.environ.get(ENV)
+    os.environ[ENV] = marker  # the child inherits it, and the planners it starts
+    try:
+        child.start()
+    finally:
+        if before is None:
+            os.environ.pop(ENV, None)
+        else:
+            os.environ[ENV] = before
     limit = None if timeout is None else wall + timeout + START_SLACK_S
     run = PeerRun(planner, "timeout")
     seen: set[Plan] = set()
@@ -144,7 +158,7 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails=None,
                 _, run.status, run.time_s, run.message = msg
                 break
     finally:
-        _stop(child)
+        _stop(child, marker, watchdog)
     if run.status == "timeout":
         run.time_s = float(timeout or 0.0)
     elif run.status == "solved" and not run.plans:
@@ -154,10 +168,9 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails=None,
     return run
 
 
-def _stop(child) -> None:
-    if child.is_alive():
-        try:
-            os.killpg(child.pid, signal.SIGKILL)
-        except (ProcessLookupError, PermissionError):
-            child.kill()
+def _stop(child, marker: str, watchdog) -> None:
+    """Kill the child and every planner process of this run; stop the watchdog."""
+    kill_marked(marker)  # the planners' own sessions included
     child.join(5)
+    watchdog.kill()
+    watchdog.wait()
