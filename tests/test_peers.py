@@ -152,16 +152,18 @@ def test_no_planner_outlives_its_killed_caller():
     import time
 
     pytest.importorskip("up_symk")
-    script = ("from seeplan.world.loader import load_instance\nfrom seeplan.planning.peers import run_peer\n"
-              "run_peer(load_instance('instance3').problem, 'symk', 100, None, 300)\n")
-    proc = subprocess.Popen([sys.executable, "-c", script], start_new_session=True)
+    # a large task: its translation runs for minutes, writing nothing a broken pipe would stop
+    script = ("from seeplan.world.grid import Grid\nfrom seeplan.world.random_instances import scale_instance\n"
+              "from seeplan.planning.peers import run_peer\n"
+              "run_peer(scale_instance(1, 12, Grid(8, 6)).problem, 'symk', 100, None, 300)\n")
+    proc = subprocess.Popen([sys.executable, "-c", script])
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and len(_peer_processes(proc.pid)) < 2:  # the child and the planner
         time.sleep(0.2)
     assert len(_peer_processes(proc.pid)) >= 2
-    os.killpg(proc.pid, signal.SIGKILL)  # the caller and its group; unified-planning's planner has its own session
+    os.kill(proc.pid, signal.SIGKILL)  # the caller alone: its child and the planner (own session) are left
     proc.wait()
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 5
     while time.monotonic() < deadline and _peer_processes(proc.pid):
         time.sleep(0.2)
     assert _peer_processes(proc.pid) == []
