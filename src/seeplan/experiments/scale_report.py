@@ -152,9 +152,10 @@ def _wall_section(records) -> list[str]:
                   and r["objects"] == top]
             for r in sorted(rs, key=lambda r: r["grid"]):
                 met = r["status"] == "solved" and r["time_s"] < WALL_S
-                out.append(f"- {top} objects, {r['grid']}, {p} {strategy}: {_fmt(r)} s, shortest "
-                           f"{r['length']} ({'under' if met else 'not under'} {WALL_S:g} s)"
-                           + _reason(r))
+                took = "timeout" if r["status"] == "timeout" else f"{_fmt(r)} s"
+                length = r["length"] if r["length"] is not None else "?"
+                out.append(f"- {top} objects, {r['grid']}, {p} {strategy}: {took}, shortest {length} "
+                           f"({'under' if met else 'not under'} {WALL_S:g} s)" + _reason(r))
     out += ["", "Where clingo first needs more than the wall or times out (the measured reason):", ""]
     slow = [r for r in records if r["planner"] in ("clingo", "clingo+levers") and r["target"] == "first"
             and r["strategy"] in ("none", "pre") and (r["status"] == "timeout" or (r["time_s"] or 0) >= WALL_S)]
