@@ -138,17 +138,11 @@ def _use_catalogue(path: Path | None) -> None:
     """Activate the catalogue of ``--catalogue`` (exit 2 with one line when it is bad)."""
     if path is None:
         return
-    from seeplan.world.catalogue import CatalogueError, load_catalogue, use_catalogue
+    from seeplan.api import load_catalogue
+    from seeplan.world.catalogue import CatalogueError, use_catalogue
 
     try:
         cat = load_catalogue(path)
-        if any(s.body.kind == "mesh" for s in cat.shapes.values()):
-            from seeplan.scenes.meshes import MeshError, check_meshes
-
-            try:
-                check_meshes(cat.shapes.values())
-            except MeshError as e:
-                raise CatalogueError(str(e)) from None
     except CatalogueError as e:
         _fail(str(e))
     use_catalogue(cat)  # for the rest of the process (and its workers)

@@ -3,7 +3,6 @@ append each result as it arrives, then write the table, figures and summary."""
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -11,32 +10,13 @@ from pathlib import Path
 from seeplan.experiments.config import RunSpec, Settings, SettingsError, plan_runs
 from seeplan.experiments.report import write_all
 from seeplan.experiments.runner import execute
-from seeplan.files import write_text_atomic
-from seeplan.experiments.store import RunStore
+from seeplan.experiments.store import RunStore, claim_folder
 
-SETTINGS_FILE = "settings.json"
 
 
 def prepare(s: Settings, out: Path) -> None:
     """Create ``out``; refuse to mix results of different settings."""
-    from seeplan.files import OutputError, check_output_dir
-
-    try:
-        check_output_dir(out)
-    except OutputError as e:
-        raise SettingsError(str(e)) from None
-    path = out / SETTINGS_FILE
-    mine = {k: v for k, v in s.to_json().items()}
-    if path.exists():
-        try:
-            theirs = json.loads(path.read_text())
-        except ValueError:
-            theirs = None
-        same = theirs is not None and all(theirs.get(k) == mine[k] for k in
-                                          ("timeout", "perception", "query_latency", "prior"))
-        if not same:
-            raise SettingsError(f"{out}: holds results made with other settings ({path}); use another --out")
-    write_text_atomic(path, json.dumps(mine, indent=2))
+    claim_folder(out, s.to_json(), ("timeout", "perception", "query_latency", "prior"), SettingsError)
 
 
 def render_scenes(s: Settings, out: Path) -> dict[str, str]:

@@ -11,7 +11,6 @@ executors: a killed study resumes where it stopped.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -26,7 +25,6 @@ ROWS: tuple[tuple[str, str, str], ...] = (
 )
 PEERS = ("fd", "symk")
 BOUND_MAX_OBJECTS = 6  # the bound tries subsets of the objects: 2^n planner calls
-SETTINGS_FILE = "settings.json"
 
 
 class ScaleError(ValueError):
@@ -176,25 +174,10 @@ def planned_runs(s: ScaleSettings) -> list[tuple]:
 
 
 def prepare(s: ScaleSettings, out: Path) -> None:
-    """Create ``out``; refuse to mix results of other settings."""
-    from seeplan.files import OutputError, check_output_dir, write_text_atomic
+    """Create ``out``; refuse to mix results of another timeout or step bound."""
+    from seeplan.experiments.store import claim_folder
 
-    try:
-        check_output_dir(out)
-    except OutputError as e:
-        raise ScaleError(str(e)) from None
-    path = out / SETTINGS_FILE
-    mine = {"timeout": s.timeout, "max_steps": s.max_steps}
-    if path.exists():
-        try:
-            theirs = json.loads(path.read_text())
-        except ValueError:
-            theirs = None
-        if not isinstance(theirs, dict) or any(theirs.get(k) != v for k, v in mine.items()):
-            raise ScaleError(f"{out}: holds results made with another timeout or step bound ({path}); "
-                             "use another --out")
-    out.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, json.dumps({**s.to_json(), **mine}, indent=2))
+    claim_folder(out, s.to_json(), ("timeout", "max_steps"), ScaleError)
 
 
 def run_study(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, int], None] | None = None

@@ -62,3 +62,26 @@ class RunStore:
         key = self.key(rec)
         if key is not None:
             self.records[key] = rec
+
+
+def claim_folder(out: Path, settings: dict, compared: tuple[str, ...], error: type[Exception]) -> None:
+    """Make ``out`` a results folder for ``settings`` (written to settings.json);
+    raise ``error`` (one line) when it is not a folder, or holds results made
+    with other values of the ``compared`` settings."""
+    from seeplan.files import OutputError, check_output_dir, write_text_atomic
+
+    try:
+        check_output_dir(out)
+    except OutputError as e:
+        raise error(str(e)) from None
+    path = out / "settings.json"
+    if path.exists():
+        try:
+            theirs = json.loads(path.read_text())
+        except ValueError:
+            theirs = None
+        if not isinstance(theirs, dict) or any(theirs.get(k) != settings[k] for k in compared):
+            raise error(f"{out}: holds results made with other settings ({path}: {', '.join(compared)}); "
+                        "use another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(path, json.dumps(settings, indent=2))

@@ -11,6 +11,16 @@ from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.task import Problem
 
 
+def judge(ctx: Run, problem: Problem, plan) -> bool:
+    """Judge one blind plan in step order, record it; whether there are enough feasible plans now."""
+    verdict = judge_plan(problem, plan, ctx.knowledge)
+    if verdict.feasible:
+        ctx.feasible(plan)
+    else:
+        ctx.infeasible(plan, verdict.failures)
+    return ctx.enough()
+
+
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("filt", problem, oracle, options)
     if options.planner == "symk":
@@ -20,13 +30,8 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     planner = Planner(problem, seed=options.seed)
     for h in range(options.steps(problem) + 1):
         for plan in planner.solve(h, ctx.deadline):
-            verdict = judge_plan(problem, plan, ctx.knowledge)
-            if verdict.feasible:
-                ctx.feasible(plan)
-                if ctx.enough():
-                    break
-            else:
-                ctx.infeasible(plan, verdict.failures)
+            if judge(ctx, problem, plan):
+                break
         if ctx.enough() or planner.interrupted:
             break
     return ctx.finish(planner.solver_calls, planner.interrupted)

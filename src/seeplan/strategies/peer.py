@@ -59,7 +59,7 @@ def _with_steps(problem: Problem, steps: int) -> Problem:
 
 def run_filt(ctx: Run, problem: Problem) -> StrategyResult:
     """FILT over SymK's top-k plans."""
-    from seeplan.feasibility.judge import judge_plan
+    from seeplan.strategies.filt import judge
 
     o = ctx.options
     steps = o.steps(problem)
@@ -74,13 +74,8 @@ def run_filt(ctx: Run, problem: Problem) -> StrategyResult:
             if plan in judged:
                 continue
             judged.add(plan)
-            verdict = judge_plan(problem, plan, ctx.knowledge)
-            if verdict.feasible:
-                ctx.feasible(plan)
-                if ctx.enough():
-                    break
-            else:
-                ctx.infeasible(plan, verdict.failures)
+            if judge(ctx, problem, plan):
+                break
         if ctx.enough() or status != "solved" or len(r.plans) < k:
             break
         k *= 4
