@@ -146,3 +146,13 @@ def _use_catalogue(path: Path | None) -> None:
     except CatalogueError as e:
         _fail(str(e))
     use_catalogue(cat)  # for the rest of the process (and its workers)
+
+
+def _executor(scheduler: str | None, workers: int | None):
+    """A Dask cluster (``--scheduler``) or a local process pool; exit 2 with one line when it cannot connect."""
+    from seeplan.experiments.executors import DaskCluster, LocalPool
+
+    try:
+        return DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)
+    except (RuntimeError, OSError, TimeoutError) as e:
+        _fail(f"--scheduler {scheduler}: cannot connect ({e})")

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import CatalogueOption, _use_catalogue, PRIOR_HELP, PriorName, _fail, _output_dir, app
+from seeplan.cli.common import _executor, CatalogueOption, _use_catalogue, PRIOR_HELP, PriorName, _fail, _output_dir, app
 from seeplan.experiments.config import Settings
 from seeplan.strategies import STRATEGIES
 from seeplan.world.loader import packaged_instances
@@ -61,7 +61,6 @@ def experiment(
     )
 
     from seeplan.experiments.config import SettingsError, parse_list, parse_targets
-    from seeplan.experiments.executors import DaskCluster, LocalPool
     from seeplan.experiments.experiment import run_experiment
 
     base = Settings.quick() if quick else Settings()
@@ -80,10 +79,7 @@ def experiment(
         _fail(str(e))
     folder = out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
     _output_dir(folder, "--out")  # before any work
-    try:
-        executor = DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)
-    except (RuntimeError, OSError, TimeoutError) as e:
-        _fail(f"--scheduler {scheduler}: cannot connect ({e})")
+    executor = _executor(scheduler, workers)
     console = Console(stderr=True)
     typer.echo(f"experiment into {folder} on {executor.name}", err=True)
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import CatalogueOption, _fail, _output_dir, _use_catalogue, app
+from seeplan.cli.common import _executor, CatalogueOption, _fail, _output_dir, _use_catalogue, app
 from seeplan.experiments.scale import ScaleSettings
 
 _D = ScaleSettings()
@@ -81,12 +81,8 @@ def scale(
     _output_dir(out, "--out")
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from seeplan.experiments.executors import DaskCluster, LocalPool
 
-    try:
-        executor = DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)
-    except (RuntimeError, OSError, TimeoutError) as e:
-        _fail(f"--scheduler {scheduler}: cannot connect ({e})")
+    executor = _executor(scheduler, workers)
     typer.echo(f"scale study into {out} on {executor.name}", err=True)
     try:
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),

@@ -30,17 +30,20 @@ from seeplan.world.task import Plan
 
 
 def _switch(planner, name: str, value: bool) -> None:
-    planner.ctl.assign_external(Function(name, []), value)
+    if planner.levers:  # a planner without levers.lp has no switches: nothing to do
+        planner.ctl.assign_external(Function(name, []), value)
 
 
 def lever_plans(planner, n_plans: int, max_steps: int, deadline, orient_free: bool,
                 cells_free: bool = False) -> Iterator[Plan]:
-    """``orient_free``: lever 2 applies; ``cells_free`` (no check fails): lever 3 applies."""
+    """Up to ``n_plans`` plans, shortest first (the one loop of
+    :func:`seeplan.planning.planner.enumerate_plans`); with levers,
+    ``orient_free``: lever 2 applies; ``cells_free`` (no check fails): lever 3 applies."""
     _switch(planner, "prune", True)
     _switch(planner, "prune_orient", orient_free)
     _switch(planner, "prune_cells", cells_free)
     found, seen = 0, set()
-    symmetric, prune_on = orient_free or cells_free, True
+    symmetric, prune_on = planner.levers and (orient_free or cells_free), True
     for h in range(max_steps + 1):
         if symmetric:
             first = next(iter(planner.solve(h, deadline)), None)

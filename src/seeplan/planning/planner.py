@@ -227,20 +227,9 @@ def enumerate_plans(
     A planner with levers uses them (:mod:`seeplan.planning.levers`);
     ``orient_free``: no check fails and no goal names an orientation;
     ``cells_free``: no check fails."""
-    if planner.levers:
-        from seeplan.planning.levers import lever_plans
+    from seeplan.planning.levers import lever_plans
 
-        yield from lever_plans(planner, n_plans, max_steps, deadline, orient_free, cells_free)
-        return
-    found = 0
-    for h in range(max_steps + 1):
-        for plan in planner.solve(h, deadline):
-            yield plan
-            found += 1
-            if found >= n_plans:
-                return
-        if planner.interrupted:
-            return
+    yield from lever_plans(planner, n_plans, max_steps, deadline, orient_free, cells_free)
 
 
 def plan_problem(
