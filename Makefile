@@ -21,9 +21,12 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q -e '.[vision,test,cluster,ros,viewer,physics,peers]'
 	@touch $@
 
+# lint, the architecture's import contracts, types, then the suite on both cores
 test: setup
 	$(VENV)/bin/ruff check src tests benchmarks
-	$(PY) -m pytest
+	$(VENV)/bin/lint-imports
+	$(VENV)/bin/mypy
+	$(PY) -m pytest -n 2 --durations=15
 
 # the recognition model database is part of the set-up (cached; fast when built)
 models: setup

@@ -35,6 +35,7 @@ from seeplan.strategies import Options, run_strategy
 from seeplan.world.checks import all_bases, decide, known
 from seeplan.world.loader import load_instance
 from seeplan.world.random_instances import random_task_instance
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.task import Instance
 
 
@@ -115,7 +116,7 @@ def wrong_decisions(sp, prior) -> tuple[int, int]:
     th = sp.problem.thresholds
     decided = wrong = 0
     for b in all_bases(sp.problem.objects):
-        d = decide(b, prior.candidates, th)
+        d = decide(b, lambda o: prior.candidates(o, sp.problem.catalogue), th)
         if d is None:
             continue
         decided += 1
@@ -131,7 +132,7 @@ def part2(n_scenes: int, console: Console) -> None:
     from seeplan.perception.scene import scene_problem
     from seeplan.scenes.scene import render_to_folder
 
-    db = models.get()
+    db = models.get(packaged_catalogue())
     insts = [load_instance(f"instance{i}") for i in (1, 2, 3)]
     insts += [random_task_instance(5000 + k) for k in range(n_scenes)]
     rows, skipped = [], []

@@ -14,6 +14,7 @@ from rich.table import Table
 
 from seeplan.perception import models
 from seeplan.perception.evaluate import evaluate, save_confusion_png
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.random_instances import covering_instances
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "confusion.png"
@@ -21,7 +22,7 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "confusion.png"
 
 def main() -> int:
     console = Console()
-    db = models.get()
+    db = models.get(packaged_catalogue())
     problems = covering_instances(30, seed=3000)
     with Progress(console=console, transient=True) as bar:
         job = bar.add_task("render, perceive, recognise", total=len(problems))

@@ -20,17 +20,6 @@ def shared_pcl_dir() -> Path:
 INSTANCES = ("instance1", "instance2", "instance3")
 
 
-@pytest.fixture(autouse=True)
-def _packaged_catalogue_after_each_test():
-    """``--catalogue`` activates a catalogue for the rest of the process; in
-    tests that process is pytest's, so every test starts from the packaged one."""
-    from seeplan.world.catalogue import active_catalogue, packaged_catalogue, use_catalogue
-
-    yield
-    if active_catalogue().path is not None:
-        use_catalogue(packaged_catalogue())
-
-
 @pytest.fixture(params=INSTANCES)
 def instance(request):
     return load_instance(request.param)

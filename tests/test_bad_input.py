@@ -5,6 +5,8 @@ import shutil
 from pathlib import Path
 
 import pytest
+
+from seeplan.world.catalogue import packaged_catalogue
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
@@ -197,13 +199,13 @@ def test_a_corrupt_model_database_is_rebuilt_not_crashed_on(tmp_path, monkeypatc
 
     from seeplan.perception import models
 
-    db = models.get()
+    db = models.get(packaged_catalogue())
     path = tmp_path / "models.npz"
     models.save(db, path)
     z = dict(np.load(path, allow_pickle=False))
     z["npoints"] = z["npoints"][:-1]  # the right key, arrays that do not fit together
     np.savez(path, **z)
-    assert models.load(path) is None
+    assert models.load(path, packaged_catalogue()) is None
 
 
 def test_a_failed_render_leaves_nothing_half_written(tmp_path, monkeypatch):

@@ -39,5 +39,8 @@ def test_physics_table_quick(tmp_path):
     r = CliRunner().invoke(app, ["physics", "table", "--quick", "--json", "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
-    assert len(out["pairs"]) == 24 and 0 <= out["agreement"] <= 1 and out["parameters"]["trials"] == 5
+    agree = sum(p["rule"] == p["physics"] for p in out["pairs"])
+    assert len(out["pairs"]) == 24 and out["agreement"] == round(agree / 24, 4) and out["parameters"]["trials"] == 5
+    # the rule is not trivially physics: each of its verdicts is stated, and some pair stands in MuJoCo
+    assert any(p["physics"] for p in out["pairs"]) and all(isinstance(p["rule"], bool) for p in out["pairs"])
     assert (tmp_path / "physics.png").is_file() and (tmp_path / "summary.txt").read_text().startswith("rule and")

@@ -5,7 +5,9 @@ from typer.testing import CliRunner
 
 from seeplan.cli import app
 from seeplan.world.catalogue import CatalogueError, load_catalogue, packaged_catalogue, parse_catalogue
-from seeplan.world.shapes import CATALOGUE, Orientation
+from seeplan.world.shapes import Orientation
+
+CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
 
 runner = CliRunner()
 GOOD = """name: my-lab

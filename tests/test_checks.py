@@ -11,9 +11,12 @@ from seeplan.feasibility import CataloguePrior, GroundTruth, Knowledge, NoPrior,
 from seeplan.planning.bound import least_queries
 from seeplan.planning.planner import Planner
 from seeplan.strategies import STRATEGIES, Options
-from seeplan.world import CATALOGUE, Orientation, Thresholds
+from seeplan.world import Orientation, Thresholds
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import Blocks, StackCheck, decide, known, plan_checks
 from test_properties import instances
+
+CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
 
 V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
 TH = Thresholds()
@@ -145,4 +148,4 @@ def test_bound_reference_values():
 
 
 def test_no_prior_is_the_papers_semantics():
-    assert NoPrior().candidates("x") is None and len(CataloguePrior().candidates("x")) == len(CATALOGUE)
+    assert NoPrior().candidates("x", packaged_catalogue()) is None and len(CataloguePrior().candidates("x", packaged_catalogue())) == len(CATALOGUE)

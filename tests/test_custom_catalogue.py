@@ -9,13 +9,10 @@ import pytest
 from typer.testing import CliRunner
 
 from seeplan.cli import app
-from seeplan.world.catalogue import (
-    active_catalogue,
-    catalogue_in_use,
-    load_catalogue,
-    packaged_catalogue,
-)
-from seeplan.world.shapes import CATALOGUE, Orientation
+from seeplan.world.catalogue import load_catalogue, packaged_catalogue
+from seeplan.world.shapes import Orientation
+
+CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
 
 ROOT = Path(__file__).resolve().parents[1]
 LAB = ROOT / "examples" / "catalogues" / "my-lab.yaml"
@@ -23,17 +20,55 @@ LAB1 = ROOT / "examples" / "lab1.yaml"
 runner = CliRunner()
 
 
-@pytest.fixture
+@pytest.fixture(scope="module")
 def lab():
-    with catalogue_in_use(load_catalogue(LAB)) as cat:
-        yield cat
+    return load_catalogue(LAB)
 
 
-def test_the_active_catalogue_is_the_packaged_one_by_default_and_comes_back():
-    assert active_catalogue().name == "robocup-at-work" and "nut_m30" in CATALOGUE
-    with catalogue_in_use(load_catalogue(LAB)):
-        assert set(CATALOGUE) == {"can_330", "box_50"}
-    assert active_catalogue().name == "robocup-at-work" and "box_50" not in CATALOGUE
+def test_a_catalogue_applies_to_its_call_only(lab):
+    """The issue's snippet: loading a lab instance with the lab catalogue
+    leaves the next call's default, the packaged catalogue, alone."""
+    import seeplan
+
+    inst = seeplan.load_instance(LAB1, catalogue=lab)
+    assert inst.catalogue == lab and set(lab.names) == {"can_330", "box_50"}
+    res = seeplan.plan("instance1")
+    assert res.status is seeplan.Status.SOLVED and res.problem.catalogue == packaged_catalogue()
+    assert seeplan.plan(inst, strategy="int").status is seeplan.Status.SOLVED
+
+
+def test_two_threads_plan_with_two_catalogues_at_once(lab):
+    import seeplan
+    from concurrent.futures import ThreadPoolExecutor
+
+    jobs = [(LAB1, lab), ("instance1", packaged_catalogue())] * 4
+    with ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(lambda j: seeplan.plan(j[0], strategy="int", plans=5, catalogue=j[1]), jobs))
+    assert all(r.status is seeplan.Status.SOLVED and len(r.plans) == 5 for r in results)
+    assert [r.problem.catalogue.name for r in results] == [c.name for _, c in jobs]
+
+
+def test_a_catalogue_pickles_with_its_content_not_its_path(tmp_path):
+    import pickle
+
+    _stl(tmp_path / "block.stl")
+    (tmp_path / "cat.yaml").write_text(MESH_CAT)
+    cat = load_catalogue(tmp_path / "cat.yaml")
+    blob = pickle.dumps(cat)
+    (tmp_path / "block.stl").unlink()  # a remote worker has no such file
+    (tmp_path / "cat.yaml").unlink()
+    back = pickle.loads(blob)
+    assert back == cat and back.shapes["block"].body.mesh_data == cat.meshes["block"]
+    from seeplan.scenes.meshes import mesh_file
+
+    assert Path(mesh_file(back.shapes["block"].body)).read_bytes() == cat.meshes["block"]
+
+
+def test_a_bad_environment_catalogue_is_one_line_when_a_command_starts(tmp_path):
+    r = runner.invoke(app, ["--help"], env={"SEEPLAN_CATALOGUE": "/nonexistent"})
+    assert r.exit_code == 0
+    r = runner.invoke(app, ["plan", "instance1"], env={"SEEPLAN_CATALOGUE": "/nonexistent"})
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "$SEEPLAN_CATALOGUE" in r.stderr, r.stderr
 
 
 def test_the_packaged_colours_are_the_renderers_old_albedos():
@@ -53,22 +88,21 @@ def test_every_cache_key_follows_the_catalogue(lab):
     from seeplan.perception import models
     from seeplan.physics.table import cache_key as physics_key
 
-    lab_keys = models.cache_key(), physics_key()
-    with catalogue_in_use(packaged_catalogue()):
-        assert models.cache_key() != lab_keys[0] and physics_key() != lab_keys[1]
+    robocup = packaged_catalogue()
+    assert models.cache_key(lab) != models.cache_key(robocup) and physics_key(lab) != physics_key(robocup)
 
 
 def test_priors_and_random_instances_follow_the_catalogue(lab):
     from seeplan.feasibility.priors import CataloguePrior
     from seeplan.world.random_instances import random_task_instance
 
-    assert {s.name for s in CataloguePrior().candidates("obj1")} == {"can_330", "box_50"}
-    inst = random_task_instance(3)
-    assert {s.name for s in inst.shapes.values()} <= {"can_330", "box_50"}
+    assert {s.name for s in CataloguePrior().candidates("obj1", lab)} == {"can_330", "box_50"}
+    inst = random_task_instance(3, catalogue=lab)
+    assert {s.name for s in inst.shapes.values()} <= {"can_330", "box_50"} and inst.catalogue == lab
 
 
 def test_a_cube_looks_alike_in_every_orientation_a_can_does_not(lab):
-    box, can = CATALOGUE["box_50"], CATALOGUE["can_330"]
+    box, can = lab.shapes["box_50"], lab.shapes["can_330"]
     assert all(box.looks_alike(Orientation.VERT, r) for r in Orientation)
     assert not can.looks_alike(Orientation.VERT, Orientation.HORIZ_X)
     assert not can.looks_alike(Orientation.HORIZ_X, Orientation.HORIZ_Y)
@@ -98,7 +132,7 @@ def test_int_plans_are_valid_on_random_lab_instances(lab):
     from seeplan.world.random_instances import random_task_instance
 
     for seed in range(6):
-        inst = random_task_instance(seed)
+        inst = random_task_instance(seed, catalogue=lab)
         res = seeplan.plan(inst, strategy="int", plans=10)
         for p in res.plans:
             assert validate_plan(inst.problem, p, inst.shapes), (seed, p)
@@ -130,9 +164,9 @@ def test_recognition_of_the_lab_objects(lab):
     from seeplan.perception.evaluate import evaluate
     from seeplan.world.random_instances import covering_instances
 
-    db = models.get()
+    db = models.get(lab)
     assert db.shapes() == ["box_50", "can_330"]
-    ev = evaluate(db, covering_instances(8, per_scene=3, seed=11))
+    ev = evaluate(db, covering_instances(8, per_scene=3, seed=11, catalogue=lab))
     assert len(ev.trials) >= 20
     assert ev.accuracy() >= 0.95
     assert ev.orientation_accuracy()[0] >= 0.95

@@ -3,6 +3,8 @@
 import json
 
 import pytest
+
+from seeplan.world.catalogue import packaged_catalogue
 import yaml
 from PIL import Image
 from typer.testing import CliRunner
@@ -33,7 +35,7 @@ def scenes(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def db():
-    return models.get()
+    return models.get(packaged_catalogue())
 
 
 def test_render_writes_the_matching_task_file(scenes):
@@ -46,7 +48,7 @@ def test_render_writes_the_matching_task_file(scenes):
 def test_plans_from_frames_match_the_planning_core(scenes, db, name, strategy):
     inst = load_instance(name)
     core = plan_problem(inst.problem, inst.shapes)
-    solved = solve(scenes[name], None, strategy, Options(timeout=300), lambda: db)
+    solved = solve(scenes[name], None, strategy, Options(timeout=300), lambda cat: db)
     r = solved.result
     assert r.status.value == "solved"
     plan = r.plans[0].plan
@@ -58,7 +60,7 @@ def test_plans_from_frames_match_the_planning_core(scenes, db, name, strategy):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_queries_pre_all_int_and_repl_fewer(scenes, db, name):
-    q = {s: solve(scenes[name], None, s, Options(), lambda: db).result.perception_queries
+    q = {s: solve(scenes[name], None, s, Options(), lambda cat: db).result.perception_queries
          for s in ("pre", "int", "repl")}
     n = len(load_instance(name).problem.objects)
     assert q["pre"] == n
@@ -66,7 +68,7 @@ def test_queries_pre_all_int_and_repl_fewer(scenes, db, name):
 
 
 def test_the_extents_prior_needs_no_query_on_instance1(scenes, db):
-    solved = solve(scenes["instance1"], None, "int", Options(), lambda: db, "extents")
+    solved = solve(scenes["instance1"], None, "int", Options(), lambda cat: db, "extents")
     r = solved.result
     assert r.prior == "extents" and r.perception_queries == 0  # the standing bolt is seen to be tall
     assert r.plans[0].feasible is True
@@ -135,7 +137,7 @@ def test_recognised_orientations_correct_the_state_and_the_plan(scenes, db, monk
     swap = {Orientation.HORIZ_X: Orientation.HORIZ_Y, Orientation.HORIZ_Y: Orientation.HORIZ_X}
     rule = localize.orientation_from_extents
     monkeypatch.setattr(localize, "orientation_from_extents", lambda *a: swap.get(rule(*a), rule(*a)))
-    solved = solve(scenes["instance3"], None, "int", Options(timeout=300), lambda: db)
+    solved = solve(scenes["instance3"], None, "int", Options(timeout=300), lambda cat: db)
     inst = load_instance("instance3")
     assert {(c.object, c.before, c.after) for c in solved.corrections} == {
         ("obj1", Orientation.HORIZ_Y, Orientation.HORIZ_X), ("obj2", Orientation.HORIZ_X, Orientation.HORIZ_Y),
@@ -182,7 +184,7 @@ def test_a_plugin_answering_from_the_truth_is_the_ground_truth_oracle(scenes, db
     from seeplan.perception.scene import scene_problem
     from seeplan.strategies import run_strategy
 
-    solved = solve(scenes[name], None, "int", Options(n_plans=5), lambda: db,
+    solved = solve(scenes[name], None, "int", Options(n_plans=5), lambda cat: db,
                    recognizer=_truth_recognizer(scenes[name]))
     sp = scene_problem(scenes[name])
     ref = run_strategy("int", sp.problem, Oracle(GroundTruth(sp.truth)), Options(n_plans=5))
@@ -199,7 +201,7 @@ def test_plugin_errors_name_the_callable_and_the_object(scenes, db, tmp_path, mo
 
     for rec, needle in ((broken, "no GPU"), (wrong, "teapot")):
         with pytest.raises(StageError) as e:
-            solve(scenes["instance1"], None, "int", Options(), lambda: db, recognizer=rec)
+            solve(scenes["instance1"], None, "int", Options(), lambda cat: db, recognizer=rec)
         assert str(e.value).startswith("recognition: recognizer") and "sco1" in str(e.value) and needle in str(e.value)
     (tmp_path / "myrec.py").write_text("def answer(cluster, candidates):\n    return 'bolt_m20_100', 2.0\n")
     monkeypatch.syspath_prepend(str(tmp_path))

@@ -15,12 +15,15 @@ from seeplan.planning.facts import basis_atom
 from seeplan.planning.planner import Planner
 from seeplan.planning.validate import validate_plan
 from seeplan.strategies import Options, run_strategy
-from seeplan.world import CATALOGUE, Orientation, Thresholds
+from seeplan.world import Orientation, Thresholds
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import ReachCheck, StackCheck, decide, known
 from seeplan.world.loader import load_instance, parse_instance
 from seeplan.world.reasons import reason
 from seeplan.world.task import Goal
 from test_properties import instances
+
+CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
 
 V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
 TH = Thresholds()
@@ -56,11 +59,12 @@ max_steps: 1
     (StackCheck("n", V, "n", X), ["offers no top"]),
     (StackCheck("b", X, "f", X), ["has no contact face"]),
     (StackCheck("f", X, "n", V), ["overlaps", "0.30", "100×20", "30×30", "below 0.5"]),
-    (StackCheck("f", V, "t", V), []),  # stable: covered below
+    (StackCheck("f", V, "t", V), ["f (aluprofil_f20_100_gray, standing) rests stably on t"]),
     (ReachCheck("b", "loc_0x0", V, "obj1", "loc_0x1"), ["112.5 mm", "60 mm clearance", "obj1", "blocks"]),
 ])
 def test_reasons_name_the_figures(check, words):
     text = reason(check, KNOWN, TH)
+    assert words, check
     for w in words:
         assert w in text, text
 

@@ -111,7 +111,8 @@ def test_filt_over_topk_asks_for_more_until_enough_are_feasible(monkeypatch):
     """FILT on SymK's top-k, with the peer replaced by clingo's blind plans in cost order."""
     from seeplan.feasibility.oracle import GroundTruth, Oracle
     from seeplan.planning.peers import PeerRun
-    from seeplan.strategies import Options, run_strategy, peer
+    from seeplan.planning.status import Status
+    from seeplan.strategies import Options, filt, run_strategy
 
     inst = load_instance("instance1")
     blind = list(enumerate_plans(Planner(inst.problem), 1000, inst.problem.max_steps, Deadline(None)))
@@ -119,9 +120,9 @@ def test_filt_over_topk_asks_for_more_until_enough_are_feasible(monkeypatch):
 
     def fake(problem, planner, k, fails, timeout):
         asked.append(k)
-        return PeerRun(planner, "solved", blind[:k], 0.1)
+        return PeerRun(planner, Status.SOLVED, blind[:k], 0.1)
 
-    monkeypatch.setattr(peer, "run_peer", fake)
+    monkeypatch.setattr(filt, "run_peer", fake)
     r = run_strategy("filt", inst.problem, Oracle(GroundTruth(inst.shapes)), Options(n_plans=5, planner="symk"))
     assert r.status.value == "solved" and r.feasible_plans == 5 and asked[:2] == [5, 20]
     assert all(validate_plan(inst.problem, jp.plan, inst.shapes) for jp in r.plans)

@@ -11,16 +11,18 @@ mujoco = pytest.importorskip("mujoco")
 
 from seeplan.cli import app  # noqa: E402
 from seeplan.physics.models import build, density, ring_pieces  # noqa: E402
-
-STEEL, ALUMINIUM = 7850.0, 2700.0  # kg/m³, as the packaged catalogue says
-BORES = {"nut_m20": 0.0175, "nut_m30": 0.0262, "tube_r20": 0.020}  # m
 from seeplan.physics.replay import replay  # noqa: E402
 from seeplan.physics.table import run_pair  # noqa: E402
 from seeplan.planning.planner import plan_problem  # noqa: E402
-from seeplan.world import CATALOGUE, Orientation  # noqa: E402
+from seeplan.world import Orientation  # noqa: E402
+from seeplan.world.catalogue import packaged_catalogue  # noqa: E402
 from seeplan.planning.validate import validate_plan  # noqa: E402
 from seeplan.world.loader import load_instance  # noqa: E402
 from seeplan.world.task import Move, Plan  # noqa: E402
+
+CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
+STEEL, ALUMINIUM = 7850.0, 2700.0  # kg/m³, as the packaged catalogue says
+BORES = {"nut_m20": 0.0175, "nut_m30": 0.0262, "tube_r20": 0.020}  # m
 
 V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
 runner = CliRunner()

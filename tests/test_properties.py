@@ -6,8 +6,11 @@ from hypothesis import strategies as st
 from bfs import bfs_shortest_length
 from seeplan.planning.planner import Status, plan_problem
 from seeplan.planning.validate import validate_plan
-from seeplan.world import CATALOGUE, Goal, Grid, Orientation, Problem, State
+from seeplan.world import Goal, Grid, Orientation, Problem, State
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.task import Instance
+
+CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
 
 SHAPES = sorted(CATALOGUE)
 

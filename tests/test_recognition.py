@@ -4,6 +4,8 @@ import json
 
 import numpy as np
 import pytest
+
+from seeplan.world.catalogue import packaged_catalogue
 from typer.testing import CliRunner
 
 from seeplan.cli import app
@@ -32,7 +34,7 @@ max_steps: 4
 
 @pytest.fixture(scope="session")
 def db():
-    return models.get()
+    return models.get(packaged_catalogue())
 
 
 @pytest.fixture(scope="module")
@@ -103,23 +105,24 @@ def test_too_small_object_gets_a_low_confidence_answer(db):
 
 def test_corrupt_stale_or_missing_cache_is_rebuilt(tmp_path, monkeypatch, db):
     monkeypatch.setenv("SEEPLAN_CACHE_DIR", str(tmp_path))
-    path = models.cache_path()
-    assert models.load(path) is None  # missing
+    path = models.cache_path(packaged_catalogue())
+    assert models.load(path, packaged_catalogue()) is None  # missing
     path.write_bytes(b"this is not an npz file")
-    assert models.load(path) is None  # corrupt
+    assert models.load(path, packaged_catalogue()) is None  # corrupt
     models.save(db, path)
     good = path.read_bytes()
     path.write_bytes(good[: len(good) // 2])
-    assert models.load(path) is None  # truncated
-    small = models.ModelDatabase(db.views[:3], "some-old-key")
+    assert models.load(path, packaged_catalogue()) is None  # truncated
+    small = models.ModelDatabase(db.views[:3], "some-old-key", db.catalogue)
     models.save(small, path)
-    assert models.load(path) is None  # stale key
+    assert models.load(path, packaged_catalogue()) is None  # stale key
     built = []
-    monkeypatch.setattr(models, "build", lambda progress=None: built.append(1) or models.ModelDatabase(db.views[:5], models.cache_key()))
-    got = models.get()
+    monkeypatch.setattr(models, "build", lambda cat, progress=None: built.append(1) or models.ModelDatabase(
+        db.views[:5], models.cache_key(cat), cat))
+    got = models.get(packaged_catalogue())
     assert built == [1] and len(got.views) == 5
-    assert len(models.load(path).views) == 5  # the rebuilt database was cached
-    assert len(models.get().views) == 5 and built == [1]  # and is used next time
+    assert len(models.load(path, packaged_catalogue()).views) == 5  # the rebuilt database was cached
+    assert len(models.get(packaged_catalogue()).views) == 5 and built == [1]  # and is used next time
 
 
 def test_recognition_oracle_plugs_into_every_strategy(db, scene3):

@@ -14,8 +14,11 @@ from seeplan.scenes.folder import backproject
 from seeplan.scenes.meshes import shape_mesh
 from seeplan.scenes.scene import render_state, render_to_folder
 from seeplan.scenes.sensor import SensorModel, axial_sigma, quantise_disparity
-from seeplan.world import CATALOGUE, Grid
+from seeplan.world import Grid
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.loader import load_instance
+
+CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
 
 FILES = ("color.png", "depth.png", "camera.json", "cloud.pcd", "truth.json", "preview.png")
 

@@ -36,7 +36,8 @@ def test_feasible_plans_pass_the_validator(instance, variant, n_plans):
     for jp in r.plans:
         assert bool(validate_plan(instance.problem, jp.plan, instance.shapes)) is jp.feasible
         assert validate_plan(instance.problem, jp.plan)
-    assert r.feasible_plans == sum(jp.feasible for jp in r.plans)
+    if variant[0] != "none":  # NONE returns plans unjudged by the strategy; the others only feasible ones
+        assert all(jp.feasible for jp in r.plans) and r.feasible_plans == len(r.plans) >= 1
 
 
 def test_no_plan_is_returned_twice(instance, variant):

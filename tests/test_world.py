@@ -1,9 +1,12 @@
 import pytest
 
-from seeplan.world import CATALOGUE, Cell, Grid, Orientation, blocks, stable
+from seeplan.world import Cell, Grid, Orientation, blocks, stable
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import ReachCheck, StackCheck, move_checks
 from seeplan.world.loader import load_instance, load_problem
 from seeplan.world.task import Move
+
+CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
 
 V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
 BOLT = CATALOGUE["bolt_m20_100"]

@@ -11,19 +11,25 @@ manipulation (after Duff, Erdem & Patoglu 2013).  The Python API
 
 from typing import TYPE_CHECKING
 
-__version__ = "0.1.0"
+from seeplan.version import __version__
 
 _API = ("load_instance", "plan", "read_frame", "perceive", "bottom_up", "solve", "solve_scene", "PlanResult",
-        "explain_result", "load_catalogue", "use_catalogue", "ROBOCUP", "Catalogue", "CatalogueError",
-        "StageError")
+        "explain_result", "load_catalogue", "ROBOCUP", "Catalogue", "CatalogueError", "InstanceError",
+        "PerceptionError", "StageError", "Options", "Status", "Solved", "UnknownShapes")
 
 if TYPE_CHECKING:  # pragma: no cover
     from seeplan.api import (  # noqa: F401
         ROBOCUP,
         Catalogue,
         CatalogueError,
+        InstanceError,
+        Options,
+        PerceptionError,
         PlanResult,
+        Solved,
         StageError,
+        Status,
+        UnknownShapes,
         bottom_up,
         explain_result,
         load_catalogue,
@@ -33,14 +39,13 @@ if TYPE_CHECKING:  # pragma: no cover
         read_frame,
         solve,
         solve_scene,
-        use_catalogue,
     )
 
 
 def __getattr__(name: str):
     """The API loads on first use, so ``import seeplan`` stays light (no clingo, no Open3D)."""
     if name in _API:
-        from seeplan import api
+        from seeplan import api  # lazy: clingo and Open3D load on first use, not at import
 
         return getattr(api, name)
     raise AttributeError(f"module 'seeplan' has no attribute {name!r}")

@@ -1,6 +1,6 @@
 """The Python API: a small facade over the pipeline, for notebooks and ROS
 nodes.  Results are dataclasses whose ``to_json()`` is the CLI's JSON; the
-CLI's ``plan`` and ``solve`` print exactly these.
+CLI's ``plan``, ``solve`` and ``perceive`` go through these functions.
 
     import seeplan
     cat = seeplan.load_catalogue("my-lab.yaml")     # or seeplan.ROBOCUP
@@ -10,9 +10,9 @@ CLI's ``plan`` and ``solve`` print exactly these.
     inst = seeplan.load_instance("instance1")
     res = seeplan.plan(inst, strategy="int")
 
-A ``catalogue=`` argument makes that catalogue the process's active one
-(:func:`use_catalogue`): shape names in instance and task files, the rules'
-shapes, priors, rendering, recognition and physics all follow it.
+A catalogue is a value: ``catalogue=`` applies to that call only, and an
+instance or a perceived scene carries the catalogue it was read with
+(``inst.catalogue``), which every later step uses.  Nothing is process-wide.
 """
 
 from __future__ import annotations
@@ -22,20 +22,29 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from seeplan.endtoend.solve import Query, Solved, StageError, solve_perceived  # noqa: F401  (StageError: API)
-from seeplan.feasibility.judge import TruthJudge
-from seeplan.feasibility.oracle import GroundTruth, Oracle
+from seeplan.endtoend.instance import UnknownShapes, plan_instance
+from seeplan.endtoend.solve import Query, Solved, StageError, solve_perceived
+from seeplan.endtoend.solve import solve as _solve_scene
 from seeplan.feasibility.priors import simple_prior
-from seeplan.perception.io import Cloud, calibrated, read_input
-from seeplan.perception.perceive import Perception
-from seeplan.perception.scene import ScenePlanning
-from seeplan.planning.planner import Status
-from seeplan.strategies import Options, StrategyResult, run_strategy
+from seeplan.perception import models
+from seeplan.perception.associate import TaskSpec, load_task
+from seeplan.perception.cloud import Cloud, PerceptionError
+from seeplan.perception.io import calibrated, read_input
+from seeplan.perception.perceive import Perception, to_problem
+from seeplan.perception.perceive import perceive as _bottom_up
+from seeplan.perception.scene import ScenePlanning, truth_shapes
+from seeplan.planning.explain import explain
+from seeplan.planning.status import Status
+from seeplan.strategies import STRATEGIES, Options, StrategyResult
 from seeplan.world.catalogue import Catalogue, CatalogueError, packaged_catalogue
 from seeplan.world.catalogue import load_catalogue as _load_catalogue
-from seeplan.world.catalogue import use_catalogue as _use_catalogue
+from seeplan.world.loader import InstanceError
 from seeplan.world.loader import load_instance as _load_instance
 from seeplan.world.task import Instance, Plan, Problem
+
+__all__ = ["Catalogue", "CatalogueError", "InstanceError", "Options", "PerceptionError", "PlanResult",
+           "Query", "Solved", "StageError", "Status", "UnknownShapes", "bottom_up", "explain_result",
+           "load_catalogue", "load_instance", "perceive", "plan", "read_frame", "solve", "solve_scene"]
 
 
 def load_catalogue(path: str | Path) -> Catalogue:
@@ -43,23 +52,13 @@ def load_catalogue(path: str | Path) -> Catalogue:
     and the field; a mesh that is unreadable or not watertight included)."""
     cat = _load_catalogue(path)
     if any(s.body.kind == "mesh" for s in cat.shapes.values()):
-        from seeplan.scenes.meshes import MeshError, check_meshes
+        from seeplan.scenes.meshes import MeshError, check_meshes  # Open3D: only for mesh bodies
 
         try:
             check_meshes(cat.shapes.values())
         except MeshError as e:
             raise CatalogueError(str(e)) from None
     return cat
-
-
-def use_catalogue(catalogue: Catalogue) -> Catalogue:
-    """Make ``catalogue`` the active one; returns the one it replaces."""
-    return _use_catalogue(catalogue)
-
-
-def _activate(catalogue: Catalogue | None) -> None:
-    if catalogue is not None:
-        _use_catalogue(catalogue)
 
 
 @dataclass
@@ -83,30 +82,43 @@ class PlanResult:
         return self.result
 
     def to_json(self) -> dict[str, Any]:
-        r = self.result
-        out = {"instance": self.problem.name, "strategy": r.strategy, "prior": r.prior,
-               "status": r.status.value, "plans": [p.to_dict() for p in r.plans],
-               "rejected": [p.to_dict() for p in r.rejected], "stats": r.stats_dict()}
+        out = {"instance": self.problem.name, **self.result.to_json()}
         return {**out, "explanation": self.explanation} if self.explanation is not None else out
 
 
 def load_instance(name_or_path: str | Path, *, catalogue: Catalogue | None = None) -> Instance:
-    """An instance file, or a packaged instance by name (``instance1`` …)."""
-    _activate(catalogue)
-    return _load_instance(name_or_path)
+    """An instance file, or a packaged instance by name (``instance1`` …),
+    its shape names read in ``catalogue`` (default: the packaged one)."""
+    return _load_instance(name_or_path, catalogue)
+
+
+def _strategy(name: str) -> str:
+    if name not in STRATEGIES:
+        raise ValueError(f"unknown strategy {name!r} (known: {', '.join(STRATEGIES)})")
+    return name
 
 
 def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1, *, prior: str = "catalogue",
          seed: int = 0, timeout: float | None = None, max_steps: int | None = None, rejected: int = 20,
-         query_latency: float = 0.0, restart: bool = False, explain: bool = False,
-         catalogue: Catalogue | None = None) -> PlanResult:
-    """Shortest plans for an instance (its true shapes answer the queries)."""
-    _activate(catalogue)
-    inst = instance if isinstance(instance, Instance) else _load_instance(instance)
+         query_latency: float = 0.0, restart: bool = False, explain: bool = False, planner: str = "clingo",
+         catalogue: Catalogue | None = None,
+         progress: Callable[[StrategyResult], None] | None = None) -> PlanResult:
+    """Shortest plans for an instance (its true shapes answer the queries).
+    ``catalogue`` reads a file or packaged name with that catalogue; an
+    ``Instance`` carries its own.  ``planner``: clingo, or a PDDL peer (fd,
+    symk) for none and pre (and filt with symk).  ``progress(result)`` is
+    called after each plan."""
+    _strategy(strategy)
+    if isinstance(instance, Instance):
+        if catalogue is not None and catalogue != instance.catalogue:
+            raise ValueError(f"{instance.name} was read with catalogue {instance.catalogue.name!r}, "
+                             f"not {catalogue.name!r}: load it with catalogue=")
+        inst = instance
+    else:
+        inst = _load_instance(instance, catalogue)
     options = Options(n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart,
-                      rejected=rejected, prior=simple_prior(prior))
-    oracle = Oracle(GroundTruth(inst.shapes, latency=query_latency))
-    result = run_strategy(strategy, inst.problem, oracle, options, TruthJudge(inst.problem, inst.shapes))
+                      rejected=rejected, prior=simple_prior(prior), planner=planner, progress=progress)
+    result = plan_instance(inst, strategy, options, query_latency)
     problem = replace(inst.problem, max_steps=options.steps(inst.problem))
     return PlanResult(problem, result, explain_result(problem, result) if explain else None)
 
@@ -114,8 +126,6 @@ def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1,
 def explain_result(problem: Problem, result: StrategyResult) -> dict | None:
     """Why there is no plan: None unless the status is no_plan.  Only the
     checks the strategy decided count; unseen shapes are named."""
-    from seeplan.planning.explain import explain
-
     if result.status is not Status.NO_PLAN:
         return None
     kn = result.knowledge
@@ -133,37 +143,34 @@ def read_frame(path: str | Path, *, topic: str | None = None, index: int | None 
     return calibrated(cloud, Path(camera)) if camera is not None else cloud
 
 
-def bottom_up(frame: Cloud, task: Any = None) -> Perception:
+def _task(task: str | Path | TaskSpec | None) -> TaskSpec | None:
+    return load_task(Path(task)) if isinstance(task, str | Path) else task
+
+
+def bottom_up(frame: Cloud, task: str | Path | TaskSpec | None = None) -> Perception:
     """Bottom-up perception alone: the support, the objects with their cells
     and orientations, named by the task (a task file or a loaded one) when
     given, else ``obj…``."""
-    from seeplan.perception.associate import load_task
-    from seeplan.perception.perceive import perceive as run
-
-    return run(frame, load_task(Path(task)) if isinstance(task, str | Path) else task)
+    return _bottom_up(frame, _task(task))
 
 
-def perceive(frame: Cloud | str | Path, task: str | Path | None = None, *,
+def perceive(frame: Cloud | str | Path, task: str | Path | TaskSpec | None = None, *,
              catalogue: Catalogue | None = None) -> ScenePlanning:
     """Bottom-up perception of a frame with its task file (a scene folder's
-    ``task.yaml`` by default): the initial state to plan from."""
-    _activate(catalogue)
-    from seeplan.perception.associate import load_task
-    from seeplan.perception.perceive import perceive as bottom_up
-    from seeplan.perception.perceive import to_problem
-    from seeplan.perception.scene import truth_shapes
-
+    ``task.yaml`` by default): the initial state to plan from, a problem of
+    ``catalogue``'s shapes (default: the packaged ones)."""
+    cat = catalogue or packaged_catalogue()
     if not isinstance(frame, Cloud):
         folder = Path(frame)
         task = task if task is not None else folder / "task.yaml"
         frame = read_frame(folder)
-    spec = load_task(Path(task)) if task is not None else None
+    spec = _task(task)
     if spec is None:
         raise ValueError("perceive needs a task file (task=...) to name the task objects and the goal")
-    seen = bottom_up(frame, spec)
+    seen = _bottom_up(frame, spec)
     source = Path(frame.source)
-    return ScenePlanning(to_problem(seen, spec, frame.source), seen, spec,
-                         truth_shapes(source, seen) if source.is_dir() else None)
+    return ScenePlanning(to_problem(seen, spec, frame.source, cat), seen, spec,
+                         truth_shapes(source, seen, cat) if source.is_dir() else None)
 
 
 def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str = "int",
@@ -171,31 +178,28 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
                 on_query: Callable[[Query], None] | None = None,
                 on_perceived: Callable[[ScenePlanning], None] | None = None,
                 topic: str | None = None, index: int | None = None, camera: str | Path | None = None,
-                recognizer: Callable | None = None, db_loader: Callable[[], Any] | None = None,
+                recognizer: Callable | None = None,
+                db_loader: Callable[[Catalogue], models.ModelDatabase] | None = None,
                 catalogue: Catalogue | None = None) -> Solved:
     """``seeplan solve`` as a call: perceive a scene folder (or a bag's frame
     with ``camera``), plan, recognise on demand; ``on_query`` and
     ``on_perceived`` see the stages as they happen.  Raises ``StageError``
     (``.stage`` and a one-line message) for bad input at any stage."""
-    from seeplan.endtoend.solve import solve as run
-    from seeplan.perception import models
-
-    _activate(catalogue)
-    return run(Path(scene), Path(task) if task is not None else None, strategy, options or Options(),
-               db_loader or models.get, prior, on_query, on_perceived, topic=topic, index=index,
-               camera=Path(camera) if camera is not None else None, recognizer=recognizer)
+    return _solve_scene(Path(scene), Path(task) if task is not None else None, _strategy(strategy),
+                        options or Options(), db_loader or models.get, prior, on_query, on_perceived,
+                        topic=topic, index=index, camera=Path(camera) if camera is not None else None,
+                        recognizer=recognizer, catalogue=catalogue)
 
 
 def solve(seen: ScenePlanning, strategy: str = "int", plans: int = 1, *, recognizer: Callable | None = None,
           prior: str = "catalogue", seed: int = 0, timeout: float | None = None, rejected: int = 20,
-          catalogue: Catalogue | None = None) -> Solved:
-    """Plan from a perceived scene, recognising on demand (the built-in
-    recognition, or ``recognizer(cluster, candidates) -> (shape, confidence)``)."""
-    from seeplan.perception import models
-
-    _activate(catalogue)
-    options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected)
-    return solve_perceived(seen, strategy, options, models.get, prior, recognizer=recognizer)
+          max_steps: int | None = None, planner: str = "clingo") -> Solved:
+    """Plan from a perceived scene (which carries its catalogue), recognising
+    on demand (the built-in recognition, or ``recognizer(cluster, candidates)
+    -> (shape, confidence)``)."""
+    options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected, max_steps=max_steps,
+                      planner=planner)
+    return solve_perceived(seen, _strategy(strategy), options, models.get, prior, recognizer=recognizer)
 
 
 def __getattr__(name: str) -> Any:

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import CatalogueOption, _use_catalogue, _fail, _load, app
+from seeplan.cli.common import CatalogueOption, _catalogue, _fail, _load, app
 
 
 class BoundPrior(str, Enum):
@@ -35,11 +35,11 @@ def bound(
     learns an answer only by asking, so it cannot always reach the bound; INT
     never asks fewer. Exact, by subsets of increasing size (for instances of
     up to 8 objects)."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     from seeplan.feasibility.priors import simple_prior
     from seeplan.planning.bound import least_queries
 
-    inst = _load(instance)
+    inst = _load(instance, cat)
     if inst.unknown_shapes:
         _fail(f"{instance}: shapes unknown for {', '.join(inst.unknown_shapes)}: the bound needs the truth")
     n = len(inst.problem.objects)

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import _fail, _output_file, app
+from seeplan.cli.common import _catalogue, _output_file, app
 
 catalogue_app = typer.Typer(no_args_is_help=True, help="The shape catalogue.")
 app.add_typer(catalogue_app, name="catalogue")
@@ -20,16 +20,12 @@ def show(
 ) -> None:
     """Each entry with its derived facts: when it offers a top, whether it
     rolls lying, whether it blocks a reach standing or lying."""
-    from seeplan.world.catalogue import CatalogueError, load_catalogue, packaged_catalogue
     from seeplan.world.geometry import DEFAULT_THRESHOLDS, blocks
     from seeplan.world.shapes import Orientation
 
     if image is not None:
         _output_file(image, "--image", (".png",))
-    try:
-        cat = load_catalogue(file) if file is not None else packaged_catalogue()
-    except CatalogueError as e:
-        _fail(str(e))
+    cat = _catalogue(file)  # the checks --catalogue makes (meshes included)
     typer.echo(f"{cat.name} ({cat.source}, {len(cat.specs)} shapes, content {cat.content_hash})")
     for name, shape in cat.shapes.items():
         spec = cat.specs[name]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, NoReturn
@@ -10,6 +11,7 @@ import typer
 from rich.console import Console
 
 from seeplan.strategies import StrategyResult
+from seeplan.world.catalogue import Catalogue, CatalogueError
 from seeplan.world.loader import InstanceError, load_instance
 from seeplan.world.task import Instance, Problem
 
@@ -53,9 +55,9 @@ def _output_file(path: Path, what: str, suffixes: tuple[str, ...] = ()) -> None:
         _fail(str(e))
 
 
-def _load(instance: str) -> Instance:
+def _load(instance: str, catalogue: Catalogue | None = None) -> Instance:
     try:
-        return load_instance(instance)
+        return load_instance(instance, catalogue)
     except InstanceError as e:
         _fail(str(e))
 
@@ -111,13 +113,13 @@ REJECTED_HELP = "how many rejected plans to list in --json, with why (0: none)"
 EXPLAIN_HELP = "when there is no plan, say why: a minimal set of goals, checks and the step bound"
 
 
-def _model_db():
-    """The model database; builds it with a progress bar when not cached."""
+def _model_db(catalogue: Catalogue):
+    """The catalogue's model database; builds it with a progress bar when not cached."""
     from rich.progress import Progress
 
     from seeplan.perception import models
 
-    db = models.load(models.cache_path())
+    db = models.load(models.cache_path(catalogue), catalogue)
     if db is not None:
         return db
     with Progress(console=Console(stderr=True), transient=True) as bar:
@@ -126,7 +128,7 @@ def _model_db():
         def tick(i: int, n: int, what: str) -> None:
             bar.update(job, completed=i, total=n, description=f"model database: {what}")
 
-        return models.get(progress=tick)
+        return models.get(catalogue, progress=tick)
 
 
 CatalogueOption = Annotated[Path | None, typer.Option(
@@ -134,18 +136,22 @@ CatalogueOption = Annotated[Path | None, typer.Option(
     show_default=False)]
 
 
-def _use_catalogue(path: Path | None) -> None:
-    """Activate the catalogue of ``--catalogue`` (exit 2 with one line when it is bad)."""
-    if path is None:
-        return
+def _catalogue(path: Path | None) -> Catalogue:
+    """The catalogue of ``--catalogue``, else of ``$SEEPLAN_CATALOGUE``, else
+    the packaged one; read when the command starts (exit 2 with one line when
+    it is bad).  It travels with the command's problems: nothing is process-wide."""
     from seeplan.api import load_catalogue
-    from seeplan.world.catalogue import CatalogueError, use_catalogue
+    from seeplan.world.catalogue import ENV, packaged_catalogue
 
+    what = "--catalogue"
+    if path is None and os.environ.get(ENV):
+        path, what = Path(os.environ[ENV]), f"${ENV}"
+    if path is None:
+        return packaged_catalogue()
     try:
-        cat = load_catalogue(path)
+        return load_catalogue(path)
     except CatalogueError as e:
-        _fail(str(e))
-    use_catalogue(cat)  # for the rest of the process (and its workers)
+        _fail(f"{what}: {e}")
 
 
 def _executor(scheduler: str | None, workers: int | None):

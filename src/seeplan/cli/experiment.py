@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import _executor, CatalogueOption, _use_catalogue, PRIOR_HELP, PriorName, _fail, _output_dir, app
+from seeplan.cli.common import _executor, CatalogueOption, _catalogue, PRIOR_HELP, PriorName, _fail, _output_dir, app
 from seeplan.experiments.config import Settings
 from seeplan.strategies import STRATEGIES
 from seeplan.world.loader import packaged_instances
@@ -49,7 +49,7 @@ def experiment(
     catalogue: CatalogueOption = None,
 ) -> None:
     """Reproduce the paper's Table 1 and timing figures (resumable)."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     import time
 
     from rich.progress import (
@@ -74,6 +74,7 @@ def experiment(
             perception=perception,
             query_latency=query_latency,
             prior=prior.value,
+            catalogue=cat,
         )
     except SettingsError as e:
         _fail(str(e))

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import CatalogueOption, ChecksMode, _fail, _load, _output_dir, _use_catalogue, app
+from seeplan.cli.common import CatalogueOption, ChecksMode, _fail, _load, _output_dir, _catalogue, app
 
 
 @app.command()
@@ -26,12 +26,12 @@ def export(
     """Write DIR/domain.pddl and DIR/problem.pddl: the domain the ASP encodes
     (STRIPS, typing, negative preconditions, equality, action costs; the
     header comment says which), a move as pick/place(/release)."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     from seeplan.feasibility.judge import truth_decide
     from seeplan.files import write_text_atomic
     from seeplan.planning.pddl import export as to_pddl
 
-    inst = _load(instance)
+    inst = _load(instance, cat)
     if checks is ChecksMode.all and inst.unknown_shapes:
         _fail(f"{instance}: --checks all needs every shape; unknown for {', '.join(inst.unknown_shapes)}")
     _output_dir(pddl, "--pddl")

@@ -10,7 +10,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import CatalogueOption, _use_catalogue, EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
+from seeplan.cli.common import CatalogueOption, _catalogue, EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
 
 physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
 app.add_typer(physics_app, name="physics")
@@ -40,7 +40,7 @@ def table(
                                              "packaged catalogue), not cached: a smoke test")] = False,
     catalogue: CatalogueOption = None,
 ) -> None:
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     import time
 
     from rich.progress import Progress
@@ -54,25 +54,25 @@ def table(
     if out is not None:
         _output_dir(out, "--out")
     start = time.perf_counter()
-    n = len(tbl.items()) if quick else len(tbl.pairs())
+    n = len(tbl.items(cat)) if quick else len(tbl.pairs(cat))
     with Progress(console=Console(stderr=True), transient=True) as bar:
         job = bar.add_task(f"physics: {n} pairs × 5 trials", total=n)
         tick = lambda k, _: bar.update(job, completed=k)  # noqa: E731
         if quick:
-            results, cached = tbl.compute(tick, subset=tbl.quick_pairs()), False
+            results, cached = tbl.compute(cat, tick, subset=tbl.quick_pairs(cat)), False
         else:
-            results, cached = tbl.table(progress=tick, use_cache=not force)
+            results, cached = tbl.table(cat, progress=tick, use_cache=not force)
     elapsed = time.perf_counter() - start
     agree = sum(r.agrees for r in results)
     if out is not None:
-        report.matrix_png(results, out / "physics.png")
-        write_text_atomic(out / "summary.txt", report.summary(results) + "\n")
+        report.matrix_png(results, out / "physics.png", cat)
+        write_text_atomic(out / "summary.txt", report.summary(results, cat) + "\n")
     if as_json:
         typer.echo(json.dumps({"pairs": [asdict(r) for r in results], "agreement": round(agree / len(results), 4),
                                "parameters": asdict(tbl.PARAMETERS), "cached": cached,
                                "time_s": round(elapsed, 2)}, indent=2))
         return
-    typer.echo(report.summary(results))
+    typer.echo(report.summary(results, cat))
     typer.echo(f"{'from the cache' if cached else 'computed'} in {elapsed:.1f} s"
                + (f"; wrote {out / 'physics.png'}, {out / 'summary.txt'}" if out else ""), err=True)
 
@@ -125,7 +125,7 @@ def simulate(
     destination pose, let it settle 1 s, and compare every object's cell,
     orientation and height with the state the plan predicts. Exit 0 when
     every step matches, 1 when one does not, 2 on bad input."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     _physics()
     from seeplan.cli.scenes import _plan_from_json
     from seeplan.planning.validate import validate_plan
@@ -138,7 +138,7 @@ def simulate(
     name = instance or data.get("instance")
     if not name:
         _fail(f"{plan}: instance: missing; give --instance")
-    inst = _load(str(name))
+    inst = _load(str(name), cat)
     if inst.unknown_shapes:
         _fail(f"{name}: shapes unknown for {', '.join(inst.unknown_shapes)}: the simulation needs them")
     moves = _plan_from_json(plan, plan_index)

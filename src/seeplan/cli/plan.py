@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import json
+from contextlib import contextmanager
 from enum import Enum
-from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
@@ -13,7 +13,7 @@ from rich.console import Console
 
 from seeplan.cli.common import (
     CatalogueOption,
-    _use_catalogue,
+    _catalogue,
     EXIT_SOLVED,
     EXIT_UNSOLVED,
     EXPLAIN_HELP,
@@ -30,12 +30,9 @@ from seeplan.cli.common import (
     _why_lines,
     app,
 )
-from seeplan.feasibility.judge import TruthJudge
-from seeplan.feasibility.oracle import GroundTruth, Oracle
-from seeplan.feasibility.priors import simple_prior
-from seeplan.planning.planner import Status
-from seeplan.strategies import Options, StrategyResult, run_strategy
-from seeplan.world.task import Instance, Problem
+from seeplan.planning.status import Status
+from seeplan.strategies import Options, StrategyResult
+from seeplan.world.task import Problem
 
 
 def _print_result(problem: Problem, r: StrategyResult, as_json: bool, explain: bool = False) -> None:
@@ -54,23 +51,20 @@ def _print_result(problem: Problem, r: StrategyResult, as_json: bool, explain: b
     typer.echo(_summary(problem, r), err=True)
 
 
-def _run_with_progress(strategy: str, inst: Instance, oracle: Oracle, options: Options, quiet: bool):
-    """Run a strategy, its plans judged by the instance's truth; on a
-    terminal, show a live line of its progress."""
+@contextmanager
+def _progress(strategy: str, name: str, quiet: bool):
+    """A live line of the run's progress on a terminal; yields the callback (None when quiet)."""
     console = Console(stderr=True)
-    problem = inst.problem
-    truth = TruthJudge(problem, inst.shapes)
     if quiet or not console.is_terminal:
-        return run_strategy(strategy, problem, oracle, options, truth)
-    with console.status(f"{strategy}: planning {problem.name}") as status:
+        yield None
+        return
+    with console.status(f"{strategy}: planning {name}") as status:
 
         def tick(r: StrategyResult) -> None:
-            status.update(
-                f"{strategy}: {r.feasible_plans} feasible, {r.infeasible_plans} infeasible plans, "
-                f"{oracle.queries} queries"
-            )
+            status.update(f"{strategy}: {r.feasible_plans} feasible, {r.infeasible_plans} infeasible plans, "
+                          f"{r.perception_queries} queries")
 
-        return run_strategy(strategy, problem, oracle, replace(options, progress=tick), truth)
+        yield tick
 
 
 class PlannerName(str, Enum):
@@ -117,7 +111,7 @@ def plan(
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
     instance, or a scene folder whose shapes are recognised on demand)."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     if strategy is not None and checks is not None:
         _fail("give either --strategy or --checks, not both")
     if restart and strategy is not StrategyName.repl:
@@ -129,34 +123,37 @@ def plan(
     )
     _check_planner(name, options)
     if Path(instance).is_dir():  # a perceived scene: the end-to-end pipeline, recognition on demand
-        from seeplan.endtoend.solve import StageError, solve
+        from seeplan.api import StageError, solve_scene  # lazy: the API loads clingo and Open3D
 
         if query_latency:
             _fail("--query-latency applies to instance files (the ground-truth oracle); "
                   "a scene's objects are recognised, at recognition's own cost")
         try:
-            solved = solve(Path(instance), task, name, options, _model_db, prior.value)
+            solved = solve_scene(Path(instance), task, name, options, prior=prior.value, db_loader=_model_db,
+                                 catalogue=cat)
         except StageError as e:
             _fail(str(e))
         _print_result(solved.planned, solved.result, as_json, explain)
         raise typer.Exit(EXIT_SOLVED if solved.result.status is Status.SOLVED else EXIT_UNSOLVED)
-    else:
-        if task is not None:
-            _fail("--task applies to a scene folder, not to an instance file")
-        inst = _load(instance)
-        if inst.unknown_shapes:
-            _fail(f"{instance}: shapes unknown for {', '.join(inst.unknown_shapes)}: "
-                  "plan from a scene folder to recognise them")
-        if prior is PriorName.extents:
-            _fail("--prior extents needs a scene folder (it reads the measured sizes)")
-        oracle = Oracle(GroundTruth(inst.shapes, latency=query_latency))
-    options = replace(options, prior=simple_prior(prior.value))
-    result = _run_with_progress(name, inst, oracle, options, quiet=as_json)
-    _print_result(replace(inst.problem, max_steps=options.steps(inst.problem)), result, as_json, explain)
-    if result.status is Status.ERROR:
-        _fail(f"{options.planner}: {result.error}")
-    raise typer.Exit(EXIT_SOLVED if result.status is Status.SOLVED else EXIT_UNSOLVED)
+    if task is not None:
+        _fail("--task applies to a scene folder, not to an instance file")
+    if prior is PriorName.extents:
+        _fail("--prior extents needs a scene folder (it reads the measured sizes)")
+    inst = _load(instance, cat)
+    from seeplan.api import UnknownShapes  # lazy, as every command's: the API loads clingo and Open3D
+    from seeplan.api import plan as plan_call
 
+    try:
+        with _progress(name, inst.name, quiet=as_json) as tick:
+            res = plan_call(inst, name, plans, prior=prior.value, seed=seed, timeout=timeout, max_steps=max_steps,
+                            rejected=rejected, query_latency=query_latency, restart=restart,
+                            planner=planner.value, progress=tick)
+    except UnknownShapes as e:
+        _fail(str(e))
+    _print_result(res.problem, res.result, as_json, explain)
+    if res.status is Status.ERROR:
+        _fail(f"{options.planner}: {res.result.error}")
+    raise typer.Exit(EXIT_SOLVED if res.status is Status.SOLVED else EXIT_UNSOLVED)
 
 
 def _check_planner(strategy: str, options: Options) -> None:

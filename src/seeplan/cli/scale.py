@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import _executor, CatalogueOption, _fail, _output_dir, _use_catalogue, app
+from seeplan.cli.common import _executor, CatalogueOption, _fail, _output_dir, _catalogue, app
 from seeplan.experiments.scale import ScaleSettings
 
 _D = ScaleSettings()
@@ -51,7 +51,7 @@ def scale(
     """Time to the first shortest plan (clingo, clingo with levers, Fast Downward) and to 100 plans
     (clingo, SymK), checks none and PRE, and the queries of PRE, REPL, INT and the bound, on seeded
     random instances; writes scale.csv, scale.md, fig_scale.png and fig_queries.png."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     from seeplan.experiments.scale import ROWS, ScaleError, run_study
 
     if out is None:
@@ -65,7 +65,7 @@ def scale(
             raise ScaleError(f"--planners: {', '.join(bad) or 'none given'}: choose of {', '.join(sorted(known))}")
         s = ScaleSettings(objects=_ints(objects) if objects else base.objects,
                           grids=tuple(g for g in grids.split(",") if g) if grids else base.grids,
-                          runs=runs or base.runs, timeout=timeout or base.timeout, planners=chosen)
+                          runs=runs or base.runs, timeout=timeout or base.timeout, planners=chosen, catalogue=cat)
         s.instances()  # checks the grids
     except ScaleError as e:
         _fail(str(e))

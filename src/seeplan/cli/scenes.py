@@ -9,7 +9,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from seeplan.cli.common import CatalogueOption, _use_catalogue, _fail, _load, _model_db, _output_dir, _output_file, app
+from seeplan.cli.common import CatalogueOption, _catalogue, _fail, _load, _model_db, _output_dir, _output_file, app
 from seeplan.world.loader import InstanceError
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan
@@ -51,11 +51,11 @@ def render(
     catalogue: CatalogueOption = None,
 ) -> None:
     """Render INSTANCE as the robot's Kinect sees it into a scene folder."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     from seeplan.planning.validate import final_state, validate_plan
     from seeplan.scenes.scene import render_to_folder
 
-    inst = _load(instance)
+    inst = _load(instance, cat)
     problem = inst.problem
     state, label = None, "initial state"
     if after is not None:
@@ -96,7 +96,7 @@ def perceive(
     catalogue: CatalogueOption = None,
 ) -> None:
     """Bottom-up perception: find, place and name the objects of one frame."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     from seeplan.api import bottom_up, read_frame
     from seeplan.perception.associate import load_task
     from seeplan.perception.io import PerceptionError
@@ -115,7 +115,7 @@ def perceive(
         if as_instance:
             if spec is None:
                 _fail("--as-instance needs --task (the goal and the task objects)")
-            problem = to_problem(result, spec, str(scene))
+            problem = to_problem(result, spec, str(scene), cat)
     except (PerceptionError, InstanceError) as e:
         _fail(str(e))
     if image is not None:
@@ -165,7 +165,7 @@ def recognize(
     catalogue: CatalogueOption = None,
 ) -> None:
     """Top-down recognition: the shape of each perceived object (or of one)."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     import time
 
     from seeplan.feasibility.recognition import RecognitionSource
@@ -183,7 +183,7 @@ def recognize(
     names = [b.name for b in result.objects]
     if object_name is not None and object_name not in names:
         _fail(f"{scene}: no perceived object {object_name!r} (perceived: {', '.join(names) or 'none'})")
-    source = RecognitionSource(result, _model_db())
+    source = RecognitionSource(result, _model_db(cat))
     rows = []
     for b in result.objects:
         if object_name is not None and b.name != object_name:
@@ -214,25 +214,25 @@ def models_build(
     catalogue: CatalogueOption = None,
 ) -> None:
     """Build (or rebuild) the cached model database."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     from seeplan.perception import models
 
     if force:
-        models.cache_path().unlink(missing_ok=True)
-    db = _model_db()
+        models.cache_path(cat).unlink(missing_ok=True)
+    db = _model_db(cat)
     typer.echo(f"{len(db.views)} reference views of {len(db.shapes())} shapes: {db.path or '(not cached)'}")
 
 
 @models_app.command("info")
 def models_info(catalogue: CatalogueOption = None) -> None:
     """Where the database is cached, its key, and what it holds."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     from seeplan.perception import models
 
-    path = models.cache_path()
-    db = models.load(path)
+    path = models.cache_path(cat)
+    db = models.load(path, cat)
     typer.echo(f"cache: {path}")
-    typer.echo(f"key:   {models.cache_key()}")
+    typer.echo(f"key:   {models.cache_key(cat)}")
     if db is None:
         typer.echo("state: not built (run `seeplan models build`)")
         return

@@ -10,7 +10,7 @@ import typer
 
 from seeplan.cli.common import (
     CatalogueOption,
-    _use_catalogue,
+    _catalogue,
     EXIT_SOLVED,
     EXIT_UNSOLVED,
     EXPLAIN_HELP,
@@ -23,13 +23,14 @@ from seeplan.cli.common import (
     _model_db,
     _output_dir,
     _output_file,
+    _load,
     _summary,
     _why_lines,
     app,
 )
-from seeplan.planning.planner import Status
+from seeplan.planning.status import Status
 from seeplan.strategies import Options
-from seeplan.world.loader import load_instance
+from seeplan.world.catalogue import Catalogue
 
 
 def _write_pictures(solved, out: Path) -> list[Path]:
@@ -94,9 +95,9 @@ def _simulation(solved) -> dict | None:
 
 
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
-           out: Path | None, prior: str = "catalogue", frame: dict | None = None,
+           out: Path | None, catalogue: Catalogue, prior: str = "catalogue", frame: dict | None = None,
            rerun: Path | None = None, simulate: bool = False, explain: bool = False) -> int:
-    from seeplan.api import StageError, solve_scene
+    from seeplan.api import StageError, solve_scene  # lazy: the API loads clingo and Open3D
 
     if out is not None:
         _output_dir(out, "--out")  # before the work, so no result is lost to a bad path
@@ -115,7 +116,7 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
         typer.echo(f"planning with {strategy}; perception queries as they happen:")
 
     try:
-        solved = solve_scene(scene, task, strategy, options, prior=prior, db_loader=_model_db,
+        solved = solve_scene(scene, task, strategy, options, prior=prior, db_loader=_model_db, catalogue=catalogue,
                              on_query=None if as_json else on_query,
                              on_perceived=None if as_json else on_perceived, **(frame or {}))
     except StageError as e:
@@ -187,17 +188,17 @@ def solve(
     catalogue: CatalogueOption = None,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected)
     frame = {"topic": topic, "index": index, "camera": camera}
     if recognizer is not None:
         from seeplan.feasibility.plugin import PluginError, load_recognizer
 
         try:
-            frame["recognizer"] = load_recognizer(recognizer)
+            frame["recognizer"] = load_recognizer(recognizer)  # type: ignore[assignment]
         except PluginError as e:
             _fail(str(e))
-    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, prior.value, frame, rerun,
+    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, cat, prior.value, frame, rerun,
                             simulate, explain))
 
 
@@ -209,16 +210,17 @@ def demo(
     catalogue: CatalogueOption = None,
 ) -> None:
     """Render instance 1 as the Kinect sees it and solve it end to end."""
-    _use_catalogue(catalogue)
+    cat = _catalogue(catalogue)
     import tempfile
 
     from seeplan.scenes.scene import render_to_folder
 
     folder = out or Path(tempfile.mkdtemp(prefix="seeplan-demo-"))
+    inst = _load("instance1", cat)
     try:
-        render_to_folder(load_instance("instance1"), folder / "scene", seed=seed)
+        render_to_folder(inst, folder / "scene", seed=seed)
     except OSError as e:
         _fail(f"render: {folder}: {e.strerror or e}")
     typer.echo(f"rendered instance1 into {folder / 'scene'}")
-    code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), False, folder)
+    code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), False, folder, cat)
     raise typer.Exit(code)

@@ -8,16 +8,18 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from seeplan.feasibility.extents import extents_prior
 from seeplan.feasibility.judge import TruthJudge
 from seeplan.feasibility.oracle import Oracle
-from seeplan.feasibility.plugin import PluginError
+from seeplan.feasibility.plugin import PluginError, PluginSource
 from seeplan.feasibility.priors import Prior, simple_prior
 from seeplan.feasibility.recognition import RecognitionSource
-from seeplan.perception.io import PerceptionError
+from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.recognize import Recognition
 from seeplan.perception.scene import ScenePlanning, scene_problem
 from seeplan.strategies import Options, StrategyResult, run_strategy
+from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import InstanceError
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
@@ -100,24 +102,17 @@ class Solved:
         return self.corrected_problem or self.planning.problem
 
     def recognised(self) -> dict[str, Shape]:
-        from seeplan.world.shapes import CATALOGUE
-
-        return {q.object: CATALOGUE[q.recognition.shape] for q in self.queries}
+        cat = self.planning.problem.catalogue
+        return {q.object: cat.shape(q.recognition.shape) for q in self.queries}
 
     def to_json(self) -> dict:
-        r = self.result
         return {
             "scene": str(self.scene),
             "perception": self.planning.perception.to_json(),
             "queries": [q.to_json() for q in self.queries],
             "corrections": [c.to_json() for c in self.corrections],
             "instance": self.planning.problem.name,
-            "strategy": r.strategy,
-            "prior": r.prior,
-            "status": r.status.value,
-            "plans": [p.to_dict() for p in r.plans],
-            "rejected": [p.to_dict() for p in r.rejected],
-            "stats": r.stats_dict(),
+            **self.result.to_json(),
         }
 
 
@@ -125,9 +120,7 @@ def scene_prior(name: str, sp: ScenePlanning) -> Prior:
     """The prior of this name for a perceived scene (``extents`` reads the
     bottom-up measures of its objects)."""
     if name == "extents":
-        from seeplan.perception.extents import extents_prior
-
-        return extents_prior(sp.perception)
+        return extents_prior(sp.perception, sp.problem.catalogue)
     return simple_prior(name)
 
 
@@ -136,7 +129,7 @@ def solve(
     task: Path | None,
     strategy: str,
     options: Options,
-    db_loader: Callable[[], ModelDatabase],
+    db_loader: Callable[[Catalogue], ModelDatabase],
     prior: str = "catalogue",
     on_query: Callable[[Query], None] | None = None,
     on_perceived: Callable[[ScenePlanning], None] | None = None,
@@ -145,12 +138,13 @@ def solve(
     index: int | None = None,
     camera: Path | None = None,
     recognizer: Callable | None = None,
+    catalogue: Catalogue | None = None,
 ) -> Solved:
-    """Perceive ``scene`` (a scene folder, or a bag's frame with ``camera``),
-    then plan with ``strategy`` and the recognition oracle."""
+    """Perceive ``scene`` (a scene folder, or a bag's frame with ``camera``)
+    with ``catalogue``'s shapes, then plan with ``strategy`` and the recognition oracle."""
     start = time.perf_counter()
     try:
-        sp = scene_problem(scene, task, topic=topic, index=index, camera=camera)
+        sp = scene_problem(scene, task, topic=topic, index=index, camera=camera, catalogue=catalogue)
     except InstanceError as e:
         raise StageError("task", str(e)) from None
     except PerceptionError as e:
@@ -165,7 +159,7 @@ def solve_perceived(
     sp: ScenePlanning,
     strategy: str,
     options: Options,
-    db_loader: Callable[[], ModelDatabase],
+    db_loader: Callable[[Catalogue], ModelDatabase],
     prior: str = "catalogue",
     on_query: Callable[[Query], None] | None = None,
     *,
@@ -173,10 +167,11 @@ def solve_perceived(
     scene: Path | None = None,
     start: float | None = None,
 ) -> Solved:
-    """Plan from a perceived scene with ``strategy``, recognising on demand."""
+    """Plan from a perceived scene with ``strategy``, recognising on demand
+    (with the model database of the scene's catalogue, ``db_loader(catalogue)``)."""
     start = time.perf_counter() if start is None else start
     try:
-        db = db_loader()
+        db = db_loader(sp.problem.catalogue)
     except (OSError, ValueError) as e:
         raise StageError("recognition", f"model database: {e}") from None
     queries: list[Query] = []
@@ -188,9 +183,8 @@ def solve_perceived(
             on_query(q)
 
     if recognizer is not None:
-        from seeplan.feasibility.plugin import PluginSource
-
-        source = PluginSource(sp.perception, recognizer, on_result=log)
+        source: RecognitionSource | PluginSource = PluginSource(sp.perception, recognizer, sp.problem.catalogue,
+                                                                on_result=log)
     else:
         source = RecognitionSource(sp.perception, db, on_result=log)
     oracle = Oracle(source)

@@ -23,7 +23,7 @@ HIGHLIGHT = "#e6194b"
 def _xy(p: Problem, cell: str) -> tuple[float, float]:
     """Figure coordinates of a cell centre: the robot at the bottom, y to the left."""
     c = p.grid.cell(cell)
-    return (-c.y * p.grid.pitch, c.x * p.grid.pitch)
+    return (-c.y * p.grid.pitch, c.x * p.grid.pitch)  # type: ignore[union-attr]
 
 
 def _footprint(shape: Shape | None, r: Orientation) -> tuple[float, float]:
@@ -53,7 +53,7 @@ def _draw_object(ax, p: Problem, s: State, obj: str, shapes: dict[str, Shape], l
     if level == 0:  # one label per stack, top object first
         stack = [obj]
         while s.on(stack[-1]) is not None:
-            stack.append(s.on(stack[-1]))
+            stack.append(s.on(stack[-1]))  # type: ignore[arg-type]
         label = " / ".join(o if o in shapes else f"{o} ?" for o in reversed(stack))
         y = cy - max(h, 0.03) / 2 - 0.008
         ax.text(cx, y, label, ha="center", va="top", fontsize=7, zorder=10,
@@ -111,7 +111,7 @@ def storyboard(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, head
 
     n = len(plan) + 1
     fig, axes = plt.subplots(1, n, figsize=(2.6 * n, 3.9 + (0.6 if why else 0)), dpi=120, squeeze=False)
-    failing = {}
+    failing = {}  # type: ignore[var-annotated]
     for w in why:
         failing.setdefault(w["step"], w["reason"])
     s = p.init
@@ -142,7 +142,7 @@ def storyboard(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, head
 
 def final_picture(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, seed: int = 0) -> None:
     """The rendered scene after the plan, from the camera's view, grid drawn."""
-    from seeplan.scenes.folder import grid_overlay
+    from seeplan.scenes.folder import grid_overlay  # lazy: the renderer loads Open3D
     from seeplan.scenes.scene import render_state
 
     state = final_state(p, plan)

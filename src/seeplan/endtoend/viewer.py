@@ -24,7 +24,7 @@ MAX_POINTS = 150_000  # the cloud is thinned to this many points
 def open_recording(path: Path):
     """A recording stream that writes to ``path``."""
     try:
-        import rerun as rr
+        import rerun as rr  # lazy: rerun-sdk is the optional viewer extra
     except ImportError:  # pragma: no cover
         raise RuntimeError("--rerun needs rerun-sdk: pip install 'seeplan[viewer]'") from None
     rec = rr.RecordingStream("seeplan")
@@ -53,7 +53,7 @@ def _grid_lines(p: Perception) -> list[np.ndarray]:
 
 
 def log_perception(rec, p: Perception) -> None:
-    import rerun as rr
+    import rerun as rr  # lazy: rerun-sdk is the optional viewer extra
 
     pts = p.support.points
     ok = np.all(np.isfinite(pts), axis=1)
@@ -81,7 +81,7 @@ def log_perception(rec, p: Perception) -> None:
 
 
 def log_query(rec, obj: str, shape: str, confidence: float, orientation: str | None) -> None:
-    import rerun as rr
+    import rerun as rr  # lazy: rerun-sdk is the optional viewer extra
 
     text = f"query {obj}: {shape} ({confidence:.2f})" + (f", {orientation}" if orientation else "")
     rec.log("queries", rr.TextLog(text), static=False)
@@ -91,7 +91,7 @@ def log_query(rec, obj: str, shape: str, confidence: float, orientation: str | N
 def log_plan(rec, problem: Problem, plan: Plan, p: Perception) -> None:
     """The plan's moves on the ``step`` timeline, an arrow from each moved
     object to its destination cell."""
-    import rerun as rr
+    import rerun as rr  # lazy: rerun-sdk is the optional viewer extra
 
     pitch = problem.grid.pitch
     where = {b.name: b.centroid[:2] for b in p.objects}

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field, fields
 
+from seeplan.feasibility.priors import PRIORS
 from seeplan.strategies import STRATEGIES
+from seeplan.world.catalogue import Catalogue, packaged_catalogue
+from seeplan.world.loader import packaged_instances
 
 PERCEPTION_MODES = ("scene", "oracle")
 
@@ -24,10 +27,9 @@ class Settings:
     perception: str = "scene"
     query_latency: float = 0.0
     prior: str = "catalogue"
+    catalogue: Catalogue = field(default_factory=packaged_catalogue)  # travels to the workers by value
 
     def __post_init__(self) -> None:
-        from seeplan.world.loader import packaged_instances
-
         unknown = [s for s in self.strategies if s not in STRATEGIES]
         if unknown:
             raise SettingsError(f"--strategies: unknown {', '.join(unknown)} (known: {', '.join(STRATEGIES)})")
@@ -52,8 +54,6 @@ class Settings:
         if self.query_latency and self.perception == "scene":
             raise SettingsError("--query-latency applies to --perception oracle; a scene's objects are "
                                 "recognised, at recognition's own cost")
-        from seeplan.feasibility.priors import PRIORS
-
         if self.prior not in PRIORS:
             raise SettingsError(f"--prior: {self.prior!r} is not one of {', '.join(PRIORS)}")
         if self.prior == "extents" and self.perception != "scene":
@@ -64,8 +64,9 @@ class Settings:
         return Settings(**{"runs": 2, "timeout": 60.0, "targets": (1, 10), **over})
 
     def to_json(self) -> dict:
-        d = asdict(self)
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "catalogue"}
+        return {**{k: list(v) if isinstance(v, tuple) else v for k, v in d.items()},
+                "catalogue": f"{self.catalogue.name} {self.catalogue.content_hash}"}
 
 
 @dataclass(frozen=True, order=True)

@@ -6,53 +6,23 @@ runs.jsonl.
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import os
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 
+from seeplan.pool import as_finished, workers_or_cores
 
-PR_SET_PDEATHSIG = 1
-
-
-def die_with_parent() -> None:
-    """Worker initializer: on Linux, the kernel kills this worker when its
-    parent dies (even by kill -9), so no worker outlives the experiment."""
-    import ctypes
-    import signal
-    import sys
-
-    if sys.platform.startswith("linux"):
-        try:
-            ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
-        except OSError:  # pragma: no cover
-            pass
-    if os.getppid() == 1:  # the parent died before the call took effect
-        os._exit(1)
+__all__ = ["DaskCluster", "LocalPool"]
 
 
 class LocalPool:
-    """A process pool of ``workers`` processes (spawned: clingo and Open3D
-    are not fork-safe)."""
+    """A process pool of ``workers`` processes (:mod:`seeplan.pool`)."""
 
     def __init__(self, workers: int | None = None) -> None:
-        self.workers = workers or os.cpu_count() or 1
+        self.workers = workers_or_cores(workers)
         self.name = f"local process pool ({self.workers} workers)"
 
     def run(self, fn: Callable, jobs: Sequence[tuple]) -> Iterator[dict]:
-        if self.workers == 1:
-            for job in jobs:
-                yield fn(*job)
-            return
-        with ProcessPoolExecutor(self.workers, mp_context=mp.get_context("spawn"),
-                                 initializer=die_with_parent) as pool:
-            futures = [pool.submit(fn, *job) for job in jobs]
-            try:
-                for f in as_completed(futures):
-                    yield f.result()
-            finally:
-                for f in futures:
-                    f.cancel()
+        return as_finished(fn, jobs, self.workers)
 
 
 class DaskCluster:

@@ -7,32 +7,36 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from seeplan.endtoend.solve import scene_prior
 from seeplan.experiments.config import RunSpec, Settings, SettingsError, plan_runs
 from seeplan.experiments.report import write_all
 from seeplan.experiments.runner import execute
 from seeplan.experiments.store import RunStore, claim_folder
+from seeplan.feasibility.priors import simple_prior
+from seeplan.perception import models
+from seeplan.perception.scene import scene_problem
+from seeplan.planning.bound import least_queries
+from seeplan.scenes.scene import render_to_folder
+from seeplan.world.loader import load_instance
+from seeplan.world.task import Instance
 
 
 
 def prepare(s: Settings, out: Path) -> None:
     """Create ``out``; refuse to mix results of different settings."""
-    claim_folder(out, s.to_json(), ("timeout", "perception", "query_latency", "prior"), SettingsError)
+    claim_folder(out, s.to_json(), ("timeout", "perception", "query_latency", "prior", "catalogue"), SettingsError)
 
 
 def render_scenes(s: Settings, out: Path) -> dict[str, str]:
     """One rendered scene per instance (seed 0), reused by every run."""
     if s.perception != "scene":
         return {}
-    from seeplan.perception import models
-    from seeplan.scenes.scene import render_to_folder
-    from seeplan.world.loader import load_instance
-
-    models.get()  # build the model database once, before the workers load it
+    models.get(s.catalogue)  # build the model database once, before the workers load it
     dirs = {}
     for inst in s.instances:
         d = out / "scenes" / inst
         if not (d / "depth.png").exists() or not (d / "task.yaml").exists():
-            render_to_folder(load_instance(inst), d, seed=0)
+            render_to_folder(load_instance(inst, s.catalogue), d, seed=0)
         dirs[inst] = str(d)
     return dirs
 
@@ -40,23 +44,15 @@ def render_scenes(s: Settings, out: Path) -> dict[str, str]:
 def instance_bounds(s: Settings, scenes: dict[str, str]) -> dict[str, int]:
     """The least possible queries to the first plan of each instance, under
     the experiment's prior (for a scene: its perceived state and prior)."""
-    from seeplan.feasibility.priors import simple_prior
-    from seeplan.planning.bound import least_queries
-    from seeplan.world.loader import load_instance
-    from seeplan.world.task import Instance
-
     out = {}
     for inst in s.instances:
         if inst in scenes:
-            from seeplan.endtoend.solve import scene_prior
-            from seeplan.perception.scene import scene_problem
-
-            sp = scene_problem(Path(scenes[inst]))
+            sp = scene_problem(Path(scenes[inst]), catalogue=s.catalogue)
             if sp.truth is None:
                 continue
             out[inst] = least_queries(Instance(sp.problem, sp.truth), scene_prior(s.prior, sp)).bound
         else:
-            out[inst] = least_queries(load_instance(inst), simple_prior(s.prior)).bound
+            out[inst] = least_queries(load_instance(inst, s.catalogue), simple_prior(s.prior)).bound
     return out
 
 

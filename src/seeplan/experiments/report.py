@@ -205,7 +205,7 @@ def comparison(s: Settings, cs: dict) -> list[str]:
                      "also never produces an infeasible plan.")
     first = {st: [cs[(i, st, s.targets[0])].mean("perception_queries") for i in s.instances
                   if (i, st, s.targets[0]) in cs] for st in checked}
-    first = {k: statistics.fmean(v) for k, v in first.items() if v and None not in v}
+    first = {k: statistics.fmean(v) for k, v in first.items() if v and None not in v}  # type: ignore[misc]
     if first:
         low = min(first.values())
         winners = [st.upper() for st, v in first.items() if v == low]

@@ -13,8 +13,24 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field, fields
 from pathlib import Path
+
+from seeplan.endtoend.instance import plan_instance
+from seeplan.experiments.scale_report import write_report
+from seeplan.experiments.store import RunStore, claim_folder
+from seeplan.feasibility.judge import truth_decide
+from seeplan.feasibility.priors import CataloguePrior
+from seeplan.planning.bound import least_queries
+from seeplan.planning.facts import failing_check_atoms
+from seeplan.planning.peers import run_peer
+from seeplan.planning.planner import Deadline, Planner, enumerate_plans
+from seeplan.planning.status import status_of
+from seeplan.strategies import Options
+from seeplan.world.catalogue import Catalogue, packaged_catalogue
+from seeplan.world.grid import Grid
+from seeplan.world.random_instances import scale_instance
+from seeplan.world.task import Instance
 
 ROWS: tuple[tuple[str, str, str], ...] = (
     ("clingo", "none", "first"), ("clingo+levers", "none", "first"), ("fd", "none", "first"),
@@ -39,6 +55,7 @@ class ScaleSettings:
     timeout: float = 30.0
     planners: tuple[str, ...] = ("clingo", "clingo+levers", "fd", "symk", "bound")
     max_steps: int = 10
+    catalogue: Catalogue = field(default_factory=packaged_catalogue)  # travels to the workers by value
 
     def instances(self) -> list[tuple[str, int, int]]:
         """(grid, objects, seed) of every instance; objects that do not fit a grid are left out."""
@@ -54,7 +71,8 @@ class ScaleSettings:
         return [r for r in ROWS if r[0] in self.planners or (r[0] == "clingo" and "clingo" in self.planners)]
 
     def to_json(self) -> dict:
-        return asdict(self)
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "catalogue"}
+        return {**d, "catalogue": f"{self.catalogue.name} {self.catalogue.content_hash}"}
 
 
 def _grid(text: str) -> tuple[int, int]:
@@ -67,12 +85,9 @@ def _grid(text: str) -> tuple[int, int]:
     return rows, cols
 
 
-def make_instance(grid: str, n: int, seed: int, max_steps: int):
-    from seeplan.world.grid import Grid
-    from seeplan.world.random_instances import scale_instance
-
+def make_instance(grid: str, n: int, seed: int, max_steps: int, catalogue: Catalogue) -> Instance:
     rows, cols = _grid(grid)
-    return scale_instance(seed, n, Grid(rows, cols), max_steps=max_steps)
+    return scale_instance(seed, n, Grid(rows, cols), max_steps=max_steps, catalogue=catalogue)
 
 
 def record_key(rec: dict) -> tuple | None:
@@ -82,10 +97,11 @@ def record_key(rec: dict) -> tuple | None:
         return None
 
 
-def execute(grid: str, n: int, seed: int, row: tuple[str, str, str], timeout: float, max_steps: int) -> dict:
+def execute(grid: str, n: int, seed: int, row: tuple[str, str, str], timeout: float, max_steps: int,
+            catalogue: Catalogue) -> dict:
     """One row of one instance; never raises (a failure is an ``error`` record)."""
     planner, strategy, target = row
-    inst = make_instance(grid, n, seed, max_steps)
+    inst = make_instance(grid, n, seed, max_steps, catalogue)
     rec = {"instance": inst.problem.name, "objects": n, "grid": grid, "seed": seed, "planner": planner,
            "strategy": strategy, "target": target, "status": "error", "time_s": None, "length": None,
            "queries": None, "plans": 0}
@@ -109,10 +125,6 @@ def _n(target: str) -> int:
 
 def _clingo(inst, strategy: str, target: str, timeout: float, levers: bool) -> dict:
     """clingo's none or pre, instrumented: grounding and search time, ground size, horizon."""
-    from seeplan.feasibility.judge import truth_decide
-    from seeplan.planning.facts import failing_check_atoms
-    from seeplan.planning.planner import Deadline, Planner, enumerate_plans
-
     start = time.perf_counter()
     p = inst.problem
     planner = Planner(p, levers=levers)
@@ -122,43 +134,32 @@ def _clingo(inst, strategy: str, target: str, timeout: float, levers: bool) -> d
     plans = list(enumerate_plans(planner, _n(target), p.max_steps, deadline,
                                  orient_free=not failing and not p.goal.orientation, cells_free=not failing))
     elapsed = time.perf_counter() - start
-    status = "timeout" if planner.interrupted else ("solved" if plans else "no_plan")
-    return {"status": status, "time_s": round(elapsed, 4), "length": len(plans[0]) if plans else None,
+    status = status_of(bool(plans), planner.interrupted)
+    return {"status": status.value, "time_s": round(elapsed, 4), "length": len(plans[0]) if plans else None,
             "queries": len(p.objects) if strategy == "pre" else 0, "plans": len(plans),
             "ground_s": round(planner.ground_time, 4), "search_s": round(planner.solve_time, 4),
             "atoms": planner.ground_size(), "horizon": planner.horizon}
 
 
 def _peer(inst, planner: str, strategy: str, target: str, timeout: float) -> dict:
-    from seeplan.feasibility.judge import truth_decide
-    from seeplan.planning.peers import run_peer
-
     fails = truth_decide(inst) if strategy == "pre" else None
     r = run_peer(inst.problem, planner, _n(target), fails, timeout)
-    out = {"status": r.status, "time_s": round(r.time_s, 4), "plans": len(r.plans),
+    out = {"status": r.status.value, "time_s": round(r.time_s, 4), "plans": len(r.plans),
            "length": len(r.plans[0]) if r.plans else None, "queries": len(inst.problem.objects) if strategy == "pre" else 0}
     return {**out, "message": r.message} if r.message else out
 
 
 def _strategy(inst, strategy: str, timeout: float) -> dict:
-    from seeplan.feasibility.judge import TruthJudge
-    from seeplan.feasibility.oracle import GroundTruth, Oracle
-    from seeplan.strategies import Options, run_strategy
-
-    r = run_strategy(strategy, inst.problem, Oracle(GroundTruth(inst.shapes)), Options(timeout=timeout),
-                     TruthJudge(inst.problem, inst.shapes))
+    r = plan_instance(inst, strategy, Options(timeout=timeout))
     return {"status": r.status.value, "time_s": round(r.time_total, 4), "queries": r.perception_queries,
             "length": len(r.plans[0].plan) if r.plans else None, "plans": len(r.plans),
             "infeasible": r.infeasible_plans}
 
 
 def _bound(inst) -> dict:
-    from seeplan.feasibility.priors import CataloguePrior
-    from seeplan.planning.bound import least_queries
-
     start = time.perf_counter()
     b = least_queries(inst, CataloguePrior())
-    return {"status": "solved" if b.shortest is not None else "no_plan", "time_s": round(time.perf_counter() - start, 4),
+    return {"status": status_of(b.shortest is not None, False).value, "time_s": round(time.perf_counter() - start, 4),
             "queries": b.bound, "length": b.shortest}
 
 
@@ -175,23 +176,19 @@ def planned_runs(s: ScaleSettings) -> list[tuple]:
 
 def prepare(s: ScaleSettings, out: Path) -> None:
     """Create ``out``; refuse to mix results of another timeout or step bound."""
-    from seeplan.experiments.store import claim_folder
-
-    claim_folder(out, s.to_json(), ("timeout", "max_steps"), ScaleError)
+    claim_folder(out, s.to_json(), ("timeout", "max_steps", "catalogue"), ScaleError)
 
 
 def run_study(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, int], None] | None = None
               ) -> list[dict]:
     """Every run not yet in ``out/runs.jsonl``, appended as it finishes; then the report."""
-    from seeplan.experiments.scale_report import write_report
-    from seeplan.experiments.store import RunStore
-
     prepare(s, out)
     store = RunStore(out / "runs.jsonl", key=record_key)
     runs = planned_runs(s)
-    names = {(g, n, seed): make_instance(g, n, seed, s.max_steps).problem.name for g, n, seed in s.instances()}
+    names = {(g, n, seed): make_instance(g, n, seed, s.max_steps, s.catalogue).problem.name
+             for g, n, seed in s.instances()}
     wanted = {(names[(g, n, seed)], *row) for g, n, seed, row in runs}
-    todo = [(g, n, seed, row, s.timeout, s.max_steps) for g, n, seed, row in runs
+    todo = [(g, n, seed, row, s.timeout, s.max_steps, s.catalogue) for g, n, seed, row in runs
             if (names[(g, n, seed)], *row) not in store]
     done = len(runs) - len(todo)
     for rec in executor.run(execute, todo):

@@ -51,9 +51,9 @@ def _ratios(records, mine: dict, theirs: dict) -> list[tuple[str, float, dict, d
     out = []
     for inst, a in mine.items():
         b = theirs.get(inst)
-        if _ok(a) and _ok(b) and b["time_s"] > 0:
-            out.append((inst, a["time_s"] / b["time_s"], a, b))
-    return out
+        if _ok(a) and _ok(b) and b["time_s"] > 0:  # type: ignore[index]
+            out.append((inst, a["time_s"] / b["time_s"], a, b))  # type: ignore[index]
+    return out  # type: ignore[return-value]
 
 
 def _fmt(r: dict | None) -> str:
@@ -94,9 +94,9 @@ def _table(records) -> list[str]:
         row += [_fmt(index.get((inst, *c))) for c in cols]
         for st in ("pre", "repl", "int"):
             r = index.get((inst, "clingo", st, "first"))
-            row.append(str(r["queries"]) if _ok(r) else _fmt(r))
+            row.append(str(r["queries"]) if _ok(r) else _fmt(r))  # type: ignore[index]
         b = index.get((inst, "bound", "bound", "first"))
-        row.append(str(b["queries"]) if _ok(b) else "–")
+        row.append(str(b["queries"]) if _ok(b) else "–")  # type: ignore[index]
         out.append("| " + " | ".join(row) + " |")
     return out + [""]
 
@@ -180,14 +180,14 @@ def _queries_section(records) -> list[str]:
     repl = _by(records, planner="clingo", strategy="repl", target="first")
     integ = _by(records, planner="clingo", strategy="int", target="first")
     bound = _by(records, planner="bound", strategy="bound", target="first")
-    sizes = defaultdict(lambda: [0, 0])
+    sizes = defaultdict(lambda: [0, 0])  # type: ignore[var-annotated]
     worse = []
     for inst, i in integ.items():
         r = repl.get(inst)
         if _ok(i) and _ok(r):
             sizes[i["objects"]][0] += 1
-            if i["queries"] > r["queries"]:
-                worse.append((inst, i["queries"], r["queries"]))
+            if i["queries"] > r["queries"]:  # type: ignore[index]
+                worse.append((inst, i["queries"], r["queries"]))  # type: ignore[index]
     for n in sorted(sizes):
         out.append(f"- {n} objects: {sizes[n][0]} instances compared")
     out.append(f"- INT asks more than REPL on {len(worse)} instance(s)"
@@ -257,7 +257,7 @@ def fig_queries(records: list[dict], path: Path) -> None:
         ns = sorted(by_n)
         marker, ls, dx = styles[label]
         ax.plot([n + dx for n in ns], [statistics.mean(by_n[n]) for n in ns], marker=marker, ls=ls, label=label)
-    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.xaxis.get_major_locator().set_params(integer=True)  # type: ignore[call-arg]
     ax.set_xlabel("objects")
     ax.set_ylabel("perception queries (mean over instances)")
     ax.set_title("perception queries to the first plan\n(points nudged apart where they coincide)", fontsize=10)

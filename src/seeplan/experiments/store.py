@@ -12,6 +12,8 @@ import json
 import os
 from pathlib import Path
 
+from seeplan.files import OutputError, check_output_dir, write_text_atomic
+
 
 def record_key(rec: dict) -> tuple[str, str, int, int] | None:
     try:
@@ -68,8 +70,6 @@ def claim_folder(out: Path, settings: dict, compared: tuple[str, ...], error: ty
     """Make ``out`` a results folder for ``settings`` (written to settings.json);
     raise ``error`` (one line) when it is not a folder, or holds results made
     with other values of the ``compared`` settings."""
-    from seeplan.files import OutputError, check_output_dir, write_text_atomic
-
     try:
         check_output_dir(out)
     except OutputError as e:

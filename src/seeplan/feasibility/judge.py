@@ -7,7 +7,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from seeplan.feasibility.knowledge import Knowledge
-from seeplan.world.checks import Check, plan_checks
+from seeplan.world.checks import Check, decide, known, plan_checks
+from seeplan.world.reasons import why_entry
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
 
@@ -56,9 +57,6 @@ class TruthJudge:
 
     def why(self, plan: Plan) -> list[dict]:
         """Every failing check of ``plan`` under the true shapes, in step order, with its reason."""
-        from seeplan.world.checks import known
-        from seeplan.world.reasons import why_entry
-
         shapes = known(self.shapes.__getitem__)
         return [why_entry(t, c, shapes, self.problem.thresholds)
                 for t, c in truth_failures(self.problem, plan, self.shapes).failures]
@@ -66,7 +64,5 @@ class TruthJudge:
 
 def truth_decide(inst):
     """``basis -> fails`` from an instance's true shapes (PRE's view of every check)."""
-    from seeplan.world.checks import decide, known
-
     shape = inst.shapes.__getitem__
     return lambda b: bool(decide(b, known(shape), inst.problem.thresholds))

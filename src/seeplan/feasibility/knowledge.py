@@ -9,6 +9,7 @@ from collections.abc import Sequence
 
 from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import CataloguePrior, Prior
+from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.checks import Basis, Check, StackCheck, decide
 from seeplan.world.geometry import Thresholds
 from seeplan.world.shapes import Shape
@@ -17,9 +18,11 @@ from seeplan.world.shapes import Shape
 class Knowledge:
     """Decides checks from the shapes known so far and the prior's candidates."""
 
-    def __init__(self, oracle: Oracle, thresholds: Thresholds, prior: Prior | None = None) -> None:
+    def __init__(self, oracle: Oracle, thresholds: Thresholds, prior: Prior | None = None,
+                 catalogue: Catalogue | None = None) -> None:
         self.oracle = oracle
         self.prior = prior or CataloguePrior()
+        self.catalogue = catalogue or packaged_catalogue()  # the problem's: the prior's candidates
         self.thresholds = thresholds
         self._cache: dict[tuple, bool | None] = {}
         self._names: dict[tuple[str, bool], tuple[str, ...] | None] = {}
@@ -27,7 +30,7 @@ class Knowledge:
     def candidates(self, obj: str) -> Sequence[Shape] | None:
         if self.oracle.knows(obj):
             return (self.oracle.shape(obj),)
-        return self.prior.candidates(obj)
+        return self.prior.candidates(obj, self.catalogue)
 
     def _key(self, b: Basis) -> tuple:
         """What a decision depends on: the kind of basis, its orientations and
@@ -63,7 +66,7 @@ class Knowledge:
         b = check.basis
         key = ("may_prove", self._key(b), b.needs.index(obj))
         if key not in self._cache:
-            self._cache[key] = any(self.if_answer(b, obj, s) is False for s in self.prior.candidates(obj) or ())
+            self._cache[key] = any(self.if_answer(b, obj, s) is False for s in self.prior.candidates(obj, self.catalogue) or ())
         return bool(self._cache[key])
 
     def proof_queries(self, check: Check | Basis) -> tuple[str, ...]:
@@ -80,7 +83,7 @@ class Knowledge:
     def refutation_odds(self, obj: str, open_checks: Sequence[Check]) -> float:
         """The fraction of ``obj``'s candidate shapes under which one of the
         open checks would be decided to fail (0 without a prior to weigh)."""
-        cands = self.prior.candidates(obj)
+        cands = self.prior.candidates(obj, self.catalogue)
         if not cands:
             return 0.0
         mine = [c for c in open_checks if obj in c.basis.needs]

@@ -14,6 +14,7 @@ exception, or an answer outside the candidates or a confidence outside
 from __future__ import annotations
 
 import importlib
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
@@ -21,7 +22,9 @@ from typing import Protocol
 import numpy as np
 
 from seeplan.perception.perceive import Perception
-from seeplan.world.shapes import CATALOGUE, Orientation, Shape
+from seeplan.perception.recognize import Recognition
+from seeplan.world.catalogue import Catalogue
+from seeplan.world.shapes import Orientation, Shape
 
 
 @dataclass(frozen=True)
@@ -71,18 +74,15 @@ def cluster_of(p: Perception, obj: str) -> Cluster:
 class PluginSource:
     """The shape source of a recognizer callable over one perceived scene."""
 
-    def __init__(self, perception: Perception, recognizer: Recognizer, name: str | None = None,
-                 on_result=None) -> None:
+    def __init__(self, perception: Perception, recognizer: Recognizer, catalogue: Catalogue,
+                 name: str | None = None, on_result=None) -> None:
         self.perception, self.recognizer, self.on_result = perception, recognizer, on_result
+        self.catalogue = catalogue
         self.name = name or getattr(recognizer, "__qualname__", None) or repr(recognizer)
-        self.candidates = sorted(CATALOGUE)
+        self.candidates = catalogue.names
         self.results: dict = {}  # object -> Recognition (no refined orientation)
 
     def recognise(self, obj: str) -> Shape:
-        import time
-
-        from seeplan.perception.recognize import Recognition
-
         start = time.perf_counter()
         try:
             answer = self.recognizer(cluster_of(self.perception, obj), list(self.candidates))
@@ -99,4 +99,4 @@ class PluginSource:
         self.results[obj] = rec
         if self.on_result is not None:
             self.on_result(obj, rec)
-        return CATALOGUE[shape]
+        return self.catalogue.shape(shape)

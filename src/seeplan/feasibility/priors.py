@@ -17,34 +17,38 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from seeplan.world.shapes import CATALOGUE, Shape
+from seeplan.world.catalogue import Catalogue
+from seeplan.world.shapes import Shape
 
 PRIORS = ("none", "catalogue", "extents")
 
 
 class Prior(Protocol):
-    name: str
+    """The candidate shapes of an object of a problem whose catalogue is ``catalogue``."""
 
-    def candidates(self, obj: str) -> Sequence[Shape] | None: ...
+    @property
+    def name(self) -> str: ...
+
+    def candidates(self, obj: str, catalogue: Catalogue) -> Sequence[Shape] | None: ...
 
 
 @dataclass(frozen=True)
 class NoPrior:
     name: str = "none"
 
-    def candidates(self, obj: str) -> Sequence[Shape] | None:
+    def candidates(self, obj: str, catalogue: Catalogue) -> Sequence[Shape] | None:
         return None
 
 
 @dataclass(frozen=True)
 class CataloguePrior:
-    """Any shape of the active catalogue (or of ``shapes`` when given)."""
+    """Any shape of the problem's catalogue (or of ``shapes`` when given)."""
 
     name: str = "catalogue"
     shapes: tuple[Shape, ...] | None = None
 
-    def candidates(self, obj: str) -> Sequence[Shape] | None:
-        return self.shapes if self.shapes is not None else tuple(CATALOGUE.values())
+    def candidates(self, obj: str, catalogue: Catalogue) -> Sequence[Shape] | None:
+        return self.shapes if self.shapes is not None else tuple(catalogue.shapes.values())
 
 
 @dataclass(frozen=True)
@@ -55,8 +59,8 @@ class CandidatePrior:
     by_object: Mapping[str, tuple[Shape, ...]] = field(default_factory=dict)
     name: str = "extents"
 
-    def candidates(self, obj: str) -> Sequence[Shape] | None:
-        return self.by_object.get(obj) or tuple(CATALOGUE.values())
+    def candidates(self, obj: str, catalogue: Catalogue) -> Sequence[Shape] | None:
+        return self.by_object.get(obj) or tuple(catalogue.shapes.values())
 
 
 def simple_prior(name: str) -> Prior:

@@ -9,7 +9,7 @@ from collections.abc import Callable
 from seeplan.perception import models
 from seeplan.perception.perceive import Perception
 from seeplan.perception.recognize import Recognition, recognise
-from seeplan.world.shapes import CATALOGUE, Shape
+from seeplan.world.shapes import Shape
 
 
 class RecognitionSource:
@@ -18,11 +18,11 @@ class RecognitionSource:
     def __init__(
         self,
         perception: Perception,
-        db: models.ModelDatabase | None = None,
+        db: models.ModelDatabase,
         on_result: Callable[[str, Recognition], None] | None = None,
     ) -> None:
         self.perception = perception
-        self.db = db or models.get()
+        self.db = db  # recognition answers with the shapes of its catalogue
         self.on_result = on_result
         self.results: dict[str, Recognition] = {}
 
@@ -39,4 +39,4 @@ class RecognitionSource:
         self.results[obj] = rec
         if self.on_result is not None:
             self.on_result(obj, rec)
-        return CATALOGUE[rec.shape]
+        return self.db.catalogue.shape(rec.shape)

@@ -26,10 +26,12 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from seeplan.perception.io import PerceptionError
+from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.localize import Blob
 from seeplan.world.grid import Grid
-from seeplan.world.loader import GoalSpec, InstanceError, first_error
+from seeplan.world.errors import first_error
+from seeplan.world.loader import GoalSpec, InstanceError
+from seeplan.world.tasks import packaged_task
 
 
 class TaskObject(BaseModel):
@@ -47,8 +49,6 @@ class TaskSpec(BaseModel):
 
 def load_task(path: Path) -> TaskSpec:
     """A task file, or the shipped task of a packaged instance by name."""
-    from seeplan.world.tasks import packaged_task
-
     shipped = None if path.exists() else packaged_task(str(path))
     try:
         text = shipped if shipped is not None else path.read_text(encoding="utf-8")
@@ -71,19 +71,19 @@ def name_objects(blobs: list[Blob], task: TaskSpec | None, grid: Grid | None) ->
     """Give every blob its name (in place)."""
     claimed: set[int] = set()
     for name in sorted(task.objects if task else {}):
-        where = task.objects[name].near
+        where = task.objects[name].near  # type: ignore[union-attr]
         cell = grid.cell(where) if grid else None
         if cell is None:
             raise PerceptionError(f"task: objects.{name}.near: {where!r} is not a cell of the grid")
-        target = np.array([cell.x, cell.y]) * grid.pitch
-        best, best_d = None, grid.pitch
+        target = np.array([cell.x, cell.y]) * grid.pitch  # type: ignore[union-attr]
+        best, best_d = None, grid.pitch  # type: ignore[union-attr]
         for i, b in enumerate(blobs):
             d = float(np.linalg.norm(b.centroid[:2] - target))
             if i not in claimed and d <= best_d:
                 best, best_d = i, d
         if best is None:
             raise PerceptionError(
-                f"task: objects.{name}: no perceived object within {grid.pitch:.2f} m of {where}"
+                f"task: objects.{name}: no perceived object within {grid.pitch:.2f} m of {where}"  # type: ignore[union-attr]
             )
         claimed.add(best)
         blobs[best].name = name

@@ -72,7 +72,7 @@ def describe_points(pts: np.ndarray, rgb: np.ndarray, viewpoint: np.ndarray) -> 
         return None
     pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=NORMAL_RADIUS, max_nn=30))
     pcd.orient_normals_towards_camera_location(np.asarray(viewpoint, float) - offset)
-    fpfh = o3d.pipelines.registration.compute_fpfh_feature(
+    fpfh = o3d.pipelines.registration.compute_fpfh_feature(  # type: ignore[call-arg]
         pcd, o3d.geometry.KDTreeSearchParamHybrid(radius=FPFH_RADIUS, max_nn=100)
     )
     return Described(

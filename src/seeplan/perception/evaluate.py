@@ -15,7 +15,8 @@ from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import perceive
 from seeplan.perception.recognize import Recognition, recognise
 from seeplan.scenes.scene import render_to_folder
-from seeplan.world.shapes import CATALOGUE, Orientation
+from seeplan.world.catalogue import Catalogue, packaged_catalogue
+from seeplan.world.shapes import Orientation
 from seeplan.world.task import Instance
 
 
@@ -29,6 +30,7 @@ class Trial:
 
 @dataclass
 class Evaluation:
+    catalogue: Catalogue  # the recognised shapes' (the model database's)
     trials: list[Trial] = field(default_factory=list)
 
     def accuracy(self, which: str = "combined") -> float:
@@ -44,7 +46,7 @@ class Evaluation:
         """(bottom-up alone, refined by recognition where it is sure); an
         orientation that looks alike the true one (a cube's) is right."""
         def right(t: Trial, said: str) -> bool:
-            shape = CATALOGUE[t.truth_shape]
+            shape = self.catalogue.shape(t.truth_shape)
             return shape.looks_alike(Orientation(said), Orientation(t.truth_orientation))
 
         bu = np.mean([right(t, t.bottom_up_orientation) for t in self.trials])
@@ -58,7 +60,7 @@ class Evaluation:
         return np.array([t.recognition.time_s for t in self.trials])
 
     def confusion(self) -> tuple[list[str], np.ndarray]:
-        names = sorted(CATALOGUE)
+        names = self.catalogue.names
         m = np.zeros((len(names), len(names)), int)
         for t in self.trials:
             m[names.index(t.truth_shape), names.index(t.recognition.shape)] += 1
@@ -72,7 +74,7 @@ def evaluate(
     progress: Callable[[int], None] | None = None,
 ) -> Evaluation:
     """Render each instance, perceive it, recognise every object found in a true cell."""
-    ev = Evaluation()
+    ev = Evaluation(db.catalogue)
     with tempfile.TemporaryDirectory() as tmp:
         for k, p in enumerate(instances):
             d = Path(tmp) / f"{k}"
@@ -120,6 +122,7 @@ def save_confusion_png(ev: Evaluation, path: Path, title: str = "") -> None:
 class BottomUpScore:
     """Bottom-up perception against truth.json: objects matched by position."""
 
+    catalogue: Catalogue = field(default_factory=packaged_catalogue)  # the scenes' shapes
     total: int = 0
     found: int = 0
     cell_ok: int = 0
@@ -136,21 +139,21 @@ class BottomUpScore:
         for t in truth_objects.values():
             self.total += 1
             T = np.asarray(t["table_from_object"])
-            centre = (T @ np.array([0, 0, CATALOGUE[t["shape"]].length / 2000, 1.0]))[:2]
+            shape = self.catalogue.shape(t["shape"])
+            centre = (T @ np.array([0, 0, shape.length / 2000, 1.0]))[:2]
             dist = [float(np.linalg.norm(b.centroid[:2] - centre)) for b in free]
             if not dist or min(dist) > match_radius:
                 continue
             b = free.pop(int(np.argmin(dist)))
             self.found += 1
             self.cell_ok += b.cell == t["cell"]
-            shape = CATALOGUE[t["shape"]]
             self.orientation_ok += shape.looks_alike(b.orientation, Orientation(t["orientation"]))
         self.false += len(free)
 
 
-def score_bottom_up(folders: Iterable[Path]) -> BottomUpScore:
-    """Perceive each rendered scene folder and score it against its truth."""
-    score = BottomUpScore()
+def score_bottom_up(folders: Iterable[Path], catalogue: Catalogue | None = None) -> BottomUpScore:
+    """Perceive each rendered scene folder (of ``catalogue``'s shapes) and score it against its truth."""
+    score = BottomUpScore(catalogue or packaged_catalogue())
     for d in folders:
         truth = json.loads((d / "truth.json").read_text())["objects"]
         score.add(perceive(read_scene_folder(d)), truth)

@@ -32,11 +32,10 @@ import math
 
 import numpy as np
 
-from seeplan.feasibility.priors import CandidatePrior
 from seeplan.perception.localize import Blob
-from seeplan.perception.perceive import Perception
 from seeplan.scenes.sensor import SensorModel, axial_sigma, lateral_sigma_px
-from seeplan.world.shapes import CATALOGUE, Orientation, Shape
+from seeplan.world.catalogue import Catalogue
+from seeplan.world.shapes import Orientation, Shape
 
 HEIGHT_BIAS_SIGMAS = 2.33  # the 99th percentile of a normal error
 SIGMAS = 3.0
@@ -67,16 +66,8 @@ def fits(shape: Shape, height_mm: float, extents_mm: tuple[float, float], tol: d
     return False
 
 
-def blob_candidates(blob: Blob, camera_xyz: np.ndarray, fx: float) -> tuple[Shape, ...]:
+def blob_candidates(blob: Blob, camera_xyz: np.ndarray, fx: float, catalogue: Catalogue) -> tuple[Shape, ...]:
     z = float(np.linalg.norm(blob.centroid - camera_xyz))
     tol = tolerances(z, fx)
     ext = (blob.extents[0] * 1000, blob.extents[1] * 1000)
-    return tuple(s for s in CATALOGUE.values() if fits(s, blob.height * 1000, ext, tol))
-
-
-def extents_prior(p: Perception) -> CandidatePrior:
-    """Candidate shapes of every perceived object (an object nothing fits
-    may be any catalogue shape)."""
-    camera = p.support.frame_from_camera[:3, 3]
-    fx = p.cloud.camera.intrinsics.fx if p.cloud.camera is not None else 525.0
-    return CandidatePrior({b.name: blob_candidates(b, camera, fx) for b in p.objects})
+    return tuple(s for s in catalogue.shapes.values() if fits(s, blob.height * 1000, ext, tol))

@@ -7,43 +7,20 @@ file and what is wrong with it.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from seeplan.perception.cloud import Cloud, PerceptionError
+from seeplan.perception.rosbag import is_bag, read_bag
 from seeplan.scenes.camera import Camera
+from seeplan.world.errors import first_error
 from seeplan.world.grid import Grid
 
-
-class PerceptionError(ValueError):
-    """Bad perception input, or a scene that cannot be perceived."""
-
-
-@dataclass
-class Cloud:
-    """Points in the camera frame (NaN where there is no depth), their colours
-    in 0..1, the image shape when organized, and the calibration if known."""
-
-    xyz: np.ndarray  # (N, 3)
-    rgb: np.ndarray  # (N, 3)
-    image_shape: tuple[int, int] | None
-    camera: Camera | None
-    grid: Grid | None
-    source: str
-
-    @property
-    def calibrated(self) -> bool:
-        return self.camera is not None
-
-    @property
-    def organized(self) -> bool:
-        return self.image_shape is not None
-
-    def valid(self) -> np.ndarray:
-        return np.all(np.isfinite(self.xyz), axis=1) & (self.xyz[:, 2] > 0)
+__all__ = ["Cloud", "PerceptionError", "calibrated", "read_camera", "read_cloud_file", "read_input",
+           "read_scene_folder"]
 
 
 def _read_png(path: Path) -> np.ndarray:
@@ -106,8 +83,6 @@ def read_camera(cam_path: Path) -> tuple[Camera, Grid, float]:
     try:
         spec = CameraSpec.model_validate(meta)
     except ValidationError as e:
-        from seeplan.world.loader import first_error
-
         raise PerceptionError("{}: {}: {}".format(cam_path, *first_error(e))) from None
     camera = Camera.from_json(spec.model_dump())
     g = spec.grid
@@ -153,14 +128,14 @@ def read_scene_folder(folder: Path) -> Cloud:
 
 def read_cloud_file(path: Path) -> Cloud:
     """A PCD or PLY point cloud, organized or not; uncalibrated."""
-    import open3d as o3d
+    import open3d as o3d  # heavy: only for cloud files
 
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)  # keep stdout for results
     if not path.is_file():
         raise PerceptionError(f"{path}: missing")
     if path.suffix.lower() not in (".pcd", ".ply"):
         raise PerceptionError(f"{path}: expected a scene folder, a .pcd or .ply point cloud, or a ROS bag")
-    pcd = o3d.io.read_point_cloud(str(path), remove_nan_points=False, remove_infinite_points=False)
+    pcd = o3d.io.read_point_cloud(str(path), remove_nan_points=False, remove_infinite_points=False)  # type: ignore[arg-type]
     xyz = np.asarray(pcd.points, dtype=np.float64)
     if len(xyz) == 0:
         raise PerceptionError(f"{path}: empty or unreadable point cloud")
@@ -196,8 +171,6 @@ def _pcd_organized_shape(path: Path, n: int) -> tuple[int, int] | None:
 def read_input(path: Path, topic: str | None = None, index: int | None = None) -> Cloud:
     """A scene folder, a point cloud file, or a frame of a ROS bag (message
     ``index`` of ``topic``: see :mod:`seeplan.perception.rosbag`)."""
-    from seeplan.perception.rosbag import is_bag, read_bag
-
     if is_bag(path):
         return read_bag(path, topic, index or 0)
     if topic is not None or index is not None:

@@ -6,7 +6,7 @@ in every orientation at four places on the grid (12 views), and segmented by
 the bottom-up pipeline; the view's cluster is described (global extents and
 colour, FPFH).  The cache lives in ``$SEEPLAN_CACHE_DIR`` or the user's cache
 folder (``$XDG_CACHE_HOME/seeplan``, default ``~/.cache/seeplan``); its key
-covers the active catalogue's content hash, the parameters and the package
+covers the catalogue's content hash, the parameters and the package
 version.  A missing,
 stale or corrupt cache file is rebuilt, never an error.
 """
@@ -15,8 +15,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,11 +23,16 @@ from pathlib import Path
 
 import numpy as np
 
-from seeplan import __version__
 from seeplan.cache import cache_dir
+from seeplan.files import write_atomic
 from seeplan.perception import descriptors as D
+from seeplan.perception.cloud import Cloud
+from seeplan.perception.perceive import perceive
+from seeplan.scenes.scene import render_state
+from seeplan.version import __version__
+from seeplan.world.catalogue import Catalogue
 from seeplan.world.grid import Grid
-from seeplan.world.shapes import CATALOGUE, Orientation
+from seeplan.world.shapes import Orientation
 from seeplan.world.state import State
 from seeplan.world.task import Goal, Instance, Problem
 
@@ -49,6 +52,7 @@ class View:
 class ModelDatabase:
     views: list[View]
     key: str
+    catalogue: Catalogue  # the one its views show: recognition answers with its shapes
     path: Path | None = None
 
     def shapes(self) -> list[str]:
@@ -79,26 +83,20 @@ def params() -> dict:
     }
 
 
-def cache_key() -> str:
-    from seeplan.world.catalogue import active_catalogue
-
-    blob = json.dumps({"catalogue": active_catalogue().content_hash, "params": params(), "version": __version__},
+def cache_key(catalogue: Catalogue) -> str:
+    blob = json.dumps({"catalogue": catalogue.content_hash, "params": params(), "version": __version__},
                       sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def cache_path() -> Path:
-    return cache_dir() / f"models-{cache_key()}.npz"
+def cache_path(catalogue: Catalogue) -> Path:
+    return cache_dir() / f"models-{cache_key(catalogue)}.npz"
 
 
-def _render_view(shape_name: str, r: Orientation, cell: str, seed: int) -> View | None:
-    from seeplan.perception.io import Cloud
-    from seeplan.perception.perceive import perceive
-    from seeplan.scenes.scene import render_state
-
+def _render_view(catalogue: Catalogue, shape_name: str, r: Orientation, cell: str, seed: int) -> View | None:
     grid = Grid()
-    p = Problem("view", grid, State.of({"m": cell}, {"m": r}), Goal(), 0)
-    frame, cam, placements = render_state(Instance(p, {"m": CATALOGUE[shape_name]}), seed=seed)
+    p = Problem("view", grid, State.of({"m": cell}, {"m": r}), Goal(), 0, catalogue=catalogue)
+    frame, cam, placements = render_state(Instance(p, {"m": catalogue.shape(shape_name)}), seed=seed)
     k = cam.intrinsics
     rays = k.pixel_rays()
     z = frame.depth_mm / 1000.0
@@ -117,23 +115,22 @@ def _render_view(shape_name: str, r: Orientation, cell: str, seed: int) -> View 
     return View(shape_name, r, axis, described)
 
 
-def build(progress: Callable[[int, int, str], None] | None = None) -> ModelDatabase:
-    """Render and describe every reference view (deterministic)."""
-    jobs = [(s, r, c) for s in sorted(CATALOGUE) for r in Orientation for c in VIEW_CELLS]
+def build(catalogue: Catalogue, progress: Callable[[int, int, str], None] | None = None) -> ModelDatabase:
+    """Render and describe every reference view of the catalogue's shapes (deterministic)."""
+    jobs = [(s, r, c) for s in catalogue.names for r in Orientation for c in VIEW_CELLS]
     views = []
     for i, (s, r, c) in enumerate(jobs):
         if progress:
             progress(i, len(jobs), f"{s} {r.value} {c}")
-        v = _render_view(s, r, c, BUILD_SEED + i)
+        v = _render_view(catalogue, s, r, c, BUILD_SEED + i)
         if v is not None:
             views.append(v)
     if progress:
         progress(len(jobs), len(jobs), "done")
-    return ModelDatabase(views, cache_key())
+    return ModelDatabase(views, cache_key(catalogue), catalogue)
 
 
 def save(db: ModelDatabase, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
     arrays: dict[str, np.ndarray] = {
         "key": np.array(db.key),
         "shape": np.array([v.shape for v in db.views]),
@@ -145,11 +142,7 @@ def save(db: ModelDatabase, path: Path) -> None:
         "points": np.concatenate([v.described.points for v in db.views]),
         "fpfh": np.concatenate([v.described.fpfh for v in db.views]),
     }
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
-    os.close(fd)
-    with open(tmp, "wb") as f:
-        np.savez_compressed(f, **arrays)
-    os.replace(tmp, path)  # atomic: a reader never sees half a file
+    write_atomic(path, lambda f: np.savez_compressed(f, **arrays))  # type: ignore[arg-type]
 
 
 def _consistent(z: dict, n: int) -> bool:
@@ -165,11 +158,11 @@ def _consistent(z: dict, n: int) -> bool:
         return False
 
 
-def load(path: Path) -> ModelDatabase | None:
-    """The cached database, or None if missing, stale or corrupt."""
+def load(path: Path, catalogue: Catalogue) -> ModelDatabase | None:
+    """The cached database of ``catalogue``, or None if missing, stale or corrupt."""
     try:
         with np.load(path, allow_pickle=False) as npz:
-            if str(npz["key"]) != cache_key():
+            if str(npz["key"]) != cache_key(catalogue):
                 return None
             z = {k: npz[k] for k in npz.files}  # decompress each array once
         n = len(z["shape"])
@@ -194,15 +187,16 @@ def load(path: Path) -> ModelDatabase | None:
         return None
     if not views:
         return None
-    return ModelDatabase(views, cache_key(), path)
+    return ModelDatabase(views, cache_key(catalogue), catalogue, path)
 
 
-def get(progress: Callable[[int, int, str], None] | None = None, rebuild: bool = False) -> ModelDatabase:
-    """The database from the cache, building (and caching) it when needed."""
-    path = cache_path()
-    db = None if rebuild else load(path)
+def get(catalogue: Catalogue, progress: Callable[[int, int, str], None] | None = None,
+        rebuild: bool = False) -> ModelDatabase:
+    """The database of ``catalogue`` from the cache, building (and caching) it when needed."""
+    path = cache_path(catalogue)
+    db = None if rebuild else load(path, catalogue)
     if db is None:
-        db = build(progress)
+        db = build(catalogue, progress)
         try:
             save(db, path)
             db.path = path

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 
 from seeplan.perception.associate import TaskSpec, name_objects
-from seeplan.perception.io import Cloud, PerceptionError
+from seeplan.perception.cloud import Cloud, PerceptionError
 from seeplan.perception.localize import (
     MIN_POINTS,
     Blob,
@@ -17,6 +17,7 @@ from seeplan.perception.localize import (
     place_on_grid,
 )
 from seeplan.perception.segment import Support, cluster, find_support
+from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import UNKNOWN_SHAPE, InstanceSpec, instance_from_spec
 from seeplan.world.task import Problem
 
@@ -107,8 +108,10 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None) -> Perception:
     return result
 
 
-def to_problem(p: Perception, task: TaskSpec, source: str = "<perceived>") -> Problem:
-    """The perceived initial state as a planning problem, shapes unknown."""
+def to_problem(p: Perception, task: TaskSpec, source: str = "<perceived>",
+               catalogue: Catalogue | None = None) -> Problem:
+    """The perceived initial state as a planning problem of ``catalogue``'s
+    shapes (default: the packaged ones), shapes unknown."""
     if p.cloud.grid is None:
         raise PerceptionError(f"{p.cloud.source}: an instance needs a calibrated scene with a grid")
     if p.ambiguous:
@@ -118,12 +121,12 @@ def to_problem(p: Perception, task: TaskSpec, source: str = "<perceived>") -> Pr
         raise PerceptionError(f"{p.cloud.source}: off the grid: {', '.join(off)}")
     spec = InstanceSpec(
         name=task.name,
-        grid={"rows": p.cloud.grid.rows, "cols": p.cloud.grid.cols, "pitch": p.cloud.grid.pitch},
+        grid={"rows": p.cloud.grid.rows, "cols": p.cloud.grid.cols, "pitch": p.cloud.grid.pitch},  # type: ignore[arg-type]
         objects={
-            b.name: {"shape": UNKNOWN_SHAPE, "at": b.cell, "orientation": b.orientation}
+            b.name: {"shape": UNKNOWN_SHAPE, "at": b.cell, "orientation": b.orientation}  # type: ignore[misc]
             for b in p.objects
         },
         goal=task.goal,
         max_steps=task.max_steps,
     )
-    return instance_from_spec(spec, source).problem
+    return instance_from_spec(spec, source, catalogue).problem

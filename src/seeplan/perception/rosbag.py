@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from seeplan.perception.io import Cloud, PerceptionError
+from seeplan.perception.cloud import Cloud, PerceptionError
 
 POINTCLOUD2 = "sensor_msgs/msg/PointCloud2"
 IMAGE = "sensor_msgs/msg/Image"

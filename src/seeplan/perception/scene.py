@@ -15,8 +15,11 @@ from pathlib import Path
 from seeplan.perception.associate import TaskSpec, load_task
 from seeplan.perception.io import PerceptionError, calibrated, read_input
 from seeplan.perception.perceive import Perception, perceive, to_problem
-from seeplan.world.shapes import CATALOGUE, Shape
+from seeplan.perception.rosbag import is_bag
+from seeplan.world.catalogue import Catalogue, packaged_catalogue
+from seeplan.world.shapes import Shape
 from seeplan.world.task import Problem
+from seeplan.world.tasks import packaged_task
 
 
 @dataclass
@@ -35,14 +38,14 @@ def default_task_path(scene: Path) -> Path:
     return scene / "task.yaml"
 
 
-def truth_shapes(scene: Path, perception: Perception) -> dict[str, Shape] | None:
-    """True shapes by perceived name, matched by cell, from truth.json."""
+def truth_shapes(scene: Path, perception: Perception, catalogue: Catalogue) -> dict[str, Shape] | None:
+    """True shapes by perceived name, matched by cell, from truth.json (names of ``catalogue``)."""
     path = scene / "truth.json"
     if not path.is_file():
         return None
     try:
         objects = json.loads(path.read_text(encoding="utf-8"))["objects"]
-        by_cell = {t["cell"]: CATALOGUE[t["shape"]] for t in objects.values()}
+        by_cell = {t["cell"]: catalogue.shape(t["shape"]) for t in objects.values()}
     except (ValueError, KeyError, TypeError):
         return None
     shapes = {b.name: by_cell[b.cell] for b in perception.objects if b.cell in by_cell}
@@ -56,12 +59,12 @@ def scene_problem(
     topic: str | None = None,
     index: int | None = None,
     camera: Path | None = None,
+    catalogue: Catalogue | None = None,
 ) -> ScenePlanning:
     """Perceive a scene folder (or a frame of a ROS bag, calibrated by a
-    ``camera.json``) and turn it into a planning problem."""
-    from seeplan.perception.rosbag import is_bag
-    from seeplan.world.tasks import packaged_task
-
+    ``camera.json``) and turn it into a planning problem of ``catalogue``'s
+    shapes (default: the packaged ones)."""
+    catalogue = catalogue or packaged_catalogue()
     bag = is_bag(scene)
     if not scene.is_dir() and not bag:
         raise PerceptionError(f"{scene}: not a scene folder or a ROS bag")
@@ -75,7 +78,7 @@ def scene_problem(
     task = load_task(task_path)
     cloud = read_input(scene, topic, index)
     if bag:
-        cloud = calibrated(cloud, camera)
+        cloud = calibrated(cloud, camera)  # type: ignore[arg-type]
     perception = perceive(cloud, task)
-    problem = to_problem(perception, task, str(scene))
-    return ScenePlanning(problem, perception, task, truth_shapes(scene, perception))
+    problem = to_problem(perception, task, str(scene), catalogue)
+    return ScenePlanning(problem, perception, task, truth_shapes(scene, perception, catalogue))

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import open3d as o3d
 
-from seeplan.perception.io import Cloud, PerceptionError
+from seeplan.perception.cloud import Cloud, PerceptionError
 
 MAX_HEIGHT = 0.40  # work volume above the support, metres
 MIN_HEIGHT = 0.008  # points lower than this belong to the support

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from seeplan.scenes.meshes import hexagon
+from seeplan.scenes.meshes import hexagon, shape_mesh
 from seeplan.world.shapes import Shape
 
 FRICTION = 0.5
@@ -51,7 +51,7 @@ def _prism(loop: np.ndarray, z0: float, z1: float) -> np.ndarray:
 
 def ring_pieces(shape: Shape) -> list[np.ndarray]:
     """The convex prisms (vertices, metres) whose union is a nut or tube ring."""
-    bore = shape.body.inner_diameter / 2000
+    bore = shape.body.inner_diameter / 2000  # type: ignore[operator]
     length = shape.length / 1000
     step = 2 * math.pi / RING_PIECES
     corners = [math.pi / 6 + k * math.pi / 3 for k in range(6)] if shape.body.kind == "hex_prism" else []
@@ -76,11 +76,11 @@ def geoms(shape: Shape, prefix: str) -> tuple[list[str], list[str]]:
     L, W = shape.length / 1000, shape.width / 1000
     kind = shape.body.kind
     if kind == "bolt":
-        head_h = shape.body.head_height / 1000
+        head_h = shape.body.head_height / 1000  # type: ignore[operator]
         head = _prism(hexagon(W), L - head_h, L)
         shank = L - head_h
         assets = [f'<mesh name="{prefix}_head" vertex="{_fmt(head)}"/>']
-        body = [f'<geom type="cylinder" size="{shape.body.shank_diameter / 2000} {shank / 2}" pos="0 0 {shank / 2}"'
+        body = [f'<geom type="cylinder" size="{shape.body.shank_diameter / 2000} {shank / 2}" pos="0 0 {shank / 2}"'  # type: ignore[operator]
                 f' {common}/>', f'<geom type="mesh" mesh="{prefix}_head" {common}/>']
         return assets, body
     if kind in ("hex_prism", "tube") and shape.body.inner_diameter is not None:
@@ -94,8 +94,6 @@ def geoms(shape: Shape, prefix: str) -> tuple[list[str], list[str]]:
     if kind == "cylinder":
         return [], [f'<geom type="cylinder" size="{W / 2} {L / 2}" pos="0 0 {L / 2}" {common}/>']
     if kind == "mesh":
-        from seeplan.scenes.meshes import shape_mesh
-
         v = np.asarray(shape_mesh(shape).vertices)
         return [f'<mesh name="{prefix}_m" vertex="{_fmt(v)}"/>'], [f'<geom type="mesh" mesh="{prefix}_m" {common}/>']
     return [], [f'<geom type="box" size="{W / 2} {shape.depth / 2000} {L / 2}" pos="0 0 {L / 2}" {common}/>']
@@ -124,7 +122,7 @@ def scene_xml(bodies: list[tuple[str, Shape, np.ndarray]], timestep: float = 0.0
 
 def build(bodies: list[tuple[str, Shape, np.ndarray]]):
     """The compiled model and fresh data."""
-    import mujoco
+    import mujoco  # lazy: MuJoCo is the optional physics extra
 
     model = mujoco.MjModel.from_xml_string(scene_xml(bodies))
     return model, mujoco.MjData(model)

@@ -108,7 +108,7 @@ def _set_pose(model, data, body: int, pose: np.ndarray) -> None:
 
 def replay(inst: Instance, plan: Plan) -> Replay:
     """Simulate ``plan`` from the instance's initial state."""
-    import mujoco
+    import mujoco  # lazy: MuJoCo is the optional physics extra
 
     p = inst.problem
     start = _placements(inst, p.init)

@@ -13,8 +13,9 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
 from seeplan.physics.table import PairResult, items  # noqa: E402
-from seeplan.world.geometry import DEFAULT_THRESHOLDS  # noqa: E402
-from seeplan.world.shapes import CATALOGUE, Orientation  # noqa: E402
+from seeplan.world.catalogue import Catalogue  # noqa: E402
+from seeplan.world.geometry import DEFAULT_THRESHOLDS, stack_verdict  # noqa: E402
+from seeplan.world.shapes import Orientation  # noqa: E402
 
 SHORT = {"bolt_m20_100": "bolt", "nut_m20": "M20", "nut_m30": "M30", "aluprofil_f20_100_gray": "F20g",
          "aluprofil_f20_100_black": "F20b", "aluprofil_s40_100_gray": "S40g",
@@ -26,14 +27,13 @@ def label(shape: str, r: str) -> str:
     return f"{SHORT.get(shape, shape)} {ORI[r]}"
 
 
-def why(r: PairResult) -> str:
+def why(r: PairResult, catalogue: Catalogue) -> str:
     """Which way a disagreement goes, and why the rule (or the model) gets it wrong."""
-    u, lo = CATALOGUE[r.upper], CATALOGUE[r.lower]
+    u, lo = catalogue.shape(r.upper), catalogue.shape(r.lower)
     ru, rl = Orientation(r.upper_orientation), Orientation(r.lower_orientation)
     th = DEFAULT_THRESHOLDS
-    ux, uy = u.footprint(ru)
-    lx, ly = lo.footprint(rl)
-    overlap = min(ux, lx) * min(uy, ly) / (ux * uy)
+    v = stack_verdict(u, ru, lo, rl, th)
+    ux, uy = v.upper_footprint
     if r.rule and not r.physics:
         bore = lo.body.inner_diameter or 0
         standing_bolt = u.body.kind == "bolt" and ru is Orientation.VERT
@@ -44,42 +44,42 @@ def why(r: PairResult) -> str:
             cause = (f"its {face} fits the {bore:.1f} mm bore of the {lo.name} and sinks into the hole; "
                      "the rule takes the top as solid")
         else:
-            cause = (f"overlap {overlap:.2f} and tipping angle pass, yet it moves up to "
+            cause = (f"overlap {v.overlap:.2f} and tipping angle pass, yet it moves up to "
                      f"{r.max_displacement_mm:.0f} mm: it rolls or slides off a top the rule takes as flat")
         return f"rule stable, physics falls ({r.trials_stable}/5 trials stay): {cause}"
-    if not lo.offers_top(rl):
+    if v.cause == "no_top":
         if lo.body.kind == "bolt":
             cause = f"a standing bolt's hex head is a flat {lo.width:g} mm top; the rule says bolts offer none"
         elif lo.body.kind == "hex_prism":
             cause = "a hex nut on its edge has a flat on top; the rule lets a nut carry only when standing"
         else:
             cause = f"the rule says a {lo.name} {rl} offers no top, but the centred weight balances on it"
-    elif not u.has_contact_face(ru):
+    elif v.cause == "no_contact":
         cause = (f"a lying {u.name} rests on hex flats (a hexagon does not roll); the rule treats every "
                  "round shape lying as rolling" if u.body.kind == "hex_prism" else
                  f"the lying {u.name} is released at rest and centred, and nothing pushes it to roll")
-    elif overlap < th.min_overlap:
-        cause = (f"overlap {overlap:.2f} < {th.min_overlap}, but the weight is centred over the support and "
+    elif v.cause == "overlap":
+        cause = (f"overlap {v.overlap:.2f} < {th.min_overlap}, but the weight is centred over the support and "
                  "without a push nothing tips it: the overlap threshold is a safety margin")
     else:
         cause = "the tipping angle is under the rule's limit, yet the centred object does not tip"
     return f"rule unstable, physics stays ({r.trials_stable}/5 trials): {cause}"
 
 
-def summary(results: list[PairResult]) -> str:
+def summary(results: list[PairResult], catalogue: Catalogue) -> str:
     agree = sum(r.agrees for r in results)
     lines = [f"rule and physics agree on {agree} of {len(results)} pairs ({agree / len(results):.1%})"]
     for r in results:
         if not r.agrees:
-            lines.append(f"- {r.upper} {r.upper_orientation} on {r.lower} {r.lower_orientation}: {why(r)}")
+            lines.append(f"- {r.upper} {r.upper_orientation} on {r.lower} {r.lower_orientation}: {why(r, catalogue)}")
     return "\n".join(lines)
 
 
-def matrix_png(results: list[PairResult], path: Path) -> None:
+def matrix_png(results: list[PairResult], path: Path, catalogue: Catalogue) -> None:
     """Rows: the upper; columns: the lower.  Green: both stable; grey: both
     unstable; red: the rule says stable, physics falls; orange: the rule
     says unstable, physics stays; disagreements marked with ✕."""
-    keys = [(u.name, ru.value) for u, ru in items()]  # the uppers (and lowers), in order
+    keys = [(u.name, ru.value) for u, ru in items(catalogue)]  # the uppers (and lowers), in order
     n = len(keys)
     index = {k: i for i, k in enumerate(keys)}
     img = np.zeros((n, n, 3))

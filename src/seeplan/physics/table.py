@@ -14,8 +14,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from itertools import product
@@ -24,10 +22,13 @@ from pathlib import Path
 import numpy as np
 
 from seeplan.cache import cache_dir
+from seeplan.files import write_atomic
 from seeplan.physics.models import build
+from seeplan.pool import in_order
 from seeplan.scenes.placement import footprint_centre, object_pose
+from seeplan.world.catalogue import Catalogue
 from seeplan.world.geometry import stable
-from seeplan.world.shapes import CATALOGUE, Orientation, Shape
+from seeplan.world.shapes import Orientation, Shape
 
 VERSION = 1
 
@@ -66,14 +67,14 @@ class PairResult:
         return self.rule == self.physics
 
 
-def items() -> list[tuple[Shape, Orientation]]:
-    """Every (shape, orientation) of the active catalogue (24 for the packaged one)."""
-    return [(CATALOGUE[s], r) for s in sorted(CATALOGUE) for r in Orientation]
+def items(catalogue: Catalogue) -> list[tuple[Shape, Orientation]]:
+    """Every (shape, orientation) of the catalogue (24 for the packaged one)."""
+    return [(catalogue.shape(s), r) for s in catalogue.names for r in Orientation]
 
 
-def pairs() -> list[tuple[Shape, Orientation, Shape, Orientation]]:
+def pairs(catalogue: Catalogue) -> list[tuple[Shape, Orientation, Shape, Orientation]]:
     """The n × n (shape, orientation) pairs, upper first (576 for the packaged catalogue)."""
-    every = items()
+    every = items(catalogue)
     return [(u, ru, lo, rl) for (u, ru), (lo, rl) in product(every, every)]
 
 
@@ -102,7 +103,7 @@ def placed_on(lower: Shape, r_l: Orientation, lower_pose: np.ndarray, upper: Sha
 
 def run_pair(upper: Shape, r_u: Orientation, lower: Shape, r_l: Orientation,
              p: Parameters = PARAMETERS) -> PairResult:
-    import mujoco
+    import mujoco  # lazy: MuJoCo is the optional physics extra
 
     rng = np.random.default_rng([p.seed, *(ord(c) for c in f"{upper.name}{r_u}{lower.name}{r_l}")])
     lower_pose = object_pose(lower, r_l, np.zeros(2), 0.0, 0.0)
@@ -125,66 +126,57 @@ def run_pair(upper: Shape, r_u: Orientation, lower: Shape, r_l: Orientation,
                       ok >= p.min_stable, ok, round(worst, 2))
 
 
-def cache_key(p: Parameters = PARAMETERS) -> str:
-    from seeplan.world.catalogue import active_catalogue
-
-    blob = json.dumps({"v": VERSION, "p": asdict(p), "catalogue": active_catalogue().content_hash}, sort_keys=True)
+def cache_key(catalogue: Catalogue, p: Parameters = PARAMETERS) -> str:
+    blob = json.dumps({"v": VERSION, "p": asdict(p), "catalogue": catalogue.content_hash}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def cache_path(p: Parameters = PARAMETERS) -> Path:
-    return cache_dir() / f"physics-{cache_key(p)}.json"
+def cache_path(catalogue: Catalogue, p: Parameters = PARAMETERS) -> Path:
+    return cache_dir() / f"physics-{cache_key(catalogue, p)}.json"
 
 
-def _job(args) -> dict:
-    u, ru, lo, rl = args
-    return asdict(run_pair(CATALOGUE[u], Orientation(ru), CATALOGUE[lo], Orientation(rl)))
+def _job(u: Shape, ru: Orientation, lo: Shape, rl: Orientation) -> dict:
+    return asdict(run_pair(u, ru, lo, rl))
 
 
-def quick_pairs() -> list[tuple[Shape, Orientation, Shape, Orientation]]:
+def quick_pairs(catalogue: Catalogue) -> list[tuple[Shape, Orientation, Shape, Orientation]]:
     """n of the pairs: every (shape, orientation) once as the upper, on a lower spread over the rest."""
-    every, n = pairs(), len(items())
+    every, n = pairs(catalogue), len(items(catalogue))
     return [every[i * n + (i * 7) % n] for i in range(n)]
 
 
-def compute(progress: Callable[[int, int], None] | None = None, workers: int | None = None,
+def compute(catalogue: Catalogue, progress: Callable[[int, int], None] | None = None, workers: int | None = None,
             subset: list | None = None) -> list[PairResult]:
-    """Every pair (or ``subset``), in a process pool; ``progress(done, total)`` after each."""
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
-
-    jobs = [(u.name, ru.value, lo.name, rl.value) for u, ru, lo, rl in (subset or pairs())]
-    out: list[dict] = []
-    with ProcessPoolExecutor(workers or os.cpu_count() or 1, mp_context=mp.get_context("spawn")) as pool:
-        for k, rec in enumerate(pool.map(_job, jobs, chunksize=8)):
-            out.append(rec)
-            if progress:
-                progress(k + 1, len(jobs))
-    return [PairResult(**r) for r in out]
+    """Every pair (or ``subset``), in a process pool; ``progress(done, total)`` after each.
+    The workers get the shapes themselves (meshes included), never a file name."""
+    jobs = list(subset or pairs(catalogue))
+    out: list[PairResult] = []
+    for k, rec in enumerate(in_order(_job, jobs, workers)):
+        out.append(PairResult(**rec))
+        if progress:
+            progress(k + 1, len(jobs))
+    return out
 
 
-def load(path: Path | None = None) -> list[PairResult] | None:
-    path = path or cache_path()
+def load(path: Path) -> list[PairResult] | None:
     try:
         return [PairResult(**r) for r in json.loads(path.read_text())["pairs"]]
     except (OSError, ValueError, KeyError, TypeError):
         return None
 
 
-def save(results: list[PairResult], path: Path | None = None) -> None:
-    path = path or cache_path()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        json.dump({"key": cache_key(), "pairs": [asdict(r) for r in results]}, f)
-    os.replace(tmp, path)
+def save(results: list[PairResult], catalogue: Catalogue, path: Path | None = None) -> None:
+    path = path or cache_path(catalogue)
+    blob = json.dumps({"key": cache_key(catalogue), "pairs": [asdict(r) for r in results]})
+    write_atomic(path, lambda f: f.write(blob.encode()))
 
 
-def table(progress: Callable[[int, int], None] | None = None, use_cache: bool = True) -> tuple[list[PairResult], bool]:
+def table(catalogue: Catalogue, progress: Callable[[int, int], None] | None = None,
+          use_cache: bool = True) -> tuple[list[PairResult], bool]:
     """The table, from the cache when there (second value: it was cached)."""
-    cached = load() if use_cache else None
-    if cached is not None and len(cached) == len(pairs()):
+    cached = load(cache_path(catalogue)) if use_cache else None
+    if cached is not None and len(cached) == len(pairs(catalogue)):
         return cached, True
-    results = compute(progress)
-    save(results)
+    results = compute(catalogue, progress)
+    save(results, catalogue)
     return results, False

@@ -71,7 +71,7 @@ def least_queries(inst: Instance, prior: Prior) -> Bound:
             oracle = Oracle(GroundTruth(truth))
             for o in subset:
                 oracle.shape(o)
-            knowledge = Knowledge(oracle, p.thresholds, prior)
+            knowledge = Knowledge(oracle, p.thresholds, prior, p.catalogue)
             if kp is None:
                 kp = KnowledgePlanner(p, knowledge)
             kp.sync(knowledge)

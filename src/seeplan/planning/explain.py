@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from clingo import Function, Symbol
 
@@ -45,7 +46,7 @@ class Explanation:
     bases: list[Basis] = field(default_factory=list)  # the listed checks, as world bases
 
     def to_json(self) -> dict:
-        out = {"goals": self.goals, "checks": self.checks, "text": self.text}
+        out: dict[str, Any] = {"goals": self.goals, "checks": self.checks, "text": self.text}
         if self.max_steps is not None:
             out["max_steps"] = self.max_steps
         if self.unseen:
@@ -100,7 +101,9 @@ class _Search:
         for e in [BOUND, *self.goals]:
             if self.core(s - {e}) is not None:
                 s = s - {e}
-        s = self.core(s) | (s - set(self.checks))
+        core = self.core(s)
+        assert core is not None  # s kept no plan possible at every step above
+        s = core | (s - set(self.checks))
         for e in list(self.checks):
             if e in s:
                 rest = self.core(s - {e})
@@ -138,7 +141,8 @@ def _goal_text(g: dict) -> str:
     return {"below": f"{a} under {b}", "at": f"{a} at {b}", "orientation": f"{a} {b}"}[kind]
 
 
-def _text(p: Problem, goals, failing, bound: bool, beyond: int | None, unseen: list[str]) -> str:
+def _text(p: Problem, goals: list[dict], failing: list[dict], bound: bool, beyond: int | None,
+          unseen: list[str]) -> str:
     want = " and ".join(_goal_text(g) for g in goals) or "the goal"
     parts = [f"No plan reaches {want}" + (f" within {p.max_steps} steps" if bound else "")]
     groups: dict[tuple, list[str]] = {}

@@ -23,18 +23,19 @@ shortest horizon unchanged (``levers.lp``; tested on random instances).
 from __future__ import annotations
 
 from collections.abc import Iterator
+from typing import Any
 
 from clingo import Function
 
 from seeplan.world.task import Plan
 
 
-def _switch(planner, name: str, value: bool) -> None:
+def _switch(planner: Any, name: str, value: bool) -> None:
     if planner.levers:  # a planner without levers.lp has no switches: nothing to do
         planner.ctl.assign_external(Function(name, []), value)
 
 
-def lever_plans(planner, n_plans: int, max_steps: int, deadline, orient_free: bool,
+def lever_plans(planner: Any, n_plans: int, max_steps: int, deadline: Any, orient_free: bool,
                 cells_free: bool = False) -> Iterator[Plan]:
     """Up to ``n_plans`` plans, shortest first (the one loop of
     :func:`seeplan.planning.planner.enumerate_plans`); with levers,

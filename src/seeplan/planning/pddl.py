@@ -57,7 +57,7 @@ The model, rule by rule (the ASP's C+ laws):
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from itertools import product
 
@@ -66,6 +66,7 @@ from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan, Problem
 
 NOCELL = "nocell"
+Action = tuple[str, str, list[str], list[str], list[str], int]  # name, parameters, pre, del, add, cost
 REQUIREMENTS = "(:requirements :strips :typing :negative-preconditions :equality)"
 
 
@@ -140,7 +141,7 @@ class _Model:
         lits = [_lit(*g) for g in self.goal]
         return [lits[:i] + [_lit(*self.goal[i], neg=True)] for i in range(len(lits))] or [[]]
 
-    def _pick(self):
+    def _pick(self) -> Action:
         """The optimal export's pick: ``place`` deletes the old values blindly
         (cheap for A*; fewer action variants)."""
         params = ["?o - obj", "?from - loc"]
@@ -154,7 +155,8 @@ class _Model:
             dele += [f"(tall-at ?o {c})" for c in self.cells]  # a held object blocks nothing
         return "pick", " ".join(params), pre, dele, add, 0
 
-    def _guarded_pick(self, not_yet: list[str], k: int, tall: bool | None, held):
+    def _guarded_pick(self, not_yet: list[str], k: int, tall: bool | None,
+                      held: Sequence[tuple[str, bool]]) -> Action:
         """The top-k export's pick: every delete is of an atom the precondition
         holds true (a blind delete becomes a conditional effect in the
         planners' translation, which symbolic search pays dearly for)."""
@@ -183,7 +185,7 @@ class _Model:
                 dele.append("(tall-at ?o ?co)")  # a held object blocks nothing
         return name, " ".join(params), pre, dele, add, 0
 
-    def _place(self, to_cell: bool, tall: bool | None, cases):
+    def _place(self, to_cell: bool, tall: bool | None, cases: Sequence[tuple[str, str]]) -> Action:
         name = "place-" + ("cell" if to_cell else "obj")
         if tall is not None:
             name += "-tall" if tall else "-low"

@@ -2,11 +2,13 @@
 LM-cut, optimal) and SymK (top-k), through unified-planning.
 
 Each call exports the problem (:mod:`seeplan.planning.pddl`: the optimal
-export for ``fd``, the exact top-k export for ``symk``), reads it with
-unified-planning's PDDL reader and runs the engine in a child process of
-its own process group, so a timeout kills the planner and its helpers and
-leaves nothing behind.  ``time_s`` is measured inside the child around
-reading and solving (the peer's own work, not the process start-up).
+export for ``fd``, the exact top-k export for ``symk``), and hands it to a
+warm child interpreter of that peer (one per peer and caller: it imports
+unified-planning and the engine once, then reads and solves one task after
+another).  A timeout, Ctrl-C or an error kills that child with every
+planner process it started (they carry its marker: :mod:`seeplan.planning.peerwatch`),
+and the next call starts a new one.  ``time_s`` is measured inside the child
+around reading and solving (the peer's own work, not the process start-up).
 
 A peer knows no step bound: a plan longer than the problem's ``max_steps``
 counts as no plan, as clingo would say.
@@ -14,6 +16,7 @@ counts as no plan, as clingo would say.
 
 from __future__ import annotations
 
+import atexit
 import multiprocessing as mp
 import os
 import queue
@@ -22,11 +25,14 @@ import sys
 import tempfile
 import time
 import uuid
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 from pathlib import Path
 
 from seeplan.planning.pddl import export, plan_from_actions
 from seeplan.planning.peerwatch import ENV, kill_marked
+from seeplan.planning.status import Status
 from seeplan.world.task import Plan, Problem
 
 PLANNERS = ("clingo", "fd", "symk")
@@ -41,16 +47,16 @@ class PeerUnavailable(RuntimeError):
 @dataclass
 class PeerRun:
     planner: str
-    status: str  # solved | no_plan | timeout | error
+    status: Status
     plans: list[Plan] = field(default_factory=list)
     time_s: float = 0.0
     message: str = ""
 
 
-def require(planner: str):
+def require(planner: str) -> Any:
     """The engine's module; PeerUnavailable (one line: what to install) when missing."""
     try:
-        import unified_planning  # noqa: F401
+        import unified_planning  # noqa: F401  (lazy: the optional peers extra)
 
         if planner == "fd":
             import up_fast_downward as mod
@@ -62,30 +68,104 @@ def require(planner: str):
     return mod
 
 
-def _child(planner: str, domain: str, problem: str, n_plans: int, bound: int | None, out) -> None:
-    """In the child: read the PDDL, solve, send ("plan", actions), then ("done", status, time, message)."""
+def _serve(planner: str, inbox: Any, out: Any) -> None:
+    """The warm child: import the peer once, then for each task read the PDDL,
+    solve, send ("start",), ("plan", actions) per plan, ("done", status, time, message)."""
     try:
         require(planner)
-        from unified_planning.io import PDDLReader
+        from unified_planning.io import PDDLReader  # lazy: the optional peers extra
         from unified_planning.shortcuts import get_environment
 
         get_environment().credits_stream = None
+    except Exception as e:  # every task is answered with the reason
+        failure = f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
+    else:
+        failure = ""
+    while True:
+        job = inbox.get()
+        if job is None:
+            return
         out.put(("start",))
-        start = time.perf_counter()
-        with tempfile.TemporaryDirectory(prefix="seeplan-pddl-") as d:
-            os.chdir(d)  # the planners write their files (SymK: found_plans/) here, never into the caller's folder
+        if failure:
+            out.put(("done", "error", 0.0, failure))
+            continue
+        domain, problem, n_plans, bound = job
+        try:
+            status, took = _task(planner, PDDLReader, domain, problem, n_plans, bound, out)
+            out.put(("done", status, took, ""))
+        except Exception as e:  # reported as the run's error, one line
+            out.put(("done", "error", 0.0, f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"))
+
+
+def _task(planner: str, reader: Any, domain: str, problem: str, n_plans: int, bound: int | None,
+          out: Any) -> tuple[str, float]:
+    start = time.perf_counter()
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory(prefix="seeplan-pddl-") as d:
+        os.chdir(d)  # the planners write their files (SymK: found_plans/) here, never into the caller's folder
+        try:
             Path(d, "domain.pddl").write_text(domain)
             Path(d, "problem.pddl").write_text(problem)
-            task = PDDLReader().parse_problem(str(Path(d, "domain.pddl")), str(Path(d, "problem.pddl")))
+            task = reader().parse_problem(str(Path(d, "domain.pddl")), str(Path(d, "problem.pddl")))
             status = _solve(planner, task, n_plans, bound, out)
-        out.put(("done", status, time.perf_counter() - start, ""))
-    except Exception as e:  # reported as the run's error, one line
-        out.put(("done", "error", 0.0, f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"))
+        finally:
+            os.chdir(here)
+    return status, time.perf_counter() - start
 
 
-def _solve(planner: str, task, n_plans: int, bound: int | None, out) -> str:
+class _Server:
+    """One warm peer child, its marker and its watchdog."""
+
+    def __init__(self, planner: str) -> None:
+        ctx = mp.get_context("spawn")
+        self.inbox, self.out = ctx.Queue(), ctx.Queue()
+        self.marker = f"{os.getpid()}-{uuid.uuid4().hex}"
+        self.watchdog = subprocess.Popen(
+            [sys.executable, "-m", "seeplan.planning.peerwatch", str(os.getpid()), self.marker],
+            start_new_session=True, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.child = ctx.Process(target=_serve, args=(planner, self.inbox, self.out), daemon=True)
+        before = os.environ.get(ENV)
+        os.environ[ENV] = self.marker  # the child inherits it, and the planners it starts
+        try:
+            self.child.start()
+        finally:
+            if before is None:
+                os.environ.pop(ENV, None)
+            else:
+                os.environ[ENV] = before
+
+    def stop(self) -> None:
+        """Kill the child and every planner process it started; stop the watchdog."""
+        _stop(self.child, self.marker, self.watchdog)
+
+
+_SERVERS: dict[str, _Server] = {}
+
+
+def _server(planner: str) -> _Server:
+    server = _SERVERS.get(planner)
+    if server is None or not server.child.is_alive():
+        if server is not None:
+            server.stop()
+        server = _SERVERS[planner] = _Server(planner)
+    return server
+
+
+def _retire(planner: str) -> None:
+    server = _SERVERS.pop(planner, None)
+    if server is not None:
+        server.stop()
+
+
+@atexit.register
+def _stop_all() -> None:
+    for planner in list(_SERVERS):
+        _retire(planner)
+
+
+def _solve(planner: str, task: Any, n_plans: int, bound: int | None, out: Any) -> str:
     """Run the engine on the unified-planning task; each plan goes to ``out`` as found."""
-    from unified_planning.engines import PlanGenerationResultStatus as S
+    from unified_planning.engines import PlanGenerationResultStatus as S  # lazy: the optional peers extra
     from unified_planning.shortcuts import AnytimePlanner, OneshotPlanner
 
     status = "no_plan"
@@ -107,11 +187,11 @@ def _solve(planner: str, task, n_plans: int, bound: int | None, out) -> str:
     return status
 
 
-def _actions(plan) -> list[tuple[str, list[str]]]:
+def _actions(plan: Any) -> list[tuple[str, list[str]]]:
     return [(a.action.name, [str(p) for p in a.actual_parameters]) for a in plan.actions]
 
 
-def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails=None,
+def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[Any], bool] | None = None,
              timeout: float | None = None) -> PeerRun:
     """Shortest plans of ``problem`` from a peer (``fd``: one; ``symk``: the
     ``n_plans`` cheapest, distinct), with the checks ``fails`` compiled in."""
@@ -119,32 +199,18 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails=None,
         raise ValueError(f"unknown peer {planner!r} (known: {', '.join(ENGINES)})")
     require(planner)
     ex = export(problem, fails, first_reach=(planner == "symk"))
-    ctx = mp.get_context("spawn")
-    out = ctx.Queue()
-    child = ctx.Process(target=_child, args=(planner, ex.domain, ex.problem, n_plans, problem.max_steps, out),
-                        daemon=True)
+    server = _server(planner)
     wall = time.perf_counter()
-    marker = f"{os.getpid()}-{uuid.uuid4().hex}"
-    watchdog = subprocess.Popen([sys.executable, "-m", "seeplan.planning.peerwatch", str(os.getpid()), marker],
-                                start_new_session=True, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL)
-    before = os.environ.get(ENV)
-    os.environ[ENV] = marker  # the child inherits it, and the planners it starts
-    try:
-        child.start()
-    finally:
-        if before is None:
-            os.environ.pop(ENV, None)
-        else:
-            os.environ[ENV] = before
+    server.inbox.put((ex.domain, ex.problem, n_plans, problem.max_steps))
     limit = None if timeout is None else wall + timeout + START_SLACK_S
-    run = PeerRun(planner, "timeout")
+    run = PeerRun(planner, Status.TIMEOUT)
     seen: set[Plan] = set()
+    finished = False
     try:
         while True:
             wait = None if limit is None else max(0.0, limit - time.perf_counter())
             try:
-                msg = out.get(timeout=wait)
+                msg = server.out.get(timeout=wait)
             except queue.Empty:
                 break
             if msg[0] == "start":  # the child's clock starts: so does the timeout
@@ -155,20 +221,23 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails=None,
                     seen.add(plan)
                     run.plans.append(plan)
             else:
-                _, run.status, run.time_s, run.message = msg
+                _, status, run.time_s, run.message = msg
+                run.status = Status(status)
+                finished = True
                 break
     finally:
-        _stop(child, marker, watchdog)
-    if run.status == "timeout":
+        if not finished:  # a timeout, Ctrl-C or an error: the child and its planners go
+            _retire(planner)
+    if run.status is Status.TIMEOUT:
         run.time_s = float(timeout or 0.0)
-    elif run.status == "solved" and not run.plans:
-        run.status = "no_plan"  # only plans beyond the step bound
-    if timeout is not None and run.status == "solved" and run.time_s > timeout:
-        run.status = "timeout"
+    elif run.status is Status.SOLVED and not run.plans:
+        run.status = Status.NO_PLAN  # only plans beyond the step bound
+    if timeout is not None and run.status is Status.SOLVED and run.time_s > timeout:
+        run.status = Status.TIMEOUT
     return run
 
 
-def _stop(child, marker: str, watchdog) -> None:
+def _stop(child: Any, marker: str, watchdog: subprocess.Popen) -> None:
     """Kill the child and every planner process of this run; stop the watchdog."""
     kill_marked(marker)  # the planners' own sessions included
     child.join(5)

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import time
 import warnings
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Generator, Iterable, Iterator, Mapping
+from typing import Any
 from dataclasses import dataclass, field
-from enum import Enum
 from importlib import resources
 
 import clingo
@@ -22,17 +22,13 @@ from clingo import Function, Number, Symbol
 from seeplan.planning.decode import decode_checks, decode_plan, move_symbol_args
 from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.world.checks import Check, decide, known
+from seeplan.planning.levers import lever_plans
+from seeplan.planning.status import Status
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
 
 ENCODINGS = ("base.lp", "state.lp", "actions.lp", "checks.lp", "goal.lp")
 
-
-class Status(str, Enum):
-    SOLVED = "solved"
-    NO_PLAN = "no_plan"
-    TIMEOUT = "timeout"
-    ERROR = "error"  # a peer planner failed (its message says why)
 
 
 def encoding_text(extra: Iterable[str] = ()) -> str:
@@ -161,7 +157,7 @@ class Planner:
                 self.last_cost = list(model.cost)
                 yield model.symbols(atoms=True) if atoms else model.symbols(shown=True)
 
-    def solve(self, h: int, deadline: Deadline | None = None) -> Iterator[Plan]:
+    def solve(self, h: int, deadline: Deadline | None = None) -> Generator[Plan, None, None]:
         """Enumerate the plans of length exactly ``h``; leaving the iterator
         early stops the search.  Sets ``interrupted`` when the deadline expired."""
         for symbols in self._models(h, deadline, atoms=False):
@@ -193,13 +189,14 @@ class Planner:
     def best(self, h: int, deadline: Deadline | None = None) -> tuple[Plan, int] | None:
         """A plan of length ``h`` optimal under the program's ``#minimize``,
         and its cost (None when there is none, or the deadline expired first)."""
-        self.ctl.configuration.solve.opt_mode = "opt"
+        solve_conf: Any = self.ctl.configuration.solve
+        solve_conf.opt_mode = "opt"
         try:
             last, cost = None, 0
             for symbols in self._models(h, deadline, atoms=False):
                 last, cost = symbols, sum(self.last_cost)
         finally:
-            self.ctl.configuration.solve.opt_mode = "ignore"
+            solve_conf.opt_mode = "ignore"
         if self.interrupted or last is None:
             return None
         return decode_plan(last), cost
@@ -227,8 +224,6 @@ def enumerate_plans(
     A planner with levers uses them (:mod:`seeplan.planning.levers`);
     ``orient_free``: no check fails and no goal names an orientation;
     ``cells_free``: no check fails."""
-    from seeplan.planning.levers import lever_plans
-
     yield from lever_plans(planner, n_plans, max_steps, deadline, orient_free, cells_free)
 
 

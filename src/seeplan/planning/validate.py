@@ -7,13 +7,14 @@ checks are those of :mod:`seeplan.world.checks`, decided by given shapes.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 
-from seeplan.world.checks import move_checks
-from seeplan.world.shapes import Orientation, Shape
-from seeplan.world.state import State
-from seeplan.world.task import Move, Plan, Problem
+from seeplan.world.shapes import Shape
+from seeplan.world.transitions import feasibility_failure, final_state, precondition_failure, successors
+from seeplan.world.task import Plan, Problem
+
+__all__ = ["Verdict", "feasibility_failure", "final_state", "precondition_failure", "successors", "validate_plan"]
 
 
 @dataclass(frozen=True)
@@ -29,50 +30,6 @@ class Verdict:
 
     def __str__(self) -> str:
         return "valid" if self.ok else f"step {self.step}: {self.reason}"
-
-
-def precondition_failure(p: Problem, s: State, m: Move) -> str | None:
-    """Why ``m`` is not executable in ``s`` (ignoring feasibility), or None."""
-    objects = s.is_at
-    if m.obj not in objects:
-        return f"{m.obj} is not an object"
-    if m.to not in objects and p.grid.cell(m.to) is None:
-        return f"{m.to} is not a location"
-    if m.to == m.obj:
-        return f"{m.obj} cannot be moved onto itself"
-    if objects[m.obj] == m.to:
-        return f"{m.obj} is already at {m.to}"
-    if s.on(m.obj) is not None:
-        return f"{s.on(m.obj)} is on {m.obj}"
-    if s.on(m.to) is not None:
-        return f"{s.on(m.to)} is already at {m.to}"
-    if m.to in objects and s.is_below(m.obj, m.to):
-        return f"{m.to} is above {m.obj}"
-    return None
-
-
-def feasibility_failure(p: Problem, s: State, m: Move, shapes: Mapping[str, Shape]) -> str | None:
-    """The first failing check of ``m`` in ``s`` under these shapes, or None."""
-    for check in move_checks(p.grid, s, m):
-        if check.fails(shapes.__getitem__, p.thresholds):
-            return f"infeasible: {check}"
-    return None
-
-
-def successors(
-    p: Problem, s: State, shapes: Mapping[str, Shape] | None
-) -> Iterator[tuple[Move, State]]:
-    """Every executable move in ``s`` (feasible under ``shapes``; None: ignore
-    the checks) and the state it leads to."""
-    for o in p.objects:
-        for to in p.locations():
-            for r in Orientation:
-                m = Move(o, to, r)
-                if precondition_failure(p, s, m):
-                    continue
-                if shapes is not None and feasibility_failure(p, s, m, shapes):
-                    continue
-                yield m, s.moved(o, to, r)
 
 
 def validate_plan(p: Problem, plan: Plan, shapes: Mapping[str, Shape] | None = None) -> Verdict:
@@ -92,11 +49,3 @@ def validate_plan(p: Problem, plan: Plan, shapes: Mapping[str, Shape] | None = N
     if not p.goal.holds(s):
         return Verdict(False, len(plan), "the goal does not hold after the last step")
     return Verdict(True)
-
-
-def final_state(p: Problem, plan: Plan) -> State:
-    """The state after executing ``plan`` (preconditions are not checked)."""
-    s = p.init
-    for m in plan.moves:
-        s = s.moved(m.obj, m.to, m.orientation)
-    return s

@@ -9,12 +9,16 @@ construction.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 import open3d as o3d
 
+from seeplan.cache import cache_dir
+from seeplan.files import write_atomic
 from seeplan.world.shapes import Body, Shape
 
 N_LOOP = 48  # vertices per cross-section loop (a multiple of 6)
@@ -29,7 +33,7 @@ class Material:
 
 def material_of(shape: Shape) -> Material:
     """The shape's surface, from its catalogue entry (sRGB colour and dropout)."""
-    return Material(shape.name, tuple(c / 255 for c in shape.color), shape.dropout)
+    return Material(shape.name, tuple(c / 255 for c in shape.color), shape.dropout)  # type: ignore[arg-type]
 
 
 def circle(radius: float, n: int = N_LOOP) -> np.ndarray:
@@ -47,9 +51,9 @@ def hexagon(across_flats: float, n: int = N_LOOP) -> np.ndarray:
     for i in range(6):
         for k in range(per):
             pts.append(corners[i] + (corners[i + 1] - corners[i]) * k / per)
-    pts = np.array(pts)
+    pts = np.array(pts)  # type: ignore[assignment]
     # rotate the index so that point 0 sits at the smallest angle, like circle()
-    start = int(np.argmin(np.mod(np.arctan2(pts[:, 1], pts[:, 0]), 2 * np.pi)))
+    start = int(np.argmin(np.mod(np.arctan2(pts[:, 1], pts[:, 0]), 2 * np.pi)))  # type: ignore[call-overload]
     return np.roll(pts, -start, axis=0)
 
 
@@ -122,8 +126,8 @@ def _mesh_for(body: Body, length: float, width: float, depth: float) -> o3d.geom
     L, W, D = length / 1000, width / 1000, depth / 1000
     mm = 1 / 1000
     if body.kind == "bolt":
-        head = body.head_height * mm
-        shank = circle(body.shank_diameter * mm / 2)
+        head = body.head_height * mm  # type: ignore[operator]
+        shank = circle(body.shank_diameter * mm / 2)  # type: ignore[operator]
         hexa = hexagon(W)
         return loft([(shank, 0.0), (shank, L - head), (hexa, L - head), (hexa, L)])
     if body.kind == "hex_prism":
@@ -131,12 +135,26 @@ def _mesh_for(body: Body, length: float, width: float, depth: float) -> o3d.geom
             return loft([(hexagon(W), 0.0), (hexagon(W), L)])
         return hollow(hexagon(W), circle(body.inner_diameter * mm / 2), L)
     if body.kind == "tube":
-        return hollow(circle(W / 2), circle(body.inner_diameter * mm / 2), L)
+        return hollow(circle(W / 2), circle(body.inner_diameter * mm / 2), L)  # type: ignore[operator]
     if body.kind == "cylinder":
         return loft([(circle(W / 2), 0.0), (circle(W / 2), L)])
     if body.kind == "mesh":
-        return read_mesh(body.mesh, (length, width, depth))
+        return read_mesh(mesh_file(body), (length, width, depth))
     return loft([(rectangle(W, D), 0.0), (rectangle(W, D), L)])
+
+
+def mesh_file(body: Body) -> str:
+    """The mesh's file: the one the catalogue named, or, where that path does
+    not exist (a remote worker), the catalogue's copy of its bytes written
+    once into the cache folder."""
+    assert body.mesh is not None
+    if Path(body.mesh).is_file() or body.mesh_data is None:
+        return body.mesh
+    digest = hashlib.sha256(body.mesh_data).hexdigest()[:16]
+    path = cache_dir() / "meshes" / f"{digest}{Path(body.mesh).suffix.lower()}"
+    if not path.is_file():
+        write_atomic(path, lambda f: f.write(body.mesh_data or b""))
+    return str(path)
 
 
 def read_mesh(path: str, dims_mm: tuple[float, float, float]) -> o3d.geometry.TriangleMesh:
@@ -145,7 +163,7 @@ def read_mesh(path: str, dims_mm: tuple[float, float, float]) -> o3d.geometry.Tr
     object frame: centred on the z axis, base at z = 0, metres."""
     if not path.lower().endswith((".stl", ".obj", ".ply")):
         raise MeshError(f"{path}: a catalogue mesh must be STL, OBJ or PLY")
-    m = o3d.io.read_triangle_mesh(path)
+    m = o3d.io.read_triangle_mesh(path)  # type: ignore[arg-type]
     if len(m.triangles) == 0:
         raise MeshError(f"{path}: no triangles (unreadable or empty mesh)")
     m.remove_duplicated_vertices()

@@ -86,7 +86,7 @@ class SceneRaycaster:
 
     def cast(self, origins: np.ndarray, dirs: np.ndarray) -> dict[str, np.ndarray]:
         rays = np.concatenate([origins, dirs], axis=-1).reshape(-1, 6).astype(np.float32)
-        ans = self.scene.cast_rays(o3d.core.Tensor(rays))
+        ans = self.scene.cast_rays(o3d.core.Tensor(rays))  # type: ignore[call-overload]
         shape = origins.shape[:-1]
         return {
             "t": ans["t_hit"].numpy().reshape(shape).astype(np.float64),
@@ -98,7 +98,7 @@ class SceneRaycaster:
         """Whether the segment from each origin to its target is blocked."""
         d = targets - origins
         rays = np.concatenate([origins, d], axis=-1).reshape(-1, 6).astype(np.float32)
-        hit = self.scene.test_occlusions(o3d.core.Tensor(rays), tnear=1e-3, tfar=0.995)
+        hit = self.scene.test_occlusions(o3d.core.Tensor(rays), tnear=1e-3, tfar=0.995)  # type: ignore[call-overload]
         return hit.numpy().reshape(origins.shape[:-1]).astype(bool)
 
 

@@ -9,6 +9,7 @@ from collections.abc import Callable
 from seeplan.feasibility.oracle import Oracle
 from seeplan.strategies import filt, integrated, none, pre, repl
 from seeplan.strategies.base import JudgedPlan, Options, StrategyResult
+from seeplan.strategies.peer import check_peer_strategy
 from seeplan.world.task import Plan, Problem
 
 Strategy = Callable[[Problem, Oracle, Options], StrategyResult]
@@ -31,9 +32,9 @@ def run_strategy(
 ) -> StrategyResult:
     """Run strategy ``name``; with ``truth`` (a truth judge), judge its plans.
     A lazy strategy with a PDDL planner (``options.planner``) raises
-    :class:`seeplan.strategies.peer.LazyWithPeer`."""
-    from seeplan.strategies.peer import check_peer_strategy
-
+    :class:`seeplan.strategies.peer.LazyWithPeer`; an unknown ``name`` a ValueError."""
+    if name not in STRATEGIES:
+        raise ValueError(f"unknown strategy {name!r} (known: {', '.join(STRATEGIES)})")
     check_peer_strategy(name, options.planner, options.n_plans)
     result = STRATEGIES[name](problem, oracle, options)
     return result.judged_by(truth) if truth is not None else result

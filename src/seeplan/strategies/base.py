@@ -14,10 +14,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from seeplan.feasibility.judge import judge_plan
 from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import CataloguePrior, Prior
-from seeplan.planning.planner import Deadline, Status
+from seeplan.planning.planner import Deadline
+from seeplan.planning.status import Status, status_of
+from seeplan.world.reasons import why_entry
 from seeplan.world.task import Plan, Problem
 
 
@@ -95,6 +98,12 @@ class StrategyResult:
     def time_planning(self) -> float:
         return max(0.0, self.time_total - self.time_perception)
 
+    def to_json(self) -> dict[str, Any]:
+        """The result's part of ``plan --json`` and ``solve --json`` (one definition for both)."""
+        return {"strategy": self.strategy, "prior": self.prior, "status": self.status.value,
+                "plans": [p.to_dict() for p in self.plans], "rejected": [p.to_dict() for p in self.rejected],
+                "stats": self.stats_dict()}
+
     def stats_dict(self) -> dict[str, Any]:
         return {
             "prior": self.prior,
@@ -123,7 +132,7 @@ class Run:
         self.deadline = Deadline(options.timeout)
         self.oracle = oracle
         self.options = options
-        self.knowledge = Knowledge(oracle, problem.thresholds, options.prior)
+        self.knowledge = Knowledge(oracle, problem.thresholds, options.prior, problem.catalogue)
         self.result = StrategyResult(name, prior=options.prior.name, planner=options.planner)
 
     def feasible(self, plan: Plan) -> None:
@@ -138,8 +147,6 @@ class Run:
 
     def infeasible(self, plan: Plan, failures: tuple = ()) -> None:
         """A plan the strategy produced and rejected, for these (step, check) failures."""
-        from seeplan.world.reasons import why_entry
-
         r = self.result
         r.rejected_plans += 1
         r.infeasible_plans += 1
@@ -154,6 +161,16 @@ class Run:
             self.result.perception_queries = self.oracle.queries
             self.options.progress(self.result)
 
+    def judge(self, problem: Problem, plan: Plan) -> bool:
+        """Judge one blind plan in step order (stopping at its first failing
+        check) and record it; whether there are enough feasible plans now."""
+        verdict = judge_plan(problem, plan, self.knowledge)
+        if verdict.feasible:
+            self.feasible(plan)
+        else:
+            self.infeasible(plan, verdict.failures)
+        return self.enough()
+
     def enough(self) -> bool:
         return self.result.feasible_plans >= self.options.n_plans
 
@@ -161,10 +178,7 @@ class Run:
         r = self.result
         r.solver_calls = solver_calls
         r.timed_out = interrupted or (self.deadline.expired and not self.enough())
-        if r.timed_out:
-            r.status = Status.TIMEOUT
-        else:
-            r.status = Status.SOLVED if r.plans else Status.NO_PLAN
+        r.status = status_of(bool(r.plans), r.timed_out)
         r.perception_queries = self.oracle.queries
         r.time_perception = self.oracle.perception_time
         r.knowledge = self.knowledge

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.planner import Planner, enumerate_plans
+from seeplan.strategies import peer
 from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.task import Problem
 
@@ -15,8 +16,6 @@ from seeplan.world.task import Problem
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("none", problem, oracle, options)
     if options.planner != "clingo":
-        from seeplan.strategies import peer
-
         return peer.run(ctx, problem, None, judged=False)
     planner = Planner(problem, seed=options.seed, levers=options.levers)
     orient_free = not problem.goal.orientation

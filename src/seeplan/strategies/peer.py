@@ -10,8 +10,10 @@ between solver calls, which a one-shot PDDL planner does not offer.
 
 from __future__ import annotations
 
-from seeplan.planning.peers import run_peer
-from seeplan.planning.planner import Status
+from dataclasses import replace
+
+from seeplan.planning.peers import PeerRun, run_peer
+from seeplan.planning.status import Status
 from seeplan.strategies.base import Run, StrategyResult
 from seeplan.world.task import Problem
 
@@ -40,46 +42,21 @@ def run(ctx: Run, problem: Problem, fails, judged: bool) -> StrategyResult:
     """Plans from the peer of ``ctx.options.planner``; ``judged``: they are
     feasible by construction (PRE), else returned unjudged (NONE)."""
     o = ctx.options
-    steps = o.steps(problem)
-    bounded = problem if steps == problem.max_steps else _with_steps(problem, steps)
-    r = run_peer(bounded, o.planner, o.n_plans, fails, o.timeout)
+    r = run_peer(bounded(problem, o), o.planner, o.n_plans, fails, o.timeout)
     for plan in r.plans[: o.n_plans]:
         ctx.feasible(plan) if judged else ctx.unjudged(plan)
-    result = ctx.finish(1, r.status == "timeout")
-    if r.status == "error":
-        result.status, result.error = Status.ERROR, r.message or "the planner failed"
-    return result
+    return finish(ctx, 1, r)
 
 
-def _with_steps(problem: Problem, steps: int) -> Problem:
-    from dataclasses import replace
+def bounded(problem: Problem, options) -> Problem:
+    """The problem with the options' step bound (what the peer is given)."""
+    steps = options.steps(problem)
+    return problem if steps == problem.max_steps else replace(problem, max_steps=steps)
 
-    return replace(problem, max_steps=steps)
 
-
-def run_filt(ctx: Run, problem: Problem) -> StrategyResult:
-    """FILT over SymK's top-k plans."""
-    from seeplan.strategies.filt import judge
-
-    o = ctx.options
-    steps = o.steps(problem)
-    bounded = problem if steps == problem.max_steps else _with_steps(problem, steps)
-    k, judged, calls, status = max(o.n_plans, 1), set(), 0, "solved"
-    while True:
-        remaining = ctx.deadline.remaining()
-        r = run_peer(bounded, "symk", k, None, remaining)
-        calls += 1
-        status = r.status
-        for plan in r.plans:
-            if plan in judged:
-                continue
-            judged.add(plan)
-            if judge(ctx, problem, plan):
-                break
-        if ctx.enough() or status != "solved" or len(r.plans) < k:
-            break
-        k *= 4
-    result = ctx.finish(calls, status == "timeout")
-    if status == "error":
+def finish(ctx: Run, calls: int, r: PeerRun) -> StrategyResult:
+    """The run's result after the peer's last answer ``r``."""
+    result = ctx.finish(calls, r.status is Status.TIMEOUT)
+    if r.status is Status.ERROR:
         result.status, result.error = Status.ERROR, r.message or "the planner failed"
     return result

@@ -5,6 +5,7 @@ from __future__ import annotations
 from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.planner import Planner, enumerate_plans
+from seeplan.strategies import peer
 from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.task import Problem
 
@@ -14,8 +15,6 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     for obj in problem.objects:
         oracle.shape(obj)
     if options.planner != "clingo":
-        from seeplan.strategies import peer
-
         return peer.run(ctx, problem, lambda b: bool(ctx.knowledge.decide(b)), judged=True)
     planner = Planner(problem, seed=options.seed, levers=options.levers)
     failing = failing_check_atoms(ctx.knowledge.decide, problem.objects)

@@ -5,12 +5,14 @@ Pure Python: no clingo, no open3d.
 
 from seeplan.world.geometry import Thresholds, blocks, reach_blocked, stable, unstackable
 from seeplan.world.grid import Cell, Grid
-from seeplan.world.shapes import CATALOGUE, Orientation, Shape, shape_named
+from seeplan.world.catalogue import Catalogue, CatalogueError, packaged_catalogue
+from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State, StateError
 from seeplan.world.task import Goal, Move, Plan, Problem
 
 __all__ = [
-    "CATALOGUE",
+    "Catalogue",
+    "CatalogueError",
     "Cell",
     "Goal",
     "Grid",
@@ -24,7 +26,7 @@ __all__ = [
     "Thresholds",
     "blocks",
     "reach_blocked",
-    "shape_named",
+    "packaged_catalogue",
     "stable",
     "unstackable",
 ]

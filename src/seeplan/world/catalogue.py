@@ -12,18 +12,18 @@ millimetres with the long axis along z) and its sRGB ``color``.  Optional:
 of depth pixels a Kinect loses on its surface; default 0.03).  The packaged
 RoboCup@Work catalogue is such a file (``catalogues/robocup.yaml``).
 
-One catalogue is *active* in a process (:func:`active_catalogue`); the
-command line's ``--catalogue FILE`` and the Python API activate theirs with
-:func:`use_catalogue`, which also exports ``SEEPLAN_CATALOGUE`` so that
-worker processes start with the same one.
+A :class:`Catalogue` is a value: a problem carries its own
+(:attr:`seeplan.world.task.Problem.catalogue`), and nothing in the process
+holds an "active" one.  It pickles with its meshes' bytes, so a worker
+process or a remote Dask worker needs no file.
 """
 
 from __future__ import annotations
 
 import hashlib
-import os
-from contextlib import contextmanager
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cache, cached_property
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Literal
@@ -31,6 +31,7 @@ from typing import Annotated, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from seeplan.world.errors import first_error
 from seeplan.world.shapes import Body, Shape, Top
 
 Mm = Annotated[float, Field(gt=0, le=5000, allow_inf_nan=False)]
@@ -90,17 +91,39 @@ class CatalogueSpec(BaseModel):
     shapes: Annotated[dict[Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")], ShapeSpec], Field(min_length=1)]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Catalogue:
+    """The shapes of one catalogue file, by name.  Two catalogues are equal
+    when their content (meshes included) is: ``content_hash``."""
+
     name: str
-    specs: dict[str, ShapeSpec]
+    specs: Mapping[str, ShapeSpec]
     content_hash: str
     source: str
     path: str | None = None  # the file it was read from (None: the packaged one)
+    meshes: Mapping[str, bytes] = field(default_factory=dict, repr=False)  # shape -> its mesh file's bytes
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Catalogue) and other.content_hash == self.content_hash
+
+    def __hash__(self) -> int:
+        return hash(self.content_hash)
+
+    @cached_property
+    def shapes(self) -> dict[str, Shape]:
+        return {n: _shape(n, s, self.path, self.meshes.get(n)) for n, s in self.specs.items()}
 
     @property
-    def shapes(self) -> dict[str, Shape]:
-        return {n: _shape(n, s, self.path) for n, s in self.specs.items()}
+    def names(self) -> list[str]:
+        """The shape names, sorted."""
+        return sorted(self.specs)
+
+    def shape(self, name: str) -> Shape:
+        """The shape with this name; KeyError names the known ones."""
+        try:
+            return self.shapes[name]
+        except KeyError:
+            raise KeyError(f"unknown shape {name!r} (known: {', '.join(self.names)})") from None
 
     def mesh_path(self, spec: ShapeSpec) -> str | None:
         return _mesh_path(spec.body.mesh, self.path)
@@ -113,10 +136,11 @@ def _mesh_path(mesh: str | None, path: str | None) -> str | None:
     return str((base / mesh).resolve())
 
 
-def _shape(name: str, s: ShapeSpec, path: str | None) -> Shape:
+def _shape(name: str, s: ShapeSpec, path: str | None, mesh: bytes | None) -> Shape:
     b = s.body
-    body = Body(b.primitive or "mesh", b.inner_diameter, b.head_height, b.shank_diameter, _mesh_path(b.mesh, path))
-    return Shape(name, s.length, s.width, s.depth, s.round, s.top, body, tuple(s.color), s.density, s.dropout)
+    body = Body(b.primitive or "mesh", b.inner_diameter, b.head_height, b.shank_diameter,
+                _mesh_path(b.mesh, path), mesh)
+    return Shape(name, s.length, s.width, s.depth, s.round, s.top, body, s.color, s.density, s.dropout)
 
 
 def parse_catalogue(text: str, source: str, path: str | None = None) -> Catalogue:
@@ -129,18 +153,18 @@ def parse_catalogue(text: str, source: str, path: str | None = None) -> Catalogu
     try:
         spec = CatalogueSpec.model_validate(data)
     except ValidationError as e:
-        from seeplan.world.loader import first_error
-
         raise CatalogueError("{}: {}: {}".format(source, *first_error(e))) from None
     h = hashlib.sha256(spec.model_dump_json().encode())
-    for s in spec.shapes.values():  # a mesh's content is part of the catalogue's
+    meshes: dict[str, bytes] = {}
+    for n, s in spec.shapes.items():  # a mesh's content is part of the catalogue's
         mesh = _mesh_path(s.body.mesh, path)
         if mesh is not None:
             try:
-                h.update(Path(mesh).read_bytes())
+                meshes[n] = Path(mesh).read_bytes()
             except OSError:
                 raise CatalogueError(f"{mesh}: cannot read the mesh (named in {source})") from None
-    return Catalogue(spec.name, dict(spec.shapes), h.hexdigest()[:16], source, path)
+            h.update(meshes[n])
+    return Catalogue(spec.name, dict(spec.shapes), h.hexdigest()[:16], source, path, meshes)
 
 
 def load_catalogue(path: str | Path) -> Catalogue:
@@ -153,52 +177,11 @@ def load_catalogue(path: str | Path) -> Catalogue:
     return parse_catalogue(text, str(p), str(p.resolve()))
 
 
+@cache
 def packaged_catalogue() -> Catalogue:
-    """The RoboCup@Work catalogue shipped with the package."""
+    """The RoboCup@Work catalogue shipped with the package (read on first use)."""
     res = resources.files("seeplan.world").joinpath("catalogues", "robocup.yaml")
     return parse_catalogue(res.read_text(encoding="utf-8"), "robocup.yaml")
 
 
-ENV = "SEEPLAN_CATALOGUE"
-_active: list[Catalogue] = []
-
-
-def initial_catalogue() -> Catalogue:
-    """``$SEEPLAN_CATALOGUE``'s file when set, else the packaged catalogue."""
-    env = os.environ.get(ENV)
-    cat = load_catalogue(env) if env else packaged_catalogue()
-    _active[:] = [cat]
-    return cat
-
-
-def active_catalogue() -> Catalogue:
-    """The catalogue the rules, priors, renderer, recogniser and physics use now."""
-    from seeplan.world import shapes  # noqa: F401  (importing it sets the initial one)
-
-    return _active[0]
-
-
-def use_catalogue(cat: Catalogue) -> Catalogue:
-    """Make ``cat`` the active catalogue of this process (and of the worker
-    processes it starts); returns the one it replaces."""
-    from seeplan.world.shapes import CATALOGUE
-
-    before = active_catalogue()
-    _active[:] = [cat]
-    CATALOGUE.clear()
-    CATALOGUE.update(cat.shapes)
-    if cat.path is None:
-        os.environ.pop(ENV, None)
-    else:
-        os.environ[ENV] = cat.path
-    return before
-
-
-@contextmanager
-def catalogue_in_use(cat: Catalogue):
-    """``with catalogue_in_use(cat): ...``: active inside the block only."""
-    before = use_catalogue(cat)
-    try:
-        yield cat
-    finally:
-        use_catalogue(before)
+ENV = "SEEPLAN_CATALOGUE"  # read by the command line when a command starts, never at import

@@ -126,8 +126,9 @@ def decide(check: Check | Basis, candidates: Candidates, th: Thresholds) -> bool
     candidate shapes of the objects it needs, False when it passes for every
     one, None (open) otherwise, or when an object it needs has no candidates."""
     names = check.needs
-    sets = [candidates(o) for o in names]
-    if any(not s for s in sets):
+    found = [candidates(o) for o in names]
+    sets = [s for s in found if s]
+    if len(sets) < len(found):
         return None
     outcome: bool | None = None
     for combo in product(*sets):

@@ -25,6 +25,54 @@ class Thresholds:
 DEFAULT_THRESHOLDS = Thresholds()
 
 
+@dataclass(frozen=True)
+class StackVerdict:
+    """The stacking rule's answer with the figures that decided it.
+    ``cause``: ``stable``, ``no_top`` (the lower offers none), ``no_contact``
+    (the upper is round and lying), ``overlap`` (below ``min_overlap``) or
+    ``tip`` (tipping angle below ``min_tip_deg``); ``overlap`` and ``tip_deg``
+    are None when the rule stopped before computing them."""
+
+    cause: str
+    upper_footprint: tuple[float, float]
+    lower_footprint: tuple[float, float]
+    overlap: float | None = None  # supported fraction of the upper footprint
+    tip_deg: float | None = None
+    side_mm: float | None = None  # the overlap's shorter side
+    height_mm: float | None = None  # the upper's height
+
+    @property
+    def stable(self) -> bool:
+        return self.cause == "stable"
+
+
+def stack_verdict(
+    upper: Shape,
+    r_u: Orientation,
+    lower: Shape,
+    r_l: Orientation,
+    th: Thresholds = DEFAULT_THRESHOLDS,
+) -> StackVerdict:
+    """The stacking rule, clause by clause: the lower must offer a top, the
+    upper a contact face; the centred footprints must overlap by at least
+    ``min_overlap`` of the upper's footprint, and the tipping angle
+    atan((min overlap side / 2) / (upper height / 2)) must be at least
+    ``min_tip_deg``."""
+    fu, fl = upper.footprint(r_u), lower.footprint(r_l)
+    if not lower.offers_top(r_l):
+        return StackVerdict("no_top", fu, fl)
+    if not upper.has_contact_face(r_u):
+        return StackVerdict("no_contact", fu, fl)
+    (ux, uy), (lx, ly) = fu, fl
+    ox, oy = min(ux, lx), min(uy, ly)
+    overlap = ox * oy / (ux * uy)
+    if ox * oy < th.min_overlap * ux * uy:
+        return StackVerdict("overlap", fu, fl, overlap)
+    side, height = min(ox, oy), upper.height(r_u)
+    tip = math.degrees(math.atan2(side / 2, height / 2))
+    return StackVerdict("stable" if tip >= th.min_tip_deg else "tip", fu, fl, overlap, tip, side, height)
+
+
 def stable(
     upper: Shape,
     r_u: Orientation,
@@ -32,22 +80,8 @@ def stable(
     r_l: Orientation,
     th: Thresholds = DEFAULT_THRESHOLDS,
 ) -> bool:
-    """Whether ``upper`` in ``r_u`` rests stably on ``lower`` in ``r_l``.
-
-    The lower must offer a top, the upper a contact face; the centred
-    footprints must overlap by at least ``min_overlap`` of the upper's
-    footprint, and the tipping angle atan((min overlap side / 2) /
-    (upper height / 2)) must be at least ``min_tip_deg``.
-    """
-    if not lower.offers_top(r_l) or not upper.has_contact_face(r_u):
-        return False
-    ux, uy = upper.footprint(r_u)
-    lx, ly = lower.footprint(r_l)
-    ox, oy = min(ux, lx), min(uy, ly)
-    if ox * oy < th.min_overlap * ux * uy:
-        return False
-    tip = math.degrees(math.atan2(min(ox, oy) / 2, upper.height(r_u) / 2))
-    return tip >= th.min_tip_deg
+    """Whether ``upper`` in ``r_u`` rests stably on ``lower`` in ``r_l`` (:func:`stack_verdict`)."""
+    return stack_verdict(upper, r_u, lower, r_l, th).stable
 
 
 def unstackable(

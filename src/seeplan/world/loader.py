@@ -9,11 +9,13 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from seeplan.world.catalogue import Catalogue, packaged_catalogue
+from seeplan.world.errors import first_error
 from seeplan.world.geometry import Thresholds
 from seeplan.world.grid import Grid
-from seeplan.world.shapes import CATALOGUE, Orientation
+from seeplan.world.shapes import Orientation
 from seeplan.world.state import State, StateError
 from seeplan.world.task import Goal, Instance, Problem
 
@@ -51,16 +53,9 @@ class ThresholdSpec(_Strict):
 
 
 class ObjectSpec(_Strict):
-    shape: str
+    shape: str  # a name in the instance's catalogue, or "unknown" (checked by instance_from_spec)
     at: str
     orientation: Orientation
-
-    @field_validator("shape")
-    @classmethod
-    def _known_shape(cls, v: str) -> str:
-        if v not in CATALOGUE and v != UNKNOWN_SHAPE:
-            raise ValueError(f"unknown shape {v!r} (known: {', '.join(sorted(CATALOGUE))})")
-        return v
 
 
 class GoalSpec(_Strict):
@@ -82,16 +77,6 @@ class InstanceSpec(_Strict):
     goal: list[GoalSpec]
     max_steps: Annotated[int, Field(ge=0, le=50)]
     thresholds: ThresholdSpec | None = None
-
-
-def _field(loc: tuple[Any, ...]) -> str:
-    return ".".join(str(p) for p in loc) or "(top level)"
-
-
-def first_error(e: ValidationError) -> tuple[str, str]:
-    """(field, message) of a pydantic error's first problem, for one-line errors."""
-    err = e.errors()[0]
-    return _field(err["loc"]), err["msg"].removeprefix("Value error, ")
 
 
 def _check_names(spec: InstanceSpec, grid: Grid, source: str) -> None:
@@ -117,8 +102,19 @@ def _check_names(spec: InstanceSpec, grid: Grid, source: str) -> None:
                 raise InstanceError(source, f"goal.{i}.{sub}", f"unknown {kind} {name!r}")
 
 
-def instance_from_spec(spec: InstanceSpec, source: str = "<instance>") -> Instance:
-    """Turn a validated spec into an Instance, checking cross-field constraints."""
+def _check_shapes(spec: InstanceSpec, catalogue: Catalogue, source: str) -> None:
+    for o, s in spec.objects.items():
+        if s.shape not in catalogue.specs and s.shape != UNKNOWN_SHAPE:
+            raise InstanceError(source, f"objects.{o}.shape",
+                                f"unknown shape {s.shape!r} (known: {', '.join(catalogue.names)})")
+
+
+def instance_from_spec(spec: InstanceSpec, source: str = "<instance>",
+                       catalogue: Catalogue | None = None) -> Instance:
+    """Turn a validated spec into an Instance of ``catalogue`` (default: the
+    packaged one), checking cross-field constraints."""
+    catalogue = catalogue or packaged_catalogue()
+    _check_shapes(spec, catalogue, source)
     g = spec.grid
     grid = Grid(g.rows, g.cols, g.pitch, g.shoulder)
     _check_names(spec, grid, source)
@@ -142,12 +138,13 @@ def instance_from_spec(spec: InstanceSpec, source: str = "<instance>") -> Instan
         goal=goal,
         max_steps=spec.max_steps,
         thresholds=Thresholds(**spec.thresholds.model_dump()) if spec.thresholds else Thresholds(),
+        catalogue=catalogue,
     )
-    shapes = {o: CATALOGUE[s.shape] for o, s in spec.objects.items() if s.shape in CATALOGUE}
+    shapes = {o: catalogue.shape(s.shape) for o, s in spec.objects.items() if s.shape != UNKNOWN_SHAPE}
     return Instance(problem, shapes)
 
 
-def parse_instance(text: str, source: str = "<instance>") -> Instance:
+def parse_instance(text: str, source: str = "<instance>", catalogue: Catalogue | None = None) -> Instance:
     """Parse YAML (or JSON) text into an Instance."""
     try:
         data = yaml.safe_load(text)
@@ -161,7 +158,7 @@ def parse_instance(text: str, source: str = "<instance>") -> Instance:
         spec = InstanceSpec.model_validate(data)
     except ValidationError as e:
         raise InstanceError(source, *first_error(e)) from None
-    return instance_from_spec(spec, source)
+    return instance_from_spec(spec, source, catalogue)
 
 
 def packaged_instances() -> list[str]:
@@ -169,24 +166,25 @@ def packaged_instances() -> list[str]:
     return sorted(p.name.removesuffix(".yaml") for p in files.iterdir() if p.name.endswith(".yaml"))
 
 
-def load_problem(name_or_path: str | Path) -> Problem:
+def load_problem(name_or_path: str | Path, catalogue: Catalogue | None = None) -> Problem:
     """The problem of an instance file or packaged instance (the shapes dropped)."""
-    return load_instance(name_or_path).problem
+    return load_instance(name_or_path, catalogue).problem
 
 
-def load_instance(name_or_path: str | Path) -> Instance:
-    """Load an instance file, or a packaged instance by name."""
+def load_instance(name_or_path: str | Path, catalogue: Catalogue | None = None) -> Instance:
+    """Load an instance file, or a packaged instance by name, its shape names
+    read in ``catalogue`` (default: the packaged one)."""
     path = Path(name_or_path)
     if path.is_file():
         try:
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as e:
             raise InstanceError(str(path), "", f"cannot read: {e}") from None
-        return parse_instance(text, str(path))
+        return parse_instance(text, str(path), catalogue)
     name = str(name_or_path)
     if name in packaged_instances():
         res = resources.files("seeplan.world").joinpath("instances", f"{name}.yaml")
-        return parse_instance(res.read_text(encoding="utf-8"), name)
+        return parse_instance(res.read_text(encoding="utf-8"), name, catalogue)
     known = ", ".join(packaged_instances())
     raise InstanceError(name, "", f"no such file or packaged instance (packaged: {known})")
 

@@ -12,11 +12,13 @@ from dataclasses import replace
 
 import numpy as np
 
+from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.geometry import Thresholds
 from seeplan.world.grid import Cell, Grid
-from seeplan.world.shapes import CATALOGUE, Orientation, Shape
+from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
 from seeplan.world.task import Goal, Instance, Problem
+from seeplan.world.transitions import successors
 
 Allowed = Callable[[Shape, Orientation], bool]
 
@@ -40,14 +42,16 @@ def random_instance(
     n_objects: tuple[int, int] = (2, 5),
     allowed: Allowed = everything,
     objects: list[tuple[str, Orientation]] | None = None,
+    catalogue: Catalogue | None = None,
 ) -> Instance:
-    """A random initial state (goal: the first object at the grid's centre).
-    ``objects`` fixes the shapes and orientations, else they are drawn."""
+    """A random initial state (goal: the first object at the grid's centre)
+    of ``catalogue``'s shapes (default: the packaged ones).  ``objects``
+    fixes the shapes and orientations, else they are drawn."""
     rng = np.random.default_rng(seed)
     grid = grid or Grid()
+    cat = catalogue or packaged_catalogue()
     n = len(objects) if objects else int(rng.integers(n_objects[0], n_objects[1] + 1))
-    names = sorted(CATALOGUE)
-    pairs = [(s, r) for s in names for r in Orientation if allowed(CATALOGUE[s], r)]
+    pairs = [(s, r) for s in cat.names for r in Orientation if allowed(cat.shape(s), r)]
     at: dict[str, str] = {}
     ori: dict[str, Orientation] = {}
     shapes: dict[str, Shape] = {}
@@ -62,7 +66,7 @@ def random_instance(
                 continue
             used[c] = r
             o = f"o{i + 1}"
-            at[o], ori[o], shapes[o] = c.name, r, CATALOGUE[s]
+            at[o], ori[o], shapes[o] = c.name, r, cat.shape(s)
             break
     first = sorted(at)[0]  # (an object that found no free cell in 100 draws is left out)
     centre = Cell(grid.rows // 2, grid.cols // 2).name
@@ -73,26 +77,30 @@ def random_instance(
         goal=Goal(below=((centre, first),)),
         max_steps=3,
         thresholds=Thresholds(),
+        catalogue=cat,
     )
     return Instance(problem, shapes)
 
 
-def covering_instances(n_scenes: int, per_scene: int = 4, seed: int = 0) -> list[Instance]:
+def covering_instances(n_scenes: int, per_scene: int = 4, seed: int = 0,
+                       catalogue: Catalogue | None = None) -> list[Instance]:
     """Random scenes that together show every shape in every orientation
     (round-robin over the pairs, each scene's objects on free cells)."""
-    pairs = [(s, r) for s in sorted(CATALOGUE) for r in Orientation]
+    cat = catalogue or packaged_catalogue()
+    pairs = [(s, r) for s in cat.names for r in Orientation]
     out = []
     for k in range(n_scenes):
         objs = [pairs[(k * per_scene + j) % len(pairs)] for j in range(per_scene)]
-        out.append(random_instance(seed + k, objects=objs))
+        out.append(random_instance(seed + k, objects=objs, catalogue=cat))
     return out
 
 
-def random_task_instance(seed: int, n_objects: tuple[int, int] = (3, 5), max_steps: int = 4) -> Instance:
+def random_task_instance(seed: int, n_objects: tuple[int, int] = (3, 5), max_steps: int = 4,
+                         catalogue: Catalogue | None = None) -> Instance:
     """A random layout (as :func:`random_instance`) with a random goal: one
     object placed at a random cell, or stacked on another, or two objects
     stacked on one cell.  For the strategy and bound benchmarks."""
-    inst = random_instance(seed, n_objects=n_objects)
+    inst = random_instance(seed, n_objects=n_objects, catalogue=catalogue)
     p = inst.problem
     rng = np.random.default_rng(10_000 + seed)
     objs = list(p.objects)
@@ -109,27 +117,27 @@ def random_task_instance(seed: int, n_objects: tuple[int, int] = (3, 5), max_ste
 
 
 def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, int] = (3, 8),
-                   goals: tuple[int, int] = (1, 4), max_steps: int = 10) -> Instance:
+                   goals: tuple[int, int] = (1, 4), max_steps: int = 10,
+                   catalogue: Catalogue | None = None) -> Instance:
     """A scale-study instance: ``n_objects`` random shapes and orientations on
     distinct cells of ``grid``; a seeded random walk of feasible moves (under
     the true shapes) of ``walk`` steps; a goal of one to four of the moved
     objects as the walk left them, placed (``below: [cell, o]``) or stacked
     (``below: [p, o]``).  The walk is a feasible plan, so the shortest
     feasible length is at most its length."""
-    from seeplan.planning.validate import successors
-
     if n_objects > len(grid.cells):
         raise ValueError(f"{n_objects} objects do not fit on {len(grid.cells)} cells")
     rng = np.random.default_rng(seed)
-    names = sorted(CATALOGUE)
+    cat = catalogue or packaged_catalogue()
+    names = cat.names
     cells = [grid.cells[i] for i in rng.permutation(len(grid.cells))[:n_objects]]
     at, ori, shapes = {}, {}, {}
     for i, c in enumerate(cells):
         o = f"o{i + 1:02d}"
         at[o], ori[o] = c.name, list(Orientation)[int(rng.integers(3))]
-        shapes[o] = CATALOGUE[names[int(rng.integers(len(names)))]]
+        shapes[o] = cat.shape(names[int(rng.integers(len(names)))])
     name = f"scale-{grid.rows}x{grid.cols}-n{n_objects}-s{seed}"
-    base = Problem(name, grid, State.of(at, ori), Goal(), max_steps, Thresholds())
+    base = Problem(name, grid, State.of(at, ori), Goal(), max_steps, Thresholds(), cat)
     s, moved = base.init, []
     for _ in range(int(rng.integers(walk[0], walk[1] + 1))):
         options = list(successors(base, s, shapes))
@@ -145,5 +153,6 @@ def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, in
         below.append((support, o) if support in s.is_at and rng.random() < 0.7 else (s.table_cell(o), o))
     goal = Goal(below=tuple(below))
     if not below or goal.holds(base.init):
-        return scale_instance(seed + 7919, n_objects, grid, walk=walk, goals=goals, max_steps=max_steps)
+        return scale_instance(seed + 7919, n_objects, grid, walk=walk, goals=goals, max_steps=max_steps,
+                              catalogue=cat)
     return Instance(replace(base, goal=goal), shapes)

@@ -9,11 +9,10 @@ prior decided the check without every shape, the sentence says so.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 from seeplan.world.checks import Blocks, Candidates, Check, ReachCheck, StackCheck
-from seeplan.world.geometry import Thresholds
+from seeplan.world.geometry import Thresholds, stack_verdict
 from seeplan.world.shapes import Orientation, Shape
 
 
@@ -29,22 +28,19 @@ def _named(obj: str, shapes: Sequence[Shape] | None, r: Orientation) -> str:
 
 def _stack(c: StackCheck, u: Shape, lo: Shape, th: Thresholds) -> str:
     upper, lower = _named(c.upper, [u], c.r_upper), _named(c.lower, [lo], c.r_lower)
-    if not lo.offers_top(c.r_lower):
+    v = stack_verdict(u, c.r_upper, lo, c.r_lower, th)
+    (ux, uy), (lx, ly) = v.upper_footprint, v.lower_footprint
+    if v.cause == "no_top":
         return f"{lower} offers no top, so {c.upper} cannot stand on it"
-    if not u.has_contact_face(c.r_upper):
+    if v.cause == "no_contact":
         return f"{upper} has no contact face: a round object lying rolls"
-    ux, uy = u.footprint(c.r_upper)
-    lx, ly = lo.footprint(c.r_lower)
-    ox, oy = min(ux, lx), min(uy, ly)
-    overlap = ox * oy / (ux * uy)
-    if overlap < th.min_overlap:
-        return (f"{upper} overlaps {lower} by {overlap:.2f} of its {ux:g}×{uy:g} mm footprint "
+    if v.cause == "overlap":
+        return (f"{upper} overlaps {lower} by {v.overlap:.2f} of its {ux:g}×{uy:g} mm footprint "
                 f"(on {lx:g}×{ly:g} mm), below {th.min_overlap:g}")
-    tip = math.degrees(math.atan2(min(ox, oy) / 2, u.height(c.r_upper) / 2))
-    if tip >= th.min_tip_deg:
+    if v.cause == "stable":
         return f"{upper} rests stably on {lower}"  # not a failing check
-    return (f"{upper} would tip on {lower}: tipping angle {tip:.1f}° ({u.height(c.r_upper):g} mm high on a "
-            f"{min(ox, oy):g} mm side), below {th.min_tip_deg:g}°")
+    return (f"{upper} would tip on {lower}: tipping angle {v.tip_deg:.1f}° ({v.height_mm:g} mm high on a "
+            f"{v.side_mm:g} mm side), below {th.min_tip_deg:g}°")
 
 
 def reason(check: Check | Blocks, candidates: Candidates, th: Thresholds) -> str:

@@ -1,5 +1,4 @@
-"""Orientations, shapes, and the active catalogue (read from a catalogue
-file, :mod:`seeplan.world.catalogue`; by default the packaged RoboCup@Work one).
+"""Orientations and shapes (a catalogue file's entries: :mod:`seeplan.world.catalogue`).
 
 Dimensions are in millimetres: ``length`` along the long (or symmetry)
 axis (the object frame's z), then ``width`` (x) and ``depth`` (y).
@@ -45,6 +44,7 @@ class Body:
     head_height: float | None = None  # mm: a bolt's head
     shank_diameter: float | None = None  # mm: a bolt's shank
     mesh: str | None = None
+    mesh_data: bytes | None = field(default=None, compare=False, repr=False)  # the file's bytes, read with the catalogue
 
 
 @dataclass(frozen=True)
@@ -94,25 +94,3 @@ class Shape:
         if self.top is Top.ONLY_VERT:
             return r is Orientation.VERT
         return False
-
-
-def _initial() -> dict[str, Shape]:
-    """The catalogue of ``$SEEPLAN_CATALOGUE`` if set (how worker processes
-    inherit ``--catalogue``), else the packaged RoboCup@Work one."""
-    from seeplan.world.catalogue import initial_catalogue
-
-    return initial_catalogue().shapes
-
-
-# The active catalogue's shapes, by name.  One dict for the process:
-# :func:`seeplan.world.catalogue.use_catalogue` replaces its contents.
-CATALOGUE: dict[str, Shape] = _initial()
-
-
-def shape_named(name: str) -> Shape:
-    """The catalogue shape with this name; KeyError names the known ones."""
-    try:
-        return CATALOGUE[name]
-    except KeyError:
-        known = ", ".join(sorted(CATALOGUE))
-        raise KeyError(f"unknown shape {name!r} (known: {known})") from None

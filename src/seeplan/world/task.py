@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.geometry import DEFAULT_THRESHOLDS, Thresholds
 from seeplan.world.grid import Grid
 from seeplan.world.shapes import Orientation, Shape
@@ -72,7 +73,9 @@ class Plan:
 @dataclass(frozen=True)
 class Problem:
     """A planning problem: an initial state, a goal and a bound on the plan
-    length.  It holds no shapes: a strategy learns them from its oracle."""
+    length.  It holds no object's shape (a strategy learns them from its
+    oracle), only the catalogue they come from: the candidates of an object
+    not yet looked at."""
 
     name: str
     grid: Grid
@@ -80,6 +83,7 @@ class Problem:
     goal: Goal
     max_steps: int
     thresholds: Thresholds = field(default=DEFAULT_THRESHOLDS)
+    catalogue: Catalogue = field(default_factory=packaged_catalogue, compare=False, repr=False)
 
     @property
     def objects(self) -> tuple[str, ...]:
@@ -102,6 +106,10 @@ class Instance:
     @property
     def name(self) -> str:
         return self.problem.name
+
+    @property
+    def catalogue(self) -> Catalogue:
+        return self.problem.catalogue
 
     @property
     def unknown_shapes(self) -> tuple[str, ...]:

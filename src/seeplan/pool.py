@@ -1,0 +1,70 @@
+"""Process pools that leave nothing behind: spawned workers (clingo, Open3D
+and MuJoCo are not fork-safe) that the kernel kills when their parent dies,
+and pending work cancelled when the caller stops early (an error, Ctrl-C).
+The experiment executors, the physics table and anything else that fans
+work out use these."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from typing import Any
+
+PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent() -> None:
+    """Worker initializer: on Linux, the kernel kills this worker when its
+    parent dies (even by kill -9), so no worker outlives the caller."""
+    import ctypes
+    import signal
+    import sys
+
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        except OSError:  # pragma: no cover
+            pass
+    if os.getppid() == 1:  # the parent died before the call took effect
+        os._exit(1)
+
+
+def workers_or_cores(workers: int | None) -> int:
+    return workers or os.cpu_count() or 1
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=die_with_parent)
+
+
+def _drain(futures: Sequence[Future], results: Iterable[Future]) -> Iterator[Any]:
+    try:
+        for f in results:
+            yield f.result()
+    finally:
+        for f in futures:
+            f.cancel()
+
+
+def as_finished(fn: Callable[..., Any], jobs: Sequence[tuple], workers: int | None = None) -> Iterator[Any]:
+    """``fn(*job)`` for every job, yielded as each finishes (in this process when one worker)."""
+    n = workers_or_cores(workers)
+    if n == 1:
+        yield from (fn(*job) for job in jobs)
+        return
+    with _pool(n) as pool:
+        futures = [pool.submit(fn, *job) for job in jobs]
+        yield from _drain(futures, as_completed(futures))
+
+
+def in_order(fn: Callable[..., Any], jobs: Sequence[tuple], workers: int | None = None) -> Iterator[Any]:
+    """``fn(*job)`` for every job, yielded in the jobs' order."""
+    n = workers_or_cores(workers)
+    if n == 1:
+        yield from (fn(*job) for job in jobs)
+        return
+    with _pool(n) as pool:
+        futures = [pool.submit(fn, *job) for job in jobs]
+        yield from _drain(futures, futures)
