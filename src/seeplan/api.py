@@ -35,6 +35,7 @@ from seeplan.perception.perceive import perceive as _bottom_up
 from seeplan.perception.scene import ScenePlanning, truth_shapes
 from seeplan.planning.explain import explain
 from seeplan.planning.status import Status
+from seeplan.scenes.meshes import MeshError, check_meshes
 from seeplan.strategies import STRATEGIES, Options, StrategyResult
 from seeplan.world.catalogue import Catalogue, CatalogueError, packaged_catalogue
 from seeplan.world.catalogue import load_catalogue as _load_catalogue
@@ -52,8 +53,6 @@ def load_catalogue(path: str | Path) -> Catalogue:
     and the field; a mesh that is unreadable or not watertight included)."""
     cat = _load_catalogue(path)
     if any(s.body.kind == "mesh" for s in cat.shapes.values()):
-        from seeplan.scenes.meshes import MeshError, check_meshes  # Open3D: only for mesh bodies
-
         try:
             check_meshes(cat.shapes.values())
         except MeshError as e:

@@ -16,7 +16,7 @@ from seeplan.cli.common import app
 @app.command("instances")
 def instances() -> None:
     """List the packaged instances."""
-    from seeplan.world.loader import packaged_instances
+    from seeplan.world.loader import packaged_instances  # lazy: a command loads its machinery only when it runs
 
     for name in packaged_instances():
         typer.echo(name)

@@ -36,7 +36,7 @@ def bound(
     never asks fewer. Exact, by subsets of increasing size (for instances of
     up to 8 objects)."""
     cat = _catalogue(catalogue)
-    from seeplan.feasibility.priors import simple_prior
+    from seeplan.feasibility.priors import simple_prior  # lazy: a command loads its machinery only when it runs
     from seeplan.planning.bound import least_queries
 
     inst = _load(instance, cat)

@@ -20,7 +20,7 @@ def show(
 ) -> None:
     """Each entry with its derived facts: when it offers a top, whether it
     rolls lying, whether it blocks a reach standing or lying."""
-    from seeplan.world.geometry import DEFAULT_THRESHOLDS, blocks
+    from seeplan.world.geometry import DEFAULT_THRESHOLDS, blocks  # lazy: a command loads its machinery only when it runs
     from seeplan.world.shapes import Orientation
 
     if image is not None:
@@ -41,10 +41,10 @@ def show(
 
 def _picture(cat, path: Path) -> None:
     """Each shape drawn from the side in its three orientations, to scale, in its colour."""
-    import matplotlib
+    import matplotlib  # lazy: a command loads its machinery only when it runs
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # lazy: a command loads its machinery only when it runs
 
     from seeplan.world.shapes import Orientation
 

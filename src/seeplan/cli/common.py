@@ -37,7 +37,7 @@ def _fail(message: str) -> NoReturn:
 
 def _output_dir(path: Path, what: str) -> None:
     """Exit 2 now, before the work, unless ``path`` can be an output folder."""
-    from seeplan.files import OutputError, check_output_dir
+    from seeplan.files import OutputError, check_output_dir  # lazy: a command loads its machinery only when it runs
 
     try:
         check_output_dir(path, what)
@@ -47,7 +47,7 @@ def _output_dir(path: Path, what: str) -> None:
 
 def _output_file(path: Path, what: str, suffixes: tuple[str, ...] = ()) -> None:
     """Exit 2 now, before the work, unless ``path`` can be written as such a file."""
-    from seeplan.files import OutputError, check_output_file
+    from seeplan.files import OutputError, check_output_file  # lazy: a command loads its machinery only when it runs
 
     try:
         check_output_file(path, what, suffixes)
@@ -93,7 +93,7 @@ def _summary(problem: Problem, r: StrategyResult) -> str:
 
 def _explanation(problem: Problem, r: StrategyResult) -> dict | None:
     """Why there is no plan (``--explain``), as the API says it."""
-    from seeplan.api import explain_result
+    from seeplan.api import explain_result  # lazy: a command loads its machinery only when it runs
 
     return explain_result(problem, r)
 
@@ -115,7 +115,7 @@ EXPLAIN_HELP = "when there is no plan, say why: a minimal set of goals, checks a
 
 def _model_db(catalogue: Catalogue):
     """The catalogue's model database; builds it with a progress bar when not cached."""
-    from rich.progress import Progress
+    from rich.progress import Progress  # lazy: a command loads its machinery only when it runs
 
     from seeplan.perception import models
 
@@ -140,7 +140,7 @@ def _catalogue(path: Path | None) -> Catalogue:
     """The catalogue of ``--catalogue``, else of ``$SEEPLAN_CATALOGUE``, else
     the packaged one; read when the command starts (exit 2 with one line when
     it is bad).  It travels with the command's problems: nothing is process-wide."""
-    from seeplan.api import load_catalogue
+    from seeplan.api import load_catalogue  # lazy: a command loads its machinery only when it runs
     from seeplan.world.catalogue import ENV, packaged_catalogue
 
     what = "--catalogue"
@@ -156,7 +156,7 @@ def _catalogue(path: Path | None) -> Catalogue:
 
 def _executor(scheduler: str | None, workers: int | None):
     """A Dask cluster (``--scheduler``) or a local process pool; exit 2 with one line when it cannot connect."""
-    from seeplan.experiments.executors import DaskCluster, LocalPool
+    from seeplan.experiments.executors import DaskCluster, LocalPool  # lazy: a command loads its machinery only when it runs
 
     try:
         return DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)

@@ -50,7 +50,7 @@ def experiment(
 ) -> None:
     """Reproduce the paper's Table 1 and timing figures (resumable)."""
     cat = _catalogue(catalogue)
-    import time
+    import time  # lazy: a command loads its machinery only when it runs
 
     from rich.progress import (
         BarColumn,
@@ -60,7 +60,7 @@ def experiment(
         TimeRemainingColumn,
     )
 
-    from seeplan.experiments.config import SettingsError, parse_list, parse_targets
+    from seeplan.experiments.config import SettingsError, parse_list, parse_targets  # lazy: a command loads its machinery only when it runs
     from seeplan.experiments.experiment import run_experiment
 
     base = Settings.quick() if quick else Settings()

@@ -27,7 +27,7 @@ def export(
     (STRIPS, typing, negative preconditions, equality, action costs; the
     header comment says which), a move as pick/place(/release)."""
     cat = _catalogue(catalogue)
-    from seeplan.feasibility.judge import truth_decide
+    from seeplan.feasibility.judge import truth_decide  # lazy: a command loads its machinery only when it runs
     from seeplan.files import write_text_atomic
     from seeplan.planning.pddl import export as to_pddl
 

@@ -10,6 +10,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from seeplan.cli.scenes import _plan_from_json
 from seeplan.cli.common import CatalogueOption, _catalogue, EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
 
 physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
@@ -41,14 +42,14 @@ def table(
     catalogue: CatalogueOption = None,
 ) -> None:
     cat = _catalogue(catalogue)
-    import time
+    import time  # lazy: a command loads its machinery only when it runs
 
     from rich.progress import Progress
 
     from seeplan.files import write_text_atomic
 
     _physics()
-    from seeplan.physics import report
+    from seeplan.physics import report  # lazy: a command loads its machinery only when it runs
     from seeplan.physics import table as tbl
 
     if out is not None:
@@ -91,11 +92,11 @@ def _plan_file(path: Path) -> tuple[dict, int]:
 
 def simulate_plan(inst, plan, as_json: bool, out: Path | None) -> int:
     """Replay ``plan`` on ``inst``; print; the exit code."""
-    from seeplan.physics.replay import replay
+    from seeplan.physics.replay import replay  # lazy: a command loads its machinery only when it runs
 
     r = replay(inst, plan)
     if out is not None:
-        from seeplan.physics.report import frames_png
+        from seeplan.physics.report import frames_png  # lazy: a command loads its machinery only when it runs
 
         try:
             frames_png(inst, r, out)
@@ -127,8 +128,7 @@ def simulate(
     every step matches, 1 when one does not, 2 on bad input."""
     cat = _catalogue(catalogue)
     _physics()
-    from seeplan.cli.scenes import _plan_from_json
-    from seeplan.planning.validate import validate_plan
+    from seeplan.planning.validate import validate_plan  # lazy: a command loads its machinery only when it runs
 
     if out is not None:
         _output_dir(out, "--out")

@@ -36,7 +36,7 @@ from seeplan.world.task import Problem
 
 
 def _print_result(problem: Problem, r: StrategyResult, as_json: bool, explain: bool = False) -> None:
-    from seeplan.api import PlanResult
+    from seeplan.api import PlanResult  # lazy: a command loads its machinery only when it runs
 
     explanation = _explanation(problem, r) if explain else None
     if as_json:
@@ -160,7 +160,7 @@ def _check_planner(strategy: str, options: Options) -> None:
     """Exit 2 with one line for a lazy strategy on a peer, or a peer not installed."""
     if options.planner == "clingo":
         return
-    from seeplan.planning.peers import PeerUnavailable, require
+    from seeplan.planning.peers import PeerUnavailable, require  # lazy: a command loads its machinery only when it runs
     from seeplan.strategies.peer import LazyWithPeer, check_peer_strategy
 
     try:

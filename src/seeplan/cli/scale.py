@@ -12,12 +12,12 @@ from seeplan.cli.common import _executor, CatalogueOption, _fail, _output_dir, _
 from seeplan.experiments.scale import ScaleSettings
 
 _D = ScaleSettings()
-QUICK = ScaleSettings(objects=(3, 4), grids=("5x3", "6x4"), runs=1, timeout=10.0)
+QUICK = ScaleSettings(objects=(3, 4), grids=("5x3", "6x4"), runs=1, timeout=4.0)  # SymK times out: shown as such
 
 
 def _ints(text: str) -> tuple[int, ...]:
     """``3..12`` or ``3,5,8``."""
-    from seeplan.experiments.scale import ScaleError
+    from seeplan.experiments.scale import ScaleError  # lazy: a command loads its machinery only when it runs
 
     try:
         if ".." in text:
@@ -38,7 +38,7 @@ def scale(
     grids: Annotated[str | None, typer.Option(help="grids ROWSxCOLS, comma-separated (default 5x3,6x4,8x6; "
                                                    "--quick 5x3,6x4)")] = None,
     runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 1)")] = None,
-    timeout: Annotated[float | None, typer.Option(min=1.0, max=1e5, help="seconds per run (default 30; --quick 10)")] = None,
+    timeout: Annotated[float | None, typer.Option(min=1.0, max=1e5, help="seconds per run (default 30; --quick 4)")] = None,
     planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo+levers, fd, symk, bound")] =
         ",".join(_D.planners),
     quick: Annotated[bool, typer.Option(help="a handful of instances in a few minutes: the smoke test")] = False,
@@ -52,7 +52,7 @@ def scale(
     (clingo, SymK), checks none and PRE, and the queries of PRE, REPL, INT and the bound, on seeded
     random instances; writes scale.csv, scale.md, fig_scale.png and fig_queries.png."""
     cat = _catalogue(catalogue)
-    from seeplan.experiments.scale import ROWS, ScaleError, run_study
+    from seeplan.experiments.scale import ROWS, ScaleError, run_study  # lazy: a command loads its machinery only when it runs
 
     if out is None:
         _fail("--out DIR is required (the study resumes from it)")
@@ -70,7 +70,7 @@ def scale(
     except ScaleError as e:
         _fail(str(e))
     if any(p in ("fd", "symk") for p in s.planners):
-        from seeplan.planning.peers import PeerUnavailable, require
+        from seeplan.planning.peers import PeerUnavailable, require  # lazy: a command loads its machinery only when it runs
 
         try:
             for p in ("fd", "symk"):
@@ -79,7 +79,7 @@ def scale(
         except PeerUnavailable as e:
             _fail(str(e))
     _output_dir(out, "--out")
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn  # lazy: a command loads its machinery only when it runs
 
 
     executor = _executor(scheduler, workers)

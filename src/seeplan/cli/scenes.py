@@ -52,7 +52,7 @@ def render(
 ) -> None:
     """Render INSTANCE as the robot's Kinect sees it into a scene folder."""
     cat = _catalogue(catalogue)
-    from seeplan.planning.validate import final_state, validate_plan
+    from seeplan.planning.validate import final_state, validate_plan  # lazy: a command loads its machinery only when it runs
     from seeplan.scenes.scene import render_to_folder
 
     inst = _load(instance, cat)
@@ -97,7 +97,7 @@ def perceive(
 ) -> None:
     """Bottom-up perception: find, place and name the objects of one frame."""
     cat = _catalogue(catalogue)
-    from seeplan.api import bottom_up, read_frame
+    from seeplan.api import bottom_up, read_frame  # lazy: a command loads its machinery only when it runs
     from seeplan.perception.associate import load_task
     from seeplan.perception.io import PerceptionError
     from seeplan.perception.perceive import to_problem
@@ -119,14 +119,14 @@ def perceive(
     except (PerceptionError, InstanceError) as e:
         _fail(str(e))
     if image is not None:
-        from seeplan.perception.overlay import draw
+        from seeplan.perception.overlay import draw  # lazy: a command loads its machinery only when it runs
 
         try:
             draw(result, image)
         except OSError as e:
             _fail(f"{image}: cannot write the image: {e.strerror}")
     if rerun is not None:
-        from seeplan.endtoend.viewer import log_perception, open_recording
+        from seeplan.endtoend.viewer import log_perception, open_recording  # lazy: a command loads its machinery only when it runs
 
         try:
             rec = open_recording(rerun)
@@ -135,7 +135,7 @@ def perceive(
         except (OSError, RuntimeError) as e:
             _fail(f"{rerun}: cannot write the recording: {e}")
     if problem is not None:
-        import yaml
+        import yaml  # lazy: a command loads its machinery only when it runs
 
         from seeplan.world.loader import instance_to_dict
         from seeplan.world.task import Instance
@@ -166,7 +166,7 @@ def recognize(
 ) -> None:
     """Top-down recognition: the shape of each perceived object (or of one)."""
     cat = _catalogue(catalogue)
-    import time
+    import time  # lazy: a command loads its machinery only when it runs
 
     from seeplan.feasibility.recognition import RecognitionSource
     from seeplan.perception.associate import load_task
@@ -215,7 +215,7 @@ def models_build(
 ) -> None:
     """Build (or rebuild) the cached model database."""
     cat = _catalogue(catalogue)
-    from seeplan.perception import models
+    from seeplan.perception import models  # lazy: a command loads its machinery only when it runs
 
     if force:
         models.cache_path(cat).unlink(missing_ok=True)
@@ -227,7 +227,7 @@ def models_build(
 def models_info(catalogue: CatalogueOption = None) -> None:
     """Where the database is cached, its key, and what it holds."""
     cat = _catalogue(catalogue)
-    from seeplan.perception import models
+    from seeplan.perception import models  # lazy: a command loads its machinery only when it runs
 
     path = models.cache_path(cat)
     db = models.load(path, cat)

@@ -35,7 +35,7 @@ from seeplan.world.catalogue import Catalogue
 
 def _write_pictures(solved, out: Path) -> list[Path]:
     """plan.json, perception.png, storyboard.png, final.png in ``out``."""
-    from seeplan.endtoend.storyboard import final_picture, storyboard
+    from seeplan.endtoend.storyboard import final_picture, storyboard  # lazy: a command loads its machinery only when it runs
     from seeplan.feasibility.recognition import RecognitionSource
     from seeplan.perception.overlay import draw
 
@@ -65,7 +65,7 @@ def _write_pictures(solved, out: Path) -> list[Path]:
 
 def _record(solved, path: Path) -> None:
     """The pass as a Rerun recording: perception, the queries, the first plan."""
-    from seeplan.endtoend.viewer import log_perception, log_plan, log_query, open_recording
+    from seeplan.endtoend.viewer import log_perception, log_plan, log_query, open_recording  # lazy: a command loads its machinery only when it runs
 
     rec = open_recording(path)
     log_perception(rec, solved.planning.perception)
@@ -80,7 +80,7 @@ def _record(solved, path: Path) -> None:
 def _simulation(solved) -> dict | None:
     """The first plan replayed in MuJoCo, with the true shapes when the scene
     has them, else the recognised ones (the others recognised for this only)."""
-    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.feasibility.recognition import RecognitionSource  # lazy: a command loads its machinery only when it runs
     from seeplan.physics.replay import replay
     from seeplan.world.task import Instance
 
@@ -192,7 +192,7 @@ def solve(
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected)
     frame = {"topic": topic, "index": index, "camera": camera}
     if recognizer is not None:
-        from seeplan.feasibility.plugin import PluginError, load_recognizer
+        from seeplan.feasibility.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs
 
         try:
             frame["recognizer"] = load_recognizer(recognizer)  # type: ignore[assignment]
@@ -211,7 +211,7 @@ def demo(
 ) -> None:
     """Render instance 1 as the Kinect sees it and solve it end to end."""
     cat = _catalogue(catalogue)
-    import tempfile
+    import tempfile  # lazy: a command loads its machinery only when it runs
 
     from seeplan.scenes.scene import render_to_folder
 

@@ -143,7 +143,7 @@ def storyboard(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, head
 def final_picture(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, seed: int = 0) -> None:
     """The rendered scene after the plan, from the camera's view, grid drawn."""
     from seeplan.scenes.folder import grid_overlay  # lazy: the renderer loads Open3D
-    from seeplan.scenes.scene import render_state
+    from seeplan.scenes.scene import render_state  # (the same)
 
     state = final_state(p, plan)
     frame, camera, _ = render_state(Instance(p, shapes), state, seed=seed)

@@ -87,18 +87,18 @@ def _serve(planner: str, inbox: Any, out: Any) -> None:
             return
         out.put(("start",))
         if failure:
-            out.put(("done", "error", 0.0, failure))
+            out.put(("done", Status.ERROR, 0.0, failure))
             continue
         domain, problem, n_plans, bound = job
         try:
             status, took = _task(planner, PDDLReader, domain, problem, n_plans, bound, out)
             out.put(("done", status, took, ""))
         except Exception as e:  # reported as the run's error, one line
-            out.put(("done", "error", 0.0, f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"))
+            out.put(("done", Status.ERROR, 0.0, f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"))
 
 
 def _task(planner: str, reader: Any, domain: str, problem: str, n_plans: int, bound: int | None,
-          out: Any) -> tuple[str, float]:
+          out: Any) -> tuple[Status, float]:
     start = time.perf_counter()
     here = os.getcwd()
     with tempfile.TemporaryDirectory(prefix="seeplan-pddl-") as d:
@@ -163,19 +163,19 @@ def _stop_all() -> None:
         _retire(planner)
 
 
-def _solve(planner: str, task: Any, n_plans: int, bound: int | None, out: Any) -> str:
+def _solve(planner: str, task: Any, n_plans: int, bound: int | None, out: Any) -> Status:
     """Run the engine on the unified-planning task; each plan goes to ``out`` as found."""
     from unified_planning.engines import PlanGenerationResultStatus as S  # lazy: the optional peers extra
     from unified_planning.shortcuts import AnytimePlanner, OneshotPlanner
 
-    status = "no_plan"
+    status = Status.NO_PLAN
     if planner == "fd":
         with OneshotPlanner(name=ENGINES["fd"]) as engine:
             r = engine.solve(task)
         if r.plan is not None:
             out.put(("plan", _actions(r.plan)))
-            return "solved"
-        return status if r.status in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY) else "error"
+            return Status.SOLVED
+        return status if r.status in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY) else Status.ERROR
     params = {"number_of_plans": n_plans}
     if bound is not None:
         params["plan_cost_bound"] = 3 * bound + 1  # three unit-cost actions a move; SymK's bound is exclusive
@@ -183,7 +183,7 @@ def _solve(planner: str, task: Any, n_plans: int, bound: int | None, out: Any) -
         for r in engine.get_solutions(task):
             if r.plan is not None:
                 out.put(("plan", _actions(r.plan)))
-                status = "solved"
+                status = Status.SOLVED
     return status
 
 
