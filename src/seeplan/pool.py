@@ -48,23 +48,14 @@ def _drain(futures: Sequence[Future], results: Iterable[Future]) -> Iterator[Any
             f.cancel()
 
 
-def as_finished(fn: Callable[..., Any], jobs: Sequence[tuple], workers: int | None = None) -> Iterator[Any]:
-    """``fn(*job)`` for every job, yielded as each finishes (in this process when one worker)."""
+def run_all(fn: Callable[..., Any], jobs: Sequence[tuple], workers: int | None = None,
+            ordered: bool = False) -> Iterator[Any]:
+    """``fn(*job)`` for every job, yielded as each finishes (``ordered``: in
+    the jobs' order); in this process when there is one worker."""
     n = workers_or_cores(workers)
     if n == 1:
         yield from (fn(*job) for job in jobs)
         return
     with _pool(n) as pool:
         futures = [pool.submit(fn, *job) for job in jobs]
-        yield from _drain(futures, as_completed(futures))
-
-
-def in_order(fn: Callable[..., Any], jobs: Sequence[tuple], workers: int | None = None) -> Iterator[Any]:
-    """``fn(*job)`` for every job, yielded in the jobs' order."""
-    n = workers_or_cores(workers)
-    if n == 1:
-        yield from (fn(*job) for job in jobs)
-        return
-    with _pool(n) as pool:
-        futures = [pool.submit(fn, *job) for job in jobs]
-        yield from _drain(futures, futures)
+        yield from _drain(futures, futures if ordered else as_completed(futures))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator, Sequence
 
-from seeplan.pool import as_finished, workers_or_cores
+from seeplan.pool import run_all, workers_or_cores
 
 __all__ = ["DaskCluster", "LocalPool"]
 
@@ -22,7 +22,7 @@ class LocalPool:
         self.name = f"local process pool ({self.workers} workers)"
 
     def run(self, fn: Callable, jobs: Sequence[tuple]) -> Iterator[dict]:
-        return as_finished(fn, jobs, self.workers)
+        return run_all(fn, jobs, self.workers)
 
 
 class DaskCluster:

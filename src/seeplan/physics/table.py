@@ -24,7 +24,7 @@ import numpy as np
 from seeplan.cache import cache_dir
 from seeplan.files import write_atomic
 from seeplan.physics.models import build
-from seeplan.pool import in_order
+from seeplan.pool import run_all
 from seeplan.scenes.placement import footprint_centre, object_pose
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.geometry import stable
@@ -151,7 +151,7 @@ def compute(catalogue: Catalogue, progress: Callable[[int, int], None] | None = 
     The workers get the shapes themselves (meshes included), never a file name."""
     jobs = list(subset or pairs(catalogue))
     out: list[PairResult] = []
-    for k, rec in enumerate(in_order(_job, jobs, workers)):
+    for k, rec in enumerate(run_all(_job, jobs, workers, ordered=True)):
         out.append(PairResult(**rec))
         if progress:
             progress(k + 1, len(jobs))
