@@ -49,9 +49,12 @@ bench: setup
 	$(VENV)/bin/seeplan physics table --out docs/physics
 	$(PY) benchmarks/bench_physics.py
 
-# the stability rule against MuJoCo (576 pairs; cached) and plan replays
+# the stability relation measured in MuJoCo (576 pairs x 20 trials; shipped for the packaged
+# catalogue, so --force re-measures it), then the study: shortest plans under the rule and under
+# the relation, replayed with placement error (323 instances, towers included); docs/physics/
 physics: setup
-	$(VENV)/bin/seeplan physics table --out docs/physics
+	$(VENV)/bin/seeplan physics table --force --out docs/physics
+	$(VENV)/bin/seeplan physics study --out docs/physics
 	$(PY) benchmarks/bench_physics.py
 
 clean:

@@ -36,7 +36,8 @@ def test_physics_table_quick(tmp_path):
 
     from seeplan.cli import app
 
-    r = CliRunner().invoke(app, ["physics", "table", "--quick", "--json", "--out", str(tmp_path)])
+    r = CliRunner().invoke(app, ["physics", "table", "--quick", "--trials", "5", "--json", "--out",
+                                    str(tmp_path)])
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
     agree = sum(p["rule"] == p["physics"] for p in out["pairs"])

@@ -25,7 +25,7 @@ def run(*args):
 
 
 def test_text_output_one_step_per_line():
-    r = run("plan", "instance1")
+    r = run("plan", "instance1", "--stability", "rule")  # the paper's rule: the bolt must move first
     assert r.exit_code == 0
     lines = r.stdout.strip().splitlines()
     assert len(lines) == 2
@@ -59,7 +59,7 @@ def test_checks_none_gives_the_blind_plan():
 
 
 def test_no_plan_exits_1():
-    r = run("plan", "instance3", "--max-steps", "3", "--json")
+    r = run("plan", "instance3", "--max-steps", "3", "--json", "--stability", "rule")
     assert r.exit_code == 1
     assert json.loads(r.stdout)["status"] == "no_plan"
 
@@ -176,12 +176,12 @@ def test_timeout_exit_code():
 
 
 def test_bound_json_contract():
-    r = run("bound", "instance3", "--json")
+    r = run("bound", "instance3", "--json", "--stability", "rule")
     assert r.exit_code == 0
     out = json.loads(r.stdout)
-    assert set(out) == {"instance", "prior", "bound", "certificate", "shortest", "time_s"}
+    assert set(out) == {"instance", "prior", "bound", "certificate", "shortest", "time_s", "stability"}
     assert (out["prior"], out["bound"], out["shortest"], len(out["certificate"])) == ("catalogue", 3, 4, 3)
-    r = run("bound", "instance3", "--prior", "none")
+    r = run("bound", "instance3", "--prior", "none", "--stability", "rule")
     assert r.exit_code == 0 and "bound 4" in r.stdout
 
 

@@ -96,7 +96,7 @@ def test_bad_task_file_names_the_stage(scenes, tmp_path):
 
 def test_solve_json_and_pictures(scenes, tmp_path):
     out = tmp_path / "out"
-    r = runner.invoke(app, ["solve", str(scenes["instance3"]), "--json", "--out", str(out)])
+    r = runner.invoke(app, ["solve", str(scenes["instance3"]), "--json", "--out", str(out), "--stability", "rule"])
     assert r.exit_code == 0, r.output
     j = json.loads(r.stdout)
     assert j["strategy"] == "int" and j["status"] == "solved"
@@ -124,7 +124,7 @@ def test_solve_text_output_and_no_plan_exit(scenes, tmp_path):
 def test_demo_command(tmp_path):
     r = runner.invoke(app, ["demo", "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
-    assert "1: move(obj1,loc_2x1," in r.stdout
+    assert "1: move(obj1," in r.stdout and "(prior catalogue): solved" in r.stdout
     assert (tmp_path / "storyboard.png").is_file() and (tmp_path / "scene" / "color.png").is_file()
 
 

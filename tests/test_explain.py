@@ -146,13 +146,13 @@ def test_explanations_are_minimal(inst):
 def test_explain_cli_contract(tmp_path):
     f = tmp_path / "two.yaml"
     f.write_text(TWO_BOLTS)
-    r = runner.invoke(app, ["plan", str(f), "--strategy", "int", "--explain", "--json"])
+    r = runner.invoke(app, ["plan", str(f), "--strategy", "int", "--explain", "--json", "--stability", "rule"])
     assert r.exit_code == 1
     out = json.loads(r.stdout)
     ex = out["explanation"]
     assert set(ex) >= {"goals", "checks", "text"} and "max_steps" not in ex
     assert all(set(c) == {"check", "objects", "reason"} for c in ex["checks"])
-    r = runner.invoke(app, ["plan", str(f), "--strategy", "int", "--explain"])
+    r = runner.invoke(app, ["plan", str(f), "--strategy", "int", "--explain", "--stability", "rule"])
     assert r.exit_code == 1 and r.stdout.startswith("No plan reaches")
     g = tmp_path / "moves.yaml"
     g.write_text(TWO_MOVES)

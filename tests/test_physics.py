@@ -57,7 +57,7 @@ def test_rings_keep_their_hole(name):
 
 def test_a_nut_on_a_nut_is_stable():
     r = run_pair(CATALOGUE["nut_m30"], V, CATALOGUE["nut_m30"], V)
-    assert r.rule and r.physics and r.trials_stable == 5
+    assert r.rule and r.physics and r.trials_stable == r.trials == 20
 
 
 def test_a_bolt_on_a_standing_bolts_head_falls():
@@ -82,7 +82,7 @@ def test_instance3_blind_plan_falls():
     inst = load_instance("instance3")
     assert validate_plan(inst.problem, BLIND3) and not validate_plan(inst.problem, BLIND3, inst.shapes)
     r = replay(inst, BLIND3)
-    assert not r.matches and r.steps[1].fell == ["obj1"]
+    assert not r.matches and not r.steps[0].fell and "obj1" in r.steps[1].fell
 
 
 def test_simulate_cli(tmp_path):
@@ -93,8 +93,8 @@ def test_simulate_cli(tmp_path):
     assert json.loads(r.stdout)["matches"] is True
     assert (tmp_path / "frames" / "strip.png").stat().st_size > 1000
     blind = tmp_path / "b.json"
-    blind.write_text(json.dumps({"instance": "instance3", "plans": [BLIND3.to_dict()]}))
-    assert runner.invoke(app, ["simulate", str(blind)]).exit_code == 1
+    blind.write_text(json.dumps({"instance": "instance3", "plans": [BLIND3.to_dict()]}))  # no relation: the rule's
+    assert runner.invoke(app, ["simulate", str(blind), "--stability", "rule"]).exit_code == 1
 
 
 @pytest.mark.parametrize("content, args, needle", [
@@ -111,3 +111,16 @@ def test_simulate_bad_input(tmp_path, content, args, needle):
     f.write_text(content)
     r = runner.invoke(app, ["simulate", str(f), *args])
     assert r.exit_code == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.output
+
+
+def test_physics_study_quick_writes_its_outputs(tmp_path):
+    r = runner.invoke(app, ["physics", "study", "--quick", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    data = json.loads((tmp_path / "study.json").read_text())
+    recs = data["records"]
+    assert {x["relation"] for x in recs} == {"rule", "physics"} and len(recs) == 2 * 15
+    assert not [x for x in recs if x["status"] == "error"], [x.get("message") for x in recs]
+    assert any(x["tower"] >= 3 and x["replayed"] is not None for x in recs)
+    md = (tmp_path / "study.md").read_text()
+    assert "| physics |" in md and "What the rule costs" in md
+    assert (tmp_path / "fig_replay.png").stat().st_size > 5000

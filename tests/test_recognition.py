@@ -157,7 +157,7 @@ def test_cli_recognize_json(scene3):
 
 
 def test_cli_plan_from_a_scene(scene3):
-    r = runner.invoke(app, ["plan", str(scene3), "--strategy", "repl", "--json"])
+    r = runner.invoke(app, ["plan", str(scene3), "--strategy", "repl", "--json", "--stability", "rule"])
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
     assert out["plans"][0]["length"] == 4 and out["stats"]["perception_queries"] <= 4

@@ -40,12 +40,14 @@ from seeplan.strategies import STRATEGIES, Options, StrategyResult
 from seeplan.world.catalogue import Catalogue, CatalogueError, packaged_catalogue
 from seeplan.world.catalogue import load_catalogue as _load_catalogue
 from seeplan.world.loader import InstanceError
+from seeplan.world.stability import RULE, RelationError, StabilityRelation, load_relation, packaged_relation
 from seeplan.world.loader import load_instance as _load_instance
 from seeplan.world.task import Instance, Plan, Problem
 
 __all__ = ["Catalogue", "CatalogueError", "InstanceError", "Options", "PerceptionError", "PlanResult",
-           "Query", "Solved", "StageError", "Status", "UnknownShapes", "bottom_up", "explain_result",
-           "load_catalogue", "load_instance", "perceive", "plan", "read_frame", "solve", "solve_scene"]
+           "Query", "RelationError", "Solved", "StabilityRelation", "StabilityUnavailable", "StageError", "Status",
+           "UnknownShapes", "bottom_up", "explain_result", "load_catalogue", "load_instance", "perceive", "plan",
+           "read_frame", "solve", "solve_scene", "stability_relation"]
 
 
 def load_catalogue(path: str | Path) -> Catalogue:
@@ -85,6 +87,36 @@ class PlanResult:
         return {**out, "explanation": self.explanation} if self.explanation is not None else out
 
 
+class StabilityUnavailable(RuntimeError):
+    """The physics relation of a catalogue without one shipped needs MuJoCo to measure it (one line)."""
+
+
+Stability = str | Path | StabilityRelation
+
+
+def stability_relation(stability: Stability, catalogue: Catalogue,
+                       progress: Callable[[int, int], None] | None = None) -> StabilityRelation:
+    """``rule``, ``physics`` (shipped for the packaged catalogue; else measured
+    once in MuJoCo and cached) or a ``relation.json`` path, for ``catalogue``."""
+    if isinstance(stability, StabilityRelation):
+        return stability
+    if str(stability) == "rule":
+        return RULE
+    if str(stability) == "physics":
+        shipped = packaged_relation(catalogue)
+        if shipped is not None:
+            return shipped
+        try:
+            import mujoco  # noqa: F401  (lazy: the optional physics extra measures a new catalogue)
+        except ImportError:
+            raise StabilityUnavailable(f"catalogue {catalogue.name!r} has no measured relation yet; measuring "
+                                       "it needs MuJoCo: pip install 'seeplan[physics]'") from None
+        from seeplan.physics.table import physics_relation  # lazy: MuJoCo
+
+        return physics_relation(catalogue, progress)
+    return load_relation(Path(stability), catalogue)
+
+
 def load_instance(name_or_path: str | Path, *, catalogue: Catalogue | None = None) -> Instance:
     """An instance file, or a packaged instance by name (``instance1`` …),
     its shape names read in ``catalogue`` (default: the packaged one)."""
@@ -100,11 +132,12 @@ def _strategy(name: str) -> str:
 def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1, *, prior: str = "catalogue",
          seed: int = 0, timeout: float | None = None, max_steps: int | None = None, rejected: int = 20,
          query_latency: float = 0.0, restart: bool = False, explain: bool = False, planner: str = "clingo",
-         catalogue: Catalogue | None = None,
+         catalogue: Catalogue | None = None, stability: Stability = "physics",
          progress: Callable[[StrategyResult], None] | None = None) -> PlanResult:
     """Shortest plans for an instance (its true shapes answer the queries).
     ``catalogue`` reads a file or packaged name with that catalogue; an
-    ``Instance`` carries its own.  ``planner``: clingo, or a PDDL peer (fd,
+    ``Instance`` carries its own.  ``stability``: what decides stack checks
+    (:func:`stability_relation`).  ``planner``: clingo, or a PDDL peer (fd,
     symk) for none and pre (and filt with symk).  ``progress(result)`` is
     called after each plan."""
     _strategy(strategy)
@@ -115,6 +148,7 @@ def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1,
         inst = instance
     else:
         inst = _load_instance(instance, catalogue)
+    inst = inst.under(stability_relation(stability, inst.catalogue))
     options = Options(n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart,
                       rejected=rejected, prior=simple_prior(prior), planner=planner, progress=progress)
     result = plan_instance(inst, strategy, options, query_latency)
@@ -179,7 +213,7 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
                 topic: str | None = None, index: int | None = None, camera: str | Path | None = None,
                 recognizer: Callable | None = None,
                 db_loader: Callable[[Catalogue], models.ModelDatabase] | None = None,
-                catalogue: Catalogue | None = None) -> Solved:
+                catalogue: Catalogue | None = None, stability: Stability = "physics") -> Solved:
     """``seeplan solve`` as a call: perceive a scene folder (or a bag's frame
     with ``camera``), plan, recognise on demand; ``on_query`` and
     ``on_perceived`` see the stages as they happen.  Raises ``StageError``
@@ -187,18 +221,20 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
     return _solve_scene(Path(scene), Path(task) if task is not None else None, _strategy(strategy),
                         options or Options(), db_loader or models.get, prior, on_query, on_perceived,
                         topic=topic, index=index, camera=Path(camera) if camera is not None else None,
-                        recognizer=recognizer, catalogue=catalogue)
+                        recognizer=recognizer, catalogue=catalogue,
+                        stability=stability_relation(stability, catalogue or packaged_catalogue()))
 
 
 def solve(seen: ScenePlanning, strategy: str = "int", plans: int = 1, *, recognizer: Callable | None = None,
           prior: str = "catalogue", seed: int = 0, timeout: float | None = None, rejected: int = 20,
-          max_steps: int | None = None, planner: str = "clingo") -> Solved:
+          max_steps: int | None = None, planner: str = "clingo", stability: Stability = "physics") -> Solved:
     """Plan from a perceived scene (which carries its catalogue), recognising
     on demand (the built-in recognition, or ``recognizer(cluster, candidates)
     -> (shape, confidence)``)."""
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected, max_steps=max_steps,
                       planner=planner)
-    return solve_perceived(seen, _strategy(strategy), options, models.get, prior, recognizer=recognizer)
+    return solve_perceived(seen, _strategy(strategy), options, models.get, prior, recognizer=recognizer,
+                           stability=stability_relation(stability, seen.problem.catalogue))
 
 
 def __getattr__(name: str) -> Any:

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import CatalogueOption, _catalogue, _fail, _load, app
+from seeplan.cli.common import CatalogueOption, StabilityOption, _catalogue, _stability, _fail, _load, app
 
 
 class BoundPrior(str, Enum):
@@ -27,6 +27,7 @@ def bound(
                      ] = BoundPrior.catalogue,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     catalogue: CatalogueOption = None,
+    stability: StabilityOption = "physics",
 ) -> None:
     """The fewest objects whose shapes prove a shortest feasible plan feasible
     and refute every shorter plan, under the prior's decisions.
@@ -39,7 +40,7 @@ def bound(
     from seeplan.feasibility.priors import simple_prior  # lazy: a command loads its machinery only when it runs
     from seeplan.planning.bound import least_queries
 
-    inst = _load(instance, cat)
+    inst = _load(instance, cat).under(_stability(stability, cat))
     if inst.unknown_shapes:
         _fail(f"{instance}: shapes unknown for {', '.join(inst.unknown_shapes)}: the bound needs the truth")
     n = len(inst.problem.objects)
@@ -47,7 +48,7 @@ def bound(
         _fail(f"{instance}: {n} objects; the exact bound is for at most {MAX_OBJECTS}")
     b = least_queries(inst, simple_prior(prior.value))
     if as_json:
-        typer.echo(json.dumps(b.to_json(), indent=2))
+        typer.echo(json.dumps({**b.to_json(), "stability": inst.problem.stability.to_json()}, indent=2))
         return
     shortest = "no feasible plan within max_steps" if b.shortest is None else f"shortest plan {b.shortest} steps"
     cert = ", ".join(b.certificate) or "nothing"

@@ -19,7 +19,8 @@ def show(
     image: Annotated[Path | None, typer.Option(help="write a picture of every shape here (PNG)")] = None,
 ) -> None:
     """Each entry with its derived facts: when it offers a top, whether it
-    rolls lying, whether it blocks a reach standing or lying."""
+    rolls lying, whether it blocks a reach standing or lying; and what it
+    carries under each stability relation (the rule; physics when measured)."""
     from seeplan.world.geometry import DEFAULT_THRESHOLDS, blocks  # lazy: a command loads its machinery only when it runs
     from seeplan.world.shapes import Orientation
 
@@ -34,9 +35,33 @@ def show(
         typer.echo(f"{name}: {shape.length:g}×{shape.width:g}×{shape.depth:g} mm, {spec.body.primitive or 'mesh'}"
                    f"; carries when {', '.join(tops)}; {'rolls' if shape.round else 'rests flat'} when lying"
                    f"; blocks a reach when {', '.join(blocking)}")
+    _carries(cat)
     if image is not None:
         _picture(cat, image)
         typer.echo(f"wrote {image}", err=True)
+
+
+def _carries(cat) -> None:
+    """Per shape and orientation, the (shape, orientation)s that stand on it, under each relation."""
+    from seeplan.physics.table import cache_path, load  # lazy: a command loads its machinery only when it runs
+    from seeplan.world.geometry import Thresholds, stable
+    from seeplan.world.shapes import Orientation
+    from seeplan.world.stability import RULE, packaged_relation, parse_relation
+
+    physics = packaged_relation(cat)
+    if physics is None and load(cat) is not None:
+        physics = parse_relation(cache_path(cat).read_text(encoding="utf-8"), "physics", cat, name="physics")
+    relations = [RULE] + ([physics] if physics is not None else [])
+    items = [(s, r) for s in cat.shapes.values() for r in Orientation]
+    typer.echo("\nwhat stands on what (upper shape orientations on each lower):")
+    for lo, rl in items:
+        for rel in relations:
+            th = Thresholds(stability=rel)
+            on = [f"{u.name} {ru.value}" for u, ru in items if stable(u, ru, lo, rl, th)]
+            typer.echo(f"  {lo.name} {rl.value} under {rel.name}: carries {len(on)} of {len(items)}"
+                       + (f": {', '.join(on)}" if on and len(on) <= 6 else ""))
+    if physics is None:
+        typer.echo("  physics: not measured for this catalogue yet (seeplan physics table --catalogue FILE)")
 
 
 def _picture(cat, path: Path) -> None:

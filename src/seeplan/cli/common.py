@@ -162,3 +162,61 @@ def _executor(scheduler: str | None, workers: int | None):
         return DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)
     except (RuntimeError, OSError, TimeoutError) as e:
         _fail(f"--scheduler {scheduler}: cannot connect ({e})")
+
+
+PLACEMENT_HELP = ("MM,DEG: a lift-and-place lands within ±MM of the support's centre (per axis) and ±DEG of "
+                  "the yaw, uniformly, seeded")
+CELL_MM = 120.0  # the packaged grid's pitch: a placement error beyond a cell is not an error but a miss
+
+
+def _placement_error(text: str) -> tuple[float, float]:
+    """``MM,DEG`` (exit 2 with one line unless both are finite, ≥ 0, and MM is within a cell)."""
+    import math
+
+    parts = text.split(",")
+    try:
+        mm, deg = (float(x) for x in parts) if len(parts) == 2 else (math.nan, math.nan)
+    except ValueError:
+        mm = deg = math.nan
+    if not (math.isfinite(mm) and math.isfinite(deg)):
+        _fail(f"--placement-error {text!r}: expected MM,DEG, two finite numbers (like 5,5)")
+    if mm < 0 or deg < 0:
+        _fail(f"--placement-error {text!r}: the error is a size, never negative")
+    if mm > CELL_MM or deg > 180:
+        _fail(f"--placement-error {text!r}: at most {CELL_MM:g} mm (a cell) and 180°")
+    return mm, deg
+
+
+StabilityOption = Annotated[str, typer.Option(
+    "--stability", help="what decides a stack check: rule (the paper's formula), physics (the relation "
+                        "measured in MuJoCo; shipped for the packaged catalogue, else measured once and "
+                        "cached), or FILE (a relation.json of `seeplan physics table`)")]
+
+
+def _stability(text: str, catalogue: Catalogue):
+    """The relation of ``--stability`` for ``catalogue`` (exit 2 with one line when it cannot be had)."""
+    from seeplan.api import StabilityUnavailable, stability_relation  # lazy: the API loads clingo and Open3D
+    from seeplan.world.stability import RelationError
+
+    try:
+        return stability_relation(text, catalogue, progress=_relation_progress())
+    except (RelationError, StabilityUnavailable) as e:
+        _fail(f"--stability {text}: {e}")
+
+
+def _relation_progress():
+    """A progress bar for measuring a relation (only shown when one is measured)."""
+    from rich.progress import Progress
+
+    state: dict = {}
+
+    def tick(done: int, total: int) -> None:
+        if "bar" not in state:
+            state["bar"] = Progress(console=Console(stderr=True), transient=True)
+            state["bar"].start()
+            state["job"] = state["bar"].add_task("measuring the stability relation in MuJoCo (once)", total=total)
+        state["bar"].update(state["job"], completed=done)
+        if done >= total:
+            state["bar"].stop()
+
+    return tick

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import _executor, CatalogueOption, _catalogue, PRIOR_HELP, PriorName, _fail, _output_dir, app
+from seeplan.cli.common import _executor, CatalogueOption, _catalogue, _stability, PRIOR_HELP, PriorName, _fail, _output_dir, app
 from seeplan.experiments.config import Settings
 from seeplan.strategies import STRATEGIES
 from seeplan.world.loader import packaged_instances
@@ -47,9 +47,12 @@ def experiment(
     quick: Annotated[bool, typer.Option(
         help=f"{_Q.runs} runs, {_Q.timeout:g} s timeout, targets {_csv(_Q.targets)}")] = False,
     catalogue: CatalogueOption = None,
+    stability: Annotated[str, typer.Option(help="what decides a stack check: rule (the paper's, the default "
+                                                "here), physics, or a relation.json FILE")] = "rule",
 ) -> None:
     """Reproduce the paper's Table 1 and timing figures (resumable)."""
     cat = _catalogue(catalogue)
+    rel = _stability(stability, cat)
     import time  # lazy: a command loads its machinery only when it runs
 
     from rich.progress import (
@@ -75,6 +78,7 @@ def experiment(
             query_latency=query_latency,
             prior=prior.value,
             catalogue=cat,
+            stability=rel,
         )
     except SettingsError as e:
         _fail(str(e))

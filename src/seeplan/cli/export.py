@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import CatalogueOption, ChecksMode, _fail, _load, _output_dir, _catalogue, app
+from seeplan.cli.common import StabilityOption, _stability, CatalogueOption, ChecksMode, _fail, _load, _output_dir, _catalogue, app
 
 
 @app.command()
@@ -22,6 +22,7 @@ def export(
              "at the last step', which a shortest plan satisfies anyway, and deletes old values blindly")
     ] = False,
     catalogue: CatalogueOption = None,
+    stability: StabilityOption = "physics",
 ) -> None:
     """Write DIR/domain.pddl and DIR/problem.pddl: the domain the ASP encodes
     (STRIPS, typing, negative preconditions, equality, action costs; the
@@ -31,7 +32,7 @@ def export(
     from seeplan.files import write_text_atomic
     from seeplan.planning.pddl import export as to_pddl
 
-    inst = _load(instance, cat)
+    inst = _load(instance, cat).under(_stability(stability, cat))
     if checks is ChecksMode.all and inst.unknown_shapes:
         _fail(f"{instance}: --checks all needs every shape; unknown for {', '.join(inst.unknown_shapes)}")
     _output_dir(pddl, "--pddl")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Annotated
 
@@ -11,7 +11,7 @@ import typer
 from rich.console import Console
 
 from seeplan.cli.scenes import _plan_from_json
-from seeplan.cli.common import CatalogueOption, _catalogue, EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
+from seeplan.cli.common import PLACEMENT_HELP, StabilityOption, _placement_error, _stability, CatalogueOption, _catalogue, EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
 
 physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
 app.add_typer(physics_app, name="physics")
@@ -39,9 +39,12 @@ def table(
     force: Annotated[bool, typer.Option(help="recompute even when cached")] = False,
     quick: Annotated[bool, typer.Option(help="one pair per (shape, orientation) as the upper (24 for the "
                                              "packaged catalogue), not cached: a smoke test")] = False,
+    placement_error: Annotated[str, typer.Option(help=PLACEMENT_HELP)] = "5,5",
+    trials: Annotated[int, typer.Option(min=1, max=1000, help="placements per pair, 1..1000")] = 20,
     catalogue: CatalogueOption = None,
 ) -> None:
     cat = _catalogue(catalogue)
+    mm, deg = _placement_error(placement_error)
     import time  # lazy: a command loads its machinery only when it runs
 
     from rich.progress import Progress
@@ -52,30 +55,34 @@ def table(
     from seeplan.physics import report  # lazy: a command loads its machinery only when it runs
     from seeplan.physics import table as tbl
 
+    params = replace(tbl.PARAMETERS, offset_mm=mm, yaw_deg=deg, trials=trials)
     if out is not None:
         _output_dir(out, "--out")
     start = time.perf_counter()
     n = len(tbl.items(cat)) if quick else len(tbl.pairs(cat))
     with Progress(console=Console(stderr=True), transient=True) as bar:
-        job = bar.add_task(f"physics: {n} pairs × 5 trials", total=n)
+        job = bar.add_task(f"physics: {n} pairs × {trials} trials", total=n)
         tick = lambda k, _: bar.update(job, completed=k)  # noqa: E731
         if quick:
-            results, cached = tbl.compute(cat, tick, subset=tbl.quick_pairs(cat)), False
+            results, cached = tbl.compute(cat, tick, subset=tbl.quick_pairs(cat), p=params), False
         else:
-            results, cached = tbl.table(cat, progress=tick, use_cache=not force)
+            results, cached = tbl.table(cat, progress=tick, use_cache=not force, p=params)
     elapsed = time.perf_counter() - start
     agree = sum(r.agrees for r in results)
     if out is not None:
         report.matrix_png(results, out / "physics.png", cat)
         write_text_atomic(out / "summary.txt", report.summary(results, cat) + "\n")
+        if not quick:  # a relation needs every pair
+            write_text_atomic(out / "relation.json", json.dumps(tbl.relation_json(results, cat, params), indent=0))
     if as_json:
         typer.echo(json.dumps({"pairs": [asdict(r) for r in results], "agreement": round(agree / len(results), 4),
-                               "parameters": asdict(tbl.PARAMETERS), "cached": cached,
+                               "parameters": asdict(params), "cached": cached,
                                "time_s": round(elapsed, 2)}, indent=2))
         return
     typer.echo(report.summary(results, cat))
     typer.echo(f"{'from the cache' if cached else 'computed'} in {elapsed:.1f} s"
-               + (f"; wrote {out / 'physics.png'}, {out / 'summary.txt'}" if out else ""), err=True)
+               + (f"; wrote {out / 'physics.png'}, {out / 'summary.txt'}"
+                  + ("" if quick else f", {out / 'relation.json'}") if out else ""), err=True)
 
 
 def _plan_file(path: Path) -> tuple[dict, int]:
@@ -90,11 +97,12 @@ def _plan_file(path: Path) -> tuple[dict, int]:
     return data, len(data["plans"])
 
 
-def simulate_plan(inst, plan, as_json: bool, out: Path | None) -> int:
-    """Replay ``plan`` on ``inst``; print; the exit code."""
+def simulate_plan(inst, plan, as_json: bool, out: Path | None, error: tuple[float, float] = (0.0, 0.0),
+                  seed: int = 0) -> int:
+    """Replay ``plan`` on ``inst`` (placements within ``error``); print; the exit code."""
     from seeplan.physics.replay import replay  # lazy: a command loads its machinery only when it runs
 
-    r = replay(inst, plan)
+    r = replay(inst, plan, error, seed)
     if out is not None:
         from seeplan.physics.report import frames_png  # lazy: a command loads its machinery only when it runs
 
@@ -103,7 +111,8 @@ def simulate_plan(inst, plan, as_json: bool, out: Path | None) -> int:
         except OSError as e:
             _fail(f"{out}: cannot write the frames: {e.strerror or e}")
     if as_json:
-        typer.echo(json.dumps(r.to_json(), indent=2))
+        typer.echo(json.dumps({**r.to_json(), "stability": inst.problem.stability.to_json(),
+                               "placement_error": list(error), "seed": seed}, indent=2))
     else:
         for s in r.steps:
             state = "settled" if s.settled else "still moving"
@@ -121,12 +130,20 @@ def simulate(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     out: Annotated[Path | None, typer.Option(help="write one frame per step and strip.png here")] = None,
     catalogue: CatalogueOption = None,
+    stability: StabilityOption = "physics",
+    placement_error: Annotated[str | None, typer.Option(
+        help=PLACEMENT_HELP + " (default: the relation's, 5,5 for the rule)")] = None,
+    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="placement-error seed")] = 0,
 ) -> None:
     """Replay a plan in MuJoCo: lift each moved object, place it at its
-    destination pose, let it settle 1 s, and compare every object's cell,
-    orientation and height with the state the plan predicts. Exit 0 when
-    every step matches, 1 when one does not, 2 on bad input."""
+    destination pose (within the placement error), let it settle 1 s, and
+    compare every object's cell, orientation and height with the state the
+    plan predicts. Exit 0 when every step matches, 1 when one does not, 2 on
+    bad input (a plan made under another stability relation included)."""
     cat = _catalogue(catalogue)
+    rel = _stability(stability, cat)
+    error = _placement_error(placement_error) if placement_error is not None else (
+        float(rel.parameters.get("offset_mm", 5.0)), float(rel.parameters.get("yaw_deg", 5.0)))
     _physics()
     from seeplan.planning.validate import validate_plan  # lazy: a command loads its machinery only when it runs
 
@@ -138,11 +155,50 @@ def simulate(
     name = instance or data.get("instance")
     if not name:
         _fail(f"{plan}: instance: missing; give --instance")
-    inst = _load(str(name), cat)
+    inst = _load(str(name), cat).under(rel)
     if inst.unknown_shapes:
         _fail(f"{name}: shapes unknown for {', '.join(inst.unknown_shapes)}: the simulation needs them")
     moves = _plan_from_json(plan, plan_index)
     verdict = validate_plan(inst.problem, moves)
     if not verdict:
         _fail(f"{plan}: plans.{plan_index} does not run on {inst.name}: {verdict}")
-    raise typer.Exit(simulate_plan(inst, moves, as_json, out))
+    made = data.get("stability") or {"name": "rule"}  # files before relations were planned by the rule
+    if made.get("hash") != rel.to_json().get("hash"):  # the rule has none; a table is its content
+        _fail(f"{plan}: stability: the plan was made under {made.get('name')} {made.get('hash', '')}".rstrip()
+              + f", not {rel.label()}: replay it with --stability {made.get('name')} (or plan again)")
+    raise typer.Exit(simulate_plan(inst, moves, as_json, out, error, seed))
+
+
+@physics_app.command("study")
+def study(
+    out: Annotated[Path, typer.Option(help="write study.json, study.md and fig_replay.png here")],
+    quick: Annotated[bool, typer.Option(help="15 instances instead of 323: the smoke test")] = False,
+    placement_error: Annotated[str, typer.Option(help=PLACEMENT_HELP)] = "5,5",
+    workers: Annotated[int | None, typer.Option(min=1, max=256, help="processes (default: the cores)")] = None,
+    catalogue: CatalogueOption = None,
+) -> None:
+    """Shortest plans of the paper's instances, random ones and towers of three
+    or four, planned under the rule and under the measured relation, replayed
+    in MuJoCo with the placement error; what the rule costs; INT's queries."""
+    cat = _catalogue(catalogue)
+    error = _placement_error(placement_error)
+    _physics()
+    from rich.progress import Progress  # lazy: a command loads its machinery only when it runs
+
+    from seeplan.experiments.physics_study import StudySettings, run_study, summary
+    from seeplan.world.stability import RULE
+
+    _output_dir(out, "--out")
+    settings = replace(StudySettings.quick() if quick else StudySettings(), error=error)
+    relations = [RULE, _stability("physics", cat)]
+    with Progress(console=Console(stderr=True), transient=True) as bar:
+        job = bar.add_task("plan and replay under each relation", total=None)
+        records = run_study(settings, relations, out, workers,
+                            lambda k, n: bar.update(job, completed=k, total=n))
+    f = summary(records, [r.name for r in relations])
+    for n in ("rule", "physics"):
+        x = f[n]
+        typer.echo(f"{n}: {x['replayed']} of {x['plans']} plans replay as predicted ({x['share']:.1%}); "
+                   f"towers {x['towers_replayed']} of {x['towers']}; INT queries {x['int_queries_mean']:.2f}")
+    for name in ("study.md", "study.json", "fig_replay.png"):
+        typer.echo(str(out / name))

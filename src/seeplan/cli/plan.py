@@ -13,7 +13,9 @@ from rich.console import Console
 
 from seeplan.cli.common import (
     CatalogueOption,
+    StabilityOption,
     _catalogue,
+    _stability,
     EXIT_SOLVED,
     EXIT_UNSOLVED,
     EXPLAIN_HELP,
@@ -108,10 +110,12 @@ def plan(
              "with LM-cut, one shortest plan), symk (SymK top-k, --plans N); peers take none and pre (and filt with symk)")
     ] = PlannerName.clingo,
     catalogue: CatalogueOption = None,
+    stability: StabilityOption = "physics",
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
     instance, or a scene folder whose shapes are recognised on demand)."""
     cat = _catalogue(catalogue)
+    rel = _stability(stability, cat)
     if strategy is not None and checks is not None:
         _fail("give either --strategy or --checks, not both")
     if restart and strategy is not StrategyName.repl:
@@ -130,7 +134,7 @@ def plan(
                   "a scene's objects are recognised, at recognition's own cost")
         try:
             solved = solve_scene(Path(instance), task, name, options, prior=prior.value, db_loader=_model_db,
-                                 catalogue=cat)
+                                 catalogue=cat, stability=rel)
         except StageError as e:
             _fail(str(e))
         _print_result(solved.planned, solved.result, as_json, explain)
@@ -147,7 +151,7 @@ def plan(
         with _progress(name, inst.name, quiet=as_json) as tick:
             res = plan_call(inst, name, plans, prior=prior.value, seed=seed, timeout=timeout, max_steps=max_steps,
                             rejected=rejected, query_latency=query_latency, restart=restart,
-                            planner=planner.value, progress=tick)
+                            planner=planner.value, stability=rel, progress=tick)
     except UnknownShapes as e:
         _fail(str(e))
     _print_result(res.problem, res.result, as_json, explain)

@@ -8,11 +8,11 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.common import _executor, CatalogueOption, _fail, _output_dir, _catalogue, app
+from seeplan.cli.common import _executor, CatalogueOption, _fail, _output_dir, StabilityOption, _catalogue, _stability, app
 from seeplan.experiments.scale import ScaleSettings
 
 _D = ScaleSettings()
-QUICK = ScaleSettings(objects=(3, 4), grids=("5x3", "6x4"), runs=1, timeout=4.0)  # SymK times out: shown as such
+QUICK = ScaleSettings(objects=(3, 4), grids=("5x3",), runs=1, timeout=4.0)  # SymK times out: shown as such
 
 
 def _ints(text: str) -> tuple[int, ...]:
@@ -36,7 +36,7 @@ def _ints(text: str) -> tuple[int, ...]:
 def scale(
     objects: Annotated[str | None, typer.Option(help="object counts: 3..12 or 3,5,8 (default 3..12; --quick 3,4)")] = None,
     grids: Annotated[str | None, typer.Option(help="grids ROWSxCOLS, comma-separated (default 5x3,6x4,8x6; "
-                                                   "--quick 5x3,6x4)")] = None,
+                                                   "--quick 5x3)")] = None,
     runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 1)")] = None,
     timeout: Annotated[float | None, typer.Option(min=1.0, max=1e5, help="seconds per run (default 30; --quick 4)")] = None,
     planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo+levers, fd, symk, bound")] =
@@ -47,11 +47,13 @@ def scale(
     workers: Annotated[int, typer.Option(min=1, max=256, help="local processes (default 1: timings undisturbed)")] = 1,
     out: Annotated[Path | None, typer.Option(help="results folder")] = None,
     catalogue: CatalogueOption = None,
+    stability: StabilityOption = "physics",
 ) -> None:
     """Time to the first shortest plan (clingo, clingo with levers, Fast Downward) and to 100 plans
     (clingo, SymK), checks none and PRE, and the queries of PRE, REPL, INT and the bound, on seeded
     random instances; writes scale.csv, scale.md, fig_scale.png and fig_queries.png."""
     cat = _catalogue(catalogue)
+    rel = _stability(stability, cat)
     from seeplan.experiments.scale import ROWS, ScaleError, run_study  # lazy: a command loads its machinery only when it runs
 
     if out is None:
@@ -65,7 +67,7 @@ def scale(
             raise ScaleError(f"--planners: {', '.join(bad) or 'none given'}: choose of {', '.join(sorted(known))}")
         s = ScaleSettings(objects=_ints(objects) if objects else base.objects,
                           grids=tuple(g for g in grids.split(",") if g) if grids else base.grids,
-                          runs=runs or base.runs, timeout=timeout or base.timeout, planners=chosen, catalogue=cat)
+                          runs=runs or base.runs, timeout=timeout or base.timeout, planners=chosen, catalogue=cat, stability=rel)
         s.instances()  # checks the grids
     except ScaleError as e:
         _fail(str(e))

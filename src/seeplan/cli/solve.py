@@ -10,7 +10,9 @@ import typer
 
 from seeplan.cli.common import (
     CatalogueOption,
+    StabilityOption,
     _catalogue,
+    _stability,
     EXIT_SOLVED,
     EXIT_UNSOLVED,
     EXPLAIN_HELP,
@@ -31,6 +33,7 @@ from seeplan.cli.common import (
 from seeplan.planning.status import Status
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue
+from seeplan.world.stability import StabilityRelation
 
 
 def _write_pictures(solved, out: Path) -> list[Path]:
@@ -95,7 +98,8 @@ def _simulation(solved) -> dict | None:
 
 
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
-           out: Path | None, catalogue: Catalogue, prior: str = "catalogue", frame: dict | None = None,
+           out: Path | None, catalogue: Catalogue, stability: StabilityRelation, prior: str = "catalogue",
+           frame: dict | None = None,
            rerun: Path | None = None, simulate: bool = False, explain: bool = False) -> int:
     from seeplan.api import StageError, solve_scene  # lazy: the API loads clingo and Open3D
 
@@ -116,7 +120,7 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
         typer.echo(f"planning with {strategy}; perception queries as they happen:")
 
     try:
-        solved = solve_scene(scene, task, strategy, options, prior=prior, db_loader=_model_db, catalogue=catalogue,
+        solved = solve_scene(scene, task, strategy, options, prior=prior, db_loader=_model_db, catalogue=catalogue, stability=stability,
                              on_query=None if as_json else on_query,
                              on_perceived=None if as_json else on_perceived, **(frame or {}))
     except StageError as e:
@@ -186,9 +190,11 @@ def solve(
         help="package.module:callable answering (cluster, candidates) -> (shape, confidence), used "
              "instead of the built-in recognition")] = None,
     catalogue: CatalogueOption = None,
+    stability: StabilityOption = "physics",
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
     cat = _catalogue(catalogue)
+    rel = _stability(stability, cat)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected)
     frame = {"topic": topic, "index": index, "camera": camera}
     if recognizer is not None:
@@ -198,7 +204,7 @@ def solve(
             frame["recognizer"] = load_recognizer(recognizer)  # type: ignore[assignment]
         except PluginError as e:
             _fail(str(e))
-    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, cat, prior.value, frame, rerun,
+    raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, cat, rel, prior.value, frame, rerun,
                             simulate, explain))
 
 
@@ -208,9 +214,11 @@ def demo(
     strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
     seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="scene and solver seed, 0..2^31-1")] = 0,
     catalogue: CatalogueOption = None,
+    stability: StabilityOption = "physics",
 ) -> None:
     """Render instance 1 as the Kinect sees it and solve it end to end."""
     cat = _catalogue(catalogue)
+    rel = _stability(stability, cat)
     import tempfile  # lazy: a command loads its machinery only when it runs
 
     from seeplan.scenes.scene import render_to_folder
@@ -222,5 +230,5 @@ def demo(
     except OSError as e:
         _fail(f"render: {folder}: {e.strerror or e}")
     typer.echo(f"rendered instance1 into {folder / 'scene'}")
-    code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), False, folder, cat)
+    code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), False, folder, cat, rel)
     raise typer.Exit(code)

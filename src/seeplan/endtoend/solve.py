@@ -21,6 +21,7 @@ from seeplan.perception.scene import ScenePlanning, scene_problem
 from seeplan.strategies import Options, StrategyResult, run_strategy
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import InstanceError
+from seeplan.world.stability import StabilityRelation
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
 from seeplan.world.task import Problem
@@ -139,6 +140,7 @@ def solve(
     camera: Path | None = None,
     recognizer: Callable | None = None,
     catalogue: Catalogue | None = None,
+    stability: StabilityRelation | None = None,
 ) -> Solved:
     """Perceive ``scene`` (a scene folder, or a bag's frame with ``camera``)
     with ``catalogue``'s shapes, then plan with ``strategy`` and the recognition oracle."""
@@ -152,7 +154,7 @@ def solve(
     if on_perceived is not None:
         on_perceived(sp)
     return solve_perceived(sp, strategy, options, db_loader, prior, on_query, recognizer=recognizer,
-                           scene=scene, start=start)
+                           scene=scene, start=start, stability=stability)
 
 
 def solve_perceived(
@@ -166,10 +168,13 @@ def solve_perceived(
     recognizer: Callable | None = None,
     scene: Path | None = None,
     start: float | None = None,
+    stability: StabilityRelation | None = None,
 ) -> Solved:
     """Plan from a perceived scene with ``strategy``, recognising on demand
     (with the model database of the scene's catalogue, ``db_loader(catalogue)``)."""
     start = time.perf_counter() if start is None else start
+    if stability is not None:  # the scene's stack checks decided by this relation
+        sp = replace(sp, problem=sp.problem.under(stability))
     try:
         db = db_loader(sp.problem.catalogue)
     except (OSError, ValueError) as e:

@@ -24,7 +24,7 @@ from seeplan.world.task import Instance
 
 def prepare(s: Settings, out: Path) -> None:
     """Create ``out``; refuse to mix results of different settings."""
-    claim_folder(out, s.to_json(), ("timeout", "perception", "query_latency", "prior", "catalogue"), SettingsError)
+    claim_folder(out, s.to_json(), ("timeout", "perception", "query_latency", "prior", "catalogue", "stability"), SettingsError)
 
 
 def render_scenes(s: Settings, out: Path) -> dict[str, str]:
@@ -50,9 +50,10 @@ def instance_bounds(s: Settings, scenes: dict[str, str]) -> dict[str, int]:
             sp = scene_problem(Path(scenes[inst]), catalogue=s.catalogue)
             if sp.truth is None:
                 continue
-            out[inst] = least_queries(Instance(sp.problem, sp.truth), scene_prior(s.prior, sp)).bound
+            truth = Instance(sp.problem.under(s.stability), sp.truth)
+            out[inst] = least_queries(truth, scene_prior(s.prior, sp)).bound
         else:
-            out[inst] = least_queries(load_instance(inst, s.catalogue), simple_prior(s.prior)).bound
+            out[inst] = least_queries(load_instance(inst, s.catalogue).under(s.stability), simple_prior(s.prior)).bound
     return out
 
 

@@ -56,13 +56,14 @@ def execute(spec: RunSpec, settings: Settings, scene_dir: str | None) -> dict:
             options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed,
                               prior=scene_prior(settings.prior, sp))
             oracle = Oracle(RecognitionSource(sp.perception, _db(settings.catalogue)))
-            judge = TruthJudge(sp.problem, sp.truth) if sp.truth is not None else None
-            result = run_strategy(spec.strategy, sp.problem, oracle, options, judge)
+            problem = sp.problem.under(settings.stability)
+            judge = TruthJudge(problem, sp.truth) if sp.truth is not None else None
+            result = run_strategy(spec.strategy, problem, oracle, options, judge)
             rec["bottom_up_s"] = round(bottom_up, 4)
         else:
             options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed,
                               prior=simple_prior(settings.prior))
-            inst = load_instance(spec.instance, settings.catalogue)
+            inst = load_instance(spec.instance, settings.catalogue).under(settings.stability)
             result = plan_instance(inst, spec.strategy, options, settings.query_latency)
         rec["status"] = result.status.value
         rec["stats"] = result.stats_dict()

@@ -30,6 +30,7 @@ from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.grid import Grid
 from seeplan.world.random_instances import scale_instance
+from seeplan.world.stability import RULE, StabilityRelation
 from seeplan.world.task import Instance
 
 ROWS: tuple[tuple[str, str, str], ...] = (
@@ -56,6 +57,7 @@ class ScaleSettings:
     planners: tuple[str, ...] = ("clingo", "clingo+levers", "fd", "symk", "bound")
     max_steps: int = 10
     catalogue: Catalogue = field(default_factory=packaged_catalogue)  # travels to the workers by value
+    stability: StabilityRelation = RULE  # what decides the instances' stack checks
 
     def instances(self) -> list[tuple[str, int, int]]:
         """(grid, objects, seed) of every instance; objects that do not fit a grid are left out."""
@@ -71,8 +73,9 @@ class ScaleSettings:
         return [r for r in ROWS if r[0] in self.planners or (r[0] == "clingo" and "clingo" in self.planners)]
 
     def to_json(self) -> dict:
-        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "catalogue"}
-        return {**d, "catalogue": f"{self.catalogue.name} {self.catalogue.content_hash}"}
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("catalogue", "stability")}
+        return {**d, "catalogue": f"{self.catalogue.name} {self.catalogue.content_hash}",
+                "stability": self.stability.label()}
 
 
 def _grid(text: str) -> tuple[int, int]:
@@ -85,9 +88,11 @@ def _grid(text: str) -> tuple[int, int]:
     return rows, cols
 
 
-def make_instance(grid: str, n: int, seed: int, max_steps: int, catalogue: Catalogue) -> Instance:
+def make_instance(grid: str, n: int, seed: int, max_steps: int, catalogue: Catalogue,
+                  stability: StabilityRelation = RULE) -> Instance:
     rows, cols = _grid(grid)
-    return scale_instance(seed, n, Grid(rows, cols), max_steps=max_steps, catalogue=catalogue)
+    return scale_instance(seed, n, Grid(rows, cols), max_steps=max_steps, catalogue=catalogue,
+                          stability=stability)
 
 
 def record_key(rec: dict) -> tuple | None:
@@ -98,13 +103,13 @@ def record_key(rec: dict) -> tuple | None:
 
 
 def execute(grid: str, n: int, seed: int, row: tuple[str, str, str], timeout: float, max_steps: int,
-            catalogue: Catalogue) -> dict:
+            catalogue: Catalogue, stability: StabilityRelation = RULE) -> dict:
     """One row of one instance; never raises (a failure is an ``error`` record)."""
     planner, strategy, target = row
-    inst = make_instance(grid, n, seed, max_steps, catalogue)
+    inst = make_instance(grid, n, seed, max_steps, catalogue, stability)
     rec = {"instance": inst.problem.name, "objects": n, "grid": grid, "seed": seed, "planner": planner,
            "strategy": strategy, "target": target, "status": "error", "time_s": None, "length": None,
-           "queries": None, "plans": 0}
+           "queries": None, "plans": 0, "stability": stability.to_json()}
     try:
         if planner in PEERS:
             rec.update(_peer(inst, planner, strategy, target, timeout))
@@ -176,7 +181,7 @@ def planned_runs(s: ScaleSettings) -> list[tuple]:
 
 def prepare(s: ScaleSettings, out: Path) -> None:
     """Create ``out``; refuse to mix results of another timeout or step bound."""
-    claim_folder(out, s.to_json(), ("timeout", "max_steps", "catalogue"), ScaleError)
+    claim_folder(out, s.to_json(), ("timeout", "max_steps", "catalogue", "stability"), ScaleError)
 
 
 def run_study(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, int], None] | None = None
@@ -185,10 +190,10 @@ def run_study(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, 
     prepare(s, out)
     store = RunStore(out / "runs.jsonl", key=record_key)
     runs = planned_runs(s)
-    names = {(g, n, seed): make_instance(g, n, seed, s.max_steps, s.catalogue).problem.name
+    names = {(g, n, seed): make_instance(g, n, seed, s.max_steps, s.catalogue, s.stability).problem.name
              for g, n, seed in s.instances()}
     wanted = {(names[(g, n, seed)], *row) for g, n, seed, row in runs}
-    todo = [(g, n, seed, row, s.timeout, s.max_steps, s.catalogue) for g, n, seed, row in runs
+    todo = [(g, n, seed, row, s.timeout, s.max_steps, s.catalogue, s.stability) for g, n, seed, row in runs
             if (names[(g, n, seed)], *row) not in store]
     done = len(runs) - len(todo)
     for rec in executor.run(execute, todo):

@@ -14,16 +14,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from seeplan.physics.models import build
-from seeplan.scenes.placement import place
+from seeplan.scenes.placement import place, placed_on
 from seeplan.world.grid import Cell
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
-from seeplan.world.task import Instance, Plan
+from seeplan.world.task import Instance, Move, Plan
 
 SETTLE_S = 1.0
 TIMESTEP_S = 0.001
 LEVEL_TOL_M = 0.01  # resting this much lower (or higher) than predicted: not where the plan says
 REST_SPEED = 0.01  # m/s: slower than this at the end is settled
+GAP_M = 0.0005  # a stacked object is released this far above its support, as in the stability table
 
 
 @dataclass
@@ -106,10 +107,42 @@ def _set_pose(model, data, body: int, pose: np.ndarray) -> None:
     data.qvel[dof:dof + 6] = 0.0
 
 
-def replay(inst: Instance, plan: Plan) -> Replay:
-    """Simulate ``plan`` from the instance's initial state."""
+def placed_with_error(pose: np.ndarray, rng: np.random.Generator, error: tuple[float, float]) -> np.ndarray:
+    """``pose`` shifted by up to ±MM per axis and turned by up to ±DEG about
+    the vertical, uniformly: a lift-and-place as a real arm lands it."""
+    mm, deg = error
+    if not mm and not deg:
+        return pose
+    yaw = np.radians(rng.uniform(-deg, deg))
+    c, s = np.cos(yaw), np.sin(yaw)
+    out = pose.copy()
+    out[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ pose[:3, :3]
+    out[:2, 3] += rng.uniform(-1, 1, 2) * mm / 1000
+    return out
+
+
+def _target(inst: Instance, state: State, m: Move, data, ids: dict[str, int], rng: np.random.Generator,
+            error: tuple[float, float]) -> np.ndarray:
+    """Where a lift-and-place puts ``m.obj``: on a cell, at its centre; on an
+    object, centred on that object as it now lies in the simulation (the
+    support's centre, as the stability table places it), released
+    ``GAP_M`` above its top; within ``error`` of either, seeded."""
+    if m.to not in state.is_at:
+        return placed_with_error(_placements(inst, state.moved(m.obj, m.to, m.orientation))[m.obj], rng, error)
+    mm, deg = error
+    offset = rng.uniform(-1, 1, 2) * mm / 1000
+    yaw = float(rng.uniform(-deg, deg)) if deg else 0.0
+    lower = _pose_of(data, ids[m.to])
+    return placed_on(inst.shapes[m.to], state.ori_is[m.to], lower, inst.shapes[m.obj], m.orientation, offset, yaw,
+                     GAP_M)
+
+
+def replay(inst: Instance, plan: Plan, error: tuple[float, float] = (0.0, 0.0), seed: int = 0) -> Replay:
+    """Simulate ``plan`` from the instance's initial state; each placement
+    lands within ``error`` (MM, DEG) of its target, seeded."""
     import mujoco  # lazy: MuJoCo is the optional physics extra
 
+    rng = np.random.default_rng([seed, 0x5EED])
     p = inst.problem
     start = _placements(inst, p.init)
     model, data = build([(o, inst.shapes[o], start[o]) for o in p.objects])
@@ -120,8 +153,8 @@ def replay(inst: Instance, plan: Plan) -> Replay:
     initial = {o: _pose_of(data, b) for o, b in ids.items()}
     steps, state = [], p.init
     for t, m in enumerate(plan.moves):
+        target = _target(inst, state, m, data, ids, rng, error)
         state = state.moved(m.obj, m.to, m.orientation)
-        target = _placements(inst, state)[m.obj]
         _set_pose(model, data, ids[m.obj], target)
         mujoco.mj_forward(model, data)
         before = {o: _pose_of(data, b) for o, b in ids.items()}

@@ -46,7 +46,7 @@ def why(r: PairResult, catalogue: Catalogue) -> str:
         else:
             cause = (f"overlap {v.overlap:.2f} and tipping angle pass, yet it moves up to "
                      f"{r.max_displacement_mm:.0f} mm: it rolls or slides off a top the rule takes as flat")
-        return f"rule stable, physics falls ({r.trials_stable}/5 trials stay): {cause}"
+        return f"rule stable, physics falls ({r.trials_stable}/{r.trials} trials stay): {cause}"
     if v.cause == "no_top":
         if lo.body.kind == "bolt":
             cause = f"a standing bolt's hex head is a flat {lo.width:g} mm top; the rule says bolts offer none"
@@ -63,7 +63,7 @@ def why(r: PairResult, catalogue: Catalogue) -> str:
                  "without a push nothing tips it: the overlap threshold is a safety margin")
     else:
         cause = "the tipping angle is under the rule's limit, yet the centred object does not tip"
-    return f"rule unstable, physics stays ({r.trials_stable}/5 trials): {cause}"
+    return f"rule unstable, physics stays ({r.trials_stable}/{r.trials} trials stood): {cause}"
 
 
 def summary(results: list[PairResult], catalogue: Catalogue) -> str:

@@ -25,27 +25,41 @@ from seeplan.cache import cache_dir
 from seeplan.files import write_atomic
 from seeplan.physics.models import build
 from seeplan.pool import run_all
-from seeplan.scenes.placement import footprint_centre, object_pose
+from seeplan.scenes.placement import object_pose, placed_on
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.geometry import stable
 from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.stability import (
+    FORMAT,
+    StabilityRelation,
+    needed,
+    packaged_relation,
+    packaged_relation_text,
+    parse_relation,
+)
 
-VERSION = 1
+PARAMETERS_TRIALS = 20
+
+VERSION = 2
 
 
 @dataclass(frozen=True)
 class Parameters:
-    trials: int = 5
-    offset_mm: float = 3.0  # placement error, uniform in ±offset per axis
+    trials: int = 20
+    offset_mm: float = 5.0  # placement error, uniform in ±offset per axis from the support's centre
     yaw_deg: float = 5.0  # and in ±yaw about the vertical
     duration_s: float = 2.0
     max_shift_mm: float = 5.0  # the upper ends within this of its placed pose ...
     max_turn_deg: float = 10.0  # ... and this rotation, still resting on the lower
-    min_stable: int = 4  # in at least this many trials
+    min_share: float = 0.95  # in at least this share of the trials
     friction: float = 0.5
     timestep_s: float = 0.001
     gap_mm: float = 0.5  # released this far above its support
     seed: int = 0
+
+    @property
+    def min_stable(self) -> int:
+        return needed(self.trials, self.min_share)
 
 
 PARAMETERS = Parameters()
@@ -61,6 +75,7 @@ class PairResult:
     physics: bool
     trials_stable: int
     max_displacement_mm: float
+    trials: int = PARAMETERS_TRIALS
 
     @property
     def agrees(self) -> bool:
@@ -92,15 +107,6 @@ def touching(model, data, b1: int, b2: int) -> bool:
     return False
 
 
-def placed_on(lower: Shape, r_l: Orientation, lower_pose: np.ndarray, upper: Shape, r_u: Orientation,
-              offset: np.ndarray, yaw: float, gap: float) -> np.ndarray:
-    """The upper's pose as the planner places it: centred on the lower's
-    footprint, its contact face down on the lower's top."""
-    centre = lower_pose[:2, 3] if r_l is Orientation.VERT else footprint_centre(lower, lower_pose)
-    top = lower_pose[2, 3] + (lower.height(r_l) / 1000 if r_l is Orientation.VERT else lower.depth / 2000)
-    return object_pose(upper, r_u, centre + offset, top + gap, yaw)
-
-
 def run_pair(upper: Shape, r_u: Orientation, lower: Shape, r_l: Orientation,
              p: Parameters = PARAMETERS) -> PairResult:
     import mujoco  # lazy: MuJoCo is the optional physics extra
@@ -123,7 +129,7 @@ def run_pair(upper: Shape, r_u: Orientation, lower: Shape, r_l: Orientation,
         worst = max(worst, shift)
         ok += shift <= p.max_shift_mm and turn <= p.max_turn_deg and touching(model, data, ub, lb)
     return PairResult(upper.name, r_u.value, lower.name, r_l.value, stable(upper, r_u, lower, r_l),
-                      ok >= p.min_stable, ok, round(worst, 2))
+                      ok >= p.min_stable, ok, round(worst, 2), p.trials)
 
 
 def cache_key(catalogue: Catalogue, p: Parameters = PARAMETERS) -> str:
@@ -135,8 +141,8 @@ def cache_path(catalogue: Catalogue, p: Parameters = PARAMETERS) -> Path:
     return cache_dir() / f"physics-{cache_key(catalogue, p)}.json"
 
 
-def _job(u: Shape, ru: Orientation, lo: Shape, rl: Orientation) -> dict:
-    return asdict(run_pair(u, ru, lo, rl))
+def _job(u: Shape, ru: Orientation, lo: Shape, rl: Orientation, p: Parameters) -> dict:
+    return asdict(run_pair(u, ru, lo, rl, p))
 
 
 def quick_pairs(catalogue: Catalogue) -> list[tuple[Shape, Orientation, Shape, Orientation]]:
@@ -146,10 +152,10 @@ def quick_pairs(catalogue: Catalogue) -> list[tuple[Shape, Orientation, Shape, O
 
 
 def compute(catalogue: Catalogue, progress: Callable[[int, int], None] | None = None, workers: int | None = None,
-            subset: list | None = None) -> list[PairResult]:
+            subset: list | None = None, p: Parameters = PARAMETERS) -> list[PairResult]:
     """Every pair (or ``subset``), in a process pool; ``progress(done, total)`` after each.
     The workers get the shapes themselves (meshes included), never a file name."""
-    jobs = list(subset or pairs(catalogue))
+    jobs = [(*pair, p) for pair in (subset or pairs(catalogue))]
     out: list[PairResult] = []
     for k, rec in enumerate(run_all(_job, jobs, workers, ordered=True)):
         out.append(PairResult(**rec))
@@ -158,25 +164,67 @@ def compute(catalogue: Catalogue, progress: Callable[[int, int], None] | None = 
     return out
 
 
-def load(path: Path) -> list[PairResult] | None:
+def relation_json(results: list[PairResult], catalogue: Catalogue, p: Parameters = PARAMETERS) -> dict:
+    """The results as a ``relation.json`` (:mod:`seeplan.world.stability`), the rule's verdict beside each."""
+    return {"format": FORMAT, "catalogue": {"name": catalogue.name, "content_hash": catalogue.content_hash},
+            "parameters": {**asdict(p), "version": VERSION},
+            "pairs": [{"upper": r.upper, "upper_orientation": r.upper_orientation, "lower": r.lower,
+                       "lower_orientation": r.lower_orientation, "trials": r.trials, "stood": r.trials_stable,
+                       "stands": r.physics, "rule": r.rule, "max_displacement_mm": r.max_displacement_mm}
+                      for r in results]}
+
+
+def _results(data: dict) -> list[PairResult]:
+    return [PairResult(r["upper"], r["upper_orientation"], r["lower"], r["lower_orientation"], r["rule"],
+                       r["stands"], r["stood"], r["max_displacement_mm"], r["trials"]) for r in data["pairs"]]
+
+
+def _same_parameters(data: dict, p: Parameters) -> bool:
+    return data.get("parameters") == {**asdict(p), "version": VERSION}
+
+
+def load(catalogue: Catalogue, p: Parameters = PARAMETERS, path: Path | None = None) -> list[PairResult] | None:
+    """The cached table of ``catalogue`` at ``p``, or None if missing, stale or not a whole relation."""
+    path = path or cache_path(catalogue, p)
     try:
-        return [PairResult(**r) for r in json.loads(path.read_text())["pairs"]]
+        text = path.read_text(encoding="utf-8")
+        parse_relation(text, str(path), catalogue)  # whole, of this catalogue, every pair
+        data = json.loads(text)
+        return _results(data) if _same_parameters(data, p) else None
     except (OSError, ValueError, KeyError, TypeError):
         return None
 
 
-def save(results: list[PairResult], catalogue: Catalogue, path: Path | None = None) -> None:
-    path = path or cache_path(catalogue)
-    blob = json.dumps({"key": cache_key(catalogue), "pairs": [asdict(r) for r in results]})
-    write_atomic(path, lambda f: f.write(blob.encode()))
+def save(results: list[PairResult], catalogue: Catalogue, p: Parameters = PARAMETERS,
+         path: Path | None = None) -> None:
+    blob = json.dumps(relation_json(results, catalogue, p), indent=0)
+    write_atomic(path or cache_path(catalogue, p), lambda f: f.write(blob.encode()))
 
 
-def table(catalogue: Catalogue, progress: Callable[[int, int], None] | None = None,
-          use_cache: bool = True) -> tuple[list[PairResult], bool]:
-    """The table, from the cache when there (second value: it was cached)."""
-    cached = load(cache_path(catalogue)) if use_cache else None
-    if cached is not None and len(cached) == len(pairs(catalogue)):
-        return cached, True
-    results = compute(catalogue, progress)
-    save(results, catalogue)
+def table(catalogue: Catalogue, progress: Callable[[int, int], None] | None = None, use_cache: bool = True,
+          p: Parameters = PARAMETERS) -> tuple[list[PairResult], bool]:
+    """The table: the packaged one, or from the cache when there, else
+    computed and cached (second value: it was not computed now)."""
+    if use_cache:
+        if p == PARAMETERS and packaged_relation(catalogue) is not None:
+            return _results(json.loads(packaged_relation_text())), True
+        cached = load(catalogue, p)
+        if cached is not None:
+            return cached, True
+    results = compute(catalogue, progress, p=p)
+    try:
+        save(results, catalogue, p)
+    except OSError:
+        pass  # an unwritable cache: the table is still good for this run
     return results, False
+
+
+def physics_relation(catalogue: Catalogue, progress: Callable[[int, int], None] | None = None,
+                     p: Parameters = PARAMETERS) -> StabilityRelation:
+    """The measured relation of ``catalogue`` (the packaged file, the cache, or computed now)."""
+    if p == PARAMETERS:
+        shipped = packaged_relation(catalogue)
+        if shipped is not None:
+            return shipped
+    results, _ = table(catalogue, progress, p=p)
+    return parse_relation(json.dumps(relation_json(results, catalogue, p)), "physics", catalogue, name="physics")

@@ -23,7 +23,7 @@ from seeplan.planning.decode import decode_checks, decode_plan, move_symbol_args
 from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.world.checks import Check, decide, known
 from seeplan.planning.levers import lever_plans
-from seeplan.planning.status import Status
+from seeplan.planning.status import Status, status_of
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
 
@@ -246,8 +246,5 @@ def plan_problem(
         planner.assign(failing_check_atoms(lambda b: decide(b, truth, problem.thresholds), problem.objects))
     steps = problem.max_steps if max_steps is None else max_steps
     plans = list(enumerate_plans(planner, n_plans, steps, deadline))
-    if planner.interrupted:
-        status = Status.TIMEOUT
-    else:
-        status = Status.SOLVED if plans else Status.NO_PLAN
+    status = status_of(bool(plans), planner.interrupted)
     return PlanResult(status, plans, planner.solver_calls, time.monotonic() - start)

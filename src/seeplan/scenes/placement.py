@@ -102,3 +102,12 @@ def footprint_centre(shape: Shape, pose: np.ndarray) -> np.ndarray:
     """The centre of a lying object's footprint (its mid-length point)."""
     mid = pose @ np.array([0, 0, shape.length / 2000, 1.0])
     return mid[:2].copy()
+
+
+def placed_on(lower: Shape, r_l: Orientation, lower_pose: np.ndarray, upper: Shape, r_u: Orientation,
+              offset: np.ndarray, yaw: float, gap: float) -> np.ndarray:
+    """The upper's pose as the planner places it: centred on the lower's
+    footprint, its contact face down on the lower's top."""
+    centre = lower_pose[:2, 3] if r_l is Orientation.VERT else footprint_centre(lower, lower_pose)
+    top = lower_pose[2, 3] + (lower.height(r_l) / 1000 if r_l is Orientation.VERT else lower.depth / 2000)
+    return object_pose(upper, r_u, centre + offset, top + gap, yaw)

@@ -78,6 +78,7 @@ class StrategyResult:
     knowledge: Any = field(default=None, repr=False)  # what the strategy knew at the end
     planner: str = "clingo"
     error: str = ""  # why, when status is error
+    stability: dict = field(default_factory=lambda: {"name": "rule"})  # the relation its checks were decided by
 
     @property
     def feasible_plans(self) -> int:
@@ -100,7 +101,8 @@ class StrategyResult:
 
     def to_json(self) -> dict[str, Any]:
         """The result's part of ``plan --json`` and ``solve --json`` (one definition for both)."""
-        return {"strategy": self.strategy, "prior": self.prior, "status": self.status.value,
+        return {"strategy": self.strategy, "prior": self.prior, "stability": self.stability,
+                "status": self.status.value,
                 "plans": [p.to_dict() for p in self.plans], "rejected": [p.to_dict() for p in self.rejected],
                 "stats": self.stats_dict()}
 
@@ -119,6 +121,7 @@ class StrategyResult:
             },
             "timed_out": self.timed_out,
             "planner": self.planner,
+            "stability": self.stability,
             **({"error": self.error} if self.error else {}),
         }
 
@@ -133,7 +136,8 @@ class Run:
         self.oracle = oracle
         self.options = options
         self.knowledge = Knowledge(oracle, problem.thresholds, options.prior, problem.catalogue)
-        self.result = StrategyResult(name, prior=options.prior.name, planner=options.planner)
+        self.result = StrategyResult(name, prior=options.prior.name, planner=options.planner,
+                                     stability=problem.stability.to_json())
 
     def feasible(self, plan: Plan) -> None:
         """A plan the strategy found feasible and returns."""

@@ -11,15 +11,19 @@ from dataclasses import dataclass
 
 from seeplan.world.grid import Cell, Grid
 from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.stability import RULE, StabilityRelation
 
 
 @dataclass(frozen=True)
 class Thresholds:
-    """Parameters of the feasibility checks."""
+    """Parameters of the feasibility checks: the rule's thresholds, and the
+    stability relation that decides stack checks (the rule, or a table
+    measured in MuJoCo: :mod:`seeplan.world.stability`)."""
 
-    min_overlap: float = 0.5  # fraction of the upper footprint supported
-    min_tip_deg: float = 8.0  # tipping angle in degrees
+    min_overlap: float = 0.5  # fraction of the upper footprint supported (the rule)
+    min_tip_deg: float = 8.0  # tipping angle in degrees (the rule)
     reach_clearance_mm: float = 60.0  # taller objects block a reach
+    stability: StabilityRelation = RULE
 
 
 DEFAULT_THRESHOLDS = Thresholds()
@@ -80,8 +84,11 @@ def stable(
     r_l: Orientation,
     th: Thresholds = DEFAULT_THRESHOLDS,
 ) -> bool:
-    """Whether ``upper`` in ``r_u`` rests stably on ``lower`` in ``r_l`` (:func:`stack_verdict`)."""
-    return stack_verdict(upper, r_u, lower, r_l, th).stable
+    """Whether ``upper`` in ``r_u`` rests stably on ``lower`` in ``r_l``: by
+    the rule (:func:`stack_verdict`), or as the relation measured it."""
+    if th.stability.is_rule:
+        return stack_verdict(upper, r_u, lower, r_l, th).stable
+    return th.stability.stands(upper.name, r_u, lower.name, r_l)
 
 
 def unstackable(

@@ -16,6 +16,7 @@ from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.geometry import Thresholds
 from seeplan.world.grid import Cell, Grid
 from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.stability import RULE, StabilityRelation
 from seeplan.world.state import State
 from seeplan.world.task import Goal, Instance, Problem
 from seeplan.world.transitions import successors
@@ -118,7 +119,7 @@ def random_task_instance(seed: int, n_objects: tuple[int, int] = (3, 5), max_ste
 
 def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, int] = (3, 8),
                    goals: tuple[int, int] = (1, 4), max_steps: int = 10,
-                   catalogue: Catalogue | None = None) -> Instance:
+                   catalogue: Catalogue | None = None, stability: StabilityRelation = RULE) -> Instance:
     """A scale-study instance: ``n_objects`` random shapes and orientations on
     distinct cells of ``grid``; a seeded random walk of feasible moves (under
     the true shapes) of ``walk`` steps; a goal of one to four of the moved
@@ -137,7 +138,7 @@ def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, in
         at[o], ori[o] = c.name, list(Orientation)[int(rng.integers(3))]
         shapes[o] = cat.shape(names[int(rng.integers(len(names)))])
     name = f"scale-{grid.rows}x{grid.cols}-n{n_objects}-s{seed}"
-    base = Problem(name, grid, State.of(at, ori), Goal(), max_steps, Thresholds(), cat)
+    base = Problem(name, grid, State.of(at, ori), Goal(), max_steps, Thresholds(stability=stability), cat)
     s, moved = base.init, []
     for _ in range(int(rng.integers(walk[0], walk[1] + 1))):
         options = list(successors(base, s, shapes))
@@ -154,5 +155,22 @@ def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, in
     goal = Goal(below=tuple(below))
     if not below or goal.holds(base.init):
         return scale_instance(seed + 7919, n_objects, grid, walk=walk, goals=goals, max_steps=max_steps,
-                              catalogue=cat)
+                              catalogue=cat, stability=stability)
     return Instance(replace(base, goal=goal), shapes)
+
+
+def tower_instance(seed: int, height: int = 3, n_objects: tuple[int, int] = (3, 5), max_steps: int = 6,
+                   catalogue: Catalogue | None = None, stability: StabilityRelation = RULE) -> Instance:
+    """A random layout (as :func:`random_instance`) whose goal is a tower of
+    ``height`` of its objects on one cell, bottom first: ``below: [cell, a]``,
+    ``[a, b]``, ``[b, c]``, ... (for the physics study: stacks of three or more)."""
+    inst = random_instance(seed, n_objects=(max(height, n_objects[0]), max(height, n_objects[1])),
+                           catalogue=catalogue)
+    p = inst.problem
+    rng = np.random.default_rng(20_000 + seed)
+    chain = [str(o) for o in rng.choice(list(p.objects), size=height, replace=False)]
+    cell = p.grid.cells[int(rng.integers(len(p.grid.cells)))].name
+    below = ((cell, chain[0]), *zip(chain, chain[1:], strict=False))
+    problem = replace(p, name=f"tower{height}-{seed}", goal=Goal(below=below), max_steps=max_steps,
+                      thresholds=Thresholds(stability=stability))
+    return Instance(problem, inst.shapes)

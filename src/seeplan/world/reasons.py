@@ -4,7 +4,9 @@ The sentence follows the rule of :mod:`seeplan.world.geometry` clause by
 clause, in its order: the lower offers no top; the upper has no contact
 face; the overlap against ``min_overlap``; the tipping angle against
 ``min_tip_deg``; a blocker's height against the reach clearance.  When a
-prior decided the check without every shape, the sentence says so.
+prior decided the check without every shape, the sentence says so.  Under a
+measured stability relation, a stack check's sentence gives the placements
+that stood in MuJoCo.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from collections.abc import Sequence
 from seeplan.world.checks import Blocks, Candidates, Check, ReachCheck, StackCheck
 from seeplan.world.geometry import Thresholds, stack_verdict
 from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.stability import needed
 
 
 def _pose(r: Orientation) -> str:
@@ -26,7 +29,19 @@ def _named(obj: str, shapes: Sequence[Shape] | None, r: Orientation) -> str:
     return f"{obj} ({_pose(r)}, shape not looked at)"
 
 
+def _measured(c: StackCheck, u: Shape, lo: Shape, th: Thresholds) -> str:
+    upper, lower = _named(c.upper, [u], c.r_upper), _named(c.lower, [lo], c.r_lower)
+    rel = th.stability
+    stood, trials = rel.measured(u.name, c.r_upper, lo.name, c.r_lower)
+    if rel.stands(u.name, c.r_upper, lo.name, c.r_lower):
+        return f"{upper} rests stably on {lower}: {stood} of {trials} placements stood in MuJoCo"  # not failing
+    return (f"{upper} does not stay on {lower}: {stood} of {trials} placements stood in MuJoCo, fewer than "
+            f"{needed(trials, rel.min_share)} ({rel.min_share:.0%}; stability relation {rel.name})")
+
+
 def _stack(c: StackCheck, u: Shape, lo: Shape, th: Thresholds) -> str:
+    if not th.stability.is_rule:
+        return _measured(c, u, lo, th)
     upper, lower = _named(c.upper, [u], c.r_upper), _named(c.lower, [lo], c.r_lower)
     v = stack_verdict(u, c.r_upper, lo, c.r_lower, th)
     (ux, uy), (lx, ly) = v.upper_footprint, v.lower_footprint
@@ -61,9 +76,9 @@ def reason(check: Check | Blocks, candidates: Candidates, th: Thresholds) -> str
     u, lo = candidates(check.upper), candidates(check.lower)
     if u and lo and len(u) == 1 and len(lo) == 1:
         return _stack(check, u[0], lo[0], th)
-    if lo and len(lo) == 1 and not lo[0].offers_top(check.r_lower):
+    if th.stability.is_rule and lo and len(lo) == 1 and not lo[0].offers_top(check.r_lower):
         return f"{_named(check.lower, lo, check.r_lower)} offers no top, whatever {check.upper} is"
-    if u and len(u) == 1 and not u[0].has_contact_face(check.r_upper):
+    if th.stability.is_rule and u and len(u) == 1 and not u[0].has_contact_face(check.r_upper):
         return f"{_named(check.upper, u, check.r_upper)} has no contact face, whatever {check.lower} is"
     return (f"nothing {_pose(check.r_upper)} rests on anything {_pose(check.r_lower)}, whatever their shapes: "
             f"{_named(check.upper, u, check.r_upper)} on {_named(check.lower, lo, check.r_lower)}")

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.geometry import DEFAULT_THRESHOLDS, Thresholds
 from seeplan.world.grid import Grid
 from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.stability import StabilityRelation
 from seeplan.world.state import State
 
 
@@ -89,6 +90,15 @@ class Problem:
     def objects(self) -> tuple[str, ...]:
         return tuple(sorted(self.init.is_at))
 
+    @property
+    def stability(self) -> StabilityRelation:
+        """The relation its stack checks are decided by."""
+        return self.thresholds.stability
+
+    def under(self, relation: StabilityRelation) -> Problem:
+        """The same problem, its stack checks decided by ``relation``."""
+        return replace(self, thresholds=replace(self.thresholds, stability=relation))
+
     def locations(self) -> tuple[str, ...]:
         return tuple(c.name for c in self.grid.cells) + self.objects
 
@@ -110,6 +120,10 @@ class Instance:
     @property
     def catalogue(self) -> Catalogue:
         return self.problem.catalogue
+
+    def under(self, relation: StabilityRelation) -> Instance:
+        """The same instance, its stack checks decided by ``relation``."""
+        return Instance(self.problem.under(relation), self.shapes)
 
     @property
     def unknown_shapes(self) -> tuple[str, ...]:
