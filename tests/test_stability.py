@@ -129,3 +129,19 @@ def test_the_instances_default_is_the_rule_the_api_default_is_physics():
     assert load_instance("instance1").problem.stability is RULE
     if PHYSICS is not None:
         assert seeplan.plan("instance1").problem.stability == PHYSICS
+
+
+@pytest.mark.skipif(PHYSICS is None, reason="no packaged relation in this tree")
+@pytest.mark.parametrize("seed", range(8))
+def test_random_instances_under_physics_give_no_infeasible_plan_and_int_meets_the_bound(seed):
+    from seeplan.feasibility.priors import CataloguePrior
+    from seeplan.planning.bound import least_queries
+    from seeplan.world.random_instances import random_task_instance
+
+    inst = random_task_instance(seed).under(PHYSICS)
+    runs = {s: seeplan.plan(inst, strategy=s, plans=3, stability=PHYSICS) for s in ("pre", "filt", "repl", "int")}
+    for s, r in runs.items():
+        assert all(jp.feasible for jp in r.result.plans), (seed, s)
+    if runs["pre"].plans:
+        assert runs["int"].stats.perception_queries >= least_queries(inst, CataloguePrior()).bound
+        assert {len(p) for p in runs["int"].plans} == {len(p) for p in runs["pre"].plans}
