@@ -21,12 +21,15 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q -e '.[vision,test,cluster,ros,viewer,physics,peers]'
 	@touch $@
 
-# lint, the architecture's import contracts, types, then the suite on both cores
+# lint, the architecture's import contracts, then the suite on both cores (work-stealing) with
+# mypy beside it (it runs while the test workers start up); both must pass
 test: setup
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/lint-imports
-	$(VENV)/bin/mypy
-	$(PY) -m pytest -n 2 --durations=15
+	@$(VENV)/bin/mypy > .mypy.out 2>&1 & mypy=$$!; \
+	$(PY) -m pytest -n 2 --dist worksteal --durations=15; tests=$$?; \
+	wait $$mypy; types=$$?; cat .mypy.out; rm -f .mypy.out; \
+	test $$tests -eq 0 -a $$types -eq 0
 
 # the recognition model database is part of the set-up (cached; fast when built)
 models: setup
