@@ -146,6 +146,8 @@ class Planner:
                 start = time.perf_counter()
                 handle.resume()
                 done = handle.wait(deadline.remaining())
+                while not done and not deadline.expired:  # woken early (a signal): the deadline decides
+                    done = handle.wait(deadline.remaining())
                 self.solve_time += time.perf_counter() - start
                 if not done:
                     handle.cancel()
