@@ -29,7 +29,7 @@ def _records(out: Path) -> list[dict]:
 
 def test_quick_run_shows_the_papers_pattern(tmp_path):
     out = tmp_path / "quick"
-    r = cli.invoke(app, ["experiment", "--quick", "--out", str(out)])
+    r = cli.invoke(app, ["experiment", "--quick", "--workers", "1", "--out", str(out)])  # in this process
     assert r.exit_code == 0, r.output
     for f in OUTPUTS:
         assert (out / f).is_file() and (out / f).stat().st_size > 100, f

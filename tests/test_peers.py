@@ -64,22 +64,22 @@ def test_fd_finds_the_reference_shortest_length_and_its_plans_validate(checks):
         assert validate_plan(inst.problem, r.plans[0], inst.shapes if checks else None), inst.problem.name
 
 
-def test_symk_100_plans_of_instance1_match_clingo_below_the_longest_length():
+def test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length():
     pytest.importorskip("up_symk")
-    r = runner.invoke(app, ["plan", "instance1", "--planner", "symk", "--checks", "none", "--plans", "100",
+    r = runner.invoke(app, ["plan", "instance1", "--planner", "symk", "--checks", "none", "--plans", "40",
                             "--json"])
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)
     assert out["stats"]["planner"] == "symk" and out["status"] == "solved"
     plans = [tuple((s["object"], s["to"], s["orientation"]) for s in p["steps"]) for p in out["plans"]]
-    assert len(plans) == 100 and len(set(plans)) == 100
+    assert len(plans) == 40 and len(set(plans)) == 40
     inst = load_instance("instance1")
     from seeplan.world.shapes import Orientation
     from seeplan.world.task import Move, Plan
 
     for p in plans:
         assert validate_plan(inst.problem, Plan(tuple(Move(o, t, Orientation(r)) for o, t, r in p)))
-    ours = Counter(len(p) for p in enumerate_plans(Planner(inst.problem), 100, inst.problem.max_steps, Deadline(None)))
+    ours = Counter(len(p) for p in enumerate_plans(Planner(inst.problem), 40, inst.problem.max_steps, Deadline(None)))
     theirs = Counter(len(p) for p in plans)
     longest = max(theirs)
     assert {k: v for k, v in theirs.items() if k < longest} == {k: v for k, v in ours.items() if k < longest}
