@@ -78,3 +78,17 @@ def commit_dir(staged: Path, out: Path) -> None:
     for f in staged.iterdir():
         os.replace(f, out / f.name)
     shutil.rmtree(staged, ignore_errors=True)
+
+
+class TooLarge(ValueError):
+    """An input file larger than any the tool expects (``str()`` is one line)."""
+
+
+def read_bounded(path: Path, limit: int) -> bytes:
+    """The file's bytes, reading no more than ``limit`` (a device like /dev/zero included);
+    TooLarge beyond it, OSError when it cannot be read."""
+    with open(path, "rb") as f:
+        data = f.read(limit + 1)
+    if len(data) > limit:
+        raise TooLarge(f"{path}: larger than {limit // 2**20} MB: not a file this tool reads")
+    return data

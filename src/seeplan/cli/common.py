@@ -160,8 +160,8 @@ def _executor(scheduler: str | None, workers: int | None):
 
     try:
         return DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)
-    except (RuntimeError, OSError, TimeoutError) as e:
-        _fail(f"--scheduler {scheduler}: cannot connect ({e})")
+    except Exception as e:  # a bad address (bogus, foo://bar) is one line, whatever dask raises
+        _fail(f"--scheduler {scheduler}: cannot connect ({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})")
 
 
 PLACEMENT_HELP = ("MM,DEG: a lift-and-place lands within ±MM of the support's centre (per axis) and ±DEG of "

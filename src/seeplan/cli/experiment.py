@@ -83,8 +83,8 @@ def experiment(
     except SettingsError as e:
         _fail(str(e))
     folder = out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
+    executor = _executor(scheduler, workers)  # a bad scheduler leaves no empty --out behind
     _output_dir(folder, "--out")  # before any work
-    executor = _executor(scheduler, workers)
     console = Console(stderr=True)
     typer.echo(f"experiment into {folder} on {executor.name}", err=True)
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),

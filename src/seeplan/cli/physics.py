@@ -11,6 +11,7 @@ import typer
 from rich.console import Console
 
 from seeplan.cli.scenes import _plan_from_json
+from seeplan.files import TooLarge, read_bounded
 from seeplan.cli.common import PLACEMENT_HELP, StabilityOption, _placement_error, _stability, CatalogueOption, _catalogue, EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
 
 physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
@@ -85,9 +86,14 @@ def table(
                   + ("" if quick else f", {out / 'relation.json'}") if out else ""), err=True)
 
 
+PLAN_LIMIT = 64 * 2**20  # a plan file of 100 000 plans is about 30 MB
+
+
 def _plan_file(path: Path) -> tuple[dict, int]:
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(read_bounded(path, PLAN_LIMIT))
+    except TooLarge as e:
+        _fail(str(e))
     except OSError as e:
         _fail(f"{path}: cannot read: {e.strerror or e}")
     except ValueError:

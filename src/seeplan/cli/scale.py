@@ -80,11 +80,11 @@ def scale(
                     require(p)
         except PeerUnavailable as e:
             _fail(str(e))
+    executor = _executor(scheduler, workers)  # a bad scheduler leaves no empty --out behind
     _output_dir(out, "--out")
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn  # lazy: a command loads its machinery only when it runs
 
 
-    executor = _executor(scheduler, workers)
     typer.echo(f"scale study into {out} on {executor.name}", err=True)
     try:
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),

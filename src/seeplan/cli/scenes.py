@@ -10,6 +10,7 @@ import numpy as np
 import typer
 
 from seeplan.cli.common import CatalogueOption, _catalogue, _fail, _load, _model_db, _output_dir, _output_file, app
+from seeplan.files import TooLarge, read_bounded
 from seeplan.world.loader import InstanceError
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan
@@ -18,8 +19,8 @@ from seeplan.world.task import Move, Plan
 def _plan_instance(path: Path) -> str | None:
     """The instance a plan file names, if it names one."""
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError, UnicodeDecodeError):
+        data = json.loads(read_bounded(path, 64 * 2**20))
+    except (OSError, ValueError, UnicodeDecodeError):  # TooLarge included
         return None
     name = data.get("instance") if isinstance(data, dict) else None
     return name if isinstance(name, str) else None
@@ -28,9 +29,11 @@ def _plan_instance(path: Path) -> str | None:
 def _plan_from_json(path: Path, index: int) -> Plan:
     """Plan ``index`` of a ``seeplan plan --json`` output file."""
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(read_bounded(path, 64 * 2**20))
         steps = data["plans"][index]["steps"]
         moves = tuple(Move(s["object"], s["to"], Orientation(s["orientation"])) for s in steps)
+    except TooLarge as e:
+        _fail(str(e))
     except OSError as e:
         _fail(f"{path}: cannot read: {e.strerror}")
     except (ValueError, KeyError, IndexError, TypeError, AttributeError) as e:

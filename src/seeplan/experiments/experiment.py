@@ -11,7 +11,7 @@ from seeplan.endtoend.solve import scene_prior
 from seeplan.experiments.config import RunSpec, Settings, SettingsError, plan_runs
 from seeplan.experiments.report import write_all
 from seeplan.experiments.runner import execute
-from seeplan.experiments.store import RunStore, claim_folder
+from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.feasibility.priors import simple_prior
 from seeplan.perception import models
 from seeplan.perception.scene import scene_problem
@@ -65,6 +65,11 @@ def run_experiment(
 ) -> list[dict]:
     start = time.monotonic()
     prepare(s, out)
+    with folder_lock(out, SettingsError):
+        return _run(s, out, executor, on_result, start)
+
+
+def _run(s: Settings, out: Path, executor, on_result, start: float) -> list[dict]:
     scenes = render_scenes(s, out)
     store = RunStore(out / "runs.jsonl")
     todo = [r for r in plan_runs(s) if r.key not in store]

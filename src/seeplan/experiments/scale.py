@@ -18,7 +18,7 @@ from pathlib import Path
 
 from seeplan.endtoend.instance import plan_instance
 from seeplan.experiments.scale_report import write_report
-from seeplan.experiments.store import RunStore, claim_folder
+from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.feasibility.judge import truth_decide
 from seeplan.feasibility.priors import CataloguePrior
 from seeplan.planning.bound import least_queries
@@ -188,6 +188,11 @@ def run_study(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, 
               ) -> list[dict]:
     """Every run not yet in ``out/runs.jsonl``, appended as it finishes; then the report."""
     prepare(s, out)
+    with folder_lock(out, ScaleError):
+        return _run(s, out, executor, on_result)
+
+
+def _run(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, int], None] | None) -> list[dict]:
     store = RunStore(out / "runs.jsonl", key=record_key)
     runs = planned_runs(s)
     names = {(g, n, seed): make_instance(g, n, seed, s.max_steps, s.catalogue, s.stability).problem.name

@@ -8,8 +8,11 @@ ignored, so those runs are simply run again.
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from seeplan.files import OutputError, check_output_dir, write_text_atomic
@@ -85,3 +88,19 @@ def claim_folder(out: Path, settings: dict, compared: tuple[str, ...], error: ty
                         "use another --out")
     out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(path, json.dumps(settings, indent=2))
+
+
+@contextmanager
+def folder_lock(out: Path, error: type[Exception]) -> Iterator[None]:
+    """Hold ``out/.lock`` for the whole run: a second run into the same folder
+    stops at once with ``error`` (one line) instead of running everything twice."""
+    out.mkdir(parents=True, exist_ok=True)
+    fd = os.open(out / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise error(f"{out}: another run is writing into this folder now; wait for it or use another --out") from None
+        yield
+    finally:
+        os.close(fd)  # closing releases the lock

@@ -14,8 +14,10 @@ exception, or an answer outside the candidates or a confidence outside
 from __future__ import annotations
 
 import importlib
+import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager, redirect_stdout
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -48,17 +50,30 @@ class PluginError(RuntimeError):
     """A recognizer that failed or answered out of bounds (one line)."""
 
 
+@contextmanager
+def _contained() -> Iterator[None]:
+    """A plug-in's prints go to stderr, so they never corrupt ``--json`` on stdout."""
+    with redirect_stdout(sys.stderr):
+        yield
+
+
+def _line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return text[0] if text else ""
+
+
 def load_recognizer(spec: str) -> Recognizer:
     """``package.module:callable`` (the callable may be an attribute path)."""
     module, sep, attr = spec.partition(":")
     if not sep or not module or not attr:
         raise PluginError(f"--recognizer {spec!r}: expected package.module:callable")
     try:
-        obj = importlib.import_module(module)
+        with _contained():
+            obj = importlib.import_module(module)
         for part in attr.split("."):
             obj = getattr(obj, part)
-    except (ImportError, AttributeError) as e:
-        raise PluginError(f"--recognizer {spec}: cannot load it ({type(e).__name__}: {e})") from None
+    except (Exception, SystemExit) as e:  # a module that fails at import (a syntax error, an exit) included
+        raise PluginError(f"--recognizer {spec}: cannot load it ({type(e).__name__}: {_line(e)})") from None
     if not callable(obj):
         raise PluginError(f"--recognizer {spec}: not callable")
     return obj
@@ -85,11 +100,12 @@ class PluginSource:
     def recognise(self, obj: str) -> Shape:
         start = time.perf_counter()
         try:
-            answer = self.recognizer(cluster_of(self.perception, obj), list(self.candidates))
+            with _contained():
+                answer = self.recognizer(cluster_of(self.perception, obj), list(self.candidates))
             shape, confidence = answer
             confidence = float(confidence)
-        except Exception as e:  # a plug-in's failure is reported, never a traceback
-            raise PluginError(f"recognizer {self.name} on {obj}: {type(e).__name__}: {e}") from None
+        except (Exception, SystemExit) as e:  # a plug-in's failure (an exit included) is reported, never a traceback
+            raise PluginError(f"recognizer {self.name} on {obj}: {type(e).__name__}: {_line(e)}") from None
         if shape not in self.candidates:
             raise PluginError(f"recognizer {self.name} on {obj}: {shape!r} is not one of the candidates")
         if not 0.0 <= confidence <= 1.0:

@@ -29,6 +29,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.localize import Blob
 from seeplan.world.grid import Grid
+from seeplan.files import TooLarge, read_bounded
+from seeplan.world.catalogue import TEXT_LIMIT
 from seeplan.world.errors import first_error
 from seeplan.world.loader import GoalSpec, InstanceError
 from seeplan.world.tasks import packaged_task
@@ -51,8 +53,10 @@ def load_task(path: Path) -> TaskSpec:
     """A task file, or the shipped task of a packaged instance by name."""
     shipped = None if path.exists() else packaged_task(str(path))
     try:
-        text = shipped if shipped is not None else path.read_text(encoding="utf-8")
+        text = shipped if shipped is not None else read_bounded(path, TEXT_LIMIT).decode("utf-8")
         data = yaml.safe_load(text)
+    except TooLarge:
+        raise InstanceError(str(path), "", f"larger than {TEXT_LIMIT // 2**20} MB: not a task file") from None
     except OSError as e:
         raise InstanceError(str(path), "", f"cannot read: {e.strerror or e}") from None
     except UnicodeDecodeError:

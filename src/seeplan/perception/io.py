@@ -135,7 +135,12 @@ def read_cloud_file(path: Path) -> Cloud:
         raise PerceptionError(f"{path}: missing")
     if path.suffix.lower() not in (".pcd", ".ply"):
         raise PerceptionError(f"{path}: expected a scene folder, a .pcd or .ply point cloud, or a ROS bag")
-    pcd = o3d.io.read_point_cloud(str(path), remove_nan_points=False, remove_infinite_points=False)  # type: ignore[arg-type]
+    _check_pcd_size(path)
+    try:
+        pcd = o3d.io.read_point_cloud(str(path), remove_nan_points=False,  # type: ignore[arg-type]
+                                      remove_infinite_points=False)
+    except MemoryError:
+        raise PerceptionError(f"{path}: too large to read into memory") from None
     xyz = np.asarray(pcd.points, dtype=np.float64)
     if len(xyz) == 0:
         raise PerceptionError(f"{path}: empty or unreadable point cloud")
@@ -147,20 +152,48 @@ def read_cloud_file(path: Path) -> Cloud:
     return cloud
 
 
-def _pcd_organized_shape(path: Path, n: int) -> tuple[int, int] | None:
-    """(height, width) from a PCD header when it is organized."""
-    if path.suffix.lower() != ".pcd":
-        return None
+def _pcd_header(path: Path) -> dict[str, str]:
     header: dict[str, str] = {}
     with path.open("rb") as f:
         for _ in range(20):
-            line = f.readline().decode("ascii", "replace").strip()
+            line = f.readline(4096).decode("ascii", "replace").strip()
             if not line or line.startswith("#"):
                 continue
             key, _, value = line.partition(" ")
             header[key.upper()] = value
             if key.upper() == "DATA":
                 break
+    return header
+
+
+def _check_pcd_size(path: Path) -> None:
+    """Refuse a PCD whose header claims more points than the file can hold
+    (Open3D would allocate them all before finding out)."""
+    if path.suffix.lower() != ".pcd":
+        return
+    h = _pcd_header(path)
+    try:
+        points = int(h["POINTS"]) if "POINTS" in h else int(h["WIDTH"]) * int(h["HEIGHT"])
+        sizes = [int(x) for x in h["SIZE"].split()]
+        counts = [int(x) for x in h.get("COUNT", "").split()] or [1] * len(sizes)
+    except (KeyError, ValueError):
+        return  # a header Open3D judges itself
+    data = h.get("DATA", "ascii").strip().lower()
+    if data == "binary":
+        per_point = sum(s * c for s, c in zip(sizes, counts, strict=False))
+    elif data == "ascii":
+        per_point = 2  # at least a digit and a separator
+    else:  # binary_compressed: no bound from the size, but no frame has 10^8 points
+        per_point = 0
+    if points < 0 or points * per_point > path.stat().st_size or points > 10**8:
+        raise PerceptionError(f"{path}: the header claims {points} points, more than the file holds")
+
+
+def _pcd_organized_shape(path: Path, n: int) -> tuple[int, int] | None:
+    """(height, width) from a PCD header when it is organized."""
+    if path.suffix.lower() != ".pcd":
+        return None
+    header = _pcd_header(path)
     try:
         w, h = int(header["WIDTH"]), int(header["HEIGHT"])
     except (KeyError, ValueError):

@@ -31,9 +31,12 @@ from typing import Annotated, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from seeplan.files import TooLarge, read_bounded
 from seeplan.world.errors import first_error
 from seeplan.world.shapes import Body, Shape, Top
 
+TEXT_LIMIT = 16 * 2**20  # a catalogue, instance or task file
+MESH_LIMIT = 512 * 2**20  # a mesh file
 Mm = Annotated[float, Field(gt=0, le=5000, allow_inf_nan=False)]
 Channel = Annotated[float, Field(ge=0, le=255, allow_inf_nan=False)]  # sRGB, 0..255 (fractions allowed)
 
@@ -160,7 +163,9 @@ def parse_catalogue(text: str, source: str, path: str | None = None) -> Catalogu
         mesh = _mesh_path(s.body.mesh, path)
         if mesh is not None:
             try:
-                meshes[n] = Path(mesh).read_bytes()
+                meshes[n] = read_bounded(Path(mesh), MESH_LIMIT)
+            except TooLarge as e:
+                raise CatalogueError(f"{e} (a mesh named in {source})") from None
             except OSError:
                 raise CatalogueError(f"{mesh}: cannot read the mesh (named in {source})") from None
             h.update(meshes[n])
@@ -171,7 +176,9 @@ def load_catalogue(path: str | Path) -> Catalogue:
     """A catalogue file."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = read_bounded(p, TEXT_LIMIT).decode("utf-8")
+    except TooLarge as e:
+        raise CatalogueError(str(e)) from None
     except (OSError, UnicodeDecodeError) as e:
         raise CatalogueError(f"{p}: cannot read ({type(e).__name__})") from None
     return parse_catalogue(text, str(p), str(p.resolve()))

@@ -11,7 +11,8 @@ from typing import Annotated, Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from seeplan.world.catalogue import Catalogue, packaged_catalogue
+from seeplan.files import TooLarge, read_bounded
+from seeplan.world.catalogue import TEXT_LIMIT, Catalogue, packaged_catalogue
 from seeplan.world.errors import first_error
 from seeplan.world.geometry import Thresholds
 from seeplan.world.grid import Grid
@@ -177,7 +178,9 @@ def load_instance(name_or_path: str | Path, catalogue: Catalogue | None = None) 
     path = Path(name_or_path)
     if path.is_file():
         try:
-            text = path.read_text(encoding="utf-8")
+            text = read_bounded(path, TEXT_LIMIT).decode("utf-8")
+        except TooLarge:
+            raise InstanceError(str(path), "", f"larger than {TEXT_LIMIT // 2**20} MB: not an instance file") from None
         except (OSError, UnicodeDecodeError) as e:
             raise InstanceError(str(path), "", f"cannot read: {e}") from None
         return parse_instance(text, str(path), catalogue)

@@ -1,0 +1,83 @@
+"""Hostile input (issue 25, the part that has landed): bounded reads, plug-ins
+that cannot break the output, a bad scheduler, one run per results folder."""
+
+import json
+import sys
+
+import pytest
+from typer.testing import CliRunner
+
+from seeplan.cli import app
+
+runner = CliRunner()
+
+
+def _one_line_exit_2(r):
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("seeplan: "), r.output
+
+
+def test_a_device_is_never_read_to_the_end():
+    for args in (["simulate", "/dev/zero"], ["render", "instance1", "-o", "/tmp/x", "--after", "/dev/zero"]):
+        _one_line_exit_2(runner.invoke(app, args))
+
+
+def test_a_catalogue_at_a_device_is_one_line(tmp_path):
+    (tmp_path / "cat.yaml").write_text("name: z\nshapes:\n  b: {length: 50, width: 50, depth: 50, round: false, "
+                                       "top: always, body: {mesh: /dev/zero}, color: [1, 2, 3]}\n")
+    _one_line_exit_2(runner.invoke(app, ["plan", "instance1", "--catalogue", str(tmp_path / "cat.yaml")]))
+
+
+def test_a_pcd_whose_header_claims_a_billion_points_is_one_line(tmp_path):
+    f = tmp_path / "big.pcd"
+    f.write_bytes(b"VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000000\nHEIGHT 1\n"
+                  b"VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1000000000\nDATA binary\n" + bytes(1200))
+    r = runner.invoke(app, ["perceive", str(f)])
+    _one_line_exit_2(r)
+    assert "claims 1000000000 points" in r.stderr
+
+
+@pytest.fixture
+def plugins(tmp_path, monkeypatch):
+    (tmp_path / "broken_syntax.py").write_text("def f(:\n")
+    (tmp_path / "chatty.py").write_text("print('hello from import')\n"
+                                        "def rec(cluster, candidates):\n    print('hello from call')\n"
+                                        "    return candidates[0], 0.5\n")
+    (tmp_path / "quitter.py").write_text("import sys\ndef rec(cluster, candidates):\n    sys.exit(7)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    yield
+    for m in ("broken_syntax", "chatty", "quitter"):
+        sys.modules.pop(m, None)
+
+
+def test_plugins_cannot_break_the_output(plugins, tmp_path):
+    from seeplan.feasibility.plugin import PluginError, load_recognizer
+
+    with pytest.raises(PluginError, match="SyntaxError"):
+        load_recognizer("broken_syntax:f")
+    scene = tmp_path / "s"
+    assert runner.invoke(app, ["render", "instance1", "-o", str(scene)]).exit_code == 0
+    r = runner.invoke(app, ["solve", str(scene), "--recognizer", "chatty:rec", "--json"])
+    assert r.exit_code in (0, 1), r.output
+    assert json.loads(r.stdout)["queries"] and "hello from call" in r.stderr  # stdout is the JSON alone
+    r = runner.invoke(app, ["solve", str(scene), "--recognizer", "quitter:rec"])
+    _one_line_exit_2(r)
+    assert "SystemExit" in r.stderr
+
+
+def test_a_bad_scheduler_is_one_line_and_leaves_no_folder(tmp_path):
+    for bogus in ("bogus", "foo://bar"):
+        out = tmp_path / bogus.replace("/", "_").replace(":", "_")
+        _one_line_exit_2(runner.invoke(app, ["experiment", "--quick", "--scheduler", bogus, "--out", str(out)]))
+        assert not out.exists()
+
+
+def test_one_run_per_results_folder(tmp_path):
+    from seeplan.experiments.config import SettingsError
+    from seeplan.experiments.store import folder_lock
+
+    with folder_lock(tmp_path, SettingsError):
+        with pytest.raises(SettingsError, match="another run is writing into this folder"):
+            with folder_lock(tmp_path, SettingsError):
+                pass
+    with folder_lock(tmp_path, SettingsError):  # released when the first run ends
+        pass
