@@ -15,10 +15,11 @@ system-deps:
 	  $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq libusb-1.0-0; \
 	fi
 
+# uv installs the package and every extra in seconds (pip takes about a minute)
 $(STAMP): pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[vision,test,cluster,ros,viewer,physics,peers]'
+	@test -x $(VENV)/bin/uv || $(PY) -m pip install -q uv
+	$(VENV)/bin/uv pip install --python $(PY) -q -e '.[vision,test,cluster,ros,viewer,physics,peers]'
 	@touch $@
 
 # lint, the architecture's import contracts, then the suite on both cores (work-stealing) with
