@@ -19,7 +19,7 @@ system-deps:
 $(STAMP): pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
 	@test -x $(VENV)/bin/uv || $(PY) -m pip install -q uv
-	$(VENV)/bin/uv pip install --python $(PY) -q -e '.[vision,test,cluster,ros,viewer,physics,peers]'
+	$(VENV)/bin/uv pip install --python $(PY) -q --compile-bytecode -e '.[vision,test,cluster,ros,viewer,physics,peers]'
 	@touch $@
 
 # lint, the architecture's import contracts, then the suite on both cores (work-stealing) with
