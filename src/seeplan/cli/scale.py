@@ -12,7 +12,7 @@ from seeplan.cli.common import _executor, CatalogueOption, _fail, _output_dir, S
 from seeplan.experiments.scale import ScaleSettings
 
 _D = ScaleSettings()
-QUICK = ScaleSettings(objects=(3, 4), grids=("5x3",), runs=1, timeout=4.0)  # SymK times out: shown as such
+QUICK = ScaleSettings(objects=(3, 4), grids=("5x3",), runs=1, timeout=2.0)  # SymK times out: shown as such
 
 
 def _ints(text: str) -> tuple[int, ...]:
@@ -38,7 +38,7 @@ def scale(
     grids: Annotated[str | None, typer.Option(help="grids ROWSxCOLS, comma-separated (default 5x3,6x4,8x6; "
                                                    "--quick 5x3)")] = None,
     runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 1)")] = None,
-    timeout: Annotated[float | None, typer.Option(min=1.0, max=1e5, help="seconds per run (default 30; --quick 4)")] = None,
+    timeout: Annotated[float | None, typer.Option(min=1.0, max=1e5, help="seconds per run (default 30; --quick 2)")] = None,
     planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo+levers, fd, symk, bound")] =
         ",".join(_D.planners),
     quick: Annotated[bool, typer.Option(help="a handful of instances in a few minutes: the smoke test")] = False,

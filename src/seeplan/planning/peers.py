@@ -38,6 +38,7 @@ from seeplan.world.task import Plan, Problem
 PLANNERS = ("clingo", "fd", "symk")
 ENGINES = {"fd": "fast-downward-opt", "symk": "symk"}
 START_SLACK_S = 20.0  # the child's imports before its clock starts
+DRAIN_S = 3.0  # after a timeout, how long the warm child may take to give up its task
 
 
 class PeerUnavailable(RuntimeError):
@@ -211,7 +212,8 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[
             wait = None if limit is None else max(0.0, limit - time.perf_counter())
             try:
                 msg = server.out.get(timeout=wait)
-            except queue.Empty:
+            except queue.Empty:  # the time is up: stop the planners; the warm child stays if it answers
+                finished = _cut_short(server)
                 break
             if msg[0] == "start":  # the child's clock starts: so does the timeout
                 limit = None if timeout is None else time.perf_counter() + timeout
@@ -226,7 +228,7 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[
                 finished = True
                 break
     finally:
-        if not finished:  # a timeout, Ctrl-C or an error: the child and its planners go
+        if not finished:  # Ctrl-C, an error, or a child that did not answer: it goes with its planners
             _retire(planner)
     if run.status is Status.TIMEOUT:
         run.time_s = float(timeout or 0.0)
@@ -235,6 +237,22 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[
     if timeout is not None and run.status is Status.SOLVED and run.time_s > timeout:
         run.status = Status.TIMEOUT
     return run
+
+
+def _cut_short(server: _Server) -> bool:
+    """Kill the planner processes of a task that ran out of time, sparing the
+    warm child, and wait briefly for the child's answer to that task (then it
+    is ready for the next one).  False when it does not answer: retire it."""
+    kill_marked(server.marker, spare=(server.child.pid or -1,))
+    deadline = time.perf_counter() + DRAIN_S
+    while time.perf_counter() < deadline:
+        try:
+            msg = server.out.get(timeout=max(0.0, deadline - time.perf_counter()))
+        except queue.Empty:
+            return False
+        if msg[0] == "done":
+            return True
+    return False
 
 
 def _stop(child: Any, marker: str, watchdog: subprocess.Popen) -> None:

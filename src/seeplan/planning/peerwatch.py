@@ -31,10 +31,11 @@ def marked(marker: str) -> list[int]:
     return out
 
 
-def kill_marked(marker: str) -> None:
+def kill_marked(marker: str, spare: tuple[int, ...] = ()) -> None:
+    """SIGKILL every process of the marker but this one and ``spare``."""
     me = os.getpid()
     for pid in marked(marker):
-        if pid != me:
+        if pid != me and pid not in spare:
             try:
                 os.kill(pid, signal.SIGKILL)
             except (ProcessLookupError, PermissionError):

@@ -99,6 +99,9 @@ def preview(frame: Frame, camera: Camera, grid: Grid) -> Image.Image:
     return out
 
 
+PNG_LEVEL = 1  # lossless either way; zlib's fastest level writes a frame in a fifth of the default's time
+
+
 def write_scene(
     out: Path,
     frame: Frame,
@@ -110,8 +113,8 @@ def write_scene(
 ) -> None:
     """Write every file of the scene folder ``out`` (created if needed)."""
     out.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(frame.color).save(out / "color.png")
-    Image.fromarray(frame.depth_mm).save(out / "depth.png")
+    Image.fromarray(frame.color).save(out / "color.png", compress_level=PNG_LEVEL)
+    Image.fromarray(frame.depth_mm).save(out / "depth.png", compress_level=PNG_LEVEL)
     (out / "camera.json").write_text(json.dumps(camera.to_json(grid, DEPTH_SCALE), indent=2))
     xyz = backproject(frame.depth_mm / DEPTH_SCALE, camera)
     write_pcd(out / "cloud.pcd", xyz, frame.color)
@@ -121,4 +124,4 @@ def write_scene(
         "objects": {pl.obj: pl.to_json() for pl in placements},
     }
     (out / "truth.json").write_text(json.dumps(truth, indent=2))
-    preview(frame, camera, grid).save(out / "preview.png")
+    preview(frame, camera, grid).save(out / "preview.png", compress_level=PNG_LEVEL)
