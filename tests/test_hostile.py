@@ -81,3 +81,26 @@ def test_one_run_per_results_folder(tmp_path):
                 pass
     with folder_lock(tmp_path, SettingsError):  # released when the first run ends
         pass
+
+
+def test_a_key_given_twice_is_one_line(tmp_path):
+    inst = tmp_path / "dup.yaml"
+    inst.write_text("name: d\nobjects:\n  obj1: {shape: nut_m20, at: loc_0x0, orientation: vert}\n"
+                    "  obj1: {shape: nut_m30, at: loc_1x0, orientation: vert}\ngoal: [{at: [obj1, loc_2x0]}]\n"
+                    "max_steps: 2\n")
+    r = runner.invoke(app, ["plan", str(inst)])
+    _one_line_exit_2(r)
+    assert "'obj1' is given twice (line 4)" in r.stderr
+    cat = tmp_path / "cat.yaml"
+    cat.write_text("name: z\nshapes:\n  b: {length: 5, width: 5, depth: 5, round: false, top: always, "
+                   "body: {primitive: box}, color: [1, 2, 3]}\n  b: {length: 6, width: 6, depth: 6, round: false, "
+                   "top: always, body: {primitive: box}, color: [1, 2, 3]}\n")
+    r = runner.invoke(app, ["catalogue", "show", str(cat)])
+    _one_line_exit_2(r)
+    assert "'b' is given twice" in r.stderr
+
+
+def test_bound_has_a_timeout():
+    r = runner.invoke(app, ["bound", "instance3", "--timeout", "0"])
+    assert r.exit_code == 1 and "no bound within 0 s" in r.stderr and r.stderr.count("\n") == 1
+    assert runner.invoke(app, ["bound", "instance3", "--timeout", "60"]).exit_code == 0

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import CatalogueOption, StabilityOption, _catalogue, _stability, _fail, _load, app
+from seeplan.cli.common import EXIT_UNSOLVED, CatalogueOption, StabilityOption, _catalogue, _stability, _fail, _load, app
 
 
 class BoundPrior(str, Enum):
@@ -28,6 +28,7 @@ def bound(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
+    timeout: Annotated[float | None, typer.Option(min=0.0, max=1e6, help="wall-clock limit, s (exit 1 past it)")] = None,
 ) -> None:
     """The fewest objects whose shapes prove a shortest feasible plan feasible
     and refute every shorter plan, under the prior's decisions.
@@ -38,7 +39,7 @@ def bound(
     up to 8 objects)."""
     cat = _catalogue(catalogue)
     from seeplan.feasibility.priors import simple_prior  # lazy: a command loads its machinery only when it runs
-    from seeplan.planning.bound import least_queries
+    from seeplan.planning.bound import BoundTimeout, least_queries
 
     inst = _load(instance, cat).under(_stability(stability, cat))
     if inst.unknown_shapes:
@@ -46,7 +47,11 @@ def bound(
     n = len(inst.problem.objects)
     if n > MAX_OBJECTS:
         _fail(f"{instance}: {n} objects; the exact bound is for at most {MAX_OBJECTS}")
-    b = least_queries(inst, simple_prior(prior.value))
+    try:
+        b = least_queries(inst, simple_prior(prior.value), timeout)
+    except BoundTimeout as e:
+        typer.echo(f"seeplan: {e}", err=True)
+        raise typer.Exit(EXIT_UNSOLVED) from None
     if as_json:
         typer.echo(json.dumps({**b.to_json(), "stability": inst.problem.stability.to_json()}, indent=2))
         return

@@ -32,6 +32,7 @@ from seeplan.world.grid import Grid
 from seeplan.files import TooLarge, read_bounded
 from seeplan.world.catalogue import TEXT_LIMIT
 from seeplan.world.errors import first_error
+from seeplan.world.yamlfile import DuplicateKey, load_yaml
 from seeplan.world.loader import GoalSpec, InstanceError
 from seeplan.world.tasks import packaged_task
 
@@ -54,13 +55,15 @@ def load_task(path: Path) -> TaskSpec:
     shipped = None if path.exists() else packaged_task(str(path))
     try:
         text = shipped if shipped is not None else read_bounded(path, TEXT_LIMIT).decode("utf-8")
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except TooLarge:
         raise InstanceError(str(path), "", f"larger than {TEXT_LIMIT // 2**20} MB: not a task file") from None
     except OSError as e:
         raise InstanceError(str(path), "", f"cannot read: {e.strerror or e}") from None
     except UnicodeDecodeError:
         raise InstanceError(str(path), "", "not a text file (expected a YAML task file)") from None
+    except DuplicateKey as e:
+        raise InstanceError(str(path), "", str(e)) from None
     except yaml.YAMLError:
         raise InstanceError(str(path), "", "not valid YAML") from None
     if not isinstance(data, dict):

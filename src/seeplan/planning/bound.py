@@ -28,7 +28,8 @@ from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.feasibility.priors import Prior
 from seeplan.planning.knowing import KnowledgePlanner
-from seeplan.planning.planner import plan_problem
+from seeplan.planning.planner import Deadline, plan_problem
+from seeplan.planning.status import Status
 from seeplan.world.task import Instance
 
 
@@ -57,16 +58,27 @@ def _certifies(kp: KnowledgePlanner, shortest: int | None, max_steps: int) -> bo
     return not any(kp.exists(h, decided_only=False) for h in range(last, -1, -1))
 
 
-def least_queries(inst: Instance, prior: Prior) -> Bound:
-    """The hindsight bound of ``inst`` under ``prior`` (see the module)."""
+class BoundTimeout(TimeoutError):
+    """The bound was not found within the time given (one line: how far it got)."""
+
+
+def least_queries(inst: Instance, prior: Prior, timeout: float | None = None) -> Bound:
+    """The hindsight bound of ``inst`` under ``prior`` (see the module);
+    BoundTimeout past ``timeout`` seconds (checked between subsets)."""
     start = time.perf_counter()
+    deadline = Deadline(timeout)
     p, truth = inst.problem, inst.shapes
-    found = plan_problem(p, truth)
+    found = plan_problem(p, truth, timeout=timeout)
+    if found.status is Status.TIMEOUT:
+        raise BoundTimeout(f"{p.name}: no bound within {timeout:g} s (the shortest plan alone took longer)")
     shortest = len(found.plans[0]) if found.plans else None
     kp: KnowledgePlanner | None = None
     tried = 0
     for k in range(len(p.objects) + 1):
         for subset in combinations(p.objects, k):
+            if deadline.expired:
+                raise BoundTimeout(f"{p.name}: no bound within {timeout:g} s ({tried} subsets tried, "
+                                   f"none of {k} objects certifies yet)")
             tried += 1
             oracle = Oracle(GroundTruth(truth))
             for o in subset:

@@ -34,6 +34,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from seeplan.files import TooLarge, read_bounded
 from seeplan.world.errors import first_error
 from seeplan.world.shapes import Body, Shape, Top
+from seeplan.world.yamlfile import DuplicateKey, load_yaml
 
 TEXT_LIMIT = 16 * 2**20  # a catalogue, instance or task file
 MESH_LIMIT = 512 * 2**20  # a mesh file
@@ -148,7 +149,9 @@ def _shape(name: str, s: ShapeSpec, path: str | None, mesh: bytes | None) -> Sha
 
 def parse_catalogue(text: str, source: str, path: str | None = None) -> Catalogue:
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
+    except DuplicateKey as e:
+        raise CatalogueError(f"{source}: {e}") from None
     except yaml.YAMLError:
         raise CatalogueError(f"{source}: not valid YAML") from None
     if not isinstance(data, dict):

@@ -19,6 +19,7 @@ from seeplan.world.grid import Grid
 from seeplan.world.shapes import Orientation
 from seeplan.world.state import State, StateError
 from seeplan.world.task import Goal, Instance, Problem
+from seeplan.world.yamlfile import DuplicateKey, load_yaml
 
 _NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 UNKNOWN_SHAPE = "unknown"  # left to perception
@@ -148,7 +149,9 @@ def instance_from_spec(spec: InstanceSpec, source: str = "<instance>",
 def parse_instance(text: str, source: str = "<instance>", catalogue: Catalogue | None = None) -> Instance:
     """Parse YAML (or JSON) text into an Instance."""
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
+    except DuplicateKey as e:
+        raise InstanceError(source, "", str(e)) from None
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else ""
