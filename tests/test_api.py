@@ -30,7 +30,8 @@ def test_plan_takes_max_steps_and_planner():
 
 
 def test_a_bad_instance_raises_the_exported_error(tmp_path):
-    (tmp_path / "bad.yaml").write_text("name: x\nobjects: {}\ngoal: []\nmax_steps: 99\n")
+    (tmp_path / "bad.yaml").write_text("name: x\nobjects: {o: {shape: nut_m20, at: loc_0x0, orientation: vert}}\n"
+                                       "goal: []\nmax_steps: 99\n")
     with pytest.raises(seeplan.InstanceError, match="max_steps"):
         seeplan.load_instance(tmp_path / "bad.yaml")
 

@@ -104,3 +104,19 @@ def test_bound_has_a_timeout():
     r = runner.invoke(app, ["bound", "instance3", "--timeout", "0"])
     assert r.exit_code == 1 and "no bound within 0 s" in r.stderr and r.stderr.count("\n") == 1
     assert runner.invoke(app, ["bound", "instance3", "--timeout", "60"]).exit_code == 0
+
+
+def test_instances_pddl_cannot_carry_or_with_nothing_to_move(tmp_path):
+    odd = tmp_path / "odd.yaml"
+    odd.write_text('name: "Ünï cøde\\nname"\nobjects:\n  obj1: {shape: nut_m20, at: loc_0x0, orientation: vert}\n'
+                   "goal: [{at: [obj1, loc_2x0]}]\nmax_steps: 2\n")
+    r = runner.invoke(app, ["export", str(odd), "--pddl", str(tmp_path / "p")])
+    assert r.exit_code == 0, r.output
+    problem = (tmp_path / "p" / "problem.pddl").read_text()
+    assert "(define (problem i--n--c-de-name)" in problem and problem.isascii() is False  # the comment keeps the name
+    assert all(line.startswith(";;") or line.isascii() for line in problem.splitlines())
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("name: e\nobjects: {}\ngoal: []\nmax_steps: 2\n")
+    r = runner.invoke(app, ["export", str(empty), "--pddl", str(tmp_path / "q")])
+    _one_line_exit_2(r)
+    assert "objects" in r.stderr

@@ -66,6 +66,17 @@ from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan, Problem
 
 NOCELL = "nocell"
+
+
+def pddl_name(name: str) -> str:
+    """An instance name as a PDDL identifier (a letter, then letters, digits,
+    ``-`` and ``_``); the instance's own name stays in the header comment."""
+    ident = "".join(ch if ch.isascii() and (ch.isalnum() or ch in "-_") else "-" for ch in name.lower())
+    return ident if ident[:1].isalpha() else f"i-{ident}"
+
+
+def _comment(text: str) -> str:
+    return " ".join(text.split())  # one line whatever the name holds
 Action = tuple[str, str, list[str], list[str], list[str], int]  # name, parameters, pre, del, add, cost
 REQUIREMENTS = "(:requirements :strips :typing :negative-preconditions :equality)"
 
@@ -243,8 +254,8 @@ class _Model:
                   f"  {' '.join(self.objects)} - obj", f"  {' '.join(r.value for r in Orientation)} - orient"]
         costs = not self.first_reach  # the optimal form: pick costs 0, place 1
         req = REQUIREMENTS[:-1] + (" :action-costs)" if costs else ")")
-        lines = [f";; seeplan domain for {self.p.name}: {self._header()}",
-                 f"(define (domain seeplan-{self.p.name})", f"  {req}",
+        lines = [f";; seeplan domain for {_comment(self.p.name)}: {self._header()}",
+                 f"(define (domain seeplan-{pddl_name(self.p.name)})", f"  {req}",
                  "  (:types cell obj - loc orient)", "  (:constants", *consts, "  )",
                  "  (:predicates " + " ".join(preds) + ")"]
         if costs:
@@ -287,8 +298,9 @@ class _Model:
             init += [_lit("tall-at", o, s.table_cell(o)) for o in self.objects
                      if self.checks(Blocks(o, s.ori_is[o]))]
         goal = " ".join(["(handempty)", *(_lit(*g) for g in self.goal)])
-        return "\n".join([f";; seeplan problem {self.p.name} (domain seeplan-{self.p.name})",
-                          f"(define (problem {self.p.name})", f"  (:domain seeplan-{self.p.name})",
+        name = pddl_name(self.p.name)
+        return "\n".join([f";; seeplan problem {_comment(self.p.name)} (domain seeplan-{name})",
+                          f"(define (problem {name})", f"  (:domain seeplan-{name})",
                           "  (:init", *[f"    {a}" for a in init], "  )",
                           f"  (:goal (and {goal}))",
                           *([] if self.first_reach else ["  (:metric minimize (total-cost))"]), ")"]) + "\n"

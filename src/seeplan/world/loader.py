@@ -75,7 +75,7 @@ class GoalSpec(_Strict):
 class InstanceSpec(_Strict):
     name: str
     grid: GridSpec = GridSpec()
-    objects: dict[str, ObjectSpec]
+    objects: Annotated[dict[str, ObjectSpec], Field(min_length=1)]  # nothing to move is no instance
     goal: list[GoalSpec]
     max_steps: Annotated[int, Field(ge=0, le=50)]
     thresholds: ThresholdSpec | None = None
