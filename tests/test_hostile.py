@@ -43,9 +43,10 @@ def plugins(tmp_path, monkeypatch):
                                         "def rec(cluster, candidates):\n    print('hello from call')\n"
                                         "    return candidates[0], 0.5\n")
     (tmp_path / "quitter.py").write_text("import sys\ndef rec(cluster, candidates):\n    sys.exit(7)\n")
+    (tmp_path / "sleeper.py").write_text("import time\ndef rec(cluster, candidates):\n    time.sleep(3600)\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     yield
-    for m in ("broken_syntax", "chatty", "quitter"):
+    for m in ("broken_syntax", "chatty", "quitter", "sleeper"):
         sys.modules.pop(m, None)
 
 
@@ -62,6 +63,9 @@ def test_plugins_cannot_break_the_output(plugins, tmp_path):
     r = runner.invoke(app, ["solve", str(scene), "--recognizer", "quitter:rec"])
     _one_line_exit_2(r)
     assert "SystemExit" in r.stderr
+    r = runner.invoke(app, ["solve", str(scene), "--recognizer", "sleeper:rec", "--timeout", "1"])
+    _one_line_exit_2(r)  # the timeout binds the plug-in too
+    assert "no answer within the run's --timeout" in r.stderr
 
 
 def test_a_bad_scheduler_is_one_line_and_leaves_no_folder(tmp_path):

@@ -189,7 +189,7 @@ def solve_perceived(
 
     if recognizer is not None:
         source: RecognitionSource | PluginSource = PluginSource(sp.perception, recognizer, sp.problem.catalogue,
-                                                                on_result=log)
+                                                                on_result=log, timeout=options.timeout)
     else:
         source = RecognitionSource(sp.perception, db, on_result=log)
     oracle = Oracle(source)

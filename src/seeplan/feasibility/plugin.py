@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+import threading
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager, redirect_stdout
@@ -90,18 +91,43 @@ class PluginSource:
     """The shape source of a recognizer callable over one perceived scene."""
 
     def __init__(self, perception: Perception, recognizer: Recognizer, catalogue: Catalogue,
-                 name: str | None = None, on_result=None) -> None:
+                 name: str | None = None, on_result=None, timeout: float | None = None) -> None:
         self.perception, self.recognizer, self.on_result = perception, recognizer, on_result
+        self.end = None if timeout is None else time.monotonic() + timeout  # the run's, which binds the plug-in
         self.catalogue = catalogue
         self.name = name or getattr(recognizer, "__qualname__", None) or repr(recognizer)
         self.candidates = catalogue.names
         self.results: dict = {}  # object -> Recognition (no refined orientation)
 
+    def _call(self, obj: str) -> tuple[str, float]:
+        """The recognizer's answer; within the run's time when it has one (a
+        plug-in that never returns is left behind in a daemon thread)."""
+        cluster, candidates = cluster_of(self.perception, obj), list(self.candidates)
+        if self.end is None:
+            with _contained():
+                return self.recognizer(cluster, candidates)
+        box: dict = {}
+
+        def work() -> None:
+            try:
+                with _contained():
+                    box["answer"] = self.recognizer(cluster, candidates)
+            except BaseException as e:  # handed to the caller
+                box["error"] = e
+
+        thread = threading.Thread(target=work, daemon=True)
+        thread.start()
+        thread.join(max(0.0, self.end - time.monotonic()))
+        if thread.is_alive():
+            raise TimeoutError("no answer within the run's --timeout")
+        if "error" in box:
+            raise box["error"]
+        return box["answer"]
+
     def recognise(self, obj: str) -> Shape:
         start = time.perf_counter()
         try:
-            with _contained():
-                answer = self.recognizer(cluster_of(self.perception, obj), list(self.candidates))
+            answer = self._call(obj)
             shape, confidence = answer
             confidence = float(confidence)
         except (Exception, SystemExit) as e:  # a plug-in's failure (an exit included) is reported, never a traceback
