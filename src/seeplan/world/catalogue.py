@@ -129,9 +129,6 @@ class Catalogue:
         except KeyError:
             raise KeyError(f"unknown shape {name!r} (known: {', '.join(self.names)})") from None
 
-    def mesh_path(self, spec: ShapeSpec) -> str | None:
-        return _mesh_path(spec.body.mesh, self.path)
-
 
 def _mesh_path(mesh: str | None, path: str | None) -> str | None:
     if mesh is None:
