@@ -158,13 +158,23 @@ def test_no_planner_outlives_its_killed_caller():
               "from seeplan.planning.peers import run_peer\n"
               "run_peer(scale_instance(1, 12, Grid(8, 6)).problem, 'symk', 100, None, 300)\n")
     proc = subprocess.Popen([sys.executable, "-c", script])
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and len(_peer_processes(proc.pid)) < 2:  # the child and the planner
-        time.sleep(0.2)
-    assert len(_peer_processes(proc.pid)) >= 2
-    os.kill(proc.pid, signal.SIGKILL)  # the caller alone: its child and the planner (own session) are left
-    proc.wait()
-    deadline = time.monotonic() + 5
-    while time.monotonic() < deadline and _peer_processes(proc.pid):
-        time.sleep(0.2)
-    assert _peer_processes(proc.pid) == []
+    try:
+        deadline = time.monotonic() + 180  # a condition, not a timing: the planner starts in seconds when idle
+        while time.monotonic() < deadline and len(_peer_processes(proc.pid)) < 2:  # the child and the planner
+            time.sleep(0.2)
+        assert len(_peer_processes(proc.pid)) >= 2
+        os.kill(proc.pid, signal.SIGKILL)  # the caller alone: its child and the planner (own session) are left
+        proc.wait()
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline and _peer_processes(proc.pid):
+            time.sleep(0.2)
+        assert _peer_processes(proc.pid) == []
+    finally:  # a failed assertion leaves no planner running through the rest of the suite
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        for pid in _peer_processes(proc.pid):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
