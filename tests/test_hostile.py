@@ -124,3 +124,22 @@ def test_instances_pddl_cannot_carry_or_with_nothing_to_move(tmp_path):
     r = runner.invoke(app, ["export", str(empty), "--pddl", str(tmp_path / "q")])
     _one_line_exit_2(r)
     assert "objects" in r.stderr
+
+
+def test_simulate_checks_the_plan_file_it_is_given(tmp_path):
+    pytest.importorskip("mujoco")
+    r = runner.invoke(app, ["plan", "instance1", "--json"])
+    good = json.loads(r.stdout)
+    cases = [
+        ({**good, "plans": [{**good["plans"][0], "length": 7}]}, [], "length: 7, but the plan has 2 steps"),
+        ({**good, "plans": [{**good["plans"][0], "steps": [{**good["plans"][0]["steps"][0], "t": 5},
+                                                           good["plans"][0]["steps"][1]]}]}, [], "steps.0.t: 5"),
+        ({**good, "instance": str(tmp_path / "elsewhere.yaml")}, [], "never followed"),
+        (good, ["--instance", "instance2"], "the plan is for instance1, not instance2"),
+    ]
+    for k, (content, args, needle) in enumerate(cases):
+        f = tmp_path / f"p{k}.json"
+        f.write_text(json.dumps(content))
+        r = runner.invoke(app, ["simulate", str(f), *args])
+        _one_line_exit_2(r)
+        assert needle in r.stderr, (k, r.stderr)

@@ -12,6 +12,7 @@ from rich.console import Console
 
 from seeplan.cli.scenes import _plan_from_json
 from seeplan.files import TooLarge, read_bounded
+from seeplan.world.loader import packaged_instances
 from seeplan.cli.common import PLACEMENT_HELP, StabilityOption, _placement_error, _stability, CatalogueOption, _catalogue, EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
 
 physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
@@ -158,10 +159,16 @@ def simulate(
     data, n = _plan_file(plan)
     if plan_index >= n:
         _fail(f"{plan}: plans.{plan_index}: the file has {n} plan(s)")
-    name = instance or data.get("instance")
+    named = data.get("instance")
+    if instance is None and named is not None and str(named) not in packaged_instances():
+        _fail(f"{plan}: instance: {named!r} is not a packaged instance; give --instance FILE "
+              "(a path written inside a plan file is never followed)")
+    name = instance or named
     if not name:
         _fail(f"{plan}: instance: missing; give --instance")
     inst = _load(str(name), cat).under(rel)
+    if named is not None and inst.name != named:
+        _fail(f"{plan}: instance: the plan is for {named}, not {inst.name}")
     if inst.unknown_shapes:
         _fail(f"{name}: shapes unknown for {', '.join(inst.unknown_shapes)}: the simulation needs them")
     moves = _plan_from_json(plan, plan_index)

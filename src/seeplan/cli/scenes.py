@@ -30,8 +30,14 @@ def _plan_from_json(path: Path, index: int) -> Plan:
     """Plan ``index`` of a ``seeplan plan --json`` output file."""
     try:
         data = json.loads(read_bounded(path, 64 * 2**20))
-        steps = data["plans"][index]["steps"]
+        entry = data["plans"][index]
+        steps = entry["steps"]
         moves = tuple(Move(s["object"], s["to"], Orientation(s["orientation"])) for s in steps)
+        bad_t = [k for k, s in enumerate(steps) if "t" in s and s["t"] != k]
+        if bad_t:
+            _fail(f"{path}: plans.{index}.steps.{bad_t[0]}.t: {steps[bad_t[0]]['t']!r}, but it is step {bad_t[0]}")
+        if "length" in entry and entry["length"] != len(steps):
+            _fail(f"{path}: plans.{index}.length: {entry['length']!r}, but the plan has {len(steps)} steps")
     except TooLarge as e:
         _fail(str(e))
     except OSError as e:
