@@ -143,3 +143,10 @@ def test_simulate_checks_the_plan_file_it_is_given(tmp_path):
         r = runner.invoke(app, ["simulate", str(f), *args])
         _one_line_exit_2(r)
         assert needle in r.stderr, (k, r.stderr)
+
+
+def test_a_failed_solve_leaves_no_empty_out(tmp_path):
+    (tmp_path / "scene").mkdir()
+    out = tmp_path / "out"
+    _one_line_exit_2(runner.invoke(app, ["solve", str(tmp_path / "scene"), "--out", str(out)]))
+    assert not out.exists()

@@ -104,6 +104,7 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
     from seeplan.api import StageError, solve_scene  # lazy: the API loads clingo and Open3D
 
     if out is not None:
+        made = not out.exists()
         _output_dir(out, "--out")  # before the work, so no result is lost to a bad path
     if rerun is not None:
         _output_file(rerun, "--rerun", (".rrd",))
@@ -124,6 +125,8 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
                              on_query=None if as_json else on_query,
                              on_perceived=None if as_json else on_perceived, **(frame or {}))
     except StageError as e:
+        if out is not None and made and not any(out.iterdir()):
+            out.rmdir()  # a failed solve leaves no empty --out behind
         _fail(str(e))
     written: list[Path] = []
     if rerun is not None:
