@@ -43,9 +43,11 @@ class GroundTruth:
 class Oracle:
     """Counts, caches and times the perception queries made of a source."""
 
-    def __init__(self, source: ShapeSource) -> None:
+    def __init__(self, source: ShapeSource, given: Mapping[str, Shape] | None = None) -> None:
+        """``given``: shapes known before this run (asked at an earlier look), not counted."""
         self.source = source
-        self._cache: dict[str, Shape] = {}
+        self._cache: dict[str, Shape] = dict(given or {})
+        self._given = len(self._cache)
         self.query_times: dict[str, float] = {}
         self.order: list[str] = []
         self._lock = threading.Lock()
@@ -71,7 +73,12 @@ class Oracle:
 
     @property
     def queries(self) -> int:
-        return len(self._cache)
+        return len(self._cache) - self._given
+
+    @property
+    def shapes(self) -> dict[str, Shape]:
+        """Every shape known now, given or asked."""
+        return dict(self._cache)
 
     @property
     def perception_time(self) -> float:

@@ -96,6 +96,15 @@ def calibrated(cloud: Cloud, cam_path: Path) -> Cloud:
     return Cloud(cloud.xyz, cloud.rgb, cloud.image_shape, camera, grid, cloud.source)
 
 
+def cloud_of_frame(color: np.ndarray, depth_mm: np.ndarray, camera: Camera, grid: Grid, source: str) -> Cloud:
+    """An in-memory frame (8-bit colour, depth in mm, 0 = none) as a calibrated cloud."""
+    k = camera.intrinsics
+    z = depth_mm.astype(np.float64) / 1000.0
+    xyz = k.pixel_rays() * np.where(z > 0, z, np.nan)[..., None]
+    return Cloud(xyz.reshape(-1, 3), color[..., :3].reshape(-1, 3) / 255.0, (k.height, k.width), camera, grid,
+                 source)
+
+
 def read_scene_folder(folder: Path) -> Cloud:
     """A scene folder: color.png, depth.png and camera.json (nothing else is read)."""
     camera, grid, scale = read_camera(folder / "camera.json")

@@ -145,6 +145,9 @@ class FrameEdges:
         )
 
 
+FLOATING = "does not stand on the support"  # a cluster resting on another (a stack seen in pieces)
+
+
 def partial_reason(blob: Blob, support: Support, edges: FrameEdges | None) -> str | None:
     """Why a cluster is not a whole object standing on the support, if it is
     not: cut by the frame edge (organized frames), or not standing on it."""
@@ -152,5 +155,5 @@ def partial_reason(blob: Blob, support: Support, edges: FrameEdges | None) -> st
         return "touches frame edge"
     lowest = float(np.percentile(support.points[blob.indices][:, 2], 2))
     if lowest > FLOAT_GAP:
-        return "does not stand on the support"
+        return FLOATING
     return None

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from seeplan.physics.models import build
-from seeplan.scenes.placement import place, placed_on
+from seeplan.scenes.placement import orientation_of, place, placed_on
 from seeplan.world.grid import Cell
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
@@ -57,14 +57,6 @@ class Replay:
 def _placements(inst: Instance, state: State) -> dict[str, np.ndarray]:
     """The renderer's poses of a state, without its jitter: cell centres, no yaw."""
     return {p.obj: p.pose for p in place(inst.problem.grid, dict(inst.shapes), state, seed=0, jitter=False)}
-
-
-def orientation_of(pose: np.ndarray) -> Orientation:
-    """Where the object's own axis (+z of its frame) points."""
-    ax = pose[:3, 2]
-    if abs(ax[2]) >= max(abs(ax[0]), abs(ax[1])):
-        return Orientation.VERT
-    return Orientation.HORIZ_X if abs(ax[0]) >= abs(ax[1]) else Orientation.HORIZ_Y
 
 
 def _footprint_xy(shape: Shape, pose: np.ndarray) -> np.ndarray:

@@ -193,3 +193,8 @@ def shape_mesh(shape: Shape) -> o3d.geometry.TriangleMesh:
     m = o3d.geometry.TriangleMesh(_mesh_for(shape.body, shape.length, shape.width, shape.depth))
     m.paint_uniform_color(material_of(shape).rgb)
     return m
+
+
+def shape_vertices(shape: Shape) -> np.ndarray:
+    """The vertices (N, 3) of the shape's mesh in its own frame, metres."""
+    return np.asarray(_mesh_for(shape.body, shape.length, shape.width, shape.depth).vertices)

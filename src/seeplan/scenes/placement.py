@@ -111,3 +111,42 @@ def placed_on(lower: Shape, r_l: Orientation, lower_pose: np.ndarray, upper: Sha
     centre = lower_pose[:2, 3] if r_l is Orientation.VERT else footprint_centre(lower, lower_pose)
     top = lower_pose[2, 3] + (lower.height(r_l) / 1000 if r_l is Orientation.VERT else lower.depth / 2000)
     return object_pose(upper, r_u, centre + offset, top + gap, yaw)
+
+
+TILT_DEG = 20.0  # an axis farther than this from the nearest of x, y, z: not standing or lying cleanly
+
+
+def orientation_of(pose: np.ndarray) -> Orientation:
+    """Where the object's own axis (+z of its frame) points."""
+    ax = pose[:3, 2]
+    if abs(ax[2]) >= max(abs(ax[0]), abs(ax[1])):
+        return Orientation.VERT
+    return Orientation.HORIZ_X if abs(ax[0]) >= abs(ax[1]) else Orientation.HORIZ_Y
+
+
+def tilt_deg(pose: np.ndarray) -> float:
+    """The angle between the object's axis and the nearest of the table's axes."""
+    ax = np.abs(pose[:3, 2]) / max(1e-12, float(np.linalg.norm(pose[:3, 2])))
+    return float(np.degrees(np.arccos(np.clip(ax.max(), -1.0, 1.0))))
+
+
+def vertical_span(shape: Shape, pose: np.ndarray) -> tuple[float, float]:
+    """(lowest, highest) z of the shape's mesh at ``pose``, metres."""
+    from seeplan.scenes.meshes import shape_vertices
+
+    v = shape_vertices(shape) @ pose[:3, :3].T + pose[:3, 3]
+    return float(v[:, 2].min()), float(v[:, 2].max())
+
+
+def mid_point(shape: Shape, pose: np.ndarray) -> np.ndarray:
+    """The object's mid-length point (x, y, z): its footprint centre however it lies."""
+    return (pose @ np.array([0, 0, shape.length / 2000, 1.0]))[:3]
+
+
+def placement_at(grid: Grid, obj: str, shape: Shape, pose: np.ndarray) -> Placement:
+    """A placement of any pose (a fallen object lies where it fell): the
+    nearest cell of its mid point, the orientation nearest its axis."""
+    mid = mid_point(shape, pose)
+    cx = int(np.clip(np.floor(mid[0] / grid.pitch + 0.5), 0, grid.rows - 1))
+    cy = int(np.clip(np.floor(mid[1] / grid.pitch + 0.5), 0, grid.cols - 1))
+    return Placement(obj, shape, f"loc_{cx}x{cy}", orientation_of(pose), pose, vertical_span(shape, pose)[1])

@@ -1,0 +1,388 @@
+"""The robot's loop: sense, plan, act in MuJoCo, look again, replan.
+
+The world is :class:`~seeplan.physics.world.SimWorld`, the instance's true
+shapes at seeded poses; the robot knows only what it perceives.  Each look
+renders a Kinect frame of the simulator's poses, runs bottom-up perception,
+and (after the first) tracks the objects it knows (:mod:`seeplan.perception.track`).
+Recognition is asked of that frame, only when a plan needs it.  A shape once
+recognised stays known while tracking keeps the object; when a move does not
+end as predicted, the shapes its checks relied on are forgotten and asked
+again if a plan needs them.  Every query is counted.
+
+Closed loop: after each move, look; if the state seen is not the state
+predicted, replan from it.  Open loop (the baseline): plan once from the
+first look, execute every move blind, judge by the truth at the end.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from seeplan.endtoend.faults import Faults, FaultyRecognition
+from seeplan.endtoend.solve import scene_prior
+from seeplan.feasibility.oracle import Oracle
+from seeplan.feasibility.plugin import PluginSource
+from seeplan.feasibility.recognition import RecognitionSource
+from seeplan.perception.associate import TaskSpec
+from seeplan.perception.cloud import PerceptionError
+from seeplan.perception.io import cloud_of_frame
+from seeplan.perception.models import ModelDatabase
+from seeplan.perception.perceive import Perception, perceive, to_problem
+from seeplan.perception.scene import ScenePlanning
+from seeplan.perception.track import Seen, Signature, track
+from seeplan.physics.world import SimWorld
+from seeplan.scenes.camera import Camera
+from seeplan.scenes.placement import placement_at
+from seeplan.scenes.render import render
+from seeplan.scenes.sensor import SensorModel
+from seeplan.strategies import Options, run_strategy
+from seeplan.world.checks import move_checks
+from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.stability import StabilityRelation
+from seeplan.world.state import State
+from seeplan.world.task import Instance, Move, Plan, Problem
+from seeplan.world.tasks import task_dict
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    strategy: str = "int"
+    prior: str = "catalogue"
+    faults: Faults = Faults()
+    seed: int = 0
+    max_replans: int = 10
+    closed: bool = True
+    timeout: float = 300.0  # the whole episode, seconds
+    recognizer: Callable | None = None
+    recognizer_timeout: float = 10.0
+
+
+@dataclass
+class Step:
+    look: dict
+    queries: int
+    plan: list[str] | None
+    move: str | None
+    predicted: dict | None
+    seen: dict | None
+    truth: dict
+    matched: bool | None
+    event: str | None = None  # a knock or a dropped grasp before the look
+
+    def to_json(self) -> dict:
+        return {"look": self.look, "queries": self.queries, "plan": self.plan, "move": self.move,
+                "predicted": self.predicted, "seen": self.seen, "truth": self.truth, "matched": self.matched,
+                **({"event": self.event} if self.event else {})}
+
+
+@dataclass
+class Episode:
+    instance: str
+    settings: LoopSettings
+    stability: str
+    success: bool = False
+    reason: str = ""
+    moves: int = 0
+    replans: int = 0
+    queries: int = 0
+    looks: int = 0
+    wrong_recognitions: list[str] = field(default_factory=list)
+    times: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
+        ("render", "perception", "recognition", "planning", "simulation"), 0.0))
+    steps: list[Step] = field(default_factory=list)
+    problem: Problem | None = None  # the first look's, for pictures
+    first_plan: int | None = None
+
+    def to_json(self) -> dict:
+        s = self.settings
+        return {"instance": self.instance, "strategy": s.strategy, "prior": s.prior, "stability": self.stability,
+                "faults": s.faults.label(), "seed": s.seed, "loop": "closed" if s.closed else "open",
+                "success": self.success, "reason": self.reason, "moves": self.moves, "replans": self.replans,
+                "queries": self.queries, "looks": self.looks, "first_plan": self.first_plan,
+                "wrong_recognitions": self.wrong_recognitions,
+                "time_s": {k: round(v, 4) for k, v in self.times.items()},
+                "steps": [st.to_json() for st in self.steps]}
+
+
+def state_json(s: State | None) -> dict | None:
+    if s is None:
+        return None
+    return {o: {"at": s.is_at[o], "orientation": s.ori_is[o].value} for o in s.objects}
+
+
+class EpisodeOver(Exception):
+    """The episode ends: ``success`` and one line saying why."""
+
+    def __init__(self, success: bool, reason: str) -> None:
+        super().__init__(reason)
+        self.success, self.reason = success, reason
+
+
+class Robot:
+    """One episode: the simulated world, what the robot knows, and the record."""
+
+    def __init__(self, inst: Instance, settings: LoopSettings, db: ModelDatabase,
+                 relation: StabilityRelation | None) -> None:
+        self.inst, self.s, self.db = inst, settings, db
+        self.relation = relation or inst.problem.stability
+        self.rng = np.random.default_rng([settings.seed, 0x100F])
+        self.start = time.perf_counter()
+        self.ep = Episode(inst.name, settings, self.relation.label())
+        self.world = self._timed("simulation", lambda: SimWorld(inst, settings.seed))
+        self.grid = inst.problem.grid
+        self.camera = Camera.default(self.grid)
+        self.sensor = SensorModel()
+        self.known: dict[str, Shape] = {}
+        self.signatures: dict[str, Signature] = {}
+        self.measured: dict[tuple[str, Orientation], float] = {}
+        self.body: dict[str, str] = {}  # the robot's name -> the simulator's body
+
+    # --- bookkeeping -----------------------------------------------------
+    def _timed(self, what: str, fn):
+        t = time.perf_counter()
+        try:
+            return fn()
+        finally:
+            self.ep.times[what] += time.perf_counter() - t
+
+    def remaining(self) -> float:
+        left = self.s.timeout - (time.perf_counter() - self.start)
+        if left <= 0:
+            raise EpisodeOver(False, f"timeout: {self.s.timeout:g} s spent")
+        return left
+
+    def truth(self) -> tuple[State, tuple[str, ...]]:
+        t = self.world.truth()
+        name = {b: o for o, b in self.body.items()}
+        at = {name[o]: name.get(loc, loc) for o, loc in t.state.is_at.items()}
+        return State.of(at, {name[o]: r for o, r in t.state.ori_is.items()}), tuple(name[o] for o in t.tilted)
+
+    # --- sensing -----------------------------------------------------------
+    def _frame(self) -> Perception:
+        self.ep.looks += 1
+        placements = [placement_at(self.grid, o, self.world.shapes[o], p) for o, p in sorted(self.world.poses().items())]
+        frame = self._timed("render", lambda: render(self.grid, placements, self.camera, self.sensor,
+                                                     self.s.seed * 1000 + self.ep.looks))
+        cloud = cloud_of_frame(frame.color, frame.depth_mm, self.camera, self.grid, f"look {self.ep.looks}")
+        return cloud  # type: ignore[return-value]
+
+    def first_look(self) -> tuple[Problem, Perception]:
+        cloud = self._frame()
+        task = TaskSpec.model_validate(task_dict(self.inst.problem))
+        try:
+            p = self._timed("perception", lambda: perceive(cloud, task))  # type: ignore[arg-type]
+            problem = to_problem(p, task, self.inst.name, self.inst.catalogue).under(self.relation)
+        except PerceptionError as e:
+            raise EpisodeOver(False, f"perception: {e}") from None
+        truth = self.world.truth().state
+        by_cell = {truth.table_cell(o): o for o in truth.objects if truth.is_at[o] not in truth.is_at}
+        for b in p.objects:
+            if b.cell not in by_cell:
+                raise EpisodeOver(False, f"perception: {b.name} seen at {b.cell}, where nothing stands")
+            self.body[b.name] = by_cell[b.cell]
+            self._remember(b.name, b)
+        if len(self.body) != len(truth.objects):
+            raise EpisodeOver(False, f"perception: {len(p.objects)} objects seen of {len(truth.objects)}")
+        return problem, p
+
+    def _remember(self, o: str, blob, r: Orientation | None = None) -> None:
+        self.signatures[o] = Signature.of(blob)
+        self.measured[(o, r or blob.orientation)] = blob.height
+
+    def height(self, o: str, r: Orientation) -> float | None:
+        if o in self.known:
+            return self.known[o].height(r) / 1000
+        return self.measured.get((o, r))
+
+    def look(self, belief: State) -> Seen:
+        cloud = self._frame()
+        try:
+            p = self._timed("perception", lambda: perceive(cloud))  # type: ignore[arg-type]
+        except PerceptionError as e:
+            raise EpisodeOver(False, f"perception: {e}") from None
+        seen = track(p, belief, self.signatures, self.height)
+        for o in seen.lost:
+            self.known.pop(o, None)
+        if seen.state is not None:
+            for b in seen.perception.objects:
+                if seen.state.is_at[b.name] not in seen.state.is_at and seen.state.on(b.name) is None:
+                    self._remember(b.name, b, seen.state.ori_is[b.name])
+        return seen
+
+    # --- planning -------------------------------------------------------------
+    def plan(self, problem: Problem, perception: Perception) -> Plan | None:
+        cat = problem.catalogue
+        if self.s.recognizer is not None:
+            source = PluginSource(perception, self.s.recognizer, cat, timeout=self.s.recognizer_timeout)
+        else:
+            source = RecognitionSource(perception, self.db)
+        faulty = FaultyRecognition(source, self.s.faults.recognition, tuple(cat.shapes.values()), self.rng)
+        timed = _TimedSource(faulty, self.ep.times)
+        oracle = Oracle(timed, given=self.known)
+        sp = ScenePlanning(problem, perception, TaskSpec(), None)
+        options = Options(timeout=self.remaining(), prior=scene_prior(self.s.prior, sp))
+        t = time.perf_counter()
+        result = run_strategy(self.s.strategy, problem, oracle, options)
+        self.ep.times["planning"] += time.perf_counter() - t - timed.spent
+        self.known.update(oracle.shapes)
+        self.ep.queries += oracle.queries
+        self.ep.wrong_recognitions += faulty.wrong
+        if result.plans:
+            return result.plans[0].plan
+        if result.status.value == "timeout":
+            raise EpisodeOver(False, f"timeout: planning ran out of the episode's {self.s.timeout:g} s")
+        return None
+
+    # --- acting -----------------------------------------------------------------
+    def act(self, m: Move) -> str | None:
+        """Carry out ``m`` in the simulator; returns what went wrong that the robot did not intend."""
+        obj = self.body[m.obj]
+        to = self.body.get(m.to, m.to)
+        self.ep.moves += 1
+        if self.s.faults.drop and self.rng.random() < self.s.faults.drop:
+            self._timed("simulation", lambda: self.world.drop(obj, self.rng))
+            return f"the grasp of {m.obj} failed: it fell at its source"
+        self._timed("simulation", lambda: self.world.lift_and_place(obj, to, m.orientation, self.rng,
+                                                                    self.s.faults.placement))
+        return None
+
+    def knock(self) -> str:
+        truth = self.world.truth().state
+        free_objs = [o for o in truth.objects if truth.on(o) is None]
+        body = free_objs[int(self.rng.integers(len(free_objs)))]
+        taken = {truth.table_cell(o) for o in truth.objects}
+        free = [c.name for c in self.grid.cells if c.name not in taken]
+        name = {b: o for o, b in self.body.items()}
+        what = self._timed("simulation", lambda: self.world.knock(body, self.rng, free))
+        return "knock: " + what.replace(body, name[body], 1)
+
+
+class _TimedSource:
+    """Times recognition apart from planning."""
+
+    def __init__(self, source, times: dict[str, float]) -> None:
+        self.source, self.times, self.spent = source, times, 0.0
+
+    def recognise(self, obj: str) -> Shape:
+        t = time.perf_counter()
+        try:
+            return self.source.recognise(obj)
+        except KeyError:
+            raise EpisodeOver(False, f"cannot tell apart: {obj} is not seen, and a plan needs its shape") from None
+        finally:
+            dt = time.perf_counter() - t
+            self.spent += dt
+            self.times["recognition"] += dt
+
+
+def _look_json(seen: Seen | None, perception: Perception | None) -> dict:
+    p = seen.perception if seen is not None else perception
+    assert p is not None
+    return {"objects": len(p.objects), "tilted": seen.tilted if seen else [],
+            "partial": [why for _, why in p.partial] + (seen.notes if seen else [])}
+
+
+def run_episode(inst: Instance, settings: LoopSettings, db: ModelDatabase,
+                relation: StabilityRelation | None = None,
+                on_step: Callable[[Step], None] | None = None) -> Episode:
+    """One episode; never raises for what happens in the world (the episode records it)."""
+    robot = Robot(inst, settings, db, relation)
+    ep = robot.ep
+    try:
+        _episode(robot, on_step)
+    except EpisodeOver as end:
+        ep.success, ep.reason = end.success, end.reason
+    return ep
+
+
+def _record(robot: Robot, step: Step, on_step) -> None:
+    robot.ep.steps.append(step)
+    if on_step is not None:
+        on_step(step)
+
+
+def _episode(robot: Robot, on_step) -> None:
+    ep, s = robot.ep, robot.s
+    problem, perception = robot.first_look()
+    ep.problem = problem
+    belief = problem.init
+    q0 = ep.queries
+    plan = robot.plan(problem, perception)
+    truth, _ = robot.truth()
+    _record(robot, Step(_look_json(None, perception), ep.queries - q0, [str(m) for m in plan.moves] if plan else None,
+                        None, None, state_json(belief), state_json(truth), None), on_step)
+    if plan is None:
+        raise EpisodeOver(False, "no plan from what is seen")
+    ep.first_plan = len(plan)
+    budget = 2 * len(plan) + 5
+    knocks = sorted(int(k) for k in robot.rng.integers(0, max(1, len(plan)), size=s.faults.knock))
+    pending = list(plan.moves)
+    if problem.goal.holds(belief) and not pending:
+        _judge(robot, belief)
+    while True:
+        if not pending:
+            if problem.goal.holds(belief):
+                _judge(robot, belief)
+            raise EpisodeOver(False, "the plan ended without the goal seen")
+        if ep.moves >= budget:
+            raise EpisodeOver(False, f"move budget spent ({budget} moves)")
+        robot.remaining()
+        m = pending.pop(0)
+        before = belief
+        predicted = belief.moved(m.obj, m.to, m.orientation)
+        slip = robot.act(m)
+        events = [slip] if slip else []
+        events += [robot.knock() for k in knocks if k == ep.moves - 1]  # between this move and the next
+        event = "; ".join(events) or None
+        if not s.closed:
+            belief = predicted
+            _record(robot, Step({}, 0, None, str(m), state_json(predicted), None, state_json(robot.truth()[0]), None,
+                                event), on_step)
+            if not pending:
+                _judge(robot, None)
+            continue
+        seen = robot.look(predicted)
+        truth, tilted = robot.truth()
+        matched = seen.state == predicted
+        q0 = ep.queries
+        new_plan: list[str] | None = None
+        if seen.state is None:
+            _record(robot, Step(_look_json(seen, None), 0, None, str(m), state_json(predicted), None,
+                                state_json(truth), False, event), on_step)
+            raise EpisodeOver(False, f"cannot tell apart: {', '.join(seen.lost)}")
+        belief = seen.state
+        if not matched:
+            for c in move_checks(problem.grid, before, m):
+                for o in c.needs:
+                    robot.known.pop(o, None)
+            ep.replans += 1
+            if ep.replans > s.max_replans:
+                _record(robot, Step(_look_json(seen, None), 0, None, str(m), state_json(predicted),
+                                    state_json(belief), state_json(truth), False, event), on_step)
+                raise EpisodeOver(False, f"replans spent ({s.max_replans})")
+            again = robot.plan(replace(problem, init=belief), seen.perception)
+            if again is None:
+                _record(robot, Step(_look_json(seen, None), ep.queries - q0, None, str(m), state_json(predicted),
+                                    state_json(belief), state_json(truth), False, event), on_step)
+                raise EpisodeOver(False, "no plan from what is seen")
+            pending = list(again.moves)
+            new_plan = [str(x) for x in again.moves]
+        _record(robot, Step(_look_json(seen, None), ep.queries - q0, new_plan, str(m), state_json(predicted),
+                            state_json(belief), state_json(truth), matched, event), on_step)
+        if problem.goal.holds(belief):
+            _judge(robot, belief)
+
+
+def _judge(robot: Robot, seen: State | None) -> None:
+    """The goal holds as seen (closed loop): success when it holds in the simulator's truth too."""
+    goal = robot.ep.problem.goal  # type: ignore[union-attr]
+    truth, _ = robot.truth()
+    if goal.holds(truth):
+        raise EpisodeOver(True, "the goal holds, seen and true" if seen is not None else "the goal holds (truth)")
+    if seen is None:
+        raise EpisodeOver(False, "open loop: the goal does not hold at the end")
+    raise EpisodeOver(False, "the goal is seen but does not hold in the simulator")

@@ -1,0 +1,319 @@
+"""Tracking between looks: a new frame's blobs associated with the objects
+the robot already knows, against the state its plan predicts.
+
+Bottom-up perception sees a stack as one column.  A column at a cell the
+belief stacks on is explained by the longest bottom part of the predicted
+stack whose height it has (heights from known shapes, else from the height
+last measured in the same orientation); the column is cut into one blob per
+object by those heights, so recognition can be asked of a stacked object.
+Every object not explained so is matched to a blob left over by its
+*signature* (colour, and its three measured extents sorted), fewest
+differences first (Hungarian assignment).  An object no blob matches is
+reported, never guessed: the robot cannot tell it apart.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from seeplan.perception.localize import FLOATING, Blob, describe
+from seeplan.perception.perceive import Perception
+from seeplan.world.shapes import Orientation
+from seeplan.world.state import State, StateError
+
+HEIGHT_TOL_M = 0.015  # a column this close to a predicted stack's height is that stack
+MATCH_LIMIT = 1.0  # a signature cost above this: not the same part
+Height = Callable[[str, Orientation], float | None]  # metres, None when not known
+
+
+@dataclass(frozen=True)
+class Signature:
+    """What tells a part apart without recognising it."""
+
+    color: tuple[float, float, float]
+    dims: tuple[float, float, float]  # metres, sorted, largest first
+
+    @staticmethod
+    def of(blob: Blob) -> Signature:
+        d = sorted([blob.height, *blob.extents], reverse=True)
+        return Signature(tuple(float(c) for c in blob.color), (d[0], d[1], d[2]))  # type: ignore[arg-type]
+
+    def cost(self, blob: Blob) -> float:
+        """0 for the same colour and extents; about 1 for a clearly different part."""
+        other = Signature.of(blob)
+        a, b = np.maximum(self.color, 1e-3), np.maximum(other.color, 1e-3)
+        chroma = float(np.abs(a / a.sum() - b / b.sum()).max()) / 0.03  # the hue, whatever the shading
+        bright = abs(float(np.log(a.sum() / b.sum()))) / 0.9  # shading alone changes it by up to ~2x
+        dims = float(np.max(np.abs(np.log(np.maximum(self.dims, 1e-3)) - np.log(np.maximum(other.dims, 1e-3)))))
+        return chroma + bright + dims / 0.5
+
+
+@dataclass
+class Seen:
+    """What one look makes of the scene, in the robot's names."""
+
+    state: State | None  # None when some object cannot be told apart
+    perception: Perception  # one blob per object (columns cut), named
+    tilted: list[str] = field(default_factory=list)
+    lost: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+def _columns(state: State) -> dict[str, list[str]]:
+    """cell -> the objects stacked on it, bottom first."""
+    out: dict[str, list[str]] = {}
+    for o in state.objects:
+        if state.is_at[o] not in state.is_at:
+            col, x = [o], o
+            while (x := state.on(x)) is not None:  # type: ignore[assignment]
+                col.append(x)
+            out[state.is_at[o]] = col
+    return out
+
+
+def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Signature],
+         height: Height) -> tuple[int, float]:
+    """(how many of the column's objects, bottom first, the blob's height
+    explains, how far off): 0 for none.  A lone object must also match its
+    signature; its height in the predicted orientation is checked when known
+    (a part the robot placed itself is trusted to lie as placed)."""
+    if len(column) == 1:
+        o = column[0]
+        sig = signatures.get(o)
+        cost = sig.cost(blob) if sig is not None else 0.0
+        if cost > 2 * MATCH_LIMIT:  # where it was predicted: a looser match than anywhere else
+            return 0, 0.0
+        h = height(o, state.ori_is[o])
+        if h is None:
+            return 1, 0.01 * cost
+        err = abs(blob.height - h)
+        return (1, err + 0.01 * cost) if err < HEIGHT_TOL_M else (0, 0.0)
+    total, best = 0.0, (0, 0.0)
+    for k, o in enumerate(column, start=1):
+        h = height(o, state.ori_is[o])
+        if h is None:  # between its smallest and largest extent, then nothing more can be told
+            sig = signatures.get(o)
+            lo, hi = (min(sig.dims), max(sig.dims)) if sig else (0.0, np.inf)
+            if k > 1 and total + lo - HEIGHT_TOL_M < blob.height < total + hi + HEIGHT_TOL_M:
+                return k, HEIGHT_TOL_M
+            return best
+        total += h
+        if abs(blob.height - total) < HEIGHT_TOL_M:
+            best = (k, abs(blob.height - total))
+    return best
+
+
+def _clamped_cell(p: Perception, b: Blob) -> str:
+    g = p.cloud.grid
+    assert g is not None
+    cx = int(np.clip(np.floor(b.centroid[0] / g.pitch + 0.5), 0, g.rows - 1))
+    cy = int(np.clip(np.floor(b.centroid[1] / g.pitch + 0.5), 0, g.cols - 1))
+    return f"loc_{cx}x{cy}"
+
+
+def _split(b: Blob, k: int, p: Perception) -> list[Blob] | None:
+    """The blob cut into ``k`` parts by k-means over its points (seeded)."""
+    from scipy.cluster.vq import kmeans2
+
+    pts = p.support.points[b.indices]
+    if len(pts) < 20 * k:
+        return None
+    _, label = kmeans2(pts, k, minit="++", seed=1234)
+    parts = []
+    for j in range(k):
+        idx = b.indices[label == j]
+        if len(idx) < 10:
+            return None
+        part = describe(idx, p.support, p.cloud.rgb)
+        part.cell = _clamped_cell(p, part)
+        parts.append(part)
+    return parts
+
+
+def _unmerged(left: list[Blob], missing: list[str], signatures: dict[str, Signature], p: Perception) -> list[Blob]:
+    """Parts that touch are seen as one blob: a blob like none of the
+    missing objects is cut in two or three when each piece is like one of them."""
+    if len(missing) < 2:
+        return left
+    sigs = [signatures[o] for o in missing if o in signatures]
+    out: list[Blob] = []
+    for b in left:
+        if not sigs or min(s.cost(b) for s in sigs) <= MATCH_LIMIT:
+            out.append(b)
+            continue
+        for k in range(2, min(3, len(missing)) + 1):
+            parts = _split(b, k, p)
+            if parts and all(min(s.cost(x) for s in sigs) <= 2 * MATCH_LIMIT for x in parts):
+                out += parts
+                break
+        else:
+            out.append(b)
+    return out
+
+
+def _merged(blobs: list[Blob], cell: str, p: Perception) -> Blob:
+    out = describe(np.concatenate([b.indices for b in blobs]), p.support, p.cloud.rgb)
+    out.cell = cell
+    return out
+
+
+def _cut(blob: Blob, objs: list[str], state: State, height: Height, p: Perception) -> list[Blob]:
+    """One blob per stacked object, by the heights of those below."""
+    if len(objs) == 1:
+        return [blob]
+    z = p.support.points[blob.indices][:, 2]
+    out, base = [], 0.0
+    for k, o in enumerate(objs):
+        h = height(o, state.ori_is[o]) or 0.0
+        top = np.inf if k == len(objs) - 1 else base + h
+        idx = blob.indices[(z >= base) & (z < top)]
+        part = describe(idx, p.support, p.cloud.rgb) if len(idx) > 10 else blob
+        part.cell = blob.cell
+        part.orientation = state.ori_is[o]
+        out.append(part)
+        base += h
+    return out
+
+
+def _tilted(blob: Blob, sig: Signature | None) -> bool:
+    """Its height is none of its three extents: not standing or lying cleanly."""
+    if sig is None:
+        return False
+    return min(abs(blob.height - d) for d in sig.dims) > max(0.012, 0.25 * min(sig.dims))
+
+
+def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
+    grid = p.cloud.grid
+    assert grid is not None
+    c0 = grid.cell(near)
+    assert c0 is not None
+    free = [c for c in grid.cells if c.name not in taken]
+    return min(free, key=lambda c: (abs(c.x - c0.x) + abs(c.y - c0.y), c.name)).name if free else None
+
+
+def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height) -> Seen:
+    """Associate ``p``'s blobs with the believed objects; the state seen."""
+    at: dict[str, str] = {}
+    ori: dict[str, Orientation] = {}
+    named: dict[str, Blob] = {}
+    notes: list[str] = []
+    columns = _columns(belief)
+    left = list(p.objects)
+    floating = [b for b, why in p.partial if why == FLOATING]
+    for b in floating:
+        b.cell = _clamped_cell(p, b)
+    for cell, column in sorted(columns.items()):
+        here = [b for b in left if b.cell == cell]
+        above = [b for b in floating if b.cell == cell]
+        k, b, err = 0, None, 0.0
+        for cand in here:
+            kc, ec = _fit(cand, column, belief, signatures, height)
+            if kc > k or (kc == k and kc and ec < err):
+                k, b, err = kc, cand, ec
+        if len(column) > k and len(here) + len(above) > 1:  # a column seen in pieces explains more?
+            merged = _merged(here + above, cell, p)
+            kc, _ = _fit(merged, column, belief, signatures, height)
+            if kc > k:
+                k, b = kc, merged
+        if k == 0 or b is None:
+            continue
+        used = [b] if any(b is h for h in here) else here + above
+        left = [x for x in left if all(x is not u for u in used)]
+        floating = [x for x in floating if all(x is not u for u in used)]
+        objs = column[:k]
+        for i, (o, part) in enumerate(zip(objs, _cut(b, objs, belief, height, p), strict=True)):
+            at[o] = cell if i == 0 else objs[i - 1]
+            ori[o] = belief.ori_is[o]  # its height is the predicted one's: perceived orientations flicker
+            named[o] = part
+    missing = [o for o in belief.objects if o not in at]
+    left = _unmerged(left, missing, signatures, p)
+    for b in left:
+        if b.cell == "off_grid":  # fallen beyond the grid's edge: the nearest cell, so it can be picked
+            b.cell = _clamped_cell(p, b)
+            notes.append(f"a part off the grid, taken as at {b.cell}")
+    tilted: list[str] = []
+    lost: list[str] = []
+    if missing and left:
+        costs = np.array([[(signatures[o].cost(b) if o in signatures else MATCH_LIMIT)
+                           - (0.5 if b.cell == belief.table_cell(o) else 0.0) for b in left] for o in missing])
+        rows, cols = linear_sum_assignment(costs)
+        last = len(missing) == 1 and len(left) == 1  # everything else explained: the one part left is it
+        for r, c in zip(rows, cols, strict=True):
+            if costs[r, c] > (3 if last else 2) * MATCH_LIMIT:
+                continue
+            o, b = missing[r], left[c]
+            at[o], ori[o], named[o] = str(b.cell), b.orientation, b
+            if _tilted(b, signatures.get(o)):
+                tilted.append(o)
+    extra = [b for b in left if all(b is not named[o] for o in named)]
+    extra = _last_resort(belief, signatures, at, ori, named, extra + floating, tilted, notes)
+    lost = [o for o in belief.objects if o not in at]
+    notes += [f"{o}: not seen where it was, and no part seen matches it" for o in lost]
+    notes += [f"an unexplained part at {b.cell} ({b.height * 1000:.0f} mm high)" for b in extra]
+    _separate(at, p, notes)
+    for o, b in named.items():
+        b.name = o
+    seen_p = Perception(p.cloud, p.support, [named[o] for o in sorted(named)], p.partial, [], p.time_s)
+    state = State.of(at, ori) if not lost else None
+    if state is not None:
+        try:
+            assert p.cloud.grid is not None
+            state.validate(p.cloud.grid)
+        except StateError as e:
+            notes.append(f"what is seen is not a state: {e}")
+            state, lost = None, sorted(at)
+    return Seen(state, seen_p, sorted(tilted), lost, notes)
+
+
+def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, str],
+                 ori: dict[str, Orientation], named: dict[str, Blob], extra: list[Blob], tilted: list[str],
+                 notes: list[str]) -> list[Blob]:
+    """Objects still unplaced take the parts still unexplained, likest
+    first, whatever the likeness (a part leaning on another rests on what
+    is seen at its cell); an object with no part left stays where it was
+    believed, if that place is free, noted as unseen."""
+    missing = [o for o in belief.objects if o not in at]
+    while missing and extra:
+        o, b = min(((o, b) for o in missing for b in extra),
+                   key=lambda ob: signatures[ob[0]].cost(ob[1]) if ob[0] in signatures else MATCH_LIMIT)
+        top = next((x for x in sorted(at) if _on_cell(at, x) == b.cell and x not in at.values()), None)
+        at[o], ori[o], named[o] = (top if top is not None else str(b.cell)), b.orientation, b
+        tilted.append(o)
+        notes.append(f"{o}: taken as the part at {b.cell} ({b.height * 1000:.0f} mm high), tilted")
+        missing.remove(o)
+        extra = [x for x in extra if x is not b]
+    for o in missing:
+        loc = belief.is_at[o]
+        if (loc in at or loc not in belief.is_at) and loc not in at.values():
+            at[o], ori[o] = loc, belief.ori_is[o]
+            notes.append(f"{o}: not seen; kept where it was believed ({loc})")
+    return extra
+
+
+def _on_cell(at: dict[str, str], o: str) -> str:
+    x = o
+    while at.get(x) in at:
+        x = at[x]
+    return at.get(x, x)
+
+
+def _separate(at: dict[str, str], p: Perception, notes: list[str]) -> None:
+    """Two objects seen on one cell of the table (a fallen part beside
+    another): the later one is given the nearest free cell, so the state
+    stays one object per place (the robot can still pick it where it lies)."""
+    taken: dict[str, str] = {}
+    for o in sorted(at):
+        loc = at[o]
+        if loc in at:  # on an object
+            continue
+        if loc in taken:
+            cell = _free_cell(p, set(taken) | {v for v in at.values()}, loc)
+            if cell is not None:
+                notes.append(f"{o} lies beside {taken[loc]} at {loc}: taken as at {cell}")
+                at[o] = cell
+                loc = cell
+        taken[loc] = o

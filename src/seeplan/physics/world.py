@@ -1,0 +1,187 @@
+"""The world the robot acts in, simulated: the instance's true shapes at
+seeded poses in MuJoCo, moved by kinematic lift-and-place, released and
+settled, and disturbed by faults (a failed grasp, a knock).
+
+The robot never reads this module's poses; it sees them only through
+rendered frames.  :meth:`SimWorld.truth` turns the poses into the state the
+planner would call true (for judging an episode): each object's nearest
+cell, the orientation nearest its axis, and what it rests on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from seeplan.physics.models import build
+from seeplan.physics.replay import GAP_M, SETTLE_S, TIMESTEP_S, placed_with_error
+from seeplan.scenes.placement import (
+    mid_point,
+    object_pose,
+    orientation_of,
+    place,
+    placed_on,
+    tilt_deg,
+    vertical_span,
+)
+from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.state import State
+from seeplan.world.task import Instance
+
+REST_TOL_M = 0.012  # a base this close above another object's top rests on it
+DROP_LIFT_M = 0.03
+KNOCK_OFFSET_M, KNOCK_YAW_DEG = 0.005, 10.0  # someone puts a part down in a free cell, roughly centred  # a failed grasp lets the object fall from this high above where it stood
+
+
+@dataclass(frozen=True)
+class Truth:
+    state: State
+    tilted: tuple[str, ...]
+
+
+class SimWorld:
+    """One episode's physical world: bodies named as the instance's objects."""
+
+    def __init__(self, inst: Instance, seed: int) -> None:
+        import mujoco  # lazy: MuJoCo is the optional physics extra
+
+        self._mj = mujoco
+        self.inst = inst
+        self.grid = inst.problem.grid
+        self.shapes: dict[str, Shape] = dict(inst.shapes)
+        start = {p.obj: p.pose for p in place(self.grid, self.shapes, inst.problem.init, seed)}
+        self.model, self.data = build([(o, self.shapes[o], start[o]) for o in inst.problem.objects])
+        self.model.opt.timestep = TIMESTEP_S
+        self.ids = {o: self.model.body(o).id for o in inst.problem.objects}
+        mujoco.mj_forward(self.model, self.data)
+        self.settle()
+
+    # --- reading --------------------------------------------------------
+    def pose(self, obj: str) -> np.ndarray:
+        T = np.eye(4)
+        b = self.ids[obj]
+        T[:3, :3] = self.data.xmat[b].reshape(3, 3)
+        T[:3, 3] = self.data.xpos[b]
+        return T
+
+    def poses(self) -> dict[str, np.ndarray]:
+        return {o: self.pose(o) for o in self.ids}
+
+    def truth(self) -> Truth:
+        """The state the poses make: nearest cell, nearest orientation, and
+        the object under each (its top within ``REST_TOL_M`` of the base, the
+        mid point over its extent), else the cell."""
+        poses = self.poses()
+        spans = {o: vertical_span(self.shapes[o], p) for o, p in poses.items()}
+        mids = {o: mid_point(self.shapes[o], p) for o, p in poses.items()}
+        at: dict[str, str] = {}
+        for o in sorted(poses, key=lambda o: spans[o][0]):
+            below = [b for b in poses if b != o and abs(spans[o][0] - spans[b][1]) < REST_TOL_M
+                     and np.linalg.norm(mids[o][:2] - mids[b][:2]) < self._reach(b, poses[b])]
+            if below and spans[o][0] > REST_TOL_M / 2:
+                at[o] = min(below, key=lambda b: float(np.linalg.norm(mids[o][:2] - mids[b][:2])))
+            else:
+                at[o] = self._cell(mids[o])
+        at = _acyclic(at, self._cell, mids)
+        ori = {o: orientation_of(p) for o, p in poses.items()}
+        tilted = tuple(sorted(o for o, p in poses.items() if tilt_deg(p) > 20.0))
+        return Truth(State.of(at, ori), tilted)
+
+    def _reach(self, obj: str, pose: np.ndarray) -> float:
+        s = self.shapes[obj]
+        return max(s.footprint(orientation_of(pose))) / 2000 + 0.005
+
+    def _cell(self, mid: np.ndarray) -> str:
+        g = self.grid
+        cx = int(np.clip(np.floor(mid[0] / g.pitch + 0.5), 0, g.rows - 1))
+        cy = int(np.clip(np.floor(mid[1] / g.pitch + 0.5), 0, g.cols - 1))
+        return f"loc_{cx}x{cy}"
+
+    # --- acting -----------------------------------------------------------
+    def settle(self, seconds: float = SETTLE_S) -> None:
+        self._mj.mj_step(self.model, self.data, nstep=int(seconds / TIMESTEP_S))
+
+    def set_pose(self, obj: str, pose: np.ndarray) -> None:
+        from scipy.spatial.transform import Rotation
+
+        body = self.ids[obj]
+        adr = self.model.jnt_qposadr[self.model.body_jntadr[body]]
+        x, y, z, w = Rotation.from_matrix(pose[:3, :3]).as_quat()
+        self.data.qpos[adr:adr + 7] = [*pose[:3, 3], w, x, y, z]
+        dof = self.model.jnt_dofadr[self.model.body_jntadr[body]]
+        self.data.qvel[dof:dof + 6] = 0.0
+        self._mj.mj_forward(self.model, self.data)
+
+    def lift_and_place(self, obj: str, to: str, r: Orientation, rng: np.random.Generator,
+                       error: tuple[float, float]) -> None:
+        """Put ``obj`` lying ``r`` on cell ``to`` (at its centre) or on object
+        ``to`` (centred on it as it now lies), within ``error``; release and settle."""
+        if to in self.ids:
+            mm, deg = error
+            offset = rng.uniform(-1, 1, 2) * mm / 1000
+            yaw = float(rng.uniform(-deg, deg)) if deg else 0.0
+            lower = self.pose(to)
+            target = placed_on(self.shapes[to], orientation_of(lower), lower, self.shapes[obj], r, offset, yaw, GAP_M)
+        else:
+            c = self.grid.cell(to)
+            assert c is not None
+            xy = np.array([c.x, c.y]) * self.grid.pitch
+            target = placed_with_error(object_pose(self.shapes[obj], r, xy, 0.0005, 0.0), rng, error)
+        self.set_pose(obj, target)
+        self.settle()
+
+    def drop(self, obj: str, rng: np.random.Generator) -> None:
+        """A failed grasp: the object slips from a little above where it stood, tipped, and falls there."""
+        from scipy.spatial.transform import Rotation
+
+        pose = self.pose(obj)
+        tip = Rotation.from_rotvec(np.r_[rng.uniform(-1, 1, 2), 0.0] * np.radians(25)).as_matrix()
+        lifted = pose.copy()
+        lifted[:3, :3] = tip @ pose[:3, :3]
+        lifted[2, 3] += DROP_LIFT_M
+        self.set_pose(obj, lifted)
+        self.settle()
+
+    def knock(self, obj: str, rng: np.random.Generator, free: list[str]) -> str:
+        """Someone moves ``obj`` to a random free cell (lying a random way), or
+        tips it over where it stands; returns what happened."""
+        from scipy.spatial.transform import Rotation
+
+        if free and rng.random() < 0.5:
+            cell = free[int(rng.integers(len(free)))]
+            r = list(Orientation)[int(rng.integers(3))]
+            c = self.grid.cell(cell)
+            assert c is not None
+            xy = np.array([c.x, c.y]) * self.grid.pitch + rng.uniform(-1, 1, 2) * KNOCK_OFFSET_M
+            self.set_pose(obj, object_pose(self.shapes[obj], r, xy, 0.001, float(rng.uniform(-KNOCK_YAW_DEG,
+                                                                                              KNOCK_YAW_DEG))))
+            self.settle()
+            return f"{obj} moved to {cell}"
+        pose = self.pose(obj)
+        axis = rng.uniform(-1, 1, 2)
+        axis = np.r_[axis / max(1e-9, float(np.linalg.norm(axis))), 0.0]
+        tipped = pose.copy()
+        tipped[:3, :3] = Rotation.from_rotvec(axis * np.radians(80)).as_matrix() @ pose[:3, :3]
+        centre = mid_point(self.shapes[obj], pose)
+        tipped[:3, 3] = centre - tipped[:3, :3] @ np.array([0, 0, self.shapes[obj].length / 2000])
+        low = vertical_span(self.shapes[obj], tipped)[0]
+        tipped[2, 3] += max(0.0, -low) + 0.002
+        self.set_pose(obj, tipped)
+        self.settle()
+        return f"{obj} tipped over"
+
+
+def _acyclic(at: dict[str, str], cell_of, mids: dict[str, np.ndarray]) -> dict[str, str]:
+    """Break any cycle of objects resting on one another (a pose MuJoCo can
+    leave after a fall) by putting one of them on its cell."""
+    out = dict(at)
+    for o in sorted(out):
+        seen, x = {o}, out[o]
+        while x in out:
+            if x in seen:
+                out[o] = cell_of(mids[o])
+                break
+            seen.add(x)
+            x = out[x]
+    return out
