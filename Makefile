@@ -4,7 +4,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system-deps models test demo bench physics scale clean
+.PHONY: setup system-deps models test demo bench physics scale loop clean
 
 setup: system-deps $(STAMP)
 
@@ -42,6 +42,11 @@ demo: models
 # the full scale study: clingo against Fast Downward and SymK (hours)
 scale: setup
 	$(VENV)/bin/seeplan scale --out docs/scale
+
+# the robot's loop under faults: 200 episodes per fault level and relation, closed and open loop,
+# in MuJoCo with rendered looks (about an hour on 2 cores); docs/loop/
+loop: models
+	$(VENV)/bin/seeplan run --episodes 200 --out docs/loop
 
 bench: setup
 	$(PY) benchmarks/bench_planner.py

@@ -15,13 +15,17 @@ from seeplan.version import __version__
 
 _API = ("load_instance", "plan", "read_frame", "perceive", "bottom_up", "solve", "solve_scene", "PlanResult",
         "explain_result", "load_catalogue", "ROBOCUP", "Catalogue", "CatalogueError", "InstanceError",
-        "PerceptionError", "StageError", "Options", "Status", "Solved", "UnknownShapes")
+        "PerceptionError", "StageError", "Options", "Status", "Solved", "UnknownShapes", "run", "Episode", "Faults",
+        "FaultError")
 
 if TYPE_CHECKING:  # pragma: no cover
     from seeplan.api import (  # noqa: F401
         ROBOCUP,
         Catalogue,
         CatalogueError,
+        Episode,
+        FaultError,
+        Faults,
         InstanceError,
         Options,
         PerceptionError,
@@ -37,6 +41,7 @@ if TYPE_CHECKING:  # pragma: no cover
         perceive,
         plan,
         read_frame,
+        run,
         solve,
         solve_scene,
     )

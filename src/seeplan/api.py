@@ -22,7 +22,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from seeplan.endtoend.faults import FaultError, Faults, parse_faults
 from seeplan.endtoend.instance import UnknownShapes, plan_instance
+from seeplan.endtoend.loop import Episode, LoopSettings, Step, run_episode
 from seeplan.endtoend.solve import Query, Solved, StageError, solve_perceived
 from seeplan.endtoend.solve import solve as _solve_scene
 from seeplan.feasibility.priors import simple_prior
@@ -44,10 +46,10 @@ from seeplan.world.stability import RULE, RelationError, StabilityRelation, load
 from seeplan.world.loader import load_instance as _load_instance
 from seeplan.world.task import Instance, Plan, Problem
 
-__all__ = ["Catalogue", "CatalogueError", "InstanceError", "Options", "PerceptionError", "PlanResult",
+__all__ = ["Catalogue", "CatalogueError", "Episode", "FaultError", "Faults", "InstanceError", "Options", "PerceptionError", "PlanResult",
            "Query", "RelationError", "Solved", "StabilityRelation", "StabilityUnavailable", "StageError", "Status",
            "UnknownShapes", "bottom_up", "explain_result", "load_catalogue", "load_instance", "perceive", "plan",
-           "read_frame", "solve", "solve_scene", "stability_relation"]
+           "read_frame", "run", "solve", "solve_scene", "stability_relation"]
 
 
 def load_catalogue(path: str | Path) -> Catalogue:
@@ -235,6 +237,27 @@ def solve(seen: ScenePlanning, strategy: str = "int", plans: int = 1, *, recogni
                       planner=planner)
     return solve_perceived(seen, _strategy(strategy), options, models.get, prior, recognizer=recognizer,
                            stability=stability_relation(stability, seen.problem.catalogue))
+
+
+def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = "catalogue",
+        stability: Stability = "physics", faults: str | Faults = "none", seed: int = 0, max_replans: int = 10,
+        closed: bool = True, timeout: float = 300.0, recognizer: Callable | None = None,
+        recognizer_timeout: float = 10.0, catalogue: Catalogue | None = None,
+        db_loader: Callable[[Catalogue], models.ModelDatabase] | None = None,
+        on_step: Callable[[Step], None] | None = None,
+        on_look: Callable[[int, Perception], None] | None = None) -> Episode:
+    """``seeplan run`` as a call: one episode of the robot's loop in MuJoCo
+    (sense, plan, act, look again, replan), or the open-loop baseline
+    (``closed=False``).  ``faults``: ``recognition=P,placement=MM[,DEG],knock=K,drop=P``.
+    Raises ``FaultError`` for a bad fault list, ``PluginError`` for a recognizer that breaks."""
+    _strategy(strategy)
+    inst = instance if isinstance(instance, Instance) else _load_instance(instance, catalogue)
+    relation = stability_relation(stability, inst.catalogue)
+    settings = LoopSettings(strategy=strategy, prior=prior, seed=seed, max_replans=max_replans, closed=closed,
+                            timeout=timeout, recognizer=recognizer, recognizer_timeout=recognizer_timeout,
+                            faults=faults if isinstance(faults, Faults) else parse_faults(faults))
+    db = (db_loader or models.get)(inst.catalogue)
+    return run_episode(inst.under(relation), settings, db, relation, on_step, on_look)
 
 
 def __getattr__(name: str) -> Any:

@@ -9,7 +9,7 @@ import sys
 
 import typer
 
-from seeplan.cli import bound, catalogue, experiment, export, physics, plan, scale, scenes, solve  # noqa: F401  (register the commands)
+from seeplan.cli import bound, catalogue, experiment, export, physics, plan, run, scale, scenes, solve  # noqa: F401  (register the commands)
 from seeplan.cli.common import app
 
 

@@ -35,7 +35,8 @@ class Faults:
         if self.recognition:
             parts.append(f"recognition={self.recognition:g}")
         if any(self.placement):
-            parts.append(f"placement={self.placement[0]:g},{self.placement[1]:g}")
+            mm, deg = self.placement
+            parts.append(f"placement={mm:g}" if mm == deg else f"placement={mm:g},{deg:g}")
         if self.knock:
             parts.append(f"knock={self.knock}")
         if self.drop:

@@ -69,21 +69,22 @@ class Step:
     move: str | None
     predicted: dict | None
     seen: dict | None
-    truth: dict
+    truth: dict | None
     matched: bool | None
     event: str | None = None  # a knock or a dropped grasp before the look
+    asked: list[str] = field(default_factory=list)  # the objects recognised at this step (wrong answers marked)
 
     def to_json(self) -> dict:
         return {"look": self.look, "queries": self.queries, "plan": self.plan, "move": self.move,
                 "predicted": self.predicted, "seen": self.seen, "truth": self.truth, "matched": self.matched,
-                **({"event": self.event} if self.event else {})}
+                "asked": self.asked, **({"event": self.event} if self.event else {})}
 
 
 @dataclass
 class Episode:
     instance: str
     settings: LoopSettings
-    stability: str
+    stability: dict  # the relation's name, and its hash for a measured one
     success: bool = False
     reason: str = ""
     moves: int = 0
@@ -96,6 +97,8 @@ class Episode:
     steps: list[Step] = field(default_factory=list)
     problem: Problem | None = None  # the first look's, for pictures
     first_plan: int | None = None
+    frames: list[np.ndarray] = field(default_factory=list, repr=False)  # each look's colour image, quarter size
+    known: dict[str, Shape] = field(default_factory=dict, repr=False)  # the shapes known at the end
 
     def to_json(self) -> dict:
         s = self.settings
@@ -126,12 +129,12 @@ class Robot:
     """One episode: the simulated world, what the robot knows, and the record."""
 
     def __init__(self, inst: Instance, settings: LoopSettings, db: ModelDatabase,
-                 relation: StabilityRelation | None) -> None:
-        self.inst, self.s, self.db = inst, settings, db
+                 relation: StabilityRelation | None, on_look: Callable[[int, Perception], None] | None = None) -> None:
+        self.inst, self.s, self.db, self.on_look = inst, settings, db, on_look
         self.relation = relation or inst.problem.stability
         self.rng = np.random.default_rng([settings.seed, 0x100F])
         self.start = time.perf_counter()
-        self.ep = Episode(inst.name, settings, self.relation.label())
+        self.ep = Episode(inst.name, settings, self.relation.to_json())
         self.world = self._timed("simulation", lambda: SimWorld(inst, settings.seed))
         self.grid = inst.problem.grid
         self.camera = Camera.default(self.grid)
@@ -140,6 +143,7 @@ class Robot:
         self.signatures: dict[str, Signature] = {}
         self.measured: dict[tuple[str, Orientation], float] = {}
         self.body: dict[str, str] = {}  # the robot's name -> the simulator's body
+        self.asked: list[str] = []  # what the last plan asked
 
     # --- bookkeeping -----------------------------------------------------
     def _timed(self, what: str, fn):
@@ -162,22 +166,24 @@ class Robot:
         return State.of(at, {name[o]: r for o, r in t.state.ori_is.items()}), tuple(name[o] for o in t.tilted)
 
     # --- sensing -----------------------------------------------------------
-    def _frame(self) -> Perception:
+    def _frame(self):
         self.ep.looks += 1
         placements = [placement_at(self.grid, o, self.world.shapes[o], p) for o, p in sorted(self.world.poses().items())]
         frame = self._timed("render", lambda: render(self.grid, placements, self.camera, self.sensor,
                                                      self.s.seed * 1000 + self.ep.looks))
-        cloud = cloud_of_frame(frame.color, frame.depth_mm, self.camera, self.grid, f"look {self.ep.looks}")
-        return cloud  # type: ignore[return-value]
+        self.ep.frames.append(frame.color[::4, ::4].copy())
+        return cloud_of_frame(frame.color, frame.depth_mm, self.camera, self.grid, f"look {self.ep.looks}")
 
     def first_look(self) -> tuple[Problem, Perception]:
         cloud = self._frame()
         task = TaskSpec.model_validate(task_dict(self.inst.problem))
         try:
-            p = self._timed("perception", lambda: perceive(cloud, task))  # type: ignore[arg-type]
+            p = self._timed("perception", lambda: perceive(cloud, task))
             problem = to_problem(p, task, self.inst.name, self.inst.catalogue).under(self.relation)
         except PerceptionError as e:
             raise EpisodeOver(False, f"perception: {e}") from None
+        if self.on_look is not None:
+            self.on_look(self.ep.looks, p)
         truth = self.world.truth().state
         by_cell = {truth.table_cell(o): o for o in truth.objects if truth.is_at[o] not in truth.is_at}
         for b in p.objects:
@@ -201,10 +207,12 @@ class Robot:
     def look(self, belief: State) -> Seen:
         cloud = self._frame()
         try:
-            p = self._timed("perception", lambda: perceive(cloud))  # type: ignore[arg-type]
+            p = self._timed("perception", lambda: perceive(cloud))
         except PerceptionError as e:
             raise EpisodeOver(False, f"perception: {e}") from None
         seen = track(p, belief, self.signatures, self.height)
+        if self.on_look is not None:
+            self.on_look(self.ep.looks, seen.perception)
         for o in seen.lost:
             self.known.pop(o, None)
         if seen.state is not None:
@@ -216,6 +224,7 @@ class Robot:
     # --- planning -------------------------------------------------------------
     def plan(self, problem: Problem, perception: Perception) -> Plan | None:
         cat = problem.catalogue
+        source: PluginSource | RecognitionSource
         if self.s.recognizer is not None:
             source = PluginSource(perception, self.s.recognizer, cat, timeout=self.s.recognizer_timeout)
         else:
@@ -231,6 +240,7 @@ class Robot:
         self.known.update(oracle.shapes)
         self.ep.queries += oracle.queries
         self.ep.wrong_recognitions += faulty.wrong
+        self.asked = [f"{o} (wrong)" if o in faulty.wrong else o for o in oracle.order]
         if result.plans:
             return result.plans[0].plan
         if result.status.value == "timeout":
@@ -288,14 +298,17 @@ def _look_json(seen: Seen | None, perception: Perception | None) -> dict:
 
 def run_episode(inst: Instance, settings: LoopSettings, db: ModelDatabase,
                 relation: StabilityRelation | None = None,
-                on_step: Callable[[Step], None] | None = None) -> Episode:
-    """One episode; never raises for what happens in the world (the episode records it)."""
-    robot = Robot(inst, settings, db, relation)
+                on_step: Callable[[Step], None] | None = None,
+                on_look: Callable[[int, Perception], None] | None = None) -> Episode:
+    """One episode; never raises for what happens in the world (the episode records it).
+    ``on_step`` sees each step's record, ``on_look`` each look's perception (for a viewer)."""
+    robot = Robot(inst, settings, db, relation, on_look)
     ep = robot.ep
     try:
         _episode(robot, on_step)
     except EpisodeOver as end:
         ep.success, ep.reason = end.success, end.reason
+    ep.known = dict(robot.known)
     return ep
 
 
@@ -314,7 +327,7 @@ def _episode(robot: Robot, on_step) -> None:
     plan = robot.plan(problem, perception)
     truth, _ = robot.truth()
     _record(robot, Step(_look_json(None, perception), ep.queries - q0, [str(m) for m in plan.moves] if plan else None,
-                        None, None, state_json(belief), state_json(truth), None), on_step)
+                        None, None, state_json(belief), state_json(truth), None, asked=robot.asked), on_step)
     if plan is None:
         raise EpisodeOver(False, "no plan from what is seen")
     ep.first_plan = len(plan)
@@ -350,6 +363,7 @@ def _episode(robot: Robot, on_step) -> None:
         matched = seen.state == predicted
         q0 = ep.queries
         new_plan: list[str] | None = None
+        robot.asked = []
         if seen.state is None:
             _record(robot, Step(_look_json(seen, None), 0, None, str(m), state_json(predicted), None,
                                 state_json(truth), False, event), on_step)
@@ -364,7 +378,8 @@ def _episode(robot: Robot, on_step) -> None:
                 _record(robot, Step(_look_json(seen, None), 0, None, str(m), state_json(predicted),
                                     state_json(belief), state_json(truth), False, event), on_step)
                 raise EpisodeOver(False, f"replans spent ({s.max_replans})")
-            again = robot.plan(replace(problem, init=belief), seen.perception)
+            horizon = max(problem.max_steps, budget - ep.moves)  # what is left may need more than the first bound
+            again = robot.plan(replace(problem, init=belief, max_steps=horizon), seen.perception)
             if again is None:
                 _record(robot, Step(_look_json(seen, None), ep.queries - q0, None, str(m), state_json(predicted),
                                     state_json(belief), state_json(truth), False, event), on_step)
@@ -372,7 +387,7 @@ def _episode(robot: Robot, on_step) -> None:
             pending = list(again.moves)
             new_plan = [str(x) for x in again.moves]
         _record(robot, Step(_look_json(seen, None), ep.queries - q0, new_plan, str(m), state_json(predicted),
-                            state_json(belief), state_json(truth), matched, event), on_step)
+                            state_json(belief), state_json(truth), matched, event, robot.asked), on_step)
         if problem.goal.holds(belief):
             _judge(robot, belief)
 

@@ -204,12 +204,13 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     columns = _columns(belief)
     left = list(p.objects)
     floating = [b for b, why in p.partial if why == FLOATING]
-    for b in floating:
-        b.cell = _clamped_cell(p, b)
+    for f in floating:
+        f.cell = _clamped_cell(p, f)
     for cell, column in sorted(columns.items()):
         here = [b for b in left if b.cell == cell]
         above = [b for b in floating if b.cell == cell]
-        k, b, err = 0, None, 0.0
+        k, err = 0, 0.0
+        b: Blob | None = None
         for cand in here:
             kc, ec = _fit(cand, column, belief, signatures, height)
             if kc > k or (kc == k and kc and ec < err):
@@ -250,7 +251,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             if _tilted(b, signatures.get(o)):
                 tilted.append(o)
     extra = [b for b in left if all(b is not named[o] for o in named)]
-    extra = _last_resort(belief, signatures, at, ori, named, extra + floating, tilted, notes)
+    extra = _last_resort(belief, signatures, at, ori, named, extra + floating, tilted, notes, height, p)
     lost = [o for o in belief.objects if o not in at]
     notes += [f"{o}: not seen where it was, and no part seen matches it" for o in lost]
     notes += [f"an unexplained part at {b.cell} ({b.height * 1000:.0f} mm high)" for b in extra]
@@ -271,7 +272,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
 
 def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, str],
                  ori: dict[str, Orientation], named: dict[str, Blob], extra: list[Blob], tilted: list[str],
-                 notes: list[str]) -> list[Blob]:
+                 notes: list[str], height: Height, p: Perception) -> list[Blob]:
     """Objects still unplaced take the parts still unexplained, likest
     first, whatever the likeness (a part leaning on another rests on what
     is seen at its cell); an object with no part left stays where it was
@@ -288,7 +289,14 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
         extra = [x for x in extra if x is not b]
     for o in missing:
         loc = belief.is_at[o]
-        if (loc in at or loc not in belief.is_at) and loc not in at.values():
+        above = [x for x in at if at[x] == belief.table_cell(o) and o in belief.supports(x)]
+        if above:  # seen standing where o was believed to carry it: o is under it, hidden in the column
+            x = above[0]
+            at[o], at[x], ori[o] = at[x], o, belief.ori_is[o]
+            if x in named:
+                named[o], named[x] = _cut(named[x], [o, x], belief, height, p)
+            notes.append(f"{o}: not told apart under {x}; kept under it")
+        elif (loc in at or loc not in belief.is_at) and loc not in at.values():
             at[o], ori[o] = loc, belief.ori_is[o]
             notes.append(f"{o}: not seen; kept where it was believed ({loc})")
     return extra

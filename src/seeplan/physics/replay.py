@@ -16,7 +16,7 @@ import numpy as np
 from seeplan.physics.models import build
 from seeplan.scenes.placement import orientation_of, place, placed_on
 from seeplan.world.grid import Cell
-from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.shapes import Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Move, Plan
 

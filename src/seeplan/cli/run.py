@@ -1,0 +1,210 @@
+"""`seeplan run`: the robot's loop in MuJoCo, one episode or the study."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from seeplan.cli.common import (
+    PRIOR_HELP,
+    CatalogueOption,
+    PriorName,
+    StabilityOption,
+    StrategyName,
+    _catalogue,
+    _executor,
+    _fail,
+    _load,
+    _output_dir,
+    _output_file,
+    _model_db,
+    _stability,
+    app,
+)
+
+FAULTS_HELP = ("comma list of recognition=P (a wrong shape with probability P), placement=MM[,DEG] (each "
+               "placement within ±MM, ±DEG), knock=K (K times, a part moved or tipped over), drop=P (a grasp "
+               "fails with probability P); or none")
+QUICK_EPISODES = 3
+QUICK_LEVELS = ("none", "recognition=0.2,placement=8,knock=2,drop=0.1")
+
+
+@app.command()
+def run(
+    instance: Annotated[str | None, typer.Argument(help="a packaged instance name or an instance file "
+                                                        "(omit with --episodes for the study)")] = None,
+    strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
+    prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
+    stability: StabilityOption = "physics",
+    recognizer: Annotated[str | None, typer.Option(
+        help="package.module:callable answering (cluster, candidates) -> (shape, confidence)")] = None,
+    recognizer_timeout: Annotated[float, typer.Option(min=0.01, max=1e5,
+                                                      help="seconds a recognizer may take per answer")] = 10.0,
+    catalogue: CatalogueOption = None,
+    faults: Annotated[str, typer.Option(help=FAULTS_HELP)] = "none",
+    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="the episode's seed: poses, faults, noise")] = 0,
+    max_replans: Annotated[int, typer.Option(min=0, max=1000, help="replans before the episode fails")] = 10,
+    open_loop: Annotated[bool, typer.Option("--open-loop", help="plan once, act blind: the baseline")] = False,
+    timeout: Annotated[float, typer.Option(min=1.0, max=1e6, help="seconds for the whole episode")] = 300.0,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    out: Annotated[Path | None, typer.Option(help="episode: episode.json and storyboard.png; study: the "
+                                                  "results folder (resumable)")] = None,
+    rerun: Annotated[Path | None, typer.Option(help="log every look for the Rerun viewer to this .rrd file")] = None,
+    episodes: Annotated[int | None, typer.Option(help="the study: episodes per fault level and relation")] = None,
+    fault_levels: Annotated[str | None, typer.Option(
+        help="the study's fault levels, separated by ';' (default: none; the issue's two levels)")] = None,
+    relations: Annotated[str | None, typer.Option(
+        help="the study's relations, comma-separated (default physics,rule; --quick: physics)")] = None,
+    quick: Annotated[bool, typer.Option(help=f"the study's smoke test: {QUICK_EPISODES} episodes, two levels")] = False,
+    scheduler: Annotated[str | None, typer.Option(help="study: tcp://HOST:PORT of a Dask scheduler, or local")] = None,
+    workers: Annotated[int | None, typer.Option(min=1, max=256, help="study: local processes (default: cores)")] = None,
+) -> None:
+    """The robot's loop in MuJoCo: look (render a Kinect frame, bottom-up perception), plan, recognise
+    what the plan needs, move, look again, replan when the world is not as predicted.  Exit 0 when the
+    goal holds (seen and true), 1 on failure (with why), 2 on bad input.  With --episodes (or --quick):
+    the study of task success under faults, closed loop against open loop."""
+    cat = _catalogue(catalogue)
+    if episodes is not None or quick:
+        if instance is not None:
+            _fail("give an INSTANCE for one episode, or --episodes/--quick for the study, not both")
+        raise typer.Exit(_study(episodes, quick, fault_levels, relations, strategy.value, cat, timeout, out,
+                                scheduler, workers, as_json))
+    if instance is None:
+        _fail("give an INSTANCE (a packaged name or a file), or --episodes N --out DIR for the study")
+    from seeplan.endtoend.faults import FaultError, parse_faults  # lazy: a command loads its machinery only when it runs
+
+    try:
+        spec = parse_faults(faults)
+    except FaultError as e:
+        _fail(str(e))
+    inst = _load(instance, cat)
+    if inst.unknown_shapes:
+        _fail(f"{inst.name}: the simulated world needs every true shape; unknown: {', '.join(inst.unknown_shapes)}")
+    rel = _stability(stability, inst.catalogue)
+    if out is not None:
+        _output_dir(out, "--out")
+    if rerun is not None:
+        _output_file(rerun, "--rerun", (".rrd",))
+    plugin = None
+    if recognizer is not None:
+        from seeplan.feasibility.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs
+
+        try:
+            plugin = load_recognizer(recognizer)
+        except PluginError as e:
+            _fail(str(e))
+    raise typer.Exit(_episode(inst, strategy.value, prior.value, rel, spec, seed, max_replans, not open_loop,
+                              timeout, plugin, recognizer_timeout, as_json, out, rerun))
+
+
+def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeout, plugin, recognizer_timeout,
+             as_json, out, rerun) -> int:
+    from seeplan.api import run as run_episode  # lazy: the API loads clingo, Open3D and MuJoCo
+    from seeplan.feasibility.plugin import PluginError
+
+    rec = None
+    if rerun is not None:
+        from seeplan.endtoend.viewer import log_perception, open_recording  # lazy: rerun-sdk is the optional viewer extra
+
+        try:
+            rec = open_recording(rerun)
+        except (OSError, RuntimeError) as e:
+            _fail(f"{rerun}: cannot write the recording: {e}")
+
+    def on_look(k: int, p) -> None:
+        if rec is not None:
+            rec.set_time("look", sequence=k)
+            log_perception(rec, p)
+
+    def on_step(st) -> None:
+        if as_json:
+            return
+        if st.move is None:
+            typer.echo(f"look 1: {st.look['objects']} objects; {st.queries} queries; plan: "
+                       f"{', '.join(st.plan) if st.plan else 'none'}")
+            return
+        mark = "as predicted" if st.matched else ("not as predicted" if st.matched is False else "blind")
+        typer.echo(f"  {st.move}: {mark}" + (f" ({st.event})" if st.event else "")
+                   + (f"; replanned: {', '.join(st.plan)}" if st.plan is not None else ""))
+
+    try:
+        ep = run_episode(inst, strategy, prior=prior, stability=rel, faults=spec, seed=seed, max_replans=max_replans,
+                         closed=closed, timeout=timeout, recognizer=plugin, recognizer_timeout=recognizer_timeout,
+                         db_loader=_model_db, on_step=on_step, on_look=on_look)
+    except PluginError as e:
+        _fail(str(e))
+    data = ep.to_json()
+    if out is not None:
+        from seeplan.endtoend.episode_board import episode_board  # lazy: matplotlib
+        from seeplan.files import write_text_atomic
+
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(out / "episode.json", json.dumps(data, indent=2))
+            episode_board(ep, out / "storyboard.png")
+        except OSError as e:
+            _fail(f"{out}: cannot write the episode: {e.strerror or e}")
+    if as_json:
+        typer.echo(json.dumps(data, indent=2))
+    else:
+        verdict = "success" if ep.success else "failure"
+        typer.echo(f"{verdict}: {ep.reason} — {ep.moves} moves, {ep.replans} replans, {ep.queries} queries, "
+                   f"{ep.looks} looks, {sum(ep.times.values()):.1f} s")
+        if out is not None:
+            typer.echo(f"wrote {out / 'episode.json'} and {out / 'storyboard.png'}")
+    return 0 if ep.success else 1
+
+
+def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out, scheduler, workers,
+           as_json) -> int:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from seeplan.endtoend.faults import FaultError, parse_faults
+    from seeplan.experiments.loop_study import LEVELS, LoopStudyError, LoopStudySettings, cells, run_study
+
+    if out is None:
+        _fail("--out DIR is required for the study (it resumes from it)")
+    if episodes is not None and episodes < 1:
+        _fail(f"--episodes {episodes}: give at least 1")
+    levels = tuple(x.strip() for x in fault_levels.split(";") if x.strip()) if fault_levels else (
+        QUICK_LEVELS if quick else LEVELS)
+    try:
+        for lv in levels:
+            parse_faults(lv)
+    except FaultError as e:
+        _fail(str(e))
+    names = [r.strip() for r in (relations or ("physics" if quick else "physics,rule")).split(",") if r.strip()]
+    if not names:
+        _fail("--relations: give at least one of physics, rule, FILE")
+    rels = tuple(_stability(n, cat) for n in names)
+    s = LoopStudySettings(episodes=episodes or QUICK_EPISODES, levels=levels, relations=rels, strategy=strategy,
+                          timeout=min(timeout, 120.0), catalogue=cat)
+    _output_dir(out, "--out")
+    executor = _executor(scheduler, workers)
+    console = Console(stderr=True)
+    try:
+        with Progress(TextColumn("episodes"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                      console=console, transient=True) as bar:
+            job = bar.add_task("episodes", total=None)
+
+            def tick(rec: dict, done: int, total: int) -> None:
+                bar.update(job, completed=done, total=total)
+
+            records = run_study(s, out, executor, tick)
+    except LoopStudyError as e:
+        _fail(str(e))
+    finally:
+        close = getattr(executor, "close", None)
+        if close:
+            close()
+    table = {f"{f} | {rel} | {loop}": {k: v for k, v in x.items()} for (f, rel, loop), x in cells(records).items()}
+    if as_json:
+        typer.echo(json.dumps({"out": str(out), "episodes": len(records), "cells": table}, indent=2))
+    else:
+        typer.echo((out / "summary.md").read_text())
+        typer.echo(f"wrote {out / 'runs.csv'}, {out / 'summary.md'} and {out / 'fig_success.png'}")
+    return 0

@@ -1,0 +1,89 @@
+"""The picture of an episode: one column per look, the camera's frame
+above and the state seen below (top-down), the move that led to it
+highlighted; a look that did not show what the plan predicted is framed in
+orange with what happened and the replan, and the end is said in the title."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from seeplan.endtoend.loop import Episode  # noqa: E402
+from seeplan.endtoend.storyboard import INFEASIBLE, _panel  # noqa: E402
+from seeplan.world.shapes import Orientation  # noqa: E402
+from seeplan.world.state import State  # noqa: E402
+
+MAX_PANELS = 14  # beyond this, the first and the last looks
+
+
+def _state(d: dict | None) -> State | None:
+    if not d:
+        return None
+    return State.of({o: v["at"] for o, v in d.items()}, {o: Orientation(v["orientation"]) for o, v in d.items()})
+
+
+def _caption(step) -> str:
+    bits = []
+    if step.event:
+        bits.append(step.event)
+    if step.matched is False:
+        bits.append("not as predicted")
+    if step.plan is not None and step.move is not None:
+        bits.append(f"replanned: {len(step.plan)} moves")
+    if step.queries:
+        bits.append(f"{step.queries} recognition(s)")
+    bits += step.look.get("partial", [])[:2] if step.look else []
+    return "; ".join(bits)
+
+
+def episode_board(ep: Episode, out: Path) -> None:
+    """Write the storyboard of ``ep`` to ``out`` (PNG)."""
+    assert ep.problem is not None
+    looks = [k for k, st in enumerate(ep.steps) if k == 0 or st.look]
+    if len(looks) > MAX_PANELS:
+        looks = looks[: MAX_PANELS // 2] + looks[-MAX_PANELS // 2:]
+    n = max(1, len(looks))
+    fig, axes = plt.subplots(2, n, figsize=(2.7 * n, 6.0), dpi=110, squeeze=False,
+                             gridspec_kw={"height_ratios": [3, 4]})
+    prev: State | None = None
+    for col, k in enumerate(looks):
+        st = ep.steps[k]
+        seen = _state(st.seen) or _state(st.predicted)
+        img = ep.frames[min(k, len(ep.frames) - 1)] if ep.frames else None
+        top, bottom = axes[0][col], axes[1][col]
+        if img is not None:
+            top.imshow(img)
+        top.set_xticks([])
+        top.set_yticks([])
+        moved = st.move.split("(")[1].split(",")[0] if st.move else None
+        title = "first look" if st.move is None else f"{k}: {st.move}"
+        if seen is not None:
+            _panel(bottom, ep.problem, seen, ep.known, title, moved if prev is not None else None, prev)
+        bad = st.matched is False or bool(st.event)
+        if bad:
+            for ax in (top, bottom):
+                for side in ax.spines.values():
+                    side.set_edgecolor(INFEASIBLE)
+                    side.set_linewidth(3)
+            bottom.title.set_color(INFEASIBLE)
+        bottom.set_xlabel("\n".join(textwrap.wrap(_caption(st), 40)), fontsize=5.5,
+                          color=INFEASIBLE if bad else "#333333")
+        prev = seen
+    verdict = "SUCCESS" if ep.success else "FAILURE"
+    s = ep.settings
+    head = (f"{ep.instance}, {s.strategy}, {'closed' if s.closed else 'open'} loop, faults {s.faults.label()}, "
+            f"seed {s.seed}: {verdict} — {ep.reason} ({ep.moves} moves, {ep.replans} replans, "
+            f"{ep.queries} queries, {ep.looks} looks)")
+    fig.suptitle("\n".join(textwrap.wrap(head, 34 * n)), fontsize=9, color="black" if ep.success else INFEASIBLE)
+    legend = ("top: the Kinect frame of each look; bottom: the state seen, from above (robot at the bottom; "
+              "'?': shape not known); red: the object moved; orange: a look that did not show what the plan "
+              "predicted, and what happened")
+    fig.text(0.5, 0.01, "\n".join(textwrap.wrap(legend, 45 * n)), ha="center", fontsize=6.5, color="#555555")
+    fig.tight_layout(rect=(0, 0.05 if n < 3 else 0.03, 1, 0.91))
+    fig.savefig(out, metadata={"Software": None})
+    plt.close(fig)

@@ -1,0 +1,191 @@
+"""The robot's loop (`seeplan run`): episodes in MuJoCo, faults, the study."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+pytest.importorskip("mujoco")
+
+import seeplan  # noqa: E402
+from seeplan.cli import app  # noqa: E402
+from seeplan.endtoend.faults import FaultError, Faults, parse_faults  # noqa: E402
+
+runner = CliRunner()
+
+
+@pytest.mark.parametrize("spec, expected", [
+    ("none", Faults()),
+    ("", Faults()),
+    ("recognition=0.05,placement=5,knock=1", Faults(0.05, (5.0, 5.0), 1, 0.0)),
+    ("recognition=0.2,placement=8,3,knock=2,drop=0.1", Faults(0.2, (8.0, 3.0), 2, 0.1)),
+    ("drop=1", Faults(drop=1.0)),
+])
+def test_fault_lists_parse(spec, expected):
+    assert parse_faults(spec) == expected
+    assert parse_faults(expected.label()) == expected  # the label is a fault list again
+
+
+@pytest.mark.parametrize("spec, says", [
+    ("wind=3", "unknown fault"), ("recognition=1.5", "probability"), ("drop=-0.1", "probability"),
+    ("placement=-1", "negative"), ("placement=nan", "finite"), ("knock=1.5", "count"), ("knock=x", "number"),
+    ("recognition=0.1,recognition=0.2", "twice"), ("placement", "NAME=VALUE"),
+])
+def test_bad_fault_lists_are_refused(spec, says):
+    with pytest.raises(FaultError, match=says):
+        parse_faults(spec)
+
+
+@pytest.fixture(scope="module")
+def paper_int():
+    return {n: seeplan.plan(n, strategy="int") for n in ("instance1", "instance2", "instance3")}
+
+
+@pytest.mark.parametrize("name", ["instance1", "instance2", "instance3"])
+def test_no_faults_the_loop_does_what_plan_does(name, paper_int):
+    """Under no faults: success, with the moves of the shortest plan and INT's queries in `plan`."""
+    ep = seeplan.run(name)
+    expected = paper_int[name]
+    assert ep.success, ep.reason
+    assert ep.replans == 0
+    assert ep.moves == len(expected.plans[0])
+    assert ep.queries == expected.stats.perception_queries
+    assert ep.looks == ep.moves + 1
+    data = ep.to_json()
+    for field in ("instance", "strategy", "prior", "stability", "faults", "seed", "success", "reason", "moves",
+                  "replans", "queries", "looks", "time_s", "steps"):
+        assert field in data
+    assert set(data["time_s"]) == {"render", "perception", "recognition", "planning", "simulation"}
+    assert all(st["matched"] for st in data["steps"][1:])
+
+
+def test_a_wrong_recognition_exposed_by_a_move_is_asked_again():
+    """Seeded: instance3's bolt obj3 is taken for another shape; the move that relied on it does not
+    end as predicted; its shape is forgotten, asked again (rightly) and the episode succeeds."""
+    ep = seeplan.run("instance3", faults="recognition=0.3", seed=19)
+    steps = ep.to_json()["steps"]
+    assert "obj3 (wrong)" in steps[0]["asked"]
+    failed = next(k for k, st in enumerate(steps) if st["matched"] is False)
+    assert "obj3" in steps[failed]["move"]
+    assert "obj3" in [a for st in steps[failed:] for a in st["asked"]]  # asked again, answered right
+    assert ep.success, ep.reason
+
+
+def test_open_loop_acts_blind():
+    ep = seeplan.run("instance1", faults="knock=1", seed=2, closed=False)
+    assert ep.looks == 1 and ep.replans == 0
+    assert ep.reason  # success or not, one line says why
+
+
+def test_run_writes_the_episode_and_its_storyboard(tmp_path):
+    out = tmp_path / "ep"
+    r = runner.invoke(app, ["run", "instance1", "--faults", "knock=1", "--seed", "5", "--out", str(out)])
+    assert r.exit_code in (0, 1), r.output
+    data = json.loads((out / "episode.json").read_text())
+    assert data["faults"] == "knock=1" and data["loop"] == "closed"
+    assert (out / "storyboard.png").stat().st_size > 10_000
+
+
+def test_run_json_is_one_object_and_the_exit_code_is_the_verdict():
+    r = runner.invoke(app, ["run", "instance2", "--json"])
+    data = json.loads(r.stdout)
+    assert r.exit_code == (0 if data["success"] else 1)
+    assert data["stability"]["name"] == "physics"
+
+
+@pytest.mark.parametrize("args, says", [
+    (["instance1", "--faults", "wind=1"], "unknown fault"),
+    (["instance1", "--faults", "drop=2"], "probability"),
+    (["instance1", "--faults", "placement=-3"], "negative"),
+    (["--episodes", "0", "--out", "OUT"], "at least 1"),
+    (["instance1", "--out", "/proc/seeplan-out"], "--out"),
+    (["--quick"], "--out"),
+    ([], "INSTANCE"),
+    (["no-such-instance"], "no-such-instance"),
+])
+def test_run_bad_input_is_one_line(args, says, tmp_path):
+    args = [str(tmp_path / "o") if a == "OUT" else a for a in args]
+    r = runner.invoke(app, ["run", *args])
+    assert r.exit_code == 2, r.output
+    assert r.stderr.startswith("seeplan: ") and r.stderr.count("\n") == 1 and says in r.stderr, r.stderr
+
+
+def test_a_recognizer_that_raises_or_hangs_is_one_line(tmp_path, monkeypatch):
+    (tmp_path / "badrec.py").write_text(
+        "import time\n"
+        "def raises(cluster, candidates):\n    raise RuntimeError('no model')\n"
+        "def hangs(cluster, candidates):\n    time.sleep(60)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for fn, extra in (("raises", []), ("hangs", ["--recognizer-timeout", "0.5"])):
+        start = time.monotonic()
+        r = runner.invoke(app, ["run", "instance1", "--recognizer", f"badrec:{fn}", *extra])
+        assert r.exit_code == 2, r.output
+        assert r.stderr.startswith("seeplan: ") and r.stderr.count("\n") == 1, r.stderr
+        assert time.monotonic() - start < 50  # the hanging one is cut off, not waited for
+
+
+def _records(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                if int((d / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                    kids.append(int(d.name))
+            except (OSError, ValueError, IndexError):
+                continue
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
+def test_the_quick_study_survives_sigkill_and_resumes(tmp_path):
+    """`seeplan run --quick`: killed with SIGKILL after a few episodes, it leaves no worker behind,
+    and a second run finishes with nothing lost or run twice, then writes the report."""
+    out = tmp_path / "loop"
+    cmd = [str(Path(sys.executable).parent / "seeplan"), "run", "--quick", "--out", str(out), "--workers", "2"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    runs = out / "runs.jsonl"
+    deadline = time.monotonic() + 180
+    workers: list[int] = []
+    while time.monotonic() < deadline and (not runs.exists() or len(runs.read_text().splitlines()) < 2):
+        workers = _children(proc.pid) or workers
+        time.sleep(0.2)
+    workers = _children(proc.pid) or workers
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = _records(runs)
+    assert len(before) >= 2
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.2)
+    assert not [w for w in workers if _alive(w)], "a worker outlived the killed study"
+    r = runner.invoke(app, ["run", "--quick", "--out", str(out), "--json"])
+    assert r.exit_code == 0, r.output
+    after = _records(runs)
+    keys = [(x["instance"], x["faults"], x["stability"], x["loop"], x["seed"]) for x in after]
+    assert len(keys) == len(set(keys))  # nothing run twice
+    assert after[: len(before)] == before  # nothing lost or redone
+    assert len(after) == 3 * 2 * 2  # episodes × levels × (closed, open), --quick: physics only
+    summary = json.loads(r.stdout)
+    assert summary["episodes"] == len(after)
+    for name in ("runs.csv", "summary.md", "fig_success.png"):
+        assert (out / name).stat().st_size > 100
+    assert "closed" in (out / "summary.md").read_text()
