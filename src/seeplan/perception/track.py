@@ -287,6 +287,10 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
         notes.append(f"{o}: taken as the part at {b.cell} ({b.height * 1000:.0f} mm high), tilted")
         missing.remove(o)
         extra = [x for x in extra if x is not b]
+    for o in list(missing):
+        if o in signatures and _split_off(o, signatures, at, ori, named, p):
+            notes.append(f"{o}: seen touching {at[o] if at[o] in at else 'another part'}; told apart by its points")
+            missing.remove(o)
     for o in missing:
         loc = belief.is_at[o]
         above = [x for x in at if at[x] == belief.table_cell(o) and o in belief.supports(x)]
@@ -300,6 +304,30 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
             at[o], ori[o] = loc, belief.ori_is[o]
             notes.append(f"{o}: not seen; kept where it was believed ({loc})")
     return extra
+
+
+def _split_off(o: str, signatures: dict[str, Signature], at: dict[str, str], ori: dict[str, Orientation],
+               named: dict[str, Blob], p: Perception) -> bool:
+    """``o`` touches a part taken as another object ``x`` on the table: cut
+    x's blob in two, and keep the cut when one piece is like x and the other like o."""
+    best = None
+    for x, b in named.items():
+        if x not in signatures or at.get(x) in at or any(at[y] == x for y in at):
+            continue  # only a lone part on the table
+        parts = _split(b, 2, p)
+        if not parts:
+            continue
+        a, c = parts if signatures[x].cost(parts[0]) <= signatures[x].cost(parts[1]) else parts[::-1]
+        cost = signatures[x].cost(a) + signatures[o].cost(c)
+        if signatures[x].cost(a) <= 2 * MATCH_LIMIT and signatures[o].cost(c) <= 2 * MATCH_LIMIT and (
+                best is None or cost < best[0]) and cost < signatures[x].cost(b):
+            best = (cost, x, a, c)
+    if best is None:
+        return False
+    _, x, a, c = best
+    named[x], named[o] = a, c
+    at[o], ori[o] = str(c.cell), c.orientation
+    return True
 
 
 def _on_cell(at: dict[str, str], o: str) -> str:
