@@ -150,3 +150,40 @@ def test_a_failed_solve_leaves_no_empty_out(tmp_path):
     out = tmp_path / "out"
     _one_line_exit_2(runner.invoke(app, ["solve", str(tmp_path / "scene"), "--out", str(out)]))
     assert not out.exists()
+
+
+def test_version():
+    r = runner.invoke(app, ["--version"])
+    assert r.exit_code == 0 and r.stdout.startswith("seeplan ") and r.stdout.count("\n") == 1
+
+
+@pytest.mark.parametrize("args", [
+    ["instances", "--json"], ["models", "info", "--json"], ["catalogue", "show", "--json"],
+    ["export", "instance1", "--pddl", "PDDL", "--json"],
+])
+def test_reporting_commands_print_one_json_object(args, tmp_path):
+    r = runner.invoke(app, [str(tmp_path / "pddl") if a == "PDDL" else a for a in args])
+    assert r.exit_code == 0, r.output
+    assert isinstance(json.loads(r.stdout), dict)
+
+
+def test_rejected_is_refused_where_nothing_is_rejected():
+    for strategy in ("pre", "int"):
+        r = runner.invoke(app, ["plan", "instance1", "--strategy", strategy, "--rejected", "3"])
+        _one_line_exit_2(r)
+        assert "--rejected applies to filt, repl and none" in r.stderr
+
+
+def test_a_device_as_a_frame_is_not_called_missing():
+    r = runner.invoke(app, ["perceive", "/dev/zero"])
+    _one_line_exit_2(r)
+    assert "not a regular file" in r.stderr
+
+
+def test_a_settings_conflict_names_the_setting_that_differs(tmp_path):
+    from seeplan.experiments.store import claim_folder
+
+    claim_folder(tmp_path, {"timeout": 2, "runs": 1}, ("timeout", "runs"), ValueError)
+    with pytest.raises(ValueError, match=r"timeout 2, not 5; use another --out") as e:
+        claim_folder(tmp_path, {"timeout": 5, "runs": 1}, ("timeout", "runs"), ValueError)
+    assert "runs" not in str(e.value)

@@ -17,51 +17,63 @@ app.add_typer(catalogue_app, name="catalogue")
 def show(
     file: Annotated[Path | None, typer.Argument(help="a catalogue YAML file (default: the packaged one)")] = None,
     image: Annotated[Path | None, typer.Option(help="write a picture of every shape here (PNG)")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Each entry with its derived facts: when it offers a top, whether it
     rolls lying, whether it blocks a reach standing or lying; and what it
     carries under each stability relation (the rule; physics when measured)."""
-    from seeplan.world.geometry import DEFAULT_THRESHOLDS, blocks  # lazy: a command loads its machinery only when it runs
-    from seeplan.world.shapes import Orientation
-
     if image is not None:
         _output_file(image, "--image", (".png",))
     cat = _catalogue(file)  # the checks --catalogue makes (meshes included)
+    data = _describe(cat)
+    if as_json:
+        import json
+
+        if image is not None:
+            _picture(cat, image)
+        typer.echo(json.dumps(data, indent=2))
+        return
     typer.echo(f"{cat.name} ({cat.source}, {len(cat.specs)} shapes, content {cat.content_hash})")
-    for name, shape in cat.shapes.items():
-        spec = cat.specs[name]
-        tops = [r.value for r in Orientation if shape.offers_top(r)] or ["never"]
-        blocking = [r.value for r in Orientation if blocks(shape, r, DEFAULT_THRESHOLDS)] or ["never"]
-        typer.echo(f"{name}: {shape.length:g}×{shape.width:g}×{shape.depth:g} mm, {spec.body.primitive or 'mesh'}"
-                   f"; carries when {', '.join(tops)}; {'rolls' if shape.round else 'rests flat'} when lying"
-                   f"; blocks a reach when {', '.join(blocking)}")
-    _carries(cat)
+    for x in data["shapes"]:
+        typer.echo(f"{x['name']}: {x['length']:g}×{x['width']:g}×{x['depth']:g} mm, {x['body']}"
+                   f"; carries when {', '.join(x['tops']) or 'never'}; {'rolls' if x['rolls'] else 'rests flat'} "
+                   f"when lying; blocks a reach when {', '.join(x['blocks']) or 'never'}")
+    typer.echo("\nwhat stands on what (upper shape orientations on each lower):")
+    for c in data["carries"]:
+        on = c["carries"]
+        typer.echo(f"  {c['lower']} {c['orientation']} under {c['relation']}: carries {len(on)} of {data['items']}"
+                   + (f": {', '.join(on)}" if on and len(on) <= 6 else ""))
+    if "physics" not in data["relations"]:
+        typer.echo("  physics: not measured for this catalogue yet (seeplan physics table --catalogue FILE)")
     if image is not None:
         _picture(cat, image)
         typer.echo(f"wrote {image}", err=True)
 
 
-def _carries(cat) -> None:
-    """Per shape and orientation, the (shape, orientation)s that stand on it, under each relation."""
+def _describe(cat) -> dict:
+    """The catalogue's shapes with their derived facts, and per shape and
+    orientation the (shape, orientation)s that stand on it under each relation."""
     from seeplan.physics.table import cache_path, load  # lazy: a command loads its machinery only when it runs
-    from seeplan.world.geometry import Thresholds, stable
+    from seeplan.world.geometry import DEFAULT_THRESHOLDS, Thresholds, blocks, stable
     from seeplan.world.shapes import Orientation
     from seeplan.world.stability import RULE, packaged_relation, parse_relation
 
+    shapes = [{"name": name, "length": shape.length, "width": shape.width, "depth": shape.depth,
+               "body": cat.specs[name].body.primitive or "mesh",
+               "tops": [r.value for r in Orientation if shape.offers_top(r)], "rolls": bool(shape.round),
+               "blocks": [r.value for r in Orientation if blocks(shape, r, DEFAULT_THRESHOLDS)]}
+              for name, shape in cat.shapes.items()]
     physics = packaged_relation(cat)
     if physics is None and load(cat) is not None:
         physics = parse_relation(cache_path(cat).read_text(encoding="utf-8"), "physics", cat, name="physics")
     relations = [RULE] + ([physics] if physics is not None else [])
     items = [(s, r) for s in cat.shapes.values() for r in Orientation]
-    typer.echo("\nwhat stands on what (upper shape orientations on each lower):")
-    for lo, rl in items:
-        for rel in relations:
-            th = Thresholds(stability=rel)
-            on = [f"{u.name} {ru.value}" for u, ru in items if stable(u, ru, lo, rl, th)]
-            typer.echo(f"  {lo.name} {rl.value} under {rel.name}: carries {len(on)} of {len(items)}"
-                       + (f": {', '.join(on)}" if on and len(on) <= 6 else ""))
-    if physics is None:
-        typer.echo("  physics: not measured for this catalogue yet (seeplan physics table --catalogue FILE)")
+    carries = [{"lower": lo.name, "orientation": rl.value, "relation": rel.name,
+                "carries": [f"{u.name} {ru.value}" for u, ru in items
+                            if stable(u, ru, lo, rl, Thresholds(stability=rel))]}
+               for lo, rl in items for rel in relations]
+    return {"name": cat.name, "source": str(cat.source), "content_hash": cat.content_hash, "shapes": shapes,
+            "relations": [r.name for r in relations], "items": len(items), "carries": carries}
 
 
 def _picture(cat, path: Path) -> None:

@@ -109,7 +109,8 @@ def _why_lines(r: StrategyResult) -> list[str]:
     return lines
 
 
-REJECTED_HELP = "how many rejected plans to list in --json, with why (0: none)"
+REJECTED_HELP = ("filt, repl, none: how many rejected plans to list in --json, with why (0: none; default 20); "
+                 "pre and int reject none")
 EXPLAIN_HELP = "when there is no plan, say why: a minimal set of goals, checks and the step bound"
 
 

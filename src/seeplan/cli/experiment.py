@@ -49,6 +49,7 @@ def experiment(
     catalogue: CatalogueOption = None,
     stability: Annotated[str, typer.Option(help="what decides a stack check: rule (the paper's, the default "
                                                 "here), physics, or a relation.json FILE")] = "rule",
+    as_json: Annotated[bool, typer.Option("--json", help="print a summary object at the end")] = False,
 ) -> None:
     """Reproduce the paper's Table 1 and timing figures (resumable)."""
     cat = _catalogue(catalogue)
@@ -100,11 +101,19 @@ def experiment(
                         f"infeasible, {st.get('perception_queries', '-')} queries")
                 bar.update(job, completed=done, total=total, left=total - done, description=what)
 
-            run_experiment(settings, folder, executor, on_result)
+            records = run_experiment(settings, folder, executor, on_result)
     except SettingsError as e:
         _fail(str(e))
     finally:
         if hasattr(executor, "close"):
             executor.close()
-    for f in ("runs.jsonl", "table1.md", "table1.csv", "fig_first.png", "fig_100.png", "summary.md"):
-        typer.echo(str(folder / f))
+    files = [str(folder / f) for f in ("runs.jsonl", "table1.md", "table1.csv", "fig_first.png", "fig_100.png",
+                                       "summary.md")]
+    if as_json:
+        import json
+
+        typer.echo(json.dumps({"out": str(folder), "runs": len(records) if records is not None else None,
+                               "files": files}))
+        return
+    for f in files:
+        typer.echo(f)

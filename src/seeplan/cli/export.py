@@ -15,7 +15,9 @@ def export(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
     pddl: Annotated[Path, typer.Option(help="folder to write domain.pddl and problem.pddl in")],
     checks: Annotated[ChecksMode, typer.Option(
-        help="none, or all: the checks decided from the instance's true shapes (PRE's view) as static facts")
+        help="none (the default here, unlike `plan`, which always decides every check: the bare domain "
+             "for a peer planner), or all: the checks decided from the instance's true shapes (PRE's view) "
+             "as static facts")
     ] = ChecksMode.none,
     optimal: Annotated[bool, typer.Option(
         help="the form for optimal planners (what --planner fd runs): leaves out 'the goal first reached "
@@ -23,6 +25,7 @@ def export(
     ] = False,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Write DIR/domain.pddl and DIR/problem.pddl: the domain the ASP encodes
     (STRIPS, typing, negative preconditions, equality, action costs; the
@@ -44,5 +47,12 @@ def export(
             write_text_atomic(pddl / name, text)
         except OSError as e:
             _fail(f"{pddl / name}: cannot write: {e.strerror or e}")
+    if as_json:
+        import json
+
+        typer.echo(json.dumps({"domain": str(pddl / "domain.pddl"), "problem": str(pddl / "problem.pddl"),
+                               "form": "optimal" if optimal else "exact", "checks": checks.value,
+                               "stability": inst.problem.stability.to_json()}))
+        return
     typer.echo(f"wrote {pddl / 'domain.pddl'}, {pddl / 'problem.pddl'} "
                f"({'optimal' if optimal else 'exact'} form, checks {checks.value})")

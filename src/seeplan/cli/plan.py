@@ -46,7 +46,7 @@ def _print_result(problem: Problem, r: StrategyResult, as_json: bool, explain: b
         return
     if r.plans:
         typer.echo("\n\n".join(str(jp.plan) if jp.plan.moves else "(empty plan)" for jp in r.plans))
-    for line in _why_lines(r):
+    for line in _why_lines(r):  # stdout is the plans alone; the rest is said on stderr, as `solve` does
         typer.echo(line, err=True)
     if explanation is not None:
         typer.echo(explanation["text"])
@@ -84,7 +84,8 @@ def plan(
     ] = None,
     checks: Annotated[
         ChecksMode | None,
-        typer.Option(help="shorthand: all = --strategy pre, none = --strategy none"),
+        typer.Option(help="shorthand: all = --strategy pre, none = --strategy none (plan decides every check "
+                          "by default; `export` leaves them out by default)"),
     ] = None,
     restart: Annotated[
         bool, typer.Option(help="repl only: a new clingo Control per replanning")
@@ -102,7 +103,7 @@ def plan(
     task: Annotated[
         Path | None, typer.Option(help="task file, when INSTANCE is a scene folder")
     ] = None,
-    rejected: Annotated[int, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = 20,
+    rejected: Annotated[int | None, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = None,
     explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     planner: Annotated[PlannerName, typer.Option(
@@ -121,6 +122,9 @@ def plan(
     if restart and strategy is not StrategyName.repl:
         _fail("--restart applies to --strategy repl only")
     name = strategy.value if strategy else ("none" if checks is ChecksMode.none else "pre")
+    if rejected is not None and name in ("pre", "int"):
+        _fail(f"--rejected applies to filt, repl and none: {name} returns only feasible plans and rejects none")
+    rejected = 20 if rejected is None else rejected
     options = Options(
         n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart, rejected=rejected,
         planner=planner.value,

@@ -48,6 +48,7 @@ def scale(
     out: Annotated[Path | None, typer.Option(help="results folder")] = None,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
+    as_json: Annotated[bool, typer.Option("--json", help="print a summary object at the end")] = False,
 ) -> None:
     """Time to the first shortest plan (clingo, clingo with levers, Fast Downward) and to 100 plans
     (clingo, SymK), checks none and PRE, and the queries of PRE, REPL, INT and the bound, on seeded
@@ -96,11 +97,17 @@ def scale(
                            description=f"{rec['instance']} {rec['planner']} {rec['strategy']} {rec['target']}: "
                                        f"{rec['status']}")
 
-            run_study(s, out, executor, on_result)
+            records = run_study(s, out, executor, on_result)
     except ScaleError as e:
         _fail(str(e))
     finally:
         if hasattr(executor, "close"):
             executor.close()
-    for f in ("runs.jsonl", "scale.csv", "scale.md", "fig_scale.png", "fig_queries.png"):
-        typer.echo(str(out / f))
+    files = [str(out / f) for f in ("runs.jsonl", "scale.csv", "scale.md", "fig_scale.png", "fig_queries.png")]
+    if as_json:
+        import json
+
+        typer.echo(json.dumps({"out": str(out), "runs": len(records), "files": files}))
+        return
+    for f in files:
+        typer.echo(f)

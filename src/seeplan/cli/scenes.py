@@ -149,7 +149,11 @@ def perceive(
         from seeplan.world.loader import instance_to_dict
         from seeplan.world.task import Instance
 
-        typer.echo(yaml.safe_dump(instance_to_dict(Instance(problem, {})), sort_keys=False).rstrip())
+        as_dict = instance_to_dict(Instance(problem, {}))
+        if as_json:  # the instance as one JSON object (an instance file may be JSON)
+            typer.echo(json.dumps(as_dict, indent=2))
+        else:
+            typer.echo(yaml.safe_dump(as_dict, sort_keys=False).rstrip())
     elif as_json:
         typer.echo(json.dumps(result.to_json(), indent=2))
     else:
@@ -221,6 +225,7 @@ app.add_typer(models_app, name="models")
 def models_build(
     force: Annotated[bool, typer.Option(help="rebuild even when the cache is valid")] = False,
     catalogue: CatalogueOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Build (or rebuild) the cached model database."""
     cat = _catalogue(catalogue)
@@ -229,25 +234,40 @@ def models_build(
     if force:
         models.cache_path(cat).unlink(missing_ok=True)
     db = _model_db(cat)
+    if as_json:
+        typer.echo(json.dumps({"views": len(db.views), "shapes": list(db.shapes()),
+                               "path": str(db.path) if db.path else None}))
+        return
     typer.echo(f"{len(db.views)} reference views of {len(db.shapes())} shapes: {db.path or '(not cached)'}")
 
 
 @models_app.command("info")
-def models_info(catalogue: CatalogueOption = None) -> None:
+def models_info(catalogue: CatalogueOption = None,
+                as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False) -> None:
     """Where the database is cached, its key, and what it holds."""
     cat = _catalogue(catalogue)
     from seeplan.perception import models  # lazy: a command loads its machinery only when it runs
 
     path = models.cache_path(cat)
     db = models.load(path, cat)
+    info: dict = {"cache": str(path), "key": models.cache_key(cat), "built": db is not None}
+    if db is not None:
+        info["views"] = len(db.views)
+        info["megabytes"] = round(path.stat().st_size / 1e6, 2)
+        info["shapes"] = {}
+        for shape in db.shapes():
+            views = [v for v in db.views if v.shape == shape]
+            ext = np.mean([v.described.extents for v in views], axis=0) * 1000
+            info["shapes"][shape] = {"views": len(views), "sensed_extents_mm": [round(float(x), 1) for x in ext]}
+    if as_json:
+        typer.echo(json.dumps(info, indent=2))
+        return
     typer.echo(f"cache: {path}")
-    typer.echo(f"key:   {models.cache_key(cat)}")
+    typer.echo(f"key:   {info['key']}")
     if db is None:
         typer.echo("state: not built (run `seeplan models build`)")
         return
-    typer.echo(f"state: {len(db.views)} reference views, {path.stat().st_size / 1e6:.1f} MB")
-    for shape in db.shapes():
-        views = [v for v in db.views if v.shape == shape]
-        ext = np.mean([v.described.extents for v in views], axis=0) * 1000
-        typer.echo(f"  {shape:26s} {len(views):2d} views, sensed extents "
-                   f"{ext[0]:.0f} x {ext[1]:.0f} x {ext[2]:.0f} mm")
+    typer.echo(f"state: {info['views']} reference views, {info['megabytes']:.1f} MB")
+    for shape, x in info["shapes"].items():
+        e = x["sensed_extents_mm"]
+        typer.echo(f"  {shape:26s} {x['views']:2d} views, sensed extents {e[0]:.0f} x {e[1]:.0f} x {e[2]:.0f} mm")

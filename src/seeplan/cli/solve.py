@@ -156,11 +156,11 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
             flag = "  (infeasible by the true shapes)" if jp.feasible is False else ""
             typer.echo(f"plan, {len(jp.plan)} steps{flag}:")
             typer.echo(str(jp.plan) if jp.plan.moves else "(empty plan)")
-        for line in _why_lines(r):
-            typer.echo(line)
+        for line in _why_lines(r):  # the summary and the why on stderr, as `plan` says them
+            typer.echo(line, err=True)
         if explanation is not None:
             typer.echo(explanation["text"])
-        typer.echo(_summary(solved.planning.problem, r))
+        typer.echo(_summary(solved.planning.problem, r), err=True)
         if sim is not None:
             fell = [f"{s['t']}: {', '.join(s['fell'])}" for s in sim["steps"] if s["fell"]]
             typer.echo("simulated in MuJoCo: " + ("every step as the plan predicts" if sim["matches"]
@@ -218,6 +218,7 @@ def demo(
     seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="scene and solver seed, 0..2^31-1")] = 0,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object (solve's)")] = False,
 ) -> None:
     """Render instance 1 as the Kinect sees it and solve it end to end."""
     cat = _catalogue(catalogue)
@@ -232,6 +233,6 @@ def demo(
         render_to_folder(inst, folder / "scene", seed=seed)
     except OSError as e:
         _fail(f"render: {folder}: {e.strerror or e}")
-    typer.echo(f"rendered instance1 into {folder / 'scene'}")
-    code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), False, folder, cat, rel)
+    typer.echo(f"rendered instance1 into {folder / 'scene'}", err=as_json)
+    code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), as_json, folder, cat, rel)
     raise typer.Exit(code)

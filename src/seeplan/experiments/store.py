@@ -83,9 +83,14 @@ def claim_folder(out: Path, settings: dict, compared: tuple[str, ...], error: ty
             theirs = json.loads(path.read_text())
         except ValueError:
             theirs = None
-        if not isinstance(theirs, dict) or any(theirs.get(k) != settings[k] for k in compared):
-            raise error(f"{out}: holds results made with other settings ({path}: {', '.join(compared)}); "
-                        "use another --out")
+        if not isinstance(theirs, dict):
+            raise error(f"{out}: {path} is not a settings file; use another --out")
+        differ = [k for k in compared if theirs.get(k) != settings[k]]
+        if differ:
+            k = differ[0]
+            raise error(f"{out}: holds results made with {k} {json.dumps(theirs.get(k))}, not "
+                        f"{json.dumps(settings[k])}" + (f" (and {len(differ) - 1} more)" if len(differ) > 1 else "")
+                        + "; use another --out")
     out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(path, json.dumps(settings, indent=2))
 

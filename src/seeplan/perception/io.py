@@ -140,8 +140,11 @@ def read_cloud_file(path: Path) -> Cloud:
     import open3d as o3d  # heavy: only for cloud files
 
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)  # keep stdout for results
-    if not path.is_file():
+    if not path.exists():
         raise PerceptionError(f"{path}: missing")
+    if not path.is_file():
+        raise PerceptionError(f"{path}: not a regular file (expected a scene folder, a .pcd or .ply point cloud, "
+                              "or a ROS bag)")
     if path.suffix.lower() not in (".pcd", ".ply"):
         raise PerceptionError(f"{path}: expected a scene folder, a .pcd or .ply point cloud, or a ROS bag")
     _check_pcd_size(path)
