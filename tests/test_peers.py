@@ -145,6 +145,20 @@ def _peer_processes(caller: int) -> list[int]:
     return out
 
 
+def _watchdog_scratch(parent: int) -> str | None:
+    """The scratch folder the peer watchdog of ``parent`` will remove."""
+    from pathlib import Path
+
+    for cmd in Path("/proc").glob("[0-9]*/cmdline"):
+        try:
+            argv = cmd.read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if b"seeplan.planning.peerwatch" in argv and str(parent).encode() in argv and len(argv) > 5:
+            return argv[5].decode()
+    return None
+
+
 def test_no_planner_outlives_its_killed_caller():
     import os
     import signal
@@ -163,12 +177,15 @@ def test_no_planner_outlives_its_killed_caller():
         while time.monotonic() < deadline and len(_peer_processes(proc.pid)) < 2:  # the child and the planner
             time.sleep(0.2)
         assert len(_peer_processes(proc.pid)) >= 2
+        scratch = _watchdog_scratch(proc.pid)
+        assert scratch is not None and os.path.isdir(scratch)
         os.kill(proc.pid, signal.SIGKILL)  # the caller alone: its child and the planner (own session) are left
         proc.wait()
         deadline = time.monotonic() + 5
-        while time.monotonic() < deadline and _peer_processes(proc.pid):
+        while time.monotonic() < deadline and (_peer_processes(proc.pid) or os.path.exists(scratch)):
             time.sleep(0.2)
         assert _peer_processes(proc.pid) == []
+        assert not os.path.exists(scratch)  # no /tmp/seeplan-pddl-* left behind
     finally:  # a failed assertion leaves no planner running through the rest of the suite
         if proc.poll() is None:
             proc.kill()

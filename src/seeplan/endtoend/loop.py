@@ -30,6 +30,7 @@ from seeplan.feasibility.recognition import RecognitionSource
 from seeplan.perception.associate import TaskSpec
 from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.io import cloud_of_frame
+from seeplan.perception.localize import SPANS
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception, perceive, to_problem
 from seeplan.perception.scene import ScenePlanning
@@ -179,6 +180,7 @@ class Robot:
         task = TaskSpec.model_validate(task_dict(self.inst.problem))
         try:
             p = self._timed("perception", lambda: perceive(cloud, task))
+            _tolerate_spans(p)
             problem = to_problem(p, task, self.inst.name, self.inst.catalogue).under(self.relation)
         except PerceptionError as e:
             raise EpisodeOver(False, f"perception: {e}") from None
@@ -269,6 +271,14 @@ class Robot:
         name = {b: o for o, b in self.body.items()}
         what = self._timed("simulation", lambda: self.world.knock(body, self.rng, free))
         return "knock: " + what.replace(body, name[body], 1)
+
+
+def _tolerate_spans(p: Perception) -> None:
+    """A part over a cell border is taken at its nearest cell (the robot can pick it where it lies);
+    two parts in one cell stay an ambiguity."""
+    for b in p.objects:
+        b.notes = [n for n in b.notes if not n.startswith(SPANS)]
+    p.ambiguous = [m for m in p.ambiguous if SPANS not in m]
 
 
 class _TimedSource:

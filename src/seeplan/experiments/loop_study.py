@@ -19,13 +19,16 @@ from functools import lru_cache
 from pathlib import Path
 
 from seeplan.endtoend.faults import Faults, parse_faults
+from seeplan.endtoend.instance import plan_instance
 from seeplan.endtoend.loop import LoopSettings, run_episode
 from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.files import write_text_atomic
 from seeplan.perception import models
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.random_instances import random_task_instance
+from seeplan.strategies import Options
 from seeplan.world.stability import StabilityRelation
+from seeplan.world.task import Instance
 
 LOOP_SEED = 500_000  # far from the other studies' instance seeds
 LEVELS = ("none", "recognition=0.05,placement=5,knock=1", "recognition=0.2,placement=8,knock=2,drop=0.1")
@@ -68,12 +71,26 @@ def _db(catalogue: Catalogue) -> models.ModelDatabase:
     return models.get(catalogue)  # once per worker process: loading it takes a second
 
 
+def study_instance(k: int, s: LoopStudySettings) -> Instance:
+    """The study's k-th instance: the first of the seeds ``LOOP_SEED + 1000 k + j`` whose goal does
+    not hold at the start and has a plan under every relation of the study (by the true shapes), so
+    that a failure is the loop's, never the task's."""
+    for j in range(1000):
+        inst = random_task_instance(LOOP_SEED + 1000 * k + j, n_objects=s.objects, max_steps=6,
+                                    catalogue=s.catalogue)
+        if inst.problem.goal.holds(inst.problem.init):
+            continue
+        if all(plan_instance(inst.under(r), "pre", Options(timeout=20)).plans for r in s.relations):
+            return inst
+    raise LoopStudyError(f"no solvable instance among 1000 seeds for episode {k}")
+
+
 def episode_job(k: int, faults: Faults, relation: StabilityRelation, closed: bool, s: LoopStudySettings) -> dict:
     """One episode of the study (in a worker; never raises: an error is a record)."""
+    inst = study_instance(k, s).under(relation)
     seed = LOOP_SEED + k
-    inst = random_task_instance(seed, n_objects=s.objects, max_steps=6, catalogue=s.catalogue).under(relation)
     settings = LoopSettings(strategy=s.strategy, faults=faults, seed=seed, closed=closed, timeout=s.timeout)
-    base = {"instance": inst.name, "faults": faults.label(), "stability": relation.label(),
+    base = {"instance": f"episode{k}", "task": inst.name, "faults": faults.label(), "stability": relation.label(),
             "loop": "closed" if closed else "open", "seed": seed, "objects": len(inst.problem.objects)}
     try:
         ep = run_episode(inst, settings, _db(inst.catalogue), relation)
@@ -92,7 +109,7 @@ def planned(s: LoopStudySettings) -> list[tuple]:
 
 def _key(s: LoopStudySettings, job: tuple) -> tuple:
     k, f, r, closed = job
-    return (f"task{LOOP_SEED + k}", f.label(), r.label(), "closed" if closed else "open", LOOP_SEED + k)
+    return (f"episode{k}", f.label(), r.label(), "closed" if closed else "open", LOOP_SEED + k)
 
 
 def run_study(s: LoopStudySettings, out: Path, executor,
@@ -118,7 +135,7 @@ def run_study(s: LoopStudySettings, out: Path, executor,
     return records
 
 
-COLUMNS = ("instance", "objects", "faults", "stability", "loop", "seed", "success", "reason", "moves",
+COLUMNS = ("instance", "task", "objects", "faults", "stability", "loop", "seed", "success", "reason", "moves",
            "first_plan", "replans", "queries", "looks", "wrong_recognitions", "time_s", "t_render",
            "t_perception", "t_recognition", "t_planning", "t_simulation")
 

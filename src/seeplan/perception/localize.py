@@ -88,6 +88,9 @@ def nearest_cell(grid: Grid, xy: np.ndarray) -> Cell | None:
     return c if grid.contains(c) else None
 
 
+SPANS = "spans two cells"
+
+
 def place_on_grid(blob: Blob, support: Support, grid: Grid) -> None:
     """Set the blob's cell; note when it spans two cells."""
     c = nearest_cell(grid, blob.centroid[:2])
@@ -100,9 +103,7 @@ def place_on_grid(blob: Blob, support: Support, grid: Grid) -> None:
     if others.mean() > SPAN_FRACTION:
         vals, counts = np.unique(cells[others], axis=0, return_counts=True)
         o = vals[int(np.argmax(counts))]
-        blob.notes.append(
-            f"spans two cells: {c.name} and loc_{o[0]}x{o[1]} ({others.mean():.0%} of its points)"
-        )
+        blob.notes.append(f"{SPANS}: {c.name} and loc_{o[0]}x{o[1]} ({others.mean():.0%} of its points)")
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from __future__ import annotations
 import atexit
 import multiprocessing as mp
 import os
+import shutil
 import queue
 import subprocess
 import sys
@@ -69,7 +70,7 @@ def require(planner: str) -> Any:
     return mod
 
 
-def _serve(planner: str, inbox: Any, out: Any) -> None:
+def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None) -> None:
     """The warm child: import the peer once, then for each task read the PDDL,
     solve, send ("start",), ("plan", actions) per plan, ("done", status, time, message)."""
     try:
@@ -92,17 +93,17 @@ def _serve(planner: str, inbox: Any, out: Any) -> None:
             continue
         domain, problem, n_plans, bound = job
         try:
-            status, took = _task(planner, PDDLReader, domain, problem, n_plans, bound, out)
+            status, took = _task(planner, PDDLReader, domain, problem, n_plans, bound, out, scratch)
             out.put(("done", status, took, ""))
         except Exception as e:  # reported as the run's error, one line
             out.put(("done", Status.ERROR, 0.0, f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"))
 
 
 def _task(planner: str, reader: Any, domain: str, problem: str, n_plans: int, bound: int | None,
-          out: Any) -> tuple[Status, float]:
+          out: Any, scratch: str | None = None) -> tuple[Status, float]:
     start = time.perf_counter()
     here = os.getcwd()
-    with tempfile.TemporaryDirectory(prefix="seeplan-pddl-") as d:
+    with tempfile.TemporaryDirectory(prefix="seeplan-pddl-", dir=scratch) as d:
         os.chdir(d)  # the planners write their files (SymK: found_plans/) here, never into the caller's folder
         try:
             Path(d, "domain.pddl").write_text(domain)
@@ -121,10 +122,13 @@ class _Server:
         ctx = mp.get_context("spawn")
         self.inbox, self.out = ctx.Queue(), ctx.Queue()
         self.marker = f"{os.getpid()}-{uuid.uuid4().hex}"
+        # the child's task folders live in one scratch folder that whoever outlives the child removes:
+        # stop(), or the watchdog when the caller dies (a killed child leaves nothing in /tmp)
+        self.scratch = tempfile.mkdtemp(prefix="seeplan-pddl-")
         self.watchdog = subprocess.Popen(
-            [sys.executable, "-m", "seeplan.planning.peerwatch", str(os.getpid()), self.marker],
+            [sys.executable, "-m", "seeplan.planning.peerwatch", str(os.getpid()), self.marker, self.scratch],
             start_new_session=True, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        self.child = ctx.Process(target=_serve, args=(planner, self.inbox, self.out), daemon=True)
+        self.child = ctx.Process(target=_serve, args=(planner, self.inbox, self.out, self.scratch), daemon=True)
         before = os.environ.get(ENV)
         os.environ[ENV] = self.marker  # the child inherits it, and the planners it starts
         try:
@@ -136,8 +140,9 @@ class _Server:
                 os.environ[ENV] = before
 
     def stop(self) -> None:
-        """Kill the child and every planner process it started; stop the watchdog."""
+        """Kill the child and every planner process it started; stop the watchdog; remove the scratch folder."""
         _stop(self.child, self.marker, self.watchdog)
+        shutil.rmtree(self.scratch, ignore_errors=True)
 
 
 _SERVERS: dict[str, _Server] = {}

@@ -4,7 +4,9 @@ unified-planning starts them in), so they can all be found and killed --
 on a timeout by the caller, and by this watchdog when the caller itself
 dies (even by SIGKILL).
 
-    python -m seeplan.planning.peerwatch PARENT_PID MARKER
+    python -m seeplan.planning.peerwatch PARENT_PID MARKER [SCRATCH]
+
+SCRATCH, the run's scratch folder, is removed when the caller dies.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ def kill_marked(marker: str, spare: tuple[int, ...] = ()) -> None:
                 pass
 
 
-def main(parent: int, marker: str) -> None:
+def main(parent: int, marker: str, scratch: str | None = None) -> None:
     while True:
         try:
             os.kill(parent, 0)
@@ -52,7 +54,11 @@ def main(parent: int, marker: str) -> None:
             break
         time.sleep(0.5)
     kill_marked(marker)
+    if scratch:
+        import shutil
+
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 if __name__ == "__main__":  # pragma: no cover
-    main(int(sys.argv[1]), sys.argv[2])
+    main(int(sys.argv[1]), sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None)
