@@ -183,7 +183,7 @@ def test_the_quick_study_survives_sigkill_and_resumes(tmp_path):
     keys = [(x["instance"], x["faults"], x["stability"], x["loop"], x["seed"]) for x in after]
     assert len(keys) == len(set(keys))  # nothing run twice
     assert after[: len(before)] == before  # nothing lost or redone
-    assert len(after) == 3 * 2 * 2  # episodes × levels × (closed, open), --quick: physics only
+    assert len(after) == 2 * 2 * 2  # episodes × levels × (closed, open), --quick: physics only
     summary = json.loads(r.stdout)
     assert summary["episodes"] == len(after)
     for name in ("runs.csv", "summary.md", "fig_success.png"):

@@ -29,7 +29,7 @@ from seeplan.cli.common import (
 FAULTS_HELP = ("comma list of recognition=P (a wrong shape with probability P), placement=MM[,DEG] (each "
                "placement within ±MM, ±DEG), knock=K (K times, a part moved or tipped over), drop=P (a grasp "
                "fails with probability P); or none")
-QUICK_EPISODES = 3
+QUICK_EPISODES = 2
 QUICK_LEVELS = ("none", "recognition=0.2,placement=8,knock=2,drop=0.1")
 
 
