@@ -157,6 +157,8 @@ def cells(records: list[dict]) -> dict[tuple[str, str, str], dict]:
         ok = [r for r in rs if r["success"]]
         out[key] = {"episodes": len(rs), "successes": len(ok), "rate": len(ok) / len(rs),
                     **{name: _median(ok, name) for name in ("moves", "replans", "queries")},
+                    **{f"mean_{name}": statistics.fmean(r.get(name) or 0 for r in ok) if ok else None
+                       for name in ("moves", "replans", "queries")},
                     "extra_moves": statistics.median((r.get("moves") or 0) - (r.get("first_plan") or 0)
                                                      for r in ok) if ok else None,
                     "errors": sum(1 for r in rs if r.get("error"))}
@@ -175,10 +177,14 @@ def summary(s: LoopStudySettings, records: list[dict]) -> str:
              "success | extra moves |", "|---|---|---|---|---|---|---|---|"]
     for (f, rel, loop), x in c.items():
         target = TARGETS.get(next((lv for lv in LEVELS if parse_faults(lv).label() == f), ""), None)
-        t = f"≥ {target:.0%}" if target is not None and loop == "closed" and rel == "physics" else ""
+        name = rel.split()[0]
+        t = f"≥ {target:.0%}" if target is not None and loop == "closed" and name == "physics" else ""
+        if t:
+            t += " (met)" if x["rate"] >= target else " (missed)"
         per = (f"{x['moves']:g} / {x['replans']:g} / {x['queries']:g}" if x["successes"] else "–")
-        lines.append(f"| {f} | {rel} | {loop} | {x['episodes']} | {x['successes']} ({x['rate']:.1%}) | {t} | "
-                     f"{per} | {x['extra_moves'] if x['extra_moves'] is not None else '–'} |")
+        extra = f"{x['extra_moves']:g}" if x["extra_moves"] is not None else "–"
+        lines.append(f"| {f} | {name} | {loop} | {x['episodes']} | {x['successes']} ({x['rate']:.1%}) | {t} | "
+                     f"{per} | {extra} |")
     fails: dict[str, int] = {}
     for r in records:
         if not r["success"] and r["loop"] == "closed":
@@ -213,19 +219,20 @@ def figure(records: list[dict], path: Path) -> None:
     series = sorted({(rel, loop) for _, rel, loop in c})
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.8), dpi=110, gridspec_kw={"width_ratios": [2, 1, 1, 1]})
     for rel, loop in series:
-        style = {"ls": "-" if loop == "closed" else "--", "marker": "o" if rel == "physics" else "s"}
-        label = f"{loop} loop, --stability {rel}"
+        name = rel.split()[0]
+        style = {"ls": "-" if loop == "closed" else "--", "marker": "o" if name == "physics" else "s"}
+        label = f"{loop} loop, --stability {name}"
         rates = [100 * c[(f, rel, loop)]["rate"] if (f, rel, loop) in c else float("nan") for f in levels]
         axes[0].plot(range(len(levels)), rates, label=label, **style)
-        for k, name in enumerate(("moves", "replans", "queries"), start=1):
-            vals = [c[(f, rel, loop)][name] if (f, rel, loop) in c and c[(f, rel, loop)][name] is not None
+        for k, what in enumerate(("mean_moves", "mean_replans", "mean_queries"), start=1):
+            vals = [c[(f, rel, loop)][what] if (f, rel, loop) in c and c[(f, rel, loop)][what] is not None
                     else float("nan") for f in levels]
             axes[k].plot(range(len(levels)), vals, label=label, **style)
     axes[0].set_ylabel("task success (%)")
     axes[0].set_ylim(0, 105)
     axes[0].legend(fontsize=7, loc="lower left")
-    for ax, title in zip(axes, ("success rate", "moves per success (median)", "replans per success (median)",
-                                "queries per success (median)"), strict=True):
+    for ax, title in zip(axes, ("success rate", "moves per success (mean)", "replans per success (mean)",
+                                "queries per success (mean)"), strict=True):
         ax.set_xticks(range(len(levels)), [_short(f) for f in levels], fontsize=6)
         ax.set_title(title, fontsize=9)
     fig.suptitle("The robot's loop in MuJoCo: closed loop (look after every move, replan) against open loop "
