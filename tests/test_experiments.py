@@ -136,7 +136,7 @@ def test_other_settings_in_the_same_folder_are_refused(tmp_path):
             "--strategies", "int", "--targets", "1", "--runs", "1"]
     assert cli.invoke(app, base + ["--timeout", "30"]).exit_code == 0
     r = cli.invoke(app, base + ["--timeout", "31"])
-    assert r.exit_code == 2 and "other settings" in r.stderr
+    assert r.exit_code == 2 and "holds results made with timeout 30.0, not 31.0" in r.stderr  # the one that differs
 
 
 def test_plan_runs_covers_every_cell():
