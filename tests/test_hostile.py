@@ -3,6 +3,7 @@ that cannot break the output, a bad scheduler, one run per results folder."""
 
 import json
 import sys
+import time
 
 import pytest
 from typer.testing import CliRunner
@@ -187,3 +188,23 @@ def test_a_settings_conflict_names_the_setting_that_differs(tmp_path):
     with pytest.raises(ValueError, match=r"timeout 2, not 5; use another --out") as e:
         claim_folder(tmp_path, {"timeout": 5, "runs": 1}, ("timeout", "runs"), ValueError)
     assert "runs" not in str(e.value)
+
+
+def test_an_abandoned_plugin_never_puts_back_a_stale_stdout(tmp_path, monkeypatch):
+    """A recognizer cut off by its timeout returns later, while another command runs: it must not
+    put back the stdout of the command that abandoned it (a closed stream by then)."""
+    (tmp_path / "lateplug.py").write_text(
+        "import threading, time\nrelease = threading.Event()\n"
+        "def late(cluster, candidates):\n    release.wait(30)\n    return (candidates[0], 1.0)\n"
+        "def trigger(cluster, candidates):\n    release.set()\n    return ('bolt_m20_100', 1.0)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    from seeplan.world.loader import load_instance
+    from seeplan.scenes.scene import render_to_folder
+
+    render_to_folder(load_instance("instance1"), tmp_path / "scene", seed=0)
+    r = runner.invoke(app, ["solve", str(tmp_path / "scene"), "--recognizer", "lateplug:late", "--timeout", "0.5"])
+    _one_line_exit_2(r)
+    r = runner.invoke(app, ["solve", str(tmp_path / "scene"), "--recognizer", "lateplug:trigger", "--json"])
+    time.sleep(0.5)  # the late plug-in returns, while this process goes on
+    r = runner.invoke(app, ["instances", "--json"])
+    assert r.exit_code == 0 and json.loads(r.stdout)["instances"], r.output  # stdout is still a live stream

@@ -18,7 +18,7 @@ import sys
 import threading
 import time
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager, redirect_stdout
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -53,9 +53,17 @@ class PluginError(RuntimeError):
 
 @contextmanager
 def _contained() -> Iterator[None]:
-    """A plug-in's prints go to stderr, so they never corrupt ``--json`` on stdout."""
-    with redirect_stdout(sys.stderr):
+    """A plug-in's prints go to stderr, so they never corrupt ``--json`` on stdout.
+    On the way out, stdout is put back only if it is still the redirect: a
+    plug-in abandoned by a timeout, returning long after, never puts back a
+    stream its caller has since moved on from (the caller restores it itself)."""
+    saved, target = sys.stdout, sys.stderr
+    sys.stdout = target
+    try:
         yield
+    finally:
+        if sys.stdout is target:
+            sys.stdout = saved
 
 
 def _line(e: BaseException) -> str:
@@ -115,10 +123,13 @@ class PluginSource:
             except BaseException as e:  # handed to the caller
                 box["error"] = e
 
+        before = sys.stdout
         thread = threading.Thread(target=work, daemon=True)
         thread.start()
         thread.join(max(0.0, self.end - time.monotonic()))
         if thread.is_alive():
+            if sys.stdout is not before:  # the abandoned plug-in's redirect: undo it here, now
+                sys.stdout = before
             raise TimeoutError("no answer within the run's --timeout")
         if "error" in box:
             raise box["error"]
