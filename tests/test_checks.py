@@ -114,13 +114,25 @@ def test_encoding_check_atoms_equal_the_world_checks(inst, seed):
         models.close()
 
 
+PLAN_CAP = 2000  # plans enumerated per strategy: a 3-step, 3-object instance can have 10^5 of them
+
+
 def _plan_set(inst, name, prior):
     r = STRATEGIES[name](inst.problem, Oracle(GroundTruth(inst.shapes)),
-                         Options(n_plans=10**6, prior=prior, timeout=120))
+                         Options(n_plans=PLAN_CAP, prior=prior, timeout=120))
     return r, {jp.plan for jp in r.plans}
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def _complete(a: set, b: set) -> tuple[set, set]:
+    """Both sets whole when neither reached the cap; else the lengths both enumerated in full
+    (plans come shortest first, so every length below the last one reached is complete)."""
+    if len(a) < PLAN_CAP and len(b) < PLAN_CAP:
+        return a, b
+    top = min(max(map(len, a)), max(map(len, b)))
+    return {p for p in a if len(p) < top}, {p for p in b if len(p) < top}
+
+
+@settings(max_examples=30, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])  # the same examples every run: a suite time that does not swing
 @given(instances(), st.sampled_from(["none", "catalogue"]), st.integers(0, 2))
 def test_int_asks_at_least_the_bound_and_finds_the_plans_of_pre(inst, prior_name, seed):
     prior = simple_prior(prior_name)
@@ -130,7 +142,8 @@ def test_int_asks_at_least_the_bound_and_finds_the_plans_of_pre(inst, prior_name
     assert (len(first.plans[0].plan) if first.plans else None) == b.shortest
     pre, pre_plans = _plan_set(inst, "pre", prior)
     lazy, int_plans = _plan_set(inst, "int", prior)
-    assert int_plans == pre_plans
+    theirs, ours = _complete(pre_plans, int_plans)
+    assert ours == theirs
     assert lazy.infeasible_plans == 0
 
 
