@@ -108,11 +108,8 @@ def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Sign
 
 
 def _clamped_cell(p: Perception, b: Blob) -> str:
-    g = p.cloud.grid
-    assert g is not None
-    cx = int(np.clip(np.floor(b.centroid[0] / g.pitch + 0.5), 0, g.rows - 1))
-    cy = int(np.clip(np.floor(b.centroid[1] / g.pitch + 0.5), 0, g.cols - 1))
-    return f"loc_{cx}x{cy}"
+    assert p.cloud.grid is not None
+    return p.cloud.grid.nearest(float(b.centroid[0]), float(b.centroid[1])).name
 
 
 def _split(b: Blob, k: int, p: Perception) -> list[Blob] | None:

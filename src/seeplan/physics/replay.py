@@ -82,14 +82,14 @@ def _footprint_z(shape: Shape, pose: np.ndarray) -> float:
     return float((pose @ np.array([0, 0, shape.length / 2000, 1.0]))[2])
 
 
-def _pose_of(data, body: int) -> np.ndarray:
+def pose_of(data, body: int) -> np.ndarray:
     T = np.eye(4)
     T[:3, :3] = data.xmat[body].reshape(3, 3)
     T[:3, 3] = data.xpos[body]
     return T
 
 
-def _set_pose(model, data, body: int, pose: np.ndarray) -> None:
+def set_pose(model, data, body: int, pose: np.ndarray) -> None:
     from scipy.spatial.transform import Rotation
 
     adr = model.jnt_qposadr[model.body_jntadr[body]]
@@ -124,7 +124,7 @@ def _target(inst: Instance, state: State, m: Move, data, ids: dict[str, int], rn
     mm, deg = error
     offset = rng.uniform(-1, 1, 2) * mm / 1000
     yaw = float(rng.uniform(-deg, deg)) if deg else 0.0
-    lower = _pose_of(data, ids[m.to])
+    lower = pose_of(data, ids[m.to])
     return placed_on(inst.shapes[m.to], state.ori_is[m.to], lower, inst.shapes[m.obj], m.orientation, offset, yaw,
                      GAP_M)
 
@@ -142,16 +142,16 @@ def replay(inst: Instance, plan: Plan, error: tuple[float, float] = (0.0, 0.0), 
     ids = {o: model.body(o).id for o in p.objects}
     mujoco.mj_forward(model, data)
     mujoco.mj_step(model, data, nstep=int(SETTLE_S / TIMESTEP_S))  # let the initial state settle
-    initial = {o: _pose_of(data, b) for o, b in ids.items()}
+    initial = {o: pose_of(data, b) for o, b in ids.items()}
     steps, state = [], p.init
     for t, m in enumerate(plan.moves):
         target = _target(inst, state, m, data, ids, rng, error)
         state = state.moved(m.obj, m.to, m.orientation)
-        _set_pose(model, data, ids[m.obj], target)
+        set_pose(model, data, ids[m.obj], target)
         mujoco.mj_forward(model, data)
-        before = {o: _pose_of(data, b) for o, b in ids.items()}
+        before = {o: pose_of(data, b) for o, b in ids.items()}
         mujoco.mj_step(model, data, nstep=int(SETTLE_S / TIMESTEP_S))
-        after = {o: _pose_of(data, b) for o, b in ids.items()}
+        after = {o: pose_of(data, b) for o, b in ids.items()}
         shift = max(float(np.linalg.norm(after[o][:3, 3] - before[o][:3, 3])) for o in ids) * 1000
         speed = float(np.abs(data.qvel).max()) if model.nv else 0.0
         steps.append(Step(t, str(m), speed < REST_SPEED, _state_errors(inst, state, after), shift, after))

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from seeplan.physics.models import build
-from seeplan.physics.replay import GAP_M, SETTLE_S, TIMESTEP_S, placed_with_error
+from seeplan.physics.replay import GAP_M, SETTLE_S, TIMESTEP_S, placed_with_error, pose_of, set_pose
 from seeplan.scenes.placement import (
     mid_point,
     object_pose,
@@ -59,11 +59,7 @@ class SimWorld:
 
     # --- reading --------------------------------------------------------
     def pose(self, obj: str) -> np.ndarray:
-        T = np.eye(4)
-        b = self.ids[obj]
-        T[:3, :3] = self.data.xmat[b].reshape(3, 3)
-        T[:3, 3] = self.data.xpos[b]
-        return T
+        return pose_of(self.data, self.ids[obj])
 
     def poses(self) -> dict[str, np.ndarray]:
         return {o: self.pose(o) for o in self.ids}
@@ -93,24 +89,14 @@ class SimWorld:
         return max(s.footprint(orientation_of(pose))) / 2000 + 0.005
 
     def _cell(self, mid: np.ndarray) -> str:
-        g = self.grid
-        cx = int(np.clip(np.floor(mid[0] / g.pitch + 0.5), 0, g.rows - 1))
-        cy = int(np.clip(np.floor(mid[1] / g.pitch + 0.5), 0, g.cols - 1))
-        return f"loc_{cx}x{cy}"
+        return self.grid.nearest(float(mid[0]), float(mid[1])).name
 
     # --- acting -----------------------------------------------------------
     def settle(self, seconds: float = SETTLE_S) -> None:
         self._mj.mj_step(self.model, self.data, nstep=int(seconds / TIMESTEP_S))
 
     def set_pose(self, obj: str, pose: np.ndarray) -> None:
-        from scipy.spatial.transform import Rotation
-
-        body = self.ids[obj]
-        adr = self.model.jnt_qposadr[self.model.body_jntadr[body]]
-        x, y, z, w = Rotation.from_matrix(pose[:3, :3]).as_quat()
-        self.data.qpos[adr:adr + 7] = [*pose[:3, 3], w, x, y, z]
-        dof = self.model.jnt_dofadr[self.model.body_jntadr[body]]
-        self.data.qvel[dof:dof + 6] = 0.0
+        set_pose(self.model, self.data, self.ids[obj], pose)
         self._mj.mj_forward(self.model, self.data)
 
     def lift_and_place(self, obj: str, to: str, r: Orientation, rng: np.random.Generator,

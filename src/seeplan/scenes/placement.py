@@ -147,6 +147,5 @@ def placement_at(grid: Grid, obj: str, shape: Shape, pose: np.ndarray) -> Placem
     """A placement of any pose (a fallen object lies where it fell): the
     nearest cell of its mid point, the orientation nearest its axis."""
     mid = mid_point(shape, pose)
-    cx = int(np.clip(np.floor(mid[0] / grid.pitch + 0.5), 0, grid.rows - 1))
-    cy = int(np.clip(np.floor(mid[1] / grid.pitch + 0.5), 0, grid.cols - 1))
-    return Placement(obj, shape, f"loc_{cx}x{cy}", orientation_of(pose), pose, vertical_span(shape, pose)[1])
+    cell = grid.nearest(float(mid[0]), float(mid[1])).name
+    return Placement(obj, shape, cell, orientation_of(pose), pose, vertical_span(shape, pose)[1])

@@ -58,6 +58,13 @@ class Grid:
     def contains(self, cell: Cell) -> bool:
         return 0 <= cell.x < self.rows and 0 <= cell.y < self.cols
 
+    def nearest(self, x: float, y: float) -> Cell:
+        """The cell whose centre is nearest to the table point (x, y), metres; beyond the
+        grid's edge, the nearest edge cell (a part fallen off can still be picked)."""
+        cx = min(max(math.floor(x / self.pitch + 0.5), 0), self.rows - 1)
+        cy = min(max(math.floor(y / self.pitch + 0.5), 0), self.cols - 1)
+        return Cell(int(cx), int(cy))
+
     def cell(self, name: str) -> Cell | None:
         """The grid cell with this name, or None if it is not on this grid."""
         c = Cell.parse(name)
