@@ -18,6 +18,7 @@ from seeplan.experiments.executors import LocalPool
 from seeplan.experiments.experiment import run_experiment
 from seeplan.experiments.report import cells
 from seeplan.experiments.store import RunStore
+from procs import alive, children
 
 cli = CliRunner()
 OUTPUTS = ("runs.jsonl", "table1.md", "table1.csv", "fig_first.png", "fig_100.png", "summary.md")
@@ -145,26 +146,6 @@ def test_plan_runs_covers_every_cell():
     assert len(runs) == len(set(runs)) == 3 * 5 * 2 * 2
 
 
-def _children(pid: int) -> list[int]:
-    kids = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                if int((d / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
-                    kids.append(int(d.name))
-            except (OSError, ValueError, IndexError):
-                continue
-    return kids
-
-
-def _alive(pid: int) -> bool:
-    try:
-        state = (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
-
-
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
 def test_kill_9_leaves_no_worker_behind(tmp_path):
     out = tmp_path / "pool"
@@ -173,13 +154,13 @@ def test_kill_9_leaves_no_worker_behind(tmp_path):
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and (not runs.exists() or not runs.read_text().strip()):
         time.sleep(0.2)
-    workers = _children(proc.pid)
+    workers = children(proc.pid)
     assert workers, "the pool has workers"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     deadline = time.monotonic() + 15
-    while time.monotonic() < deadline and any(_alive(w) for w in workers):
+    while time.monotonic() < deadline and any(alive(w) for w in workers):
         time.sleep(0.2)
-    assert not [w for w in workers if _alive(w)]
+    assert not [w for w in workers if alive(w)]
     keys = [(x["instance"], x["strategy"], x["target"], x["seed"]) for x in _records(out)]
     assert len(keys) == len(set(keys)) >= 1  # no row lost or duplicated so far

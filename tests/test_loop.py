@@ -18,6 +18,7 @@ pytest.importorskip("mujoco")
 import seeplan  # noqa: E402
 from seeplan.cli import app  # noqa: E402
 from seeplan.endtoend.faults import FaultError, Faults, parse_faults  # noqa: E402
+from procs import alive, children  # noqa: E402
 
 runner = CliRunner()
 
@@ -136,25 +137,6 @@ def _records(path: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines()]
 
 
-def _children(pid: int) -> list[int]:
-    kids = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                if int((d / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
-                    kids.append(int(d.name))
-            except (OSError, ValueError, IndexError):
-                continue
-    return kids
-
-
-def _alive(pid: int) -> bool:
-    try:
-        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
 def test_the_quick_study_survives_sigkill_and_resumes(tmp_path):
     """`seeplan run --quick`: killed with SIGKILL after a few episodes, it leaves no worker behind,
@@ -166,17 +148,17 @@ def test_the_quick_study_survives_sigkill_and_resumes(tmp_path):
     deadline = time.monotonic() + 180
     workers: list[int] = []
     while time.monotonic() < deadline and (not runs.exists() or len(runs.read_text().splitlines()) < 2):
-        workers = _children(proc.pid) or workers
+        workers = children(proc.pid) or workers
         time.sleep(0.2)
-    workers = _children(proc.pid) or workers
+    workers = children(proc.pid) or workers
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     before = _records(runs)
     assert len(before) >= 2
     deadline = time.monotonic() + 20
-    while time.monotonic() < deadline and any(_alive(w) for w in workers):
+    while time.monotonic() < deadline and any(alive(w) for w in workers):
         time.sleep(0.2)
-    assert not [w for w in workers if _alive(w)], "a worker outlived the killed study"
+    assert not [w for w in workers if alive(w)], "a worker outlived the killed study"
     r = runner.invoke(app, ["run", "--quick", "--out", str(out), "--json"])
     assert r.exit_code == 0, r.output
     after = _records(runs)

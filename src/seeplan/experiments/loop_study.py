@@ -120,17 +120,9 @@ def run_study(s: LoopStudySettings, out: Path, executor,
     claim_folder(out, s.to_json(), ("levels", "relations", "strategy", "objects", "timeout", "catalogue"),
                  LoopStudyError)
     with folder_lock(out, LoopStudyError):
-        store = RunStore(out / "runs.jsonl", key=record_key)
         jobs = planned(s)
-        wanted = {_key(s, j) for j in jobs}
-        todo = [(*j, s) for j in jobs if _key(s, j) not in store]
-        done = len(jobs) - len(todo)
-        for rec in executor.run(episode_job, todo):
-            store.append(rec)
-            done += 1
-            if on_result:
-                on_result(rec, done, len(jobs))
-        records = [rec for key, rec in store.records.items() if key in wanted]
+        records = RunStore(out / "runs.jsonl", key=record_key).run_missing(
+            executor, episode_job, jobs, [_key(s, j) for j in jobs], (s,), on_result)
     write_report(s, records, out)
     return records
 

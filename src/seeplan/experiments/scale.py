@@ -197,15 +197,8 @@ def _run(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, 
     runs = planned_runs(s)
     names = {(g, n, seed): make_instance(g, n, seed, s.max_steps, s.catalogue, s.stability).problem.name
              for g, n, seed in s.instances()}
-    wanted = {(names[(g, n, seed)], *row) for g, n, seed, row in runs}
-    todo = [(g, n, seed, row, s.timeout, s.max_steps, s.catalogue, s.stability) for g, n, seed, row in runs
-            if (names[(g, n, seed)], *row) not in store]
-    done = len(runs) - len(todo)
-    for rec in executor.run(execute, todo):
-        store.append(rec)
-        done += 1
-        if on_result:
-            on_result(rec, done, len(runs))
-    records = [rec for key, rec in store.records.items() if key in wanted]
+    keys = [(names[(g, n, seed)], *row) for g, n, seed, row in runs]
+    records = store.run_missing(executor, execute, runs, keys, (s.timeout, s.max_steps, s.catalogue, s.stability),
+                                on_result)
     write_report(s, records, out)
     return records

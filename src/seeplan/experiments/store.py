@@ -69,6 +69,22 @@ class RunStore:
             self.records[key] = rec
 
 
+    def run_missing(self, executor, fn, jobs: list[tuple], keys: list[tuple], extra: tuple = (),
+                    on_result=None) -> list[dict]:
+        """Run ``fn(*job, *extra)`` on ``executor`` for every job whose key is not
+        stored yet, appending each record as it finishes (``on_result(rec, done,
+        total)``); the stored records of ``keys``, in the order stored."""
+        todo = [(*job, *extra) for job, key in zip(jobs, keys, strict=True) if key not in self]
+        done = len(jobs) - len(todo)
+        for rec in executor.run(fn, todo):
+            self.append(rec)
+            done += 1
+            if on_result:
+                on_result(rec, done, len(jobs))
+        wanted = set(keys)
+        return [rec for key, rec in self.records.items() if key in wanted]
+
+
 def claim_folder(out: Path, settings: dict, compared: tuple[str, ...], error: type[Exception]) -> None:
     """Make ``out`` a results folder for ``settings`` (written to settings.json);
     raise ``error`` (one line) when it is not a folder, or holds results made
