@@ -2,6 +2,12 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# The same examples on every run: a property test whose random draw hits a costly case once in a
+# while made the suite's time swing by a minute; a failing example is still found and shown.
+settings.register_profile("seeplan", derandomize=True)
+settings.load_profile("seeplan")
 
 from seeplan.world.loader import load_instance
 
