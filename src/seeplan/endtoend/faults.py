@@ -95,7 +95,7 @@ def parse_faults(spec: str | None) -> Faults:
         if mm < 0 or deg < 0:
             raise FaultError(f"--faults: placement={mm:g},{deg:g} must not be negative")
         if mm > 50 or deg > 90:
-            raise FaultError(f"--faults: placement={mm:g},{deg:g} is larger than a cell (50 mm) or a quarter turn")
+            raise FaultError(f"--faults: placement={mm:g},{deg:g}: at most 50 mm and 90° (beyond that a placement is a miss, not an error)")
         f = _with(f, placement=(mm, deg))
     if "knock" in values:
         k = _number("knock", values["knock"][0])

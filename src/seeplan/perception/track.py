@@ -234,7 +234,6 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             b.cell = _clamped_cell(p, b)
             notes.append(f"a part off the grid, taken as at {b.cell}")
     tilted: list[str] = []
-    lost: list[str] = []
     if missing and left:
         costs = np.array([[(signatures[o].cost(b) if o in signatures else MATCH_LIMIT)
                            - (0.5 if b.cell == belief.table_cell(o) else 0.0) for b in left] for o in missing])
