@@ -47,7 +47,7 @@ def test_json_output_contract():
     assert [p["length"] for p in out["plans"]] == [2, 2]
     step = out["plans"][0]["steps"][0]
     assert set(step) == {"t", "object", "to", "orientation"} and step["t"] == 0
-    assert out["stats"]["plans"] == 2 and out["stats"]["solver_calls"] >= 3
+    assert out["stats"]["plans"] == 2 and out["stats"]["solver_calls"] >= 1
     t = out["stats"]["time_s"]
     assert t["planning"] > 0 and t["total"] == pytest.approx(t["planning"] + t["perception"], abs=2e-4)
     assert out["strategy"] == "pre" and all(p["feasible"] for p in out["plans"])

@@ -1,7 +1,8 @@
 """Behaviour unchanged across refactors: the three packaged instances x five
 strategies x 20 plans give the statuses, query counts and plans recorded in
-tests/golden/strategies.json (written by tests/golden/capture.py before the
-catalogue became a value)."""
+tests/golden/strategies.json (written by tests/golden/capture.py; re-recorded
+when the levers became the default: the same statuses and query counts, other
+plans among the equally short ones first)."""
 
 import json
 from pathlib import Path

@@ -36,7 +36,7 @@ def _plans(inst, strategy, levers):
 
 def _instances():
     out = [load_instance(n) for n in ("instance1", "instance2", "instance3")]
-    out += [random_task_instance(s, max_steps=4) for s in range(14)]
+    out += [random_task_instance(s, max_steps=4) for s in range(26)]  # 31 instances in all
     # an orientation goal switches lever 2 off
     i1 = load_instance("instance1")
     out.append(Instance(replace(i1.problem, name="ori", goal=Goal(below=i1.problem.goal.below,
@@ -72,3 +72,48 @@ def test_the_first_plan_with_levers_is_a_shortest_plan():
             plan = r.plans[0].plan
             assert len(plan) == shortest
             assert validate_plan(inst.problem, plan, inst.shapes if strategy == "pre" else None)
+
+
+def _small_instances():
+    """30 small random tasks (placements, stacks, two on one cell), plus an orientation
+    and an at-goal that holds at the start but whose object must move (twice)."""
+    out = [random_task_instance(s, max_steps=3) for s in range(100, 130)]
+    i1 = load_instance("instance1")
+    out.append(Instance(replace(i1.problem, name="turn", goal=Goal(at=(("obj1", "loc_0x1"),),
+                                                                    orientation=(("obj1", Orientation.HORIZ_X),)),
+                                max_steps=4), i1.shapes))
+    return out
+
+
+def _first_length(inst, strategy, levers):
+    planner, (orient_free, cells_free) = _planner(inst, strategy, levers)
+    first = next(enumerate_plans(planner, 1, inst.problem.max_steps, Deadline(None), orient_free, cells_free), None)
+    return None if first is None else len(first)
+
+
+def test_the_lower_bound_is_admissible_and_the_levers_keep_the_shortest_length():
+    """The bound never exceeds breadth-first search's shortest length (ignoring the
+    checks, which only lengthen plans), and the default planner (every lever on,
+    starting at the bound) finds that length; with the true checks, the same length
+    as the planner without levers."""
+    from bfs import bfs_shortest_length
+    from seeplan.world.lower_bound import lower_bound
+
+    tight = solved = 0
+    for inst in _small_instances():
+        shortest = bfs_shortest_length(inst.problem, None)
+        lb = lower_bound(inst.problem)
+        if shortest is not None:
+            assert lb <= shortest, inst.problem.name
+            tight += lb == shortest
+            solved += 1
+        assert _first_length(inst, "none", True) == shortest, inst.problem.name
+        assert _first_length(inst, "pre", True) == _first_length(inst, "pre", False), inst.problem.name
+    assert solved >= 25 and tight >= 10  # the bound is not trivially 0
+
+
+def test_an_object_that_must_leave_and_come_back_counts_twice():
+    from seeplan.world.lower_bound import least_moves
+
+    turn = _small_instances()[-1].problem
+    assert least_moves(turn) == {"obj1": 2}

@@ -51,11 +51,11 @@ class Bound:
 
 def _certifies(kp: KnowledgePlanner, shortest: int | None, max_steps: int) -> bool:
     """Whether the knowledge now synced proves a plan of length ``shortest``
-    and refutes every shorter one."""
+    and refutes every shorter one (those below the lower bound need no refuting)."""
     if shortest is not None and not kp.exists(shortest, decided_only=True):
         return False
     last = shortest - 1 if shortest is not None else max_steps
-    return not any(kp.exists(h, decided_only=False) for h in range(last, -1, -1))
+    return not any(kp.exists(h, decided_only=False) for h in range(last, kp.planner.first_horizon - 1, -1))
 
 
 class BoundTimeout(TimeoutError):

@@ -38,7 +38,11 @@ def move_symbol_args(m: Move, t: int) -> str:
 
 def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
     """The world check objects of a model's ``stack_check/5`` and
-    ``reach_check/6`` atoms, as (0-based step, check), sorted."""
+    ``reach_check/6`` atoms, as (0-based step, check), sorted.  A reach
+    check names its role (``pick``: the moved object, ``dest``: the
+    destination); the object is read off the model's move of that step."""
+    symbols = list(symbols)
+    moves = decode_plan(symbols).moves
     out: list[tuple[int, Check]] = []
     for s in symbols:
         args = s.arguments
@@ -46,6 +50,8 @@ def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
             o, r, lower, r_l = (_name(a) for a in args[:4])
             out.append((args[4].number - 1, StackCheck(o, Orientation(r), lower, Orientation(r_l))))
         elif s.name == "reach_check" and len(args) == 6:
-            b, cb, rb, x, cx = (_name(a) for a in args[:5])
-            out.append((args[5].number - 1, ReachCheck(b, cb, Orientation(rb), x, cx)))
+            b, cb, rb, role, cx = (_name(a) for a in args[:5])
+            t = args[5].number - 1
+            x = moves[t].obj if role == "pick" else moves[t].to
+            out.append((t, ReachCheck(b, cb, Orientation(rb), x, cx)))
     return sorted(out, key=lambda tc: (tc[0], str(tc[1])))

@@ -71,7 +71,7 @@ def goal_items(p: Problem) -> list[tuple[dict, Symbol]]:
 class _Search:
     def __init__(self, p: Problem, goals: list[Symbol], checks: dict[Symbol, Basis]) -> None:
         self.p, self.goals, self.checks = p, goals, checks
-        self.planner = Planner(p)
+        self.planner = Planner(p, levers=False)  # goals are dropped by assumption: lever 4 reads the whole goal
         self.last_sat = p.max_steps  # the horizon that last had a plan: tried first
 
     def assumptions(self, s: set) -> list[tuple[Symbol, bool]]:

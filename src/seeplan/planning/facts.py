@@ -10,6 +10,7 @@ from functools import lru_cache
 from clingo import Function, Symbol
 
 from seeplan.world.checks import Basis, StackCheck, all_bases
+from seeplan.world.lower_bound import least_moves
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Problem
 
@@ -36,6 +37,9 @@ def problem_facts(p: Problem) -> str:
     lines += [_fact("goal_below", loc, o) for loc, o in p.goal.below]
     lines += [_fact("goal_at", o, loc) for o, loc in p.goal.at]
     lines += [_fact("goal_ori", o, r.value) for o, r in p.goal.orientation]
+    least = least_moves(p)
+    lines += [_fact("least_moves", o, str(k)) for o, k in least.items()]
+    lines.append(_fact("lower_bound", str(sum(least.values()))))
     return "\n".join(lines) + "\n"
 
 

@@ -24,9 +24,9 @@ DECIDED_ONLY: Symbol = Function("decided_only", [])
 class KnowledgePlanner:
     """The planner of one problem, with a knowledge kept in its externals."""
 
-    def __init__(self, problem: Problem, knowledge: Knowledge, seed: int = 0) -> None:
+    def __init__(self, problem: Problem, knowledge: Knowledge, seed: int = 0, levers: bool = True) -> None:
         self.problem, self.knowledge = problem, knowledge
-        self.planner = Planner(problem, seed=seed, extra=("knowledge.lp",))
+        self.planner = Planner(problem, seed=seed, extra=("knowledge.lp",), levers=levers)
         self.bases = [(b, basis_atom(b), open_atom(b)) for b in all_bases(problem.objects)]
         self.asks = {b: [(o, Function("asks", [*basis_args(b), const(o)])) for o in b.needs]
                      for b, _, _ in self.bases if isinstance(b, StackCheck)}

@@ -45,7 +45,7 @@ def lever_plans(planner: Any, n_plans: int, max_steps: int, deadline: Any, orien
     _switch(planner, "prune_cells", cells_free)
     found, seen = 0, set()
     symmetric, prune_on = planner.levers and (orient_free or cells_free), True
-    for h in range(max_steps + 1):
+    for h in range(planner.first_horizon, max_steps + 1):
         if symmetric:
             first = next(iter(planner.solve(h, deadline)), None)
             if planner.interrupted:

@@ -22,6 +22,7 @@ from clingo import Function, Number, Symbol
 from seeplan.planning.decode import decode_checks, decode_plan, move_symbol_args
 from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.world.checks import Check, decide, known
+from seeplan.world.lower_bound import lower_bound
 from seeplan.planning.levers import lever_plans
 from seeplan.planning.status import Status, status_of
 from seeplan.world.shapes import Shape
@@ -69,20 +70,20 @@ class Planner:
         *,
         seed: int = 0,
         extra: Iterable[str] = (),
-        levers: bool = False,
+        levers: bool = True,
     ) -> None:
         self.problem = problem
         self.levers = levers
         if levers:
             extra = (*extra, "levers.lp")
+        # no plan is shorter (seeplan.world.lower_bound): with levers, no shorter horizon is searched
+        self.first_horizon = lower_bound(problem) if levers else 0
         self.solver_calls = 0
         self.interrupted = False
         self._blocks = 0
         self.last_cost: list[int] = []
-        self.ctl = clingo.Control(
-            ["0", f"--seed={seed}", "--sign-def=rnd", "--rand-freq=0.05", "--opt-mode=ignore"],
-            logger=_log,
-        )
+        args = ["0", f"--seed={seed}", "--sign-def=rnd", "--rand-freq=0.05", "--opt-mode=ignore"]
+        self.ctl = clingo.Control([*args, "--heuristic=Domain"] if levers else args, logger=_log)
         self.ctl.add("base", [], encoding_text(extra))
         self.ctl.add("base", [], problem_facts(problem))
         start = time.perf_counter()
@@ -140,6 +141,7 @@ class Planner:
         self._horizon_on(h)
         self.solver_calls += 1
         self.interrupted = False
+        self.exhausted = False
         deadline = deadline or Deadline(None)
         with self.ctl.solve(yield_=True, async_=True, assumptions=list(assumptions)) as handle:
             while True:
@@ -155,6 +157,7 @@ class Planner:
                     return
                 model = handle.model()
                 if model is None:
+                    self.exhausted = not handle.get().unknown  # False: a conflict limit ended the search
                     return
                 self.last_cost = list(model.cost)
                 yield model.symbols(atoms=True) if atoms else model.symbols(shown=True)
@@ -188,20 +191,31 @@ class Planner:
         for symbols in self._models(h, deadline, atoms=True):
             yield decode_plan(symbols), decode_checks(symbols)
 
-    def best(self, h: int, deadline: Deadline | None = None) -> tuple[Plan, int] | None:
+    def best(self, h: int, deadline: Deadline | None = None,
+             conflicts: int | None = None) -> tuple[Plan, int, bool] | None:
         """A plan of length ``h`` optimal under the program's ``#minimize``,
-        and its cost (None when there is none, or the deadline expired first)."""
+        its cost, and whether that optimum is proven (None when there is no
+        plan, or the deadline expired first).  ``conflicts``: stop proving
+        the optimum after that many conflicts and return the best plan so
+        far, unproven; while none is found, the limit doubles."""
         solve_conf: Any = self.ctl.configuration.solve
         solve_conf.opt_mode = "opt"
         try:
-            last, cost = None, 0
-            for symbols in self._models(h, deadline, atoms=False):
-                last, cost = symbols, sum(self.last_cost)
+            while True:
+                solve_conf.solve_limit = "umax,umax" if conflicts is None else str(conflicts)
+                last, cost = None, 0
+                for symbols in self._models(h, deadline, atoms=False):
+                    last, cost = symbols, sum(self.last_cost)
+                if self.interrupted:
+                    return None
+                if last is not None:
+                    return decode_plan(last), cost, self.exhausted
+                if self.exhausted or conflicts is None:
+                    return None
+                conflicts *= 2
         finally:
             solve_conf.opt_mode = "ignore"
-        if self.interrupted or last is None:
-            return None
-        return decode_plan(last), cost
+            solve_conf.solve_limit = "umax,umax"
 
 
 @dataclass

@@ -37,7 +37,7 @@ class Options:
     rejected: int = 20  # how many rejected plans to keep, with why they fail
     progress: Callable[[StrategyResult], None] | None = None  # called after each plan
     planner: str = "clingo"  # or a peer: fd, symk (none and pre only)
-    levers: bool = False  # none and pre with clingo: seeplan.planning.levers
+    levers: bool = True  # clingo: seeplan.planning.levers
 
     def steps(self, p: Problem) -> int:
         return p.max_steps if self.max_steps is None else self.max_steps

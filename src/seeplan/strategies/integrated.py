@@ -27,11 +27,18 @@ Queries are asked from this thread only, between solver calls.
 
 from __future__ import annotations
 
+
 from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.knowing import DECIDED_ONLY, KnowledgePlanner
 from seeplan.planning.planner import Planner
 from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.task import Plan, Problem
+
+# Proving a candidate the cheapest may stall where refuting every cheaper plan
+# is hard (12 objects and more); after this many conflicts INT takes the best
+# candidate found so far.  Its plans stay exact (every check decided before a
+# plan is returned); only its query count may exceed the least.
+STALL_CONFLICTS = 2000
 
 
 def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> None:
@@ -69,15 +76,15 @@ def _free_plans(ctx: Run, planner: Planner, h: int) -> None:
 
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("int", problem, oracle, options)
-    kp = KnowledgePlanner(problem, ctx.knowledge, options.seed)
+    kp = KnowledgePlanner(problem, ctx.knowledge, options.seed, options.levers)
     planner = kp.planner
-    for h in range(options.steps(problem) + 1):
+    for h in range(planner.first_horizon, options.steps(problem) + 1):
         while not ctx.enough() and not planner.interrupted:
             kp.sync()
-            found = planner.best(h, ctx.deadline)
+            found = planner.best(h, ctx.deadline, STALL_CONFLICTS)
             if found is None:  # every plan of this horizon is refuted (or time is up)
                 break
-            candidate, new_queries = found
+            candidate, new_queries, _ = found
             if new_queries == 0:  # feasible already; then every other such plan, and look again
                 ctx.feasible(candidate)
                 if ctx.enough():

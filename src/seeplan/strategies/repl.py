@@ -30,7 +30,7 @@ class _Replanner:
         self.returned: list[Plan] = []  # feasible plans of the current horizon
         self.unblocked: list[Plan] = []
         self.calls_before = 0
-        self.planner = Planner(problem, seed=options.seed)
+        self.planner = Planner(problem, seed=options.seed, levers=options.levers)
 
     @property
     def solver_calls(self) -> int:
@@ -51,7 +51,7 @@ class _Replanner:
         self.assigned += new
         if self.options.restart:
             self.calls_before += self.planner.solver_calls
-            self.planner = Planner(self.problem, seed=self.options.seed)
+            self.planner = Planner(self.problem, seed=self.options.seed, levers=self.options.levers)
             self.planner.assign(self.assigned)
             to_block = self.returned
         else:
@@ -65,7 +65,7 @@ class _Replanner:
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("repl", problem, oracle, options)
     rp = _Replanner(problem, ctx.knowledge, options)
-    for h in range(options.steps(problem) + 1):
+    for h in range(rp.planner.first_horizon, options.steps(problem) + 1):
         rp.next_horizon()
         while True:
             replan = False

@@ -1,12 +1,14 @@
 % checks.lp -- the feasibility checks of the external predicates.
 %
 % Input : externals unstackable/4 and blocks/2 (assigned by the strategy; false
-%         by default, i.e. the check passes), in_front/2, move/4, tcell/3, ori_is/3
+%         by default, i.e. the check passes), in_front/2, move/4, moved/2, dest/2,
+%         tcell/3, ori_is/3
 % Output: stack_check(O,R,L,Rp,t)    move(O,L,R) at t needs unstackable_ext(O,R,L,Rp)
-%         reach_check(B,Cb,Rb,X,C,t) a move at t needs reach_blocked_ext(B,Cb,Rb,X,C,_):
+%         reach_check(B,Cb,Rb,K,C,t) a move at t needs reach_blocked_ext(B,Cb,Rb,X,C,_):
 %                                    object B, lying Rb at table cell Cb, stands in front
-%                                    of the reached cell C of X (the moved object or the
-%                                    destination)
+%                                    of the reached cell C; K is pick (X is the moved
+%                                    object) or dest (X is the destination), so the atoms
+%                                    do not multiply by every object X could be
 % These atoms are the checks of seeplan.world.checks.move_checks, tested equal to it.
 %
 % reach_blocked_ext(B,Cb,Rb,O,C,R) = in_front(Cb,C) & blocks(B,Rb): in_front is
@@ -23,16 +25,17 @@
 stack_check(O,R,L,Rp,t) :- move(O,L,R,t), object(L), ori_is(L,Rp,t-1).
 
 % Reaching the moved object O at table cell Co: every other object B whose
-% table cell is in front of Co must be checked.
-reach_check(B,Cb,Rb,O,Co,t) :- move(O,_,_,t), tcell(O,Co,t-1), in_front(Cb,Co),
-                               tcell(B,Cb,t-1), B != O, ori_is(B,Rb,t-1).
+% table cell is in front of Co must be checked.  (B is not the moved object:
+% one move per step, so "not moved(B,t)".)
+reached(pick,Co,t) :- moved(O,t), tcell(O,Co,t-1).
 
 % Reaching the destination: its table cell Cd (the cell itself, or the cell
 % under the object placed upon).
-dest_cell(L,L,t) :- move(_,L,_,t), cell(L).
-dest_cell(L,C,t) :- move(_,L,_,t), object(L), tcell(L,C,t-1).
-reach_check(B,Cb,Rb,L,Cd,t) :- move(O,L,_,t), dest_cell(L,Cd,t), in_front(Cb,Cd),
-                               tcell(B,Cb,t-1), B != O, ori_is(B,Rb,t-1).
+reached(dest,L,t) :- dest(L,t), cell(L).
+reached(dest,C,t) :- dest(L,t), object(L), tcell(L,C,t-1).
+
+reach_check(B,Cb,Rb,K,C,t) :- reached(K,C,t), in_front(Cb,C),
+                              tcell(B,Cb,t-1), not moved(B,t), ori_is(B,Rb,t-1).
 
 % nonexecutable move(obj,obj',orient) if ori_is(obj')=orient'
 %     where unstackable_ext(obj,orient,obj',orient')

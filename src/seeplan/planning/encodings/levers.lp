@@ -2,10 +2,12 @@
 % and a symmetry breaking, each under an external switch.  Loaded with
 % Planner(levers=True); seeplan.planning.levers says when each is on.
 %
-% Input : move/4, moved/2, is_at/3 (actions.lp, base.lp)
-% Output: none (integrity constraints only)
+% Input : move/4, moved/2, is_at/3 (actions.lp, base.lp);
+%         least_moves(O,K): every plan moves O at least K times, and
+%         lower_bound(B): their sum (facts from seeplan.world.lower_bound)
+% Output: moved_by/2 (O has moved by time t); integrity constraints only
 %         externals prune (lever 1), prune_orient (lever 2), prune_cells (lever 3),
-%         false by default
+%         false by default; lever 4 is always on (it holds for every plan)
 
 #program base.
 #external prune.
@@ -25,7 +27,8 @@ spare(C) :- cell(C), not init_at(_,C), not goal_cell(C).
 % same checks, and reaches the same state one step earlier.  (Moving back to
 % the start re-orients in place and cannot be shortened.)
 % C+ : nonexecutable move(obj,loc,orient) if moved(obj) at t-1 & loc /= is_at(obj) at t-2
-:- prune, move(O,L,_,t), moved(O,t-1), is_at(O,L0,t-2), L != L0.
+back(O,t) :- move(O,L,_,t), is_at(O,L,t-2).
+:- prune, moved(O,t), moved(O,t-1), not back(O,t).
 
 % Lever 2 (symmetry): with no check decided to fail and no orientation goal,
 % the orientation of a move changes nothing that matters; trying vert only
@@ -40,3 +43,30 @@ spare(C) :- cell(C), not init_at(_,C), not goal_cell(C).
 used(C,t) :- move(_,C,_,t), spare(C).
 used(C,t) :- used(C,t-1), spare(C).
 :- prune_cells, move(_,C,_,t), spare(C), spare(C2), C2 < C, not used(C2,t-1).
+
+% Lever 4 (redundant, every horizon): the moves every plan makes
+% (seeplan.world.lower_bound).  The search starts at horizon lower_bound(B);
+% within a horizon, each such object moves, and at most t-B steps go to
+% anything else.
+% C+ : a consequence of the laws above (no new law): a plan that leaves a
+%      least_moves object unmoved does not reach the goal.
+moved_by(O,t) :- moved(O,t).
+moved_by(O,t) :- moved_by(O,t-1).
+first_move(t) :- moved(O,t), least_moves(O,_), not moved_by(O,t-1).
+second_move(t) :- moved(O,t), least_moves(O,2), moved_by(O,t-1), #count{ T : moved(O,T), T < t } = 1.
+
+#program check(t).
+:- query(t), least_moves(O,_), not moved_by(O,t).
+:- query(t), least_moves(O,2), #count{ T : moved(O,T), T = 1..t } < 2.
+:- query(t), lower_bound(B), #count{ T : first_move(T), T = 1..t; T : second_move(T), T = 1..t } < B.
+
+#program step(t).
+% Lever 5 (domain heuristics, clingo --heuristic=Domain): decide first, and
+% true, the moves that put a goal object where its goal wants it -- onto its
+% goal location, or onto the top of the stack standing there; and, onto an
+% object, a lying orientation first (a lower, steadier stack).  Heuristics
+% order the search only; they change no answer set.
+#heuristic move(O,L,R,t) : goal_below(L,O), orient(R). [2, true]
+#heuristic move(O,P,R,t) : goal_below(L,O), below(L,P,t-1), object(P), not is_at(_,P,t-1), orient(R). [2, true]
+#heuristic move(O,L,R,t) : goal_at(O,L), orient(R). [2, true]
+#heuristic move(O,P,R,t) : object(O), object(P), O != P, orient(R), R != vert. [1, true]
