@@ -135,13 +135,13 @@ def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1,
          seed: int = 0, timeout: float | None = None, max_steps: int | None = None, rejected: int = 20,
          query_latency: float = 0.0, restart: bool = False, explain: bool = False, planner: str = "clingo",
          catalogue: Catalogue | None = None, stability: Stability = "physics",
-         progress: Callable[[StrategyResult], None] | None = None) -> PlanResult:
+         progress: Callable[[StrategyResult], None] | None = None, levers: bool = True) -> PlanResult:
     """Shortest plans for an instance (its true shapes answer the queries).
     ``catalogue`` reads a file or packaged name with that catalogue; an
     ``Instance`` carries its own.  ``stability``: what decides stack checks
     (:func:`stability_relation`).  ``planner``: clingo, or a PDDL peer (fd,
     symk) for none and pre (and filt with symk).  ``progress(result)`` is
-    called after each plan."""
+    called after each plan.  ``levers=False``: clingo's bare encoding, for comparison."""
     _strategy(strategy)
     if isinstance(instance, Instance):
         if catalogue is not None and catalogue != instance.catalogue:
@@ -152,7 +152,8 @@ def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1,
         inst = _load_instance(instance, catalogue)
     inst = inst.under(stability_relation(stability, inst.catalogue))
     options = Options(n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart,
-                      rejected=rejected, prior=simple_prior(prior), planner=planner, progress=progress)
+                      rejected=rejected, prior=simple_prior(prior), planner=planner, progress=progress,
+                      levers=levers)
     result = plan_instance(inst, strategy, options, query_latency)
     problem = replace(inst.problem, max_steps=options.steps(inst.problem))
     return PlanResult(problem, result, explain_result(problem, result) if explain else None)
@@ -229,12 +230,13 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
 
 def solve(seen: ScenePlanning, strategy: str = "int", plans: int = 1, *, recognizer: Callable | None = None,
           prior: str = "catalogue", seed: int = 0, timeout: float | None = None, rejected: int = 20,
-          max_steps: int | None = None, planner: str = "clingo", stability: Stability = "physics") -> Solved:
+          max_steps: int | None = None, planner: str = "clingo", stability: Stability = "physics",
+          levers: bool = True) -> Solved:
     """Plan from a perceived scene (which carries its catalogue), recognising
     on demand (the built-in recognition, or ``recognizer(cluster, candidates)
     -> (shape, confidence)``)."""
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected, max_steps=max_steps,
-                      planner=planner)
+                      planner=planner, levers=levers)
     return solve_perceived(seen, _strategy(strategy), options, models.get, prior, recognizer=recognizer,
                            stability=stability_relation(stability, seen.problem.catalogue))
 

@@ -62,6 +62,17 @@ def _load(instance: str, catalogue: Catalogue | None = None) -> Instance:
         _fail(str(e))
 
 
+class LeversName(str, Enum):
+    default = "default"
+    none = "none"
+
+
+LeversOption = Annotated[LeversName, typer.Option(
+    help="clingo's search control: default (start at the lower bound on the plan length, domain "
+         "heuristics, symmetry breaking, pruning; the shortest plans are unchanged) or none (the bare "
+         "encoding from horizon 0, for comparison)")]
+
+
 class PriorName(str, Enum):
     none = "none"
     catalogue = "catalogue"

@@ -13,6 +13,8 @@ from rich.console import Console
 
 from seeplan.cli.common import (
     CatalogueOption,
+    LeversName,
+    LeversOption,
     StabilityOption,
     _catalogue,
     _stability,
@@ -112,6 +114,7 @@ def plan(
     ] = PlannerName.clingo,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
+    levers: LeversOption = LeversName.default,
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
     instance, or a scene folder whose shapes are recognised on demand)."""
@@ -127,7 +130,7 @@ def plan(
     rejected = 20 if rejected is None else rejected
     options = Options(
         n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart, rejected=rejected,
-        planner=planner.value,
+        planner=planner.value, levers=levers is LeversName.default,
     )
     _check_planner(name, options)
     if Path(instance).is_dir():  # a perceived scene: the end-to-end pipeline, recognition on demand
@@ -155,7 +158,8 @@ def plan(
         with _progress(name, inst.name, quiet=as_json) as tick:
             res = plan_call(inst, name, plans, prior=prior.value, seed=seed, timeout=timeout, max_steps=max_steps,
                             rejected=rejected, query_latency=query_latency, restart=restart,
-                            planner=planner.value, stability=rel, progress=tick)
+                            planner=planner.value, stability=rel, progress=tick,
+                            levers=levers is LeversName.default)
     except UnknownShapes as e:
         _fail(str(e))
     _print_result(res.problem, res.result, as_json, explain)

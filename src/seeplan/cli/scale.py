@@ -34,12 +34,12 @@ def _ints(text: str) -> tuple[int, ...]:
 
 @app.command()
 def scale(
-    objects: Annotated[str | None, typer.Option(help="object counts: 3..12 or 3,5,8 (default 3..12; --quick 3,4)")] = None,
-    grids: Annotated[str | None, typer.Option(help="grids ROWSxCOLS, comma-separated (default 5x3,6x4,8x6; "
+    objects: Annotated[str | None, typer.Option(help="object counts: 4..12 or 4,6,8 (default 4,6,8,10,12,16,20; --quick 3,4)")] = None,
+    grids: Annotated[str | None, typer.Option(help="grids ROWSxCOLS, comma-separated (default 5x3,8x6; "
                                                    "--quick 5x3)")] = None,
-    runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 1)")] = None,
+    runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 5)")] = None,
     timeout: Annotated[float | None, typer.Option(min=1.0, max=1e5, help="seconds per run (default 30; --quick 2)")] = None,
-    planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo+levers, fd, symk, bound")] =
+    planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo-bare, fd, symk, bound")] =
         ",".join(_D.planners),
     quick: Annotated[bool, typer.Option(help="a handful of instances in a few minutes: the smoke test")] = False,
     scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local "
@@ -50,7 +50,7 @@ def scale(
     stability: StabilityOption = "physics",
     as_json: Annotated[bool, typer.Option("--json", help="print a summary object at the end")] = False,
 ) -> None:
-    """Time to the first shortest plan (clingo, clingo with levers, Fast Downward) and to 100 plans
+    """Time to the first shortest plan (clingo, clingo-bare: --levers none, Fast Downward) and to 100 plans
     (clingo, SymK), checks none and PRE, and the queries of PRE, REPL, INT and the bound, on seeded
     random instances; writes scale.csv, scale.md, fig_scale.png and fig_queries.png."""
     cat = _catalogue(catalogue)

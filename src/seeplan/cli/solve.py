@@ -10,6 +10,8 @@ import typer
 
 from seeplan.cli.common import (
     CatalogueOption,
+    LeversName,
+    LeversOption,
     StabilityOption,
     _catalogue,
     _stability,
@@ -194,11 +196,13 @@ def solve(
              "instead of the built-in recognition")] = None,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
+    levers: LeversOption = LeversName.default,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
-    options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected)
+    options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected,
+                      levers=levers is LeversName.default)
     frame = {"topic": topic, "index": index, "camera": camera}
     if recognizer is not None:
         from seeplan.feasibility.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs

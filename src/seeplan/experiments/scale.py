@@ -34,8 +34,8 @@ from seeplan.world.stability import RULE, StabilityRelation
 from seeplan.world.task import Instance
 
 ROWS: tuple[tuple[str, str, str], ...] = (
-    ("clingo", "none", "first"), ("clingo+levers", "none", "first"), ("fd", "none", "first"),
-    ("clingo", "pre", "first"), ("clingo+levers", "pre", "first"), ("fd", "pre", "first"),
+    ("clingo", "none", "first"), ("clingo-bare", "none", "first"), ("fd", "none", "first"),
+    ("clingo", "pre", "first"), ("clingo-bare", "pre", "first"), ("fd", "pre", "first"),
     ("clingo", "none", "100"), ("symk", "none", "100"),
     ("clingo", "pre", "100"), ("symk", "pre", "100"),
     ("clingo", "repl", "first"), ("clingo", "int", "first"), ("bound", "bound", "first"),
@@ -50,11 +50,11 @@ class ScaleError(ValueError):
 
 @dataclass(frozen=True)
 class ScaleSettings:
-    objects: tuple[int, ...] = tuple(range(3, 13))
-    grids: tuple[str, ...] = ("5x3", "6x4", "8x6")
-    runs: int = 1
+    objects: tuple[int, ...] = (4, 6, 8, 10, 12, 16, 20)  # 16 and 20 do not fit 5x3 (15 cells): 8x6 only
+    grids: tuple[str, ...] = ("5x3", "8x6")
+    runs: int = 5
     timeout: float = 30.0
-    planners: tuple[str, ...] = ("clingo", "clingo+levers", "fd", "symk", "bound")
+    planners: tuple[str, ...] = ("clingo", "clingo-bare", "fd", "symk", "bound")
     max_steps: int = 10
     catalogue: Catalogue = field(default_factory=packaged_catalogue)  # travels to the workers by value
     stability: StabilityRelation = RULE  # what decides the instances' stack checks
@@ -116,7 +116,7 @@ def execute(grid: str, n: int, seed: int, row: tuple[str, str, str], timeout: fl
         elif planner == "bound":
             rec.update(_bound(inst))
         elif strategy in ("none", "pre"):
-            rec.update(_clingo(inst, strategy, target, timeout, planner == "clingo+levers"))
+            rec.update(_clingo(inst, strategy, target, timeout, planner != "clingo-bare"))
         else:
             rec.update(_strategy(inst, strategy, timeout))
     except Exception as e:  # recorded, never lost
@@ -143,7 +143,7 @@ def _clingo(inst, strategy: str, target: str, timeout: float, levers: bool) -> d
     return {"status": status.value, "time_s": round(elapsed, 4), "length": len(plans[0]) if plans else None,
             "queries": len(p.objects) if strategy == "pre" else 0, "plans": len(plans),
             "ground_s": round(planner.ground_time, 4), "search_s": round(planner.solve_time, 4),
-            "atoms": planner.ground_size(), "horizon": planner.horizon}
+            "atoms": planner.ground_size(), "horizon": planner.horizon, "from_horizon": planner.first_horizon}
 
 
 def _peer(inst, planner: str, strategy: str, target: str, timeout: float) -> dict:

@@ -80,8 +80,8 @@ def markdown(s, records: list[dict]) -> str:
 
 
 def _table(records) -> list[str]:
-    cols = [("clingo", "none", "first"), ("clingo+levers", "none", "first"), ("fd", "none", "first"),
-            ("clingo", "pre", "first"), ("clingo+levers", "pre", "first"), ("fd", "pre", "first"),
+    cols = [("clingo", "none", "first"), ("clingo-bare", "none", "first"), ("fd", "none", "first"),
+            ("clingo", "pre", "first"), ("clingo-bare", "pre", "first"), ("fd", "pre", "first"),
             ("clingo", "none", "100"), ("symk", "none", "100"), ("clingo", "pre", "100"), ("symk", "pre", "100")]
     head = ["instance", "n", "grid", "shortest"] + [f"{p} {st} {t}" for p, st, t in cols] + \
         ["PRE q", "REPL q", "INT q", "bound"]
@@ -146,7 +146,7 @@ def _peer_section(records) -> list[str]:
 def _wall_section(records) -> list[str]:
     out = ["## The wall", ""]
     top = max((r["objects"] for r in records), default=0)
-    for p in ("clingo", "clingo+levers"):
+    for p in ("clingo", "clingo-bare"):
         for strategy in ("none", "pre"):
             rs = [r for r in records if r["planner"] == p and r["strategy"] == strategy and r["target"] == "first"
                   and r["objects"] == top]
@@ -157,7 +157,7 @@ def _wall_section(records) -> list[str]:
                 out.append(f"- {top} objects, {r['grid']}, {p} {strategy}: {took}, shortest {length} "
                            f"({'under' if met else 'not under'} {WALL_S:g} s)" + _reason(r))
     out += ["", "Where clingo first needs more than the wall or times out (the measured reason):", ""]
-    slow = [r for r in records if r["planner"] in ("clingo", "clingo+levers") and r["target"] == "first"
+    slow = [r for r in records if r["planner"] in ("clingo", "clingo-bare") and r["target"] == "first"
             and r["strategy"] in ("none", "pre") and (r["status"] == "timeout" or (r["time_s"] or 0) >= WALL_S)]
     for r in sorted(slow, key=lambda r: (r["objects"], r["grid"]))[:20]:
         out.append(f"- {r['instance']} {r['planner']} {r['strategy']}: {_fmt(r)}{_reason(r)}")
@@ -171,7 +171,8 @@ def _reason(r: dict) -> str:
         return ""
     g, s_ = r.get("ground_s") or 0.0, r.get("search_s") or 0.0
     what = "grounding" if g > s_ else "search"
-    return (f"; grounding {g:.2f} s ({r.get('atoms')} atoms), search {s_:.2f} s, horizon {r.get('horizon')}: "
+    start = f" (searched from {r['from_horizon']}, the lower bound)" if "from_horizon" in r else ""
+    return (f"; grounding {g:.2f} s ({r.get('atoms')} atoms), search {s_:.2f} s, horizon {r.get('horizon')}{start}: "
             f"{what} dominates")
 
 
