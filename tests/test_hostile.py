@@ -208,3 +208,45 @@ def test_an_abandoned_plugin_never_puts_back_a_stale_stdout(tmp_path, monkeypatc
     time.sleep(0.5)  # the late plug-in returns, while this process goes on
     r = runner.invoke(app, ["instances", "--json"])
     assert r.exit_code == 0 and json.loads(r.stdout)["instances"], r.output  # stdout is still a live stream
+
+
+HUGE = """name: huge
+grid: {rows: 50, cols: 50}
+objects:
+""" + "".join(f"  obj{i}: {{shape: nut_m30, at: loc_{2 * i}x1, orientation: vert}}\n" for i in range(1, 6)) + """\
+  sco1: {shape: bolt_m20_100, at: loc_0x0, orientation: vert}
+goal:
+  - below: [loc_49x49, obj1]
+""" + "".join(f"  - below: [obj{i}, obj{i + 1}]\n" for i in range(1, 5)) + "max_steps: 20\n"
+
+
+def _seeplan(*args):
+    import subprocess
+    from pathlib import Path
+
+    return subprocess.Popen([str(Path(sys.executable).parent / "seeplan"), *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def test_ctrl_c_and_timeout_bind_while_clingo_grounds(tmp_path):
+    """A 50x50 grid: clingo grounds for minutes in one C call.  Ctrl-C ends it (the target is
+    2 s: the guard's grace is 1.5 s) with exit 130 and one line; --timeout T (target T + 5 s:
+    the grace is 3 s), exit 1, one JSON object.  The bounds asserted leave room for a loaded
+    machine; without the guard both run for minutes."""
+    import signal
+
+    (tmp_path / "huge.yaml").write_text(HUGE)
+    proc = _seeplan("plan", str(tmp_path / "huge.yaml"))
+    time.sleep(4)  # past the start-up, inside grounding
+    assert proc.poll() is None
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    assert time.monotonic() - sent < 6 and proc.returncode == 130
+    assert err == "seeplan: interrupted\n"
+
+    start = time.monotonic()
+    proc = _seeplan("plan", str(tmp_path / "huge.yaml"), "--timeout", "1", "--json")
+    out, err = proc.communicate(timeout=60)
+    assert time.monotonic() - start < 1 + 12 and proc.returncode == 1
+    assert json.loads(out)["status"] == "timeout" and err.count("\n") == 1

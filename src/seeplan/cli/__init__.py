@@ -11,6 +11,7 @@ import typer
 
 from seeplan.cli import bound, catalogue, experiment, export, physics, plan, run, scale, scenes, solve  # noqa: F401  (register the commands)
 from seeplan.cli.common import app
+from seeplan.cli.guard import install_interrupt
 
 
 def _version(value: bool) -> None:
@@ -43,4 +44,5 @@ def instances(as_json: bool = typer.Option(False, "--json", help="print one JSON
 
 
 def main() -> None:  # pragma: no cover
+    install_interrupt()
     sys.exit(app())

@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from seeplan.cli.guard import hard_timeout
 from seeplan.cli.common import EXIT_UNSOLVED, CatalogueOption, StabilityOption, _catalogue, _stability, _fail, _load, app
 
 
@@ -37,6 +38,7 @@ def bound(
     learns an answer only by asking, so it cannot always reach the bound; INT
     never asks fewer. Exact, by subsets of increasing size (for instances of
     up to 8 objects)."""
+    hard_timeout(timeout, "bound", as_json)
     cat = _catalogue(catalogue)
     from seeplan.feasibility.priors import simple_prior  # lazy: a command loads its machinery only when it runs
     from seeplan.planning.bound import BoundTimeout, least_queries

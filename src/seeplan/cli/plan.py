@@ -11,6 +11,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from seeplan.cli.guard import hard_timeout
 from seeplan.cli.common import (
     CatalogueOption,
     LeversName,
@@ -118,6 +119,7 @@ def plan(
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
     instance, or a scene folder whose shapes are recognised on demand)."""
+    hard_timeout(timeout, "plan", as_json)
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
     if strategy is not None and checks is not None:

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from seeplan.cli.guard import hard_timeout
 from seeplan.cli.common import (
     PRIOR_HELP,
     CatalogueOption,
@@ -97,6 +98,7 @@ def run(
             plugin = load_recognizer(recognizer)
         except PluginError as e:
             _fail(str(e))
+    hard_timeout(timeout, "run", as_json)
     raise typer.Exit(_episode(inst, strategy.value, prior.value, rel, spec, seed, max_replans, not open_loop,
                               timeout, plugin, recognizer_timeout, as_json, out, rerun))
 

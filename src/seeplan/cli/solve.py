@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from seeplan.cli.guard import hard_timeout
 from seeplan.cli.common import (
     CatalogueOption,
     LeversName,
@@ -199,6 +200,7 @@ def solve(
     levers: LeversOption = LeversName.default,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
+    hard_timeout(timeout, "solve", as_json)
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected,

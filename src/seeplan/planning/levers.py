@@ -27,7 +27,18 @@ from typing import Any
 
 from clingo import Function
 
-from seeplan.world.task import Plan
+from seeplan.world.task import Plan, Problem
+
+
+def spare_facts(p: Problem) -> str:
+    """Lever 3's spare cells (empty at the start, named by no goal) in
+    clingo's order of their names, as ``spare_first/1`` and ``spare_after/2``."""
+    named = {loc for loc, _ in p.goal.below} | {loc for _, loc in p.goal.at}
+    taken = set(p.init.is_at.values())
+    spare = sorted(c.name for c in p.grid.cells if c.name not in taken and c.name not in named)
+    facts = [f"spare_first({spare[0]})."] if spare else []
+    facts += [f"spare_after({a},{b})." for a, b in zip(spare, spare[1:], strict=False)]
+    return "\n".join(facts) + "\n"
 
 
 def _switch(planner: Any, name: str, value: bool) -> None:

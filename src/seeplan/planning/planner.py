@@ -23,7 +23,7 @@ from seeplan.planning.decode import decode_checks, decode_plan, move_symbol_args
 from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.world.checks import Check, decide, known
 from seeplan.world.lower_bound import lower_bound
-from seeplan.planning.levers import lever_plans
+from seeplan.planning.levers import lever_plans, spare_facts
 from seeplan.planning.status import Status, status_of
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
@@ -86,6 +86,8 @@ class Planner:
         self.ctl = clingo.Control([*args, "--heuristic=Domain"] if levers else args, logger=_log)
         self.ctl.add("base", [], encoding_text(extra))
         self.ctl.add("base", [], problem_facts(problem))
+        if levers:
+            self.ctl.add("base", [], spare_facts(problem))
         start = time.perf_counter()
         self.ctl.ground([("base", []), ("state", [Number(0)]), ("check", [Number(0)])])
         self.horizon = 0

@@ -34,8 +34,10 @@ reached(pick,Co,t) :- moved(O,t), tcell(O,Co,t-1).
 reached(dest,L,t) :- dest(L,t), cell(L).
 reached(dest,C,t) :- dest(L,t), object(L), tcell(L,C,t-1).
 
-reach_check(B,Cb,Rb,K,C,t) :- reached(K,C,t), in_front(Cb,C),
-                              tcell(B,Cb,t-1), not moved(B,t), ori_is(B,Rb,t-1).
+% (front/4 first: joined in one rule, the grounder's order costs a minute
+% on a 50x50 grid.)
+front(K,Cb,C,t) :- reached(K,C,t), in_front(Cb,C).
+reach_check(B,Cb,Rb,K,C,t) :- front(K,Cb,C,t), tcell(B,Cb,t-1), not moved(B,t), ori_is(B,Rb,t-1).
 
 % nonexecutable move(obj,obj',orient) if ori_is(obj')=orient'
 %     where unstackable_ext(obj,orient,obj',orient')

@@ -2,7 +2,8 @@
 % and a symmetry breaking, each under an external switch.  Loaded with
 % Planner(levers=True); seeplan.planning.levers says when each is on.
 %
-% Input : move/4, moved/2, is_at/3 (actions.lp, base.lp);
+% Input : move/4, moved/2, dest/2, is_at/3 (actions.lp, base.lp);
+%         spare_first/1, spare_after/2 (facts of seeplan.planning.levers);
 %         least_moves(O,K): every plan moves O at least K times, and
 %         lower_bound(B): their sum (facts from seeplan.world.lower_bound)
 % Output: moved_by/2 (O has moved by time t); integrity constraints only
@@ -14,10 +15,11 @@
 #external prune_orient.
 #external prune_cells.
 
-% Lever 3's cells: empty at the start and named by no goal.
-goal_cell(C) :- goal_below(C,_), cell(C).
-goal_cell(C) :- goal_at(_,C), cell(C).
-spare(C) :- cell(C), not init_at(_,C), not goal_cell(C).
+% Lever 3's cells: empty at the start and named by no goal, in order;
+% spare_after(C0,C): C is the next spare cell after C0 (facts of
+% seeplan.planning.levers.spare_facts, so the order costs no quadratic join).
+spare(C) :- spare_after(_,C).
+spare(C) :- spare_first(C).
 
 #program step(t).
 
@@ -42,7 +44,8 @@ back(O,t) :- move(O,L,_,t), is_at(O,L,t-2).
 % Switched off with lever 2, before the shortest horizon is enumerated.
 used(C,t) :- move(_,C,_,t), spare(C).
 used(C,t) :- used(C,t-1), spare(C).
-:- prune_cells, move(_,C,_,t), spare(C), spare(C2), C2 < C, not used(C2,t-1).
+% (used/2 only grows, so requiring the previous spare cell requires them all.)
+:- prune_cells, dest(C,t), spare_after(C0,C), not used(C0,t-1).
 
 % Lever 4 (redundant, every horizon): the moves every plan makes
 % (seeplan.world.lower_bound).  The search starts at horizon lower_bound(B);
