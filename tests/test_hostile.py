@@ -250,3 +250,15 @@ def test_ctrl_c_and_timeout_bind_while_clingo_grounds(tmp_path):
     out, err = proc.communicate(timeout=60)
     assert time.monotonic() - start < 1 + 12 and proc.returncode == 1
     assert json.loads(out)["status"] == "timeout" and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("args", [["--help"], ["plan", "instance1"], ["plan", "instance1", "--json"]])
+def test_help_and_plan_never_load_open3d_mujoco_or_the_peers(args):
+    import subprocess
+
+    code = ("import sys\nfrom seeplan.cli import app\nsys.argv = ['seeplan', *sys.argv[1:]]\n"
+            "try:\n    app()\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('open3d', 'mujoco', 'unified_planning', 'matplotlib', 'dask') if m in sys.modules),"
+            " file=sys.stderr)")
+    r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=60)
+    assert r.stderr.strip().splitlines()[-1] == "[]", r.stderr

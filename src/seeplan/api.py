@@ -17,27 +17,19 @@ instance or a perceived scene carries the catalogue it was read with
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from seeplan.endtoend.faults import FaultError, Faults, parse_faults
 from seeplan.endtoend.instance import UnknownShapes, plan_instance
-from seeplan.endtoend.loop import Episode, LoopSettings, Step, run_episode
-from seeplan.endtoend.solve import Query, Solved, StageError, solve_perceived
-from seeplan.endtoend.solve import solve as _solve_scene
 from seeplan.feasibility.priors import simple_prior
-from seeplan.perception import models
-from seeplan.perception.associate import TaskSpec, load_task
 from seeplan.perception.cloud import Cloud, PerceptionError
 from seeplan.perception.io import calibrated, read_input
-from seeplan.perception.perceive import Perception, to_problem
-from seeplan.perception.perceive import perceive as _bottom_up
-from seeplan.perception.scene import ScenePlanning, truth_shapes
 from seeplan.planning.explain import explain
 from seeplan.planning.status import Status
-from seeplan.scenes.meshes import MeshError, check_meshes
 from seeplan.strategies import STRATEGIES, Options, StrategyResult
 from seeplan.world.catalogue import Catalogue, CatalogueError, packaged_catalogue
 from seeplan.world.catalogue import load_catalogue as _load_catalogue
@@ -45,6 +37,22 @@ from seeplan.world.loader import InstanceError
 from seeplan.world.stability import RULE, RelationError, StabilityRelation, load_relation, packaged_relation
 from seeplan.world.loader import load_instance as _load_instance
 from seeplan.world.task import Instance, Plan, Problem
+
+if TYPE_CHECKING:  # pragma: no cover
+    from seeplan.endtoend.loop import Episode, Step
+    from seeplan.endtoend.solve import Query, Solved, StageError  # noqa: F401
+    from seeplan.perception import models
+    from seeplan.perception.associate import TaskSpec
+    from seeplan.perception.perceive import Perception
+    from seeplan.perception.scene import ScenePlanning
+
+# Open3D, matplotlib and MuJoCo load only when a call needs them (perception,
+# recognition, the loop): ``plan`` and ``--help`` stay fast.  These names are
+# the API's all the same, read on first use.
+_LAZY = {"Episode": "seeplan.endtoend.loop", "Step": "seeplan.endtoend.loop",
+         "Query": "seeplan.endtoend.solve", "Solved": "seeplan.endtoend.solve",
+         "StageError": "seeplan.endtoend.solve", "TaskSpec": "seeplan.perception.associate",
+         "Perception": "seeplan.perception.perceive", "ScenePlanning": "seeplan.perception.scene"}
 
 __all__ = ["Catalogue", "CatalogueError", "Episode", "FaultError", "Faults", "InstanceError", "Options", "PerceptionError", "PlanResult",
            "Query", "RelationError", "Solved", "StabilityRelation", "StabilityUnavailable", "StageError", "Status",
@@ -57,6 +65,8 @@ def load_catalogue(path: str | Path) -> Catalogue:
     and the field; a mesh that is unreadable or not watertight included)."""
     cat = _load_catalogue(path)
     if any(s.body.kind == "mesh" for s in cat.shapes.values()):
+        from seeplan.scenes.meshes import MeshError, check_meshes  # lazy: Open3D
+
         try:
             check_meshes(cat.shapes.values())
         except MeshError as e:
@@ -180,6 +190,8 @@ def read_frame(path: str | Path, *, topic: str | None = None, index: int | None 
 
 
 def _task(task: str | Path | TaskSpec | None) -> TaskSpec | None:
+    from seeplan.perception.associate import load_task  # lazy: Open3D
+
     return load_task(Path(task)) if isinstance(task, str | Path) else task
 
 
@@ -187,6 +199,8 @@ def bottom_up(frame: Cloud, task: str | Path | TaskSpec | None = None) -> Percep
     """Bottom-up perception alone: the support, the objects with their cells
     and orientations, named by the task (a task file or a loaded one) when
     given, else ``obj…``."""
+    from seeplan.perception.perceive import perceive as _bottom_up  # lazy: Open3D
+
     return _bottom_up(frame, _task(task))
 
 
@@ -195,6 +209,10 @@ def perceive(frame: Cloud | str | Path, task: str | Path | TaskSpec | None = Non
     """Bottom-up perception of a frame with its task file (a scene folder's
     ``task.yaml`` by default): the initial state to plan from, a problem of
     ``catalogue``'s shapes (default: the packaged ones)."""
+    from seeplan.perception.perceive import perceive as _bottom_up  # lazy: Open3D
+    from seeplan.perception.perceive import to_problem
+    from seeplan.perception.scene import ScenePlanning, truth_shapes
+
     cat = catalogue or packaged_catalogue()
     if not isinstance(frame, Cloud):
         folder = Path(frame)
@@ -221,6 +239,9 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
     with ``camera``), plan, recognise on demand; ``on_query`` and
     ``on_perceived`` see the stages as they happen.  Raises ``StageError``
     (``.stage`` and a one-line message) for bad input at any stage."""
+    from seeplan.endtoend.solve import solve as _solve_scene  # lazy: Open3D, recognition
+    from seeplan.perception import models
+
     return _solve_scene(Path(scene), Path(task) if task is not None else None, _strategy(strategy),
                         options or Options(), db_loader or models.get, prior, on_query, on_perceived,
                         topic=topic, index=index, camera=Path(camera) if camera is not None else None,
@@ -237,6 +258,9 @@ def solve(seen: ScenePlanning, strategy: str = "int", plans: int = 1, *, recogni
     -> (shape, confidence)``)."""
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected, max_steps=max_steps,
                       planner=planner, levers=levers)
+    from seeplan.endtoend.solve import solve_perceived  # lazy: Open3D, recognition
+    from seeplan.perception import models
+
     return solve_perceived(seen, _strategy(strategy), options, models.get, prior, recognizer=recognizer,
                            stability=stability_relation(stability, seen.problem.catalogue))
 
@@ -252,6 +276,9 @@ def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = 
     (sense, plan, act, look again, replan), or the open-loop baseline
     (``closed=False``).  ``faults``: ``recognition=P,placement=MM[,DEG],knock=K,drop=P``.
     Raises ``FaultError`` for a bad fault list, ``PluginError`` for a recognizer that breaks."""
+    from seeplan.endtoend.loop import LoopSettings, run_episode  # lazy: MuJoCo, Open3D
+    from seeplan.perception import models
+
     _strategy(strategy)
     inst = instance if isinstance(instance, Instance) else _load_instance(instance, catalogue)
     relation = stability_relation(stability, inst.catalogue)
@@ -265,4 +292,6 @@ def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = 
 def __getattr__(name: str) -> Any:
     if name == "ROBOCUP":  # the packaged catalogue, read on first use
         return packaged_catalogue()
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'seeplan.api' has no attribute {name!r}")

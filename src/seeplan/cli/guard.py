@@ -26,6 +26,7 @@ EXIT_INTERRUPTED = 130
 INTERRUPT_GRACE_S = 1.5
 TIMEOUT_GRACE_S = 3.0
 _said = threading.Event()  # the one last line was written
+_process = threading.Event()  # set by install_interrupt: this is the seeplan process, not a caller's
 
 
 def _last_line(line: str) -> None:
@@ -55,6 +56,7 @@ def _watch(fd: int) -> None:
 def install_interrupt() -> None:
     """Ctrl-C ends any command within the grace, with exit 130 and one line
     (call from the main thread, once, before the command runs)."""
+    _process.set()
     r, w = os.pipe()
     os.set_blocking(w, False)
     signal.set_wakeup_fd(w)
@@ -63,8 +65,10 @@ def install_interrupt() -> None:
 
 
 def hard_timeout(timeout: float | None, what: str, as_json: bool = False) -> None:
-    """End the process if ``what`` still runs ``TIMEOUT_GRACE_S`` after ``timeout`` seconds."""
-    if timeout is None:
+    """End the process if ``what`` still runs ``TIMEOUT_GRACE_S`` after ``timeout`` seconds.
+    Only in the seeplan process itself (after :func:`install_interrupt`): a command
+    invoked in a caller's process (a test's CliRunner) must not end it."""
+    if timeout is None or not _process.is_set():
         return
 
     def fire() -> None:

@@ -20,12 +20,12 @@ import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from seeplan.perception.perceive import Perception
-from seeplan.perception.recognize import Recognition
+if TYPE_CHECKING:  # pragma: no cover  (loading a plug-in must not load Open3D)
+    from seeplan.perception.perceive import Perception
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.shapes import Orientation, Shape
 
@@ -147,6 +147,8 @@ class PluginSource:
             raise PluginError(f"recognizer {self.name} on {obj}: {shape!r} is not one of the candidates")
         if not 0.0 <= confidence <= 1.0:
             raise PluginError(f"recognizer {self.name} on {obj}: confidence {confidence} is not in [0, 1]")
+        from seeplan.perception.recognize import Recognition  # lazy: Open3D
+
         rec = Recognition(shape, confidence, None, None, None, time_s=time.perf_counter() - start,
                           note=f"by {self.name}")
         self.results[obj] = rec
