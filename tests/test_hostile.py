@@ -262,3 +262,30 @@ def test_help_and_plan_never_load_open3d_mujoco_or_the_peers(args):
             " file=sys.stderr)")
     r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=60)
     assert r.stderr.strip().splitlines()[-1] == "[]", r.stderr
+
+
+def test_sizes_below_a_millimetre_are_refused(tmp_path):
+    (tmp_path / "tiny.yaml").write_text("name: tiny\nshapes:\n  b: {length: 1e-9, width: 50, depth: 50, round: false, "
+                                        "top: always, body: {primitive: box}, color: [1, 2, 3]}\n")
+    for args in (["catalogue", "show", str(tmp_path / "tiny.yaml")],
+                 ["plan", "instance1", "--catalogue", str(tmp_path / "tiny.yaml")]):
+        r = runner.invoke(app, args)
+        _one_line_exit_2(r)
+        assert "greater than or equal to 1" in r.stderr
+
+
+def test_the_watertight_check_is_linear_and_meshes_are_bounded(tmp_path, monkeypatch):
+    import numpy as np
+    import open3d as o3d
+
+    from seeplan.scenes import meshes
+
+    sphere = o3d.geometry.TriangleMesh.create_sphere(radius=10, resolution=12)
+    tri = np.asarray(sphere.triangles)
+    assert meshes.closed(tri) and not meshes.closed(tri[:-1])  # one hole
+    path = tmp_path / "sphere.stl"
+    sphere.compute_vertex_normals()
+    o3d.io.write_triangle_mesh(str(path), sphere)
+    monkeypatch.setattr(meshes, "MAX_TRIANGLES", len(tri) - 1)  # the limit's path, without a 500 000-triangle file
+    with pytest.raises(meshes.MeshError, match=f"{len(tri)} triangles, more than the {len(tri) - 1}"):
+        meshes.read_mesh(str(path), (20, 20, 20))

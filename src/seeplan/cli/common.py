@@ -140,7 +140,12 @@ def _model_db(catalogue: Catalogue):
         def tick(i: int, n: int, what: str) -> None:
             bar.update(job, completed=i, total=n, description=f"model database: {what}")
 
-        return models.get(catalogue, progress=tick)
+        db = models.get(catalogue, progress=tick)
+    if db.path is None:  # built, but the cache folder would not take it: say so, once per run
+        typer.echo(f"seeplan: warning: the cache folder {models.cache_path(catalogue).parent} is not writable, "
+                   "so the model database is rebuilt on every run; set SEEPLAN_CACHE_DIR to a writable folder",
+                   err=True)
+    return db
 
 
 CatalogueOption = Annotated[Path | None, typer.Option(

@@ -157,6 +157,20 @@ def mesh_file(body: Body) -> str:
     return str(path)
 
 
+MAX_TRIANGLES = 500_000  # a catalogue mesh; a RoboCup part needs a few thousand
+
+
+def closed(triangles: np.ndarray) -> bool:
+    """Watertight in the sense the renderer and the physics need: every edge
+    is shared by exactly two triangles (linear time; Open3D's
+    ``is_watertight`` also tests self-intersection, quadratically, which took
+    minutes on a million triangles)."""
+    t = np.asarray(triangles, dtype=np.int64)
+    edges = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges[:, 0] * (int(t.max()) + 1) + edges[:, 1], return_counts=True)
+    return bool(np.all(counts == 2))
+
+
 def read_mesh(path: str, dims_mm: tuple[float, float, float]) -> o3d.geometry.TriangleMesh:
     """A catalogue mesh (STL/OBJ/PLY, millimetres, long axis along z), checked
     watertight and against the entry's dimensions (within 5 %), moved to the
@@ -166,8 +180,11 @@ def read_mesh(path: str, dims_mm: tuple[float, float, float]) -> o3d.geometry.Tr
     m = o3d.io.read_triangle_mesh(path)  # type: ignore[arg-type]
     if len(m.triangles) == 0:
         raise MeshError(f"{path}: no triangles (unreadable or empty mesh)")
+    if len(m.triangles) > MAX_TRIANGLES:
+        raise MeshError(f"{path}: {len(m.triangles)} triangles, more than the {MAX_TRIANGLES} a catalogue mesh "
+                        "may have (simplify it)")
     m.remove_duplicated_vertices()
-    if not m.is_watertight():
+    if not closed(np.asarray(m.triangles)):
         raise MeshError(f"{path}: the mesh is not watertight")
     lo, hi = m.get_min_bound(), m.get_max_bound()
     size = hi - lo  # x, y, z in mm

@@ -38,7 +38,7 @@ from seeplan.world.yamlfile import DuplicateKey, load_yaml
 
 TEXT_LIMIT = 16 * 2**20  # a catalogue, instance or task file
 MESH_LIMIT = 512 * 2**20  # a mesh file
-Mm = Annotated[float, Field(gt=0, le=5000, allow_inf_nan=False)]
+Mm = Annotated[float, Field(ge=1, le=5000, allow_inf_nan=False)]  # 1 mm: below it nothing is seen or simulated
 Channel = Annotated[float, Field(ge=0, le=255, allow_inf_nan=False)]  # sRGB, 0..255 (fractions allowed)
 
 
