@@ -53,7 +53,8 @@ def test_scale_quick_writes_all_four_outputs(tmp_path):
             assert x["length"] == by[(inst, "clingo", st, "first")]["length"]
     md = (d / "scale.md").read_text()
     assert "## Against the peers" in md and "## The wall" in md and "## Perception queries" in md
-    for png in ("fig_scale.png", "fig_queries.png"):
+    assert "## Per size: the paper's hypothesis" in md and "| 5x3 | 3 |" in md
+    for png in ("fig_scale.png", "fig_queries.png", "fig_hypothesis.png"):
         assert (d / png).stat().st_size > 5000
 
 

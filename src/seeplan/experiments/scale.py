@@ -29,6 +29,7 @@ from seeplan.planning.status import status_of
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.grid import Grid
+from seeplan.world.lower_bound import lower_bound
 from seeplan.world.random_instances import scale_instance
 from seeplan.world.stability import RULE, StabilityRelation
 from seeplan.world.task import Instance
@@ -158,7 +159,8 @@ def _strategy(inst, strategy: str, timeout: float) -> dict:
     r = plan_instance(inst, strategy, Options(timeout=timeout))
     return {"status": r.status.value, "time_s": round(r.time_total, 4), "queries": r.perception_queries,
             "length": len(r.plans[0].plan) if r.plans else None, "plans": len(r.plans),
-            "infeasible": r.infeasible_plans}
+            "infeasible": r.infeasible_plans, "ground_s": round(r.time_ground, 4), "search_s": round(r.time_search, 4),
+            "solver_calls": r.solver_calls, "from_horizon": lower_bound(inst.problem)}
 
 
 def _bound(inst) -> dict:

@@ -27,6 +27,7 @@ def write_report(s, records: list[dict], out: Path) -> None:
     write_text_atomic(out / "scale.md", markdown(s, records))
     fig_scale(records, out / "fig_scale.png", s.timeout)
     fig_queries(records, out / "fig_queries.png")
+    fig_hypothesis(records, out / "fig_hypothesis.png")
 
 
 def _csv(records: list[dict]) -> str:
@@ -75,6 +76,7 @@ def markdown(s, records: list[dict]) -> str:
     lines += _table(records)
     lines += _peer_section(records)
     lines += _wall_section(records)
+    lines += _sizes_section(records)
     lines += _queries_section(records)
     return "\n".join(lines) + "\n"
 
@@ -158,7 +160,8 @@ def _wall_section(records) -> list[str]:
                            f"({'under' if met else 'not under'} {WALL_S:g} s)" + _reason(r))
     out += ["", "Where clingo first needs more than the wall or times out (the measured reason):", ""]
     slow = [r for r in records if r["planner"] in ("clingo", "clingo-bare") and r["target"] == "first"
-            and r["strategy"] in ("none", "pre") and (r["status"] == "timeout" or (r["time_s"] or 0) >= WALL_S)]
+            and r["strategy"] in ("none", "pre", "repl", "int")
+            and (r["status"] == "timeout" or (r["time_s"] or 0) >= WALL_S)]
     for r in sorted(slow, key=lambda r: (r["objects"], r["grid"]))[:20]:
         out.append(f"- {r['instance']} {r['planner']} {r['strategy']}: {_fmt(r)}{_reason(r)}")
     if not slow:
@@ -172,8 +175,46 @@ def _reason(r: dict) -> str:
     g, s_ = r.get("ground_s") or 0.0, r.get("search_s") or 0.0
     what = "grounding" if g > s_ else "search"
     start = f" (searched from {r['from_horizon']}, the lower bound)" if "from_horizon" in r else ""
-    return (f"; grounding {g:.2f} s ({r.get('atoms')} atoms), search {s_:.2f} s, horizon {r.get('horizon')}{start}: "
-            f"{what} dominates")
+    size = f" ({r['atoms']} atoms)" if "atoms" in r else ""
+    where = f", horizon {r['horizon']}" if "horizon" in r else f", {r.get('solver_calls')} solver calls"
+    if r["strategy"] in ("repl", "int"):  # the rest of the time: judging, the knowledge's bookkeeping, recognition
+        other = max(0.0, (r.get("time_s") or 0.0) - g - s_)
+        what = max((("grounding", g), ("search", s_), ("the strategy's own work", other)), key=lambda x: x[1])[0]
+        return (f"; grounding {g:.2f} s, search {s_:.2f} s, the rest {other:.2f} s{where}{start}: "
+                f"{what} dominates")
+    return f"; grounding {g:.2f} s{size}, search {s_:.2f} s{where}{start}: {what} dominates"
+
+
+STRATEGY_ROWS = (("clingo", "pre", "PRE"), ("clingo", "repl", "REPL"), ("clingo", "int", "INT"))
+
+
+def _spread(values: list[float], fmt: str) -> str:
+    if not values:
+        return "–"
+    return f"{statistics.median(values):{fmt}} [{min(values):{fmt}}–{max(values):{fmt}}]"
+
+
+def _sizes_section(records) -> list[str]:
+    """Per grid and size: the time to the first feasible plan and the queries of PRE, REPL and
+    INT (median [range] over the solved runs, solved/total), and the bound."""
+    out = ["## Per size: the paper's hypothesis", "",
+           "Time to the first feasible plan (s) and perception queries, median [min–max] over the "
+           "instances each strategy solved (solved/all).", "",
+           "| grid | objects | " + " | ".join(f"{lab} time | {lab} queries" for *_, lab in STRATEGY_ROWS)
+           + " | bound |", "|---|---|" + "---|---|" * len(STRATEGY_ROWS) + "---|"]
+    cells = sorted({(r["grid"], r["objects"]) for r in records})
+    for g, n in cells:
+        row = [g, str(n)]
+        for p, st, _ in STRATEGY_ROWS:
+            rs = [r for r in records if (r["grid"], r["objects"], r["planner"], r["strategy"], r["target"])
+                  == (g, n, p, st, "first")]
+            ok = [r for r in rs if r["status"] == "solved"]
+            row += [f"{_spread([r['time_s'] for r in ok], '.2f')} ({len(ok)}/{len(rs)})",
+                    _spread([r["queries"] for r in ok], "g")]
+        bs = [r["queries"] for r in records if (r["grid"], r["objects"], r["planner"]) == (g, n, "bound") and _ok(r)]
+        row.append(_spread(bs, "g"))
+        out.append("| " + " | ".join(row) + " |")
+    return out + [""]
 
 
 def _queries_section(records) -> list[str]:
@@ -262,6 +303,47 @@ def fig_queries(records: list[dict], path: Path) -> None:
     ax.set_xlabel("objects")
     ax.set_ylabel("perception queries (mean over instances)")
     ax.set_title("perception queries to the first plan\n(points nudged apart where they coincide)", fontsize=10)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Software": None})
+    plt.close(fig)
+
+
+def fig_hypothesis(records: list[dict], path: Path) -> None:
+    """Queries against objects, one line per strategy (median over the solved instances, the
+    range as a bar), the bound shaded: the paper's hypothesis that REPL gains on PRE as objects grow."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
+    styles = {"PRE": ("o", "-", -0.12), "REPL": ("s", "--", 0.0), "INT": ("^", ":", 0.12)}
+    for p, st, label in STRATEGY_ROWS:
+        by_n = defaultdict(list)
+        for r in records:
+            if (r["planner"], r["strategy"], r["target"]) == (p, st, "first") and r["status"] == "solved":
+                by_n[r["objects"]].append(r["queries"])
+        ns = sorted(by_n)
+        if not ns:
+            continue
+        med = [statistics.median(by_n[n]) for n in ns]
+        lo = [m - min(by_n[n]) for m, n in zip(med, ns, strict=True)]
+        hi = [max(by_n[n]) - m for m, n in zip(med, ns, strict=True)]
+        marker, ls, dx = styles[label]
+        ax.errorbar([n + dx for n in ns], med, yerr=[lo, hi], marker=marker, ls=ls, capsize=3, label=label)
+    by_n = defaultdict(list)
+    for r in records:
+        if r["planner"] == "bound" and _ok(r) and r["queries"] is not None:
+            by_n[r["objects"]].append(r["queries"])
+    if by_n:
+        ns = sorted(by_n)
+        ax.fill_between(ns, [min(by_n[n]) for n in ns], [max(by_n[n]) for n in ns], color="grey", alpha=0.3,
+                        label="the bound (least possible), range")
+    ax.xaxis.get_major_locator().set_params(integer=True)  # type: ignore[call-arg]
+    ax.set_xlabel("objects")
+    ax.set_ylabel("perception queries to the first feasible plan")
+    ax.set_title("Does REPL gain on PRE as objects grow? (median, range)", fontsize=10)
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})

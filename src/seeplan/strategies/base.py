@@ -72,6 +72,8 @@ class StrategyResult:
     time_total: float = 0.0
     time_perception: float = 0.0
     timed_out: bool = False
+    time_ground: float = 0.0  # clingo's grounding and search, of the last planner (what dominates)
+    time_search: float = 0.0
 
     rejected_plans: int = 0  # plans the strategy produced and rejected itself
     rejected: list[JudgedPlan] = field(default_factory=list)  # the first of them, with why
@@ -178,8 +180,10 @@ class Run:
     def enough(self) -> bool:
         return self.result.feasible_plans >= self.options.n_plans
 
-    def finish(self, solver_calls: int, interrupted: bool) -> StrategyResult:
+    def finish(self, solver_calls: int, interrupted: bool, planner: Any = None) -> StrategyResult:
         r = self.result
+        if planner is not None:
+            r.time_ground, r.time_search = planner.ground_time, planner.solve_time
         r.solver_calls = solver_calls
         r.timed_out = interrupted or (self.deadline.expired and not self.enough())
         r.status = status_of(bool(r.plans), r.timed_out)

@@ -24,7 +24,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
                 break
         if ctx.enough() or planner.interrupted:
             break
-    return ctx.finish(planner.solver_calls, planner.interrupted)
+    return ctx.finish(planner.solver_calls, planner.interrupted, planner)
 
 
 def run_top_k(ctx: Run, problem: Problem) -> StrategyResult:

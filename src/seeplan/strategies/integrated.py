@@ -95,4 +95,4 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
                 _ask_until_decided(kp, candidate)
         if ctx.enough() or planner.interrupted:
             break
-    return ctx.finish(planner.solver_calls, planner.interrupted)
+    return ctx.finish(planner.solver_calls, planner.interrupted, planner)

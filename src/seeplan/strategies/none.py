@@ -24,4 +24,4 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         ctx.unjudged(plan)
     # NONE never asks for more than it was told: "solved" means the planner
     # produced a plan, feasible or not.
-    return ctx.finish(planner.solver_calls, planner.interrupted)
+    return ctx.finish(planner.solver_calls, planner.interrupted, planner)

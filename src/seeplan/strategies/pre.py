@@ -23,4 +23,4 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline, orient_free,
                                  cells_free=not failing):
         ctx.feasible(plan)
-    return ctx.finish(planner.solver_calls, planner.interrupted)
+    return ctx.finish(planner.solver_calls, planner.interrupted, planner)

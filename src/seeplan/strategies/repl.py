@@ -87,4 +87,4 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
             rp.learn()
         if ctx.enough() or rp.planner.interrupted:
             break
-    return ctx.finish(rp.solver_calls, rp.planner.interrupted)
+    return ctx.finish(rp.solver_calls, rp.planner.interrupted, rp.planner)
