@@ -289,3 +289,39 @@ def test_the_watertight_check_is_linear_and_meshes_are_bounded(tmp_path, monkeyp
     monkeypatch.setattr(meshes, "MAX_TRIANGLES", len(tri) - 1)  # the limit's path, without a 500 000-triangle file
     with pytest.raises(meshes.MeshError, match=f"{len(tri)} triangles, more than the {len(tri) - 1}"):
         meshes.read_mesh(str(path), (20, 20, 20))
+
+
+def _write(tmp_path, name, text):
+    (tmp_path / name).write_text(text)
+    return str(tmp_path / name)
+
+
+_BOX = "round: false, top: always, body: {primitive: box}, color: [1, 2, 3]"
+# One row per class of the issue (1-9), each a cheap in-process input: (class, argv builder, words in the line).
+# The slow members of each class have their own tests above (the 50x50 grounding, plug-ins, Ctrl-C).
+CLASSES = [
+    ("1 a timeout that binds", lambda t: ["bound", "instance3", "--timeout", "0"], "no bound within"),
+    ("2 an unbounded read", lambda t: ["simulate", "/dev/zero"], "not a file this tool reads"),
+    ("2 a device as a frame", lambda t: ["perceive", "/dev/zero"], "not a regular file"),
+    ("3 a bad scheduler", lambda t: ["scale", "--quick", "--scheduler", "foo://bar", "--out", str(t / "s")], "scheduler"),
+    ("3 sizes MuJoCo cannot simulate", lambda t: ["catalogue", "show", _write(
+        t, "c.yaml", f"name: z\nshapes:\n  b: {{length: 1e-9, width: 5, depth: 5, {_BOX}}}\n")], "greater than or equal to 1"),
+    ("4 a plug-in that cannot be imported", lambda t: ["solve", "/nonexistent-scene", "--recognizer", "no_such.mod:f"],
+     ""),
+    ("5 a name given twice", lambda t: ["catalogue", "show", _write(
+        t, "d.yaml", f"name: z\nshapes:\n  b: {{length: 5, width: 5, depth: 5, {_BOX}}}\n"
+                     f"  b: {{length: 6, width: 6, depth: 6, {_BOX}}}\n")], "given twice"),
+    ("5 an instance with nothing to move", lambda t: ["export", _write(
+        t, "e.yaml", "name: e\nobjects: {}\ngoal: []\nmax_steps: 2\n"), "--pddl", str(t / "p")], "objects"),
+    ("7 an option that does nothing", lambda t: ["plan", "instance1", "--rejected", "3"], "--rejected applies"),
+    ("5 a plan file that is not there", lambda t: ["render", "instance1", "-o", str(t / "r"), "--after",
+                                                    "/nonexistent.json"], "nonexistent.json"),
+]
+
+
+@pytest.mark.parametrize("label,argv,says", CLASSES, ids=[c[0] for c in CLASSES])
+def test_every_class_is_one_line(label, argv, says, tmp_path):
+    r = runner.invoke(app, argv(tmp_path))
+    assert r.exit_code in (1, 2) and r.stderr.count("\n") == 1 and r.stderr.startswith("seeplan: "), r.output
+    assert says in r.stderr, r.stderr
+    assert "Traceback" not in r.output
