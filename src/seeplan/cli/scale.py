@@ -52,7 +52,7 @@ def scale(
 ) -> None:
     """Time to the first shortest plan (clingo, clingo-bare: --levers none, Fast Downward) and to 100 plans
     (clingo, SymK), checks none and PRE, and the queries of PRE, REPL, INT and the bound, on seeded
-    random instances; writes scale.csv, scale.md, fig_scale.png and fig_queries.png."""
+    random instances; writes scale.csv, scale.md, fig_scale.png, fig_queries.png and fig_hypothesis.png."""
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
     from seeplan.experiments.scale import ROWS, ScaleError, run_study  # lazy: a command loads its machinery only when it runs
@@ -103,7 +103,8 @@ def scale(
     finally:
         if hasattr(executor, "close"):
             executor.close()
-    files = [str(out / f) for f in ("runs.jsonl", "scale.csv", "scale.md", "fig_scale.png", "fig_queries.png")]
+    files = [str(out / f) for f in ("runs.jsonl", "scale.csv", "scale.md", "fig_scale.png", "fig_queries.png",
+                                        "fig_hypothesis.png")]
     if as_json:
         import json
 
