@@ -237,7 +237,7 @@ def test_ctrl_c_and_timeout_bind_while_clingo_grounds(tmp_path):
 
     (tmp_path / "huge.yaml").write_text(HUGE)
     proc = _seeplan("plan", str(tmp_path / "huge.yaml"))
-    time.sleep(4)  # past the start-up, inside grounding
+    time.sleep(2.5)  # past the start-up (about 0.7 s), inside grounding
     assert proc.poll() is None
     sent = time.monotonic()
     proc.send_signal(signal.SIGINT)

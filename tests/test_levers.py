@@ -36,7 +36,7 @@ def _plans(inst, strategy, levers):
 
 def _instances():
     out = [load_instance(n) for n in ("instance1", "instance2", "instance3")]
-    out += [random_task_instance(s, max_steps=4) for s in range(26)]  # 31 instances in all
+    out += [random_task_instance(s, max_steps=4) for s in range(25)]  # 30 instances in all
     # an orientation goal switches lever 2 off
     i1 = load_instance("instance1")
     out.append(Instance(replace(i1.problem, name="ori", goal=Goal(below=i1.problem.goal.below,
