@@ -281,6 +281,29 @@ def fig_scale(records: list[dict], path: Path, timeout: float) -> None:
     plt.close(fig)
 
 
+def _queries_by_n(records: list[dict], planner: str, strategy: str, solved_only: bool = False) -> dict:
+    """objects -> the queries of each finished run of one row (``solved_only``: solved runs only)."""
+    by_n = defaultdict(list)
+    for r in records:
+        if r["planner"] == planner and r["strategy"] == strategy and _ok(r) and r["queries"] is not None \
+                and (r["status"] == "solved" or not solved_only):
+            by_n[r["objects"]].append(r["queries"])
+    return by_n
+
+
+def _save_queries_figure(fig, ax, path: Path, ylabel: str, title: str) -> None:
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.set_xlabel("objects")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, metadata={"Software": None})
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
 def fig_queries(records: list[dict], path: Path) -> None:
     import matplotlib
 
@@ -292,21 +315,12 @@ def fig_queries(records: list[dict], path: Path) -> None:
               "bound": ("x", "-.", 0.06)}  # nudged apart: the lines often coincide
     for (p, st, label) in (("clingo", "pre", "PRE"), ("clingo", "repl", "REPL"), ("clingo", "int", "INT"),
                            ("bound", "bound", "bound")):
-        by_n = defaultdict(list)
-        for r in records:
-            if r["planner"] == p and r["strategy"] == st and _ok(r) and r["queries"] is not None:
-                by_n[r["objects"]].append(r["queries"])
+        by_n = _queries_by_n(records, p, st)
         ns = sorted(by_n)
         marker, ls, dx = styles[label]
         ax.plot([n + dx for n in ns], [statistics.mean(by_n[n]) for n in ns], marker=marker, ls=ls, label=label)
-    ax.xaxis.get_major_locator().set_params(integer=True)  # type: ignore[call-arg]
-    ax.set_xlabel("objects")
-    ax.set_ylabel("perception queries (mean over instances)")
-    ax.set_title("perception queries to the first plan\n(points nudged apart where they coincide)", fontsize=10)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
+    _save_queries_figure(fig, ax, path, "perception queries (mean over instances)",
+                         "perception queries to the first plan\n(points nudged apart where they coincide)")
 
 
 def fig_hypothesis(records: list[dict], path: Path) -> None:
@@ -320,10 +334,7 @@ def fig_hypothesis(records: list[dict], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
     styles = {"PRE": ("o", "-", -0.12), "REPL": ("s", "--", 0.0), "INT": ("^", ":", 0.12)}
     for p, st, label in STRATEGY_ROWS:
-        by_n = defaultdict(list)
-        for r in records:
-            if (r["planner"], r["strategy"], r["target"]) == (p, st, "first") and r["status"] == "solved":
-                by_n[r["objects"]].append(r["queries"])
+        by_n = _queries_by_n([r for r in records if r["target"] == "first"], p, st, solved_only=True)
         ns = sorted(by_n)
         if not ns:
             continue
@@ -332,19 +343,10 @@ def fig_hypothesis(records: list[dict], path: Path) -> None:
         hi = [max(by_n[n]) - m for m, n in zip(med, ns, strict=True)]
         marker, ls, dx = styles[label]
         ax.errorbar([n + dx for n in ns], med, yerr=[lo, hi], marker=marker, ls=ls, capsize=3, label=label)
-    by_n = defaultdict(list)
-    for r in records:
-        if r["planner"] == "bound" and _ok(r) and r["queries"] is not None:
-            by_n[r["objects"]].append(r["queries"])
+    by_n = _queries_by_n(records, "bound", "bound")
     if by_n:
         ns = sorted(by_n)
         ax.fill_between(ns, [min(by_n[n]) for n in ns], [max(by_n[n]) for n in ns], color="grey", alpha=0.3,
                         label="the bound (least possible), range")
-    ax.xaxis.get_major_locator().set_params(integer=True)  # type: ignore[call-arg]
-    ax.set_xlabel("objects")
-    ax.set_ylabel("perception queries to the first feasible plan")
-    ax.set_title("Does REPL gain on PRE as objects grow? (median, range)", fontsize=10)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
+    _save_queries_figure(fig, ax, path, "perception queries to the first feasible plan",
+                         "Does REPL gain on PRE as objects grow? (median, range)")
