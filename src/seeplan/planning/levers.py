@@ -31,8 +31,8 @@ from seeplan.world.task import Plan, Problem
 
 
 def spare_facts(p: Problem) -> str:
-    """Lever 3's spare cells (empty at the start, named by no goal) in
-    clingo's order of their names, as ``spare_first/1`` and ``spare_after/2``."""
+    """Lever 3's spare cells (empty at the start, named by no goal) sorted
+    by name (any fixed order serves), as ``spare_first/1`` and ``spare_after/2``."""
     named = {loc for loc, _ in p.goal.below} | {loc for _, loc in p.goal.at}
     taken = set(p.init.is_at.values())
     spare = sorted(c.name for c in p.grid.cells if c.name not in taken and c.name not in named)

@@ -80,6 +80,7 @@ class Planner:
         self.first_horizon = lower_bound(problem) if levers else 0
         self.solver_calls = 0
         self.interrupted = False
+        self.exhausted = False  # the last search ended by itself, not by a conflict limit
         self._blocks = 0
         self.last_cost: list[int] = []
         args = ["0", f"--seed={seed}", "--sign-def=rnd", "--rand-freq=0.05", "--opt-mode=ignore"]

@@ -27,7 +27,6 @@ Queries are asked from this thread only, between solver calls.
 
 from __future__ import annotations
 
-
 from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.knowing import DECIDED_ONLY, KnowledgePlanner
 from seeplan.planning.planner import Planner
