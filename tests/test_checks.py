@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from seeplan.feasibility import CataloguePrior, GroundTruth, Knowledge, NoPrior, Oracle, simple_prior
 from seeplan.planning.bound import least_queries
+from seeplan.planning.hitting import least_queries_hitting
 from seeplan.planning.planner import Planner
 from seeplan.strategies import STRATEGIES, Options
 from seeplan.world import Orientation, Thresholds
@@ -137,6 +138,7 @@ def _complete(a: set, b: set) -> tuple[set, set]:
 def test_int_asks_at_least_the_bound_and_finds_the_plans_of_pre(inst, prior_name, seed):
     prior = simple_prior(prior_name)
     b = least_queries(inst, prior)
+    assert least_queries_hitting(inst, prior).bound == b.bound  # the hitting-set form is the same bound
     first = STRATEGIES["int"](inst.problem, Oracle(GroundTruth(inst.shapes)), Options(seed=seed, prior=prior))
     assert first.perception_queries >= b.bound
     assert (len(first.plans[0].plan) if first.plans else None) == b.shortest
@@ -154,11 +156,43 @@ def test_bound_reference_values():
                 ("instance2", "none"): (0, ()), ("instance2", "catalogue"): (0, ()),
                 ("instance3", "none"): (4, None), ("instance3", "catalogue"): (3, None)}
     for (name, prior), (bound, cert) in expected.items():
-        b = least_queries(load_instance(name), simple_prior(prior))
-        assert b.bound == bound, (name, prior)
-        assert cert is None or b.certificate == cert
-        assert len(b.certificate) == b.bound
+        for form in (least_queries, least_queries_hitting):
+            b = form(load_instance(name), simple_prior(prior))
+            assert b.bound == bound, (name, prior, form)
+            assert cert is None or b.certificate == cert
+            assert len(b.certificate) == b.bound
 
 
 def test_no_prior_is_the_papers_semantics():
     assert NoPrior().candidates("x", packaged_catalogue()) is None and len(CataloguePrior().candidates("x", packaged_catalogue())) == len(CATALOGUE)
+
+
+def _scale_instance(grid, n, seed):
+    from seeplan.experiments.scale import make_instance
+    return make_instance(grid, n, seed, 10, packaged_catalogue())
+
+
+@pytest.mark.parametrize("grid,n,seed", [("8x6", 6, 6000), ("5x3", 12, 12012)])
+def test_the_hitting_set_bound_certifies_and_is_least(grid, n, seed):
+    """Its certificate certifies (the subset form's own test) and no set of
+    one object fewer does, so none smaller does (knowledge only adds
+    decisions): exact on 12 objects, where the subset form is not run and
+    shorter plans must be cut (3 rounds)."""
+    from itertools import combinations
+
+    from seeplan.planning.bound import _certifies
+    from seeplan.planning.hitting import _knowing
+    from seeplan.planning.knowing import KnowledgePlanner
+
+    inst = _scale_instance(grid, n, seed)
+    prior = simple_prior("catalogue")
+    b = least_queries_hitting(inst, prior)
+    assert n <= 8 or b.subsets_tried > 2  # rounds: the cuts were exercised
+    if n <= 8:
+        assert least_queries(inst, prior).bound == b.bound
+    kp = KnowledgePlanner(inst.problem, _knowing(inst, prior, ()))
+    kp.sync(_knowing(inst, prior, b.certificate))
+    assert _certifies(kp, b.shortest, inst.problem.max_steps)
+    for fewer in combinations(inst.problem.objects, b.bound - 1):
+        kp.sync(_knowing(inst, prior, fewer))
+        assert not _certifies(kp, b.shortest, inst.problem.max_steps)

@@ -203,3 +203,19 @@ def test_plan_prior_option(prior, queries):
 def test_extents_prior_needs_a_scene():
     r = run("plan", "instance1", "--strategy", "int", "--prior", "extents")
     assert r.exit_code == 2 and "scene" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_bound_beyond_eight_objects(tmp_path):
+    """The default (hitting-set) form answers on 12 objects; the subset form refuses, in one line."""
+    from seeplan.experiments.scale import make_instance
+    from seeplan.world.catalogue import packaged_catalogue
+    from seeplan.world.loader import instance_to_dict
+
+    f = tmp_path / "twelve.json"
+    f.write_text(json.dumps(instance_to_dict(make_instance("8x6", 12, 12002, 10, packaged_catalogue()))))
+    r = run("bound", str(f), "--json", "--stability", "rule")
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.stdout)
+    assert (out["bound"], out["shortest"]) == (0, 1)
+    r = run("bound", str(f), "--method", "subsets", "--stability", "rule")
+    assert r.exit_code == 2 and "--method subsets is for at most 8" in r.stderr and r.stderr.count("\n") == 1

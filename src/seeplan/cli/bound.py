@@ -17,7 +17,12 @@ class BoundPrior(str, Enum):
     catalogue = "catalogue"
 
 
-MAX_OBJECTS = 8  # 2^8 subsets; beyond that the exact search is not meant to run
+class BoundMethod(str, Enum):
+    hitting = "hitting"
+    subsets = "subsets"
+
+
+MAX_SUBSET_OBJECTS = 8  # 2^8 subsets; beyond that the subset form is not meant to run
 
 
 @app.command()
@@ -30,27 +35,34 @@ def bound(
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
     timeout: Annotated[float | None, typer.Option(min=0.0, max=1e6, help="wall-clock limit, s (exit 1 past it)")] = None,
+    method: Annotated[BoundMethod, typer.Option(help="hitting (a hitting set solved as one clingo optimisation, "
+                                                     "any number of objects) or subsets (by increasing size, "
+                                                     f"up to {MAX_SUBSET_OBJECTS} objects); both exact")
+                      ] = BoundMethod.hitting,
 ) -> None:
     """The fewest objects whose shapes prove a shortest feasible plan feasible
     and refute every shorter plan, under the prior's decisions.
 
     A hindsight bound: it knows the answers before asking. An online strategy
     learns an answer only by asking, so it cannot always reach the bound; INT
-    never asks fewer. Exact, by subsets of increasing size (for instances of
-    up to 8 objects)."""
+    never asks fewer. Exact: by default the fewest objects that prove a
+    shortest plan (one clingo optimisation), with every shorter plan cut
+    until none survives; --method subsets tries subsets by size instead."""
     hard_timeout(timeout, "bound", as_json)
     cat = _catalogue(catalogue)
     from seeplan.feasibility.priors import simple_prior  # lazy: a command loads its machinery only when it runs
     from seeplan.planning.bound import BoundTimeout, least_queries
+    from seeplan.planning.hitting import least_queries_hitting
 
     inst = _load(instance, cat).under(_stability(stability, cat))
     if inst.unknown_shapes:
         _fail(f"{instance}: shapes unknown for {', '.join(inst.unknown_shapes)}: the bound needs the truth")
     n = len(inst.problem.objects)
-    if n > MAX_OBJECTS:
-        _fail(f"{instance}: {n} objects; the exact bound is for at most {MAX_OBJECTS}")
+    if method is BoundMethod.subsets and n > MAX_SUBSET_OBJECTS:
+        _fail(f"{instance}: {n} objects; --method subsets is for at most {MAX_SUBSET_OBJECTS} (use --method hitting)")
+    form = least_queries_hitting if method is BoundMethod.hitting else least_queries
     try:
-        b = least_queries(inst, simple_prior(prior.value), timeout)
+        b = form(inst, simple_prior(prior.value), timeout)
     except BoundTimeout as e:
         typer.echo(f"seeplan: {e}", err=True)
         raise typer.Exit(EXIT_UNSOLVED) from None

@@ -15,7 +15,7 @@ from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.feasibility.priors import simple_prior
 from seeplan.perception import models
 from seeplan.perception.scene import scene_problem
-from seeplan.planning.bound import least_queries
+from seeplan.planning.hitting import least_queries_hitting
 from seeplan.scenes.scene import render_to_folder
 from seeplan.world.loader import load_instance
 from seeplan.world.task import Instance
@@ -51,9 +51,9 @@ def instance_bounds(s: Settings, scenes: dict[str, str]) -> dict[str, int]:
             if sp.truth is None:
                 continue
             truth = Instance(sp.problem.under(s.stability), sp.truth)
-            out[inst] = least_queries(truth, scene_prior(s.prior, sp)).bound
+            out[inst] = least_queries_hitting(truth, scene_prior(s.prior, sp)).bound
         else:
-            out[inst] = least_queries(load_instance(inst, s.catalogue).under(s.stability), simple_prior(s.prior)).bound
+            out[inst] = least_queries_hitting(load_instance(inst, s.catalogue).under(s.stability), simple_prior(s.prior)).bound
     return out
 
 

@@ -21,11 +21,12 @@ from seeplan.experiments.scale_report import write_report
 from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.feasibility.judge import truth_decide
 from seeplan.feasibility.priors import CataloguePrior
-from seeplan.planning.bound import least_queries
+from seeplan.planning.bound import BoundTimeout
+from seeplan.planning.hitting import least_queries_hitting
 from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.peers import run_peer
 from seeplan.planning.planner import Deadline, Planner, enumerate_plans
-from seeplan.planning.status import status_of
+from seeplan.planning.status import Status, status_of
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.grid import Grid
@@ -42,7 +43,6 @@ ROWS: tuple[tuple[str, str, str], ...] = (
     ("clingo", "repl", "first"), ("clingo", "int", "first"), ("bound", "bound", "first"),
 )
 PEERS = ("fd", "symk")
-BOUND_MAX_OBJECTS = 6  # the bound tries subsets of the objects: 2^n planner calls
 
 
 class ScaleError(ValueError):
@@ -115,7 +115,7 @@ def execute(grid: str, n: int, seed: int, row: tuple[str, str, str], timeout: fl
         if planner in PEERS:
             rec.update(_peer(inst, planner, strategy, target, timeout))
         elif planner == "bound":
-            rec.update(_bound(inst))
+            rec.update(_bound(inst, timeout))
         elif strategy in ("none", "pre"):
             rec.update(_clingo(inst, strategy, target, timeout, planner != "clingo-bare"))
         else:
@@ -163,9 +163,12 @@ def _strategy(inst, strategy: str, timeout: float) -> dict:
             "solver_calls": r.solver_calls, "from_horizon": lower_bound(inst.problem)}
 
 
-def _bound(inst) -> dict:
+def _bound(inst, timeout: float) -> dict:
     start = time.perf_counter()
-    b = least_queries(inst, CataloguePrior())
+    try:
+        b = least_queries_hitting(inst, CataloguePrior(), timeout)
+    except BoundTimeout:
+        return {"status": Status.TIMEOUT.value, "time_s": round(time.perf_counter() - start, 4)}
     return {"status": status_of(b.shortest is not None, False).value, "time_s": round(time.perf_counter() - start, 4),
             "queries": b.bound, "length": b.shortest}
 
@@ -174,10 +177,7 @@ def planned_runs(s: ScaleSettings) -> list[tuple]:
     """(grid, objects, seed, row) of every run of the study, in order."""
     runs = []
     for g, n, seed in s.instances():
-        for row in s.rows():
-            if row[0] == "bound" and n > BOUND_MAX_OBJECTS:
-                continue
-            runs.append((g, n, seed, row))
+        runs += [(g, n, seed, row) for row in s.rows()]
     return runs
 
 

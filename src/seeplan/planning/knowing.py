@@ -33,6 +33,7 @@ class KnowledgePlanner:
         self.unknown = [(o, Function("unknown", [const(o)])) for o in problem.objects]
         self._assigned: dict[Symbol, bool] = {}
         self._synced: set[str] | None = None  # the objects known at the last sync
+        self.sync()
 
     def sync(self, knowledge: Knowledge | None = None) -> None:
         """Assign the externals that changed since the last call.  Knowledge
@@ -65,10 +66,14 @@ class KnowledgePlanner:
     def exists(self, h: int, decided_only: bool, deadline: Deadline | None = None) -> bool:
         """Whether a plan of length ``h`` has no check known to fail (and,
         ``decided_only``, no open check either)."""
+        return self.first(h, decided_only, deadline) is not None
+
+    def first(self, h: int, decided_only: bool, deadline: Deadline | None = None) -> Plan | None:
+        """A plan of length ``h`` as :meth:`exists` asks, or None."""
         self.planner.assign([DECIDED_ONLY], decided_only)
         models = self.planner.solve(h, deadline)
         try:
-            return next(models, None) is not None
+            return next(models, None)
         finally:
             models.close()
             self.planner.assign([DECIDED_ONLY], False)

@@ -35,11 +35,15 @@ ENCODINGS = ("base.lp", "state.lp", "actions.lp", "checks.lp", "goal.lp")
 def encoding_text(extra: Iterable[str] = ()) -> str:
     """The domain encoding (the ``.lp`` files shipped with the package), and
     any ``extra`` encoding files (``knowledge.lp`` for INT)."""
-    root = resources.files("seeplan.planning").joinpath("encodings")
-    return "\n".join(root.joinpath(f).read_text(encoding="utf-8") for f in (*ENCODINGS, *extra))
+    return "\n".join(read_encoding(f) for f in (*ENCODINGS, *extra))
 
 
-def _log(code: clingo.MessageCode, message: str) -> None:
+def read_encoding(name: str) -> str:
+    """One ``.lp`` file shipped with the package."""
+    return resources.files("seeplan.planning").joinpath("encodings", name).read_text(encoding="utf-8")
+
+
+def quiet(code: clingo.MessageCode, message: str) -> None:
     """Drop clingo's informational messages (atoms of later horizons are
     undefined when a part is grounded); pass other messages on as warnings."""
     if code in (clingo.MessageCode.AtomUndefined, clingo.MessageCode.OperationUndefined):
@@ -71,7 +75,10 @@ class Planner:
         seed: int = 0,
         extra: Iterable[str] = (),
         levers: bool = True,
+        facts: str = "",
     ) -> None:
+        """``extra``: encoding files beside the domain's; ``facts``: more
+        ASP text for the base program (grounded with it, once)."""
         self.problem = problem
         self.levers = levers
         if levers:
@@ -84,9 +91,9 @@ class Planner:
         self._blocks = 0
         self.last_cost: list[int] = []
         args = ["0", f"--seed={seed}", "--sign-def=rnd", "--rand-freq=0.05", "--opt-mode=ignore"]
-        self.ctl = clingo.Control([*args, "--heuristic=Domain"] if levers else args, logger=_log)
+        self.ctl = clingo.Control([*args, "--heuristic=Domain"] if levers else args, logger=quiet)
         self.ctl.add("base", [], encoding_text(extra))
-        self.ctl.add("base", [], problem_facts(problem))
+        self.ctl.add("base", [], problem_facts(problem) + facts)
         if levers:
             self.ctl.add("base", [], spare_facts(problem))
         start = time.perf_counter()
@@ -201,6 +208,12 @@ class Planner:
         plan, or the deadline expired first).  ``conflicts``: stop proving
         the optimum after that many conflicts and return the best plan so
         far, unproven; while none is found, the limit doubles."""
+        found = self.best_symbols(h, deadline, conflicts)
+        return None if found is None else (decode_plan(found[0]), found[1], found[2])
+
+    def best_symbols(self, h: int, deadline: Deadline | None = None,
+                     conflicts: int | None = None) -> tuple[list[Symbol], int, bool] | None:
+        """Like :meth:`best`, with the optimal model's shown symbols."""
         solve_conf: Any = self.ctl.configuration.solve
         solve_conf.opt_mode = "opt"
         try:
@@ -212,7 +225,7 @@ class Planner:
                 if self.interrupted:
                     return None
                 if last is not None:
-                    return decode_plan(last), cost, self.exhausted
+                    return last, cost, self.exhausted
                 if self.exhausted or conflicts is None:
                     return None
                 conflicts *= 2

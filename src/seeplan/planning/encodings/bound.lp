@@ -1,0 +1,26 @@
+% bound.lp -- the hindsight bound as a hitting set (seeplan.planning.hitting):
+% which check bases the chosen objects' true shapes decide, and (in the
+% prover, at the shortest horizon) plans whose every check is decided.
+% Search control, not C+ laws: no rule here changes which plans are feasible
+% (checks.lp decides that, with every basis set to its truth).
+%
+% Input : chosen/1: an object whose true shape is known (an external in the
+%                   prover, a choice in hitting.lp);
+%         decided_free(B): the prior alone decides basis B (B a term
+%                          unstackable(O,R,L,Rp) or blocks(Bl,R), named as
+%                          checks.lp's externals);
+%         decided_by(B,X): knowing X's true shape decides B;
+%         decided_by(B,X,Y): knowing both X's and Y's does (neither alone);
+%         stack_check/5, reach_check/6 (checks.lp).
+% Output: decided/1; in the prover, only plans whose checks are all decided.
+
+#program base.
+decided(B) :- decided_free(B).
+decided(B) :- decided_by(B,X), chosen(X).
+decided(B) :- decided_by(B,X,Y), chosen(X), chosen(Y).
+
+#program step(t).
+
+% the plan is proven: each of its checks decided
+:- stack_check(O,R,L,Rp,t), not decided(unstackable(O,R,L,Rp)).
+:- reach_check(B,_,Rb,_,_,t), not decided(blocks(B,Rb)).
