@@ -39,9 +39,9 @@ models: setup
 demo: models
 	$(VENV)/bin/seeplan demo
 
-# the full scale study: clingo against Fast Downward and SymK (hours)
+# the full scale study: clingo against Fast Downward and SymK (2 workers, about 1-2 hours)
 scale: setup
-	$(VENV)/bin/seeplan scale --out docs/scale
+	$(VENV)/bin/seeplan scale --out docs/scale --workers 2
 
 # the robot's loop under faults: 200 episodes per fault level and relation, closed and open loop,
 # in MuJoCo with rendered looks (about an hour on 2 cores); docs/loop/

@@ -16,8 +16,9 @@ re-grounded.  Within each horizon:
    target), block them, and go to 1.
 3. **Fail-first.**  Otherwise ask for the candidate's unknown object most
    likely to refute it; after every answer re-decide every check of the
-   candidate, and ask again only while one is still open.  Refuted or
-   proven, the new knowledge goes to the planner and the loop returns to 1.
+   candidate, and ask again only while one is still open.  Proven, the
+   candidate is returned as in 2 (no second search for it); refuted, the
+   new knowledge goes to the planner and the loop returns to 1.
 
 INT returns no infeasible plan (every returned plan has all its checks
 decided to pass), shortest plans first (a horizon is left only when every
@@ -31,13 +32,14 @@ from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.knowing import DECIDED_ONLY, KnowledgePlanner
 from seeplan.planning.planner import Planner
 from seeplan.strategies.base import Options, Run, StrategyResult
+from seeplan.world.checks import plan_checks
 from seeplan.world.task import Plan, Problem
 
 # Proving a candidate the cheapest may stall where refuting every cheaper plan
 # is hard (12 objects and more); after this many conflicts INT takes the best
 # candidate found so far.  Its plans stay exact (every check decided before a
 # plan is returned); only its query count may exceed the least.
-STALL_CONFLICTS = 2000
+STALL_CONFLICTS = 500
 
 
 def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> None:
@@ -53,6 +55,11 @@ def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> None:
         kn.oracle.shape(kn.fail_first(pending))
         if any(kn.decide(c) is True for c in pending):
             return
+
+
+def _proven(kp: KnowledgePlanner, candidate: Plan) -> bool:
+    """Whether every check of ``candidate`` is now decided to pass."""
+    return all(kp.knowledge.decide(c) is False for _, c in plan_checks(kp.problem.grid, kp.problem.init, candidate.moves))
 
 
 def _free_plans(ctx: Run, planner: Planner, h: int) -> None:
@@ -84,14 +91,17 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
             if found is None:  # every plan of this horizon is refuted (or time is up)
                 break
             candidate, new_queries, _ = found
-            if new_queries == 0:  # feasible already; then every other such plan, and look again
-                ctx.feasible(candidate)
-                if ctx.enough():
-                    break
-                planner.block(candidate)
-                _free_plans(ctx, planner, h)
-            else:
+            if new_queries:
                 _ask_until_decided(kp, candidate)
+                if not _proven(kp, candidate):  # refuted: look again
+                    continue
+                kp.sync()
+            # feasible (already, or by what was just asked); then every other such plan, and look again
+            ctx.feasible(candidate)
+            if ctx.enough():
+                break
+            planner.block(candidate)
+            _free_plans(ctx, planner, h)
         if ctx.enough() or planner.interrupted:
             break
     return ctx.finish(planner.solver_calls, planner.interrupted, planner)
