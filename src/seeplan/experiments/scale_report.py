@@ -199,20 +199,23 @@ def _sizes_section(records) -> list[str]:
     INT (median [range] over the solved runs, solved/total), and the bound."""
     out = ["## Per size: the paper's hypothesis", "",
            "Time to the first feasible plan (s) and perception queries, median [min–max] over the "
-           "instances each strategy solved (solved/all).", "",
+           "instances each strategy solved (solved/all); INT/PRE: the ratio of their median times.", "",
            "| grid | objects | " + " | ".join(f"{lab} time | {lab} queries" for *_, lab in STRATEGY_ROWS)
-           + " | bound |", "|---|---|" + "---|---|" * len(STRATEGY_ROWS) + "---|"]
+           + " | bound | INT/PRE time |", "|---|---|" + "---|---|" * len(STRATEGY_ROWS) + "---|---|"]
     cells = sorted({(r["grid"], r["objects"]) for r in records})
     for g, n in cells:
-        row = [g, str(n)]
+        row, medians = [g, str(n)], {}
         for p, st, _ in STRATEGY_ROWS:
             rs = [r for r in records if (r["grid"], r["objects"], r["planner"], r["strategy"], r["target"])
                   == (g, n, p, st, "first")]
             ok = [r for r in rs if r["status"] == "solved"]
             row += [f"{_spread([r['time_s'] for r in ok], '.2f')} ({len(ok)}/{len(rs)})",
                     _spread([r["queries"] for r in ok], "g")]
+            medians[st] = statistics.median(r["time_s"] for r in ok) if ok else None
         bs = [r["queries"] for r in records if (r["grid"], r["objects"], r["planner"]) == (g, n, "bound") and _ok(r)]
         row.append(_spread(bs, "g"))
+        pre, integ = medians.get("pre"), medians.get("int")
+        row.append(f"{integ / pre:.2f}" if pre and integ is not None else "–")  # medians of the same size, same run
         out.append("| " + " | ".join(row) + " |")
     return out + [""]
 

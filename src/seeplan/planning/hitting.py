@@ -82,7 +82,7 @@ class _Master:
     def __init__(self, inst: Instance, prior: Prior, facts: str, prove: int | None) -> None:
         p = inst.problem
         self.prove, self.cuts, self.planner = prove, 0, None
-        self.found: list = []  # the failing bases of each cut
+        self.found: list[list[Basis]] = []  # the failing bases of each cut
         if prove is None:
             self.ctl = clingo.Control(["0", "--opt-mode=opt"], logger=quiet)
             names = "".join(f"object({o})." for o in p.objects)
@@ -104,6 +104,7 @@ class _Master:
 
     def cut(self, bases: Iterable[Basis]) -> None:
         """Every certificate decides one of these failing bases."""
+        bases = sorted(bases, key=str)
         self.found.append(bases)
         head = f"cut({self.cuts + 1})"
         self._add("".join(f"{head} :- decided({basis_atom(b)}). " for b in bases) + f":- not {head}.")
