@@ -39,12 +39,12 @@ from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.feasibility.priors import Prior
 from seeplan.planning.bound import Bound, BoundTimeout
-from seeplan.planning.facts import basis_atom, const
+from seeplan.planning.facts import basis_atom
 from seeplan.planning.knowing import KnowledgePlanner
 from seeplan.planning.planner import Deadline, Planner, plan_problem, quiet, read_encoding
 from seeplan.planning.status import Status
 from seeplan.world.checks import Basis, all_bases, plan_checks
-from seeplan.world.task import Instance, Plan
+from seeplan.world.task import Instance
 
 
 def _knowing(inst: Instance, prior: Prior, objects: Iterable[str]) -> Knowledge:
