@@ -181,7 +181,7 @@ def test_the_hitting_set_bound_certifies_and_is_least(grid, n, seed):
     from itertools import combinations
 
     from seeplan.planning.bound import _certifies
-    from seeplan.planning.hitting import _knowing
+    from seeplan.planning.bound import knowledge_of
     from seeplan.planning.knowing import KnowledgePlanner
 
     inst = _scale_instance(grid, n, seed)
@@ -190,9 +190,9 @@ def test_the_hitting_set_bound_certifies_and_is_least(grid, n, seed):
     assert n <= 8 or b.subsets_tried > 2  # rounds: the cuts were exercised
     if n <= 8:
         assert least_queries(inst, prior).bound == b.bound
-    kp = KnowledgePlanner(inst.problem, _knowing(inst, prior, ()))
-    kp.sync(_knowing(inst, prior, b.certificate))
+    kp = KnowledgePlanner(inst.problem, knowledge_of(inst, prior, ()))
+    kp.sync(knowledge_of(inst, prior, b.certificate))
     assert _certifies(kp, b.shortest, inst.problem.max_steps)
     for fewer in combinations(inst.problem.objects, b.bound - 1):
-        kp.sync(_knowing(inst, prior, fewer))
+        kp.sync(knowledge_of(inst, prior, fewer))
         assert not _certifies(kp, b.shortest, inst.problem.max_steps)

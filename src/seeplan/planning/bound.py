@@ -21,6 +21,7 @@ the small instances (up to about 6 objects and 4 steps).
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from itertools import combinations
 
@@ -58,6 +59,15 @@ def _certifies(kp: KnowledgePlanner, shortest: int | None, max_steps: int) -> bo
     return not any(kp.exists(h, decided_only=False) for h in range(last, kp.planner.first_horizon - 1, -1))
 
 
+def knowledge_of(inst: Instance, prior: Prior, objects: Iterable[str]) -> Knowledge:
+    """What is known with the true shapes of ``objects`` and the prior for the rest."""
+    oracle = Oracle(GroundTruth(inst.shapes))
+    for o in objects:
+        oracle.shape(o)
+    p = inst.problem
+    return Knowledge(oracle, p.thresholds, prior, p.catalogue)
+
+
 class BoundTimeout(TimeoutError):
     """The bound was not found within the time given (one line: how far it got)."""
 
@@ -80,10 +90,7 @@ def least_queries(inst: Instance, prior: Prior, timeout: float | None = None) ->
                 raise BoundTimeout(f"{p.name}: no bound within {timeout:g} s ({tried} subsets tried, "
                                    f"none of {k} objects certifies yet)")
             tried += 1
-            oracle = Oracle(GroundTruth(truth))
-            for o in subset:
-                oracle.shape(o)
-            knowledge = Knowledge(oracle, p.thresholds, prior, p.catalogue)
+            knowledge = knowledge_of(inst, prior, subset)
             if kp is None:
                 kp = KnowledgePlanner(p, knowledge)
             kp.sync(knowledge)

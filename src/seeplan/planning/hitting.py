@@ -35,10 +35,8 @@ from collections.abc import Iterable
 import clingo
 from clingo import Function
 
-from seeplan.feasibility.knowledge import Knowledge
-from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.feasibility.priors import Prior
-from seeplan.planning.bound import Bound, BoundTimeout
+from seeplan.planning.bound import Bound, BoundTimeout, knowledge_of
 from seeplan.planning.facts import basis_atom
 from seeplan.planning.knowing import KnowledgePlanner
 from seeplan.planning.planner import Deadline, Planner, plan_problem, quiet, read_encoding
@@ -47,20 +45,12 @@ from seeplan.world.checks import Basis, all_bases, plan_checks
 from seeplan.world.task import Instance
 
 
-def _knowing(inst: Instance, prior: Prior, objects: Iterable[str]) -> Knowledge:
-    oracle = Oracle(GroundTruth(inst.shapes))
-    for o in objects:
-        oracle.shape(o)
-    p = inst.problem
-    return Knowledge(oracle, p.thresholds, prior, p.catalogue)
-
-
 def decision_facts(inst: Instance, prior: Prior) -> str:
     """``decided_free/1`` and ``decided_by/2,3`` for every basis: its
     minimal deciding sets (the empty set, one object, or both it needs)."""
     p = inst.problem
-    nothing = _knowing(inst, prior, ())
-    alone = {o: _knowing(inst, prior, (o,)) for o in p.objects}
+    nothing = knowledge_of(inst, prior, ())
+    alone = {o: knowledge_of(inst, prior, (o,)) for o in p.objects}
     lines = []
     for b in all_bases(p.objects):
         atom = basis_atom(b)
@@ -91,7 +81,7 @@ class _Master:
             return
         self.planner = Planner(p, extra=("bound.lp", "hitting.lp"), facts=facts)
         self.ctl = self.planner.ctl
-        truth = _knowing(inst, prior, p.objects)
+        truth = knowledge_of(inst, prior, p.objects)
         self.planner.assign_each((basis_atom(b), truth.decide(b) is True) for b in all_bases(p.objects))
         # lever 1 holds for a feasible plan of the shortest length (levers.py), and every plan proven is one
         self.planner.assign([Function("prune", [])], True)
@@ -140,13 +130,13 @@ class _Refuter:
 
     def __init__(self, inst: Instance, prior: Prior, last: int) -> None:
         self.inst, self.prior, self.last = inst, prior, last
-        self.kp = KnowledgePlanner(inst.problem, _knowing(inst, prior, ()))
-        self.truth = _knowing(inst, prior, inst.problem.objects)
+        self.kp = KnowledgePlanner(inst.problem, knowledge_of(inst, prior, ()))
+        self.truth = knowledge_of(inst, prior, inst.problem.objects)
 
     def failing(self, chosen: tuple[str, ...], deadline: Deadline) -> set | None:
         """None: every plan up to ``last`` steps has a check the chosen
         objects decide to fail.  Else the failing bases of one that has not."""
-        self.kp.sync(_knowing(self.inst, self.prior, chosen))
+        self.kp.sync(knowledge_of(self.inst, self.prior, chosen))
         p = self.inst.problem
         for h in range(self.last, self.kp.planner.first_horizon - 1, -1):
             plan = self.kp.first(h, decided_only=False, deadline=deadline)
