@@ -14,6 +14,7 @@ import warnings
 from collections.abc import Generator, Iterable, Iterator, Mapping
 from typing import Any
 from dataclasses import dataclass, field
+from functools import lru_cache
 from importlib import resources
 
 import clingo
@@ -38,8 +39,9 @@ def encoding_text(extra: Iterable[str] = ()) -> str:
     return "\n".join(read_encoding(f) for f in (*ENCODINGS, *extra))
 
 
+@lru_cache(maxsize=None)
 def read_encoding(name: str) -> str:
-    """One ``.lp`` file shipped with the package."""
+    """One ``.lp`` file shipped with the package (read once per process)."""
     return resources.files("seeplan.planning").joinpath("encodings", name).read_text(encoding="utf-8")
 
 
