@@ -92,8 +92,9 @@ def least_queries(inst: Instance, prior: Prior, timeout: float | None = None) ->
             tried += 1
             knowledge = knowledge_of(inst, prior, subset)
             if kp is None:
-                kp = KnowledgePlanner(p, knowledge)
-            kp.sync(knowledge)
+                kp = KnowledgePlanner(p, knowledge)  # synced on construction
+            else:
+                kp.sync(knowledge)
             if _certifies(kp, shortest, p.max_steps):
                 return Bound(p.name, prior.name, k, tuple(subset), shortest,
                              time.perf_counter() - start, tried)

@@ -32,7 +32,6 @@ from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.knowing import DECIDED_ONLY, KnowledgePlanner
 from seeplan.planning.planner import Planner
 from seeplan.strategies.base import Options, Run, StrategyResult
-from seeplan.world.checks import plan_checks
 from seeplan.world.task import Plan, Problem
 
 # Proving a candidate the cheapest may stall where refuting every cheaper plan
@@ -42,8 +41,9 @@ from seeplan.world.task import Plan, Problem
 STALL_CONFLICTS = 500
 
 
-def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> None:
-    """Ask fail-first until no check of ``candidate`` is open, or one fails."""
+def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> bool:
+    """Ask fail-first until no check of ``candidate`` is open (True: it is
+    proven), or one fails (False)."""
     kn = kp.knowledge
     if not kp.open_checks(candidate):
         raise RuntimeError(f"INT: the candidate {candidate.moves} has no open check; "
@@ -51,15 +51,10 @@ def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> None:
     while True:
         pending = kp.open_checks(candidate)
         if not pending:
-            return
+            return True
         kn.oracle.shape(kn.fail_first(pending))
         if any(kn.decide(c) is True for c in pending):
-            return
-
-
-def _proven(kp: KnowledgePlanner, candidate: Plan) -> bool:
-    """Whether every check of ``candidate`` is now decided to pass."""
-    return all(kp.knowledge.decide(c) is False for _, c in plan_checks(kp.problem.grid, kp.problem.init, candidate.moves))
+            return False
 
 
 def _free_plans(ctx: Run, planner: Planner, h: int) -> None:
@@ -92,8 +87,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
                 break
             candidate, new_queries, _ = found
             if new_queries:
-                _ask_until_decided(kp, candidate)
-                if not _proven(kp, candidate):  # refuted: look again
+                if not _ask_until_decided(kp, candidate):  # refuted: look again
                     continue
                 kp.sync()
             # feasible (already, or by what was just asked); then every other such plan, and look again
