@@ -2,7 +2,9 @@
 strategies x 20 plans give the statuses, query counts and plans recorded in
 tests/golden/strategies.json (written by tests/golden/capture.py; re-recorded
 when the levers became the default: the same statuses and query counts, other
-plans among the equally short ones first)."""
+plans among the equally short ones first; and when lever 4 gained its second
+count: the same statuses and PRE/INT queries, other plans first, so FILT's
+infeasible plans and REPL's queries on instance1 (3 -> 2) moved with the order)."""
 
 import json
 from pathlib import Path
