@@ -18,7 +18,7 @@ from functools import lru_cache
 from importlib import resources
 
 import clingo
-from clingo import Function, Number, Symbol
+from clingo import Function, Number, Symbol, ast
 
 from seeplan.planning.decode import decode_checks, decode_plan, move_symbol_args
 from seeplan.planning.facts import failing_check_atoms, problem_facts
@@ -43,6 +43,15 @@ def encoding_text(extra: Iterable[str] = ()) -> str:
 def read_encoding(name: str) -> str:
     """One ``.lp`` file shipped with the package (read once per process)."""
     return resources.files("seeplan.planning").joinpath("encodings", name).read_text(encoding="utf-8")
+
+
+@lru_cache(maxsize=None)
+def parsed_encoding(extra: tuple[str, ...] = ()) -> tuple[ast.AST, ...]:
+    """:func:`encoding_text` parsed once per process: a planner adds the
+    statements, which costs a third of parsing the text again."""
+    statements: list[ast.AST] = []
+    ast.parse_string(encoding_text(extra), statements.append)
+    return tuple(statements)
 
 
 def quiet(code: clingo.MessageCode, message: str) -> None:
@@ -94,7 +103,9 @@ class Planner:
         self.last_cost: list[int] = []
         args = ["0", f"--seed={seed}", "--sign-def=rnd", "--rand-freq=0.05", "--opt-mode=ignore"]
         self.ctl = clingo.Control([*args, "--heuristic=Domain"] if levers else args, logger=quiet)
-        self.ctl.add("base", [], encoding_text(extra))
+        with ast.ProgramBuilder(self.ctl) as builder:
+            for statement in parsed_encoding(tuple(extra)):
+                builder.add(statement)
         self.ctl.add("base", [], problem_facts(problem) + facts)
         if levers:
             self.ctl.add("base", [], spare_facts(problem))
