@@ -69,14 +69,16 @@ def test_no_faults_the_loop_does_what_plan_does(name, paper_int):
 
 
 def test_a_wrong_recognition_exposed_by_a_move_is_asked_again():
-    """Seeded: instance3's bolt obj3 is taken for another shape; the move that relied on it does not
-    end as predicted; its shape is forgotten, asked again (rightly) and the episode succeeds."""
-    ep = seeplan.run("instance3", faults="recognition=0.3", seed=19)
+    """Seeded: one of instance3's objects is taken for another shape; the move that relied on it does
+    not end as predicted; its shape is forgotten, asked again (rightly) and the episode succeeds.
+    (The seed picks the scene; which object is wrong follows from the planner's first plan.)"""
+    ep = seeplan.run("instance3", faults="recognition=0.3", seed=24)
     steps = ep.to_json()["steps"]
-    assert "obj3 (wrong)" in steps[0]["asked"]
+    wrong = {a.split()[0] for a in steps[0]["asked"] if a.endswith("(wrong)")}
     failed = next(k for k, st in enumerate(steps) if st["matched"] is False)
-    assert "obj3" in steps[failed]["move"]
-    assert "obj3" in [a for st in steps[failed:] for a in st["asked"]]  # asked again, answered right
+    exposed = [o for o in wrong if f"move({o}," in steps[failed]["move"]]
+    assert exposed, (wrong, steps[failed]["move"])
+    assert exposed[0] in [a for st in steps[failed:] for a in st["asked"]]  # asked again, answered right
     assert ep.success, ep.reason
 
 
