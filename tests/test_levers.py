@@ -117,3 +117,18 @@ def test_an_object_that_must_leave_and_come_back_counts_twice():
 
     turn = _small_instances()[-1].problem
     assert least_moves(turn) == {"obj1": 2}
+
+
+def test_a_horizon_below_the_first_is_tested_when_solved():
+    """The goal test of a horizon below the lower bound is grounded only when that horizon is
+    solved; solved, it finds what the planner without levers finds there: nothing."""
+    checked = 0
+    for inst in _small_instances():
+        planner = Planner(inst.problem)
+        for h in range(planner.first_horizon):
+            assert next(iter(planner.solve(h)), None) is None, inst.problem.name
+            assert next(iter(Planner(inst.problem, levers=False).solve(h)), None) is None
+            checked += 1
+        if planner.first_horizon:  # and the horizons above still find their plans
+            assert _first_length(inst, "none", True) == _first_length(inst, "none", False)
+    assert checked >= 10

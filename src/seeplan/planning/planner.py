@@ -109,8 +109,11 @@ class Planner:
         self.ctl.add("base", [], problem_facts(problem) + facts)
         if levers:
             self.ctl.add("base", [], spare_facts(problem))
+        # the goal test (check/1; nothing else reads query/1) of a horizon below
+        # the first is grounded only when that horizon is solved
+        self._tested: set[int] = set()
         start = time.perf_counter()
-        self.ctl.ground([("base", []), ("state", [Number(0)]), ("check", [Number(0)])])
+        self.ctl.ground([("base", []), ("state", [Number(0)]), *self._test(0)])
         self.horizon = 0
         self.ground_time = time.perf_counter() - start  # seconds spent grounding, in total
         self.solve_time = 0.0  # seconds spent searching, in total
@@ -123,19 +126,32 @@ class Planner:
         """Ground the program up to horizon ``h``."""
         start = time.perf_counter()
         while self.horizon < h:
-            t = Number(self.horizon + 1)
-            self.ctl.ground([("step", [t]), ("state", [t]), ("check", [t])])
             self.horizon += 1
+            t = Number(self.horizon)
+            self.ctl.ground([("step", [t]), ("state", [t]), *self._test(self.horizon)])
         self.ground_time += time.perf_counter() - start
+
+    def _test(self, h: int, solved: bool = False) -> list[tuple[str, list[Symbol]]]:
+        """The goal test of horizon ``h`` to ground now, if it is not yet:
+        none below the first horizon unless that horizon is ``solved``."""
+        if h in self._tested or (h < self.first_horizon and not solved):
+            return []
+        self._tested.add(h)
+        return [("check", [Number(h)])]
 
     def _horizon_on(self, h: int) -> None:
         """Solve for plans of exactly ``h`` steps: the goal test at ``h``, the
         steps up to ``h`` on and any grounded beyond it off."""
         self.extend(h)
-        for k in range(self.horizon + 1):
+        test = self._test(h, solved=True)
+        if test:  # a horizon below the first (search control never solves one; a caller may)
+            start = time.perf_counter()
+            self.ctl.ground(test)
+            self.ground_time += time.perf_counter() - start
+        for k in self._tested:
             self.ctl.assign_external(Function("query", [Number(k)]), k == h)
-            if k >= 1:
-                self.ctl.assign_external(Function("step_on", [Number(k)]), k <= h)
+        for k in range(1, self.horizon + 1):
+            self.ctl.assign_external(Function("step_on", [Number(k)]), k <= h)
 
     def assign(self, atoms: Iterable[Symbol], value: bool = True) -> None:
         """Assign check externals (e.g. ``unstackable(...)`` true when it fails)."""
