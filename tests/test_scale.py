@@ -66,7 +66,7 @@ def test_a_killed_scale_study_resumes(tmp_path):
     pytest.importorskip("up_fast_downward")
     out = tmp_path / "k"
     cmd = [str(Path(sys.executable).parent / "seeplan"), "scale", "--objects", "3,4", "--grids", "5x3",
-           "--planners", "clingo,fd", "--timeout", "20", "--runs", "1", "--out", str(out)]
+           "--planners", "clingo,fd", "--timeout", "3", "--runs", "1", "--out", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     runs = out / "runs.jsonl"
     deadline = time.monotonic() + 120
@@ -77,7 +77,7 @@ def test_a_killed_scale_study_resumes(tmp_path):
     before = _records(runs)
     assert 3 <= len(before)
     r = runner.invoke(app, ["scale", "--objects", "3,4", "--grids", "5x3", "--planners", "clingo,fd", "--runs", "1",
-                            "--timeout", "20", "--out", str(out)])
+                            "--timeout", "3", "--out", str(out)])  # Fast Downward may time out: still a record
     assert r.exit_code == 0, r.output
     after = _records(runs)
     keys = [(x["instance"], x["planner"], x["strategy"], x["target"]) for x in after]
