@@ -165,11 +165,8 @@ def _blockers(grid: Grid, s: State, cell: str, exclude: str) -> list[tuple[str, 
     front = grid.front_of(c) if c is not None else None
     if front is None:
         return []
-    return [
-        (b, front.name)
-        for b in s.objects
-        if b != exclude and s.table_cell(b) == front.name
-    ]
+    name = front.name
+    return [(b, name) for b in s.objects if b != exclude and s.table_cell(b) == name]
 
 
 def move_checks(grid: Grid, s: State, m: Move) -> list[Check]:

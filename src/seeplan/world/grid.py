@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 _CELL_RE = re.compile(r"^loc_(\d+)x(\d+)$")
 
@@ -32,8 +32,14 @@ class Cell:
     @staticmethod
     def parse(name: str) -> Cell | None:
         """The cell a name denotes, or None when the name is not a cell name."""
-        m = _CELL_RE.match(name)
-        return Cell(int(m.group(1)), int(m.group(2))) if m else None
+        return _parse(name)
+
+
+@lru_cache(maxsize=4096)
+def _parse(name: str) -> Cell | None:
+    """Cell.parse, once per name (the checks and the simulator ask it millions of times)."""
+    m = _CELL_RE.match(name)
+    return Cell(int(m.group(1)), int(m.group(2))) if m else None
 
 
 @dataclass(frozen=True)
@@ -67,10 +73,27 @@ class Grid:
 
     def cell(self, name: str) -> Cell | None:
         """The grid cell with this name, or None if it is not on this grid."""
-        c = Cell.parse(name)
+        named = self._named
+        if name in named:
+            return named[name]
+        c = Cell.parse(name)  # a name spelt otherwise (loc_01x2) still denotes its cell
         return c if c is not None and self.contains(c) else None
 
+    @cached_property
+    def _named(self) -> dict[str, Cell]:
+        return {c.name: c for c in self.cells}
+
+    @cached_property
+    def _fronts(self) -> dict[Cell, Cell | None]:
+        return {c: self._front_of(c) for c in self.cells}
+
     def front_of(self, cell: Cell) -> Cell | None:
+        """The cell in front of ``cell`` (toward the shoulder), if any (see
+        :meth:`_front_of`; worked out once per cell of the grid)."""
+        fronts = self._fronts
+        return fronts[cell] if cell in fronts else self._front_of(cell)
+
+    def _front_of(self, cell: Cell) -> Cell | None:
         """The cell in front of ``cell`` (toward the shoulder), if any.
 
         It is the cell containing the point one pitch from the cell's centre
@@ -97,7 +120,7 @@ class Grid:
         """All pairs (c1, c2) with in_front(c1, c2)."""
         pairs = []
         for c2 in self.cells:
-            c1 = self.front_of(c2)
+            c1 = self._fronts[c2]
             if c1 is not None:
                 pairs.append((c1, c2))
         return tuple(pairs)

@@ -39,7 +39,7 @@ class State:
     def ori_is(self) -> dict[str, Orientation]:
         return dict(self.ori)
 
-    @property
+    @cached_property
     def objects(self) -> tuple[str, ...]:
         return tuple(o for o, _ in self.at)
 
@@ -71,7 +71,15 @@ class State:
 
     def table_cell(self, obj: str) -> str:
         """The cell under ``obj``'s stack."""
-        return self.supports(obj)[-1]
+        cells = self._table_cells
+        if obj not in cells:
+            cells[obj] = self.supports(obj)[-1]
+        return cells[obj]
+
+    @cached_property
+    def _table_cells(self) -> dict[str, str]:
+        """object -> the cell under its stack, filled as asked (once per object and state)."""
+        return {}
 
     def moved(self, obj: str, to: str, r: Orientation) -> State:
         at = dict(self.at)
