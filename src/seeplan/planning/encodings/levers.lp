@@ -81,4 +81,3 @@ second_move(t) :- moved(O,t), least_moves(O,2), moved_by(O,t-1), #count{ T : mov
 #heuristic move(O,P,R,t) : goal_below(L,O), below(L,P,t-1), object(P), not is_at(_,P,t-1), orient(R). [2, true]
 #heuristic move(O,L,R,t) : goal_at(O,L), orient(R). [2, true]
 #heuristic move(O,P,R,t) : object(O), object(P), O != P, orient(R), R != vert. [1, true]
-
