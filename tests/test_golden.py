@@ -4,7 +4,11 @@ tests/golden/strategies.json (written by tests/golden/capture.py; re-recorded
 when the levers became the default: the same statuses and query counts, other
 plans among the equally short ones first; and when lever 4 gained its second
 count: the same statuses and PRE/INT queries, other plans first, so FILT's
-infeasible plans and REPL's queries on instance1 (3 -> 2) moved with the order)."""
+infeasible plans and REPL's queries on instance1 (3 -> 2) moved with the order;
+and when the action was split into moved/dest/rot atoms, with heuristics on
+those: the same statuses and PRE/INT queries, other plans first, so REPL asks
+1 on instance1 and 2 on instance2 (was 2 and 3), FILT 2 on instance2 (was 3),
+and FILT's and NONE's infeasible counts moved with the order)."""
 
 import json
 from pathlib import Path

@@ -38,6 +38,10 @@ class Knowledge:
         orients = (b.r_upper, b.r_lower) if isinstance(b, StackCheck) else (b.r_blocker,)
         return (type(b), orients, tuple(self._candidate_names(o) for o in b.needs))
 
+    def signature(self, obj: str) -> tuple[bool, tuple[str, ...] | None]:
+        """What a decision reads of ``obj``: whether it is known, and its candidate shapes' names."""
+        return (self.oracle.knows(obj), self._candidate_names(obj))
+
     def _candidate_names(self, obj: str) -> tuple[str, ...] | None:
         key = (obj, self.oracle.knows(obj))
         if key not in self._names:

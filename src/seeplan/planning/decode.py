@@ -1,7 +1,11 @@
-"""clingo symbols to plans.  Nothing here parses solver text."""
+"""clingo symbols to plans.  Nothing here parses solver text.
+
+A model names step t's action ``move(O,L,R)`` by three atoms, ``moved(O,t)``,
+``dest(L,t)`` and ``rot(R,t)`` (``actions.lp``: operator splitting)."""
 
 from __future__ import annotations
 
+from collections import defaultdict
 from collections.abc import Iterable
 
 from clingo import Symbol, SymbolType
@@ -9,6 +13,8 @@ from clingo import Symbol, SymbolType
 from seeplan.world.checks import Check, ReachCheck, StackCheck
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan
+
+PARTS = ("moved", "dest", "rot")  # the atoms of one action, in Move's argument order
 
 
 def _name(s: Symbol) -> str:
@@ -18,40 +24,51 @@ def _name(s: Symbol) -> str:
 
 
 def decode_plan(symbols: Iterable[Symbol]) -> Plan:
-    """The plan of a model's ``move(O,L,R,T)`` atoms, ordered by T (1-based)."""
-    steps: dict[int, Move] = {}
+    """The plan of a model's ``moved/2``, ``dest/2`` and ``rot/2`` atoms, ordered by step (1-based)."""
+    steps: dict[int, dict[str, str]] = defaultdict(dict)
     for s in symbols:
-        if s.name != "move" or len(s.arguments) != 4:
-            continue
-        o, loc, r, t = s.arguments
-        steps[t.number] = Move(_name(o), _name(loc), Orientation(_name(r)))
+        if s.name in PARTS and len(s.arguments) == 2:
+            steps[s.arguments[1].number][s.name] = _name(s.arguments[0])
     times = sorted(steps)
     if times != list(range(1, len(times) + 1)):
         raise ValueError(f"plan steps are not 1..n: {times}")
-    return Plan(tuple(steps[t] for t in times))
+    if any(len(steps[t]) != len(PARTS) for t in times):
+        raise ValueError(f"a step lacks one of {', '.join(PARTS)}: {dict(steps)}")
+    return Plan(tuple(Move(steps[t]["moved"], steps[t]["dest"], Orientation(steps[t]["rot"])) for t in times))
 
 
-def move_symbol_args(m: Move, t: int) -> str:
-    """ASP text of ``move(O,L,R,t)`` for constraints (1-based t)."""
-    return f"move({m.obj},{m.to},{m.orientation.value},{t})"
+def move_literals(m: Move, t: int) -> str:
+    """ASP text of the action ``move(O,L,R)`` at step ``t`` (1-based), as a rule body."""
+    return f"moved({m.obj},{t}), dest({m.to},{t}), rot({m.orientation.value},{t})"
 
 
 def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
-    """The world check objects of a model's ``stack_check/5`` and
-    ``reach_check/6`` atoms, as (0-based step, check), sorted.  A reach
-    check names its role (``pick``: the moved object, ``dest``: the
-    destination); the object is read off the model's move of that step."""
+    """The world check objects that a model's check atoms (``checks.lp``)
+    make, as (0-based step, check), sorted: ``onto(L,Rp,t)`` with the step's
+    move is a stack check; ``blocker(B,Cb,t)`` with ``ori_is(B,Rb,t-1)`` is a
+    reach check for each ``front(K,Cb,C,t)`` (``pick``: of the moved object,
+    ``dest``: of the destination).  Read the model with all its atoms."""
     symbols = list(symbols)
     moves = decode_plan(symbols).moves
+    ori: dict[tuple[str, int], str] = {}
+    fronts: dict[tuple[str, int], list[tuple[str, str]]] = defaultdict(list)
+    blockers: list[tuple[str, str, int]] = []
     out: list[tuple[int, Check]] = []
     for s in symbols:
         args = s.arguments
-        if s.name == "stack_check" and len(args) == 5:
-            o, r, lower, r_l = (_name(a) for a in args[:4])
-            out.append((args[4].number - 1, StackCheck(o, Orientation(r), lower, Orientation(r_l))))
-        elif s.name == "reach_check" and len(args) == 6:
-            b, cb, rb, role, cx = (_name(a) for a in args[:5])
-            t = args[5].number - 1
-            x = moves[t].obj if role == "pick" else moves[t].to
-            out.append((t, ReachCheck(b, cb, Orientation(rb), x, cx)))
+        if s.name == "ori_is" and len(args) == 3:
+            ori[(_name(args[0]), args[2].number)] = _name(args[1])
+        elif s.name == "front" and len(args) == 4:
+            fronts[(_name(args[1]), args[3].number)].append((_name(args[0]), _name(args[2])))
+        elif s.name == "blocker" and len(args) == 3:
+            blockers.append((_name(args[0]), _name(args[1]), args[2].number))
+        elif s.name == "onto" and len(args) == 3:
+            t = args[2].number
+            m = moves[t - 1]
+            out.append((t - 1, StackCheck(m.obj, m.orientation, _name(args[0]), Orientation(_name(args[1])))))
+    for b, cb, t in blockers:
+        rb = Orientation(ori[(b, t - 1)])
+        m = moves[t - 1]
+        for role, c in fronts[(cb, t)]:
+            out.append((t - 1, ReachCheck(b, cb, rb, m.obj if role == "pick" else m.to, c)))
     return sorted(out, key=lambda tc: (tc[0], str(tc[1])))

@@ -56,12 +56,6 @@ def basis_atom(b: Basis) -> Symbol:
     return Function("unstackable" if isinstance(b, StackCheck) else "blocks", basis_args(b))
 
 
-@lru_cache(maxsize=65536)
-def open_atom(b: Basis) -> Symbol:
-    """The external that marks the basis undecided (knowledge.lp)."""
-    return Function("open_unstackable" if isinstance(b, StackCheck) else "open_blocks", basis_args(b))
-
-
 def failing_check_atoms(decide: Callable[[Basis], bool | None], objects: Iterable[str]) -> list[Symbol]:
     """The externals of every basis over ``objects`` decided to fail.
     Assigning them true hands the checks to the planner for all time steps."""

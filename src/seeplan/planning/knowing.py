@@ -2,23 +2,63 @@
 as externals (``checks.lp``, ``knowledge.lp``): the one way knowledge
 reaches clingo, for INT and for the hindsight bound.
 
-Every check basis is assigned one of three values: fails (``unstackable/4``
-or ``blocks/2`` true), open (``open_unstackable/4`` or ``open_blocks/2``
-true), passes (both false); ``unknown/1`` marks objects not asked yet, and
-``asks/5`` the objects an open stack check would still need.
+Every check basis is one of three values: fails (``unstackable/4`` or
+``blocks/2`` true), passes (``passes/4`` or ``passes_blocks/2`` true), open
+(neither); ``known/1`` marks objects asked.  Every external is false by
+default, the value of an open basis and of an object not asked yet, so a
+sync assigns only what is decided.  Which unknown objects an open stack
+check would ask when both are unknown is the prior's alone: facts
+(``lower_only/4``, ``upper_only/4``), written once per planner.
+
+A basis's value depends only on what :meth:`Knowledge.decide` reads: its
+orientations and, for each object it needs, whether it is known and its
+candidate shapes (``Knowledge.signature``).  A sync decides each such
+pattern once and assigns the bases whose value changed.
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 from clingo import Function, Symbol
 
 from seeplan.feasibility.knowledge import Knowledge
-from seeplan.planning.facts import basis_args, basis_atom, const, open_atom
+from seeplan.feasibility.oracle import GroundTruth, Oracle
+from seeplan.planning.facts import basis_args, basis_atom, const
 from seeplan.planning.planner import Deadline, Planner
-from seeplan.world.checks import StackCheck, all_bases, plan_checks
+from seeplan.world.checks import Basis, Blocks, StackCheck, plan_checks
+from seeplan.world.shapes import Orientation
 from seeplan.world.task import Plan, Problem
 
 DECIDED_ONLY: Symbol = Function("decided_only", [])
+ORIENTS = tuple(Orientation)
+OPEN = (False, False)  # fails, passes: both externals false
+
+
+@lru_cache(maxsize=65536)
+def passes_atom(b: Basis) -> Symbol:
+    """The external that marks the basis decided to pass (knowledge.lp)."""
+    return Function("passes" if isinstance(b, StackCheck) else "passes_blocks", basis_args(b))
+
+
+def prior_facts(problem: Problem, knowledge: Knowledge, stacks: list[StackCheck]) -> str:
+    """``lower_only/4`` and ``upper_only/4`` (knowledge.lp): for each stack basis,
+    open with both its objects unknown, which of them the fewest queries that
+    may prove it are (:meth:`Knowledge.proof_queries` of a knowledge that knows nothing)."""
+    kn = knowledge
+    blank = Knowledge(Oracle(GroundTruth({})), kn.thresholds, kn.prior, kn.catalogue)
+    sig = {o: blank.signature(o) for o in problem.objects}
+    patterns: dict[tuple, tuple[str, ...]] = {}
+    lines = []
+    for b in stacks:
+        key = (b.r_upper, b.r_lower, sig[b.upper], sig[b.lower])
+        ask = patterns.get(key)
+        if ask is None:
+            ask = patterns[key] = tuple("lower" if o == b.lower else "upper" for o in blank.proof_queries(b)) \
+                if blank.decide(b) is None else ()
+        if len(ask) == 1:
+            lines.append(f"{ask[0]}_only({b.upper},{b.r_upper.value},{b.lower},{b.r_lower.value}).")
+    return "\n".join(lines) + "\n"
 
 
 class KnowledgePlanner:
@@ -26,12 +66,14 @@ class KnowledgePlanner:
 
     def __init__(self, problem: Problem, knowledge: Knowledge, seed: int = 0, levers: bool = True) -> None:
         self.problem, self.knowledge = problem, knowledge
-        self.planner = Planner(problem, seed=seed, extra=("knowledge.lp",), levers=levers)
-        self.bases = [(b, basis_atom(b), open_atom(b)) for b in all_bases(problem.objects)]
-        self.asks = {b: [(o, Function("asks", [*basis_args(b), const(o)])) for o in b.needs]
-                     for b, _, _ in self.bases if isinstance(b, StackCheck)}
-        self.unknown = [(o, Function("unknown", [const(o)])) for o in problem.objects]
-        self._assigned: dict[Symbol, bool] = {}
+        objs = problem.objects
+        self._stacks = [StackCheck(u, ru, lo, rl) for u in objs for lo in objs if u != lo
+                        for ru in ORIENTS for rl in ORIENTS]
+        self.planner = Planner(problem, seed=seed, extra=("knowledge.lp",), levers=levers,
+                               facts=prior_facts(problem, knowledge, self._stacks))
+        self._blocks = [Blocks(b, r) for b in objs for r in ORIENTS]
+        self._state: dict[Basis, tuple[bool, ...]] = {}  # absent: OPEN
+        self._known: set[str] = set()
         self._synced: set[str] | None = None  # the objects known at the last sync
         self.sync()
 
@@ -40,24 +82,45 @@ class KnowledgePlanner:
         only grows, so only the bases that need a newly answered object can
         have changed; a new ``knowledge`` replaces the old and is synced in full."""
         if knowledge is not None:
+            if knowledge.prior != self.knowledge.prior:
+                raise ValueError("a knowledge planner keeps its prior: sync a knowledge of the same prior")
             self.knowledge, self._synced = knowledge, None
         kn = self.knowledge
         now = set(kn.oracle.known)
         new = now - self._synced if self._synced is not None else None
         self._synced = now
-        values = []
-        for b, fails, undecided in self.bases:
-            if new is not None and new.isdisjoint(b.needs):
+        sig = {o: kn.signature(o) for o in self.problem.objects}
+        values: list[tuple[Symbol, bool]] = []
+        patterns: dict[tuple, tuple[bool, ...]] = {}
+        for b in self._stacks:
+            if new is not None and b.upper not in new and b.lower not in new:
                 continue
-            d = kn.decide(b)
-            values += [(fails, d is True), (undecided, d is None)]
-            if b in self.asks:
-                ask = kn.proof_queries(b) if d is None else ()
-                values += [(atom, o in ask) for o, atom in self.asks[b]]
-        values += [(atom, not kn.oracle.knows(o)) for o, atom in self.unknown]
-        changed = [(a, v) for a, v in values if self._assigned.get(a, False) != v]
-        self.planner.assign_each(changed)
-        self._assigned.update(changed)
+            key = (b.r_upper, b.r_lower, sig[b.upper], sig[b.lower])
+            value = patterns.get(key)
+            if value is None:
+                d = kn.decide(b)
+                value = patterns[key] = (d is True, d is False)
+            self._set(b, value, values)
+        for c in self._blocks:
+            if new is None or c.blocker in new:
+                d = kn.decide(c)
+                self._set(c, (d is True, d is False), values)
+        for o in self.problem.objects:
+            if kn.oracle.knows(o) != (o in self._known):
+                values.append((Function("known", [const(o)]), kn.oracle.knows(o)))
+                (self._known.add if kn.oracle.knows(o) else self._known.discard)(o)
+        self.planner.assign_each(values)
+
+    def _set(self, b: Basis, value: tuple[bool, ...], out: list[tuple[Symbol, bool]]) -> None:
+        old = self._state.get(b, OPEN)
+        if value == old:
+            return
+        atoms = (basis_atom(b), passes_atom(b))
+        out += [(a, v) for a, v, w in zip(atoms, value, old, strict=True) if v != w]
+        if value == OPEN:
+            self._state.pop(b, None)
+        else:
+            self._state[b] = value
 
     def open_checks(self, plan: Plan) -> list:
         return [c for _, c in plan_checks(self.problem.grid, self.problem.init, plan.moves)

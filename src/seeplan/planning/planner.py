@@ -20,7 +20,7 @@ from importlib import resources
 import clingo
 from clingo import Function, Number, Symbol, ast
 
-from seeplan.planning.decode import decode_checks, decode_plan, move_symbol_args
+from seeplan.planning.decode import decode_checks, decode_plan, move_literals
 from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.world.checks import Check, decide, known
 from seeplan.world.lower_bound import lower_bound
@@ -167,7 +167,7 @@ class Planner:
         """Forbid ``plan`` from now on (an integrity constraint over its moves;
         the empty plan: the goal test at horizon 0)."""
         self.extend(len(plan))
-        body = ", ".join(move_symbol_args(m, t + 1) for t, m in enumerate(plan.moves)) or "query(0)"
+        body = ", ".join(move_literals(m, t + 1) for t, m in enumerate(plan.moves)) or "query(0)"
         self._blocks += 1
         name = f"block_{self._blocks}"
         self.ctl.add(name, [], f":- {body}.")

@@ -117,6 +117,22 @@ def random_task_instance(seed: int, n_objects: tuple[int, int] = (3, 5), max_ste
     return Instance(replace(p, name=f"task{seed}", goal=goal, max_steps=max_steps), inst.shapes)
 
 
+def scatter(rng: np.random.Generator, grid: Grid, n_objects: int, cat: Catalogue
+            ) -> tuple[dict[str, str], dict[str, Orientation], dict[str, Shape]]:
+    """``n_objects`` objects ``o01``, ``o02``, ... on distinct random cells of
+    ``grid`` (no stacks), each of a random shape and orientation."""
+    if n_objects > len(grid.cells):
+        raise ValueError(f"{n_objects} objects do not fit on {len(grid.cells)} cells")
+    names = cat.names
+    cells = [grid.cells[i] for i in rng.permutation(len(grid.cells))[:n_objects]]
+    at, ori, shapes = {}, {}, {}
+    for i, c in enumerate(cells):
+        o = f"o{i + 1:02d}"
+        at[o], ori[o] = c.name, list(Orientation)[int(rng.integers(3))]
+        shapes[o] = cat.shape(names[int(rng.integers(len(names)))])
+    return at, ori, shapes
+
+
 def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, int] = (3, 8),
                    goals: tuple[int, int] = (1, 4), max_steps: int = 10,
                    catalogue: Catalogue | None = None, stability: StabilityRelation = RULE) -> Instance:
@@ -130,13 +146,7 @@ def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, in
         raise ValueError(f"{n_objects} objects do not fit on {len(grid.cells)} cells")
     rng = np.random.default_rng(seed)
     cat = catalogue or packaged_catalogue()
-    names = cat.names
-    cells = [grid.cells[i] for i in rng.permutation(len(grid.cells))[:n_objects]]
-    at, ori, shapes = {}, {}, {}
-    for i, c in enumerate(cells):
-        o = f"o{i + 1:02d}"
-        at[o], ori[o] = c.name, list(Orientation)[int(rng.integers(3))]
-        shapes[o] = cat.shape(names[int(rng.integers(len(names)))])
+    at, ori, shapes = scatter(rng, grid, n_objects, cat)
     name = f"scale-{grid.rows}x{grid.cols}-n{n_objects}-s{seed}"
     base = Problem(name, grid, State.of(at, ori), Goal(), max_steps, Thresholds(stability=stability), cat)
     s, moved = base.init, []

@@ -2,34 +2,51 @@
 %
 % Input : object/1, loc/1, orient/1, is_at/3, ori_is/3, below/3 at time t-1;
 %         external step_on(t): step t is within the horizon being solved
-% Output: move(O,L,R,t)  the action executed between time t-1 and t;
-%         moved(O,t), dest(L,t): its object and its destination
-%         is_at/3, ori_is/3 at time t
+% Output: moved(O,t), dest(L,t), rot(R,t): the action move(O,L,R) executed
+%         between time t-1 and t, one atom per argument (operator splitting:
+%         one action per step, so the three name it exactly);
+%         is_at/3, ori_is/3, below/3 at time t
+%
+% Splitting grounds objects + locations + orientations choice atoms per step
+% instead of their product, and no law below needs all three arguments at once.
 
 #program step(t).
 #external step_on(t).
 
 % Exactly one action per step (no concurrency, no no-op): the horizon is the plan length.
 % Steps grounded beyond the horizon being solved are switched off (no action, inertia only).
-1 { move(O,L,R,t) : object(O), loc(L), orient(R), O != L } 1 :- step_on(t).
-moved(O,t) :- move(O,_,_,t).
-% the destination of step t (a projection: the constraints below join on it, not on every move)
-dest(L,t) :- move(_,L,_,t).
+1 { moved(O,t) : object(O) } 1 :- step_on(t).
+1 { dest(L,t) : loc(L) } 1 :- step_on(t).
+1 { rot(R,t) : orient(R) } 1 :- step_on(t).
+% move(obj,loc,orient) is an action only for loc /= obj
+:- moved(O,t), dest(O,t).
 
 % move(obj,loc,orient) causes is_at(obj)=loc
-is_at(O,L,t)  :- move(O,L,_,t).
+is_at(O,L,t)  :- moved(O,t), dest(L,t).
 % move(obj,loc,orient) causes ori_is(obj)=orient
-ori_is(O,R,t) :- move(O,_,R,t).
+ori_is(O,R,t) :- moved(O,t), rot(R,t).
 
 % inertial is_at, ori_is: fluents keep their values unless caused otherwise
 is_at(O,L,t)  :- is_at(O,L,t-1),  not moved(O,t).
 ori_is(O,R,t) :- ori_is(O,R,t-1), not moved(O,t).
 
 % nonexecutable move(obj,loc,orient) if is_at(obj)=loc
-:- move(O,L,_,t), is_at(O,L,t-1).
+:- moved(O,t), dest(L,t), is_at(O,L,t-1).
 % nonexecutable move(obj,loc,orient) if is_at(obj')=obj          (something is on obj)
 :- moved(O,t), is_at(_,O,t-1).
 % nonexecutable move(obj,loc,orient) if is_at(obj')=loc          (loc is taken)
 :- dest(L,t), is_at(_,L,t-1).
 % nonexecutable move(obj,loc,orient) if is_below(obj,loc)        (loc is above obj)
-:- move(O,L,_,t), below(O,L,t-1).
+:- moved(O,t), dest(L,t), below(O,L,t-1).
+
+% The static laws of is_below (base.lp) at time t.  Only the moved object's
+% support changes, and nothing stands on it (the preconditions above), so
+% is_below(L,O) is the law's closure over the destination for the moved
+% object, and its value at t-1 for every other: the same fluent, grounded in
+% objects x locations per step instead of objects^2 x locations.
+% caused is_below(L,obj) if is_at(obj)=L          (L is the destination)
+% caused is_below(L,obj) if is_at(obj)=P & is_below(L,P)
+under_dest(L,t) :- dest(L,t).
+under_dest(L,t) :- dest(P,t), object(P), below(L,P,t-1).
+below(L,O,t) :- moved(O,t), under_dest(L,t).
+below(L,O,t) :- below(L,O,t-1), not moved(O,t).

@@ -11,7 +11,7 @@
 %                          checks.lp's externals);
 %         decided_by(B,X): knowing X's true shape decides B;
 %         decided_by(B,X,Y): knowing both X's and Y's does (neither alone);
-%         stack_check/5, reach_check/6 (checks.lp).
+%         the check atoms of checks.lp (moved/2, rot/2, onto/3; blocker/3, ori_is/3).
 % Output: decided/1; in the prover, only plans whose checks are all decided.
 
 #program base.
@@ -22,5 +22,5 @@ decided(B) :- decided_by(B,X,Y), chosen(X), chosen(Y).
 #program step(t).
 
 % the plan is proven: each of its checks decided
-:- stack_check(O,R,L,Rp,t), not decided(unstackable(O,R,L,Rp)).
-:- reach_check(B,_,Rb,_,_,t), not decided(blocks(B,Rb)).
+:- carry(O,R,t), onto(L,Rp,t), not decided(unstackable(O,R,L,Rp)).
+:- blocker(B,_,t), ori_is(B,Rb,t-1), not decided(blocks(B,Rb)).

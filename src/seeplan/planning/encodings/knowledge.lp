@@ -3,34 +3,55 @@
 % rule here changes which plans are feasible (checks.lp decides that through
 % unstackable/4 and blocks/2).
 %
-% Input : stack_check/5, reach_check/6 (checks.lp)
-%         externals open_unstackable/4, open_blocks/2: the basis is undecided
-%                   (neither known to fail nor known to pass);
-%                   unknown/1: the object's shape has not been asked yet;
-%                   asks(O,R,L,Rp,X): X is in the fewest unknown objects of an
-%                   open stack check whose answers may prove it (the lower
-%                   alone, when some answer for it decides the check);
-%                   decided_only: only plans whose checks are all decided.
-% Output: open_check/1, needs_query/2, and a #minimize over needs_query:
+% Input : the check atoms of checks.lp: moved/2, rot/2, onto/3 (a stack check),
+%         blocker/3, ori_is/3 (a reach check's blocker)
+%         externals, false by default, so that knowing nothing assigns
+%         (almost) nothing:
+%                   passes/4, passes_blocks/2: the basis is decided to pass
+%                   (with unstackable/4, blocks/2 of checks.lp for those
+%                   decided to fail, a basis neither fails nor passes: open);
+%                   known/1: the object's shape has been asked;
+%                   decided_only: only plans whose checks are all decided;
+%         facts of the prior (seeplan.planning.knowing; fixed for a run), for
+%         a stack basis whose two objects are both unknown and that is open:
+%                   lower_only(O,R,L,Rp): an answer for the lower alone may
+%                   decide it, so the fewest queries that may prove it are L;
+%                   upper_only(O,R,L,Rp): the lower's alone may not, the
+%                   upper's may, so they are O (else they are both).
+% Output: needs_query/2, open_check/1, and a #minimize over needs_query:
 %         the fewest objects whose shapes a candidate still needs.
+% (A basis decided to fail forbids the move in checks.lp, so no rule here
+% needs to exclude it.)
 
 #program base.
-#external open_unstackable(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
-#external open_blocks(B,R) : object(B), orient(R).
-#external unknown(O) : object(O).
-#external asks(O,R,L,Rp,X) : object(O), object(L), O != L, orient(R), orient(Rp), X = (O;L).
+#external passes(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
+#external passes_blocks(B,R) : object(B), orient(R).
+#external known(O) : object(O).
 #external decided_only.
+#defined lower_only/4.
+#defined upper_only/4.
 
 #program step(t).
 
-% a check of step t whose basis is undecided
-open_check(t) :- stack_check(O,R,L,Rp,t), open_unstackable(O,R,L,Rp).
-open_check(t) :- reach_check(B,_,Rb,_,_,t), open_blocks(B,Rb).
-
-% phase 1: plans that need no new query
-:- decided_only, open_check(t).
-
-% phase 2: a plan that needs the fewest new queries
-needs_query(X,t) :- stack_check(O,R,L,Rp,t), open_unstackable(O,R,L,Rp), asks(O,R,L,Rp,X).
-needs_query(B,t) :- reach_check(B,_,Rb,_,_,t), open_blocks(B,Rb), unknown(B).
+% The objects a plan still has to ask: of an open stack check at t, the
+% fewest unknown ones whose answers may prove it (seeplan.feasibility.knowledge,
+% Knowledge.proof_queries): with both unknown, the lower or the upper alone
+% as the prior's facts say, else both; with one unknown, that one.
+needs_query(L,t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp), not known(L),
+                    not upper_only(O,R,L,Rp).
+needs_query(L,t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp), not known(L),
+                    upper_only(O,R,L,Rp), known(O).
+needs_query(O,t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp), not known(O),
+                    not lower_only(O,R,L,Rp).
+needs_query(O,t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp), not known(O),
+                    lower_only(O,R,L,Rp), known(L).
+% of an open reach check, its unknown blocker
+needs_query(B,t) :- blocker(B,_,t), ori_is(B,Rb,t-1), not passes_blocks(B,Rb), not known(B).
 #minimize { 1,O : needs_query(O,t) }.
+
+% A step has an open check exactly when it needs a query: an open basis needs
+% one (an open stack check one of its unknown objects at least, an open reach
+% check its unknown blocker), and only an open basis needs one.
+open_check(t) :- needs_query(_,t).
+% only plans that need no new query
+:- decided_only, open_check(t).

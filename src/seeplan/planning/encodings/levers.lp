@@ -2,7 +2,7 @@
 % and a symmetry breaking, each under an external switch.  Loaded with
 % Planner(levers=True); seeplan.planning.levers says when each is on.
 %
-% Input : move/4, moved/2, dest/2, is_at/3 (actions.lp, base.lp);
+% Input : moved/2, dest/2, rot/2, is_at/3, below/3 (actions.lp, base.lp);
 %         spare_first/1, spare_after/2 (facts of seeplan.planning.levers);
 %         least_moves(O,K): every plan moves O at least K times, and
 %         lower_bound(B): their sum (facts from seeplan.world.lower_bound)
@@ -29,20 +29,20 @@ spare(C) :- spare_first(C).
 % same checks, and reaches the same state one step earlier.  (Moving back to
 % the start re-orients in place and cannot be shortened.)
 % C+ : nonexecutable move(obj,loc,orient) if moved(obj) at t-1 & loc /= is_at(obj) at t-2
-back(O,t) :- move(O,L,_,t), is_at(O,L,t-2).
+back(O,t) :- moved(O,t), dest(L,t), is_at(O,L,t-2).
 :- prune, moved(O,t), moved(O,t-1), not back(O,t).
 
 % Lever 2 (symmetry): with no check decided to fail and no orientation goal,
 % the orientation of a move changes nothing that matters; trying vert only
 % decides whether a horizon has a plan.  Switched off before the plans of
 % the shortest horizon are enumerated, so no plan is lost.
-:- prune_orient, move(_,_,R,t), R != vert.
+:- prune_orient, rot(R,t), R != vert.
 
 % Lever 3 (symmetry): with no check decided to fail, spare cells (empty at the
 % start, in no goal) are interchangeable; a horizon is refuted using them in
 % order -- a move to a spare cell needs every smaller spare cell used before.
 % Switched off with lever 2, before the shortest horizon is enumerated.
-used(C,t) :- move(_,C,_,t), spare(C).
+used(C,t) :- dest(C,t), spare(C).
 used(C,t) :- used(C,t-1), spare(C).
 % (used/2 only grows, so requiring the previous spare cell requires them all.)
 :- prune_cells, dest(C,t), spare_after(C0,C), not used(C0,t-1).
@@ -73,11 +73,13 @@ second_move(t) :- moved(O,t), least_moves(O,2), moved_by(O,t-1), #count{ T : mov
 
 #program step(t).
 % Lever 5 (domain heuristics, clingo --heuristic=Domain): decide first, and
-% true, the moves that put a goal object where its goal wants it -- onto its
-% goal location, or onto the top of the stack standing there; and, onto an
-% object, a lying orientation first (a lower, steadier stack).  Heuristics
-% order the search only; they change no answer set.
-#heuristic move(O,L,R,t) : goal_below(L,O), orient(R). [2, true]
-#heuristic move(O,P,R,t) : goal_below(L,O), below(L,P,t-1), object(P), not is_at(_,P,t-1), orient(R). [2, true]
-#heuristic move(O,L,R,t) : goal_at(O,L), orient(R). [2, true]
-#heuristic move(O,P,R,t) : object(O), object(P), O != P, orient(R), R != vert. [1, true]
+% true, that a goal object moves; moved, that it goes where its goal wants it
+% -- onto its goal location, or onto the top of the stack standing there; and,
+% onto an object, a lying orientation first (a lower, steadier stack).
+% Heuristics order the search only; they change no answer set.
+#heuristic moved(O,t) : goal_below(_,O). [2, true]
+#heuristic moved(O,t) : goal_at(O,_). [2, true]
+#heuristic dest(L,t) : goal_below(L,O), moved(O,t). [2, true]
+#heuristic dest(P,t) : goal_below(L,O), moved(O,t), below(L,P,t-1), object(P), not is_at(_,P,t-1). [2, true]
+#heuristic dest(L,t) : goal_at(O,L), moved(O,t). [2, true]
+#heuristic rot(R,t) : dest(P,t), object(P), orient(R), R != vert. [1, true]

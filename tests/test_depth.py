@@ -1,0 +1,98 @@
+"""Deep tasks: the families' generators, and the planner's shortest plans on
+them equal to an exhaustive search over the world's own transitions."""
+
+import pytest
+
+from bfs import bfs_shortest_plans
+from seeplan.feasibility.judge import truth_decide
+from seeplan.planning.facts import failing_check_atoms
+from seeplan.planning.planner import Deadline, Planner, enumerate_plans
+from seeplan.world.catalogue import packaged_catalogue
+from seeplan.world.families import DEEP, FamilyError, Variant, deep_instance, family_names
+from seeplan.world.geometry import stable
+from seeplan.world.lower_bound import lower_bound
+from seeplan.world.shapes import Orientation
+from seeplan.world.stability import RULE, packaged_relation
+
+PHYSICS = packaged_relation(packaged_catalogue())
+SMALL = [Variant("towers", 2, 3, 4, (3,)), Variant("towers", 3, 3, 5, (3,)), Variant("two-towers", 2, 4, 5, (2, 2)),
+         Variant("crowded", 2, 3, 5, (2,)), Variant("rearrange", 2, 3, 4, (2,)), Variant("rearrange", 2, 3, 5, (3,))]
+
+
+def _small(n_seeds: int = 5):
+    return [deep_instance(v, s, stability=PHYSICS if s % 2 else RULE) for v in SMALL for s in range(n_seeds)]
+
+
+def _chains(goal):
+    """The towers of a goal of below items, bottom first (a cell, then objects)."""
+    up = {lower: upper for lower, upper in goal.below}
+    return [[c, *_above(up, c)] for c in {lo for lo, _ in goal.below} - {u for _, u in goal.below}]
+
+
+def _above(up, x):
+    out = []
+    while x in up:
+        x = up[x]
+        out.append(x)
+    return out
+
+
+@pytest.mark.parametrize("variant", [v for vs in DEEP.values() for v in vs], ids=lambda v: v.label)
+def test_every_deep_variant_is_seeded_and_its_towers_can_stand(variant):
+    a, b = deep_instance(variant, 3, stability=PHYSICS), deep_instance(variant, 3, stability=PHYSICS)
+    assert a == b and a.name != deep_instance(variant, 4, stability=PHYSICS).name
+    p = a.problem
+    assert len(p.objects) == variant.objects and not p.goal.holds(p.init)
+    assert p.max_steps >= lower_bound(p)
+    if variant.family == "rearrange":
+        held = {loc: o for o, loc in p.init.at}
+        assert len(p.goal.at) == variant.param[0] == len({loc for _, loc in p.goal.at})
+        assert all(loc in held and held[loc] != o for o, loc in p.goal.at)  # each to a cell another holds
+        return
+    towers = _chains(p.goal)
+    assert sorted(len(t) - 1 for t in towers) == sorted(variant.param)
+    for cell, *chain in towers:
+        assert p.init.on(cell) is None  # a free cell
+        # some orientations stand every object on the one below it, under the relation in use
+        ok = {r: True for r in Orientation}
+        for lower, upper in zip(chain, chain[1:], strict=False):
+            ok = {r: any(okl and stable(a.shapes[upper], r, a.shapes[lower], rl, p.thresholds)
+                         for rl, okl in ok.items()) for r in ok}
+        assert any(ok.values()), (a.name, chain)
+
+
+def test_families_are_named_once_and_bad_names_get_one_line():
+    assert family_names("rearrange,shallow,rearrange") == ("shallow", "rearrange")
+    assert family_names("all")[0] == "shallow" and set(family_names("deep")) == set(DEEP)
+    for bad in ("", "towers,", "tower"):
+        with pytest.raises(FamilyError) as e:
+            family_names(bad)
+        assert "\n" not in str(e.value)
+
+
+def _shortest_plans(inst, checks: bool):
+    p = inst.problem
+    planner = Planner(p)
+    failing = failing_check_atoms(truth_decide(inst), p.objects) if checks else []
+    planner.assign(failing)
+    plans, shortest = set(), None
+    for plan in enumerate_plans(planner, 10**6, p.max_steps, Deadline(None), not failing and not p.goal.orientation,
+                                not failing):
+        if shortest is not None and len(plan) > shortest:
+            break
+        shortest = len(plan)
+        plans.add(plan.moves)
+    return shortest, plans
+
+
+@pytest.mark.parametrize("checks", [False, True], ids=["none", "pre"])
+def test_the_planner_finds_every_shortest_plan_of_small_deep_tasks(checks):
+    """On 30 small deep tasks, with the true checks and without: the planner's first length and
+    its set of shortest plans (every lever on) are those of an exhaustive search over the world's
+    transitions (seeplan.world.transitions), not the encoding's."""
+    compared = 0
+    for inst in _small():
+        length, reference = bfs_shortest_plans(inst.problem, inst.shapes if checks else None)
+        assert _shortest_plans(inst, checks) == (length, reference), inst.name
+        compared += length is not None and length >= 2
+    assert compared >= 25
