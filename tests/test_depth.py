@@ -96,3 +96,25 @@ def test_the_planner_finds_every_shortest_plan_of_small_deep_tasks(checks):
         assert _shortest_plans(inst, checks) == (length, reference), inst.name
         compared += length is not None and length >= 2
     assert compared >= 25
+
+
+def test_a_cycle_of_at_goals_costs_one_move_more_and_the_bound_stays_admissible():
+    """Two objects that swap cells need three moves, not two; on 30 small rearrangements (cycles
+    among them) the bound never exceeds the exhaustive shortest length, and is often exact."""
+    from seeplan.world.loader import parse_instance
+    from seeplan.world.lower_bound import at_cycles
+
+    swap = parse_instance("name: swap\nobjects:\n  a: {shape: nut_m20, at: loc_0x0, orientation: vert}\n"
+                          "  b: {shape: nut_m20, at: loc_0x1, orientation: vert}\n"
+                          "goal: [{at: [a, loc_0x1]}, {at: [b, loc_0x0]}]\nmax_steps: 4\n")
+    assert at_cycles(swap.problem) == [("a", "b")] and lower_bound(swap.problem) == 3
+    assert bfs_shortest_plans(swap.problem, None)[0] == 3
+    cycles = tight = 0
+    for v in (Variant("rearrange", 2, 3, 4, (2,)), Variant("rearrange", 2, 2, 4, (3,))):
+        for s in range(15):
+            p = deep_instance(v, s).problem
+            shortest = bfs_shortest_plans(p, None, limit=10**6)[0]
+            assert shortest is not None and lower_bound(p) <= shortest, p.name
+            cycles += bool(at_cycles(p))
+            tight += lower_bound(p) == shortest
+    assert cycles >= 5 and tight >= 20

@@ -6,9 +6,10 @@ plans among the equally short ones first; and when lever 4 gained its second
 count: the same statuses and PRE/INT queries, other plans first, so FILT's
 infeasible plans and REPL's queries on instance1 (3 -> 2) moved with the order;
 and when the action was split into moved/dest/rot atoms, with heuristics on
-those: the same statuses and PRE/INT queries, other plans first, so REPL asks
-1 on instance1 and 2 on instance2 (was 2 and 3), FILT 2 on instance2 (was 3),
-and FILT's and NONE's infeasible counts moved with the order)."""
+those, and is_below split into tcell/3 and below/3 over objects: the same
+statuses and PRE/INT queries, other plans first, so REPL asks 2 on instance2
+(was 3), FILT 2 on instance2 (was 3), and FILT's, NONE's and REPL's
+infeasible counts moved with the order)."""
 
 import json
 from pathlib import Path

@@ -213,11 +213,11 @@ def test_an_abandoned_plugin_never_puts_back_a_stale_stdout(tmp_path, monkeypatc
 HUGE = """name: huge
 grid: {rows: 50, cols: 50}
 objects:
-""" + "".join(f"  obj{i}: {{shape: nut_m30, at: loc_{2 * i}x1, orientation: vert}}\n" for i in range(1, 6)) + """\
+""" + "".join(f"  obj{i}: {{shape: nut_m30, at: loc_{i}x1, orientation: vert}}\n" for i in range(1, 41)) + """\
   sco1: {shape: bolt_m20_100, at: loc_0x0, orientation: vert}
 goal:
   - below: [loc_49x49, obj1]
-""" + "".join(f"  - below: [obj{i}, obj{i + 1}]\n" for i in range(1, 5)) + "max_steps: 20\n"
+""" + "".join(f"  - below: [obj{i}, obj{i + 1}]\n" for i in range(1, 12)) + "max_steps: 20\n"
 
 
 def _seeplan(*args):
@@ -229,7 +229,7 @@ def _seeplan(*args):
 
 
 def test_ctrl_c_and_timeout_bind_while_clingo_grounds(tmp_path):
-    """A 50x50 grid: clingo grounds for minutes in one C call.  Ctrl-C ends it (the target is
+    """A 50x50 grid, 41 objects, a tower of 12: clingo grounds each step for seconds in one C call.  Ctrl-C ends it (the target is
     2 s: the guard's grace is 1.5 s) with exit 130 and one line; --timeout T (target T + 5 s:
     the grace is 3 s), exit 1, one JSON object.  The bounds asserted leave room for a loaded
     machine; without the guard both run for minutes."""

@@ -7,8 +7,9 @@ Every check basis is one of three values: fails (``unstackable/4`` or
 (neither); ``known/1`` marks objects asked.  Every external is false by
 default, the value of an open basis and of an object not asked yet, so a
 sync assigns only what is decided.  Which unknown objects an open stack
-check would ask when both are unknown is the prior's alone: facts
-(``lower_only/4``, ``upper_only/4``), written once per planner.
+check would ask when both are unknown is the prior's alone: facts over the
+prior's classes of objects (``prior_class/2``, ``lower_only_class/4``,
+``upper_only_class/4``), written once per planner.
 
 A basis's value depends only on what :meth:`Knowledge.decide` reads: its
 orientations and, for each object it needs, whether it is known and its
@@ -41,23 +42,37 @@ def passes_atom(b: Basis) -> Symbol:
     return Function("passes" if isinstance(b, StackCheck) else "passes_blocks", basis_args(b))
 
 
-def prior_facts(problem: Problem, knowledge: Knowledge, stacks: list[StackCheck]) -> str:
-    """``lower_only/4`` and ``upper_only/4`` (knowledge.lp): for each stack basis,
-    open with both its objects unknown, which of them the fewest queries that
-    may prove it are (:meth:`Knowledge.proof_queries` of a knowledge that knows nothing)."""
+def prior_facts(problem: Problem, knowledge: Knowledge) -> str:
+    """The prior's facts of knowledge.lp: ``prior_class(O,K)``, objects of one
+    class having the same candidate shapes, and ``lower_only_class/4``,
+    ``upper_only_class/4``: for each pair of classes and orientations, whether
+    the fewest queries that may prove an open stack check of two unknown
+    objects are the lower alone or the upper alone
+    (:meth:`Knowledge.proof_queries` of a knowledge that knows nothing)."""
     kn = knowledge
     blank = Knowledge(Oracle(GroundTruth({})), kn.thresholds, kn.prior, kn.catalogue)
-    sig = {o: blank.signature(o) for o in problem.objects}
-    patterns: dict[tuple, tuple[str, ...]] = {}
-    lines = []
-    for b in stacks:
-        key = (b.r_upper, b.r_lower, sig[b.upper], sig[b.lower])
-        ask = patterns.get(key)
-        if ask is None:
-            ask = patterns[key] = tuple("lower" if o == b.lower else "upper" for o in blank.proof_queries(b)) \
-                if blank.decide(b) is None else ()
-        if len(ask) == 1:
-            lines.append(f"{ask[0]}_only({b.upper},{b.r_upper.value},{b.lower},{b.r_lower.value}).")
+    classes: dict[tuple, str] = {}
+    member: dict[str, str] = {}
+    for o in problem.objects:
+        member[o] = classes.setdefault(blank.signature(o), o)  # a class is named by its first object
+    lines = [f"prior_class({o},{k})." for o, k in member.items()]
+    reps = sorted(set(member.values()))
+    for u in reps:
+        for lo in reps:
+            for ru in ORIENTS:
+                for rl in ORIENTS:
+                    b = StackCheck(u, ru, lo, rl) if u != lo else None
+                    if b is None:  # one class on both sides: two of its objects, if it has two
+                        twin = next((o for o, k in member.items() if k == u and o != u), None)
+                        if twin is None:
+                            continue
+                        b = StackCheck(u, ru, twin, rl)
+                    if blank.decide(b) is not None:
+                        continue
+                    ask = blank.proof_queries(b)
+                    if len(ask) == 1:
+                        side = "lower" if ask[0] == b.lower else "upper"
+                        lines.append(f"{side}_only_class({u},{ru.value},{lo},{rl.value}).")
     return "\n".join(lines) + "\n"
 
 
@@ -70,7 +85,7 @@ class KnowledgePlanner:
         self._stacks = [StackCheck(u, ru, lo, rl) for u in objs for lo in objs if u != lo
                         for ru in ORIENTS for rl in ORIENTS]
         self.planner = Planner(problem, seed=seed, extra=("knowledge.lp",), levers=levers,
-                               facts=prior_facts(problem, knowledge, self._stacks))
+                               facts=prior_facts(problem, knowledge))
         self._blocks = [Blocks(b, r) for b in objs for r in ORIENTS]
         self._state: dict[Basis, tuple[bool, ...]] = {}  # absent: OPEN
         self._known: set[str] = set()

@@ -27,6 +27,7 @@ from typing import Any
 
 from clingo import Function
 
+from seeplan.planning.anytime import Outcome, Trace, anytime
 from seeplan.world.task import Plan, Problem
 
 
@@ -82,3 +83,19 @@ def lever_plans(planner: Any, n_plans: int, max_steps: int, deadline: Any, orien
         if found and prune_on:  # past the shortest horizon: longer plans may move an object twice
             prune_on = False
             _switch(planner, "prune", False)
+
+
+def anytime_lever_plans(planner: Any, max_steps: int, deadline: Any, orient_free: bool, cells_free: bool,
+                        trace: Trace) -> Iterator[Plan]:
+    """Plans of :func:`seeplan.planning.anytime.anytime`, each shorter than the
+    last, with the levers: 2 and 3 where they apply (they hold for a plan of
+    any length), 1 at the lowest horizon not yet refuted only."""
+    _switch(planner, "prune_orient", orient_free)
+    _switch(planner, "prune_cells", cells_free)
+
+    def search(h: int, conflicts: int, shortest_so_far: bool) -> Plan | Outcome:
+        _switch(planner, "prune", shortest_so_far)
+        found: Plan | Outcome = planner.attempt(h, conflicts, deadline)
+        return found
+
+    yield from anytime(search, planner.first_horizon, max_steps, lambda: deadline.expired, trace)

@@ -20,6 +20,7 @@ from importlib import resources
 import clingo
 from clingo import Function, Number, Symbol, ast
 
+from seeplan.planning.anytime import Outcome
 from seeplan.planning.decode import decode_checks, decode_plan, move_literals
 from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.world.checks import Check, decide, known
@@ -207,6 +208,22 @@ class Planner:
         for symbols in self._models(h, deadline, atoms=False):
             yield decode_plan(symbols)
 
+    def attempt(self, h: int, conflicts: int, deadline: Deadline | None = None) -> Plan | Outcome:
+        """A plan of length exactly ``h`` found within ``conflicts`` conflicts,
+        or the outcome: refuted (no such plan), unknown (the budget or the
+        deadline ran out first)."""
+        conf: Any = self.ctl.configuration.solve
+        conf.solve_limit = str(conflicts)
+        try:
+            models = self.solve(h, deadline)
+            plan = next(models, None)
+            models.close()
+        finally:
+            conf.solve_limit = "umax,umax"
+        if plan is not None:
+            return plan
+        return Outcome.REFUTED if self.exhausted and not self.interrupted else Outcome.UNKNOWN
+
     def core(self, h: int, assumptions: list[tuple[Symbol, bool]]) -> list[tuple[Symbol, bool]] | None:
         """None when a plan of length ``h`` exists under the assumptions, else
         an unsatisfiable core: the assumptions that rule every such plan out."""
@@ -230,18 +247,19 @@ class Planner:
         for symbols in self._models(h, deadline, atoms=True):
             yield decode_plan(symbols), decode_checks(symbols)
 
-    def best(self, h: int, deadline: Deadline | None = None,
-             conflicts: int | None = None) -> tuple[Plan, int, bool] | None:
+    def best(self, h: int, deadline: Deadline | None = None, conflicts: int | None = None,
+             give_up: int | None = None) -> tuple[Plan, int, bool] | None:
         """A plan of length ``h`` optimal under the program's ``#minimize``,
         its cost, and whether that optimum is proven (None when there is no
         plan, or the deadline expired first).  ``conflicts``: stop proving
         the optimum after that many conflicts and return the best plan so
-        far, unproven; while none is found, the limit doubles."""
-        found = self.best_symbols(h, deadline, conflicts)
+        far, unproven; while none is found, the limit doubles, up to
+        ``give_up`` conflicts (then None, with ``exhausted`` false)."""
+        found = self.best_symbols(h, deadline, conflicts, give_up)
         return None if found is None else (decode_plan(found[0]), found[1], found[2])
 
-    def best_symbols(self, h: int, deadline: Deadline | None = None,
-                     conflicts: int | None = None) -> tuple[list[Symbol], int, bool] | None:
+    def best_symbols(self, h: int, deadline: Deadline | None = None, conflicts: int | None = None,
+                     give_up: int | None = None) -> tuple[list[Symbol], int, bool] | None:
         """Like :meth:`best`, with the optimal model's shown symbols."""
         solve_conf: Any = self.ctl.configuration.solve
         solve_conf.opt_mode = "opt"
@@ -255,7 +273,7 @@ class Planner:
                     return None
                 if last is not None:
                     return last, cost, self.exhausted
-                if self.exhausted or conflicts is None:
+                if self.exhausted or conflicts is None or (give_up is not None and conflicts >= give_up):
                     return None
                 conflicts *= 2
         finally:

@@ -10,7 +10,7 @@ afterwards by a separate judge that holds the truth (:meth:`StrategyResult.judge
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -18,7 +18,9 @@ from seeplan.feasibility.judge import judge_plan
 from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import CataloguePrior, Prior
-from seeplan.planning.planner import Deadline
+from seeplan.planning.anytime import Trace
+from seeplan.planning.levers import anytime_lever_plans
+from seeplan.planning.planner import Deadline, enumerate_plans
 from seeplan.planning.status import Status, status_of
 from seeplan.world.reasons import why_entry
 from seeplan.world.task import Plan, Problem
@@ -38,6 +40,7 @@ class Options:
     progress: Callable[[StrategyResult], None] | None = None  # called after each plan
     planner: str = "clingo"  # or a peer: fd, symk (none and pre only)
     levers: bool = True  # clingo: seeplan.planning.levers
+    anytime: bool = False  # a feasible plan fast, then shorter ones (seeplan.planning.anytime; n_plans 1)
 
     def steps(self, p: Problem) -> int:
         return p.max_steps if self.max_steps is None else self.max_steps
@@ -81,6 +84,7 @@ class StrategyResult:
     planner: str = "clingo"
     error: str = ""  # why, when status is error
     stability: dict = field(default_factory=lambda: {"name": "rule"})  # the relation its checks were decided by
+    anytime: Trace | None = None  # an anytime run: each plan's length and time, the proven lower bound
 
     @property
     def feasible_plans(self) -> int:
@@ -103,10 +107,11 @@ class StrategyResult:
 
     def to_json(self) -> dict[str, Any]:
         """The result's part of ``plan --json`` and ``solve --json`` (one definition for both)."""
-        return {"strategy": self.strategy, "prior": self.prior, "stability": self.stability,
-                "status": self.status.value,
-                "plans": [p.to_dict() for p in self.plans], "rejected": [p.to_dict() for p in self.rejected],
-                "stats": self.stats_dict()}
+        out = {"strategy": self.strategy, "prior": self.prior, "stability": self.stability,
+               "status": self.status.value,
+               "plans": [p.to_dict() for p in self.plans], "rejected": [p.to_dict() for p in self.rejected],
+               "stats": self.stats_dict()}
+        return {**out, "anytime": self.anytime.to_json()} if self.anytime is not None else out
 
     def stats_dict(self) -> dict[str, Any]:
         return {
@@ -139,7 +144,8 @@ class Run:
         self.options = options
         self.knowledge = Knowledge(oracle, problem.thresholds, options.prior, problem.catalogue)
         self.result = StrategyResult(name, prior=options.prior.name, planner=options.planner,
-                                     stability=problem.stability.to_json())
+                                     stability=problem.stability.to_json(),
+                                     anytime=Trace() if options.anytime else None)
 
     def feasible(self, plan: Plan) -> None:
         """A plan the strategy found feasible and returns."""
@@ -187,8 +193,23 @@ class Run:
         r.solver_calls = solver_calls
         r.timed_out = interrupted or (self.deadline.expired and not self.enough())
         r.status = status_of(bool(r.plans), r.timed_out)
+        if r.anytime is not None:  # anytime: solved by any feasible plan; timed_out: the shortest is not proven
+            r.timed_out = not r.anytime.optimal and self.deadline.expired
+            r.status = Status.SOLVED if r.plans else status_of(False, r.timed_out)
         r.perception_queries = self.oracle.queries
         r.time_perception = self.oracle.perception_time
         r.knowledge = self.knowledge
         r.time_total = time.monotonic() - self.start
         return r
+
+
+ANYTIME = ("none", "pre", "int")  # the strategies with an anytime mode
+
+
+def plans_of(ctx: Run, planner: Any, options: Options, max_steps: int, orient_free: bool,
+             cells_free: bool) -> Iterator[Plan]:
+    """The planner's plans for a strategy whose checks are all decided (NONE,
+    PRE): shortest first, or, anytime, each shorter than the last."""
+    if ctx.result.anytime is not None:
+        return anytime_lever_plans(planner, max_steps, ctx.deadline, orient_free, cells_free, ctx.result.anytime)
+    return enumerate_plans(planner, options.n_plans, max_steps, ctx.deadline, orient_free, cells_free)

@@ -29,6 +29,7 @@ Queries are asked from this thread only, between solver calls.
 from __future__ import annotations
 
 from seeplan.feasibility.oracle import Oracle
+from seeplan.planning.anytime import Outcome, anytime
 from seeplan.planning.knowing import DECIDED_ONLY, KnowledgePlanner
 from seeplan.planning.planner import Planner
 from seeplan.strategies.base import Options, Run, StrategyResult
@@ -75,26 +76,43 @@ def _free_plans(ctx: Run, planner: Planner, h: int) -> None:
             planner.block(plan)
 
 
+def _proven(ctx: Run, kp: KnowledgePlanner, h: int, give_up: int | None = None) -> Plan | Outcome:
+    """The cheapest candidate of horizon ``h``, asked fail-first until proven
+    (returned), or the outcome: refuted (every plan of ``h`` is), unknown
+    (``give_up`` conflicts, or the deadline, came first)."""
+    planner = kp.planner
+    while True:
+        kp.sync()
+        found = planner.best(h, ctx.deadline, STALL_CONFLICTS, give_up)
+        if found is None:
+            return Outcome.REFUTED if planner.exhausted and not planner.interrupted else Outcome.UNKNOWN
+        candidate, new_queries, _ = found
+        if new_queries:
+            if not _ask_until_decided(kp, candidate):  # refuted: look again
+                continue
+            kp.sync()
+        return candidate  # feasible (already, or by what was just asked)
+
+
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("int", problem, oracle, options)
     kp = KnowledgePlanner(problem, ctx.knowledge, options.seed, options.levers)
     planner = kp.planner
+    if ctx.result.anytime is not None:
+        search = lambda h, conflicts, _shortest: _proven(ctx, kp, h, conflicts)  # noqa: E731
+        for plan in anytime(search, planner.first_horizon, options.steps(problem), lambda: ctx.deadline.expired,
+                            ctx.result.anytime):
+            ctx.feasible(plan)
+        return ctx.finish(planner.solver_calls, planner.interrupted, planner)
     for h in range(planner.first_horizon, options.steps(problem) + 1):
         while not ctx.enough() and not planner.interrupted:
-            kp.sync()
-            found = planner.best(h, ctx.deadline, STALL_CONFLICTS)
-            if found is None:  # every plan of this horizon is refuted (or time is up)
+            candidate = _proven(ctx, kp, h)
+            if not isinstance(candidate, Plan):  # every plan of this horizon is refuted (or time is up)
                 break
-            candidate, new_queries, _ = found
-            if new_queries:
-                if not _ask_until_decided(kp, candidate):  # refuted: look again
-                    continue
-                kp.sync()
-            # feasible (already, or by what was just asked); then every other such plan, and look again
             ctx.feasible(candidate)
             if ctx.enough():
                 break
-            planner.block(candidate)
+            planner.block(candidate)  # then every other such plan, and look again
             _free_plans(ctx, planner, h)
         if ctx.enough() or planner.interrupted:
             break

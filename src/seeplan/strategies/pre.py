@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.facts import failing_check_atoms
-from seeplan.planning.planner import Planner, enumerate_plans
+from seeplan.planning.planner import Planner
 from seeplan.strategies import peer
-from seeplan.strategies.base import Options, Run, StrategyResult
+from seeplan.strategies.base import Options, Run, StrategyResult, plans_of
 from seeplan.world.task import Problem
 
 
@@ -20,7 +20,6 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     failing = failing_check_atoms(ctx.knowledge.decide, problem.objects)
     planner.assign(failing)
     orient_free = not failing and not problem.goal.orientation
-    for plan in enumerate_plans(planner, options.n_plans, options.steps(problem), ctx.deadline, orient_free,
-                                 cells_free=not failing):
+    for plan in plans_of(ctx, planner, options, options.steps(problem), orient_free, not failing):
         ctx.feasible(plan)
     return ctx.finish(planner.solver_calls, planner.interrupted, planner)

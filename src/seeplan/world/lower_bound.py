@@ -14,6 +14,13 @@ Each rule says an object moves at least once (or twice) in *every* plan:
 4. an object that moves and must end where it started (an ``at`` goal that
    holds at the start): twice, since no move goes where the object stands.
 
+And one move more for each cycle of ``at`` goals (:func:`at_cycles`):
+objects x1, ..., xk, each to go directly where the next one stands now (xk
+where x1 stands).  Take the one whose last move comes first, xi: the place
+it goes to must be free then, so x(i+1) has left it before; but x(i+1)'s
+own last move comes later.  So x(i+1) moves twice, one move more than rule 1
+counts for it; the cycles share no object, so their extra moves add up.
+
 The bound is the sum; every plan has at least as many moves.  The planner
 starts its search at this horizon and requires these moves of every plan
 (``levers.lp``, lever 4); the test suite checks the bound against
@@ -41,6 +48,25 @@ def least_moves(p: Problem) -> dict[str, int]:
     return {o: 2 if o in stays else 1 for o in sorted(must)}
 
 
+def at_cycles(p: Problem) -> list[tuple[str, ...]]:
+    """The cycles of ``at`` goals (see the module), each from its smallest object: x goes directly
+    where the next one stands at the start, none of them already where its goal wants it."""
+    init = p.init
+    nxt = {x: y for x, loc in p.goal.at if init.is_at[x] != loc and (y := init.on(loc)) is not None and y != x}
+    cycles, seen = [], set()
+    for start in sorted(nxt):
+        path, x = [], start
+        while x in nxt and x not in seen and x not in path:
+            path.append(x)
+            x = nxt[x]
+        seen |= set(path)
+        if x in path:  # closed a cycle: from x back to x
+            cyc = path[path.index(x):]
+            k = cyc.index(min(cyc))
+            cycles.append(tuple(cyc[k:] + cyc[:k]))
+    return cycles
+
+
 def lower_bound(p: Problem) -> int:
     """No plan of ``p`` is shorter than this (admissible: tested against breadth-first search)."""
-    return sum(least_moves(p).values())
+    return sum(least_moves(p).values()) + len(at_cycles(p))

@@ -2,7 +2,7 @@
 %
 % Input : externals unstackable/4 and blocks/2 (assigned by the strategy; false
 %         by default, i.e. the check passes), in_front/2, moved/2, dest/2, rot/2,
-%         tcell/3, ori_is/3
+%         tcell/3, dest_cell/2, ori_is/3
 % Output: the checks of seeplan.world.checks.move_checks, tested equal to it
 %         (seeplan.planning.decode.decode_checks reads them off a model):
 %         onto(L,Rp,t)       the move at t goes onto object L lying Rp: with
@@ -36,10 +36,9 @@ onto(L,Rp,t) :- dest(L,t), object(L), ori_is(L,Rp,t-1).
 
 % Reaching the moved object at its table cell Co, and the destination at its
 % table cell Cd (the cell itself, or the cell under the object placed upon).
-reached(pick,Co,t) :- moved(O,t), tcell(O,Co,t-1).
-reached(dest,L,t) :- dest(L,t), cell(L).
-reached(dest,C,t) :- dest(L,t), object(L), tcell(L,C,t-1).
-front(K,Cb,C,t) :- reached(K,C,t), in_front(Cb,C).
+pick_cell(C,t) :- moved(O,t), tcell(O,C,t-1).
+front(pick,Cb,C,t) :- pick_cell(C,t), in_front(Cb,C).
+front(dest,Cb,C,t) :- dest_cell(C,t), in_front(Cb,C).
 front_cell(Cb,t) :- front(_,Cb,_,t).
 % Every other object B whose table cell is in front of a reached cell must be
 % checked.  (B is not the moved object: one move per step, so "not moved(B,t)".)

@@ -1,6 +1,6 @@
 % goal.lp -- the goal test of the query, for the current horizon only.
 %
-% Input : goal_below/2, goal_at/2, goal_ori/2 (facts), below/3, is_at/3, ori_is/3
+% Input : goal_below/2, goal_at/2, goal_ori/2 (facts), tcell/3, below/3, is_at/3, ori_is/3
 %         externals drop_goal(below(L,O)), drop_goal(at(O,L)), drop_goal(ori(O,R)):
 %         a goal conjunct left out (false by default; explanations assume them)
 % Output: goal_unmet/1; external query/1 switches the test on at horizon t.
@@ -11,7 +11,8 @@
 #external drop_goal(ori(O,R))   : goal_ori(O,R).
 
 #program state(t).
-goal_unmet(t) :- goal_below(L,O), not below(L,O,t), not drop_goal(below(L,O)).
+goal_unmet(t) :- goal_below(L,O), cell(L),   not tcell(O,L,t),  not drop_goal(below(L,O)).
+goal_unmet(t) :- goal_below(L,O), object(L), not below(L,O,t), not drop_goal(below(L,O)).
 goal_unmet(t) :- goal_at(O,L),    not is_at(O,L,t),  not drop_goal(at(O,L)).
 goal_unmet(t) :- goal_ori(O,R),   not ori_is(O,R,t), not drop_goal(ori(O,R)).
 

@@ -12,12 +12,14 @@
 %                   decided to fail, a basis neither fails nor passes: open);
 %                   known/1: the object's shape has been asked;
 %                   decided_only: only plans whose checks are all decided;
-%         facts of the prior (seeplan.planning.knowing; fixed for a run), for
-%         a stack basis whose two objects are both unknown and that is open:
-%                   lower_only(O,R,L,Rp): an answer for the lower alone may
-%                   decide it, so the fewest queries that may prove it are L;
-%                   upper_only(O,R,L,Rp): the lower's alone may not, the
-%                   upper's may, so they are O (else they are both).
+%         facts of the prior (seeplan.planning.knowing; fixed for a run):
+%                   prior_class(O,K): O's candidate shapes are those of class K;
+%                   lower_only_class(K,R,Kl,Rp), upper_only_class(K,R,Kl,Rp):
+%                   for a stack check of an unknown object of class K lying R
+%                   onto an unknown one of class Kl lying Rp, open: an answer
+%                   for the lower alone may decide it, so the fewest queries
+%                   that may prove it are the lower; or the lower's alone may
+%                   not, the upper's may, so they are the upper (else both).
 % Output: needs_query/2, open_check/1, and a #minimize over needs_query:
 %         the fewest objects whose shapes a candidate still needs.
 % (A basis decided to fail forbids the move in checks.lp, so no rule here
@@ -28,23 +30,24 @@
 #external passes_blocks(B,R) : object(B), orient(R).
 #external known(O) : object(O).
 #external decided_only.
-#defined lower_only/4.
-#defined upper_only/4.
+#defined lower_only_class/4.
+#defined upper_only_class/4.
+lower_only(O,R,L,Rp) :- prior_class(O,K), prior_class(L,Kl), O != L, lower_only_class(K,R,Kl,Rp).
+upper_only(O,R,L,Rp) :- prior_class(O,K), prior_class(L,Kl), O != L, upper_only_class(K,R,Kl,Rp).
 
 #program step(t).
 
 % The objects a plan still has to ask: of an open stack check at t, the
 % fewest unknown ones whose answers may prove it (seeplan.feasibility.knowledge,
 % Knowledge.proof_queries): with both unknown, the lower or the upper alone
-% as the prior's facts say, else both; with one unknown, that one.
-needs_query(L,t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp), not known(L),
-                    not upper_only(O,R,L,Rp).
-needs_query(L,t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp), not known(L),
-                    upper_only(O,R,L,Rp), known(O).
-needs_query(O,t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp), not known(O),
-                    not lower_only(O,R,L,Rp).
-needs_query(O,t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp), not known(O),
-                    lower_only(O,R,L,Rp), known(L).
+% as the prior's facts say, else both; with one unknown, that one.  (One move
+% per step: a step has one stack check at most, so its objects are the moved
+% object and the one it goes onto, and a rule per basis decides it is open.)
+open_stack(t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp).
+skip_upper(t) :- carry(O,R,t), onto(L,Rp,t), lower_only(O,R,L,Rp), not known(L).
+skip_lower(t) :- carry(O,R,t), onto(L,Rp,t), upper_only(O,R,L,Rp), not known(O).
+needs_query(O,t) :- moved(O,t), open_stack(t), not known(O), not skip_upper(t).
+needs_query(L,t) :- onto(L,_,t), open_stack(t), not known(L), not skip_lower(t).
 % of an open reach check, its unknown blocker
 needs_query(B,t) :- blocker(B,_,t), ori_is(B,Rb,t-1), not passes_blocks(B,Rb), not known(B).
 #minimize { 1,O : needs_query(O,t) }.

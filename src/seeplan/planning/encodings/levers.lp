@@ -2,7 +2,7 @@
 % and a symmetry breaking, each under an external switch.  Loaded with
 % Planner(levers=True); seeplan.planning.levers says when each is on.
 %
-% Input : moved/2, dest/2, rot/2, is_at/3, below/3 (actions.lp, base.lp);
+% Input : moved/2, dest/2, rot/2, is_at/3, tcell/3, below/3 (actions.lp, base.lp);
 %         spare_first/1, spare_after/2 (facts of seeplan.planning.levers);
 %         least_moves(O,K): every plan moves O at least K times, and
 %         lower_bound(B): their sum (facts from seeplan.world.lower_bound)
@@ -80,6 +80,7 @@ second_move(t) :- moved(O,t), least_moves(O,2), moved_by(O,t-1), #count{ T : mov
 #heuristic moved(O,t) : goal_below(_,O). [2, true]
 #heuristic moved(O,t) : goal_at(O,_). [2, true]
 #heuristic dest(L,t) : goal_below(L,O), moved(O,t). [2, true]
-#heuristic dest(P,t) : goal_below(L,O), moved(O,t), below(L,P,t-1), object(P), not is_at(_,P,t-1). [2, true]
+#heuristic dest(P,t) : goal_below(L,O), moved(O,t), cell(L), tcell(P,L,t-1), not is_at(_,P,t-1). [2, true]
+#heuristic dest(P,t) : goal_below(L,O), moved(O,t), object(L), below(L,P,t-1), not is_at(_,P,t-1). [2, true]
 #heuristic dest(L,t) : goal_at(O,L), moved(O,t). [2, true]
 #heuristic rot(R,t) : dest(P,t), object(P), orient(R), R != vert. [1, true]

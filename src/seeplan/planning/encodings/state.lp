@@ -1,12 +1,9 @@
-% state.lp -- derived fluents and state constraints, one copy per time point.
+% state.lp -- state constraints, one copy per time point.
 %
-% Input : below/3 (base.lp at time 0, actions.lp later), object/1, cell/1
-% Output: tcell(O,C,T)  the grid cell C under O's stack
+% Input : below/3 (base.lp at time 0, actions.lp later), object/1
+% Output: integrity constraints only
 
 #program state(t).
-
-% The table cell of an object: the cell below it.
-tcell(O,C,t) :- below(C,O,t), cell(C).
 
 % caused false if is_below(obj,obj)
 :- below(O,O,t), object(O).
