@@ -141,18 +141,32 @@ def _strategy(name: str) -> str:
     return name
 
 
+def _anytime(anytime: bool, strategy: str, plans: int, planner: str) -> None:
+    """ValueError (one line) for ``anytime=True`` with what it does not support."""
+    from seeplan.strategies.base import ANYTIME
+
+    if anytime and (strategy not in ANYTIME or plans != 1 or planner != "clingo"):
+        raise ValueError(f"anytime=True takes strategy {', '.join(ANYTIME)}, plans=1 and planner='clingo' "
+                         f"(got {strategy!r}, {plans}, {planner!r})")
+
+
 def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1, *, prior: str = "catalogue",
          seed: int = 0, timeout: float | None = None, max_steps: int | None = None, rejected: int = 20,
          query_latency: float = 0.0, restart: bool = False, explain: bool = False, planner: str = "clingo",
          catalogue: Catalogue | None = None, stability: Stability = "physics",
-         progress: Callable[[StrategyResult], None] | None = None, levers: bool = True) -> PlanResult:
+         progress: Callable[[StrategyResult], None] | None = None, levers: bool = True,
+         anytime: bool = False) -> PlanResult:
     """Shortest plans for an instance (its true shapes answer the queries).
     ``catalogue`` reads a file or packaged name with that catalogue; an
     ``Instance`` carries its own.  ``stability``: what decides stack checks
     (:func:`stability_relation`).  ``planner``: clingo, or a PDDL peer (fd,
     symk) for none and pre (and filt with symk).  ``progress(result)`` is
-    called after each plan.  ``levers=False``: clingo's bare encoding, for comparison."""
+    called after each plan.  ``levers=False``: clingo's bare encoding, for comparison.
+    ``anytime=True``: a feasible plan fast, then shorter ones until the shortest is proven or
+    ``timeout`` (strategies none, pre and int; ``plans=1``): ``result.anytime`` holds each plan's
+    length and time and the proven lower bound, ``result.best`` the shortest found."""
     _strategy(strategy)
+    _anytime(anytime, strategy, plans, planner)
     if isinstance(instance, Instance):
         if catalogue is not None and catalogue != instance.catalogue:
             raise ValueError(f"{instance.name} was read with catalogue {instance.catalogue.name!r}, "
@@ -163,7 +177,7 @@ def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1,
     inst = inst.under(stability_relation(stability, inst.catalogue))
     options = Options(n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart,
                       rejected=rejected, prior=simple_prior(prior), planner=planner, progress=progress,
-                      levers=levers)
+                      levers=levers, anytime=anytime)
     result = plan_instance(inst, strategy, options, query_latency)
     problem = replace(inst.problem, max_steps=options.steps(inst.problem))
     return PlanResult(problem, result, explain_result(problem, result) if explain else None)
@@ -252,12 +266,13 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
 def solve(seen: ScenePlanning, strategy: str = "int", plans: int = 1, *, recognizer: Callable | None = None,
           prior: str = "catalogue", seed: int = 0, timeout: float | None = None, rejected: int = 20,
           max_steps: int | None = None, planner: str = "clingo", stability: Stability = "physics",
-          levers: bool = True) -> Solved:
+          levers: bool = True, anytime: bool = False) -> Solved:
     """Plan from a perceived scene (which carries its catalogue), recognising
     on demand (the built-in recognition, or ``recognizer(cluster, candidates)
-    -> (shape, confidence)``)."""
+    -> (shape, confidence)``); ``anytime`` as for :func:`plan`."""
+    _anytime(anytime, strategy, plans, planner)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected, max_steps=max_steps,
-                      planner=planner, levers=levers)
+                      planner=planner, levers=levers, anytime=anytime)
     from seeplan.endtoend.solve import solve_perceived  # lazy: Open3D, recognition
     from seeplan.perception import models
 
@@ -271,20 +286,28 @@ def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = 
         recognizer_timeout: float = 10.0, catalogue: Catalogue | None = None,
         db_loader: Callable[[Catalogue], models.ModelDatabase] | None = None,
         on_step: Callable[[Step], None] | None = None,
-        on_look: Callable[[int, Perception], None] | None = None) -> Episode:
+        on_look: Callable[[int, Perception], None] | None = None,
+        anytime: bool = False, plan_timeout: float | None = None) -> Episode:
     """``seeplan run`` as a call: one episode of the robot's loop in MuJoCo
     (sense, plan, act, look again, replan), or the open-loop baseline
     (``closed=False``).  ``faults``: ``recognition=P,placement=MM[,DEG],knock=K,drop=P``.
+    ``plan_timeout``: seconds each planning call may take (default: the episode's time left; with
+    ``anytime``, 5 s, and the shortest plan found by then is carried out).
     Raises ``FaultError`` for a bad fault list, ``PluginError`` for a recognizer that breaks."""
     from seeplan.endtoend.loop import LoopSettings, run_episode  # lazy: MuJoCo, Open3D
     from seeplan.perception import models
 
     _strategy(strategy)
+    _anytime(anytime, strategy, 1, "clingo")
+    if plan_timeout is not None and not plan_timeout > 0:
+        raise ValueError(f"plan_timeout must be positive seconds, not {plan_timeout!r}")
     inst = instance if isinstance(instance, Instance) else _load_instance(instance, catalogue)
     relation = stability_relation(stability, inst.catalogue)
     settings = LoopSettings(strategy=strategy, prior=prior, seed=seed, max_replans=max_replans, closed=closed,
                             timeout=timeout, recognizer=recognizer, recognizer_timeout=recognizer_timeout,
-                            faults=faults if isinstance(faults, Faults) else parse_faults(faults))
+                            faults=faults if isinstance(faults, Faults) else parse_faults(faults),
+                            anytime=anytime,
+                            plan_timeout=plan_timeout if plan_timeout is not None else (5.0 if anytime else None))
     db = (db_loader or models.get)(inst.catalogue)
     return run_episode(inst.under(relation), settings, db, relation, on_step, on_look)
 

@@ -73,6 +73,26 @@ LeversOption = Annotated[LeversName, typer.Option(
          "encoding from horizon 0, for comparison)")]
 
 
+AnytimeOption = Annotated[bool, typer.Option(
+    help="a feasible plan fast, then shorter ones, until the shortest is proven or the time limit: each "
+         "plan is printed as found, and the summary gives the proven lower bound and the gap (strategies "
+         "none, pre and int; one plan)")]
+
+
+def _check_anytime(anytime: bool, strategy: str, plans: int = 1, planner: str = "clingo") -> None:
+    """Exit 2 with one line for --anytime with what it does not support."""
+    from seeplan.strategies.base import ANYTIME  # lazy: a command loads its machinery only when it runs
+
+    if not anytime:
+        return
+    if strategy not in ANYTIME:
+        _fail(f"--anytime: --strategy {strategy} has no anytime mode (choose of {', '.join(ANYTIME)})")
+    if plans != 1:
+        _fail("--anytime returns one plan at a time, each shorter than the last: it takes --plans 1")
+    if planner != "clingo":
+        _fail(f"--anytime runs on clingo: not with --planner {planner}")
+
+
 class PriorName(str, Enum):
     none = "none"
     catalogue = "catalogue"
@@ -98,8 +118,21 @@ def _summary(problem: Problem, r: StrategyResult) -> str:
         f"{problem.name} · {r.strategy} (prior {r.prior}): {r.status.value}; {r.feasible_plans} feasible / "
         f"{r.infeasible_plans} infeasible plans; {r.perception_queries} perception queries; "
         f"{r.solver_calls} solver calls; {t['total']:.3f} s "
-        f"(planning {t['planning']:.3f} s, perception {t['perception']:.3f} s)"
+        f"(planning {t['planning']:.3f} s, perception {t['perception']:.3f} s)" + _anytime_text(r)
     )
+
+
+def _anytime_text(r: StrategyResult) -> str:
+    """An anytime run's plans, lower bound and gap, for the summary line."""
+    a = r.anytime
+    if a is None:
+        return ""
+    if not a.found:
+        return f"; anytime: no plan, lower bound {a.lower_bound}"
+    lengths = " → ".join(str(len(f.plan)) for f in a.found)
+    end = "shortest proven" if a.optimal else f"gap {a.gap}, not proven"
+    return (f"; anytime: {len(a.found)} plan(s) of {lengths} steps, the first after {a.found[0].time_s:.3f} s; "
+            f"lower bound {a.lower_bound} ({end})")
 
 
 def _explanation(problem: Problem, r: StrategyResult) -> dict | None:

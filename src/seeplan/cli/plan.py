@@ -13,6 +13,7 @@ from rich.console import Console
 
 from seeplan.cli.guard import hard_timeout
 from seeplan.cli.common import (
+    AnytimeOption,
     CatalogueOption,
     LeversName,
     LeversOption,
@@ -27,6 +28,7 @@ from seeplan.cli.common import (
     ChecksMode,
     PriorName,
     StrategyName,
+    _check_anytime,
     _explanation,
     _fail,
     _load,
@@ -116,6 +118,7 @@ def plan(
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
     levers: LeversOption = LeversName.default,
+    anytime: AnytimeOption = False,
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
     instance, or a scene folder whose shapes are recognised on demand)."""
@@ -130,9 +133,10 @@ def plan(
     if rejected is not None and name in ("pre", "int"):
         _fail(f"--rejected applies to filt, repl and none: {name} returns only feasible plans and rejects none")
     rejected = 20 if rejected is None else rejected
+    _check_anytime(anytime, name, plans, planner.value)
     options = Options(
         n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart, rejected=rejected,
-        planner=planner.value, levers=levers is LeversName.default,
+        planner=planner.value, levers=levers is LeversName.default, anytime=anytime,
     )
     _check_planner(name, options)
     if Path(instance).is_dir():  # a perceived scene: the end-to-end pipeline, recognition on demand
@@ -161,7 +165,7 @@ def plan(
             res = plan_call(inst, name, plans, prior=prior.value, seed=seed, timeout=timeout, max_steps=max_steps,
                             rejected=rejected, query_latency=query_latency, restart=restart,
                             planner=planner.value, stability=rel, progress=tick,
-                            levers=levers is LeversName.default)
+                            levers=levers is LeversName.default, anytime=anytime)
     except UnknownShapes as e:
         _fail(str(e))
     _print_result(res.problem, res.result, as_json, explain)

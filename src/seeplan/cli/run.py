@@ -12,11 +12,13 @@ from rich.console import Console
 from seeplan.cli.guard import hard_timeout
 from seeplan.cli.common import (
     PRIOR_HELP,
+    AnytimeOption,
     CatalogueOption,
     PriorName,
     StabilityOption,
     StrategyName,
     _catalogue,
+    _check_anytime,
     _executor,
     _fail,
     _load,
@@ -63,6 +65,10 @@ def run(
     quick: Annotated[bool, typer.Option(help=f"the study's smoke test: {QUICK_EPISODES} episodes, two levels")] = False,
     scheduler: Annotated[str | None, typer.Option(help="study: tcp://HOST:PORT of a Dask scheduler, or local")] = None,
     workers: Annotated[int | None, typer.Option(min=1, max=256, help="study: local processes (default: cores)")] = None,
+    anytime: AnytimeOption = False,
+    plan_timeout: Annotated[float | None, typer.Option(min=0.01, max=1e6, help=(
+        "seconds each planning call may take (default: the episode's time left; with --anytime 5, and "
+        "the shortest plan found by then is carried out)"))] = None,
 ) -> None:
     """The robot's loop in MuJoCo: look (render a Kinect frame, bottom-up perception), plan, recognise
     what the plan needs, move, look again, replan when the world is not as predicted.  Exit 0 when the
@@ -72,10 +78,13 @@ def run(
     if episodes is not None or quick:
         if instance is not None:
             _fail("give an INSTANCE for one episode, or --episodes/--quick for the study, not both")
+        if anytime or plan_timeout is not None:
+            _fail("--anytime and --plan-timeout apply to one episode (run INSTANCE), not to the study")
         raise typer.Exit(_study(episodes, quick, fault_levels, relations, strategy.value, cat, timeout, out,
                                 scheduler, workers, as_json))
     if instance is None:
         _fail("give an INSTANCE (a packaged name or a file), or --episodes N --out DIR for the study")
+    _check_anytime(anytime, strategy.value)
     from seeplan.endtoend.faults import FaultError, parse_faults  # lazy: a command loads its machinery only when it runs
 
     try:
@@ -100,11 +109,11 @@ def run(
             _fail(str(e))
     hard_timeout(timeout, "run", as_json)
     raise typer.Exit(_episode(inst, strategy.value, prior.value, rel, spec, seed, max_replans, not open_loop,
-                              timeout, plugin, recognizer_timeout, as_json, out, rerun))
+                              timeout, plugin, recognizer_timeout, as_json, out, rerun, anytime, plan_timeout))
 
 
 def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeout, plugin, recognizer_timeout,
-             as_json, out, rerun) -> int:
+             as_json, out, rerun, anytime=False, plan_timeout=None) -> int:
     from seeplan.api import run as run_episode  # lazy: the API loads clingo, Open3D and MuJoCo
     from seeplan.feasibility.plugin import PluginError
 
@@ -136,7 +145,8 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
     try:
         ep = run_episode(inst, strategy, prior=prior, stability=rel, faults=spec, seed=seed, max_replans=max_replans,
                          closed=closed, timeout=timeout, recognizer=plugin, recognizer_timeout=recognizer_timeout,
-                         db_loader=_model_db, on_step=on_step, on_look=on_look)
+                         db_loader=_model_db, on_step=on_step, on_look=on_look, anytime=anytime,
+                         plan_timeout=plan_timeout)
     except PluginError as e:
         _fail(str(e))
     data = ep.to_json()

@@ -10,11 +10,13 @@ import typer
 
 from seeplan.cli.guard import hard_timeout
 from seeplan.cli.common import (
+    AnytimeOption,
     CatalogueOption,
     LeversName,
     LeversOption,
     StabilityOption,
     _catalogue,
+    _check_anytime,
     _stability,
     EXIT_SOLVED,
     EXIT_UNSOLVED,
@@ -51,7 +53,8 @@ def _write_pictures(solved, out: Path) -> list[Path]:
     written = [out / "plan.json", out / "perception.png"]
     write_text_atomic(out / "plan.json", json.dumps(solved.to_json(), indent=2))
     draw(solved.planning.perception, out / "perception.png")
-    plans = [jp.plan for jp in solved.result.plans if jp.feasible] or [jp.plan for jp in solved.result.plans]
+    best = solved.result.best
+    plans = [best.plan] if best is not None else []
     if plans:
         problem = solved.planned
         seen = solved.recognised()
@@ -70,7 +73,7 @@ def _write_pictures(solved, out: Path) -> list[Path]:
 
 
 def _record(solved, path: Path) -> None:
-    """The pass as a Rerun recording: perception, the queries, the first plan."""
+    """The pass as a Rerun recording: perception, the queries, the plan to carry out."""
     from seeplan.endtoend.viewer import log_perception, log_plan, log_query, open_recording  # lazy: a command loads its machinery only when it runs
 
     rec = open_recording(path)
@@ -78,26 +81,28 @@ def _record(solved, path: Path) -> None:
     for q in solved.queries:
         r = q.recognition
         log_query(rec, q.object, r.shape, r.confidence, r.orientation.value if r.orientation else None)
-    if solved.result.plans:
-        log_plan(rec, solved.planned, solved.result.plans[0].plan, solved.planning.perception)
+    best = solved.result.best
+    if best is not None:
+        log_plan(rec, solved.planned, best.plan, solved.planning.perception)
     rec.flush()
 
 
 def _simulation(solved) -> dict | None:
-    """The first plan replayed in MuJoCo, with the true shapes when the scene
+    """The plan to carry out replayed in MuJoCo, with the true shapes when the scene
     has them, else the recognised ones (the others recognised for this only)."""
     from seeplan.feasibility.recognition import RecognitionSource  # lazy: a command loads its machinery only when it runs
     from seeplan.physics.replay import replay
     from seeplan.world.task import Instance
 
-    if not solved.result.plans:
+    best = solved.result.best
+    if best is None:
         return None
     problem = solved.planned
     shapes = solved.planning.truth
     if shapes is None:
         seen, rest = solved.recognised(), RecognitionSource(solved.planning.perception, solved.db)
         shapes = {o: seen.get(o) or rest.recognise(o) for o in problem.objects}
-    return replay(Instance(problem, shapes), solved.result.plans[0].plan).to_json()
+    return replay(Instance(problem, shapes), best.plan).to_json()
 
 
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
@@ -198,13 +203,15 @@ def solve(
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
     levers: LeversOption = LeversName.default,
+    anytime: AnytimeOption = False,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
     hard_timeout(timeout, "solve", as_json)
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
+    _check_anytime(anytime, strategy.value, plans)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected,
-                      levers=levers is LeversName.default)
+                      levers=levers is LeversName.default, anytime=anytime)
     frame = {"topic": topic, "index": index, "camera": camera}
     if recognizer is not None:
         from seeplan.feasibility.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs

@@ -60,6 +60,8 @@ class LoopSettings:
     timeout: float = 300.0  # the whole episode, seconds
     recognizer: Callable | None = None
     recognizer_timeout: float = 10.0
+    anytime: bool = False  # each plan by the anytime search: the shortest found within plan_timeout is carried out
+    plan_timeout: float | None = None  # seconds per planning call (None: the episode's time left)
 
 
 @dataclass
@@ -235,7 +237,8 @@ class Robot:
         timed = _TimedSource(faulty, self.ep.times)
         oracle = Oracle(timed, given=self.known)
         sp = ScenePlanning(problem, perception, TaskSpec(), None)
-        options = Options(timeout=self.remaining(), prior=scene_prior(self.s.prior, sp))
+        limit = self.remaining() if self.s.plan_timeout is None else min(self.remaining(), self.s.plan_timeout)
+        options = Options(timeout=limit, prior=scene_prior(self.s.prior, sp), anytime=self.s.anytime)
         t = time.perf_counter()
         result = run_strategy(self.s.strategy, problem, oracle, options)
         self.ep.times["planning"] += time.perf_counter() - t - timed.spent
@@ -243,9 +246,12 @@ class Robot:
         self.ep.queries += oracle.queries
         self.ep.wrong_recognitions += faulty.wrong
         self.asked = [f"{o} (wrong)" if o in faulty.wrong else o for o in oracle.order]
-        if result.plans:
-            return result.plans[0].plan
+        best = result.best
+        if best is not None:
+            return best.plan
         if result.status.value == "timeout":
+            if self.s.plan_timeout is not None and limit < self.remaining():
+                raise EpisodeOver(False, f"timeout: no plan within the planning limit of {self.s.plan_timeout:g} s")
             raise EpisodeOver(False, f"timeout: planning ran out of the episode's {self.s.timeout:g} s")
         return None
 

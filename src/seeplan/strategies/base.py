@@ -87,6 +87,13 @@ class StrategyResult:
     anytime: Trace | None = None  # an anytime run: each plan's length and time, the proven lower bound
 
     @property
+    def best(self) -> JudgedPlan | None:
+        """The plan to carry out: the shortest returned, among those judged feasible when there
+        are such (the first plan of a run, the last of an anytime run)."""
+        pool = [jp for jp in self.plans if jp.feasible] or self.plans
+        return min(pool, key=lambda jp: len(jp.plan)) if pool else None
+
+    @property
     def feasible_plans(self) -> int:
         return sum(p.feasible is True for p in self.plans)
 
