@@ -112,6 +112,11 @@ TABLE = [
     (["experiment", "--timeout", "inf", "--out", "@root"], "--timeout"),
     (["experiment", "--query-latency", "inf", "--perception", "oracle", "--out", "@root"], None),
     (["experiment", "--runs", "0", "--out", "@root"], "--runs"),
+    (["scale", "--tasks", "tower", "--out", "@root"], "--tasks"),
+    (["scale", "--tasks", "", "--out", "@root"], "--tasks"),
+    # anytime
+    (["plan", "instance1", "--anytime", "--plans", "3"], "--anytime"),
+    (["run", "instance1", "--anytime", "--strategy", "filt"], "--anytime"),
     # physics
     (["physics", "table", "--out", "@afile"], "afile.txt"),
     # models, demo

@@ -169,7 +169,9 @@ def test_no_prior_is_the_papers_semantics():
 
 def _scale_instance(grid, n, seed):
     from seeplan.experiments.scale import make_instance
-    return make_instance(grid, n, seed, 10, packaged_catalogue())
+    from seeplan.world.families import Variant
+    rows, cols = (int(x) for x in grid.split("x"))
+    return make_instance(Variant("shallow", rows, cols, n), seed, 10, packaged_catalogue())
 
 
 @pytest.mark.parametrize("grid,n,seed", [("8x6", 6, 6000), ("5x3", 12, 12012)])

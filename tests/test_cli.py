@@ -208,11 +208,12 @@ def test_extents_prior_needs_a_scene():
 def test_bound_beyond_eight_objects(tmp_path):
     """The default (hitting-set) form answers on 12 objects; the subset form refuses, in one line."""
     from seeplan.experiments.scale import make_instance
+    from seeplan.world.families import Variant
     from seeplan.world.catalogue import packaged_catalogue
     from seeplan.world.loader import instance_to_dict
 
     f = tmp_path / "twelve.json"
-    f.write_text(json.dumps(instance_to_dict(make_instance("8x6", 12, 12002, 10, packaged_catalogue()))))
+    f.write_text(json.dumps(instance_to_dict(make_instance(Variant("shallow", 8, 6, 12), 12002, 10, packaged_catalogue()))))
     r = run("bound", str(f), "--json", "--stability", "rule")
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)

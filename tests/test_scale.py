@@ -54,7 +54,10 @@ def test_scale_quick_writes_all_four_outputs(tmp_path):
     md = (d / "scale.md").read_text()
     assert "## Against the peers" in md and "## The wall" in md and "## Perception queries" in md
     assert "## Per size: the paper's hypothesis" in md and "| 5x3 | 3 |" in md
-    for png in ("fig_scale.png", "fig_queries.png", "fig_hypothesis.png"):
+    assert "## At depth: every task family" in md and "| towers-h3-5x3-n6 |" in md and "| rearrange-k2-5x3-n6 |" in md
+    assert {x["family"] for x in rows} == {"shallow", "towers", "rearrange"}
+    assert {("anytime", "pre", "first"), ("anytime", "int", "first")} <= planners
+    for png in ("fig_scale.png", "fig_queries.png", "fig_hypothesis.png", "fig_depth.png"):
         assert (d / png).stat().st_size > 5000
 
 
@@ -66,7 +69,7 @@ def test_a_killed_scale_study_resumes(tmp_path):
     pytest.importorskip("up_fast_downward")
     out = tmp_path / "k"
     cmd = [str(Path(sys.executable).parent / "seeplan"), "scale", "--objects", "3,4", "--grids", "5x3",
-           "--planners", "clingo,fd", "--timeout", "3", "--runs", "1", "--out", str(out)]
+           "--planners", "clingo,fd", "--timeout", "3", "--runs", "1", "--tasks", "shallow", "--out", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     runs = out / "runs.jsonl"
     deadline = time.monotonic() + 120
@@ -77,7 +80,7 @@ def test_a_killed_scale_study_resumes(tmp_path):
     before = _records(runs)
     assert 3 <= len(before)
     r = runner.invoke(app, ["scale", "--objects", "3,4", "--grids", "5x3", "--planners", "clingo,fd", "--runs", "1",
-                            "--timeout", "3", "--out", str(out)])  # Fast Downward may time out: still a record
+                            "--timeout", "3", "--tasks", "shallow", "--out", str(out)])  # Fast Downward may time out: still a record
     assert r.exit_code == 0, r.output
     after = _records(runs)
     keys = [(x["instance"], x["planner"], x["strategy"], x["target"]) for x in after]

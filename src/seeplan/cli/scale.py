@@ -10,9 +10,12 @@ from rich.console import Console
 
 from seeplan.cli.common import _executor, CatalogueOption, _fail, _output_dir, StabilityOption, _catalogue, _stability, app
 from seeplan.experiments.scale import ScaleSettings
+from seeplan.world.families import FAMILIES, Variant
 
 _D = ScaleSettings()
-QUICK = ScaleSettings(objects=(3, 4), grids=("5x3",), runs=1, timeout=2.0)  # SymK times out: shown as such
+# SymK times out: shown as such; the deep families at small sizes
+QUICK = ScaleSettings(objects=(3, 4), grids=("5x3",), runs=1, timeout=2.0,
+                      deep=(Variant("towers", 5, 3, 6, (3,)), Variant("rearrange", 5, 3, 6, (2,))))
 
 
 def _ints(text: str) -> tuple[int, ...]:
@@ -39,8 +42,10 @@ def scale(
                                                    "--quick 5x3)")] = None,
     runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 5)")] = None,
     timeout: Annotated[float | None, typer.Option(min=1.0, max=1e5, help="seconds per run (default 30; --quick 2)")] = None,
-    planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo-bare, fd, symk, bound")] =
+    planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo-bare, fd, symk, bound, anytime")] =
         ",".join(_D.planners),
+    tasks: Annotated[str, typer.Option(help=f"task families, comma-separated: of {', '.join(FAMILIES)}; all; deep "
+                                            "(--objects and --grids size the shallow ones)")] = "all",
     quick: Annotated[bool, typer.Option(help="a handful of instances in a few minutes: the smoke test")] = False,
     scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local "
                                                        "(default: a local process pool)")] = None,
@@ -51,11 +56,13 @@ def scale(
     as_json: Annotated[bool, typer.Option("--json", help="print a summary object at the end")] = False,
 ) -> None:
     """Time to the first shortest plan (clingo, clingo-bare: --levers none, Fast Downward) and to 100 plans
-    (clingo, SymK), checks none and PRE, and the queries of PRE, REPL, INT and the bound, on seeded
-    random instances; writes scale.csv, scale.md, fig_scale.png, fig_queries.png and fig_hypothesis.png."""
+    (clingo, SymK), checks none and PRE, the queries of PRE, REPL, INT and the bound, and PRE and INT
+    anytime, on seeded instances of each task family, shallow and deep; writes scale.csv, scale.md,
+    fig_scale.png, fig_queries.png, fig_hypothesis.png and fig_depth.png."""
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
     from seeplan.experiments.scale import ROWS, ScaleError, run_study  # lazy: a command loads its machinery only when it runs
+    from seeplan.world.families import FamilyError, family_names
 
     if out is None:
         _fail("--out DIR is required (the study resumes from it)")
@@ -66,9 +73,14 @@ def scale(
         bad = [p for p in chosen if p not in known]
         if bad or not chosen:
             raise ScaleError(f"--planners: {', '.join(bad) or 'none given'}: choose of {', '.join(sorted(known))}")
+        try:
+            families = family_names(tasks)
+        except FamilyError as e:
+            raise ScaleError(str(e)) from None
         s = ScaleSettings(objects=_ints(objects) if objects else base.objects,
                           grids=tuple(g for g in grids.split(",") if g) if grids else base.grids,
-                          runs=runs or base.runs, timeout=timeout or base.timeout, planners=chosen, catalogue=cat, stability=rel)
+                          runs=runs or base.runs, timeout=timeout or base.timeout, planners=chosen, catalogue=cat,
+                          stability=rel, tasks=families, deep=base.deep)
         s.instances()  # checks the grids
     except ScaleError as e:
         _fail(str(e))
@@ -104,7 +116,7 @@ def scale(
         if hasattr(executor, "close"):
             executor.close()
     files = [str(out / f) for f in ("runs.jsonl", "scale.csv", "scale.md", "fig_scale.png", "fig_queries.png",
-                                        "fig_hypothesis.png")]
+                                        "fig_hypothesis.png", "fig_depth.png")]
     if as_json:
         import json
 

@@ -1,12 +1,17 @@
 """The scale study: clingo against Fast Downward and SymK, and the
-strategies' perception queries, as objects and grids grow.
+strategies' perception queries, as objects, grids and plans grow.
 
-Each instance (:func:`seeplan.world.random_instances.scale_instance`) is
-measured in the same run on every row of :data:`ROWS`: (planner, strategy,
-target).  ``first``: time to the first shortest plan; ``100``: time to 100
-plans (all of them when there are fewer).  Runs go through the resumable
-store (``runs.jsonl``, one line per finished run) and the local or Dask
-executors: a killed study resumes where it stopped.
+Its instances come from the task families (:mod:`seeplan.world.families`):
+the shallow ones (:func:`seeplan.world.random_instances.scale_instance`, one
+to four objects moved) for every object count and grid, and the deep ones
+(towers, two towers, a crowded tower, rearrangements) at their own sizes.
+Each is measured in the same run on every row of :data:`ROWS` (the deep
+ones on :data:`DEEP_ROWS`): (planner, strategy, target).  ``first``: time to
+the first shortest plan; ``100``: time to 100 plans (all of them when there
+are fewer); the ``anytime`` rows: PRE and INT with ``anytime=True``, the time
+to their first feasible plan and whether they proved the shortest.  Runs go
+through the resumable store (``runs.jsonl``, one line per finished run) and
+the local or Dask executors: a killed study resumes where it stopped.
 """
 
 from __future__ import annotations
@@ -29,9 +34,8 @@ from seeplan.planning.planner import Deadline, Planner, enumerate_plans
 from seeplan.planning.status import Status, status_of
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
-from seeplan.world.grid import Grid
 from seeplan.world.lower_bound import lower_bound
-from seeplan.world.random_instances import scale_instance
+from seeplan.world.families import DEEP, FAMILIES, FamilyError, Variant, family_instance
 from seeplan.world.stability import RULE, StabilityRelation
 from seeplan.world.task import Instance
 
@@ -41,7 +45,10 @@ ROWS: tuple[tuple[str, str, str], ...] = (
     ("clingo", "none", "100"), ("symk", "none", "100"),
     ("clingo", "pre", "100"), ("symk", "pre", "100"),
     ("clingo", "repl", "first"), ("clingo", "int", "first"), ("bound", "bound", "first"),
+    ("anytime", "pre", "first"), ("anytime", "int", "first"),
 )
+# at depth: no 100-plan rows (SymK finds 100 plans of no shallow instance of 12 objects or more)
+DEEP_ROWS = tuple(r for r in ROWS if r[2] == "first")
 PEERS = ("fd", "symk")
 
 
@@ -55,28 +62,40 @@ class ScaleSettings:
     grids: tuple[str, ...] = ("5x3", "8x6")
     runs: int = 5
     timeout: float = 30.0
-    planners: tuple[str, ...] = ("clingo", "clingo-bare", "fd", "symk", "bound")
+    planners: tuple[str, ...] = ("clingo", "clingo-bare", "fd", "symk", "bound", "anytime")
     max_steps: int = 10
     catalogue: Catalogue = field(default_factory=packaged_catalogue)  # travels to the workers by value
     stability: StabilityRelation = RULE  # what decides the instances' stack checks
+    tasks: tuple[str, ...] = FAMILIES  # the task families measured
+    deep: tuple[Variant, ...] | None = None  # the deep families' sizes (None: seeplan.world.families.DEEP)
 
-    def instances(self) -> list[tuple[str, int, int]]:
-        """(grid, objects, seed) of every instance; objects that do not fit a grid are left out."""
+    def instances(self) -> list[tuple[Variant, int]]:
+        """(variant, seed) of every instance: the shallow ones for each grid and object count (counts
+        that do not fit a grid left out), then each deep variant of the families asked for."""
         out = []
-        for g in self.grids:
-            rows, cols = _grid(g)
-            for n in self.objects:
-                if n <= rows * cols:
-                    out += [(g, n, 1000 * n + r) for r in range(self.runs)]
+        if "shallow" in self.tasks:
+            for g in self.grids:
+                rows, cols = _grid(g)
+                for n in self.objects:
+                    if n <= rows * cols:
+                        out += [(Variant("shallow", rows, cols, n), 1000 * n + r) for r in range(self.runs)]
+        deep = self.deep if self.deep is not None else tuple(v for vs in DEEP.values() for v in vs)
+        for v in deep:
+            if v.family in self.tasks:
+                out += [(v, r) for r in range(self.runs)]
         return out
 
-    def rows(self) -> list[tuple[str, str, str]]:
-        return [r for r in ROWS if r[0] in self.planners or (r[0] == "clingo" and "clingo" in self.planners)]
+    def rows(self, variant: Variant | None = None) -> list[tuple[str, str, str]]:
+        """The rows of the planners asked for (of an instance of ``variant``: the deep rows at depth)."""
+        rows = DEEP_ROWS if variant is not None and variant.deep else ROWS
+        return [r for r in rows if r[0] in self.planners or (r[0] == "clingo" and "clingo" in self.planners)]
 
     def to_json(self) -> dict:
-        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("catalogue", "stability")}
+        skip = ("catalogue", "stability", "deep")
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in skip}
         return {**d, "catalogue": f"{self.catalogue.name} {self.catalogue.content_hash}",
-                "stability": self.stability.label()}
+                "stability": self.stability.label(),
+                "deep": [v.label for v in self.deep] if self.deep is not None else "all"}
 
 
 def _grid(text: str) -> tuple[int, int]:
@@ -89,11 +108,9 @@ def _grid(text: str) -> tuple[int, int]:
     return rows, cols
 
 
-def make_instance(grid: str, n: int, seed: int, max_steps: int, catalogue: Catalogue,
+def make_instance(variant: Variant, seed: int, max_steps: int, catalogue: Catalogue,
                   stability: StabilityRelation = RULE) -> Instance:
-    rows, cols = _grid(grid)
-    return scale_instance(seed, n, Grid(rows, cols), max_steps=max_steps, catalogue=catalogue,
-                          stability=stability)
+    return family_instance(variant, seed, catalogue, stability, max_steps)
 
 
 def record_key(rec: dict) -> tuple | None:
@@ -103,16 +120,21 @@ def record_key(rec: dict) -> tuple | None:
         return None
 
 
-def execute(grid: str, n: int, seed: int, row: tuple[str, str, str], timeout: float, max_steps: int,
+def execute(variant: Variant, seed: int, row: tuple[str, str, str], timeout: float, max_steps: int,
             catalogue: Catalogue, stability: StabilityRelation = RULE) -> dict:
     """One row of one instance; never raises (a failure is an ``error`` record)."""
     planner, strategy, target = row
-    inst = make_instance(grid, n, seed, max_steps, catalogue, stability)
-    rec = {"instance": inst.problem.name, "objects": n, "grid": grid, "seed": seed, "planner": planner,
-           "strategy": strategy, "target": target, "status": "error", "time_s": None, "length": None,
-           "queries": None, "plans": 0, "stability": stability.to_json()}
+    rec = {"instance": None, "family": variant.family, "variant": variant.label, "objects": variant.objects,
+           "grid": f"{variant.rows}x{variant.cols}", "seed": seed, "planner": planner, "strategy": strategy,
+           "target": target, "status": "error", "time_s": None, "length": None, "queries": None, "plans": 0,
+           "stability": stability.to_json()}
     try:
-        if planner in PEERS:
+        inst = make_instance(variant, seed, max_steps, catalogue, stability)
+        rec["instance"] = inst.problem.name
+        rec["lower_bound"] = lower_bound(inst.problem)
+        if planner == "anytime":
+            rec.update(_anytime(inst, strategy, timeout))
+        elif planner in PEERS:
             rec.update(_peer(inst, planner, strategy, target, timeout))
         elif planner == "bound":
             rec.update(_bound(inst, timeout))
@@ -163,6 +185,19 @@ def _strategy(inst, strategy: str, timeout: float) -> dict:
             "solver_calls": r.solver_calls, "from_horizon": lower_bound(inst.problem)}
 
 
+def _anytime(inst, strategy: str, timeout: float) -> dict:
+    """An anytime run: its first plan's time and length, its last plan's, and whether it proved it shortest."""
+    r = plan_instance(inst, strategy, Options(timeout=timeout, anytime=True))
+    a = r.anytime
+    assert a is not None
+    first = a.found[0] if a.found else None
+    return {"status": r.status.value, "time_s": round(r.time_total, 4), "queries": r.perception_queries,
+            "length": len(a.found[-1].plan) if a.found else None, "plans": len(a.found),
+            "first_s": first.time_s if first else None, "first_length": len(first.plan) if first else None,
+            "last_s": a.found[-1].time_s if a.found else None, "optimal": a.optimal,
+            "proven_lower_bound": a.lower_bound}
+
+
 def _bound(inst, timeout: float) -> dict:
     start = time.perf_counter()
     try:
@@ -174,10 +209,10 @@ def _bound(inst, timeout: float) -> dict:
 
 
 def planned_runs(s: ScaleSettings) -> list[tuple]:
-    """(grid, objects, seed, row) of every run of the study, in order."""
+    """(variant, seed, row) of every run of the study, in order."""
     runs = []
-    for g, n, seed in s.instances():
-        runs += [(g, n, seed, row) for row in s.rows()]
+    for v, seed in s.instances():
+        runs += [(v, seed, row) for row in s.rows(v)]
     return runs
 
 
@@ -197,9 +232,12 @@ def run_study(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, 
 def _run(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, int], None] | None) -> list[dict]:
     store = RunStore(out / "runs.jsonl", key=record_key)
     runs = planned_runs(s)
-    names = {(g, n, seed): make_instance(g, n, seed, s.max_steps, s.catalogue, s.stability).problem.name
-             for g, n, seed in s.instances()}
-    keys = [(names[(g, n, seed)], *row) for g, n, seed, row in runs]
+    try:
+        names = {(v, seed): make_instance(v, seed, s.max_steps, s.catalogue, s.stability).problem.name
+                 for v, seed in s.instances()}
+    except FamilyError as e:
+        raise ScaleError(str(e)) from None
+    keys = [(names[(v, seed)], *row) for v, seed, row in runs]
     records = store.run_missing(executor, execute, runs, keys, (s.timeout, s.max_steps, s.catalogue, s.stability),
                                 on_result)
     write_report(s, records, out)

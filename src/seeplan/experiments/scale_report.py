@@ -1,8 +1,11 @@
-"""The scale study's outputs: scale.csv, scale.md, fig_scale.png, fig_queries.png.
+"""The scale study's outputs: scale.csv, scale.md, fig_scale.png, fig_queries.png,
+fig_hypothesis.png and fig_depth.png.
 
 Every ratio is computed from the records of the same run; nothing is
-hard-coded.  The wall target (12 objects in under 10 s) and the peer
-ratios are printed with their measured figures, met or not.
+hard-coded.  The wall target (12 objects in under 10 s), the peer ratios
+and the depth targets are printed with their measured figures, met or not.
+The sections on objects and grids read the shallow family's records; the
+depth section (scale_depth.py) reads every family's, each reported on its own.
 """
 
 from __future__ import annotations
@@ -15,19 +18,29 @@ from pathlib import Path
 
 from seeplan.files import write_text_atomic
 
-COLUMNS = ("instance", "objects", "grid", "planner", "strategy", "target", "status", "time_s", "length", "queries")
+COLUMNS = ("instance", "family", "objects", "grid", "planner", "strategy", "target", "status", "time_s", "length",
+           "queries")
 WALL_S = 10.0
 FD_RATIO, SYMK_RATIO = 0.2, 0.1
 
 
+def family(r: dict) -> str:
+    """A record's task family (records of studies before the families: shallow)."""
+    return str(r.get("family", "shallow"))
+
+
 def write_report(s, records: list[dict], out: Path) -> None:
-    records = sorted(records, key=lambda r: (r["grid"], r["objects"], r["instance"], r["planner"], r["strategy"],
-                                             r["target"]))
+    from seeplan.experiments.scale_depth import depth_section, fig_depth
+
+    records = sorted(records, key=lambda r: (family(r), r["grid"], r["objects"], str(r["instance"]), r["planner"],
+                                             r["strategy"], r["target"]))
+    shallow = [r for r in records if family(r) == "shallow" and r["planner"] != "anytime"]
     write_text_atomic(out / "scale.csv", _csv(records))
-    write_text_atomic(out / "scale.md", markdown(s, records))
-    fig_scale(records, out / "fig_scale.png", s.timeout)
-    fig_queries(records, out / "fig_queries.png")
-    fig_hypothesis(records, out / "fig_hypothesis.png")
+    write_text_atomic(out / "scale.md", markdown(s, shallow) + depth_section(records))
+    fig_scale(shallow, out / "fig_scale.png", s.timeout)
+    fig_queries(shallow, out / "fig_queries.png")
+    fig_hypothesis(shallow, out / "fig_hypothesis.png")
+    fig_depth(records, out / "fig_depth.png", s.timeout)
 
 
 def _csv(records: list[dict]) -> str:
@@ -35,7 +48,7 @@ def _csv(records: list[dict]) -> str:
     w = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
     w.writeheader()
     for r in records:
-        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in COLUMNS})
+        w.writerow({**{k: ("" if r.get(k) is None else r.get(k)) for k in COLUMNS}, "family": family(r)})
     return buf.getvalue()
 
 
@@ -69,10 +82,12 @@ def _fmt(r: dict | None) -> str:
 
 def markdown(s, records: list[dict]) -> str:
     lines = ["# Scale study", "",
-             f"Instances: objects {', '.join(map(str, s.objects))} on grids {', '.join(s.grids)}, {s.runs} per "
-             f"size (seeded); timeout {s.timeout:g} s per run; step bound {s.max_steps}. Times in seconds: clingo "
-             "in process (grounding and search); the peers inside their process (reading the PDDL and solving, "
-             "through unified-planning). `first`: the first shortest plan; `100`: 100 plans (all when fewer).", ""]
+             f"Shallow instances (one to four objects moved): objects {', '.join(map(str, s.objects))} on grids "
+             f"{', '.join(s.grids)}, {s.runs} per size (seeded); the deep families at the end. Timeout "
+             f"{s.timeout:g} s per run; step bound {s.max_steps} (deep tasks: their lower bound + 4). Times in "
+             "seconds: clingo in process (grounding and search); the peers inside their process (reading the PDDL "
+             "and solving, through unified-planning). `first`: the first shortest plan; `100`: 100 plans (all "
+             "when fewer).", ""]
     lines += _table(records)
     lines += _peer_section(records)
     lines += _wall_section(records)
