@@ -9,7 +9,9 @@ and when the action was split into moved/dest/rot atoms, with heuristics on
 those, and is_below split into tcell/3 and below/3 over objects: the same
 statuses and PRE/INT queries, other plans first, so REPL asks 2 on instance2
 (was 3), FILT 2 on instance2 (was 3), and FILT's, NONE's and REPL's
-infeasible counts moved with the order)."""
+infeasible counts moved with the order; and when INT's steps were decided
+needing no query first: INT's first 20 plans on instance1 and instance3 are
+others, its queries the same)."""
 
 import json
 from pathlib import Path

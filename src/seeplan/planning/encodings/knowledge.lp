@@ -58,3 +58,7 @@ needs_query(B,t) :- blocker(B,_,t), ori_is(B,Rb,t-1), not passes_blocks(B,Rb), n
 open_check(t) :- needs_query(_,t).
 % only plans that need no new query
 :- decided_only, open_check(t).
+
+% Search control: decide first that a step needs no new query (a plan that
+% needs none is the cheapest; the #minimize then has less to improve on).
+#heuristic needs_query(X,t) : object(X). [1, false]
