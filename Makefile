@@ -39,7 +39,8 @@ models: setup
 demo: models
 	$(VENV)/bin/seeplan demo
 
-# the full scale study: clingo against Fast Downward and SymK (2 workers, about 1-2 hours)
+# the full scale study: clingo against Fast Downward and SymK, shallow and deep task families
+# (2 workers, about 1-2 hours)
 scale: setup
 	$(VENV)/bin/seeplan scale --out docs/scale --workers 2
 
@@ -55,6 +56,7 @@ bench: setup
 	$(PY) benchmarks/bench_recognition.py
 	$(PY) benchmarks/bench_strategies.py --latency 0 --latency 0.5
 	$(PY) benchmarks/bench_int.py
+	$(PY) benchmarks/bench_depth.py --anytime
 	$(VENV)/bin/seeplan physics table --out docs/physics
 	$(PY) benchmarks/bench_physics.py
 

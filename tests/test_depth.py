@@ -70,9 +70,9 @@ def test_families_are_named_once_and_bad_names_get_one_line():
         assert "\n" not in str(e.value)
 
 
-def _shortest_plans(inst, checks: bool):
+def _shortest_plans(inst, checks: bool, levers: bool = True):
     p = inst.problem
-    planner = Planner(p)
+    planner = Planner(p, levers=levers)
     failing = failing_check_atoms(truth_decide(inst), p.objects) if checks else []
     planner.assign(failing)
     plans, shortest = set(), None
@@ -87,15 +87,21 @@ def _shortest_plans(inst, checks: bool):
 
 @pytest.mark.parametrize("checks", [False, True], ids=["none", "pre"])
 def test_the_planner_finds_every_shortest_plan_of_small_deep_tasks(checks):
-    """On 30 small deep tasks, with the true checks and without: the planner's first length and
-    its set of shortest plans (every lever on) are those of an exhaustive search over the world's
-    transitions (seeplan.world.transitions), not the encoding's."""
-    compared = 0
-    for inst in _small():
-        length, reference = bfs_shortest_plans(inst.problem, inst.shapes if checks else None)
+    """On at least 30 small deep tasks (those with at most 600 shortest plans), with the true
+    checks and without: the planner's first length and its set of shortest plans, every lever on
+    and the bare encoding alike, are those of an exhaustive search over the world's transitions
+    (seeplan.world.transitions), not the encoding's."""
+    compared = deep = 0
+    for inst in _small(6):
+        try:
+            length, reference = bfs_shortest_plans(inst.problem, inst.shapes if checks else None, limit=600)
+        except ValueError:  # too many to enumerate here
+            continue
         assert _shortest_plans(inst, checks) == (length, reference), inst.name
-        compared += length is not None and length >= 2
-    assert compared >= 25
+        assert _shortest_plans(inst, checks, levers=False) == (length, reference), inst.name
+        compared += 1
+        deep += length is not None and length >= 3
+    assert compared >= 30 and deep >= 20, (compared, deep)
 
 
 def test_a_cycle_of_at_goals_costs_one_move_more_and_the_bound_stays_admissible():

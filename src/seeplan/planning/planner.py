@@ -197,7 +197,7 @@ class Planner:
                     return
                 model = handle.model()
                 if model is None:
-                    self.exhausted = not handle.get().unknown  # False: a conflict limit ended the search
+                    self.exhausted = handle.get().exhausted  # False: a conflict limit ended the search
                     return
                 self.last_cost = list(model.cost)
                 yield model.symbols(atoms=True) if atoms else model.symbols(shown=True)
