@@ -25,13 +25,14 @@ def _plan(n: int) -> Plan:
 
 
 class Scripted:
-    """A horizon search whose answers are a table: h -> (conflicts needed, plan length or None: refuted)."""
+    """A horizon search from a table: h -> (conflicts needed, the plan's length, None: refuted),
+    the answer to "a plan of at most h steps?"."""
 
     def __init__(self, table: dict[int, tuple[int, int | None]]) -> None:
         self.table, self.calls = table, []
 
-    def __call__(self, h: int, conflicts: int, shortest_so_far: bool):
-        self.calls.append((h, conflicts, shortest_so_far))
+    def __call__(self, h: int, conflicts: int):
+        self.calls.append((h, conflicts))
         need, length = self.table[h]
         if conflicts < need:
             return Outcome.UNKNOWN
@@ -39,11 +40,11 @@ class Scripted:
 
 
 @pytest.mark.parametrize("table, lengths, lower, optimal", [
-    # easy long plans first, then the hard shorter one; 3 and 4 refuted: 5 is proven shortest
-    ({3: (100, None), 4: (800, None), 5: (1600, 5), 6: (100, 6), 7: (100, 7)}, [6, 5], 5, True),
-    # everything refuted: no plan, and the bound passes the last horizon
-    ({3: (100, None), 4: (200, None)}, [], 5, False),
-    # the first horizon solves at once
+    # the lower bound 3 is loose and hard to refute; the last horizon gives a plan at once, bisection the rest
+    ({3: (800, None), 4: (400, None), 5: (100, 5), 6: (100, 6), 7: (100, 7)}, [7, 5], 5, True),
+    # every horizon refuted: no plan, and the bound passes the last one
+    ({3: (100, None), 4: (100, None)}, [], 5, False),
+    # the lower bound is exact: one question
     ({3: (100, 3), 4: (100, 4)}, [3], 3, True),
 ])
 def test_the_anytime_driver_only_shortens_and_proves_from_below(table, lengths, lower, optimal):
@@ -51,20 +52,22 @@ def test_the_anytime_driver_only_shortens_and_proves_from_below(table, lengths, 
     found = list(anytime(search, min(table), max(table), lambda: False, trace))
     assert [len(p) for p in found] == lengths == [len(f.plan) for f in trace.found]
     assert (trace.lower_bound, trace.optimal) == (lower, optimal)
-    # lever 1's flag: true exactly when every horizon below was refuted by then
-    refuted: set[int] = set()
-    for h, conflicts, flag in search.calls:
-        assert flag == all(k in refuted for k in range(min(table), h)), search.calls
+    lo, up = min(table), max(table) + 1  # replayed: every question lies between what is known
+    for h, conflicts in search.calls:
+        assert lo <= h < up, search.calls
         need, length = table[h]
-        if conflicts >= need and length is None:
-            refuted.add(h)
+        if conflicts >= need:
+            lo, up = (h + 1, up) if length is None else (lo, length)
+    if table == {3: (100, 3), 4: (100, 4)}:
+        assert search.calls == [(3, 100)]
 
 
 def test_the_anytime_driver_stops_when_time_is_up():
     calls = []
     trace = Trace()
-    out = list(anytime(lambda h, c, s: calls.append(h) or Outcome.UNKNOWN, 2, 9, lambda: len(calls) >= 5, trace))
+    out = list(anytime(lambda h, c: calls.append(h) or Outcome.UNKNOWN, 2, 9, lambda: len(calls) >= 5, trace))
     assert out == [] and len(calls) == 5 and not trace.optimal and trace.lower_bound == 2
+    assert set(calls) == {2, 9}  # from below and from above, in turn
 
 
 def _deep():

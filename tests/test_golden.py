@@ -11,7 +11,10 @@ statuses and PRE/INT queries, other plans first, so REPL asks 2 on instance2
 (was 3), FILT 2 on instance2 (was 3), and FILT's, NONE's and REPL's
 infeasible counts moved with the order; and when INT's steps were decided
 needing no query first: INT's first 20 plans on instance1 and instance3 are
-others, its queries the same)."""
+others, its queries the same; and when a step could idle (the anytime
+search; off otherwise): the same statuses and PRE/INT queries, other plans
+first, so REPL asks 1 on instance1 (was 2) and FILT's and REPL's infeasible
+counts on instance3 moved with the order)."""
 
 import json
 from pathlib import Path

@@ -2,19 +2,24 @@
 shortest is proven or time runs out (Fast Downward's LAMA is the convention:
 each plan found is reported as it is found, each shorter than the last).
 
-The horizons are searched interleaved, as Rintanen's Madagascar does
-(algorithm B, with a geometric budget): every horizon from the lowest not yet
-refuted to one below the best plan gets a conflict budget, which doubles
-each time that horizon is tried and neither solved nor refuted.  A plan found
-at horizon h makes h the new upper end; a horizon refuted (every plan of
-that length ruled out) whose lower horizons are all refuted raises the proven
-lower bound.  The search ends when the two meet: the best plan is a shortest
-one.
+A horizon is searched with idle steps allowed (``idle_ok`` in
+``actions.lp``), so it holds every plan of that many steps *or fewer*, and
+refuting it proves that no plan is that short: the question "a plan of at
+most h steps?" is monotone in h.  The search asks it of two horizons in
+turn, each within a conflict budget of its own that doubles when it runs
+out without an answer:
 
-Lever 1 (no object moves twice in a row, ``levers.lp``) holds for shortest
-plans only, so it is on only at the lowest horizon not yet refuted: a plan
-of that length would be a shortest one.  Every other lever holds for any
-plan of any length.
+* from below, the lowest horizon not yet refuted (its plan would be a
+  shortest; refuted, the proven lower bound rises by one);
+* from above, the last horizon while no plan is found (it holds the most
+  plans), then the middle between the lower bound and the best plan
+  (bisection: a plan there halves the gap, and so does a refutation).
+
+They meet when the best plan is proven shortest; the first answer from
+above is a feasible plan however hard the proof from below is.
+
+Every lever holds here (levers.lp): with idle steps, a horizon refuted with
+lever 1 has no shortest plan, hence no plan at all.
 """
 
 from __future__ import annotations
@@ -27,17 +32,17 @@ from typing import Any
 
 from seeplan.world.task import Plan
 
-START_CONFLICTS = 100  # the first budget of every horizon
+START_CONFLICTS = 100  # the first budget of the lowest horizon not yet refuted
+TOP_FACTOR = 4  # the first budget of the horizon above it, relative
 
 
 class Outcome(Enum):
-    REFUTED = "refuted"  # no plan of this length
+    REFUTED = "refuted"  # no plan of this length or shorter
     UNKNOWN = "unknown"  # the budget ran out first
 
 
-# search(h, conflicts, shortest_so_far): a plan of length h, or an outcome;
-# ``shortest_so_far`` is True when every horizon below h is refuted.
-HorizonSearch = Callable[[int, int, bool], "Plan | Outcome"]
+# search(h, conflicts): a plan of at most h steps, or an outcome
+HorizonSearch = Callable[[int, int], "Plan | Outcome"]
 
 
 @dataclass
@@ -75,34 +80,29 @@ class Trace:
 
 def anytime(search: HorizonSearch, first: int, last: int, expired: Callable[[], bool], trace: Trace,
             start: float | None = None) -> Iterator[Plan]:
-    """Plans of ``first``..``last`` steps, each shorter than the one before,
+    """Plans of at most ``last`` steps, each shorter than the one before,
     recorded in ``trace``; ``first`` must be a proven lower bound (no plan is
-    shorter).  Stops when the last plan is proven shortest, when every horizon
-    is refuted (no plan), or when ``expired()``."""
+    shorter).  Stops when the last plan is proven shortest, when no plan of
+    ``last`` steps or fewer exists, or when ``expired()``."""
     start = time.monotonic() if start is None else start
-    lower, upper = first, last + 1  # horizons below lower are refuted; the best plan has upper steps
-    budget: dict[int, int] = {}
-    refuted: set[int] = set()
+    lower, upper = first, last + 1  # no plan has fewer than lower steps; the best has upper
+    budget = {"bottom": START_CONFLICTS, "top": TOP_FACTOR * START_CONFLICTS}
     trace.lower_bound = lower
     while lower < upper and not expired():
-        for h in range(lower, upper):
-            if h in refuted:
+        for side in ("bottom", "top"):
+            h = lower if side == "bottom" else (last if upper > last else (lower + upper) // 2)
+            if lower >= upper or (side == "top" and h <= lower):
                 continue
-            conflicts = budget.get(h, START_CONFLICTS)
-            found = search(h, conflicts, h == lower)
+            found = search(h, budget[side])
             if expired():
-                return
+                break
             if isinstance(found, Plan):
-                upper = h
+                upper = len(found)
                 trace.found.append(Found(found, time.monotonic() - start, lower))
                 yield found
-                break
-            if found is Outcome.REFUTED:
-                refuted.add(h)
-                while lower in refuted:
-                    lower += 1
-                trace.lower_bound = lower
+            elif found is Outcome.REFUTED:
+                lower = trace.lower_bound = h + 1
             else:
-                budget[h] = 2 * conflicts
+                budget[side] *= 2
     trace.lower_bound = lower
-    trace.optimal = bool(trace.found) and lower == upper
+    trace.optimal = bool(trace.found) and lower >= upper

@@ -88,14 +88,21 @@ def lever_plans(planner: Any, n_plans: int, max_steps: int, deadline: Any, orien
 def anytime_lever_plans(planner: Any, max_steps: int, deadline: Any, orient_free: bool, cells_free: bool,
                         trace: Trace) -> Iterator[Plan]:
     """Plans of :func:`seeplan.planning.anytime.anytime`, each shorter than the
-    last, with the levers: 2 and 3 where they apply (they hold for a plan of
-    any length), 1 at the lowest horizon not yet refuted only."""
+    last: idle steps allowed, every lever on where it applies (with idle steps
+    each holds for any horizon: lever 1 because a horizon with a plan has a
+    shortest one among its plans)."""
+    allow_idle(planner, True)
+    _switch(planner, "prune", True)
     _switch(planner, "prune_orient", orient_free)
     _switch(planner, "prune_cells", cells_free)
 
-    def search(h: int, conflicts: int, shortest_so_far: bool) -> Plan | Outcome:
-        _switch(planner, "prune", shortest_so_far)
+    def search(h: int, conflicts: int) -> Plan | Outcome:
         found: Plan | Outcome = planner.attempt(h, conflicts, deadline)
         return found
 
     yield from anytime(search, planner.first_horizon, max_steps, lambda: deadline.expired, trace)
+
+
+def allow_idle(planner: Any, value: bool) -> None:
+    """Let a step hold no action (``idle_ok``, actions.lp): a horizon then holds every shorter plan too."""
+    planner.ctl.assign_external(Function("idle_ok", []), value)

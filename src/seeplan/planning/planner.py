@@ -209,9 +209,9 @@ class Planner:
             yield decode_plan(symbols)
 
     def attempt(self, h: int, conflicts: int, deadline: Deadline | None = None) -> Plan | Outcome:
-        """A plan of length exactly ``h`` found within ``conflicts`` conflicts,
-        or the outcome: refuted (no such plan), unknown (the budget or the
-        deadline ran out first)."""
+        """A plan of ``h`` steps (or fewer, with idle steps allowed: levers'
+        ``allow_idle``) found within ``conflicts`` conflicts, or the outcome:
+        refuted (no such plan), unknown (the budget or the deadline ran out first)."""
         conf: Any = self.ctl.configuration.solve
         conf.solve_limit = str(conflicts)
         try:

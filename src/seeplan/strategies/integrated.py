@@ -31,6 +31,7 @@ from __future__ import annotations
 from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.anytime import Outcome, anytime
 from seeplan.planning.knowing import DECIDED_ONLY, KnowledgePlanner
+from seeplan.planning.levers import allow_idle
 from seeplan.planning.planner import Planner
 from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.task import Plan, Problem
@@ -78,8 +79,9 @@ def _free_plans(ctx: Run, planner: Planner, h: int) -> None:
 
 def _proven(ctx: Run, kp: KnowledgePlanner, h: int, give_up: int | None = None) -> Plan | Outcome:
     """The cheapest candidate of horizon ``h``, asked fail-first until proven
-    (returned), or the outcome: refuted (every plan of ``h`` is), unknown
-    (``give_up`` conflicts, or the deadline, came first)."""
+    (returned), or the outcome: refuted (every plan of ``h`` is; of ``h`` steps
+    or fewer with idle steps allowed), unknown (``give_up`` conflicts, or the
+    deadline, came first)."""
     planner = kp.planner
     while True:
         kp.sync()
@@ -99,7 +101,8 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     kp = KnowledgePlanner(problem, ctx.knowledge, options.seed, options.levers)
     planner = kp.planner
     if ctx.result.anytime is not None:
-        search = lambda h, conflicts, _shortest: _proven(ctx, kp, h, conflicts)  # noqa: E731
+        allow_idle(planner, True)  # a horizon holds every shorter plan too
+        search = lambda h, conflicts: _proven(ctx, kp, h, conflicts)  # noqa: E731
         for plan in anytime(search, planner.first_horizon, options.steps(problem), lambda: ctx.deadline.expired,
                             ctx.result.anytime):
             ctx.feasible(plan)

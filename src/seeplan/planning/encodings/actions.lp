@@ -1,7 +1,8 @@
 % actions.lp -- the action move(obj,loc,orient): effects, inertia, preconditions.
 %
 % Input : object/1, loc/1, orient/1, is_at/3, ori_is/3, tcell/3, below/3 at time t-1;
-%         external step_on(t): step t is within the horizon being solved
+%         external step_on(t): step t is within the horizon being solved;
+%         external idle_ok: a step may hold no action (anytime search)
 % Output: moved(O,t), dest(L,t), rot(R,t): the action move(O,L,R) executed
 %         between time t-1 and t, one atom per argument (operator splitting:
 %         one action per step, so the three name it exactly);
@@ -11,14 +12,22 @@
 % Splitting grounds objects + locations + orientations choice atoms per step
 % instead of their product, and no law below needs all three arguments at once.
 
+#program base.
+% Anytime search (seeplan.planning.anytime): a step may hold no action, so a
+% horizon holds every plan of that many steps or fewer.
+#external idle_ok.
+
 #program step(t).
 #external step_on(t).
 
 % Exactly one action per step (no concurrency, no no-op): the horizon is the plan length.
 % Steps grounded beyond the horizon being solved are switched off (no action, inertia only).
-1 { moved(O,t) : object(O) } 1 :- step_on(t).
-1 { dest(L,t) : loc(L) } 1 :- step_on(t).
-1 { rot(R,t) : orient(R) } 1 :- step_on(t).
+% With idle_ok, a step may idle instead, and the idle steps come last (one plan, one model).
+{ idle(t) } :- step_on(t), idle_ok.
+:- idle(t-1), step_on(t), not idle(t).
+1 { moved(O,t) : object(O) } 1 :- step_on(t), not idle(t).
+1 { dest(L,t) : loc(L) } 1 :- step_on(t), not idle(t).
+1 { rot(R,t) : orient(R) } 1 :- step_on(t), not idle(t).
 % move(obj,loc,orient) is an action only for loc /= obj
 :- moved(O,t), dest(O,t).
 
