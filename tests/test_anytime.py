@@ -40,8 +40,10 @@ class Scripted:
 
 
 @pytest.mark.parametrize("table, lengths, lower, optimal", [
-    # the lower bound 3 is loose and hard to refute; the last horizon gives a plan at once, bisection the rest
-    ({3: (800, None), 4: (400, None), 5: (100, 5), 6: (100, 6), 7: (100, 7)}, [7, 5], 5, True),
+    # the bound 3 is loose and hard to refute: from above, 4 is refuted first, then 5 has the plan
+    ({3: (800, None), 4: (400, None), 5: (100, 5), 6: (100, 6), 7: (100, 7)}, [5], 5, True),
+    # everything below 6 is hard: a long plan from above first, then shorter ones, then the proof
+    ({3: (800, None), 4: (800, None), 5: (1600, 5), 6: (100, 6), 7: (100, 7)}, [7, 6, 5], 5, True),
     # every horizon refuted: no plan, and the bound passes the last one
     ({3: (100, None), 4: (100, None)}, [], 5, False),
     # the lower bound is exact: one question
@@ -66,8 +68,8 @@ def test_the_anytime_driver_stops_when_time_is_up():
     calls = []
     trace = Trace()
     out = list(anytime(lambda h, c: calls.append(h) or Outcome.UNKNOWN, 2, 9, lambda: len(calls) >= 5, trace))
-    assert out == [] and len(calls) == 5 and not trace.optimal and trace.lower_bound == 2
-    assert set(calls) == {2, 9}  # from below and from above, in turn
+    assert out == [] and not trace.optimal and trace.lower_bound == 2
+    assert calls == [2, 3, 2, 4, 2]  # from below; from above, further each time, while below is stuck
 
 
 def _deep():

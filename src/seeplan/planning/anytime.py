@@ -5,15 +5,17 @@ each plan found is reported as it is found, each shorter than the last).
 A horizon is searched with idle steps allowed (``idle_ok`` in
 ``actions.lp``), so it holds every plan of that many steps *or fewer*, and
 refuting it proves that no plan is that short: the question "a plan of at
-most h steps?" is monotone in h.  The search asks it of two horizons in
-turn, each within a conflict budget of its own that doubles when it runs
-out without an answer:
+most h steps?" is monotone in h.  The search asks it from below, and
+from above whenever below runs out of its conflict budget; each side's
+budget doubles when it runs out without an answer:
 
 * from below, the lowest horizon not yet refuted (its plan would be a
   shortest; refuted, the proven lower bound rises by one);
-* from above, the last horizon while no plan is found (it holds the most
-  plans), then the middle between the lower bound and the best plan
-  (bisection: a plan there halves the gap, and so does a refutation).
+* from above, while no plan is found, the horizon one above the bound, then
+  two, four, ... above it each time its budget runs out (more steps hold
+  more plans); once a plan is found, the middle between the bound and the
+  best plan (bisection: a plan there halves the gap, and so does a
+  refutation).
 
 They meet when the best plan is proven shortest; the first answer from
 above is a feasible plan however hard the proof from below is.
@@ -87,12 +89,13 @@ def anytime(search: HorizonSearch, first: int, last: int, expired: Callable[[], 
     start = time.monotonic() if start is None else start
     lower, upper = first, last + 1  # no plan has fewer than lower steps; the best has upper
     budget = {"bottom": START_CONFLICTS, "top": TOP_FACTOR * START_CONFLICTS}
+    ahead = 1  # while no plan is found, the horizon asked from above is this far above the bound
     trace.lower_bound = lower
     while lower < upper and not expired():
         for side in ("bottom", "top"):
-            h = lower if side == "bottom" else (last if upper > last else (lower + upper) // 2)
+            h = lower if side == "bottom" else (min(lower + ahead, last) if upper > last else (lower + upper) // 2)
             if lower >= upper or (side == "top" and h <= lower):
-                continue
+                break
             found = search(h, budget[side])
             if expired():
                 break
@@ -104,5 +107,9 @@ def anytime(search: HorizonSearch, first: int, last: int, expired: Callable[[], 
                 lower = trace.lower_bound = h + 1
             else:
                 budget[side] *= 2
+                if side == "top" and upper > last:
+                    ahead *= 2  # more steps hold more plans
+            if side == "bottom" and found is not Outcome.UNKNOWN:
+                break  # an answer from below: ask below again (from above only while below is stuck)
     trace.lower_bound = lower
     trace.optimal = bool(trace.found) and lower >= upper
