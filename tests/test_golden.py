@@ -14,7 +14,11 @@ needing no query first: INT's first 20 plans on instance1 and instance3 are
 others, its queries the same; and when a step could idle (the anytime
 search; off otherwise): the same statuses and PRE/INT queries, other plans
 first, so REPL asks 1 on instance1 (was 2) and FILT's and REPL's infeasible
-counts on instance3 moved with the order)."""
+counts on instance3 moved with the order; and when INT planned on the
+canonical renaming of the problem with no random choices, its cost counting
+every unknown object of an open check and its ties broken by the likeliest
+stack: INT's first 20 plans on the three instances are others, its statuses
+and queries the same)."""
 
 import json
 from pathlib import Path

@@ -72,7 +72,7 @@ def test_a_wrong_recognition_exposed_by_a_move_is_asked_again():
     """Seeded: one of instance3's objects is taken for another shape; the move that relied on it does
     not end as predicted; its shape is forgotten, asked again (rightly) and the episode succeeds.
     (The seed picks the scene; which object is wrong follows from the planner's first plan.)"""
-    ep = seeplan.run("instance3", faults="recognition=0.3", seed=5)
+    ep = seeplan.run("instance3", faults="recognition=0.3", seed=40)
     steps = ep.to_json()["steps"]
     wrong = {a.split()[0] for a in steps[0]["asked"] if a.endswith("(wrong)")}
     failed = next(k for k, st in enumerate(steps) if st["matched"] is False)

@@ -179,7 +179,7 @@ class Robot:
 
     def first_look(self) -> tuple[Problem, Perception]:
         cloud = self._frame()
-        task = TaskSpec.model_validate(task_dict(self.inst.problem))
+        task = TaskSpec.model_validate(task_dict(self.inst.problem, self.inst.task))
         try:
             p = self._timed("perception", lambda: perceive(cloud, task))
             _tolerate_spans(p)

@@ -5,7 +5,8 @@ fail-first."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import CataloguePrior, Prior
@@ -94,18 +95,20 @@ class Knowledge:
         hits = sum(any(self.if_answer(c, obj, s) is True for c in mine) for s in cands)
         return hits / len(cands)
 
-    def fail_first(self, open_checks: Sequence[Check]) -> str:
+    def fail_first(self, open_checks: Sequence[Check], rank: Callable[[str], Any] | None = None) -> str:
         """The unknown object whose answer is most likely to refute one of
         these open checks; ties go to the object in the most open checks,
-        then to the lower object of a stack, then by name."""
+        then to the lower object of a stack, then by ``rank`` (one that the
+        objects' names do not decide, such as where they stand), else by name."""
         objs = sorted({o for c in open_checks for o in self.unknown(c)})
         if not objs:
             raise ValueError("no open check needs an unknown object")
+        last = rank or (lambda o: o)
 
         def score(o: str) -> tuple:
             n = sum(o in c.basis.needs for c in open_checks)
             lower = sum(getattr(c, "lower", None) == o for c in open_checks)
-            return (-self.refutation_odds(o, open_checks), -n, -lower, o)
+            return (-self.refutation_odds(o, open_checks), -n, -lower, last(o))
 
         return min(objs, key=score)
 

@@ -101,7 +101,8 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None) -> Perception:
     if task is not None and task.objects and cloud.grid is None:
         raise PerceptionError(f"{cloud.source}: task objects need a calibrated scene with a grid")
     name_objects(objects, task, cloud.grid)
-    objects.sort(key=lambda b: (not b.name.startswith("obj"), len(b.name), b.name))
+    named = set(task.objects) if task is not None else set()
+    objects.sort(key=lambda b: (b.name not in named, len(b.name), b.name))  # the task's objects first
     result = Perception(cloud, support, objects, partial)
     result.ambiguous = _ambiguities(objects)
     result.time_s = time.perf_counter() - start

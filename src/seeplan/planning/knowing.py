@@ -6,10 +6,12 @@ Every check basis is one of three values: fails (``unstackable/4`` or
 ``blocks/2`` true), passes (``passes/4`` or ``passes_blocks/2`` true), open
 (neither); ``known/1`` marks objects asked.  Every external is false by
 default, the value of an open basis and of an object not asked yet, so a
-sync assigns only what is decided.  Which unknown objects an open stack
-check would ask when both are unknown is the prior's alone: facts over the
-prior's classes of objects (``prior_class/2``, ``lower_only_class/4``,
-``upper_only_class/4``), written once per planner.
+sync assigns only what is decided.
+
+The planner works on the problem's canonical renaming
+(:mod:`seeplan.world.canonical`) with no random choices in its search:
+what it finds does not depend on the objects' names.  Plans go in and come
+out in the problem's own names.
 
 A basis's value depends only on what :meth:`Knowledge.decide` reads: its
 orientations and, for each object it needs, whether it is known and its
@@ -19,15 +21,17 @@ pattern once and assigns the bases whose value changed.
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from functools import lru_cache
 
 from clingo import Function, Symbol
 
 from seeplan.feasibility.knowledge import Knowledge
-from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.planning.facts import basis_args, basis_atom, const
 from seeplan.planning.planner import Deadline, Planner
+from seeplan.world.canonical import canonical
 from seeplan.world.checks import Basis, Blocks, StackCheck, plan_checks
+from seeplan.world.geometry import stable
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Plan, Problem
 
@@ -42,38 +46,21 @@ def passes_atom(b: Basis) -> Symbol:
     return Function("passes" if isinstance(b, StackCheck) else "passes_blocks", basis_args(b))
 
 
-def prior_facts(problem: Problem, knowledge: Knowledge) -> str:
-    """The prior's facts of knowledge.lp: ``prior_class(O,K)``, objects of one
-    class having the same candidate shapes, and ``lower_only_class/4``,
-    ``upper_only_class/4``: for each pair of classes and orientations, whether
-    the fewest queries that may prove an open stack check of two unknown
-    objects are the lower alone or the upper alone
-    (:meth:`Knowledge.proof_queries` of a knowledge that knows nothing)."""
-    kn = knowledge
-    blank = Knowledge(Oracle(GroundTruth({})), kn.thresholds, kn.prior, kn.catalogue)
-    classes: dict[tuple, str] = {}
-    member: dict[str, str] = {}
-    for o in problem.objects:
-        member[o] = classes.setdefault(blank.signature(o), o)  # a class is named by its first object
-    lines = [f"prior_class({o},{k})." for o, k in member.items()]
-    reps = sorted(set(member.values()))
-    for u in reps:
-        for lo in reps:
-            for ru in ORIENTS:
-                for rl in ORIENTS:
-                    b = StackCheck(u, ru, lo, rl) if u != lo else None
-                    if b is None:  # one class on both sides: two of its objects, if it has two
-                        twin = next((o for o, k in member.items() if k == u and o != u), None)
-                        if twin is None:
-                            continue
-                        b = StackCheck(u, ru, twin, rl)
-                    if blank.decide(b) is not None:
-                        continue
-                    ask = blank.proof_queries(b)
-                    if len(ask) == 1:
-                        side = "lower" if ask[0] == b.lower else "upper"
-                        lines.append(f"{side}_only_class({u},{ru.value},{lo},{rl.value}).")
-    return "\n".join(lines) + "\n"
+def stack_odds(problem: Problem, knowledge: Knowledge) -> str:
+    """``stack_odds(R,Rp,W)`` (knowledge.lp): for each pair of orientations, W
+    is how much less likely than the likeliest pair a stack check of two
+    objects unknown under the prior is to pass (tenths of the share of the
+    candidate pairs that stand; a tie-break among equally cheap plans that
+    the objects' names do not decide)."""
+    cands = [c for o in problem.objects for c in (knowledge.prior.candidates(o, knowledge.catalogue) or ())]
+    shapes = list({c.name: c for c in cands}.values())
+    if not shapes:
+        return ""
+    th = knowledge.thresholds
+    share = {(ru, rl): sum(stable(u, ru, lo, rl, th) for u in shapes for lo in shapes) / len(shapes) ** 2
+             for ru in ORIENTS for rl in ORIENTS}
+    top = max(share.values())
+    return "".join(f"stack_odds({ru.value},{rl.value},{round(10 * (top - v))}). " for (ru, rl), v in share.items())
 
 
 class KnowledgePlanner:
@@ -81,24 +68,28 @@ class KnowledgePlanner:
 
     def __init__(self, problem: Problem, knowledge: Knowledge, seed: int = 0, levers: bool = True) -> None:
         self.problem, self.knowledge = problem, knowledge
-        objs = problem.objects
-        self._stacks = [StackCheck(u, ru, lo, rl) for u in objs for lo in objs if u != lo
-                        for ru in ORIENTS for rl in ORIENTS]
-        self.planner = Planner(problem, seed=seed, extra=("knowledge.lp",), levers=levers,
-                               facts=prior_facts(problem, knowledge))
-        self._blocks = [Blocks(b, r) for b in objs for r in ORIENTS]
+        self.names = canonical(problem)
+        back = self.names.back
+        self.planner = Planner(self.names.problem(problem), seed=seed, extra=("knowledge.lp",), levers=levers,
+                               facts=stack_odds(problem, knowledge), randomize=False)
+        objs = sorted(back)  # canonical names; each basis paired with its basis in the problem's names
+        self._stacks = [(StackCheck(u, ru, lo, rl), StackCheck(back[u], ru, back[lo], rl))
+                        for u in objs for lo in objs if u != lo for ru in ORIENTS for rl in ORIENTS]
+        self._blocks = [(Blocks(b, r), Blocks(back[b], r)) for b in objs for r in ORIENTS]
         self._state: dict[Basis, tuple[bool, ...]] = {}  # absent: OPEN
         self._known: set[str] = set()
         self._synced: set[str] | None = None  # the objects known at the last sync
         self.sync()
+
+    def rank(self, obj: str) -> str:
+        """A tie-break among the problem's objects that their names do not decide."""
+        return self.names.rank(obj)
 
     def sync(self, knowledge: Knowledge | None = None) -> None:
         """Assign the externals that changed since the last call.  Knowledge
         only grows, so only the bases that need a newly answered object can
         have changed; a new ``knowledge`` replaces the old and is synced in full."""
         if knowledge is not None:
-            if knowledge.prior != self.knowledge.prior:
-                raise ValueError("a knowledge planner keeps its prior: sync a knowledge of the same prior")
             self.knowledge, self._synced = knowledge, None
         kn = self.knowledge
         now = set(kn.oracle.known)
@@ -107,23 +98,23 @@ class KnowledgePlanner:
         sig = {o: kn.signature(o) for o in self.problem.objects}
         values: list[tuple[Symbol, bool]] = []
         patterns: dict[tuple, tuple[bool, ...]] = {}
-        for b in self._stacks:
-            if new is not None and b.upper not in new and b.lower not in new:
+        for b, orig in self._stacks:
+            if new is not None and orig.upper not in new and orig.lower not in new:
                 continue
-            key = (b.r_upper, b.r_lower, sig[b.upper], sig[b.lower])
+            key = (b.r_upper, b.r_lower, sig[orig.upper], sig[orig.lower])
             value = patterns.get(key)
             if value is None:
-                d = kn.decide(b)
+                d = kn.decide(orig)
                 value = patterns[key] = (d is True, d is False)
             self._set(b, value, values)
-        for c in self._blocks:
-            if new is None or c.blocker in new:
-                d = kn.decide(c)
+        for c, orig_c in self._blocks:
+            if new is None or orig_c.blocker in new:
+                d = kn.decide(orig_c)
                 self._set(c, (d is True, d is False), values)
-        for o in self.problem.objects:
-            if kn.oracle.knows(o) != (o in self._known):
-                values.append((Function("known", [const(o)]), kn.oracle.knows(o)))
-                (self._known.add if kn.oracle.knows(o) else self._known.discard)(o)
+        for o, k in self.names.forward.items():
+            if kn.oracle.knows(o) != (k in self._known):
+                values.append((Function("known", [const(k)]), kn.oracle.knows(o)))
+                (self._known.add if kn.oracle.knows(o) else self._known.discard)(k)
         self.planner.assign_each(values)
 
     def _set(self, b: Basis, value: tuple[bool, ...], out: list[tuple[Symbol, bool]]) -> None:
@@ -141,6 +132,27 @@ class KnowledgePlanner:
         return [c for _, c in plan_checks(self.problem.grid, self.problem.init, plan.moves)
                 if self.knowledge.decide(c) is None]
 
+    # --- the planner's answers, in the problem's own names ----------------------
+    def best(self, h: int, deadline: Deadline | None = None, conflicts: int | None = None,
+             give_up: int | None = None) -> tuple[Plan, int, bool] | None:
+        """:meth:`Planner.best` (the candidate needing the fewest new queries)."""
+        found = self.planner.best(h, deadline, conflicts, give_up)
+        return None if found is None else (self.names.plan(found[0], back=True), found[1], found[2])
+
+    def solve(self, h: int, deadline: Deadline | None = None, decided_only: bool = False) -> Generator[Plan, None, None]:
+        """:meth:`Planner.solve`; ``decided_only``: only plans whose checks are all decided."""
+        self.planner.assign([DECIDED_ONLY], decided_only)
+        models = self.planner.solve(h, deadline)
+        try:
+            for plan in models:
+                yield self.names.plan(plan, back=True)
+        finally:
+            models.close()  # the search ends before the external changes
+            self.planner.assign([DECIDED_ONLY], False)
+
+    def block(self, plan: Plan) -> None:
+        self.planner.block(self.names.plan(plan))
+
     def exists(self, h: int, decided_only: bool, deadline: Deadline | None = None) -> bool:
         """Whether a plan of length ``h`` has no check known to fail (and,
         ``decided_only``, no open check either)."""
@@ -148,10 +160,8 @@ class KnowledgePlanner:
 
     def first(self, h: int, decided_only: bool, deadline: Deadline | None = None) -> Plan | None:
         """A plan of length ``h`` as :meth:`exists` asks, or None."""
-        self.planner.assign([DECIDED_ONLY], decided_only)
-        models = self.planner.solve(h, deadline)
+        models = self.solve(h, deadline, decided_only)
         try:
             return next(models, None)
         finally:
             models.close()
-            self.planner.assign([DECIDED_ONLY], False)

@@ -88,9 +88,11 @@ class Planner:
         extra: Iterable[str] = (),
         levers: bool = True,
         facts: str = "",
+        randomize: bool = True,
     ) -> None:
         """``extra``: encoding files beside the domain's; ``facts``: more
-        ASP text for the base program (grounded with it, once)."""
+        ASP text for the base program (grounded with it, once);
+        ``randomize``: random signs in the search (seeded), else none at all."""
         self.problem = problem
         self.levers = levers
         if levers:
@@ -102,7 +104,9 @@ class Planner:
         self.exhausted = False  # the last search ended by itself, not by a conflict limit
         self._blocks = 0
         self.last_cost: list[int] = []
-        args = ["0", f"--seed={seed}", "--sign-def=rnd", "--rand-freq=0.05", "--opt-mode=ignore"]
+        args = ["0", f"--seed={seed}", "--opt-mode=ignore"]
+        if randomize:
+            args += ["--sign-def=rnd", "--rand-freq=0.05"]
         self.ctl = clingo.Control([*args, "--heuristic=Domain"] if levers else args, logger=quiet)
         with ast.ProgramBuilder(self.ctl) as builder:
             for statement in parsed_encoding(tuple(extra)):
@@ -250,7 +254,7 @@ class Planner:
     def best(self, h: int, deadline: Deadline | None = None, conflicts: int | None = None,
              give_up: int | None = None) -> tuple[Plan, int, bool] | None:
         """A plan of length ``h`` optimal under the program's ``#minimize``,
-        its cost, and whether that optimum is proven (None when there is no
+        its cost (of the highest priority), and whether that optimum is proven (None when there is no
         plan, or the deadline expired first).  ``conflicts``: stop proving
         the optimum after that many conflicts and return the best plan so
         far, unproven; while none is found, the limit doubles, up to
@@ -268,7 +272,7 @@ class Planner:
                 solve_conf.solve_limit = "umax,umax" if conflicts is None else str(conflicts)
                 last, cost = None, 0
                 for symbols in self._models(h, deadline, atoms=False):
-                    last, cost = symbols, sum(self.last_cost)
+                    last, cost = symbols, self.last_cost[0] if self.last_cost else 0  # the first priority's
                 if self.interrupted:
                     return None
                 if last is not None:

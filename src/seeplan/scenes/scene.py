@@ -63,7 +63,7 @@ def render_to_folder(
     try:
         write_scene(staged, frame, camera, problem.grid, as_dict, placements, meta)
         shown = problem if state is None else replace(problem, init=state)
-        (staged / "task.yaml").write_text(task_yaml(shown))
+        (staged / "task.yaml").write_text(task_yaml(shown, instance.task))
         commit_dir(staged, out)
     finally:
         shutil.rmtree(staged, ignore_errors=True)

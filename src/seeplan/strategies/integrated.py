@@ -30,9 +30,8 @@ from __future__ import annotations
 
 from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.anytime import Outcome, anytime
-from seeplan.planning.knowing import DECIDED_ONLY, KnowledgePlanner
+from seeplan.planning.knowing import KnowledgePlanner
 from seeplan.planning.levers import allow_idle
-from seeplan.planning.planner import Planner
 from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.task import Plan, Problem
 
@@ -54,27 +53,25 @@ def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> bool:
         pending = kp.open_checks(candidate)
         if not pending:
             return True
-        kn.oracle.shape(kn.fail_first(pending))
+        kn.oracle.shape(kn.fail_first(pending, kp.rank))
         if any(kn.decide(c) is True for c in pending):
             return False
 
 
-def _free_plans(ctx: Run, planner: Planner, h: int) -> None:
+def _free_plans(ctx: Run, kp: KnowledgePlanner, h: int) -> None:
     """Return every plan of horizon ``h`` whose checks are all decided to
     pass (up to the target), then block them."""
-    planner.assign([DECIDED_ONLY], True)
     free = []
-    models = planner.solve(h, ctx.deadline)
+    models = kp.solve(h, ctx.deadline, decided_only=True)
     for plan in models:
         ctx.feasible(plan)
         free.append(plan)
         if ctx.enough():
             break
     models.close()
-    planner.assign([DECIDED_ONLY], False)
     if not ctx.enough():
         for plan in free:
-            planner.block(plan)
+            kp.block(plan)
 
 
 def _proven(ctx: Run, kp: KnowledgePlanner, h: int, give_up: int | None = None) -> Plan | Outcome:
@@ -85,7 +82,7 @@ def _proven(ctx: Run, kp: KnowledgePlanner, h: int, give_up: int | None = None) 
     planner = kp.planner
     while True:
         kp.sync()
-        found = planner.best(h, ctx.deadline, STALL_CONFLICTS, give_up)
+        found = kp.best(h, ctx.deadline, STALL_CONFLICTS, give_up)
         if found is None:
             return Outcome.REFUTED if planner.exhausted and not planner.interrupted else Outcome.UNKNOWN
         candidate, new_queries, _ = found
@@ -115,8 +112,8 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
             ctx.feasible(candidate)
             if ctx.enough():
                 break
-            planner.block(candidate)  # then every other such plan, and look again
-            _free_plans(ctx, planner, h)
+            kp.block(candidate)  # then every other such plan, and look again
+            _free_plans(ctx, kp, h)
         if ctx.enough() or planner.interrupted:
             break
     return ctx.finish(planner.solver_calls, planner.interrupted, planner)

@@ -58,6 +58,7 @@ class ObjectSpec(_Strict):
     shape: str  # a name in the instance's catalogue, or "unknown" (checked by instance_from_spec)
     at: str
     orientation: Orientation
+    task: bool = False  # a task object: its task file names it (the goal's objects are anyway)
 
 
 class GoalSpec(_Strict):
@@ -143,7 +144,7 @@ def instance_from_spec(spec: InstanceSpec, source: str = "<instance>",
         catalogue=catalogue,
     )
     shapes = {o: catalogue.shape(s.shape) for o, s in spec.objects.items() if s.shape != UNKNOWN_SHAPE}
-    return Instance(problem, shapes)
+    return Instance(problem, shapes, frozenset(o for o, s in spec.objects.items() if s.task))
 
 
 def parse_instance(text: str, source: str = "<instance>", catalogue: Catalogue | None = None) -> Instance:
@@ -206,6 +207,7 @@ def instance_to_dict(inst: Instance) -> dict[str, Any]:
                 "shape": shapes[o].name if o in shapes else UNKNOWN_SHAPE,
                 "at": p.init.is_at[o],
                 "orientation": p.init.ori_is[o].value,
+                **({"task": True} if o in inst.task else {}),
             }
             for o in p.objects
         },

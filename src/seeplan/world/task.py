@@ -112,6 +112,7 @@ class Instance:
 
     problem: Problem
     shapes: Mapping[str, Shape]
+    task: frozenset[str] = frozenset()  # objects declared task objects (the task file names them)
 
     @property
     def name(self) -> str:
@@ -123,7 +124,7 @@ class Instance:
 
     def under(self, relation: StabilityRelation) -> Instance:
         """The same instance, its stack checks decided by ``relation``."""
-        return Instance(self.problem.under(relation), self.shapes)
+        return Instance(self.problem.under(relation), self.shapes, self.task)
 
     @property
     def unknown_shapes(self) -> tuple[str, ...]:

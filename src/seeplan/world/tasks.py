@@ -4,6 +4,7 @@ shipped for the paper's three instances."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from importlib import resources
 
 import yaml
@@ -11,26 +12,27 @@ import yaml
 from seeplan.world.task import Problem
 
 
-def task_objects(p: Problem) -> list[str]:
-    """The task's objects: those named obj…, and any object the goal names."""
-    named = {o for o in p.objects if o.startswith("obj")}
+def task_objects(p: Problem, declared: Iterable[str] = ()) -> list[str]:
+    """The task's objects: those the instance declares (``task: true``), and
+    any object the goal names (never a name's prefix)."""
+    named = set(declared) & set(p.objects)
     named |= {o for _, o in p.goal.below} | {o for o, _ in p.goal.at} | {o for o, _ in p.goal.orientation}
     named |= {loc for loc, _ in p.goal.below if loc in p.init.is_at}
     named |= {loc for _, loc in p.goal.at if loc in p.init.is_at}
     return sorted(named)
 
 
-def task_dict(p: Problem) -> dict:
+def task_dict(p: Problem, declared: Iterable[str] = ()) -> dict:
     return {
         "name": p.name,
-        "objects": {o: {"near": p.init.table_cell(o)} for o in task_objects(p)},
+        "objects": {o: {"near": p.init.table_cell(o)} for o in task_objects(p, declared)},
         "goal": p.goal.to_list(),
         "max_steps": p.max_steps,
     }
 
 
-def task_yaml(p: Problem) -> str:
-    return yaml.safe_dump(task_dict(p), sort_keys=False, default_flow_style=None)
+def task_yaml(p: Problem, declared: Iterable[str] = ()) -> str:
+    return yaml.safe_dump(task_dict(p, declared), sort_keys=False, default_flow_style=None)
 
 
 def packaged_task(name: str) -> str | None:
