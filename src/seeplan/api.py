@@ -25,6 +25,8 @@ from typing import TYPE_CHECKING, Any
 
 from seeplan.endtoend.faults import FaultError, Faults, parse_faults
 from seeplan.endtoend.instance import UnknownShapes, plan_instance
+from seeplan.feasibility.knowledge import Knowledge
+from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.feasibility.priors import simple_prior
 from seeplan.perception.cloud import Cloud, PerceptionError
 from seeplan.perception.io import calibrated, read_input
@@ -188,10 +190,12 @@ def explain_result(problem: Problem, result: StrategyResult) -> dict | None:
     checks the strategy decided count; unseen shapes are named."""
     if result.status is not Status.NO_PLAN:
         return None
-    kn = result.knowledge
-    if kn is None or result.strategy == "none":
+    if result.strategy == "none" or result.candidate_prior is None:
         return explain(problem, lambda b: None, lambda o: None, problem.objects).to_json()
-    unseen = [o for o in problem.objects if not kn.oracle.knows(o)]
+    known = result.known
+    kn = Knowledge(Oracle(GroundTruth(known), given=known), problem.thresholds, result.candidate_prior,
+                   problem.catalogue)
+    unseen = [o for o in problem.objects if o not in known]
     return explain(problem, kn.decide, kn.candidates, unseen).to_json()
 
 

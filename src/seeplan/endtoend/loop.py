@@ -22,9 +22,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from seeplan.endtoend.compose import plan_with
 from seeplan.endtoend.faults import Faults, FaultyRecognition
 from seeplan.endtoend.solve import scene_prior
-from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.plugin import PluginSource
 from seeplan.feasibility.recognition import RecognitionSource
 from seeplan.perception.associate import TaskSpec
@@ -40,7 +40,7 @@ from seeplan.scenes.camera import Camera
 from seeplan.scenes.placement import placement_at
 from seeplan.scenes.render import render
 from seeplan.scenes.sensor import SensorModel
-from seeplan.strategies import Options, run_strategy
+from seeplan.strategies import Options
 from seeplan.world.checks import move_checks
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import StabilityRelation
@@ -235,12 +235,12 @@ class Robot:
             source = RecognitionSource(perception, self.db)
         faulty = FaultyRecognition(source, self.s.faults.recognition, tuple(cat.shapes.values()), self.rng)
         timed = _TimedSource(faulty, self.ep.times)
-        oracle = Oracle(timed, given=self.known)
         sp = ScenePlanning(problem, perception, TaskSpec(), None)
         limit = self.remaining() if self.s.plan_timeout is None else min(self.remaining(), self.s.plan_timeout)
         options = Options(timeout=limit, prior=scene_prior(self.s.prior, sp), anytime=self.s.anytime)
         t = time.perf_counter()
-        result = run_strategy(self.s.strategy, problem, oracle, options)
+        planned = plan_with(self.s.strategy, problem, timed, options, given=self.known)
+        result, oracle = planned.result, planned.oracle
         self.ep.times["planning"] += time.perf_counter() - t - timed.spent
         self.known.update(oracle.shapes)
         self.ep.queries += oracle.queries

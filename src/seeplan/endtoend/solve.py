@@ -8,9 +8,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from seeplan.endtoend.compose import Correction, plan_with
 from seeplan.feasibility.extents import extents_prior
-from seeplan.feasibility.judge import TruthJudge
-from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.plugin import PluginError, PluginSource
 from seeplan.feasibility.priors import Prior, simple_prior
 from seeplan.feasibility.recognition import RecognitionSource
@@ -18,12 +17,11 @@ from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.recognize import Recognition
 from seeplan.perception.scene import ScenePlanning, scene_problem
-from seeplan.strategies import Options, StrategyResult, run_strategy
+from seeplan.strategies import Options, StrategyResult
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import InstanceError
 from seeplan.world.stability import StabilityRelation
-from seeplan.world.shapes import Orientation, Shape
-from seeplan.world.state import State
+from seeplan.world.shapes import Shape
 from seeplan.world.task import Problem
 
 
@@ -44,33 +42,6 @@ class Query:
         r = self.recognition
         return {"object": self.object, "shape": r.shape, "confidence": round(r.confidence, 3),
                 "time_s": round(r.time_s, 4)}
-
-
-@dataclass(frozen=True)
-class Correction:
-    """Recognition refined an object's orientation: the plan starts from the corrected state."""
-
-    object: str
-    before: Orientation
-    after: Orientation
-
-    def to_json(self) -> dict:
-        return {"object": self.object, "from": self.before.value, "to": self.after.value}
-
-    def __str__(self) -> str:
-        return f"{self.object}: {self.before} -> {self.after}"
-
-
-def corrections_of(problem: Problem, results: dict[str, Recognition]) -> list[Correction]:
-    """The objects whose refined orientation differs from the state's."""
-    return [Correction(o, problem.init.ori_is[o], rec.orientation) for o, rec in sorted(results.items())
-            if rec.orientation is not None and rec.orientation != problem.init.ori_is[o]]
-
-
-def corrected(problem: Problem, fixes: list[Correction]) -> Problem:
-    ori = dict(problem.init.ori_is)
-    ori.update({c.object: c.after for c in fixes})
-    return replace(problem, init=State.of(problem.init.is_at, ori))
 
 
 @dataclass
@@ -192,29 +163,18 @@ def solve_perceived(
                                                                 on_result=log, timeout=options.timeout)
     else:
         source = RecognitionSource(sp.perception, db, on_result=log)
-    oracle = Oracle(source)
     problem = sp.problem
     truth = sp.truth
     if strategy == "none" and truth is None:
         judge = RecognitionSource(sp.perception, db)  # NONE's statistics only, uncounted
         truth = {o: judge.recognise(o) for o in problem.objects}
     options = replace(options, prior=scene_prior(prior, sp))
-    fixes: list[Correction] = []
-    calls, elapsed = 0, 0.0
-    while True:  # re-plan from the corrected state until recognition corrects nothing more
-        try:
-            result = run_strategy(strategy, problem, oracle, options,
-                                  TruthJudge(problem, truth) if truth is not None else None)
-        except PluginError as e:
-            raise StageError("recognition", str(e)) from None
-        except RuntimeError as e:
-            raise StageError("planning", str(e)) from None
-        calls, elapsed = calls + result.solver_calls, elapsed + result.time_total
-        new = corrections_of(problem, source.results)
-        if not new:
-            break
-        fixes += new
-        problem = corrected(problem, new)
-    result.solver_calls, result.time_total = calls, elapsed
+    try:
+        planned = plan_with(strategy, problem, source, options, truth=truth, correct=True)
+    except PluginError as e:
+        raise StageError("recognition", str(e)) from None
+    except RuntimeError as e:
+        raise StageError("planning", str(e)) from None
+    result, problem, fixes = planned.result, planned.problem, planned.corrections
     return Solved(scene or Path(sp.perception.cloud.source), sp, result, queries, db,
                   time.perf_counter() - start, fixes, problem if fixes else None)

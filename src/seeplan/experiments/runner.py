@@ -1,46 +1,42 @@
 """One run: an instance × strategy × target × seed, in a worker process.
 
-Module-level caches keep the model database and each instance's perceived
-scene for the worker's lifetime.
+A scene run plans as ``seeplan solve`` does (its correction loop included),
+an oracle run as ``seeplan plan`` does.  Two bounded caches, keyed by the
+catalogue's content (and the scene's folder), keep the model database and
+each perceived scene for the worker's next runs.
 """
 
 from __future__ import annotations
 
 import time
 import traceback
+from dataclasses import replace
+from functools import lru_cache
 from pathlib import Path
 
 from seeplan.endtoend.instance import plan_instance
-from seeplan.endtoend.solve import scene_prior
+from seeplan.endtoend.solve import solve_perceived
 from seeplan.experiments.config import RunSpec, Settings
-from seeplan.feasibility.judge import TruthJudge
-from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import simple_prior
-from seeplan.feasibility.recognition import RecognitionSource
 from seeplan.perception import models
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.scene import ScenePlanning, scene_problem
-from seeplan.strategies import Options, run_strategy
+from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import load_instance
 
-_DBS: dict[str, ModelDatabase] = {}
-_SCENES: dict[tuple[str, str], tuple[ScenePlanning, float]] = {}
-
-
+@lru_cache(maxsize=4)
 def _db(catalogue: Catalogue) -> ModelDatabase:
-    if catalogue.content_hash not in _DBS:
-        _DBS[catalogue.content_hash] = models.get(catalogue)
-    return _DBS[catalogue.content_hash]
+    """The catalogue's model database (a Catalogue hashes by its content)."""
+    return models.get(catalogue)
 
 
-def _scene(scene_dir: Path, catalogue: Catalogue) -> tuple[ScenePlanning, float]:
-    key = (str(scene_dir), catalogue.content_hash)
-    if key not in _SCENES:
-        start = time.perf_counter()
-        sp = scene_problem(scene_dir, catalogue=catalogue)
-        _SCENES[key] = (sp, time.perf_counter() - start)
-    return _SCENES[key]
+@lru_cache(maxsize=32)
+def _scene(scene_dir: str, catalogue: Catalogue) -> tuple[ScenePlanning, float]:
+    """The perceived scene of a folder, and how long bottom-up perception took."""
+    start = time.perf_counter()
+    sp = scene_problem(Path(scene_dir), catalogue=catalogue)
+    return sp, time.perf_counter() - start
 
 
 def execute(spec: RunSpec, settings: Settings, scene_dir: str | None) -> dict:
@@ -52,14 +48,13 @@ def execute(spec: RunSpec, settings: Settings, scene_dir: str | None) -> dict:
     start = time.perf_counter()
     try:
         if settings.perception == "scene":
-            sp, bottom_up = _scene(Path(str(scene_dir)), settings.catalogue)
-            options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed,
-                              prior=scene_prior(settings.prior, sp))
-            oracle = Oracle(RecognitionSource(sp.perception, _db(settings.catalogue)))
-            problem = sp.problem.under(settings.stability)
-            judge = TruthJudge(problem, sp.truth) if sp.truth is not None else None
-            result = run_strategy(spec.strategy, problem, oracle, options, judge)
+            sp, bottom_up = _scene(str(scene_dir), settings.catalogue)
+            sp = replace(sp, problem=sp.problem.under(settings.stability))
+            options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed)
+            solved = solve_perceived(sp, spec.strategy, options, _db, settings.prior)
+            result = solved.result
             rec["bottom_up_s"] = round(bottom_up, 4)
+            rec["corrections"] = [c.to_json() for c in solved.corrections]
         else:
             options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed,
                               prior=simple_prior(settings.prior))

@@ -28,9 +28,7 @@ from seeplan.feasibility.judge import truth_decide
 from seeplan.feasibility.priors import CataloguePrior
 from seeplan.planning.bound import BoundTimeout
 from seeplan.planning.hitting import least_queries_hitting
-from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.peers import run_peer
-from seeplan.planning.planner import Deadline, Planner, enumerate_plans
 from seeplan.planning.status import Status, status_of
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
@@ -152,21 +150,13 @@ def _n(target: str) -> int:
 
 
 def _clingo(inst, strategy: str, target: str, timeout: float, levers: bool) -> dict:
-    """clingo's none or pre, instrumented: grounding and search time, ground size, horizon."""
-    start = time.perf_counter()
-    p = inst.problem
-    planner = Planner(p, levers=levers)
-    failing = failing_check_atoms(truth_decide(inst), p.objects) if strategy == "pre" else []
-    planner.assign(failing)
-    deadline = Deadline(timeout)
-    plans = list(enumerate_plans(planner, _n(target), p.max_steps, deadline,
-                                 orient_free=not failing and not p.goal.orientation, cells_free=not failing))
-    elapsed = time.perf_counter() - start
-    status = status_of(bool(plans), planner.interrupted)
-    return {"status": status.value, "time_s": round(elapsed, 4), "length": len(plans[0]) if plans else None,
-            "queries": len(p.objects) if strategy == "pre" else 0, "plans": len(plans),
-            "ground_s": round(planner.ground_time, 4), "search_s": round(planner.solve_time, 4),
-            "atoms": planner.ground_size(), "horizon": planner.horizon, "from_horizon": planner.first_horizon}
+    """clingo's none or pre (the strategies themselves), instrumented: grounding and search time,
+    ground size, horizon."""
+    r = plan_instance(inst, strategy, Options(n_plans=_n(target), timeout=timeout, levers=levers))
+    return {"status": r.status.value, "time_s": round(r.time_total, 4),
+            "length": len(r.plans[0].plan) if r.plans else None, "queries": r.perception_queries,
+            "plans": len(r.plans), "ground_s": round(r.time_ground, 4), "search_s": round(r.time_search, 4),
+            "atoms": r.atoms, "horizon": r.horizon, "from_horizon": r.from_horizon}
 
 
 def _peer(inst, planner: str, strategy: str, target: str, timeout: float) -> dict:

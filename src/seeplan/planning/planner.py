@@ -25,7 +25,7 @@ from seeplan.planning.decode import decode_checks, decode_plan, move_literals
 from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.world.checks import Check, decide, known
 from seeplan.world.lower_bound import lower_bound
-from seeplan.planning.levers import lever_plans, spare_facts
+from seeplan.planning.levers import anytime_lever_plans, lever_plans, spare_facts
 from seeplan.planning.status import Status, status_of
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
@@ -295,6 +295,21 @@ class PlanResult:
     time_s: float = 0.0
 
 
+def decided_plans(planner: Planner, failing: list[Symbol], n_plans: int, max_steps: int, deadline: Deadline,
+                  anytime: Any = None) -> Iterator[Plan]:
+    """The plans of a problem whose checks are all decided, ``failing`` the
+    externals of those that fail (none: the checks ignored): NONE's, PRE's and
+    :func:`plan_problem`'s one search.  Shortest first, up to ``n_plans``;
+    with an ``anytime`` trace (:class:`seeplan.planning.anytime.Trace`), each
+    plan shorter than the last.  Levers 2 and 3 apply when no check fails
+    (and, lever 2, no goal names an orientation)."""
+    planner.assign(failing)
+    orient_free = not failing and not planner.problem.goal.orientation
+    if anytime is not None:
+        return anytime_lever_plans(planner, max_steps, deadline, orient_free, not failing, anytime)
+    return lever_plans(planner, n_plans, max_steps, deadline, orient_free, not failing)
+
+
 def enumerate_plans(
     planner: Planner,
     n_plans: int,
@@ -324,10 +339,11 @@ def plan_problem(
     start = time.monotonic()
     deadline = Deadline(timeout)
     planner = Planner(problem, seed=seed)
+    failing = []
     if shapes is not None:
         truth = known(shapes.__getitem__)
-        planner.assign(failing_check_atoms(lambda b: decide(b, truth, problem.thresholds), problem.objects))
+        failing = failing_check_atoms(lambda b: decide(b, truth, problem.thresholds), problem.objects)
     steps = problem.max_steps if max_steps is None else max_steps
-    plans = list(enumerate_plans(planner, n_plans, steps, deadline))
+    plans = list(decided_plans(planner, failing, n_plans, steps, deadline))
     status = status_of(bool(plans), planner.interrupted)
     return PlanResult(status, plans, planner.solver_calls, time.monotonic() - start)

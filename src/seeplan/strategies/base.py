@@ -10,7 +10,7 @@ afterwards by a separate judge that holds the truth (:meth:`StrategyResult.judge
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -19,10 +19,10 @@ from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import CataloguePrior, Prior
 from seeplan.planning.anytime import Trace
-from seeplan.planning.levers import anytime_lever_plans
-from seeplan.planning.planner import Deadline, enumerate_plans
+from seeplan.planning.planner import Deadline
 from seeplan.planning.status import Status, status_of
 from seeplan.world.reasons import why_entry
+from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
 
 
@@ -77,10 +77,14 @@ class StrategyResult:
     timed_out: bool = False
     time_ground: float = 0.0  # clingo's grounding and search, of the last planner (what dominates)
     time_search: float = 0.0
+    atoms: int = 0  # the last planner's ground program (clingo's symbolic atoms)
+    horizon: int = 0  # the last planner's horizon grounded, and the one its search started at
+    from_horizon: int = 0
 
     rejected_plans: int = 0  # plans the strategy produced and rejected itself
     rejected: list[JudgedPlan] = field(default_factory=list)  # the first of them, with why
-    knowledge: Any = field(default=None, repr=False)  # what the strategy knew at the end
+    known: dict[str, Shape] = field(default_factory=dict, repr=False)  # the shapes known at the end, asked or given
+    candidate_prior: Prior | None = field(default=None, repr=False)  # what it assumed of the others
     planner: str = "clingo"
     error: str = ""  # why, when status is error
     stability: dict = field(default_factory=lambda: {"name": "rule"})  # the relation its checks were decided by
@@ -197,6 +201,7 @@ class Run:
         r = self.result
         if planner is not None:
             r.time_ground, r.time_search = planner.ground_time, planner.solve_time
+            r.atoms, r.horizon, r.from_horizon = planner.ground_size(), planner.horizon, planner.first_horizon
         r.solver_calls = solver_calls
         r.timed_out = interrupted or (self.deadline.expired and not self.enough())
         r.status = status_of(bool(r.plans), r.timed_out)
@@ -205,18 +210,10 @@ class Run:
             r.status = Status.SOLVED if r.plans else status_of(False, r.timed_out)
         r.perception_queries = self.oracle.queries
         r.time_perception = self.oracle.perception_time
-        r.knowledge = self.knowledge
+        r.known, r.candidate_prior = self.oracle.shapes, self.options.prior
         r.time_total = time.monotonic() - self.start
         return r
 
 
 ANYTIME = ("none", "pre", "int")  # the strategies with an anytime mode
 
-
-def plans_of(ctx: Run, planner: Any, options: Options, max_steps: int, orient_free: bool,
-             cells_free: bool) -> Iterator[Plan]:
-    """The planner's plans for a strategy whose checks are all decided (NONE,
-    PRE): shortest first, or, anytime, each shorter than the last."""
-    if ctx.result.anytime is not None:
-        return anytime_lever_plans(planner, max_steps, ctx.deadline, orient_free, cells_free, ctx.result.anytime)
-    return enumerate_plans(planner, options.n_plans, max_steps, ctx.deadline, orient_free, cells_free)

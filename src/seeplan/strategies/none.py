@@ -7,9 +7,9 @@ column; that judgement is not perception."""
 from __future__ import annotations
 
 from seeplan.feasibility.oracle import Oracle
-from seeplan.planning.planner import Planner
+from seeplan.planning.planner import Planner, decided_plans
 from seeplan.strategies import peer
-from seeplan.strategies.base import Options, Run, StrategyResult, plans_of
+from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.task import Problem
 
 
@@ -18,8 +18,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     if options.planner != "clingo":
         return peer.run(ctx, problem, None, judged=False)
     planner = Planner(problem, seed=options.seed, levers=options.levers)
-    orient_free = not problem.goal.orientation
-    for plan in plans_of(ctx, planner, options, options.steps(problem), orient_free, True):
+    for plan in decided_plans(planner, [], options.n_plans, options.steps(problem), ctx.deadline, ctx.result.anytime):
         ctx.unjudged(plan)
     # NONE never asks for more than it was told: "solved" means the planner
     # produced a plan, feasible or not.

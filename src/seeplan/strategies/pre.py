@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from seeplan.feasibility.oracle import Oracle
 from seeplan.planning.facts import failing_check_atoms
-from seeplan.planning.planner import Planner
+from seeplan.planning.planner import Planner, decided_plans
 from seeplan.strategies import peer
-from seeplan.strategies.base import Options, Run, StrategyResult, plans_of
+from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.task import Problem
 
 
@@ -18,8 +18,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         return peer.run(ctx, problem, lambda b: bool(ctx.knowledge.decide(b)), judged=True)
     planner = Planner(problem, seed=options.seed, levers=options.levers)
     failing = failing_check_atoms(ctx.knowledge.decide, problem.objects)
-    planner.assign(failing)
-    orient_free = not failing and not problem.goal.orientation
-    for plan in plans_of(ctx, planner, options, options.steps(problem), orient_free, not failing):
+    for plan in decided_plans(planner, failing, options.n_plans, options.steps(problem), ctx.deadline,
+                              ctx.result.anytime):
         ctx.feasible(plan)
     return ctx.finish(planner.solver_calls, planner.interrupted, planner)
