@@ -29,6 +29,18 @@ def test_plan_takes_max_steps_and_planner():
     assert r.status is seeplan.Status.NO_PLAN and r.problem.max_steps == 0  # the goal does not hold at the start
 
 
+def test_plan_takes_options_and_the_keywords_build_the_same():
+    from seeplan.feasibility.priors import simple_prior
+
+    by_keywords = seeplan.plan("instance2", "int", 2, prior="none", seed=3, max_steps=4, stability="rule")
+    by_options = seeplan.plan("instance2", "int", options=seeplan.Options(n_plans=2, prior=simple_prior("none"),
+                                                                       seed=3, max_steps=4), stability="rule")
+    assert by_keywords.to_json()["plans"] == by_options.to_json()["plans"] != []
+    assert by_keywords.result.perception_queries == by_options.result.perception_queries
+    with pytest.raises(ValueError, match=r"give options= or the keywords \(plans, seed\), not both"):
+        seeplan.plan("instance2", "int", 2, seed=1, options=seeplan.Options())
+
+
 def test_a_bad_instance_raises_the_exported_error(tmp_path):
     (tmp_path / "bad.yaml").write_text("name: x\nobjects: {o: {shape: nut_m20, at: loc_0x0, orientation: vert}}\n"
                                        "goal: []\nmax_steps: 99\n")

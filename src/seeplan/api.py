@@ -152,14 +152,33 @@ def _anytime(anytime: bool, strategy: str, plans: int, planner: str) -> None:
                          f"(got {strategy!r}, {plans}, {planner!r})")
 
 
-def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1, *, prior: str = "catalogue",
-         seed: int = 0, timeout: float | None = None, max_steps: int | None = None, rejected: int = 20,
-         query_latency: float = 0.0, restart: bool = False, explain: bool = False, planner: str = "clingo",
-         catalogue: Catalogue | None = None, stability: Stability = "physics",
-         progress: Callable[[StrategyResult], None] | None = None, levers: bool = True,
-         anytime: bool = False) -> PlanResult:
+def _options(options: Options | None, **given: Any) -> Options:
+    """``options`` as given, or the same :class:`Options` built from the keywords that are set
+    (``plans`` is ``n_plans``; a prior may be named); ValueError (one line) for both."""
+    named = {k: v for k, v in given.items() if v is not None}
+    if options is not None:
+        if named:
+            raise ValueError(f"give options= or the keywords ({', '.join(sorted(named))}), not both")
+        return options
+    if "plans" in named:
+        named["n_plans"] = named.pop("plans")
+    if isinstance(named.get("prior"), str):
+        named["prior"] = simple_prior(named["prior"])
+    return Options(**named)
+
+
+def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int | None = None, *,
+         options: Options | None = None, prior: str | None = None, seed: int | None = None,
+         timeout: float | None = None, max_steps: int | None = None, rejected: int | None = None,
+         restart: bool | None = None, planner: str | None = None,
+         progress: Callable[[StrategyResult], None] | None = None, levers: bool | None = None,
+         anytime: bool | None = None, query_latency: float = 0.0, explain: bool = False,
+         catalogue: Catalogue | None = None, stability: Stability = "physics") -> PlanResult:
     """Shortest plans for an instance (its true shapes answer the queries).
-    ``catalogue`` reads a file or packaged name with that catalogue; an
+    ``options``: the strategy's inputs (:class:`Options`); the keywords ``plans``, ``prior``,
+    ``seed``, ``timeout``, ``max_steps``, ``rejected``, ``restart``, ``planner``, ``progress``,
+    ``levers`` and ``anytime`` are a convenience that builds the same ``Options`` (give one or
+    the other).  ``catalogue`` reads a file or packaged name with that catalogue; an
     ``Instance`` carries its own.  ``stability``: what decides stack checks
     (:func:`stability_relation`).  ``planner``: clingo, or a PDDL peer (fd,
     symk) for none and pre (and filt with symk).  ``progress(result)`` is
@@ -168,7 +187,10 @@ def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1,
     ``timeout`` (strategies none, pre and int; ``plans=1``): ``result.anytime`` holds each plan's
     length and time and the proven lower bound, ``result.best`` the shortest found."""
     _strategy(strategy)
-    _anytime(anytime, strategy, plans, planner)
+    opts = _options(options, plans=plans, prior=prior, seed=seed, timeout=timeout, max_steps=max_steps,
+                    rejected=rejected, restart=restart, planner=planner, progress=progress, levers=levers,
+                    anytime=anytime)
+    _anytime(opts.anytime, strategy, opts.n_plans, opts.planner)
     if isinstance(instance, Instance):
         if catalogue is not None and catalogue != instance.catalogue:
             raise ValueError(f"{instance.name} was read with catalogue {instance.catalogue.name!r}, "
@@ -177,11 +199,8 @@ def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int = 1,
     else:
         inst = _load_instance(instance, catalogue)
     inst = inst.under(stability_relation(stability, inst.catalogue))
-    options = Options(n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart,
-                      rejected=rejected, prior=simple_prior(prior), planner=planner, progress=progress,
-                      levers=levers, anytime=anytime)
-    result = plan_instance(inst, strategy, options, query_latency)
-    problem = replace(inst.problem, max_steps=options.steps(inst.problem))
+    result = plan_instance(inst, strategy, opts, query_latency)
+    problem = replace(inst.problem, max_steps=opts.steps(inst.problem))
     return PlanResult(problem, result, explain_result(problem, result) if explain else None)
 
 
@@ -246,7 +265,7 @@ def perceive(frame: Cloud | str | Path, task: str | Path | TaskSpec | None = Non
 
 
 def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str = "int",
-                options: Options | None = None, *, prior: str = "catalogue",
+                options: Options | None = None, *, prior: str | None = None,
                 on_query: Callable[[Query], None] | None = None,
                 on_perceived: Callable[[ScenePlanning], None] | None = None,
                 topic: str | None = None, index: int | None = None, camera: str | Path | None = None,
@@ -255,8 +274,10 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
                 catalogue: Catalogue | None = None, stability: Stability = "physics") -> Solved:
     """``seeplan solve`` as a call: perceive a scene folder (or a bag's frame
     with ``camera``), plan, recognise on demand; ``on_query`` and
-    ``on_perceived`` see the stages as they happen.  Raises ``StageError``
-    (``.stage`` and a one-line message) for bad input at any stage."""
+    ``on_perceived`` see the stages as they happen.  ``prior`` names the
+    candidate prior (``extents`` reads the scene's measures; default:
+    ``options.prior``).  Raises ``StageError`` (``.stage`` and a one-line
+    message) for bad input at any stage."""
     from seeplan.endtoend.solve import solve as _solve_scene  # lazy: Open3D, recognition
     from seeplan.perception import models
 
@@ -267,21 +288,26 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
                         stability=stability_relation(stability, catalogue or packaged_catalogue()))
 
 
-def solve(seen: ScenePlanning, strategy: str = "int", plans: int = 1, *, recognizer: Callable | None = None,
-          prior: str = "catalogue", seed: int = 0, timeout: float | None = None, rejected: int = 20,
-          max_steps: int | None = None, planner: str = "clingo", stability: Stability = "physics",
-          levers: bool = True, anytime: bool = False) -> Solved:
+def solve(seen: ScenePlanning, strategy: str = "int", plans: int | None = None, *,
+          options: Options | None = None, recognizer: Callable | None = None, prior: str | None = None,
+          seed: int | None = None, timeout: float | None = None, rejected: int | None = None,
+          max_steps: int | None = None, planner: str | None = None, levers: bool | None = None,
+          anytime: bool | None = None, stability: Stability = "physics") -> Solved:
     """Plan from a perceived scene (which carries its catalogue), recognising
     on demand (the built-in recognition, or ``recognizer(cluster, candidates)
-    -> (shape, confidence)``); ``anytime`` as for :func:`plan`."""
-    _anytime(anytime, strategy, plans, planner)
-    options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected, max_steps=max_steps,
-                      planner=planner, levers=levers, anytime=anytime)
+    -> (shape, confidence)``).  ``options`` or the keywords, as for :func:`plan`
+    (``prior`` may also be ``extents``, the scene's measures)."""
+    opts = _options(options, plans=plans, seed=seed, timeout=timeout, rejected=rejected,
+                    max_steps=max_steps, planner=planner, levers=levers, anytime=anytime,
+                    prior=None if prior is None else "catalogue")  # only refused beside options= here:
+    # the prior is made below, for the scene (extents reads its measures)
+    _anytime(opts.anytime, strategy, opts.n_plans, opts.planner)
     from seeplan.endtoend.solve import solve_perceived  # lazy: Open3D, recognition
     from seeplan.perception import models
 
-    return solve_perceived(seen, _strategy(strategy), options, models.get, prior, recognizer=recognizer,
-                           stability=stability_relation(stability, seen.problem.catalogue))
+    seen = replace(seen, problem=seen.problem.under(stability_relation(stability, seen.problem.catalogue)))
+    name = prior if prior is not None else (None if options is not None else "catalogue")
+    return solve_perceived(seen, _strategy(strategy), opts, models.get, name, recognizer=recognizer)
 
 
 def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = "catalogue",
@@ -313,7 +339,7 @@ def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = 
                             anytime=anytime,
                             plan_timeout=plan_timeout if plan_timeout is not None else (5.0 if anytime else None))
     db = (db_loader or models.get)(inst.catalogue)
-    return run_episode(inst.under(relation), settings, db, relation, on_step, on_look)
+    return run_episode(inst.under(relation), settings, db, on_step, on_look)
 
 
 def __getattr__(name: str) -> Any:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from contextlib import contextmanager
 from enum import Enum
 from pathlib import Path
@@ -37,6 +38,7 @@ from seeplan.cli.common import (
     _why_lines,
     app,
 )
+from seeplan.feasibility.priors import simple_prior
 from seeplan.planning.status import Status
 from seeplan.strategies import Options, StrategyResult
 from seeplan.world.task import Problem
@@ -162,10 +164,8 @@ def plan(
 
     try:
         with _progress(name, inst.name, quiet=as_json) as tick:
-            res = plan_call(inst, name, plans, prior=prior.value, seed=seed, timeout=timeout, max_steps=max_steps,
-                            rejected=rejected, query_latency=query_latency, restart=restart,
-                            planner=planner.value, stability=rel, progress=tick,
-                            levers=levers is LeversName.default, anytime=anytime)
+            res = plan_call(inst, name, options=replace(options, prior=simple_prior(prior.value), progress=tick),
+                            query_latency=query_latency, stability=rel)
     except UnknownShapes as e:
         _fail(str(e))
     _print_result(res.problem, res.result, as_json, explain)

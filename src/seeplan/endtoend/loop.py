@@ -43,7 +43,6 @@ from seeplan.scenes.sensor import SensorModel
 from seeplan.strategies import Options
 from seeplan.world.checks import move_checks
 from seeplan.world.shapes import Orientation, Shape
-from seeplan.world.stability import StabilityRelation
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Move, Plan, Problem
 from seeplan.world.tasks import task_dict
@@ -132,9 +131,9 @@ class Robot:
     """One episode: the simulated world, what the robot knows, and the record."""
 
     def __init__(self, inst: Instance, settings: LoopSettings, db: ModelDatabase,
-                 relation: StabilityRelation | None, on_look: Callable[[int, Perception], None] | None = None) -> None:
+                 on_look: Callable[[int, Perception], None] | None = None) -> None:
         self.inst, self.s, self.db, self.on_look = inst, settings, db, on_look
-        self.relation = relation or inst.problem.stability
+        self.relation = inst.problem.stability  # the relation travels with the problem
         self.rng = np.random.default_rng([settings.seed, 0x100F])
         self.start = time.perf_counter()
         self.ep = Episode(inst.name, settings, self.relation.to_json())
@@ -313,12 +312,12 @@ def _look_json(seen: Seen | None, perception: Perception | None) -> dict:
 
 
 def run_episode(inst: Instance, settings: LoopSettings, db: ModelDatabase,
-                relation: StabilityRelation | None = None,
                 on_step: Callable[[Step], None] | None = None,
                 on_look: Callable[[int, Perception], None] | None = None) -> Episode:
-    """One episode; never raises for what happens in the world (the episode records it).
+    """One episode of ``inst`` (its problem carries the stability relation); never raises for
+    what happens in the world (the episode records it).
     ``on_step`` sees each step's record, ``on_look`` each look's perception (for a viewer)."""
-    robot = Robot(inst, settings, db, relation, on_look)
+    robot = Robot(inst, settings, db, on_look)
     ep = robot.ep
     try:
         _episode(robot, on_step)

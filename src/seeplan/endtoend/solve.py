@@ -102,7 +102,7 @@ def solve(
     strategy: str,
     options: Options,
     db_loader: Callable[[Catalogue], ModelDatabase],
-    prior: str = "catalogue",
+    prior: str | None = None,
     on_query: Callable[[Query], None] | None = None,
     on_perceived: Callable[[ScenePlanning], None] | None = None,
     *,
@@ -117,7 +117,8 @@ def solve(
     with ``catalogue``'s shapes, then plan with ``strategy`` and the recognition oracle."""
     start = time.perf_counter()
     try:
-        sp = scene_problem(scene, task, topic=topic, index=index, camera=camera, catalogue=catalogue)
+        sp = scene_problem(scene, task, topic=topic, index=index, camera=camera, catalogue=catalogue,
+                           stability=stability)
     except InstanceError as e:
         raise StageError("task", str(e)) from None
     except PerceptionError as e:
@@ -125,7 +126,7 @@ def solve(
     if on_perceived is not None:
         on_perceived(sp)
     return solve_perceived(sp, strategy, options, db_loader, prior, on_query, recognizer=recognizer,
-                           scene=scene, start=start, stability=stability)
+                           scene=scene, start=start)
 
 
 def solve_perceived(
@@ -133,19 +134,18 @@ def solve_perceived(
     strategy: str,
     options: Options,
     db_loader: Callable[[Catalogue], ModelDatabase],
-    prior: str = "catalogue",
+    prior: str | None = None,
     on_query: Callable[[Query], None] | None = None,
     *,
     recognizer: Callable | None = None,
     scene: Path | None = None,
     start: float | None = None,
-    stability: StabilityRelation | None = None,
 ) -> Solved:
-    """Plan from a perceived scene with ``strategy``, recognising on demand
-    (with the model database of the scene's catalogue, ``db_loader(catalogue)``)."""
+    """Plan from a perceived scene (its problem carries the stability
+    relation) with ``strategy``, recognising on demand (with the model
+    database of the scene's catalogue, ``db_loader(catalogue)``); ``prior``
+    names the candidate prior (None: ``options.prior``)."""
     start = time.perf_counter() if start is None else start
-    if stability is not None:  # the scene's stack checks decided by this relation
-        sp = replace(sp, problem=sp.problem.under(stability))
     try:
         db = db_loader(sp.problem.catalogue)
     except (OSError, ValueError) as e:
@@ -168,7 +168,7 @@ def solve_perceived(
     if strategy == "none" and truth is None:
         judge = RecognitionSource(sp.perception, db)  # NONE's statistics only, uncounted
         truth = {o: judge.recognise(o) for o in problem.objects}
-    options = replace(options, prior=scene_prior(prior, sp))
+    options = replace(options, prior=scene_prior(prior, sp)) if prior is not None else options
     try:
         planned = plan_with(strategy, problem, source, options, truth=truth, correct=True)
     except PluginError as e:

@@ -93,7 +93,7 @@ def episode_job(k: int, faults: Faults, relation: StabilityRelation, closed: boo
     base = {"instance": f"episode{k}", "task": inst.name, "faults": faults.label(), "stability": relation.label(),
             "loop": "closed" if closed else "open", "seed": seed, "objects": len(inst.problem.objects)}
     try:
-        ep = run_episode(inst, settings, _db(inst.catalogue), relation)
+        ep = run_episode(inst, settings, _db(inst.catalogue))
     except Exception as e:  # recorded, never lost
         return {**base, "success": False, "reason": f"error: {type(e).__name__}: {e}", "error": True}
     j = ep.to_json()

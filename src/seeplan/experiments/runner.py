@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import time
 import traceback
-from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from seeplan.perception.scene import ScenePlanning, scene_problem
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import load_instance
+from seeplan.world.stability import StabilityRelation
 
 @lru_cache(maxsize=4)
 def _db(catalogue: Catalogue) -> ModelDatabase:
@@ -32,10 +32,10 @@ def _db(catalogue: Catalogue) -> ModelDatabase:
 
 
 @lru_cache(maxsize=32)
-def _scene(scene_dir: str, catalogue: Catalogue) -> tuple[ScenePlanning, float]:
+def _scene(scene_dir: str, catalogue: Catalogue, stability: StabilityRelation) -> tuple[ScenePlanning, float]:
     """The perceived scene of a folder, and how long bottom-up perception took."""
     start = time.perf_counter()
-    sp = scene_problem(Path(scene_dir), catalogue=catalogue)
+    sp = scene_problem(Path(scene_dir), catalogue=catalogue, stability=stability)
     return sp, time.perf_counter() - start
 
 
@@ -48,8 +48,7 @@ def execute(spec: RunSpec, settings: Settings, scene_dir: str | None) -> dict:
     start = time.perf_counter()
     try:
         if settings.perception == "scene":
-            sp, bottom_up = _scene(str(scene_dir), settings.catalogue)
-            sp = replace(sp, problem=sp.problem.under(settings.stability))
+            sp, bottom_up = _scene(str(scene_dir), settings.catalogue, settings.stability)
             options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed)
             solved = solve_perceived(sp, spec.strategy, options, _db, settings.prior)
             result = solved.result

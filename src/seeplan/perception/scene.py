@@ -19,6 +19,7 @@ from seeplan.perception.rosbag import is_bag
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Problem
+from seeplan.world.stability import StabilityRelation
 from seeplan.world.tasks import packaged_task
 
 
@@ -60,10 +61,12 @@ def scene_problem(
     index: int | None = None,
     camera: Path | None = None,
     catalogue: Catalogue | None = None,
+    stability: StabilityRelation | None = None,
 ) -> ScenePlanning:
     """Perceive a scene folder (or a frame of a ROS bag, calibrated by a
     ``camera.json``) and turn it into a planning problem of ``catalogue``'s
-    shapes (default: the packaged ones)."""
+    shapes (default: the packaged ones), its stack checks decided by
+    ``stability`` (default: the catalogue's)."""
     catalogue = catalogue or packaged_catalogue()
     bag = is_bag(scene)
     if not scene.is_dir() and not bag:
@@ -81,4 +84,5 @@ def scene_problem(
         cloud = calibrated(cloud, camera)  # type: ignore[arg-type]
     perception = perceive(cloud, task)
     problem = to_problem(perception, task, str(scene), catalogue)
+    problem = problem.under(stability) if stability is not None else problem
     return ScenePlanning(problem, perception, task, truth_shapes(scene, perception, catalogue))
