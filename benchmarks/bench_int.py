@@ -125,8 +125,8 @@ def wrong_decisions(sp, prior) -> tuple[int, int]:
 
 
 def part2(n_scenes: int, console: Console) -> None:
-    from seeplan.endtoend.solve import scene_prior
-    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.adapters.priors import scene_prior
+    from seeplan.adapters.recognition import RecognitionSource
     from seeplan.perception import models
     from seeplan.perception.io import PerceptionError
     from seeplan.perception.scene import scene_problem
@@ -151,11 +151,11 @@ def part2(n_scenes: int, console: Console) -> None:
                 continue
             out = {}
             for prior in ("catalogue", "extents"):
-                pr = scene_prior(prior, sp)
+                pr = scene_prior(prior, sp.perception, sp.problem.catalogue)
                 r = run_strategy("int", sp.problem, Oracle(RecognitionSource(sp.perception, db)),
                                  Options(timeout=300, prior=pr), TruthJudge(sp.problem, sp.truth))
                 out[prior] = r
-            rows.append((inst.name, out, wrong_decisions(sp, scene_prior("extents", sp))))
+            rows.append((inst.name, out, wrong_decisions(sp, scene_prior("extents", sp.perception, sp.problem.catalogue))))
     q = {p: [r[1][p].perception_queries for r in rows] for p in ("catalogue", "extents")}
     more = [r[0] for r in rows if r[1]["extents"].perception_queries > r[1]["catalogue"].perception_queries]
     infeasible = sum(jp.feasible is False for r in rows for p in r[1].values() for jp in p.plans)

@@ -52,7 +52,7 @@ def plugins(tmp_path, monkeypatch):
 
 
 def test_plugins_cannot_break_the_output(plugins, tmp_path):
-    from seeplan.feasibility.plugin import PluginError, load_recognizer
+    from seeplan.adapters.plugin import PluginError, load_recognizer
 
     with pytest.raises(PluginError, match="SyntaxError"):
         load_recognizer("broken_syntax:f")

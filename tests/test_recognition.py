@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from seeplan.cli import app
 from seeplan.feasibility import Oracle
-from seeplan.feasibility.recognition import RecognitionSource
+from seeplan.adapters.recognition import RecognitionSource
 from seeplan.perception import models
 from seeplan.perception.evaluate import evaluate, save_confusion_png
 from seeplan.perception.io import read_scene_folder

@@ -101,7 +101,7 @@ def run(
         _output_file(rerun, "--rerun", (".rrd",))
     plugin = None
     if recognizer is not None:
-        from seeplan.feasibility.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs
+        from seeplan.adapters.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs
 
         try:
             plugin = load_recognizer(recognizer)
@@ -115,7 +115,7 @@ def run(
 def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeout, plugin, recognizer_timeout,
              as_json, out, rerun, anytime=False, plan_timeout=None) -> int:
     from seeplan.api import run as run_episode  # lazy: the API loads clingo, Open3D and MuJoCo
-    from seeplan.feasibility.plugin import PluginError
+    from seeplan.adapters.plugin import PluginError
 
     rec = None
     if rerun is not None:

@@ -181,7 +181,7 @@ def recognize(
     cat = _catalogue(catalogue)
     import time  # lazy: a command loads its machinery only when it runs
 
-    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.adapters.recognition import RecognitionSource
     from seeplan.perception.associate import load_task
     from seeplan.perception.io import PerceptionError, read_input
     from seeplan.perception.perceive import perceive as run_perception

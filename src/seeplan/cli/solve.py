@@ -44,7 +44,7 @@ from seeplan.world.stability import StabilityRelation
 def _write_pictures(solved, out: Path) -> list[Path]:
     """plan.json, perception.png, storyboard.png, final.png in ``out``."""
     from seeplan.endtoend.storyboard import final_picture, storyboard  # lazy: a command loads its machinery only when it runs
-    from seeplan.feasibility.recognition import RecognitionSource
+    from seeplan.adapters.recognition import RecognitionSource
     from seeplan.perception.overlay import draw
 
     from seeplan.files import write_text_atomic
@@ -90,7 +90,7 @@ def _record(solved, path: Path) -> None:
 def _simulation(solved) -> dict | None:
     """The plan to carry out replayed in MuJoCo, with the true shapes when the scene
     has them, else the recognised ones (the others recognised for this only)."""
-    from seeplan.feasibility.recognition import RecognitionSource  # lazy: a command loads its machinery only when it runs
+    from seeplan.adapters.recognition import RecognitionSource  # lazy: a command loads its machinery only when it runs
     from seeplan.physics.replay import replay
     from seeplan.world.task import Instance
 
@@ -214,7 +214,7 @@ def solve(
                       levers=levers is LeversName.default, anytime=anytime)
     frame = {"topic": topic, "index": index, "camera": camera}
     if recognizer is not None:
-        from seeplan.feasibility.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs
+        from seeplan.adapters.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs
 
         try:
             frame["recognizer"] = load_recognizer(recognizer)  # type: ignore[assignment]

@@ -24,9 +24,9 @@ import numpy as np
 
 from seeplan.endtoend.compose import plan_with
 from seeplan.endtoend.faults import Faults, FaultyRecognition
-from seeplan.endtoend.solve import scene_prior
-from seeplan.feasibility.plugin import PluginSource
-from seeplan.feasibility.recognition import RecognitionSource
+from seeplan.adapters.priors import scene_prior
+from seeplan.adapters.plugin import PluginSource
+from seeplan.adapters.recognition import RecognitionSource
 from seeplan.perception.associate import TaskSpec
 from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.io import cloud_of_frame
@@ -236,7 +236,7 @@ class Robot:
         timed = _TimedSource(faulty, self.ep.times)
         sp = ScenePlanning(problem, perception, TaskSpec(), None)
         limit = self.remaining() if self.s.plan_timeout is None else min(self.remaining(), self.s.plan_timeout)
-        options = Options(timeout=limit, prior=scene_prior(self.s.prior, sp), anytime=self.s.anytime)
+        options = Options(timeout=limit, prior=scene_prior(self.s.prior, sp.perception, sp.problem.catalogue), anytime=self.s.anytime)
         t = time.perf_counter()
         planned = plan_with(self.s.strategy, problem, timed, options, given=self.known)
         result, oracle = planned.result, planned.oracle

@@ -9,10 +9,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from seeplan.endtoend.compose import Correction, plan_with
-from seeplan.feasibility.extents import extents_prior
-from seeplan.feasibility.plugin import PluginError, PluginSource
-from seeplan.feasibility.priors import Prior, simple_prior
-from seeplan.feasibility.recognition import RecognitionSource
+from seeplan.adapters.priors import scene_prior
+from seeplan.adapters.plugin import PluginError, PluginSource
+from seeplan.adapters.recognition import RecognitionSource
 from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.recognize import Recognition
@@ -88,14 +87,6 @@ class Solved:
         }
 
 
-def scene_prior(name: str, sp: ScenePlanning) -> Prior:
-    """The prior of this name for a perceived scene (``extents`` reads the
-    bottom-up measures of its objects)."""
-    if name == "extents":
-        return extents_prior(sp.perception, sp.problem.catalogue)
-    return simple_prior(name)
-
-
 def solve(
     scene: Path,
     task: Path | None,
@@ -168,7 +159,8 @@ def solve_perceived(
     if strategy == "none" and truth is None:
         judge = RecognitionSource(sp.perception, db)  # NONE's statistics only, uncounted
         truth = {o: judge.recognise(o) for o in problem.objects}
-    options = replace(options, prior=scene_prior(prior, sp)) if prior is not None else options
+    if prior is not None:
+        options = replace(options, prior=scene_prior(prior, sp.perception, sp.problem.catalogue))
     try:
         planned = plan_with(strategy, problem, source, options, truth=truth, correct=True)
     except PluginError as e:

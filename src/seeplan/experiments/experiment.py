@@ -7,7 +7,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from seeplan.endtoend.solve import scene_prior
+from seeplan.adapters.priors import scene_prior
 from seeplan.experiments.config import RunSpec, Settings, SettingsError, plan_runs
 from seeplan.experiments.report import write_all
 from seeplan.experiments.runner import execute
@@ -51,7 +51,7 @@ def instance_bounds(s: Settings, scenes: dict[str, str]) -> dict[str, int]:
             if sp.truth is None:
                 continue
             truth = Instance(sp.problem.under(s.stability), sp.truth)
-            out[inst] = least_queries_hitting(truth, scene_prior(s.prior, sp)).bound
+            out[inst] = least_queries_hitting(truth, scene_prior(s.prior, sp.perception, sp.problem.catalogue)).bound
         else:
             out[inst] = least_queries_hitting(load_instance(inst, s.catalogue).under(s.stability), simple_prior(s.prior)).bound
     return out
