@@ -252,6 +252,28 @@ def test_ctrl_c_and_timeout_bind_while_clingo_grounds(tmp_path):
     assert json.loads(out)["status"] == "timeout" and err.count("\n") == 1
 
 
+def test_ctrl_c_in_python_lets_every_finally_block_run_to_its_end(tmp_path):
+    """Outside one long C call the guard never hard-exits: a cleanup that takes twice the
+    grace (a peer's join, a scratch folder) runs to its end, and the exit is 130."""
+    import signal
+    import subprocess
+    import sys
+
+    from seeplan.cli.guard import INTERRUPT_GRACE_S
+
+    done = tmp_path / "cleaned"
+    code = ("import sys, time\nfrom seeplan.cli.guard import install_interrupt\ninstall_interrupt()\n"
+            "print('ready', flush=True)\n"
+            f"try:\n    time.sleep(60)\nfinally:\n    time.sleep({2 * INTERRUPT_GRACE_S})\n"
+            f"    open({str(done)!r}, 'w').write('yes')\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stdout.readline() == "ready\n"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and err == "seeplan: interrupted\n"
+    assert done.read_text() == "yes"
+
+
 @pytest.mark.parametrize("args", [["--help"], ["plan", "instance1"], ["plan", "instance1", "--json"]])
 def test_help_and_plan_never_load_open3d_mujoco_or_the_peers(args):
     import subprocess

@@ -118,7 +118,7 @@ def test_filt_over_topk_asks_for_more_until_enough_are_feasible(monkeypatch):
     blind = list(enumerate_plans(Planner(inst.problem), 1000, inst.problem.max_steps, Deadline(None)))
     asked = []
 
-    def fake(problem, planner, k, fails, timeout):
+    def fake(problem, planner, k, fails, timeout, pool=None):
         asked.append(k)
         return PeerRun(planner, Status.SOLVED, blind[:k], 0.1)
 
@@ -141,6 +141,43 @@ def _peer_processes(caller: int) -> list[int]:
             if any(v.startswith(needle) for v in env.read_bytes().split(b"\0")):
                 out.append(int(env.parent.name))
         except (OSError, ValueError):
+            continue
+    return out
+
+
+def _children(parent: int) -> list[int]:
+    """The live processes whose parent is ``parent`` (Linux /proc)."""
+    from pathlib import Path
+
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if int(fields[1]) == parent and fields[0] != "Z":
+            out.append(int(stat.parent.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    from pathlib import Path
+
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return False
+
+
+def _watchdogs(parent: int) -> list[int]:
+    from pathlib import Path
+
+    out = []
+    for cmd in Path("/proc").glob("[0-9]*/cmdline"):
+        try:
+            if b"seeplan.planning.peerwatch" in cmd.read_bytes():
+                out.append(int(cmd.parent.name))
+        except OSError:
             continue
     return out
 
@@ -174,17 +211,21 @@ def test_no_planner_outlives_its_killed_caller():
     proc = subprocess.Popen([sys.executable, "-c", script])
     try:
         deadline = time.monotonic() + 180  # a condition, not a timing: the planner starts in seconds when idle
-        while time.monotonic() < deadline and len(_peer_processes(proc.pid)) < 2:  # the child and the planner
+        while time.monotonic() < deadline and not _peer_processes(proc.pid):  # the planner, marked by the child
             time.sleep(0.2)
-        assert len(_peer_processes(proc.pid)) >= 2
+        assert _peer_processes(proc.pid)
+        children = [c for c in _children(proc.pid) if c not in _watchdogs(proc.pid)]  # the warm child
+        assert children
         scratch = _watchdog_scratch(proc.pid)
         assert scratch is not None and os.path.isdir(scratch)
         os.kill(proc.pid, signal.SIGKILL)  # the caller alone: its child and the planner (own session) are left
         proc.wait()
-        deadline = time.monotonic() + 5
-        while time.monotonic() < deadline and (_peer_processes(proc.pid) or os.path.exists(scratch)):
+        deadline = time.monotonic() + 8
+        while time.monotonic() < deadline and (_peer_processes(proc.pid) or os.path.exists(scratch)
+                                               or any(_alive(c) for c in children)):
             time.sleep(0.2)
         assert _peer_processes(proc.pid) == []
+        assert not any(_alive(c) for c in children)  # the warm child ends with its caller
         assert not os.path.exists(scratch)  # no /tmp/seeplan-pddl-* left behind
     finally:  # a failed assertion leaves no planner running through the rest of the suite
         if proc.poll() is None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+import uuid
 from collections.abc import Callable
 from pathlib import Path
 from typing import BinaryIO
@@ -41,21 +42,27 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], object]) -> None:
     """Call ``write(file)`` on a temporary file beside ``path``, then rename it
     to ``path``: a reader never sees half a file, and a failure leaves none."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    # created with mode 0666 as a plain open() makes a file: the process's umask applies, unread and unchanged
+    tmp = _fresh(path.parent, f".{path.name}.", ".tmp",
+                 lambda p: os.close(os.open(p, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)))
     try:
-        with os.fdopen(fd, "wb") as f:
+        with open(tmp, "wb") as f:
             write(f)
-        os.chmod(tmp, 0o666 & ~_umask())  # as a plain open() would have made it (mkstemp makes 0600)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _fresh(parent: Path, prefix: str, suffix: str, make: Callable[[Path], object]) -> Path:
+    """A new name in ``parent``, made by ``make`` (which fails if it exists)."""
+    while True:
+        candidate = parent / f"{prefix}{uuid.uuid4().hex[:12]}{suffix}"
+        try:
+            make(candidate)
+        except FileExistsError:
+            continue
+        return candidate
 
 
 def write_text_atomic(path: Path, text: str) -> None:
@@ -66,7 +73,7 @@ def write_text_atomic(path: Path, text: str) -> None:
 def staged_dir(out: Path) -> Path:
     """A fresh temporary folder beside ``out`` to write into first."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    return Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp-"))
+    return _fresh(out.parent, f".{out.name}.tmp-", "", lambda p: os.mkdir(p, 0o777))  # as mkdir makes it
 
 
 def commit_dir(staged: Path, out: Path) -> None:

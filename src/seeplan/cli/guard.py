@@ -4,13 +4,18 @@ Python runs signal handlers and checks deadlines only between bytecodes, and
 clingo's grounding is one long C call.  So:
 
 * Ctrl-C: the main thread stops at its next chance with one line and exit
-  130 (``finally`` blocks run, so workers and scratch folders are cleaned
-  up); if it is inside C code, a watcher thread (woken through the signal
-  wakeup fd, which the C-level handler writes at once) ends the process
-  within :data:`INTERRUPT_GRACE_S`.
-* ``--timeout T``: a timer ends the process :data:`TIMEOUT_GRACE_S` after
-  ``T`` with one line (and, under ``--json``, one JSON object with status
-  ``timeout``) and exit 1, when the command's own deadline could not act.
+  130; ``finally`` blocks and ``atexit`` hooks run, so workers, peer
+  children and scratch folders are cleaned up however long that takes.
+  clingo's search is such a chance: a signal wakes the planner's wait on
+  its asynchronous solve, and leaving the solve handle interrupts the
+  search (:meth:`Control.interrupt`).  Only when the handler has not run
+  within :data:`INTERRUPT_GRACE_S` (the main thread is inside one long C
+  call: clingo's grounding, which cannot be interrupted) does a watcher
+  thread, woken through the signal wakeup fd, end the process at once.
+* ``--timeout T``: a timer armed when planning starts (after perception and
+  the model database) ends the process :data:`TIMEOUT_GRACE_S` after ``T``
+  with one line (and, under ``--json``, one JSON object with status
+  ``timeout``) and exit 1, when the planner's own deadline could not act.
 """
 
 from __future__ import annotations
@@ -20,13 +25,17 @@ import os
 import signal
 import sys
 import threading
-import time
+from collections.abc import Callable
+from typing import TypeVar
 
+T = TypeVar("T")
+U = TypeVar("U")
 EXIT_INTERRUPTED = 130
 INTERRUPT_GRACE_S = 1.5
 TIMEOUT_GRACE_S = 3.0
 _said = threading.Event()  # the one last line was written
 _process = threading.Event()  # set by install_interrupt: this is the seeplan process, not a caller's
+_handled = threading.Event()  # the Python-level handler ran: the main thread is unwinding
 
 
 def _last_line(line: str) -> None:
@@ -37,6 +46,7 @@ def _last_line(line: str) -> None:
 
 
 def _on_sigint(signum, frame) -> None:
+    _handled.set()
     _last_line("seeplan: interrupted")
     raise SystemExit(EXIT_INTERRUPTED)
 
@@ -48,9 +58,10 @@ def _watch(fd: int) -> None:
         except OSError:  # pragma: no cover
             return
         if signal.SIGINT in data:
-            time.sleep(INTERRUPT_GRACE_S)
+            if _handled.wait(INTERRUPT_GRACE_S):
+                return  # Python unwinds: its finally blocks and atexit hooks run to the end
             _last_line("seeplan: interrupted")
-            os._exit(EXIT_INTERRUPTED)
+            os._exit(EXIT_INTERRUPTED)  # inside one long C call (grounding): nothing else can stop it
 
 
 def install_interrupt() -> None:
@@ -65,14 +76,15 @@ def install_interrupt() -> None:
 
 
 def hard_timeout(timeout: float | None, what: str, as_json: bool = False) -> None:
-    """End the process if ``what`` still runs ``TIMEOUT_GRACE_S`` after ``timeout`` seconds.
-    Only in the seeplan process itself (after :func:`install_interrupt`): a command
-    invoked in a caller's process (a test's CliRunner) must not end it."""
+    """From now (call it where planning starts), end the process if ``what`` still runs
+    ``TIMEOUT_GRACE_S`` after ``timeout`` seconds.  Only in the seeplan process itself
+    (after :func:`install_interrupt`): a command invoked in a caller's process (a test's
+    CliRunner) must not end it."""
     if timeout is None or not _process.is_set():
         return
 
     def fire() -> None:
-        line = (f"timeout: {what} still ran {timeout + TIMEOUT_GRACE_S:g} s after the start "
+        line = (f"timeout: {what} still ran {timeout + TIMEOUT_GRACE_S:g} s after planning started "
                 f"(--timeout {timeout:g}; clingo's grounding cannot be interrupted): stopped")
         if as_json and not _said.is_set():
             sys.stdout.write(json.dumps({"status": "timeout", "error": line}) + "\n")
@@ -83,3 +95,15 @@ def hard_timeout(timeout: float | None, what: str, as_json: bool = False) -> Non
     timer = threading.Timer(timeout + TIMEOUT_GRACE_S, fire)
     timer.daemon = True
     timer.start()
+
+
+def armed(load: Callable[[T], U], timeout: float | None, what: str, as_json: bool = False) -> Callable[[T], U]:
+    """``load`` (the model database's loader, the last step before planning), arming the
+    hard timeout once it has loaded: the limit covers planning alone."""
+
+    def then_arm(arg: T) -> U:
+        out = load(arg)
+        hard_timeout(timeout, what, as_json)
+        return out
+
+    return then_arm

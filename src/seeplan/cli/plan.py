@@ -12,7 +12,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from seeplan.cli.guard import hard_timeout
+from seeplan.cli.guard import armed, hard_timeout
 from seeplan.cli.common import (
     AnytimeOption,
     CatalogueOption,
@@ -124,7 +124,6 @@ def plan(
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
     instance, or a scene folder whose shapes are recognised on demand)."""
-    hard_timeout(timeout, "plan", as_json)
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
     if strategy is not None and checks is not None:
@@ -148,7 +147,8 @@ def plan(
             _fail("--query-latency applies to instance files (the ground-truth oracle); "
                   "a scene's objects are recognised, at recognition's own cost")
         try:
-            solved = solve_scene(Path(instance), task, name, options, prior=prior.value, db_loader=_model_db,
+            solved = solve_scene(Path(instance), task, name, options, prior=prior.value,
+                                 db_loader=armed(_model_db, timeout, "plan", as_json),
                                  catalogue=cat, stability=rel)
         except StageError as e:
             _fail(str(e))
@@ -162,6 +162,7 @@ def plan(
     from seeplan.api import UnknownShapes  # lazy, as every command's: the API loads clingo and Open3D
     from seeplan.api import plan as plan_call
 
+    hard_timeout(timeout, "plan", as_json)  # planning starts
     try:
         with _progress(name, inst.name, quiet=as_json) as tick:
             res = plan_call(inst, name, options=replace(options, prior=simple_prior(prior.value), progress=tick),

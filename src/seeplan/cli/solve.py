@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.guard import hard_timeout
+from seeplan.cli.guard import armed
 from seeplan.cli.common import (
     AnytimeOption,
     CatalogueOption,
@@ -129,7 +129,8 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
         typer.echo(f"planning with {strategy}; perception queries as they happen:")
 
     try:
-        solved = solve_scene(scene, task, strategy, options, prior=prior, db_loader=_model_db, catalogue=catalogue, stability=stability,
+        solved = solve_scene(scene, task, strategy, options, prior=prior, catalogue=catalogue, stability=stability,
+                             db_loader=armed(_model_db, options.timeout, "solve", as_json),
                              on_query=None if as_json else on_query,
                              on_perceived=None if as_json else on_perceived, **(frame or {}))
     except StageError as e:
@@ -206,7 +207,6 @@ def solve(
     anytime: AnytimeOption = False,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
-    hard_timeout(timeout, "solve", as_json)
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
     _check_anytime(anytime, strategy.value, plans)

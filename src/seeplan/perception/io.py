@@ -139,7 +139,6 @@ def read_cloud_file(path: Path) -> Cloud:
     """A PCD or PLY point cloud, organized or not; uncalibrated."""
     import open3d as o3d  # heavy: only for cloud files
 
-    o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)  # keep stdout for results
     if not path.exists():
         raise PerceptionError(f"{path}: missing")
     if not path.is_file():
@@ -149,8 +148,9 @@ def read_cloud_file(path: Path) -> Cloud:
         raise PerceptionError(f"{path}: expected a scene folder, a .pcd or .ply point cloud, or a ROS bag")
     _check_pcd_size(path)
     try:
-        pcd = o3d.io.read_point_cloud(str(path), remove_nan_points=False,  # type: ignore[arg-type]
-                                      remove_infinite_points=False)
+        with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):  # stdout holds results
+            pcd = o3d.io.read_point_cloud(str(path), remove_nan_points=False,  # type: ignore[arg-type]
+                                          remove_infinite_points=False)
     except MemoryError:
         raise PerceptionError(f"{path}: too large to read into memory") from None
     xyz = np.asarray(pcd.points, dtype=np.float64)

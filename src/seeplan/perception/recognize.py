@@ -37,7 +37,7 @@ GOOD_FIT = 0.6  # local score above which the registration's orientation is trus
 W_GLOBAL = 0.5
 RANSAC_ITERATIONS = 400
 
-o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
+QUIET = o3d.utility.VerbosityLevel.Error  # Open3D's warnings go to stdout, which holds results
 
 
 @dataclass
@@ -121,7 +121,8 @@ def _register(view: D.Described, query: D.Described, seed: int) -> tuple[np.ndar
     reg = o3d.pipelines.registration
     initial = _ransac(view, query, np.random.default_rng(seed))
     src, tgt = D.to_cloud(view.points), D.to_cloud(query.points)
-    icp = reg.registration_icp(src, tgt, COVER_TOL, initial, reg.TransformationEstimationPointToPoint())
+    with o3d.utility.VerbosityContextManager(QUIET):  # this call's warnings only, not the process's
+        icp = reg.registration_icp(src, tgt, COVER_TOL, initial, reg.TransformationEstimationPointToPoint())
     T = icp.transformation
     posed = view.points @ T[:3, :3].T + T[:3, 3]
     d_q, _ = cKDTree(posed).query(query.points)

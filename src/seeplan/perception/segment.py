@@ -50,10 +50,6 @@ class Support:
     in_volume: np.ndarray  # (N,) inside the work volume
 
 
-def _seed() -> None:
-    o3d.utility.random.seed(0)
-
-
 def _refit(pts: np.ndarray, n: np.ndarray, d: float, threshold: float) -> tuple[np.ndarray, float, np.ndarray]:
     """Least-squares refits on the inliers until the inlier set is stable: the
     fixed point does not depend on where it started, so the result is
@@ -74,9 +70,9 @@ def _refit(pts: np.ndarray, n: np.ndarray, d: float, threshold: float) -> tuple[
 
 
 def _ransac(pts: np.ndarray, threshold: float, iterations: int = 300) -> tuple[np.ndarray, float, np.ndarray]:
-    """Open3D's RANSAC plane, then least-squares refits to a stable inlier set."""
+    """Open3D's RANSAC plane, then least-squares refits to a stable inlier set (whatever
+    plane of the support RANSAC's draws found; Open3D's global generator is left alone)."""
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
-    _seed()
     (a, b, c, d), _ = pcd.segment_plane(threshold, 3, iterations)
     n = np.array([a, b, c])
     s = np.linalg.norm(n)

@@ -3,9 +3,10 @@ LM-cut, optimal) and SymK (top-k), through unified-planning.
 
 Each call exports the problem (:mod:`seeplan.planning.pddl`: the optimal
 export for ``fd``, the exact top-k export for ``symk``), and hands it to a
-warm child interpreter of that peer (one per peer and caller: it imports
-unified-planning and the engine once, then reads and solves one task after
-another).  A timeout, Ctrl-C or an error kills that child with every
+warm child interpreter of that peer (one per peer in a :class:`PeerPool`,
+which a ``with`` block owns: it imports unified-planning and the engine once,
+then reads and solves one task after another; a call without a pool has a
+cold child of its own).  A timeout, Ctrl-C or an error kills that child with every
 planner process it started (they carry its marker: :mod:`seeplan.planning.peerwatch`),
 and the next call starts a new one.  ``time_s`` is measured inside the child
 around reading and solving (the peer's own work, not the process start-up).
@@ -16,7 +17,6 @@ counts as no plan, as clingo would say.
 
 from __future__ import annotations
 
-import atexit
 import multiprocessing as mp
 import os
 import shutil
@@ -40,6 +40,7 @@ PLANNERS = ("clingo", "fd", "symk")
 ENGINES = {"fd": "fast-downward-opt", "symk": "symk"}
 START_SLACK_S = 20.0  # the child's imports before its clock starts
 DRAIN_S = 3.0  # after a timeout, how long the warm child may take to give up its task
+PARENT_POLL_S = 1.0  # how often an idle child checks that its caller lives
 
 
 class PeerUnavailable(RuntimeError):
@@ -70,9 +71,14 @@ def require(planner: str) -> Any:
     return mod
 
 
-def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None) -> None:
+def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None, marker: str | None = None,
+           parent: int | None = None) -> None:
     """The warm child: import the peer once, then for each task read the PDDL,
-    solve, send ("start",), ("plan", actions) per plan, ("done", status, time, message)."""
+    solve, send ("start",), ("plan", actions) per plan, ("done", status, time, message).
+    It marks its own environment (the planners it starts inherit the marker) and ends
+    when its parent does."""
+    if marker is not None:
+        os.environ[ENV] = marker  # this child's own environment, inherited by its planners
     try:
         require(planner)
         from unified_planning.io import PDDLReader  # lazy: the optional peers extra
@@ -84,7 +90,12 @@ def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None) -> No
     else:
         failure = ""
     while True:
-        job = inbox.get()
+        try:
+            job = inbox.get(timeout=PARENT_POLL_S)
+        except queue.Empty:
+            if parent is not None and os.getppid() != parent:
+                return  # the caller died: nobody will ask again
+            continue
         if job is None:
             return
         out.put(("start",))
@@ -128,16 +139,9 @@ class _Server:
         self.watchdog = subprocess.Popen(
             [sys.executable, "-m", "seeplan.planning.peerwatch", str(os.getpid()), self.marker, self.scratch],
             start_new_session=True, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        self.child = ctx.Process(target=_serve, args=(planner, self.inbox, self.out, self.scratch), daemon=True)
-        before = os.environ.get(ENV)
-        os.environ[ENV] = self.marker  # the child inherits it, and the planners it starts
-        try:
-            self.child.start()
-        finally:
-            if before is None:
-                os.environ.pop(ENV, None)
-            else:
-                os.environ[ENV] = before
+        self.child = ctx.Process(target=_serve, daemon=True,
+                                 args=(planner, self.inbox, self.out, self.scratch, self.marker, os.getpid()))
+        self.child.start()
 
     def stop(self) -> None:
         """Kill the child and every planner process it started; stop the watchdog; remove the scratch folder."""
@@ -145,28 +149,36 @@ class _Server:
         shutil.rmtree(self.scratch, ignore_errors=True)
 
 
-_SERVERS: dict[str, _Server] = {}
+class PeerPool:
+    """The warm peer children of one caller, one per planner, owned by a ``with`` block:
+    leaving it stops them all with their planners.  ``run_peer`` without a pool
+    runs in a pool of its own (a cold child for that call)."""
 
+    def __init__(self) -> None:
+        self._servers: dict[str, _Server] = {}
 
-def _server(planner: str) -> _Server:
-    server = _SERVERS.get(planner)
-    if server is None or not server.child.is_alive():
+    def __enter__(self) -> PeerPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def server(self, planner: str) -> _Server:
+        server = self._servers.get(planner)
+        if server is None or not server.child.is_alive():
+            if server is not None:
+                server.stop()
+            server = self._servers[planner] = _Server(planner)
+        return server
+
+    def retire(self, planner: str) -> None:
+        server = self._servers.pop(planner, None)
         if server is not None:
             server.stop()
-        server = _SERVERS[planner] = _Server(planner)
-    return server
 
-
-def _retire(planner: str) -> None:
-    server = _SERVERS.pop(planner, None)
-    if server is not None:
-        server.stop()
-
-
-@atexit.register
-def _stop_all() -> None:
-    for planner in list(_SERVERS):
-        _retire(planner)
+    def close(self) -> None:
+        for planner in list(self._servers):
+            self.retire(planner)
 
 
 def _solve(planner: str, task: Any, n_plans: int, bound: int | None, out: Any) -> Status:
@@ -198,14 +210,18 @@ def _actions(plan: Any) -> list[tuple[str, list[str]]]:
 
 
 def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[Any], bool] | None = None,
-             timeout: float | None = None) -> PeerRun:
+             timeout: float | None = None, pool: PeerPool | None = None) -> PeerRun:
     """Shortest plans of ``problem`` from a peer (``fd``: one; ``symk``: the
-    ``n_plans`` cheapest, distinct), with the checks ``fails`` compiled in."""
+    ``n_plans`` cheapest, distinct), with the checks ``fails`` compiled in,
+    by a warm child of ``pool`` (None: a pool of this call's own)."""
     if planner not in ENGINES:
         raise ValueError(f"unknown peer {planner!r} (known: {', '.join(ENGINES)})")
     require(planner)
+    if pool is None:
+        with PeerPool() as own:
+            return run_peer(problem, planner, n_plans, fails, timeout, own)
     ex = export(problem, fails, first_reach=(planner == "symk"))
-    server = _server(planner)
+    server = pool.server(planner)
     wall = time.perf_counter()
     server.inbox.put((ex.domain, ex.problem, n_plans, problem.max_steps))
     limit = None if timeout is None else wall + timeout + START_SLACK_S
@@ -234,7 +250,7 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[
                 break
     finally:
         if not finished:  # Ctrl-C, an error, or a child that did not answer: it goes with its planners
-            _retire(planner)
+            pool.retire(planner)
     if run.status is Status.TIMEOUT:
         run.time_s = float(timeout or 0.0)
     elif run.status is Status.SOLVED and not run.plans:
@@ -263,6 +279,8 @@ def _cut_short(server: _Server) -> bool:
 def _stop(child: Any, marker: str, watchdog: subprocess.Popen) -> None:
     """Kill the child and every planner process of this run; stop the watchdog."""
     kill_marked(marker)  # the planners' own sessions included
+    if child.is_alive():
+        child.kill()
     child.join(5)
     watchdog.kill()
     watchdog.wait()

@@ -191,9 +191,13 @@ class Planner:
             while True:
                 start = time.perf_counter()
                 handle.resume()
-                done = handle.wait(deadline.remaining())
-                while not done and not deadline.expired:  # woken early (a signal): the deadline decides
+                try:
                     done = handle.wait(deadline.remaining())
+                    while not done and not deadline.expired:  # woken early (a signal): the deadline decides
+                        done = handle.wait(deadline.remaining())
+                except BaseException:  # Ctrl-C's handler raised while the search waited: stop the search
+                    self.ctl.interrupt()
+                    raise
                 self.solve_time += time.perf_counter() - start
                 if not done:
                     handle.cancel()

@@ -121,8 +121,18 @@ class MeshError(ValueError):
     """A catalogue mesh that cannot be used; ``str()`` is one line naming the file."""
 
 
-@lru_cache(maxsize=None)
-def _mesh_for(body: Body, length: float, width: float, depth: float) -> o3d.geometry.TriangleMesh:
+@lru_cache(maxsize=256)
+def _geometry(body: Body, length: float, width: float, depth: float) -> tuple[np.ndarray, ...]:
+    """The shape's vertices, triangles and vertex normals, built once: read-only arrays
+    (every caller gets its own mesh from them, none can change what the next one gets)."""
+    m = _build(body, length, width, depth)
+    arrays = tuple(np.array(a) for a in (m.vertices, m.triangles, m.vertex_normals))
+    for a in arrays:
+        a.flags.writeable = False
+    return arrays
+
+
+def _build(body: Body, length: float, width: float, depth: float) -> o3d.geometry.TriangleMesh:
     L, W, D = length / 1000, width / 1000, depth / 1000
     mm = 1 / 1000
     if body.kind == "bolt":
@@ -202,16 +212,19 @@ def check_meshes(shapes) -> None:
     """Raise MeshError for the first shape whose mesh cannot be used."""
     for shape in shapes:
         if shape.body.kind == "mesh":
-            _mesh_for(shape.body, shape.length, shape.width, shape.depth)
+            _geometry(shape.body, shape.length, shape.width, shape.depth)
 
 
 def shape_mesh(shape: Shape) -> o3d.geometry.TriangleMesh:
-    """A fresh copy of the shape's mesh in its own frame (metres)."""
-    m = o3d.geometry.TriangleMesh(_mesh_for(shape.body, shape.length, shape.width, shape.depth))
+    """A fresh mesh of the shape in its own frame (metres), the caller's to change."""
+    vertices, triangles, normals = _geometry(shape.body, shape.length, shape.width, shape.depth)
+    m = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(vertices.copy()),
+                                  o3d.utility.Vector3iVector(triangles.copy()))
+    m.vertex_normals = o3d.utility.Vector3dVector(normals.copy())
     m.paint_uniform_color(material_of(shape).rgb)
     return m
 
 
 def shape_vertices(shape: Shape) -> np.ndarray:
-    """The vertices (N, 3) of the shape's mesh in its own frame, metres."""
-    return np.asarray(_mesh_for(shape.body, shape.length, shape.width, shape.depth).vertices)
+    """The vertices (N, 3) of the shape's mesh in its own frame, metres (read-only)."""
+    return _geometry(shape.body, shape.length, shape.width, shape.depth)[0]

@@ -19,6 +19,7 @@ from seeplan.feasibility.knowledge import Knowledge
 from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import CataloguePrior, Prior
 from seeplan.planning.anytime import Trace
+from seeplan.planning.peers import PeerPool
 from seeplan.planning.planner import Deadline
 from seeplan.planning.status import Status, status_of
 from seeplan.world.reasons import why_entry
@@ -41,6 +42,7 @@ class Options:
     planner: str = "clingo"  # or a peer: fd, symk (none and pre only)
     levers: bool = True  # clingo: seeplan.planning.levers
     anytime: bool = False  # a feasible plan fast, then shorter ones (seeplan.planning.anytime; n_plans 1)
+    peers: PeerPool | None = None  # warm peer children for planner fd/symk (None: a cold one per call)
 
     def steps(self, p: Problem) -> int:
         return p.max_steps if self.max_steps is None else self.max_steps

@@ -4,8 +4,10 @@ planner."""
 
 from __future__ import annotations
 
+from contextlib import ExitStack
+
 from seeplan.feasibility.oracle import Oracle
-from seeplan.planning.peers import run_peer
+from seeplan.planning.peers import PeerPool, run_peer
 from seeplan.planning.planner import Planner
 from seeplan.planning.status import Status
 from seeplan.strategies import peer
@@ -32,10 +34,17 @@ def run_top_k(ctx: Run, problem: Problem) -> StrategyResult:
     step order as clingo's are (k, then 4k, ... plans until enough are feasible)."""
     o = ctx.options
     bounded = peer.bounded(problem, o)
-    k, calls = max(o.n_plans, 1), 0
+    k = max(o.n_plans, 1)
+    with ExitStack() as stack:  # one warm child for every round (the options' pool, or this run's own)
+        pool = o.peers if o.peers is not None else stack.enter_context(PeerPool())
+        return _top_k_rounds(ctx, problem, bounded, k, pool)
+
+
+def _top_k_rounds(ctx: Run, problem: Problem, bounded: Problem, k: int, pool: PeerPool) -> StrategyResult:
     judged: set[Plan] = set()
+    calls = 0
     while True:
-        r = run_peer(bounded, "symk", k, None, ctx.deadline.remaining())
+        r = run_peer(bounded, "symk", k, None, ctx.deadline.remaining(), pool)
         calls += 1
         for plan in r.plans:
             if plan in judged:

@@ -42,7 +42,7 @@ def run(ctx: Run, problem: Problem, fails, judged: bool) -> StrategyResult:
     """Plans from the peer of ``ctx.options.planner``; ``judged``: they are
     feasible by construction (PRE), else returned unjudged (NONE)."""
     o = ctx.options
-    r = run_peer(bounded(problem, o), o.planner, o.n_plans, fails, o.timeout)
+    r = run_peer(bounded(problem, o), o.planner, o.n_plans, fails, o.timeout, o.peers)
     for plan in r.plans[: o.n_plans]:
         ctx.feasible(plan) if judged else ctx.unjudged(plan)
     return finish(ctx, 1, r)
