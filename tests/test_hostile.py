@@ -69,11 +69,23 @@ def test_plugins_cannot_break_the_output(plugins, tmp_path):
     assert "no answer within the run's --timeout" in r.stderr
 
 
-def test_a_bad_scheduler_is_one_line_and_leaves_no_folder(tmp_path):
+@pytest.mark.parametrize("study", [["experiment", "--quick"], ["scale", "--quick"], ["run", "--quick"]])
+def test_a_bad_scheduler_is_one_line_and_leaves_no_folder(tmp_path, study):
     for bogus in ("bogus", "foo://bar"):
         out = tmp_path / bogus.replace("/", "_").replace(":", "_")
-        _one_line_exit_2(runner.invoke(app, ["experiment", "--quick", "--scheduler", bogus, "--out", str(out)]))
+        _one_line_exit_2(runner.invoke(app, [*study, "--scheduler", bogus, "--out", str(out)]))
         assert not out.exists()
+
+
+@pytest.mark.parametrize("study", [["experiment", "--quick"], ["scale", "--quick"], ["run", "--quick"]])
+def test_a_bad_out_is_refused_before_any_executor_starts(tmp_path, monkeypatch, study):
+    import seeplan.cli.study as cli_study
+
+    started = []
+    monkeypatch.setattr(cli_study, "_executor", lambda *a: started.append(a))
+    (tmp_path / "file").write_text("x")
+    _one_line_exit_2(runner.invoke(app, [*study, "--scheduler", "local", "--out", str(tmp_path / "file")]))
+    assert started == []  # no LocalCluster left open behind a bad --out
 
 
 def test_one_run_per_results_folder(tmp_path):

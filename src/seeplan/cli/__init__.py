@@ -10,7 +10,7 @@ import sys
 import typer
 
 from seeplan.cli import bound, catalogue, experiment, export, physics, plan, run, scale, scenes, solve  # noqa: F401  (register the commands)
-from seeplan.cli.common import app
+from seeplan.cli.common import JsonOption, app
 from seeplan.cli.guard import install_interrupt
 
 
@@ -29,7 +29,7 @@ def _main(version: bool = typer.Option(False, "--version", callback=_version, is
 
 
 @app.command("instances")
-def instances(as_json: bool = typer.Option(False, "--json", help="print one JSON object")) -> None:
+def instances(as_json: JsonOption = False) -> None:
     """List the packaged instances."""
     from seeplan.world.loader import packaged_instances  # lazy: a command loads its machinery only when it runs
 

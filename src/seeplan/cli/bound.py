@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from seeplan.cli.guard import hard_timeout
-from seeplan.cli.common import EXIT_UNSOLVED, CatalogueOption, StabilityOption, _catalogue, _stability, _fail, _load, app
+from seeplan.cli.common import CatalogueOption, EXIT_UNSOLVED, JsonOption, StabilityOption, TimeoutOption, _catalogue, _fail, _load, _stability, app
 
 
 class BoundPrior(str, Enum):
@@ -31,10 +31,10 @@ def bound(
     prior: Annotated[BoundPrior, typer.Option(help="none (the paper: a check needs every shape it "
                                                    "names) or catalogue (any catalogue shape)")
                      ] = BoundPrior.catalogue,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    as_json: JsonOption = False,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
-    timeout: Annotated[float | None, typer.Option(min=0.0, max=1e6, help="wall-clock limit, s (exit 1 past it)")] = None,
+    timeout: TimeoutOption = None,
     method: Annotated[BoundMethod, typer.Option(help="hitting (a hitting set solved as one clingo optimisation, "
                                                      "any number of objects) or subsets (by increasing size, "
                                                      f"up to {MAX_SUBSET_OBJECTS} objects); both exact")

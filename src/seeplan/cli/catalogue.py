@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import _catalogue, _output_file, app
+from seeplan.cli.common import JsonOption, _catalogue, _output_file, app
 
 catalogue_app = typer.Typer(no_args_is_help=True, help="The shape catalogue.")
 app.add_typer(catalogue_app, name="catalogue")
@@ -17,7 +17,7 @@ app.add_typer(catalogue_app, name="catalogue")
 def show(
     file: Annotated[Path | None, typer.Argument(help="a catalogue YAML file (default: the packaged one)")] = None,
     image: Annotated[Path | None, typer.Option(help="write a picture of every shape here (PNG)")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Each entry with its derived facts: when it offers a top, whether it
     rolls lying, whether it blocks a reach standing or lying; and what it

@@ -62,6 +62,19 @@ def _load(instance: str, catalogue: Catalogue | None = None) -> Instance:
         _fail(str(e))
 
 
+JsonOption = Annotated[bool, typer.Option("--json", help="print one JSON object (a study's: its summary, at the end)")]
+SeedOption = Annotated[int, typer.Option(
+    min=0, max=2**31 - 1, help="seed, 0..2^31-1: the solver's, and the placements, faults and noise of what "
+                               "the command generates or simulates")]
+TimeoutOption = Annotated[float | None, typer.Option(
+    min=0.0, max=1e6, help="wall-clock limit, s, 0..10^6: of planning (plan, solve, bound; exit 1 past it), the whole "
+                           "episode (run), or each run of a study (experiment, scale)")]
+SchedulerOption = Annotated[str | None, typer.Option(
+    help="tcp://HOST:PORT of a Dask scheduler, or local (default: a local process pool)")]
+WorkersOption = Annotated[int | None, typer.Option(
+    min=1, max=256, help="local processes, 1..256 (default: the cores; scale: 1, timings undisturbed)")]
+
+
 class LeversName(str, Enum):
     default = "default"
     none = "none"

@@ -6,9 +6,9 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 
-from seeplan.cli.common import _executor, CatalogueOption, _catalogue, _stability, PRIOR_HELP, PriorName, _fail, _output_dir, app
+from seeplan.cli.common import CatalogueOption, JsonOption, PRIOR_HELP, PriorName, SchedulerOption, TimeoutOption, WorkersOption, _catalogue, _fail, _stability, app
+from seeplan.cli.study import list_files, supervised
 from seeplan.experiments.config import Settings
 from seeplan.strategies import STRATEGIES
 from seeplan.world.loader import packaged_instances
@@ -33,36 +33,26 @@ def experiment(
              f"--quick {_csv(_Q.targets)})")] = None,
     runs: Annotated[int | None, typer.Option(
         help=f"runs per cell, seeds 0..runs-1 (default: {_D.runs}; --quick {_Q.runs})")] = None,
-    timeout: Annotated[float | None, typer.Option(
-        help=f"seconds per run (default: {_D.timeout:g}; --quick {_Q.timeout:g})")] = None,
+    timeout: TimeoutOption = None,
     perception: Annotated[str, typer.Option(
         help="scene | oracle. scene: rendered frames, bottom-up perception, real recognition; oracle: the "
              "true shapes with --query-latency")] = "scene",
     query_latency: Annotated[float, typer.Option(min=0.0, max=3600.0, help="oracle mode only: seconds per query, 0..3600")] = 0.0,
     prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     out: Annotated[Path | None, typer.Option(help="results folder (default: results/<date-time>/)")] = None,
-    scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local "
-                                                       "(default: a local process pool)")] = None,
-    workers: Annotated[int | None, typer.Option(min=1, max=256, help="local processes, 1..256 (default: the cores)")] = None,
+    scheduler: SchedulerOption = None,
+    workers: WorkersOption = None,
     quick: Annotated[bool, typer.Option(
         help=f"{_Q.runs} runs, {_Q.timeout:g} s timeout, targets {_csv(_Q.targets)}")] = False,
     catalogue: CatalogueOption = None,
     stability: Annotated[str, typer.Option(help="what decides a stack check: rule (the paper's, the default "
                                                 "here), physics, or a relation.json FILE")] = "rule",
-    as_json: Annotated[bool, typer.Option("--json", help="print a summary object at the end")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Reproduce the paper's Table 1 and timing figures (resumable)."""
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
     import time  # lazy: a command loads its machinery only when it runs
-
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeRemainingColumn,
-    )
 
     from seeplan.experiments.config import SettingsError, parse_list, parse_targets  # lazy: a command loads its machinery only when it runs
     from seeplan.experiments.experiment import run_experiment
@@ -84,36 +74,16 @@ def experiment(
     except SettingsError as e:
         _fail(str(e))
     folder = out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
-    executor = _executor(scheduler, workers)  # a bad scheduler leaves no empty --out behind
-    _output_dir(folder, "--out")  # before any work
-    console = Console(stderr=True)
-    typer.echo(f"experiment into {folder} on {executor.name}", err=True)
-    columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("{task.fields[left]} left"), TimeRemainingColumn()]
-    try:
-        with Progress(*columns, console=console, transient=False) as bar:
-            job = bar.add_task("starting", total=None, left="?")
 
-            def on_result(spec, rec, done, total) -> None:
-                st = rec.get("stats") or {}
-                what = (f"{spec.instance} {spec.strategy} ->{spec.target} seed {spec.seed}: {rec['status']}"
-                        f", {st.get('feasible_plans', '-')} feasible / {st.get('infeasible_plans', '-')} "
-                        f"infeasible, {st.get('perception_queries', '-')} queries")
-                bar.update(job, completed=done, total=total, left=total - done, description=what)
+    def work(executor, tick):
+        def on_result(spec, rec, done, total) -> None:
+            st = rec.get("stats") or {}
+            tick(f"{spec.instance} {spec.strategy} ->{spec.target} seed {spec.seed}: {rec['status']}"
+                 f", {st.get('feasible_plans', '-')} feasible / {st.get('infeasible_plans', '-')} "
+                 f"infeasible, {st.get('perception_queries', '-')} queries", done, total)
 
-            records = run_experiment(settings, folder, executor, on_result)
-    except SettingsError as e:
-        _fail(str(e))
-    finally:
-        if hasattr(executor, "close"):
-            executor.close()
-    files = [str(folder / f) for f in ("runs.jsonl", "table1.md", "table1.csv", "fig_first.png", "fig_100.png",
-                                       "summary.md")]
-    if as_json:
-        import json
+        return run_experiment(settings, folder, executor, on_result)
 
-        typer.echo(json.dumps({"out": str(folder), "runs": len(records) if records is not None else None,
-                               "files": files}))
-        return
-    for f in files:
-        typer.echo(f)
+    records = supervised("experiment", folder, scheduler, workers, work, (SettingsError,))
+    list_files(folder, ("runs.jsonl", "table1.md", "table1.csv", "fig_first.png", "fig_100.png", "summary.md"),
+               records, as_json)

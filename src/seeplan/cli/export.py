@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import StabilityOption, _stability, CatalogueOption, ChecksMode, _fail, _load, _output_dir, _catalogue, app
+from seeplan.cli.common import CatalogueOption, ChecksMode, JsonOption, StabilityOption, _catalogue, _fail, _load, _output_dir, _stability, app
 
 
 @app.command()
@@ -25,7 +25,7 @@ def export(
     ] = False,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Write DIR/domain.pddl and DIR/problem.pddl: the domain the ASP encodes
     (STRIPS, typing, negative preconditions, equality, action costs; the

@@ -13,7 +13,7 @@ from rich.console import Console
 from seeplan.cli.scenes import _plan_from_json
 from seeplan.files import TooLarge, read_bounded
 from seeplan.world.loader import packaged_instances
-from seeplan.cli.common import PLACEMENT_HELP, StabilityOption, _placement_error, _stability, CatalogueOption, _catalogue, EXIT_SOLVED, EXIT_UNSOLVED, _fail, _load, _output_dir, app
+from seeplan.cli.common import CatalogueOption, EXIT_SOLVED, EXIT_UNSOLVED, JsonOption, PLACEMENT_HELP, SeedOption, StabilityOption, WorkersOption, _catalogue, _fail, _load, _output_dir, _placement_error, _stability, app
 
 physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
 app.add_typer(physics_app, name="physics")
@@ -36,7 +36,7 @@ def _physics():
 
 @physics_app.command("table", help=TABLE_HELP)
 def table(
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    as_json: JsonOption = False,
     out: Annotated[Path | None, typer.Option(help="write physics.png and summary.txt here")] = None,
     force: Annotated[bool, typer.Option(help="recompute even when cached")] = False,
     quick: Annotated[bool, typer.Option(help="one pair per (shape, orientation) as the upper (24 for the "
@@ -134,13 +134,13 @@ def simulate(
     plan: Annotated[Path, typer.Argument(help="a `seeplan plan --json` output or solve's plan.json")],
     instance: Annotated[str | None, typer.Option(help="instance file or packaged name (default: the plan's)")] = None,
     plan_index: Annotated[int, typer.Option(min=0, help="which plan of the file")] = 0,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    as_json: JsonOption = False,
     out: Annotated[Path | None, typer.Option(help="write one frame per step and strip.png here")] = None,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
     placement_error: Annotated[str | None, typer.Option(
         help=PLACEMENT_HELP + " (default: the relation's, 5,5 for the rule)")] = None,
-    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="placement-error seed")] = 0,
+    seed: SeedOption = 0,
 ) -> None:
     """Replay a plan in MuJoCo: lift each moved object, place it at its
     destination pose (within the placement error), let it settle 1 s, and
@@ -187,7 +187,7 @@ def study(
     out: Annotated[Path, typer.Option(help="write study.json, study.md and fig_replay.png here")],
     quick: Annotated[bool, typer.Option(help="15 instances instead of 323: the smoke test")] = False,
     placement_error: Annotated[str, typer.Option(help=PLACEMENT_HELP)] = "5,5",
-    workers: Annotated[int | None, typer.Option(min=1, max=256, help="processes (default: the cores)")] = None,
+    workers: WorkersOption = None,
     catalogue: CatalogueOption = None,
 ) -> None:
     """Shortest plans of the paper's instances, random ones and towers of three

@@ -16,24 +16,27 @@ from seeplan.cli.guard import armed, hard_timeout
 from seeplan.cli.common import (
     AnytimeOption,
     CatalogueOption,
-    LeversName,
-    LeversOption,
-    StabilityOption,
-    _catalogue,
-    _stability,
+    ChecksMode,
     EXIT_SOLVED,
     EXIT_UNSOLVED,
     EXPLAIN_HELP,
+    JsonOption,
+    LeversName,
+    LeversOption,
     PRIOR_HELP,
-    REJECTED_HELP,
-    ChecksMode,
     PriorName,
+    REJECTED_HELP,
+    SeedOption,
+    StabilityOption,
     StrategyName,
+    TimeoutOption,
+    _catalogue,
     _check_anytime,
     _explanation,
     _fail,
     _load,
     _model_db,
+    _stability,
     _summary,
     _why_lines,
     app,
@@ -101,8 +104,8 @@ def plan(
     max_steps: Annotated[
         int | None, typer.Option(min=0, max=50, help="longest plan, 0..50 (default: the instance's max_steps)")
     ] = None,
-    timeout: Annotated[float | None, typer.Option(min=0.0, max=1e6, help="wall-clock limit, seconds, 0..10^6")] = None,
-    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="solver seed, 0..2^31-1")] = 0,
+    timeout: TimeoutOption = None,
+    seed: SeedOption = 0,
     prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
     query_latency: Annotated[
         float, typer.Option(min=0.0, max=3600.0, help="seconds each ground-truth query sleeps, 0..3600")
@@ -112,7 +115,7 @@ def plan(
     ] = None,
     rejected: Annotated[int | None, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = None,
     explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    as_json: JsonOption = False,
     planner: Annotated[PlannerName, typer.Option(
         help="clingo (every strategy), or a PDDL peer through unified-planning: fd (Fast Downward, A* "
              "with LM-cut, one shortest plan), symk (SymK top-k, --plans N); peers take none and pre (and filt with symk)")

@@ -7,24 +7,28 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 
 from seeplan.cli.guard import hard_timeout
+from seeplan.cli.study import supervised
 from seeplan.cli.common import (
-    PRIOR_HELP,
     AnytimeOption,
     CatalogueOption,
+    JsonOption,
+    PRIOR_HELP,
     PriorName,
+    SchedulerOption,
+    SeedOption,
     StabilityOption,
     StrategyName,
+    TimeoutOption,
+    WorkersOption,
     _catalogue,
     _check_anytime,
-    _executor,
     _fail,
     _load,
+    _model_db,
     _output_dir,
     _output_file,
-    _model_db,
     _stability,
     app,
 )
@@ -49,11 +53,11 @@ def run(
                                                       help="seconds a recognizer may take per answer")] = 10.0,
     catalogue: CatalogueOption = None,
     faults: Annotated[str, typer.Option(help=FAULTS_HELP)] = "none",
-    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="the episode's seed: poses, faults, noise")] = 0,
+    seed: SeedOption = 0,
     max_replans: Annotated[int, typer.Option(min=0, max=1000, help="replans before the episode fails")] = 10,
     open_loop: Annotated[bool, typer.Option("--open-loop", help="plan once, act blind: the baseline")] = False,
-    timeout: Annotated[float, typer.Option(min=1.0, max=1e6, help="seconds for the whole episode")] = 300.0,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    timeout: TimeoutOption = 300.0,
+    as_json: JsonOption = False,
     out: Annotated[Path | None, typer.Option(help="episode: episode.json and storyboard.png; study: the "
                                                   "results folder (resumable)")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log every look for the Rerun viewer to this .rrd file")] = None,
@@ -63,8 +67,8 @@ def run(
     relations: Annotated[str | None, typer.Option(
         help="the study's relations, comma-separated (default physics,rule; --quick: physics)")] = None,
     quick: Annotated[bool, typer.Option(help=f"the study's smoke test: {QUICK_EPISODES} episodes, two levels")] = False,
-    scheduler: Annotated[str | None, typer.Option(help="study: tcp://HOST:PORT of a Dask scheduler, or local")] = None,
-    workers: Annotated[int | None, typer.Option(min=1, max=256, help="study: local processes (default: cores)")] = None,
+    scheduler: SchedulerOption = None,
+    workers: WorkersOption = None,
     anytime: AnytimeOption = False,
     plan_timeout: Annotated[float | None, typer.Option(min=0.01, max=1e6, help=(
         "seconds each planning call may take (default: the episode's time left; with --anytime 5, and "
@@ -173,8 +177,6 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
 
 def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out, scheduler, workers,
            as_json) -> int:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
     from seeplan.endtoend.faults import FaultError, parse_faults
     from seeplan.experiments.loop_study import LEVELS, LoopStudyError, LoopStudySettings, cells, run_study
 
@@ -195,24 +197,11 @@ def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out
     rels = tuple(_stability(n, cat) for n in names)
     s = LoopStudySettings(episodes=episodes or QUICK_EPISODES, levels=levels, relations=rels, strategy=strategy,
                           timeout=min(timeout, 120.0), catalogue=cat)
-    _output_dir(out, "--out")
-    executor = _executor(scheduler, workers)
-    console = Console(stderr=True)
-    try:
-        with Progress(TextColumn("episodes"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
-                      console=console, transient=True) as bar:
-            job = bar.add_task("episodes", total=None)
 
-            def tick(rec: dict, done: int, total: int) -> None:
-                bar.update(job, completed=done, total=total)
+    def work(executor, tick):
+        return run_study(s, out, executor, lambda rec, done, total: tick("episodes", done, total))
 
-            records = run_study(s, out, executor, tick)
-    except LoopStudyError as e:
-        _fail(str(e))
-    finally:
-        close = getattr(executor, "close", None)
-        if close:
-            close()
+    records = supervised("loop study", out, scheduler, workers, work, (LoopStudyError,)) or []
     table = {f"{f} | {rel} | {loop}": {k: v for k, v in x.items()} for (f, rel, loop), x in cells(records).items()}
     if as_json:
         typer.echo(json.dumps({"out": str(out), "episodes": len(records), "cells": table}, indent=2))

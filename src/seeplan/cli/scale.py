@@ -6,9 +6,9 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 
-from seeplan.cli.common import _executor, CatalogueOption, _fail, _output_dir, StabilityOption, _catalogue, _stability, app
+from seeplan.cli.common import CatalogueOption, JsonOption, SchedulerOption, StabilityOption, TimeoutOption, WorkersOption, _catalogue, _fail, _stability, app
+from seeplan.cli.study import list_files, supervised
 from seeplan.experiments.scale import ScaleSettings
 from seeplan.world.families import FAMILIES, Variant
 
@@ -41,19 +41,18 @@ def scale(
     grids: Annotated[str | None, typer.Option(help="grids ROWSxCOLS, comma-separated (default 5x3,8x6; "
                                                    "--quick 5x3)")] = None,
     runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 5)")] = None,
-    timeout: Annotated[float | None, typer.Option(min=1.0, max=1e5, help="seconds per run (default 30; --quick 2)")] = None,
+    timeout: TimeoutOption = None,
     planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo-bare, fd, symk, bound, anytime")] =
         ",".join(_D.planners),
     tasks: Annotated[str, typer.Option(help=f"task families, comma-separated: of {', '.join(FAMILIES)}; all; deep "
                                             "(--objects and --grids size the shallow ones)")] = "all",
     quick: Annotated[bool, typer.Option(help="a handful of instances in a few minutes: the smoke test")] = False,
-    scheduler: Annotated[str | None, typer.Option(help="tcp://HOST:PORT of a Dask scheduler, or local "
-                                                       "(default: a local process pool)")] = None,
-    workers: Annotated[int, typer.Option(min=1, max=256, help="local processes (default 1: timings undisturbed)")] = 1,
+    scheduler: SchedulerOption = None,
+    workers: WorkersOption = 1,
     out: Annotated[Path | None, typer.Option(help="results folder")] = None,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
-    as_json: Annotated[bool, typer.Option("--json", help="print a summary object at the end")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Time to the first shortest plan (clingo, clingo-bare: --levers none, Fast Downward) and to 100 plans
     (clingo, SymK), checks none and PRE, the queries of PRE, REPL, INT and the bound, and PRE and INT
@@ -93,34 +92,13 @@ def scale(
                     require(p)
         except PeerUnavailable as e:
             _fail(str(e))
-    executor = _executor(scheduler, workers)  # a bad scheduler leaves no empty --out behind
-    _output_dir(out, "--out")
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn  # lazy: a command loads its machinery only when it runs
 
+    def work(executor, tick):
+        def on_result(rec: dict, done: int, total: int) -> None:
+            tick(f"{rec['instance']} {rec['planner']} {rec['strategy']} {rec['target']}: {rec['status']}", done, total)
 
-    typer.echo(f"scale study into {out} on {executor.name}", err=True)
-    try:
-        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                      console=Console(stderr=True)) as bar:
-            job = bar.add_task("starting", total=None)
+        return run_study(s, out, executor, on_result)
 
-            def on_result(rec: dict, done: int, total: int) -> None:
-                bar.update(job, completed=done, total=total,
-                           description=f"{rec['instance']} {rec['planner']} {rec['strategy']} {rec['target']}: "
-                                       f"{rec['status']}")
-
-            records = run_study(s, out, executor, on_result)
-    except ScaleError as e:
-        _fail(str(e))
-    finally:
-        if hasattr(executor, "close"):
-            executor.close()
-    files = [str(out / f) for f in ("runs.jsonl", "scale.csv", "scale.md", "fig_scale.png", "fig_queries.png",
-                                        "fig_hypothesis.png", "fig_depth.png")]
-    if as_json:
-        import json
-
-        typer.echo(json.dumps({"out": str(out), "runs": len(records), "files": files}))
-        return
-    for f in files:
-        typer.echo(f)
+    records = supervised("scale study", out, scheduler, workers, work, (ScaleError,))
+    list_files(out, ("runs.jsonl", "scale.csv", "scale.md", "fig_scale.png", "fig_queries.png", "fig_hypothesis.png",
+                     "fig_depth.png"), records, as_json)

@@ -9,7 +9,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from seeplan.cli.common import CatalogueOption, _catalogue, _fail, _load, _model_db, _output_dir, _output_file, app
+from seeplan.cli.common import CatalogueOption, JsonOption, SeedOption, _catalogue, _fail, _load, _model_db, _output_dir, _output_file, app
 from seeplan.files import TooLarge, read_bounded
 from seeplan.world.loader import InstanceError
 from seeplan.world.shapes import Orientation
@@ -51,7 +51,7 @@ def _plan_from_json(path: Path, index: int) -> Plan:
 def render(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
     out: Annotated[Path, typer.Option("-o", "--out", help="scene folder to write")],
-    seed: Annotated[int, typer.Option(min=0, max=2**31 - 1, help="placement and noise seed, 0..2^31-1")] = 0,
+    seed: SeedOption = 0,
     ideal: Annotated[bool, typer.Option(help="switch every sensor effect off")] = False,
     after: Annotated[
         Path | None, typer.Option(help="render the state after a plan (a `seeplan plan --json` file)")
@@ -96,7 +96,7 @@ def perceive(
     index: Annotated[int | None, typer.Option(min=0, max=10**9, help="bag: which message of the topic (default 0)")] = None,
     camera: Annotated[Path | None, typer.Option(help="bag or cloud: camera.json with table_from_camera "
                                                      "and grid, to place objects on the grid")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    as_json: JsonOption = False,
     image: Annotated[Path | None, typer.Option(help="write an overlay PNG here")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log the pass for the Rerun viewer to this .rrd file")] = None,
     as_instance: Annotated[
@@ -174,7 +174,7 @@ def recognize(
     scene: Annotated[Path, typer.Argument(help="scene folder")],
     object_name: Annotated[str | None, typer.Option("--object", help="only this object")] = None,
     task: Annotated[Path | None, typer.Option(help="task file naming the task objects")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    as_json: JsonOption = False,
     catalogue: CatalogueOption = None,
 ) -> None:
     """Top-down recognition: the shape of each perceived object (or of one)."""
@@ -225,7 +225,7 @@ app.add_typer(models_app, name="models")
 def models_build(
     force: Annotated[bool, typer.Option(help="rebuild even when the cache is valid")] = False,
     catalogue: CatalogueOption = None,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Build (or rebuild) the cached model database."""
     cat = _catalogue(catalogue)
@@ -243,7 +243,7 @@ def models_build(
 
 @models_app.command("info")
 def models_info(catalogue: CatalogueOption = None,
-                as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False) -> None:
+                as_json: JsonOption = False) -> None:
     """Where the database is cached, its key, and what it holds."""
     cat = _catalogue(catalogue)
     from seeplan.perception import models  # lazy: a command loads its machinery only when it runs
