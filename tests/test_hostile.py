@@ -359,3 +359,10 @@ def test_every_class_is_one_line(label, argv, says, tmp_path):
     assert r.exit_code in (1, 2) and r.stderr.count("\n") == 1 and r.stderr.startswith("seeplan: "), r.output
     assert says in r.stderr, r.stderr
     assert "Traceback" not in r.output
+
+
+@pytest.mark.parametrize("folder", ["/etc/passwd/x", "/proc/seeplan-cache"])
+def test_models_build_on_an_unwritable_cache_folder_is_one_line_exit_2(folder):
+    r = runner.invoke(app, ["models", "build"], env={"SEEPLAN_CACHE_DIR": folder})
+    _one_line_exit_2(r)
+    assert f"the cache folder {folder} is not writable" in r.stderr

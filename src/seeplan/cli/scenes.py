@@ -229,7 +229,13 @@ def models_build(
 ) -> None:
     """Build (or rebuild) the cached model database."""
     cat = _catalogue(catalogue)
+    from seeplan.cache import CacheUnwritable, writable_cache_dir
     from seeplan.perception import models  # lazy: a command loads its machinery only when it runs
+
+    try:
+        writable_cache_dir()  # the command's one job is to fill the cache: a folder it cannot write is bad input
+    except CacheUnwritable as e:
+        _fail(str(e))
 
     if force:
         models.cache_path(cat).unlink(missing_ok=True)

@@ -13,8 +13,6 @@ stale or corrupt cache file is rebuilt, never an error.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -23,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from seeplan.cache import cache_dir
+from seeplan.cache import cached_path, content_key, fetch
 from seeplan.files import write_atomic
 from seeplan.perception import descriptors as D
 from seeplan.perception.cloud import Cloud
@@ -83,14 +81,16 @@ def params() -> dict:
     }
 
 
+def _content(catalogue: Catalogue) -> dict:
+    return {"catalogue": catalogue.content_hash, "params": params(), "version": __version__}
+
+
 def cache_key(catalogue: Catalogue) -> str:
-    blob = json.dumps({"catalogue": catalogue.content_hash, "params": params(), "version": __version__},
-                      sort_keys=True)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+    return content_key(**_content(catalogue))
 
 
 def cache_path(catalogue: Catalogue) -> Path:
-    return cache_dir() / f"models-{cache_key(catalogue)}.npz"
+    return cached_path("models", ".npz", **_content(catalogue))
 
 
 def _render_view(catalogue: Catalogue, shape_name: str, r: Orientation, cell: str, seed: int) -> View | None:
@@ -192,14 +192,10 @@ def load(path: Path, catalogue: Catalogue) -> ModelDatabase | None:
 
 def get(catalogue: Catalogue, progress: Callable[[int, int, str], None] | None = None,
         rebuild: bool = False) -> ModelDatabase:
-    """The database of ``catalogue`` from the cache, building (and caching) it when needed."""
+    """The database of ``catalogue`` from the cache, building (and caching) it when needed
+    (``db.path`` is None when the cache folder would not take it)."""
     path = cache_path(catalogue)
-    db = None if rebuild else load(path, catalogue)
-    if db is None:
-        db = build(catalogue, progress)
-        try:
-            save(db, path)
-            db.path = path
-        except OSError:
-            db.path = None  # an unwritable cache folder: keep the database in memory
+    db, _, stored = fetch(path, (lambda p: None) if rebuild else (lambda p: load(p, catalogue)),
+                          lambda: build(catalogue, progress), save)
+    db.path = path if stored else None
     return db

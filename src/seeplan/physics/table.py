@@ -11,7 +11,6 @@ stated in the help text; they are never tuned to agree with the rule.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 from collections.abc import Callable
@@ -21,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from seeplan.cache import cache_dir
+from seeplan.cache import cached_path, content_key, fetch
 from seeplan.files import write_atomic
 from seeplan.physics.models import build
 from seeplan.pool import run_all
@@ -132,13 +131,16 @@ def run_pair(upper: Shape, r_u: Orientation, lower: Shape, r_l: Orientation,
                       ok >= p.min_stable, ok, round(worst, 2), p.trials)
 
 
+def _content(catalogue: Catalogue, p: Parameters) -> dict:
+    return {"v": VERSION, "p": asdict(p), "catalogue": catalogue.content_hash}
+
+
 def cache_key(catalogue: Catalogue, p: Parameters = PARAMETERS) -> str:
-    blob = json.dumps({"v": VERSION, "p": asdict(p), "catalogue": catalogue.content_hash}, sort_keys=True)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+    return content_key(**_content(catalogue, p))
 
 
 def cache_path(catalogue: Catalogue, p: Parameters = PARAMETERS) -> Path:
-    return cache_dir() / f"physics-{cache_key(catalogue, p)}.json"
+    return cached_path("physics", ".json", **_content(catalogue, p))
 
 
 def _job(u: Shape, ru: Orientation, lo: Shape, rl: Orientation, p: Parameters) -> dict:
@@ -208,15 +210,10 @@ def table(catalogue: Catalogue, progress: Callable[[int, int], None] | None = No
     if use_cache:
         if p == PARAMETERS and packaged_relation(catalogue) is not None:
             return _results(json.loads(packaged_relation_text())), True
-        cached = load(catalogue, p)
-        if cached is not None:
-            return cached, True
-    results = compute(catalogue, progress, p=p)
-    try:
-        save(results, catalogue, p)
-    except OSError:
-        pass  # an unwritable cache: the table is still good for this run
-    return results, False
+    results, cached, _ = fetch(cache_path(catalogue, p), (lambda path: load(catalogue, p, path)) if use_cache
+                               else (lambda path: None), lambda: compute(catalogue, progress, p=p),
+                               lambda results, path: save(results, catalogue, p, path))
+    return results, cached
 
 
 def physics_relation(catalogue: Catalogue, progress: Callable[[int, int], None] | None = None,

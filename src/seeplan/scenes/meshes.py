@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import open3d as o3d
 
-from seeplan.cache import cache_dir
+from seeplan.cache import cached_path
 from seeplan.files import write_atomic
 from seeplan.world.shapes import Body, Shape
 
@@ -160,8 +160,7 @@ def mesh_file(body: Body) -> str:
     assert body.mesh is not None
     if Path(body.mesh).is_file() or body.mesh_data is None:
         return body.mesh
-    digest = hashlib.sha256(body.mesh_data).hexdigest()[:16]
-    path = cache_dir() / "meshes" / f"{digest}{Path(body.mesh).suffix.lower()}"
+    path = cached_path("mesh", Path(body.mesh).suffix.lower(), sha256=hashlib.sha256(body.mesh_data).hexdigest())
     if not path.is_file():
         write_atomic(path, lambda f: f.write(body.mesh_data or b""))
     return str(path)
