@@ -102,3 +102,15 @@ def test_state_queries():
     assert s.is_below("loc_0x0", "obj2") and s.is_below("sco1", "obj2")
     assert s.table_cell("obj2") == "loc_0x0"
     assert not s.is_below("obj2", "obj1")
+
+
+def test_one_point_to_cell_rule_its_centre_and_its_clamp():
+    from seeplan.world.grid import Cell, Grid
+
+    g = Grid(4, 3, 0.1)
+    for c in g.cells:
+        x, y = g.centre(c)
+        assert g.cell_at(x, y) == c == g.cell_at(x + 0.049, y - 0.049) == g.nearest(x, y)
+        assert g.cell_at(x + 0.051, y) == Cell(c.x + 1, c.y)
+    assert g.cell_at(-0.2, 0.55) == Cell(-2, 6) and not g.contains(g.cell_at(-0.2, 0.55))
+    assert g.nearest(-0.2, 0.55) == Cell(0, 2)  # off the grid: the nearest edge cell

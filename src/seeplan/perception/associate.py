@@ -82,7 +82,7 @@ def name_objects(blobs: list[Blob], task: TaskSpec | None, grid: Grid | None) ->
         cell = grid.cell(where) if grid else None
         if cell is None:
             raise PerceptionError(f"task: objects.{name}.near: {where!r} is not a cell of the grid")
-        target = np.array([cell.x, cell.y]) * grid.pitch  # type: ignore[union-attr]
+        target = np.array(grid.centre(cell))  # type: ignore[union-attr]
         best, best_d = None, grid.pitch  # type: ignore[union-attr]
         for i, b in enumerate(blobs):
             d = float(np.linalg.norm(b.centroid[:2] - target))

@@ -84,7 +84,7 @@ def describe(indices: np.ndarray, support: Support, rgb: np.ndarray) -> Blob:
 
 def nearest_cell(grid: Grid, xy: np.ndarray) -> Cell | None:
     """The cell whose centre is nearest, if within half a pitch (per axis)."""
-    c = Cell(int(np.floor(xy[0] / grid.pitch + 0.5)), int(np.floor(xy[1] / grid.pitch + 0.5)))
+    c = grid.cell_at(float(xy[0]), float(xy[1]))
     return c if grid.contains(c) else None
 
 
@@ -98,7 +98,7 @@ def place_on_grid(blob: Blob, support: Support, grid: Grid) -> None:
     if c is None:
         return
     xy = support.points[blob.indices][:, :2]
-    cells = np.floor(xy / grid.pitch + 0.5).astype(int)
+    cells = np.column_stack(grid.cell_index(xy[:, 0], xy[:, 1])).astype(int)
     others = np.any(cells != [c.x, c.y], axis=1)
     if others.mean() > SPAN_FRACTION:
         vals, counts = np.unique(cells[others], axis=0, return_counts=True)

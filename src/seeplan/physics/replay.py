@@ -15,16 +15,14 @@ import numpy as np
 
 from seeplan.physics.models import build
 from seeplan.scenes.placement import orientation_of, place, placed_on
-from seeplan.world.grid import Cell
+from seeplan.physics.tolerance import GAP_M, rests_at
 from seeplan.world.shapes import Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Move, Plan
 
 SETTLE_S = 1.0
 TIMESTEP_S = 0.001
-LEVEL_TOL_M = 0.01  # resting this much lower (or higher) than predicted: not where the plan says
 REST_SPEED = 0.01  # m/s: slower than this at the end is settled
-GAP_M = 0.0005  # a stacked object is released this far above its support, as in the stability table
 
 
 @dataclass
@@ -71,9 +69,9 @@ def _state_errors(inst: Instance, state: State, poses: dict[str, np.ndarray]) ->
     for o in state.objects:
         shape, pose = inst.shapes[o], poses[o]
         xy = _footprint_xy(shape, pose)
-        cell = Cell(int(np.floor(xy[0] / grid.pitch + 0.5)), int(np.floor(xy[1] / grid.pitch + 0.5)))
-        level = abs(_footprint_z(shape, pose) - _footprint_z(shape, expected[o]))
-        if cell.name != state.table_cell(o) or orientation_of(pose) is not state.ori_is[o] or level > LEVEL_TOL_M:
+        cell = grid.cell_at(float(xy[0]), float(xy[1]))
+        level = _footprint_z(shape, pose) - _footprint_z(shape, expected[o])
+        if cell.name != state.table_cell(o) or orientation_of(pose) is not state.ori_is[o] or not rests_at(level):
             bad.append(o)
     return bad
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from seeplan.physics.tolerance import GAP_M, SHIFT_MM, TURN_DEG
 from seeplan.cache import cached_path, content_key, fetch
 from seeplan.files import write_atomic
 from seeplan.physics.models import build
@@ -48,12 +49,12 @@ class Parameters:
     offset_mm: float = 5.0  # placement error, uniform in ±offset per axis from the support's centre
     yaw_deg: float = 5.0  # and in ±yaw about the vertical
     duration_s: float = 2.0
-    max_shift_mm: float = 5.0  # the upper ends within this of its placed pose ...
-    max_turn_deg: float = 10.0  # ... and this rotation, still resting on the lower
+    max_shift_mm: float = SHIFT_MM  # the upper ends within this of its placed pose ...
+    max_turn_deg: float = TURN_DEG  # ... and this rotation, still resting on the lower (physics/tolerance)
     min_share: float = 0.95  # in at least this share of the trials
     friction: float = 0.5
     timestep_s: float = 0.001
-    gap_mm: float = 0.5  # released this far above its support
+    gap_mm: float = GAP_M * 1000  # released this far above its support
     seed: int = 0
 
     @property

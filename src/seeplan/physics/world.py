@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from seeplan.physics.models import build
-from seeplan.physics.replay import GAP_M, SETTLE_S, TIMESTEP_S, placed_with_error, pose_of, set_pose
+from seeplan.physics.replay import SETTLE_S, TIMESTEP_S, placed_with_error, pose_of, set_pose
 from seeplan.scenes.placement import (
     mid_point,
     object_pose,
@@ -25,11 +25,11 @@ from seeplan.scenes.placement import (
     tilt_deg,
     vertical_span,
 )
+from seeplan.physics.tolerance import GAP_M, REST_M, leans, rests_at
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance
 
-REST_TOL_M = 0.012  # a base this close above another object's top rests on it
 DROP_LIFT_M = 0.03
 KNOCK_OFFSET_M, KNOCK_YAW_DEG = 0.005, 10.0  # someone puts a part down in a free cell, roughly centred  # a failed grasp lets the object fall from this high above where it stood
 
@@ -66,22 +66,22 @@ class SimWorld:
 
     def truth(self) -> Truth:
         """The state the poses make: nearest cell, nearest orientation, and
-        the object under each (its top within ``REST_TOL_M`` of the base, the
+        the object under each (its top within ``tolerance.REST_M`` of the base, the
         mid point over its extent), else the cell."""
         poses = self.poses()
         spans = {o: vertical_span(self.shapes[o], p) for o, p in poses.items()}
         mids = {o: mid_point(self.shapes[o], p) for o, p in poses.items()}
         at: dict[str, str] = {}
         for o in sorted(poses, key=lambda o: spans[o][0]):
-            below = [b for b in poses if b != o and abs(spans[o][0] - spans[b][1]) < REST_TOL_M
+            below = [b for b in poses if b != o and rests_at(spans[o][0] - spans[b][1])
                      and np.linalg.norm(mids[o][:2] - mids[b][:2]) < self._reach(b, poses[b])]
-            if below and spans[o][0] > REST_TOL_M / 2:
+            if below and spans[o][0] > REST_M / 2:
                 at[o] = min(below, key=lambda b: float(np.linalg.norm(mids[o][:2] - mids[b][:2])))
             else:
                 at[o] = self._cell(mids[o])
         at = _acyclic(at, self._cell, mids)
         ori = {o: orientation_of(p) for o, p in poses.items()}
-        tilted = tuple(sorted(o for o, p in poses.items() if tilt_deg(p) > 20.0))
+        tilted = tuple(sorted(o for o, p in poses.items() if leans(tilt_deg(p))))
         return Truth(State.of(at, ori), tilted)
 
     def _reach(self, obj: str, pose: np.ndarray) -> float:
@@ -112,7 +112,7 @@ class SimWorld:
         else:
             c = self.grid.cell(to)
             assert c is not None
-            xy = np.array([c.x, c.y]) * self.grid.pitch
+            xy = np.array(self.grid.centre(c))
             target = placed_with_error(object_pose(self.shapes[obj], r, xy, 0.0005, 0.0), rng, error)
         self.set_pose(obj, target)
         self.settle()
@@ -139,7 +139,7 @@ class SimWorld:
             r = list(Orientation)[int(rng.integers(3))]
             c = self.grid.cell(cell)
             assert c is not None
-            xy = np.array([c.x, c.y]) * self.grid.pitch + rng.uniform(-1, 1, 2) * KNOCK_OFFSET_M
+            xy = np.array(self.grid.centre(c)) + rng.uniform(-1, 1, 2) * KNOCK_OFFSET_M
             self.set_pose(obj, object_pose(self.shapes[obj], r, xy, 0.001, float(rng.uniform(-KNOCK_YAW_DEG,
                                                                                               KNOCK_YAW_DEG))))
             self.settle()

@@ -91,7 +91,7 @@ def place(grid: Grid, shapes: dict[str, Shape], state: State, seed: int, jitter:
         else:
             c = grid.cell(loc)
             assert c is not None
-            xy = np.array([c.x * grid.pitch, c.y * grid.pitch]) + offset * MAX_OFFSET
+            xy = np.array(grid.centre(c)) + offset * MAX_OFFSET
             base = 0.0
         T = object_pose(shape, r, xy, base, yaw)
         placed[o] = Placement(o, shape, state.table_cell(o), r, T, base + shape.height(r) / 1000)

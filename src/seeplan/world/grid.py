@@ -11,6 +11,7 @@ import math
 import re
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
+from typing import Any
 
 _CELL_RE = re.compile(r"^loc_(\d+)x(\d+)$")
 
@@ -64,12 +65,26 @@ class Grid:
     def contains(self, cell: Cell) -> bool:
         return 0 <= cell.x < self.rows and 0 <= cell.y < self.cols
 
+    def cell_index(self, x: Any, y: Any) -> tuple[Any, Any]:
+        """The point-to-cell rule every reader shares: the (row, column) whose square holds the
+        table point (x, y), metres, as floats; elementwise for arrays of points."""
+        return (x / self.pitch + 0.5) // 1, (y / self.pitch + 0.5) // 1
+
+    def cell_at(self, x: float, y: float) -> Cell:
+        """The cell whose square holds the table point (x, y), metres.  It may lie off the grid
+        (``contains`` says); ``nearest`` clamps."""
+        i, j = self.cell_index(x, y)
+        return Cell(int(i), int(j))
+
+    def centre(self, cell: Cell) -> tuple[float, float]:
+        """The table point (x, y), metres, at the centre of ``cell``."""
+        return cell.x * self.pitch, cell.y * self.pitch
+
     def nearest(self, x: float, y: float) -> Cell:
         """The cell whose centre is nearest to the table point (x, y), metres; beyond the
         grid's edge, the nearest edge cell (a part fallen off can still be picked)."""
-        cx = min(max(math.floor(x / self.pitch + 0.5), 0), self.rows - 1)
-        cy = min(max(math.floor(y / self.pitch + 0.5), 0), self.cols - 1)
-        return Cell(int(cx), int(cy))
+        c = self.cell_at(x, y)
+        return Cell(min(max(c.x, 0), self.rows - 1), min(max(c.y, 0), self.cols - 1))
 
     def cell(self, name: str) -> Cell | None:
         """The grid cell with this name, or None if it is not on this grid."""
