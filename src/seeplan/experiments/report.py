@@ -24,7 +24,7 @@ METRICS = (("perception_queries", "# perception queries"), ("feasible_plans", "#
 COLOURS = {"none": "#9e9e9e", "filt": "#e6194b", "pre": "#4363d8", "repl": "#f58231", "int": "#3cb44b"}
 
 
-class Cell:
+class TableCell:
     """The runs of one instance × strategy × target."""
 
     def __init__(self, runs: list[dict]) -> None:
@@ -41,18 +41,18 @@ class Cell:
         return [r["stats"]["time_s"][part] for r in self.ok]
 
 
-def cells(records: list[dict]) -> dict[tuple[str, str, int], Cell]:
+def cells(records: list[dict]) -> dict[tuple[str, str, int], TableCell]:
     groups: dict[tuple[str, str, int], list[dict]] = defaultdict(list)
     for r in records:
         groups[(r["instance"], r["strategy"], int(r["target"]))].append(r)
-    return {k: Cell(v) for k, v in groups.items()}
+    return {k: TableCell(v) for k, v in groups.items()}
 
 
 def target_label(t: int) -> str:
     return "FIRST" if t == 1 else str(t)
 
 
-def _value(cell: Cell | None, metric: str) -> str:
+def _value(cell: TableCell | None, metric: str) -> str:
     if cell is None:
         return "–"
     m = cell.mean(metric)

@@ -26,7 +26,7 @@ REST_SPEED = 0.01  # m/s: slower than this at the end is settled
 
 
 @dataclass
-class Step:
+class ReplayedMove:
     t: int
     move: str
     settled: bool
@@ -41,7 +41,7 @@ class Step:
 
 @dataclass
 class Replay:
-    steps: list[Step]
+    steps: list[ReplayedMove]
     initial: dict[str, np.ndarray]
 
     @property
@@ -152,7 +152,7 @@ def replay(inst: Instance, plan: Plan, error: tuple[float, float] = (0.0, 0.0), 
         after = {o: pose_of(data, b) for o, b in ids.items()}
         shift = max(float(np.linalg.norm(after[o][:3, 3] - before[o][:3, 3])) for o in ids) * 1000
         speed = float(np.abs(data.qvel).max()) if model.nv else 0.0
-        steps.append(Step(t, str(m), speed < REST_SPEED, _state_errors(inst, state, after), shift, after))
+        steps.append(ReplayedMove(t, str(m), speed < REST_SPEED, _state_errors(inst, state, after), shift, after))
     return Replay(steps, initial)
 
 

@@ -290,7 +290,7 @@ class Planner:
 
 
 @dataclass
-class PlanResult:
+class SearchResult:
     """What ``plan_problem`` found."""
 
     status: Status
@@ -337,7 +337,7 @@ def plan_problem(
     max_steps: int | None = None,
     timeout: float | None = None,
     seed: int = 0,
-) -> PlanResult:
+) -> SearchResult:
     """Shortest plans for ``problem``, with the checks decided by ``shapes``
     (every object's), or ignored when ``shapes`` is None."""
     start = time.monotonic()
@@ -350,4 +350,4 @@ def plan_problem(
     steps = problem.max_steps if max_steps is None else max_steps
     plans = list(decided_plans(planner, failing, n_plans, steps, deadline))
     status = status_of(bool(plans), planner.interrupted)
-    return PlanResult(status, plans, planner.solver_calls, time.monotonic() - start)
+    return SearchResult(status, plans, planner.solver_calls, time.monotonic() - start)
