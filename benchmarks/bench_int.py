@@ -32,10 +32,10 @@ from seeplan.feasibility import GroundTruth, Oracle, TruthJudge, simple_prior
 from seeplan.planning.bound import least_queries
 from seeplan.planning.planner import plan_problem
 from seeplan.strategies import Options, run_strategy
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import all_bases, decide, known
 from seeplan.world.loader import load_instance
 from seeplan.world.random_instances import random_task_instance
-from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.task import Instance
 
 

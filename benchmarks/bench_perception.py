@@ -13,8 +13,8 @@ from rich.console import Console
 from rich.progress import track
 from rich.table import Table
 
-from seeplan.perception.io import read_input
 from seeplan.perception.evaluate import score_bottom_up
+from seeplan.perception.io import read_input
 from seeplan.perception.perceive import perceive
 from seeplan.scenes.scene import render_to_folder
 from seeplan.world.loader import load_instance

@@ -18,8 +18,7 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from seeplan.feasibility import GroundTruth, Oracle
-from seeplan.feasibility import TruthJudge
+from seeplan.feasibility import GroundTruth, Oracle, TruthJudge
 from seeplan.strategies import Options, run_strategy
 from seeplan.world.loader import load_instance, packaged_instances
 

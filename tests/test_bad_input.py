@@ -5,14 +5,13 @@ import shutil
 from pathlib import Path
 
 import pytest
-
-from seeplan.world.catalogue import packaged_catalogue
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from seeplan.cli import app
 from seeplan.scenes.scene import render_to_folder
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.loader import load_instance
 
 runner = CliRunner()

@@ -182,8 +182,7 @@ def test_the_hitting_set_bound_certifies_and_is_least(grid, n, seed):
     shorter plans must be cut (3 rounds)."""
     from itertools import combinations
 
-    from seeplan.planning.bound import _certifies
-    from seeplan.planning.bound import knowledge_of
+    from seeplan.planning.bound import _certifies, knowledge_of
     from seeplan.planning.knowing import KnowledgePlanner
 
     inst = _scale_instance(grid, n, seed)

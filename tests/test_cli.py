@@ -208,8 +208,8 @@ def test_extents_prior_needs_a_scene():
 def test_bound_beyond_eight_objects(tmp_path):
     """The default (hitting-set) form answers on 12 objects; the subset form refuses, in one line."""
     from seeplan.experiments.scale import make_instance
-    from seeplan.world.families import Variant
     from seeplan.world.catalogue import packaged_catalogue
+    from seeplan.world.families import Variant
     from seeplan.world.loader import instance_to_dict
 
     f = tmp_path / "twelve.json"

@@ -38,8 +38,9 @@ def test_a_catalogue_applies_to_its_call_only(lab):
 
 
 def test_two_threads_plan_with_two_catalogues_at_once(lab):
-    import seeplan
     from concurrent.futures import ThreadPoolExecutor
+
+    import seeplan
 
     jobs = [(LAB1, lab), ("instance1", packaged_catalogue())] * 4
     with ThreadPoolExecutor(2) as pool:

@@ -3,8 +3,6 @@
 import json
 
 import pytest
-
-from seeplan.world.catalogue import packaged_catalogue
 import yaml
 from PIL import Image
 from typer.testing import CliRunner
@@ -16,6 +14,7 @@ from seeplan.planning.planner import plan_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.scenes.scene import render_to_folder
 from seeplan.strategies import STRATEGIES, Options
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.loader import load_instance
 from seeplan.world.tasks import packaged_task
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from procs import alive, children
 from seeplan.cli import app
 from seeplan.experiments import runner as runner_module
 from seeplan.experiments.config import Settings, plan_runs
@@ -18,7 +19,6 @@ from seeplan.experiments.executors import LocalPool
 from seeplan.experiments.experiment import run_experiment
 from seeplan.experiments.report import cells
 from seeplan.experiments.store import RunStore
-from procs import alive, children
 
 cli = CliRunner()
 OUTPUTS = ("runs.jsonl", "table1.md", "table1.csv", "fig_first.png", "fig_100.png", "summary.md")

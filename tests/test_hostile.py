@@ -59,8 +59,9 @@ def test_plugins_cannot_break_the_output(plugins, tmp_path):
     scene = tmp_path / "s"
     assert runner.invoke(app, ["render", "instance1", "-o", str(scene)]).exit_code == 0
     r = runner.invoke(app, ["solve", str(scene), "--recognizer", "chatty:rec", "--json"])
-    assert r.exit_code in (0, 1), r.output
-    assert json.loads(r.stdout)["queries"] and "hello from call" in r.stderr  # stdout is the JSON alone
+    data = json.loads(r.stdout)  # stdout is the JSON alone
+    assert r.exit_code == (0 if data["status"] == "solved" else 1), r.output
+    assert data["queries"] and "hello from call" in r.stderr
     r = runner.invoke(app, ["solve", str(scene), "--recognizer", "quitter:rec"])
     _one_line_exit_2(r)
     assert "SystemExit" in r.stderr
@@ -210,8 +211,8 @@ def test_an_abandoned_plugin_never_puts_back_a_stale_stdout(tmp_path, monkeypatc
         "def late(cluster, candidates):\n    release.wait(30)\n    return (candidates[0], 1.0)\n"
         "def trigger(cluster, candidates):\n    release.set()\n    return ('bolt_m20_100', 1.0)\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    from seeplan.world.loader import load_instance
     from seeplan.scenes.scene import render_to_folder
+    from seeplan.world.loader import load_instance
 
     render_to_folder(load_instance("instance1"), tmp_path / "scene", seed=0)
     r = runner.invoke(app, ["solve", str(tmp_path / "scene"), "--recognizer", "lateplug:late", "--timeout", "0.5"])

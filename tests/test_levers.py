@@ -1,5 +1,7 @@
 """The levers (levers.lp) keep the plan set of the shortest horizon unchanged."""
 
+from dataclasses import replace
+
 import pytest
 
 from seeplan.feasibility.judge import truth_decide
@@ -11,7 +13,7 @@ from seeplan.world.loader import load_instance
 from seeplan.world.random_instances import random_task_instance
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Goal, Instance
-from dataclasses import replace
+
 
 def _planner(inst, strategy, levers):
     planner = Planner(inst.problem, levers=levers)

@@ -16,9 +16,9 @@ from typer.testing import CliRunner
 pytest.importorskip("mujoco")
 
 import seeplan  # noqa: E402
+from procs import alive, children  # noqa: E402
 from seeplan.cli import app  # noqa: E402
 from seeplan.endtoend.faults import FaultError, Faults, parse_faults  # noqa: E402
-from procs import alive, children  # noqa: E402
 
 runner = CliRunner()
 
@@ -91,8 +91,8 @@ def test_open_loop_acts_blind():
 def test_run_writes_the_episode_and_its_storyboard(tmp_path):
     out = tmp_path / "ep"
     r = runner.invoke(app, ["run", "instance1", "--faults", "knock=1", "--seed", "5", "--out", str(out)])
-    assert r.exit_code in (0, 1), r.output
     data = json.loads((out / "episode.json").read_text())
+    assert r.exit_code == (0 if data["success"] else 1), r.output
     assert data["faults"] == "knock=1" and data["loop"] == "closed"
     assert (out / "storyboard.png").stat().st_size > 10_000
 

@@ -14,9 +14,9 @@ from seeplan.physics.models import build, density, ring_pieces  # noqa: E402
 from seeplan.physics.replay import replay  # noqa: E402
 from seeplan.physics.table import run_pair  # noqa: E402
 from seeplan.planning.planner import plan_problem  # noqa: E402
+from seeplan.planning.validate import validate_plan  # noqa: E402
 from seeplan.world import Orientation  # noqa: E402
 from seeplan.world.catalogue import packaged_catalogue  # noqa: E402
-from seeplan.planning.validate import validate_plan  # noqa: E402
 from seeplan.world.loader import load_instance  # noqa: E402
 from seeplan.world.task import Move, Plan  # noqa: E402
 

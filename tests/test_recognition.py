@@ -4,13 +4,11 @@ import json
 
 import numpy as np
 import pytest
-
-from seeplan.world.catalogue import packaged_catalogue
 from typer.testing import CliRunner
 
+from seeplan.adapters.recognition import RecognitionSource
 from seeplan.cli import app
 from seeplan.feasibility import Oracle
-from seeplan.adapters.recognition import RecognitionSource
 from seeplan.perception import models
 from seeplan.perception.evaluate import evaluate, save_confusion_png
 from seeplan.perception.io import read_scene_folder
@@ -20,6 +18,7 @@ from seeplan.perception.scene import scene_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.scenes.scene import render_to_folder
 from seeplan.strategies import STRATEGIES, Options
+from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.loader import load_instance
 from seeplan.world.random_instances import covering_instances, random_instance
 from seeplan.world.shapes import Orientation

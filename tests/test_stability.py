@@ -122,7 +122,9 @@ def test_a_plan_made_under_one_relation_is_not_replayed_under_another(tmp_path):
     r = runner.invoke(app, ["simulate", str(path)])  # default: physics
     assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "made under rule" in r.stderr, r.stderr
     r = runner.invoke(app, ["simulate", str(path), "--stability", "rule", "--json"])
-    assert r.exit_code in (0, 1) and json.loads(r.stdout)["stability"] == {"name": "rule"}
+    data = json.loads(r.stdout)
+    assert data["stability"] == {"name": "rule"}
+    assert r.exit_code == (0 if data["matches"] else 1)  # the exit says whether the replay matched
 
 
 def test_the_instances_default_is_the_rule_the_api_default_is_physics():

@@ -1,6 +1,5 @@
 """Invariants of the integration strategies, each run over every registered strategy."""
 
-import time
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -108,22 +107,30 @@ def test_instance2_first_plan_needs_no_query(name, restart):
     assert r.perception_queries == 0 and r.feasible_plans == 1
 
 
-def test_int_needs_no_query_to_refute_the_empty_plan_and_asks_sco1_first():
+def test_int_asks_only_the_standing_bolt_in_front_of_the_goal_object_whatever_the_names():
+    from seeplan.world.canonical import canonical
+    from seeplan.world.task import Instance
+
     inst = load_instance("instance1")
-    oracle = Oracle(GroundTruth(inst.shapes))
-    STRATEGIES["int"](inst.problem, oracle, Options())
-    assert oracle.known == ("sco1",)  # the standing bolt in front of obj1, nothing else
+    ren = canonical(inst.problem)
+    renamed = Instance(ren.problem(inst.problem), {ren.forward[o]: s for o, s in inst.shapes.items()})
+    for named in (inst, renamed):
+        oracle = Oracle(GroundTruth(named.shapes))
+        STRATEGIES["int"](named.problem, oracle, Options())
+        assert len(oracle.known) == 1  # no query refutes the empty plan; one decides the reach check
+        asked = oracle.known[0]
+        assert named.problem.init.is_at[asked] == "loc_0x0" and named.shapes[asked].name == inst.shapes["sco1"].name
 
 
 def test_filt_finishes_instance3():
-    start = time.monotonic()
     inst = load_instance("instance3")
     r = solve(inst, "filt", timeout=600)
     assert r.status is Status.SOLVED and len(r.plans[0].plan) == 4
     blind3 = plan_problem(inst.problem, n_plans=10**6, max_steps=3).plans
     assert len(blind3) > 100
     assert r.infeasible_plans >= len(blind3)  # every blind 3-step plan is checked and dropped
-    assert time.monotonic() - start < 600
+    assert not r.timed_out and validate_plan(inst.problem, r.plans[0].plan, inst.shapes)
+    assert r.rejected and all(jp.why and not validate_plan(inst.problem, jp.plan, inst.shapes) for jp in r.rejected)
 
 
 def test_timeout_is_reported_with_what_was_found():
@@ -156,9 +163,17 @@ def test_strategies_agree_with_bfs(inst):
 
 def test_oracle_counts_caches_and_times():
     p = load_instance("instance1")
-    o = Oracle(GroundTruth(p.shapes, latency=0.01))
-    assert o.shape("obj1") is o.shape("obj1")
+    asked: list[str] = []
+
+    class Counting(GroundTruth):
+        def recognise(self, obj):
+            asked.append(obj)
+            return super().recognise(obj)
+
+    o = Oracle(Counting(p.shapes, latency=0.01))
+    assert o.shape("obj1") == o.shape("obj1") == p.shapes["obj1"]
     o.shape("sco1")
+    assert asked == ["obj1", "sco1"]  # the second ask of obj1 is answered from the cache
     assert o.queries == 2 and o.known == ("obj1", "sco1")
     assert o.perception_time >= 0.02
 

@@ -36,8 +36,8 @@ from seeplan.strategies import STRATEGIES, Options, StrategyResult
 from seeplan.world.catalogue import Catalogue, CatalogueError, packaged_catalogue
 from seeplan.world.catalogue import load_catalogue as _load_catalogue
 from seeplan.world.loader import InstanceError
-from seeplan.world.stability import RULE, RelationError, StabilityRelation, load_relation, packaged_relation
 from seeplan.world.loader import load_instance as _load_instance
+from seeplan.world.stability import RULE, RelationError, StabilityRelation, load_relation, packaged_relation
 from seeplan.world.task import Instance, Plan, Problem
 
 if TYPE_CHECKING:  # pragma: no cover

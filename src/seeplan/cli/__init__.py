@@ -31,7 +31,9 @@ def _main(version: bool = typer.Option(False, "--version", callback=_version, is
 @app.command("instances")
 def instances(as_json: JsonOption = False) -> None:
     """List the packaged instances."""
-    from seeplan.world.loader import packaged_instances  # lazy: a command loads its machinery only when it runs
+    from seeplan.world.loader import (
+        packaged_instances,  # lazy: a command loads its machinery only when it runs
+    )
 
     names = list(packaged_instances())
     if as_json:

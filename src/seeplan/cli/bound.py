@@ -8,8 +8,19 @@ from typing import Annotated
 
 import typer
 
+from seeplan.cli.common import (
+    EXIT_UNSOLVED,
+    CatalogueOption,
+    JsonOption,
+    StabilityOption,
+    TimeoutOption,
+    _catalogue,
+    _fail,
+    _load,
+    _stability,
+    app,
+)
 from seeplan.cli.guard import hard_timeout
-from seeplan.cli.common import CatalogueOption, EXIT_UNSOLVED, JsonOption, StabilityOption, TimeoutOption, _catalogue, _fail, _load, _stability, app
 
 
 class BoundPrior(str, Enum):
@@ -50,7 +61,9 @@ def bound(
     until none survives; --method subsets tries subsets by size instead."""
     hard_timeout(timeout, "bound", as_json)
     cat = _catalogue(catalogue)
-    from seeplan.feasibility.priors import simple_prior  # lazy: a command loads its machinery only when it runs
+    from seeplan.feasibility.priors import (
+        simple_prior,  # lazy: a command loads its machinery only when it runs
+    )
     from seeplan.planning.bound import BoundTimeout, least_queries
     from seeplan.planning.hitting import least_queries_hitting
 

@@ -53,7 +53,10 @@ def show(
 def _describe(cat) -> dict:
     """The catalogue's shapes with their derived facts, and per shape and
     orientation the (shape, orientation)s that stand on it under each relation."""
-    from seeplan.physics.table import cache_path, load  # lazy: a command loads its machinery only when it runs
+    from seeplan.physics.table import (  # lazy: a command loads its machinery only when it runs
+        cache_path,
+        load,
+    )
     from seeplan.world.geometry import DEFAULT_THRESHOLDS, Thresholds, blocks, stable
     from seeplan.world.shapes import Orientation
     from seeplan.world.stability import RULE, packaged_relation, parse_relation

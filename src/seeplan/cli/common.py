@@ -37,7 +37,10 @@ def _fail(message: str) -> NoReturn:
 
 def _output_dir(path: Path, what: str) -> None:
     """Exit 2 now, before the work, unless ``path`` can be an output folder."""
-    from seeplan.files import OutputError, check_output_dir  # lazy: a command loads its machinery only when it runs
+    from seeplan.files import (  # lazy: a command loads its machinery only when it runs
+        OutputError,
+        check_output_dir,
+    )
 
     try:
         check_output_dir(path, what)
@@ -47,7 +50,10 @@ def _output_dir(path: Path, what: str) -> None:
 
 def _output_file(path: Path, what: str, suffixes: tuple[str, ...] = ()) -> None:
     """Exit 2 now, before the work, unless ``path`` can be written as such a file."""
-    from seeplan.files import OutputError, check_output_file  # lazy: a command loads its machinery only when it runs
+    from seeplan.files import (  # lazy: a command loads its machinery only when it runs
+        OutputError,
+        check_output_file,
+    )
 
     try:
         check_output_file(path, what, suffixes)
@@ -219,7 +225,10 @@ def _catalogue(path: Path | None) -> Catalogue:
 
 def _executor(scheduler: str | None, workers: int | None):
     """A Dask cluster (``--scheduler``) or a local process pool; exit 2 with one line when it cannot connect."""
-    from seeplan.experiments.executors import DaskCluster, LocalPool  # lazy: a command loads its machinery only when it runs
+    from seeplan.experiments.executors import (  # lazy: a command loads its machinery only when it runs
+        DaskCluster,
+        LocalPool,
+    )
 
     try:
         return DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)

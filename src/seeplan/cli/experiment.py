@@ -7,12 +7,11 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import CatalogueOption, JsonOption, PRIOR_HELP, PriorName, SchedulerOption, TimeoutOption, WorkersOption, _catalogue, _fail, _stability, app
+from seeplan.cli import common
 from seeplan.cli.study import list_files, supervised
 from seeplan.experiments.config import Settings
 from seeplan.strategies import STRATEGIES
 from seeplan.world.loader import packaged_instances
-
 
 _D = Settings()
 _Q = Settings.quick()
@@ -22,7 +21,7 @@ def _csv(xs) -> str:
     return ",".join(map(str, xs))
 
 
-@app.command()
+@common.app.command()
 def experiment(
     instances: Annotated[str | None, typer.Option(
         help=f"comma-separated instances, of: {_csv(packaged_instances())} (default: {_csv(_D.instances)})")] = None,
@@ -33,28 +32,32 @@ def experiment(
              f"--quick {_csv(_Q.targets)})")] = None,
     runs: Annotated[int | None, typer.Option(
         help=f"runs per cell, seeds 0..runs-1 (default: {_D.runs}; --quick {_Q.runs})")] = None,
-    timeout: TimeoutOption = None,
+    timeout: common.TimeoutOption = None,
     perception: Annotated[str, typer.Option(
         help="scene | oracle. scene: rendered frames, bottom-up perception, real recognition; oracle: the "
              "true shapes with --query-latency")] = "scene",
     query_latency: Annotated[float, typer.Option(min=0.0, max=3600.0, help="oracle mode only: seconds per query, 0..3600")] = 0.0,
-    prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
+    prior: Annotated[common.PriorName, typer.Option(help=common.PRIOR_HELP)] = common.PriorName.catalogue,
     out: Annotated[Path | None, typer.Option(help="results folder (default: results/<date-time>/)")] = None,
-    scheduler: SchedulerOption = None,
-    workers: WorkersOption = None,
+    scheduler: common.SchedulerOption = None,
+    workers: common.WorkersOption = None,
     quick: Annotated[bool, typer.Option(
         help=f"{_Q.runs} runs, {_Q.timeout:g} s timeout, targets {_csv(_Q.targets)}")] = False,
-    catalogue: CatalogueOption = None,
+    catalogue: common.CatalogueOption = None,
     stability: Annotated[str, typer.Option(help="what decides a stack check: rule (the paper's, the default "
                                                 "here), physics, or a relation.json FILE")] = "rule",
-    as_json: JsonOption = False,
+    as_json: common.JsonOption = False,
 ) -> None:
     """Reproduce the paper's Table 1 and timing figures (resumable)."""
-    cat = _catalogue(catalogue)
-    rel = _stability(stability, cat)
+    cat = common._catalogue(catalogue)
+    rel = common._stability(stability, cat)
     import time  # lazy: a command loads its machinery only when it runs
 
-    from seeplan.experiments.config import SettingsError, parse_list, parse_targets  # lazy: a command loads its machinery only when it runs
+    from seeplan.experiments.config import (  # lazy: a command loads its machinery only when it runs
+        SettingsError,
+        parse_list,
+        parse_targets,
+    )
     from seeplan.experiments.experiment import run_experiment
 
     base = Settings.quick() if quick else Settings()
@@ -72,7 +75,7 @@ def experiment(
             stability=rel,
         )
     except SettingsError as e:
-        _fail(str(e))
+        common._fail(str(e))
     folder = out or Path("results") / time.strftime("%Y%m%d-%H%M%S")
 
     def work(executor, tick):

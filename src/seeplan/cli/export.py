@@ -7,7 +7,18 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import CatalogueOption, ChecksMode, JsonOption, StabilityOption, _catalogue, _fail, _load, _output_dir, _stability, app
+from seeplan.cli.common import (
+    CatalogueOption,
+    ChecksMode,
+    JsonOption,
+    StabilityOption,
+    _catalogue,
+    _fail,
+    _load,
+    _output_dir,
+    _stability,
+    app,
+)
 
 
 @app.command()
@@ -31,7 +42,9 @@ def export(
     (STRIPS, typing, negative preconditions, equality, action costs; the
     header comment says which), a move as pick/place(/release)."""
     cat = _catalogue(catalogue)
-    from seeplan.feasibility.judge import truth_decide  # lazy: a command loads its machinery only when it runs
+    from seeplan.feasibility.judge import (
+        truth_decide,  # lazy: a command loads its machinery only when it runs
+    )
     from seeplan.files import write_text_atomic
     from seeplan.planning.pddl import export as to_pddl
 

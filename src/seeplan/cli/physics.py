@@ -10,10 +10,26 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from seeplan.cli.common import (
+    EXIT_SOLVED,
+    EXIT_UNSOLVED,
+    PLACEMENT_HELP,
+    CatalogueOption,
+    JsonOption,
+    SeedOption,
+    StabilityOption,
+    WorkersOption,
+    _catalogue,
+    _fail,
+    _load,
+    _output_dir,
+    _placement_error,
+    _stability,
+    app,
+)
 from seeplan.cli.scenes import _plan_from_json
 from seeplan.files import TooLarge, read_bounded
 from seeplan.world.loader import packaged_instances
-from seeplan.cli.common import CatalogueOption, EXIT_SOLVED, EXIT_UNSOLVED, JsonOption, PLACEMENT_HELP, SeedOption, StabilityOption, WorkersOption, _catalogue, _fail, _load, _output_dir, _placement_error, _stability, app
 
 physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
 app.add_typer(physics_app, name="physics")
@@ -152,7 +168,9 @@ def simulate(
     error = _placement_error(placement_error) if placement_error is not None else (
         float(rel.parameters.get("offset_mm", 5.0)), float(rel.parameters.get("yaw_deg", 5.0)))
     _physics()
-    from seeplan.planning.validate import validate_plan  # lazy: a command loads its machinery only when it runs
+    from seeplan.planning.validate import (
+        validate_plan,  # lazy: a command loads its machinery only when it runs
+    )
 
     if out is not None:
         _output_dir(out, "--out")

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 from contextlib import contextmanager
+from dataclasses import replace
 from enum import Enum
 from pathlib import Path
 from typing import Annotated
@@ -12,35 +12,8 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from seeplan.cli import common
 from seeplan.cli.guard import armed, hard_timeout
-from seeplan.cli.common import (
-    AnytimeOption,
-    CatalogueOption,
-    ChecksMode,
-    EXIT_SOLVED,
-    EXIT_UNSOLVED,
-    EXPLAIN_HELP,
-    JsonOption,
-    LeversName,
-    LeversOption,
-    PRIOR_HELP,
-    PriorName,
-    REJECTED_HELP,
-    SeedOption,
-    StabilityOption,
-    StrategyName,
-    TimeoutOption,
-    _catalogue,
-    _check_anytime,
-    _explanation,
-    _fail,
-    _load,
-    _model_db,
-    _stability,
-    _summary,
-    _why_lines,
-    app,
-)
 from seeplan.feasibility.priors import simple_prior
 from seeplan.planning.status import Status
 from seeplan.strategies import Options, StrategyResult
@@ -50,17 +23,17 @@ from seeplan.world.task import Problem
 def _print_result(problem: Problem, r: StrategyResult, as_json: bool, explain: bool = False) -> None:
     from seeplan.api import PlanResult  # lazy: a command loads its machinery only when it runs
 
-    explanation = _explanation(problem, r) if explain else None
+    explanation = common._explanation(problem, r) if explain else None
     if as_json:
         typer.echo(json.dumps(PlanResult(problem, r, explanation).to_json(), indent=2))
         return
     if r.plans:
         typer.echo("\n\n".join(str(jp.plan) if jp.plan.moves else "(empty plan)" for jp in r.plans))
-    for line in _why_lines(r):  # stdout is the plans alone; the rest is said on stderr, as `solve` does
+    for line in common._why_lines(r):  # stdout is the plans alone; the rest is said on stderr, as `solve` does
         typer.echo(line, err=True)
     if explanation is not None:
         typer.echo(explanation["text"])
-    typer.echo(_summary(problem, r), err=True)
+    typer.echo(common._summary(problem, r), err=True)
 
 
 @contextmanager
@@ -85,15 +58,15 @@ class PlannerName(str, Enum):
     symk = "symk"
 
 
-@app.command()
+@common.app.command()
 def plan(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
     strategy: Annotated[
-        StrategyName | None,
+        common.StrategyName | None,
         typer.Option(help="how perception is integrated (default: pre, i.e. --checks all)"),
     ] = None,
     checks: Annotated[
-        ChecksMode | None,
+        common.ChecksMode | None,
         typer.Option(help="shorthand: all = --strategy pre, none = --strategy none (plan decides every check "
                           "by default; `export` leaves them out by default)"),
     ] = None,
@@ -104,64 +77,64 @@ def plan(
     max_steps: Annotated[
         int | None, typer.Option(min=0, max=50, help="longest plan, 0..50 (default: the instance's max_steps)")
     ] = None,
-    timeout: TimeoutOption = None,
-    seed: SeedOption = 0,
-    prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
+    timeout: common.TimeoutOption = None,
+    seed: common.SeedOption = 0,
+    prior: Annotated[common.PriorName, typer.Option(help=common.PRIOR_HELP)] = common.PriorName.catalogue,
     query_latency: Annotated[
         float, typer.Option(min=0.0, max=3600.0, help="seconds each ground-truth query sleeps, 0..3600")
     ] = 0.0,
     task: Annotated[
         Path | None, typer.Option(help="task file, when INSTANCE is a scene folder")
     ] = None,
-    rejected: Annotated[int | None, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = None,
-    explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
-    as_json: JsonOption = False,
+    rejected: Annotated[int | None, typer.Option(min=0, max=10**6, help=common.REJECTED_HELP)] = None,
+    explain: Annotated[bool, typer.Option(help=common.EXPLAIN_HELP)] = False,
+    as_json: common.JsonOption = False,
     planner: Annotated[PlannerName, typer.Option(
         help="clingo (every strategy), or a PDDL peer through unified-planning: fd (Fast Downward, A* "
              "with LM-cut, one shortest plan), symk (SymK top-k, --plans N); peers take none and pre (and filt with symk)")
     ] = PlannerName.clingo,
-    catalogue: CatalogueOption = None,
-    stability: StabilityOption = "physics",
-    levers: LeversOption = LeversName.default,
-    anytime: AnytimeOption = False,
+    catalogue: common.CatalogueOption = None,
+    stability: common.StabilityOption = "physics",
+    levers: common.LeversOption = common.LeversName.default,
+    anytime: common.AnytimeOption = False,
 ) -> None:
     """Find the shortest plans for INSTANCE (an instance file, a packaged
     instance, or a scene folder whose shapes are recognised on demand)."""
-    cat = _catalogue(catalogue)
-    rel = _stability(stability, cat)
+    cat = common._catalogue(catalogue)
+    rel = common._stability(stability, cat)
     if strategy is not None and checks is not None:
-        _fail("give either --strategy or --checks, not both")
-    if restart and strategy is not StrategyName.repl:
-        _fail("--restart applies to --strategy repl only")
-    name = strategy.value if strategy else ("none" if checks is ChecksMode.none else "pre")
+        common._fail("give either --strategy or --checks, not both")
+    if restart and strategy is not common.StrategyName.repl:
+        common._fail("--restart applies to --strategy repl only")
+    name = strategy.value if strategy else ("none" if checks is common.ChecksMode.none else "pre")
     if rejected is not None and name in ("pre", "int"):
-        _fail(f"--rejected applies to filt, repl and none: {name} returns only feasible plans and rejects none")
+        common._fail(f"--rejected applies to filt, repl and none: {name} returns only feasible plans and rejects none")
     rejected = 20 if rejected is None else rejected
-    _check_anytime(anytime, name, plans, planner.value)
+    common._check_anytime(anytime, name, plans, planner.value)
     options = Options(
         n_plans=plans, max_steps=max_steps, timeout=timeout, seed=seed, restart=restart, rejected=rejected,
-        planner=planner.value, levers=levers is LeversName.default, anytime=anytime,
+        planner=planner.value, levers=levers is common.LeversName.default, anytime=anytime,
     )
     _check_planner(name, options)
     if Path(instance).is_dir():  # a perceived scene: the end-to-end pipeline, recognition on demand
         from seeplan.api import StageError, solve_scene  # lazy: the API loads clingo and Open3D
 
         if query_latency:
-            _fail("--query-latency applies to instance files (the ground-truth oracle); "
+            common._fail("--query-latency applies to instance files (the ground-truth oracle); "
                   "a scene's objects are recognised, at recognition's own cost")
         try:
             solved = solve_scene(Path(instance), task, name, options, prior=prior.value,
-                                 db_loader=armed(_model_db, timeout, "plan", as_json),
+                                 db_loader=armed(common._model_db, timeout, "plan", as_json),
                                  catalogue=cat, stability=rel)
         except StageError as e:
-            _fail(str(e))
+            common._fail(str(e))
         _print_result(solved.planned, solved.result, as_json, explain)
-        raise typer.Exit(EXIT_SOLVED if solved.result.status is Status.SOLVED else EXIT_UNSOLVED)
+        raise typer.Exit(common.EXIT_SOLVED if solved.result.status is Status.SOLVED else common.EXIT_UNSOLVED)
     if task is not None:
-        _fail("--task applies to a scene folder, not to an instance file")
-    if prior is PriorName.extents:
-        _fail("--prior extents needs a scene folder (it reads the measured sizes)")
-    inst = _load(instance, cat)
+        common._fail("--task applies to a scene folder, not to an instance file")
+    if prior is common.PriorName.extents:
+        common._fail("--prior extents needs a scene folder (it reads the measured sizes)")
+    inst = common._load(instance, cat)
     from seeplan.api import UnknownShapes  # lazy, as every command's: the API loads clingo and Open3D
     from seeplan.api import plan as plan_call
 
@@ -171,22 +144,25 @@ def plan(
             res = plan_call(inst, name, options=replace(options, prior=simple_prior(prior.value), progress=tick),
                             query_latency=query_latency, stability=rel)
     except UnknownShapes as e:
-        _fail(str(e))
+        common._fail(str(e))
     _print_result(res.problem, res.result, as_json, explain)
     if res.status is Status.ERROR:
-        _fail(f"{options.planner}: {res.result.error}")
-    raise typer.Exit(EXIT_SOLVED if res.status is Status.SOLVED else EXIT_UNSOLVED)
+        common._fail(f"{options.planner}: {res.result.error}")
+    raise typer.Exit(common.EXIT_SOLVED if res.status is Status.SOLVED else common.EXIT_UNSOLVED)
 
 
 def _check_planner(strategy: str, options: Options) -> None:
     """Exit 2 with one line for a lazy strategy on a peer, or a peer not installed."""
     if options.planner == "clingo":
         return
-    from seeplan.planning.peers import PeerUnavailable, require  # lazy: a command loads its machinery only when it runs
+    from seeplan.planning.peers import (  # lazy: a command loads its machinery only when it runs
+        PeerUnavailable,
+        require,
+    )
     from seeplan.strategies.peer import LazyWithPeer, check_peer_strategy
 
     try:
         check_peer_strategy(strategy, options.planner, options.n_plans)
         require(options.planner)
     except (LazyWithPeer, PeerUnavailable) as e:
-        _fail(str(e))
+        common._fail(str(e))

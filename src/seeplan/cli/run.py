@@ -8,30 +8,9 @@ from typing import Annotated
 
 import typer
 
+from seeplan.cli import common
 from seeplan.cli.guard import hard_timeout
 from seeplan.cli.study import supervised
-from seeplan.cli.common import (
-    AnytimeOption,
-    CatalogueOption,
-    JsonOption,
-    PRIOR_HELP,
-    PriorName,
-    SchedulerOption,
-    SeedOption,
-    StabilityOption,
-    StrategyName,
-    TimeoutOption,
-    WorkersOption,
-    _catalogue,
-    _check_anytime,
-    _fail,
-    _load,
-    _model_db,
-    _output_dir,
-    _output_file,
-    _stability,
-    app,
-)
 
 FAULTS_HELP = ("comma list of recognition=P (a wrong shape with probability P), placement=MM[,DEG] (each "
                "placement within ±MM, ±DEG), knock=K (K times, a part moved or tipped over), drop=P (a grasp "
@@ -40,24 +19,24 @@ QUICK_EPISODES = 2
 QUICK_LEVELS = ("none", "recognition=0.2,placement=8,knock=2,drop=0.1")
 
 
-@app.command()
+@common.app.command()
 def run(
     instance: Annotated[str | None, typer.Argument(help="a packaged instance name or an instance file "
                                                         "(omit with --episodes for the study)")] = None,
-    strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
-    prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
-    stability: StabilityOption = "physics",
+    strategy: Annotated[common.StrategyName, typer.Option(help="how perception is integrated")] = common.StrategyName.int,
+    prior: Annotated[common.PriorName, typer.Option(help=common.PRIOR_HELP)] = common.PriorName.catalogue,
+    stability: common.StabilityOption = "physics",
     recognizer: Annotated[str | None, typer.Option(
         help="package.module:callable answering (cluster, candidates) -> (shape, confidence)")] = None,
     recognizer_timeout: Annotated[float, typer.Option(min=0.01, max=1e5,
                                                       help="seconds a recognizer may take per answer")] = 10.0,
-    catalogue: CatalogueOption = None,
+    catalogue: common.CatalogueOption = None,
     faults: Annotated[str, typer.Option(help=FAULTS_HELP)] = "none",
-    seed: SeedOption = 0,
+    seed: common.SeedOption = 0,
     max_replans: Annotated[int, typer.Option(min=0, max=1000, help="replans before the episode fails")] = 10,
     open_loop: Annotated[bool, typer.Option("--open-loop", help="plan once, act blind: the baseline")] = False,
-    timeout: TimeoutOption = 300.0,
-    as_json: JsonOption = False,
+    timeout: common.TimeoutOption = 300.0,
+    as_json: common.JsonOption = False,
     out: Annotated[Path | None, typer.Option(help="episode: episode.json and storyboard.png; study: the "
                                                   "results folder (resumable)")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log every look for the Rerun viewer to this .rrd file")] = None,
@@ -67,9 +46,9 @@ def run(
     relations: Annotated[str | None, typer.Option(
         help="the study's relations, comma-separated (default physics,rule; --quick: physics)")] = None,
     quick: Annotated[bool, typer.Option(help=f"the study's smoke test: {QUICK_EPISODES} episodes, two levels")] = False,
-    scheduler: SchedulerOption = None,
-    workers: WorkersOption = None,
-    anytime: AnytimeOption = False,
+    scheduler: common.SchedulerOption = None,
+    workers: common.WorkersOption = None,
+    anytime: common.AnytimeOption = False,
     plan_timeout: Annotated[float | None, typer.Option(min=0.01, max=1e6, help=(
         "seconds each planning call may take (default: the episode's time left; with --anytime 5, and "
         "the shortest plan found by then is carried out)"))] = None,
@@ -78,39 +57,39 @@ def run(
     what the plan needs, move, look again, replan when the world is not as predicted.  Exit 0 when the
     goal holds (seen and true), 1 on failure (with why), 2 on bad input.  With --episodes (or --quick):
     the study of task success under faults, closed loop against open loop."""
-    cat = _catalogue(catalogue)
+    cat = common._catalogue(catalogue)
     if episodes is not None or quick:
         if instance is not None:
-            _fail("give an INSTANCE for one episode, or --episodes/--quick for the study, not both")
+            common._fail("give an INSTANCE for one episode, or --episodes/--quick for the study, not both")
         if anytime or plan_timeout is not None:
-            _fail("--anytime and --plan-timeout apply to one episode (run INSTANCE), not to the study")
+            common._fail("--anytime and --plan-timeout apply to one episode (run INSTANCE), not to the study")
         raise typer.Exit(_study(episodes, quick, fault_levels, relations, strategy.value, cat, timeout, out,
                                 scheduler, workers, as_json))
     if instance is None:
-        _fail("give an INSTANCE (a packaged name or a file), or --episodes N --out DIR for the study")
-    _check_anytime(anytime, strategy.value)
-    from seeplan.endtoend.faults import FaultError, parse_faults  # lazy: a command loads its machinery only when it runs
+        common._fail("give an INSTANCE (a packaged name or a file), or --episodes N --out DIR for the study")
+    common._check_anytime(anytime, strategy.value)
+    from seeplan.endtoend.faults import FaultError, parse_faults  # lazy: loaded when it runs
 
     try:
         spec = parse_faults(faults)
     except FaultError as e:
-        _fail(str(e))
-    inst = _load(instance, cat)
+        common._fail(str(e))
+    inst = common._load(instance, cat)
     if inst.unknown_shapes:
-        _fail(f"{inst.name}: the simulated world needs every true shape; unknown: {', '.join(inst.unknown_shapes)}")
-    rel = _stability(stability, inst.catalogue)
+        common._fail(f"{inst.name}: the simulated world needs every true shape; unknown: {', '.join(inst.unknown_shapes)}")
+    rel = common._stability(stability, inst.catalogue)
     if out is not None:
-        _output_dir(out, "--out")
+        common._output_dir(out, "--out")
     if rerun is not None:
-        _output_file(rerun, "--rerun", (".rrd",))
+        common._output_file(rerun, "--rerun", (".rrd",))
     plugin = None
     if recognizer is not None:
-        from seeplan.adapters.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs
+        from seeplan.adapters.plugin import PluginError, load_recognizer  # lazy: loaded when it runs
 
         try:
             plugin = load_recognizer(recognizer)
         except PluginError as e:
-            _fail(str(e))
+            common._fail(str(e))
     hard_timeout(timeout, "run", as_json)
     raise typer.Exit(_episode(inst, strategy.value, prior.value, rel, spec, seed, max_replans, not open_loop,
                               timeout, plugin, recognizer_timeout, as_json, out, rerun, anytime, plan_timeout))
@@ -118,17 +97,20 @@ def run(
 
 def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeout, plugin, recognizer_timeout,
              as_json, out, rerun, anytime=False, plan_timeout=None) -> int:
-    from seeplan.api import run as run_episode  # lazy: the API loads clingo, Open3D and MuJoCo
     from seeplan.adapters.plugin import PluginError
+    from seeplan.api import run as run_episode  # lazy: the API loads clingo, Open3D and MuJoCo
 
     rec = None
     if rerun is not None:
-        from seeplan.endtoend.viewer import log_perception, open_recording  # lazy: rerun-sdk is the optional viewer extra
+        from seeplan.endtoend.viewer import (  # lazy: rerun-sdk is the optional viewer extra
+            log_perception,
+            open_recording,
+        )
 
         try:
             rec = open_recording(rerun)
         except (OSError, RuntimeError) as e:
-            _fail(f"{rerun}: cannot write the recording: {e}")
+            common._fail(f"{rerun}: cannot write the recording: {e}")
 
     def on_look(k: int, p) -> None:
         if rec is not None:
@@ -149,10 +131,10 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
     try:
         ep = run_episode(inst, strategy, prior=prior, stability=rel, faults=spec, seed=seed, max_replans=max_replans,
                          closed=closed, timeout=timeout, recognizer=plugin, recognizer_timeout=recognizer_timeout,
-                         db_loader=_model_db, on_step=on_step, on_look=on_look, anytime=anytime,
+                         db_loader=common._model_db, on_step=on_step, on_look=on_look, anytime=anytime,
                          plan_timeout=plan_timeout)
     except PluginError as e:
-        _fail(str(e))
+        common._fail(str(e))
     data = ep.to_json()
     if out is not None:
         from seeplan.endtoend.episode_board import episode_board  # lazy: matplotlib
@@ -163,7 +145,7 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
             write_text_atomic(out / "episode.json", json.dumps(data, indent=2))
             episode_board(ep, out / "storyboard.png")
         except OSError as e:
-            _fail(f"{out}: cannot write the episode: {e.strerror or e}")
+            common._fail(f"{out}: cannot write the episode: {e.strerror or e}")
     if as_json:
         typer.echo(json.dumps(data, indent=2))
     else:
@@ -181,20 +163,20 @@ def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out
     from seeplan.experiments.loop_study import LEVELS, LoopStudyError, LoopStudySettings, cells, run_study
 
     if out is None:
-        _fail("--out DIR is required for the study (it resumes from it)")
+        common._fail("--out DIR is required for the study (it resumes from it)")
     if episodes is not None and episodes < 1:
-        _fail(f"--episodes {episodes}: give at least 1")
+        common._fail(f"--episodes {episodes}: give at least 1")
     levels = tuple(x.strip() for x in fault_levels.split(";") if x.strip()) if fault_levels else (
         QUICK_LEVELS if quick else LEVELS)
     try:
         for lv in levels:
             parse_faults(lv)
     except FaultError as e:
-        _fail(str(e))
+        common._fail(str(e))
     names = [r.strip() for r in (relations or ("physics" if quick else "physics,rule")).split(",") if r.strip()]
     if not names:
-        _fail("--relations: give at least one of physics, rule, FILE")
-    rels = tuple(_stability(n, cat) for n in names)
+        common._fail("--relations: give at least one of physics, rule, FILE")
+    rels = tuple(common._stability(n, cat) for n in names)
     s = LoopStudySettings(episodes=episodes or QUICK_EPISODES, levels=levels, relations=rels, strategy=strategy,
                           timeout=min(timeout, 120.0), catalogue=cat)
 

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from seeplan.cli.common import CatalogueOption, JsonOption, SchedulerOption, StabilityOption, TimeoutOption, WorkersOption, _catalogue, _fail, _stability, app
+from seeplan.cli import common
 from seeplan.cli.study import list_files, supervised
 from seeplan.experiments.scale import ScaleSettings
 from seeplan.world.families import FAMILIES, Variant
@@ -35,36 +35,40 @@ def _ints(text: str) -> tuple[int, ...]:
     return values
 
 
-@app.command()
+@common.app.command()
 def scale(
     objects: Annotated[str | None, typer.Option(help="object counts: 4..12 or 4,6,8 (default 4,6,8,10,12,16,20; --quick 3,4)")] = None,
     grids: Annotated[str | None, typer.Option(help="grids ROWSxCOLS, comma-separated (default 5x3,8x6; "
                                                    "--quick 5x3)")] = None,
     runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 5)")] = None,
-    timeout: TimeoutOption = None,
+    timeout: common.TimeoutOption = None,
     planners: Annotated[str, typer.Option(help="rows to run: of clingo, clingo-bare, fd, symk, bound, anytime")] =
         ",".join(_D.planners),
     tasks: Annotated[str, typer.Option(help=f"task families, comma-separated: of {', '.join(FAMILIES)}; all; deep "
                                             "(--objects and --grids size the shallow ones)")] = "all",
     quick: Annotated[bool, typer.Option(help="a handful of instances in a few minutes: the smoke test")] = False,
-    scheduler: SchedulerOption = None,
-    workers: WorkersOption = 1,
+    scheduler: common.SchedulerOption = None,
+    workers: common.WorkersOption = 1,
     out: Annotated[Path | None, typer.Option(help="results folder")] = None,
-    catalogue: CatalogueOption = None,
-    stability: StabilityOption = "physics",
-    as_json: JsonOption = False,
+    catalogue: common.CatalogueOption = None,
+    stability: common.StabilityOption = "physics",
+    as_json: common.JsonOption = False,
 ) -> None:
     """Time to the first shortest plan (clingo, clingo-bare: --levers none, Fast Downward) and to 100 plans
     (clingo, SymK), checks none and PRE, the queries of PRE, REPL, INT and the bound, and PRE and INT
     anytime, on seeded instances of each task family, shallow and deep; writes scale.csv, scale.md,
     fig_scale.png, fig_queries.png, fig_hypothesis.png and fig_depth.png."""
-    cat = _catalogue(catalogue)
-    rel = _stability(stability, cat)
-    from seeplan.experiments.scale import ROWS, ScaleError, run_study  # lazy: a command loads its machinery only when it runs
+    cat = common._catalogue(catalogue)
+    rel = common._stability(stability, cat)
+    from seeplan.experiments.scale import (  # lazy: a command loads its machinery only when it runs
+        ROWS,
+        ScaleError,
+        run_study,
+    )
     from seeplan.world.families import FamilyError, family_names
 
     if out is None:
-        _fail("--out DIR is required (the study resumes from it)")
+        common._fail("--out DIR is required (the study resumes from it)")
     base = QUICK if quick else _D
     try:
         chosen = tuple(p for p in planners.split(",") if p)
@@ -82,16 +86,19 @@ def scale(
                           stability=rel, tasks=families, deep=base.deep)
         s.instances()  # checks the grids
     except ScaleError as e:
-        _fail(str(e))
+        common._fail(str(e))
     if any(p in ("fd", "symk") for p in s.planners):
-        from seeplan.planning.peers import PeerUnavailable, require  # lazy: a command loads its machinery only when it runs
+        from seeplan.planning.peers import (  # lazy: a command loads its machinery only when it runs
+            PeerUnavailable,
+            require,
+        )
 
         try:
             for p in ("fd", "symk"):
                 if p in s.planners:
                     require(p)
         except PeerUnavailable as e:
-            _fail(str(e))
+            common._fail(str(e))
 
     def work(executor, tick):
         def on_result(rec: dict, done: int, total: int) -> None:

@@ -9,7 +9,18 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from seeplan.cli.common import CatalogueOption, JsonOption, SeedOption, _catalogue, _fail, _load, _model_db, _output_dir, _output_file, app
+from seeplan.cli.common import (
+    CatalogueOption,
+    JsonOption,
+    SeedOption,
+    _catalogue,
+    _fail,
+    _load,
+    _model_db,
+    _output_dir,
+    _output_file,
+    app,
+)
 from seeplan.files import TooLarge, read_bounded
 from seeplan.world.loader import InstanceError
 from seeplan.world.shapes import Orientation
@@ -61,7 +72,10 @@ def render(
 ) -> None:
     """Render INSTANCE as the robot's Kinect sees it into a scene folder."""
     cat = _catalogue(catalogue)
-    from seeplan.planning.validate import final_state, validate_plan  # lazy: a command loads its machinery only when it runs
+    from seeplan.planning.validate import (  # lazy: a command loads its machinery only when it runs
+        final_state,
+        validate_plan,
+    )
     from seeplan.scenes.scene import render_to_folder
 
     inst = _load(instance, cat)
@@ -83,6 +97,29 @@ def render(
         _fail(f"--out {out}: cannot write the scene folder ({e.strerror or e}); nothing was left half-written")
     typer.echo(str(out))
     typer.echo(f"rendered {problem.name} ({label}, seed {seed}) in {elapsed:.2f} s", err=True)
+
+
+def _write_perception(result, image: Path | None, rerun: Path | None) -> None:
+    """The overlay picture and the Rerun log, as asked; exit 2 with one line when they cannot be written."""
+    if image is not None:
+        from seeplan.perception.overlay import draw  # lazy: a command loads its machinery only when it runs
+
+        try:
+            draw(result, image)
+        except OSError as e:
+            _fail(f"{image}: cannot write the image: {e.strerror}")
+    if rerun is not None:
+        from seeplan.endtoend.viewer import (  # lazy: a command loads its machinery only when it runs
+            log_perception,
+            open_recording,
+        )
+
+        try:
+            rec = open_recording(rerun)
+            log_perception(rec, result)
+            rec.flush()
+        except (OSError, RuntimeError) as e:
+            _fail(f"{rerun}: cannot write the recording: {e}")
 
 
 @app.command()
@@ -127,22 +164,7 @@ def perceive(
             problem = to_problem(result, spec, str(scene), cat)
     except (PerceptionError, InstanceError) as e:
         _fail(str(e))
-    if image is not None:
-        from seeplan.perception.overlay import draw  # lazy: a command loads its machinery only when it runs
-
-        try:
-            draw(result, image)
-        except OSError as e:
-            _fail(f"{image}: cannot write the image: {e.strerror}")
-    if rerun is not None:
-        from seeplan.endtoend.viewer import log_perception, open_recording  # lazy: a command loads its machinery only when it runs
-
-        try:
-            rec = open_recording(rerun)
-            log_perception(rec, result)
-            rec.flush()
-        except (OSError, RuntimeError) as e:
-            _fail(f"{rerun}: cannot write the recording: {e}")
+    _write_perception(result, image, rerun)
     if problem is not None:
         import yaml  # lazy: a command loads its machinery only when it runs
 

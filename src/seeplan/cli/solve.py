@@ -8,36 +8,8 @@ from typing import Annotated
 
 import typer
 
+from seeplan.cli import common
 from seeplan.cli.guard import armed
-from seeplan.cli.common import (
-    AnytimeOption,
-    CatalogueOption,
-    EXIT_SOLVED,
-    EXIT_UNSOLVED,
-    EXPLAIN_HELP,
-    JsonOption,
-    LeversName,
-    LeversOption,
-    PRIOR_HELP,
-    PriorName,
-    REJECTED_HELP,
-    SeedOption,
-    StabilityOption,
-    StrategyName,
-    TimeoutOption,
-    _catalogue,
-    _check_anytime,
-    _explanation,
-    _fail,
-    _load,
-    _model_db,
-    _output_dir,
-    _output_file,
-    _stability,
-    _summary,
-    _why_lines,
-    app,
-)
 from seeplan.planning.status import Status
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue
@@ -46,11 +18,13 @@ from seeplan.world.stability import StabilityRelation
 
 def _write_pictures(solved, out: Path) -> list[Path]:
     """plan.json, perception.png, storyboard.png, final.png in ``out``."""
-    from seeplan.endtoend.storyboard import final_picture, storyboard  # lazy: a command loads its machinery only when it runs
     from seeplan.adapters.recognition import RecognitionSource
-    from seeplan.perception.overlay import draw
-
+    from seeplan.endtoend.storyboard import (  # lazy: a command loads its machinery only when it runs
+        final_picture,
+        storyboard,
+    )
     from seeplan.files import write_text_atomic
+    from seeplan.perception.overlay import draw
 
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "plan.json", out / "perception.png"]
@@ -77,7 +51,12 @@ def _write_pictures(solved, out: Path) -> list[Path]:
 
 def _record(solved, path: Path) -> None:
     """The pass as a Rerun recording: perception, the queries, the plan to carry out."""
-    from seeplan.endtoend.viewer import log_perception, log_plan, log_query, open_recording  # lazy: a command loads its machinery only when it runs
+    from seeplan.endtoend.viewer import (  # lazy: a command loads its machinery only when it runs
+        log_perception,
+        log_plan,
+        log_query,
+        open_recording,
+    )
 
     rec = open_recording(path)
     log_perception(rec, solved.planning.perception)
@@ -93,7 +72,9 @@ def _record(solved, path: Path) -> None:
 def _simulation(solved) -> dict | None:
     """The plan to carry out replayed in MuJoCo, with the true shapes when the scene
     has them, else the recognised ones (the others recognised for this only)."""
-    from seeplan.adapters.recognition import RecognitionSource  # lazy: a command loads its machinery only when it runs
+    from seeplan.adapters.recognition import (
+        RecognitionSource,  # lazy: a command loads its machinery only when it runs
+    )
     from seeplan.physics.replay import replay
     from seeplan.world.task import Instance
 
@@ -108,6 +89,47 @@ def _simulation(solved) -> dict | None:
     return replay(Instance(problem, shapes), best.plan).to_json()
 
 
+def _write_outputs(solved, out: Path | None, rerun: Path | None) -> list[Path]:
+    """The Rerun recording and the pictures, as asked; exit 2 with one line when they cannot be written."""
+    written: list[Path] = []
+    if rerun is not None:
+        try:
+            _record(solved, rerun)
+            written.append(rerun)
+        except (OSError, RuntimeError) as e:
+            common._fail(f"{rerun}: cannot write the recording: {e}")
+    if out is not None:
+        try:
+            written = _write_pictures(solved, out)
+        except OSError as e:
+            common._fail(f"output: {out}: {e.strerror or e}")
+    return written
+
+
+def _print_solved(solved, sim: dict | None, explanation: dict | None, written: list[Path]) -> None:
+    """The text report of a solve: queries, corrections, plans, why, summary, simulation, files."""
+    r = solved.result
+    if not solved.queries:
+        typer.echo("  (none)")
+    for c in solved.corrections:
+        typer.echo(f"  correction: {c.object} is {c.after}, not {c.before} (recognition); re-planned")
+    for jp in r.plans:
+        flag = "  (infeasible by the true shapes)" if jp.feasible is False else ""
+        typer.echo(f"plan, {len(jp.plan)} steps{flag}:")
+        typer.echo(str(jp.plan) if jp.plan.moves else "(empty plan)")
+    for line in common._why_lines(r):  # the summary and the why on stderr, as `plan` says them
+        typer.echo(line, err=True)
+    if explanation is not None:
+        typer.echo(explanation["text"])
+    typer.echo(common._summary(solved.planning.problem, r), err=True)
+    if sim is not None:
+        fell = [f"{s['t']}: {', '.join(s['fell'])}" for s in sim["steps"] if s["fell"]]
+        typer.echo("simulated in MuJoCo: " + ("every step as the plan predicts" if sim["matches"]
+                                               else f"does NOT match (fell: {'; '.join(fell)})"))
+    for path in written:
+        typer.echo(f"wrote {path}")
+
+
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
            out: Path | None, catalogue: Catalogue, stability: StabilityRelation, prior: str = "catalogue",
            frame: dict | None = None,
@@ -116,9 +138,9 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
 
     if out is not None:
         made = not out.exists()
-        _output_dir(out, "--out")  # before the work, so no result is lost to a bad path
+        common._output_dir(out, "--out")  # before the work, so no result is lost to a bad path
     if rerun is not None:
-        _output_file(rerun, "--rerun", (".rrd",))
+        common._output_file(rerun, "--rerun", (".rrd",))
 
     def on_query(q) -> None:
         r = q.recognition
@@ -133,56 +155,27 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
 
     try:
         solved = solve_scene(scene, task, strategy, options, prior=prior, catalogue=catalogue, stability=stability,
-                             db_loader=armed(_model_db, options.timeout, "solve", as_json),
+                             db_loader=armed(common._model_db, options.timeout, "solve", as_json),
                              on_query=None if as_json else on_query,
                              on_perceived=None if as_json else on_perceived, **(frame or {}))
     except StageError as e:
         if out is not None and made and not any(out.iterdir()):
             out.rmdir()  # a failed solve leaves no empty --out behind
-        _fail(str(e))
-    written: list[Path] = []
-    if rerun is not None:
-        try:
-            _record(solved, rerun)
-            written.append(rerun)
-        except (OSError, RuntimeError) as e:
-            _fail(f"{rerun}: cannot write the recording: {e}")
-    if out is not None:
-        try:
-            written = _write_pictures(solved, out)
-        except OSError as e:
-            _fail(f"output: {out}: {e.strerror or e}")
+        common._fail(str(e))
+    written = _write_outputs(solved, out, rerun)
     r = solved.result
     sim = _simulation(solved) if simulate else None
-    explanation = _explanation(solved.planned, r) if explain else None
+    explanation = common._explanation(solved.planned, r) if explain else None
     if as_json:
         extra = {**({"simulation": sim} if simulate else {}),
                  **({"explanation": explanation} if explanation is not None else {})}
         typer.echo(json.dumps({**solved.to_json(), **extra}, indent=2))
     else:
-        if not solved.queries:
-            typer.echo("  (none)")
-        for c in solved.corrections:
-            typer.echo(f"  correction: {c.object} is {c.after}, not {c.before} (recognition); re-planned")
-        for jp in r.plans:
-            flag = "  (infeasible by the true shapes)" if jp.feasible is False else ""
-            typer.echo(f"plan, {len(jp.plan)} steps{flag}:")
-            typer.echo(str(jp.plan) if jp.plan.moves else "(empty plan)")
-        for line in _why_lines(r):  # the summary and the why on stderr, as `plan` says them
-            typer.echo(line, err=True)
-        if explanation is not None:
-            typer.echo(explanation["text"])
-        typer.echo(_summary(solved.planning.problem, r), err=True)
-        if sim is not None:
-            fell = [f"{s['t']}: {', '.join(s['fell'])}" for s in sim["steps"] if s["fell"]]
-            typer.echo("simulated in MuJoCo: " + ("every step as the plan predicts" if sim["matches"]
-                                                   else f"does NOT match (fell: {'; '.join(fell)})"))
-        for path in written:
-            typer.echo(f"wrote {path}")
-    return EXIT_SOLVED if r.status is Status.SOLVED else EXIT_UNSOLVED
+        _print_solved(solved, sim, explanation, written)
+    return common.EXIT_SOLVED if r.status is Status.SOLVED else common.EXIT_UNSOLVED
 
 
-@app.command()
+@common.app.command()
 def solve(
     scene: Annotated[Path, typer.Argument(help="scene folder (color.png, depth.png, camera.json), or a ROS "
                                                "bag (.bag, or a ROS 2 folder) with --camera")],
@@ -190,65 +183,68 @@ def solve(
     topic: Annotated[str | None, typer.Option(help="bag: the PointCloud2 or depth Image topic")] = None,
     index: Annotated[int | None, typer.Option(min=0, max=10**9, help="bag: which message of the topic (default 0)")] = None,
     camera: Annotated[Path | None, typer.Option(help="bag: camera.json with table_from_camera and grid")] = None,
-    strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
+    strategy: Annotated[common.StrategyName, typer.Option(help="how perception is integrated")] = common.StrategyName.int,
     plans: Annotated[int, typer.Option(min=1, max=10**7, help="number of feasible plans wanted, 1..10^7")] = 1,
-    timeout: TimeoutOption = None,
-    seed: SeedOption = 0,
-    prior: Annotated[PriorName, typer.Option(help=PRIOR_HELP)] = PriorName.catalogue,
-    as_json: JsonOption = False,
+    timeout: common.TimeoutOption = None,
+    seed: common.SeedOption = 0,
+    prior: Annotated[common.PriorName, typer.Option(help=common.PRIOR_HELP)] = common.PriorName.catalogue,
+    as_json: common.JsonOption = False,
     out: Annotated[Path | None, typer.Option(help="write plan.json and the pictures here")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log the pass for the Rerun viewer to this .rrd file")] = None,
     simulate: Annotated[bool, typer.Option(help="replay the plan found in MuJoCo (seeplan simulate)")] = False,
-    rejected: Annotated[int, typer.Option(min=0, max=10**6, help=REJECTED_HELP)] = 20,
-    explain: Annotated[bool, typer.Option(help=EXPLAIN_HELP)] = False,
+    rejected: Annotated[int, typer.Option(min=0, max=10**6, help=common.REJECTED_HELP)] = 20,
+    explain: Annotated[bool, typer.Option(help=common.EXPLAIN_HELP)] = False,
     recognizer: Annotated[str | None, typer.Option(
         help="package.module:callable answering (cluster, candidates) -> (shape, confidence), used "
              "instead of the built-in recognition")] = None,
-    catalogue: CatalogueOption = None,
-    stability: StabilityOption = "physics",
-    levers: LeversOption = LeversName.default,
-    anytime: AnytimeOption = False,
+    catalogue: common.CatalogueOption = None,
+    stability: common.StabilityOption = "physics",
+    levers: common.LeversOption = common.LeversName.default,
+    anytime: common.AnytimeOption = False,
 ) -> None:
     """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
-    cat = _catalogue(catalogue)
-    rel = _stability(stability, cat)
-    _check_anytime(anytime, strategy.value, plans)
+    cat = common._catalogue(catalogue)
+    rel = common._stability(stability, cat)
+    common._check_anytime(anytime, strategy.value, plans)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected,
-                      levers=levers is LeversName.default, anytime=anytime)
+                      levers=levers is common.LeversName.default, anytime=anytime)
     frame = {"topic": topic, "index": index, "camera": camera}
     if recognizer is not None:
-        from seeplan.adapters.plugin import PluginError, load_recognizer  # lazy: a command loads its machinery only when it runs
+        from seeplan.adapters.plugin import (  # lazy: a command loads its machinery only when it runs
+            PluginError,
+            load_recognizer,
+        )
 
         try:
             frame["recognizer"] = load_recognizer(recognizer)  # type: ignore[assignment]
         except PluginError as e:
-            _fail(str(e))
+            common._fail(str(e))
     raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, cat, rel, prior.value, frame, rerun,
                             simulate, explain))
 
 
-@app.command()
+@common.app.command()
 def demo(
     out: Annotated[Path | None, typer.Option(help="folder for the scene and the pictures")] = None,
-    strategy: Annotated[StrategyName, typer.Option(help="how perception is integrated")] = StrategyName.int,
-    seed: SeedOption = 0,
-    catalogue: CatalogueOption = None,
-    stability: StabilityOption = "physics",
-    as_json: JsonOption = False,
+    strategy: Annotated[common.StrategyName, typer.Option(help="how perception is integrated")] = common.StrategyName.int,
+    seed: common.SeedOption = 0,
+    catalogue: common.CatalogueOption = None,
+    stability: common.StabilityOption = "physics",
+    as_json: common.JsonOption = False,
 ) -> None:
     """Render instance 1 as the Kinect sees it and solve it end to end."""
-    cat = _catalogue(catalogue)
-    rel = _stability(stability, cat)
+    cat = common._catalogue(catalogue)
+    rel = common._stability(stability, cat)
     import tempfile  # lazy: a command loads its machinery only when it runs
 
     from seeplan.scenes.scene import render_to_folder
 
     folder = out or Path(tempfile.mkdtemp(prefix="seeplan-demo-"))
-    inst = _load("instance1", cat)
+    inst = common._load("instance1", cat)
     try:
         render_to_folder(inst, folder / "scene", seed=seed)
     except OSError as e:
-        _fail(f"render: {folder}: {e.strerror or e}")
+        common._fail(f"render: {folder}: {e.strerror or e}")
     typer.echo(f"rendered instance1 into {folder / 'scene'}", err=as_json)
     code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), as_json, folder, cat, rel)
     raise typer.Exit(code)

@@ -22,11 +22,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from seeplan.adapters.plugin import PluginSource
+from seeplan.adapters.priors import scene_prior
+from seeplan.adapters.recognition import RecognitionSource
 from seeplan.endtoend.compose import plan_with
 from seeplan.endtoend.faults import Faults, FaultyRecognition
-from seeplan.adapters.priors import scene_prior
-from seeplan.adapters.plugin import PluginSource
-from seeplan.adapters.recognition import RecognitionSource
 from seeplan.perception.associate import TaskSpec
 from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.io import cloud_of_frame
@@ -385,26 +385,35 @@ def _episode(robot: Robot, on_step) -> None:
             raise EpisodeOver(False, f"cannot tell apart: {', '.join(seen.lost)}")
         belief = seen.state
         if not matched:
-            for c in move_checks(problem.grid, before, m):
-                for o in c.needs:
-                    robot.known.pop(o, None)
-            ep.replans += 1
-            if ep.replans > s.max_replans:
-                _record(robot, Step(_look_json(seen, None), 0, None, str(m), state_json(predicted),
-                                    state_json(belief), state_json(truth), False, event), on_step)
-                raise EpisodeOver(False, f"replans spent ({s.max_replans})")
-            horizon = max(problem.max_steps, budget - ep.moves)  # what is left may need more than the first bound
-            again = robot.plan(replace(problem, init=belief, max_steps=horizon), seen.perception)
-            if again is None:
-                _record(robot, Step(_look_json(seen, None), ep.queries - q0, None, str(m), state_json(predicted),
-                                    state_json(belief), state_json(truth), False, event), on_step)
-                raise EpisodeOver(False, "no plan from what is seen")
-            pending = list(again.moves)
-            new_plan = [str(x) for x in again.moves]
+            pending = _replan(robot, problem, before, m, seen, predicted, truth, budget, event, q0, on_step)
+            new_plan = [str(x) for x in pending]
         _record(robot, Step(_look_json(seen, None), ep.queries - q0, new_plan, str(m), state_json(predicted),
                             state_json(belief), state_json(truth), matched, event, robot.asked), on_step)
         if problem.goal.holds(belief):
             _judge(robot, belief)
+
+
+def _replan(robot: Robot, problem: Problem, before: State, m: Move, seen, predicted: State, truth: State,
+            budget: int, event: str | None, q0: int, on_step) -> list[Move]:
+    """The world is not as predicted after ``m``: forget the shapes its checks needed, and plan
+    again from what is seen (the episode ends when the replans are spent or there is no plan)."""
+    ep, s = robot.ep, robot.s
+    belief = seen.state
+    for c in move_checks(problem.grid, before, m):
+        for o in c.needs:
+            robot.known.pop(o, None)
+    ep.replans += 1
+    if ep.replans > s.max_replans:
+        _record(robot, Step(_look_json(seen, None), 0, None, str(m), state_json(predicted),
+                            state_json(belief), state_json(truth), False, event), on_step)
+        raise EpisodeOver(False, f"replans spent ({s.max_replans})")
+    horizon = max(problem.max_steps, budget - ep.moves)  # what is left may need more than the first bound
+    again = robot.plan(replace(problem, init=belief, max_steps=horizon), seen.perception)
+    if again is None:
+        _record(robot, Step(_look_json(seen, None), ep.queries - q0, None, str(m), state_json(predicted),
+                            state_json(belief), state_json(truth), False, event), on_step)
+        raise EpisodeOver(False, "no plan from what is seen")
+    return list(again.moves)
 
 
 def _judge(robot: Robot, seen: State | None) -> None:

@@ -8,10 +8,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from seeplan.endtoend.compose import Correction, plan_with
-from seeplan.adapters.priors import scene_prior
 from seeplan.adapters.plugin import PluginError, PluginSource
+from seeplan.adapters.priors import scene_prior
 from seeplan.adapters.recognition import RecognitionSource
+from seeplan.endtoend.compose import Correction, plan_with
 from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.recognize import Recognition
@@ -19,8 +19,8 @@ from seeplan.perception.scene import ScenePlanning, scene_problem
 from seeplan.strategies import Options, StrategyResult
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import InstanceError
-from seeplan.world.stability import StabilityRelation
 from seeplan.world.shapes import Shape
+from seeplan.world.stability import StabilityRelation
 from seeplan.world.task import Problem
 
 
@@ -97,11 +97,8 @@ def solve(
     on_query: Callable[[Query], None] | None = None,
     on_perceived: Callable[[ScenePlanning], None] | None = None,
     *,
-    topic: str | None = None,
-    index: int | None = None,
-    camera: Path | None = None,
-    recognizer: Callable | None = None,
-    catalogue: Catalogue | None = None,
+    topic: str | None = None, index: int | None = None, camera: Path | None = None,
+    recognizer: Callable | None = None, catalogue: Catalogue | None = None,
     stability: StabilityRelation | None = None,
 ) -> Solved:
     """Perceive ``scene`` (a scene folder, or a bag's frame with ``camera``)

@@ -21,7 +21,6 @@ from seeplan.world.loader import load_instance
 from seeplan.world.task import Instance
 
 
-
 def prepare(s: Settings, out: Path) -> None:
     """Create ``out``; refuse to mix results of different settings."""
     claim_folder(out, s.to_json(), ("timeout", "perception", "query_latency", "prior", "catalogue", "stability"), SettingsError)

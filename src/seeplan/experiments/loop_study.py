@@ -24,9 +24,9 @@ from seeplan.endtoend.loop import LoopSettings, run_episode
 from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.files import write_text_atomic
 from seeplan.perception import models
+from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.random_instances import random_task_instance
-from seeplan.strategies import Options
 from seeplan.world.stability import StabilityRelation
 from seeplan.world.task import Instance
 

@@ -25,6 +25,7 @@ from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import load_instance
 from seeplan.world.stability import StabilityRelation
 
+
 @lru_cache(maxsize=4)
 def _db(catalogue: Catalogue) -> ModelDatabase:
     """The catalogue's model database (a Catalogue hashes by its content)."""

@@ -32,8 +32,8 @@ from seeplan.planning.peers import run_peer
 from seeplan.planning.status import Status, status_of
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
-from seeplan.world.lower_bound import lower_bound
 from seeplan.world.families import DEEP, FAMILIES, FamilyError, Variant, family_instance
+from seeplan.world.lower_bound import lower_bound
 from seeplan.world.stability import RULE, StabilityRelation
 from seeplan.world.task import Instance
 

@@ -26,15 +26,15 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from seeplan.files import TooLarge, read_bounded
 from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.localize import Blob
-from seeplan.world.grid import Grid
-from seeplan.files import TooLarge, read_bounded
 from seeplan.world.catalogue import TEXT_LIMIT
 from seeplan.world.errors import first_error
-from seeplan.world.yamlfile import DuplicateKey, load_yaml
+from seeplan.world.grid import Grid
 from seeplan.world.loader import GoalSpec, InstanceError
 from seeplan.world.tasks import packaged_task
+from seeplan.world.yamlfile import DuplicateKey, load_yaml
 
 
 class TaskObject(BaseModel):

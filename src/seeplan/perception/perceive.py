@@ -5,7 +5,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-
 from seeplan.perception.associate import TaskSpec, name_objects
 from seeplan.perception.cloud import Cloud, PerceptionError
 from seeplan.perception.localize import (

@@ -18,8 +18,8 @@ from seeplan.perception.perceive import Perception, perceive, to_problem
 from seeplan.perception.rosbag import is_bag
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.shapes import Shape
-from seeplan.world.task import Problem
 from seeplan.world.stability import StabilityRelation
+from seeplan.world.task import Problem
 from seeplan.world.tasks import packaged_task
 
 

@@ -192,6 +192,45 @@ def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
     return min(free, key=lambda c: (abs(c.x - c0.x) + abs(c.y - c0.y), c.name)).name if free else None
 
 
+def _best_fit(here: list[Blob], above: list[Blob], column: list[str], cell: str, belief: State,
+              signatures: dict[str, Signature], height: Height, p: Perception) -> tuple[int, Blob | None]:
+    """The part of a believed column's cell that explains most of the column from its foot
+    (ties: the smaller height error), or the column's pieces merged when that explains more."""
+    k, err = 0, 0.0
+    b: Blob | None = None
+    for cand in here:
+        kc, ec = _fit(cand, column, belief, signatures, height)
+        if kc > k or (kc == k and kc and ec < err):
+            k, b, err = kc, cand, ec
+    if len(column) > k and len(here) + len(above) > 1:  # a column seen in pieces explains more?
+        merged = _merged(here + above, cell, p)
+        kc, _ = _fit(merged, column, belief, signatures, height)
+        if kc > k:
+            k, b = kc, merged
+    return k, b
+
+
+def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures: dict[str, Signature],
+                at: dict[str, str], ori: dict[str, Orientation], named: dict[str, Blob]) -> list[str]:
+    """The objects no column explains, matched to the parts left at the least total cost (a
+    part where the object was is cheaper); sets their cell, orientation and part.  The tilted ones."""
+    tilted: list[str] = []
+    if not (missing and left):
+        return tilted
+    costs = np.array([[(signatures[o].cost(b) if o in signatures else MATCH_LIMIT)
+                       - (0.5 if b.cell == belief.table_cell(o) else 0.0) for b in left] for o in missing])
+    rows, cols = linear_sum_assignment(costs)
+    last = len(missing) == 1 and len(left) == 1  # everything else explained: the one part left is it
+    for r, c in zip(rows, cols, strict=True):
+        if costs[r, c] > (3 if last else 2) * MATCH_LIMIT:
+            continue
+        o, b = missing[r], left[c]
+        at[o], ori[o], named[o] = str(b.cell), b.orientation, b
+        if _tilted(b, signatures.get(o)):
+            tilted.append(o)
+    return tilted
+
+
 def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height) -> Seen:
     """Associate ``p``'s blobs with the believed objects; the state seen."""
     at: dict[str, str] = {}
@@ -206,17 +245,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     for cell, column in sorted(columns.items()):
         here = [b for b in left if b.cell == cell]
         above = [b for b in floating if b.cell == cell]
-        k, err = 0, 0.0
-        b: Blob | None = None
-        for cand in here:
-            kc, ec = _fit(cand, column, belief, signatures, height)
-            if kc > k or (kc == k and kc and ec < err):
-                k, b, err = kc, cand, ec
-        if len(column) > k and len(here) + len(above) > 1:  # a column seen in pieces explains more?
-            merged = _merged(here + above, cell, p)
-            kc, _ = _fit(merged, column, belief, signatures, height)
-            if kc > k:
-                k, b = kc, merged
+        k, b = _best_fit(here, above, column, cell, belief, signatures, height, p)
         if k == 0 or b is None:
             continue
         used = [b] if any(b is h for h in here) else here + above
@@ -233,19 +262,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
         if b.cell == "off_grid":  # fallen beyond the grid's edge: the nearest cell, so it can be picked
             b.cell = _clamped_cell(p, b)
             notes.append(f"a part off the grid, taken as at {b.cell}")
-    tilted: list[str] = []
-    if missing and left:
-        costs = np.array([[(signatures[o].cost(b) if o in signatures else MATCH_LIMIT)
-                           - (0.5 if b.cell == belief.table_cell(o) else 0.0) for b in left] for o in missing])
-        rows, cols = linear_sum_assignment(costs)
-        last = len(missing) == 1 and len(left) == 1  # everything else explained: the one part left is it
-        for r, c in zip(rows, cols, strict=True):
-            if costs[r, c] > (3 if last else 2) * MATCH_LIMIT:
-                continue
-            o, b = missing[r], left[c]
-            at[o], ori[o], named[o] = str(b.cell), b.orientation, b
-            if _tilted(b, signatures.get(o)):
-                tilted.append(o)
+    tilted = _match_rest(missing, left, belief, signatures, at, ori, named)
     extra = [b for b in left if all(b is not named[o] for o in named)]
     extra = _last_resort(belief, signatures, at, ori, named, extra + floating, tilted, notes, height, p)
     lost = [o for o in belief.objects if o not in at]

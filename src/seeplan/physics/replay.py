@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from seeplan.physics.models import build
-from seeplan.scenes.placement import orientation_of, place, placed_on
 from seeplan.physics.tolerance import GAP_M, rests_at
+from seeplan.scenes.placement import orientation_of, place, placed_on
 from seeplan.world.shapes import Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Move, Plan

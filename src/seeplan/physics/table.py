@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from seeplan.physics.tolerance import GAP_M, SHIFT_MM, TURN_DEG
 from seeplan.cache import cached_path, content_key, fetch
 from seeplan.files import write_atomic
 from seeplan.physics.models import build
+from seeplan.physics.tolerance import GAP_M, SHIFT_MM, TURN_DEG
 from seeplan.pool import run_all
 from seeplan.scenes.placement import object_pose, placed_on
 from seeplan.world.catalogue import Catalogue

@@ -16,6 +16,7 @@ import numpy as np
 
 from seeplan.physics.models import build
 from seeplan.physics.replay import SETTLE_S, TIMESTEP_S, placed_with_error, pose_of, set_pose
+from seeplan.physics.tolerance import GAP_M, REST_M, leans, rests_at
 from seeplan.scenes.placement import (
     mid_point,
     object_pose,
@@ -25,7 +26,6 @@ from seeplan.scenes.placement import (
     tilt_deg,
     vertical_span,
 )
-from seeplan.physics.tolerance import GAP_M, REST_M, leans, rests_at
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-import shutil
 import queue
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -28,8 +28,8 @@ import time
 import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 from seeplan.planning.pddl import export, plan_from_actions
 from seeplan.planning.peerwatch import ENV, kill_marked

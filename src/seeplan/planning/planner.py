@@ -12,10 +12,10 @@ from __future__ import annotations
 import time
 import warnings
 from collections.abc import Generator, Iterable, Iterator, Mapping
-from typing import Any
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
+from typing import Any
 
 import clingo
 from clingo import Function, Number, Symbol, ast
@@ -23,10 +23,10 @@ from clingo import Function, Number, Symbol, ast
 from seeplan.planning.anytime import Outcome
 from seeplan.planning.decode import decode_checks, decode_plan, move_literals
 from seeplan.planning.facts import failing_check_atoms, problem_facts
-from seeplan.world.checks import Check, decide, known
-from seeplan.world.lower_bound import lower_bound
 from seeplan.planning.levers import anytime_lever_plans, lever_plans, spare_facts
 from seeplan.planning.status import Status, status_of
+from seeplan.world.checks import Check, decide, known
+from seeplan.world.lower_bound import lower_bound
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
 

@@ -11,8 +11,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from seeplan.world.shapes import Shape
-from seeplan.world.transitions import feasibility_failure, final_state, precondition_failure, successors
 from seeplan.world.task import Plan, Problem
+from seeplan.world.transitions import feasibility_failure, final_state, precondition_failure, successors
 
 __all__ = ["Verdict", "feasibility_failure", "final_state", "precondition_failure", "successors", "validate_plan"]
 

@@ -15,9 +15,9 @@ from seeplan.scenes.placement import place
 from seeplan.scenes.render import Frame, render
 from seeplan.scenes.sensor import SensorModel
 from seeplan.world.loader import instance_to_dict
-from seeplan.world.tasks import task_yaml
 from seeplan.world.state import State
 from seeplan.world.task import Instance
+from seeplan.world.tasks import task_yaml
 
 
 def render_state(

@@ -77,13 +77,8 @@ def stack_verdict(
     return StackVerdict("stable" if tip >= th.min_tip_deg else "tip", fu, fl, overlap, tip, side, height)
 
 
-def stable(
-    upper: Shape,
-    r_u: Orientation,
-    lower: Shape,
-    r_l: Orientation,
-    th: Thresholds = DEFAULT_THRESHOLDS,
-) -> bool:
+def stable(upper: Shape, r_u: Orientation, lower: Shape, r_l: Orientation,
+           th: Thresholds = DEFAULT_THRESHOLDS) -> bool:
     """Whether ``upper`` in ``r_u`` rests stably on ``lower`` in ``r_l``: by
     the rule (:func:`stack_verdict`), or as the relation measured it."""
     if th.stability.is_rule:
@@ -91,13 +86,8 @@ def stable(
     return th.stability.stands(upper.name, r_u, lower.name, r_l)
 
 
-def unstackable(
-    upper: Shape,
-    r_u: Orientation,
-    lower: Shape,
-    r_l: Orientation,
-    th: Thresholds = DEFAULT_THRESHOLDS,
-) -> bool:
+def unstackable(upper: Shape, r_u: Orientation, lower: Shape, r_l: Orientation,
+                th: Thresholds = DEFAULT_THRESHOLDS) -> bool:
     """The negation of :func:`stable`."""
     return not stable(upper, r_u, lower, r_l, th)
 
