@@ -51,11 +51,13 @@ def _peer_instances():
 @pytest.mark.parametrize("checks", [False, True], ids=["none", "all"])
 def test_fd_finds_the_reference_shortest_length_and_its_plans_validate(checks):
     pytest.importorskip("up_fast_downward")
-    from seeplan.planning.peers import run_peer
+    from seeplan.planning.peers import PeerPool, run_peer
 
-    for inst in _peer_instances():
+    with PeerPool() as pool:  # one warm child for every instance
+        runs = [(inst, run_peer(inst.problem, "fd", 1, truth_decide(inst) if checks else None, 120, pool))
+                for inst in _peer_instances()]
+    for inst, r in runs:
         want = _shortest(inst, checks)
-        r = run_peer(inst.problem, "fd", 1, truth_decide(inst) if checks else None, timeout=120)
         if want < 0:
             assert r.status == "no_plan", inst.problem.name
             continue
