@@ -276,8 +276,8 @@ def test_ctrl_c_in_python_lets_every_finally_block_run_to_its_end(tmp_path):
 
     done = tmp_path / "cleaned"
     code = ("import sys, time\nfrom seeplan.cli.guard import install_interrupt\ninstall_interrupt()\n"
-            "print('ready', flush=True)\n"
-            f"try:\n    time.sleep(60)\nfinally:\n    time.sleep({2 * INTERRUPT_GRACE_S})\n"
+            "try:\n    print('ready', flush=True)\n    time.sleep(60)\n"  # ready inside the try: no race
+            f"finally:\n    time.sleep({2 * INTERRUPT_GRACE_S})\n"
             f"    open({str(done)!r}, 'w').write('yes')\n")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert proc.stdout is not None and proc.stdout.readline() == "ready\n"

@@ -20,6 +20,7 @@ class LocalPool:
     def __init__(self, workers: int | None = None) -> None:
         self.workers = workers_or_cores(workers)
         self.name = f"local process pool ({self.workers} workers)"
+        self.in_process = self.workers == 1  # jobs run here: they may share what this process owns
 
     def run(self, fn: Callable, jobs: Sequence[tuple]) -> Iterator[dict]:
         return run_all(fn, jobs, self.workers)

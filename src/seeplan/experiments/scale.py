@@ -28,7 +28,7 @@ from seeplan.feasibility.judge import truth_decide
 from seeplan.feasibility.priors import CataloguePrior
 from seeplan.planning.bound import BoundTimeout
 from seeplan.planning.hitting import least_queries_hitting
-from seeplan.planning.peers import run_peer
+from seeplan.planning.peers import PeerPool, run_peer
 from seeplan.planning.status import Status, status_of
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
@@ -119,8 +119,9 @@ def record_key(rec: dict) -> tuple | None:
 
 
 def execute(variant: Variant, seed: int, row: tuple[str, str, str], timeout: float, max_steps: int,
-            catalogue: Catalogue, stability: StabilityRelation = RULE) -> dict:
-    """One row of one instance; never raises (a failure is an ``error`` record)."""
+            catalogue: Catalogue, stability: StabilityRelation = RULE, peers: PeerPool | None = None) -> dict:
+    """One row of one instance; never raises (a failure is an ``error`` record).  ``peers``:
+    warm peer children to use (None: a cold one for this row)."""
     planner, strategy, target = row
     rec = {"instance": None, "family": variant.family, "variant": variant.label, "objects": variant.objects,
            "grid": f"{variant.rows}x{variant.cols}", "seed": seed, "planner": planner, "strategy": strategy,
@@ -133,7 +134,7 @@ def execute(variant: Variant, seed: int, row: tuple[str, str, str], timeout: flo
         if planner == "anytime":
             rec.update(_anytime(inst, strategy, timeout))
         elif planner in PEERS:
-            rec.update(_peer(inst, planner, strategy, target, timeout))
+            rec.update(_peer(inst, planner, strategy, target, timeout, peers))
         elif planner == "bound":
             rec.update(_bound(inst, timeout))
         elif strategy in ("none", "pre"):
@@ -159,9 +160,9 @@ def _clingo(inst, strategy: str, target: str, timeout: float, levers: bool) -> d
             "atoms": r.atoms, "horizon": r.horizon, "from_horizon": r.from_horizon}
 
 
-def _peer(inst, planner: str, strategy: str, target: str, timeout: float) -> dict:
+def _peer(inst, planner: str, strategy: str, target: str, timeout: float, peers: PeerPool | None) -> dict:
     fails = truth_decide(inst) if strategy == "pre" else None
-    r = run_peer(inst.problem, planner, _n(target), fails, timeout)
+    r = run_peer(inst.problem, planner, _n(target), fails, timeout, peers)
     out = {"status": r.status.value, "time_s": round(r.time_s, 4), "plans": len(r.plans),
            "length": len(r.plans[0]) if r.plans else None, "queries": len(inst.problem.objects) if strategy == "pre" else 0}
     return {**out, "message": r.message} if r.message else out
@@ -228,7 +229,9 @@ def _run(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, 
     except FamilyError as e:
         raise ScaleError(str(e)) from None
     keys = [(names[(v, seed)], *row) for v, seed, row in runs]
-    records = store.run_missing(executor, execute, runs, keys, (s.timeout, s.max_steps, s.catalogue, s.stability),
-                                on_result)
+    with PeerPool() as pool:  # warm peer children for the runs of this process (a worker's are its own)
+        shared = pool if getattr(executor, "in_process", False) else None
+        records = store.run_missing(executor, execute, runs, keys,
+                                    (s.timeout, s.max_steps, s.catalogue, s.stability, shared), on_result)
     write_report(s, records, out)
     return records
