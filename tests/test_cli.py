@@ -50,7 +50,7 @@ def test_json_output_contract():
     assert out["stats"]["plans"] == 2 and out["stats"]["solver_calls"] >= 1
     t = out["stats"]["time_s"]
     assert t["planning"] > 0 and t["total"] == pytest.approx(t["planning"] + t["perception"], abs=2e-4)
-    assert out["strategy"] == "pre" and all(p["feasible"] for p in out["plans"])
+    assert out["strategy"] == "int" and all(p["feasible"] for p in out["plans"])
 
 
 def test_checks_none_gives_the_blind_plan():

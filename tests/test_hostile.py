@@ -128,14 +128,14 @@ def test_instances_pddl_cannot_carry_or_with_nothing_to_move(tmp_path):
     odd = tmp_path / "odd.yaml"
     odd.write_text('name: "Ünï cøde\\nname"\nobjects:\n  obj1: {shape: nut_m20, at: loc_0x0, orientation: vert}\n'
                    "goal: [{at: [obj1, loc_2x0]}]\nmax_steps: 2\n")
-    r = runner.invoke(app, ["export", str(odd), "--pddl", str(tmp_path / "p")])
+    r = runner.invoke(app, ["export", str(odd), "--out", str(tmp_path / "p")])
     assert r.exit_code == 0, r.output
     problem = (tmp_path / "p" / "problem.pddl").read_text()
     assert "(define (problem i--n--c-de-name)" in problem and problem.isascii() is False  # the comment keeps the name
     assert all(line.startswith(";;") or line.isascii() for line in problem.splitlines())
     empty = tmp_path / "empty.yaml"
     empty.write_text("name: e\nobjects: {}\ngoal: []\nmax_steps: 2\n")
-    r = runner.invoke(app, ["export", str(empty), "--pddl", str(tmp_path / "q")])
+    r = runner.invoke(app, ["export", str(empty), "--out", str(tmp_path / "q")])
     _one_line_exit_2(r)
     assert "objects" in r.stderr
 
@@ -173,7 +173,7 @@ def test_version():
 
 @pytest.mark.parametrize("args", [
     ["instances", "--json"], ["models", "info", "--json"], ["catalogue", "show", "--json"],
-    ["export", "instance1", "--pddl", "PDDL", "--json"],
+    ["export", "instance1", "--out", "PDDL", "--json"],
 ])
 def test_reporting_commands_print_one_json_object(args, tmp_path):
     r = runner.invoke(app, [str(tmp_path / "pddl") if a == "PDDL" else a for a in args])
@@ -347,7 +347,7 @@ CLASSES = [
         t, "d.yaml", f"name: z\nshapes:\n  b: {{length: 5, width: 5, depth: 5, {_BOX}}}\n"
                      f"  b: {{length: 6, width: 6, depth: 6, {_BOX}}}\n")], "given twice"),
     ("5 an instance with nothing to move", lambda t: ["export", _write(
-        t, "e.yaml", "name: e\nobjects: {}\ngoal: []\nmax_steps: 2\n"), "--pddl", str(t / "p")], "objects"),
+        t, "e.yaml", "name: e\nobjects: {}\ngoal: []\nmax_steps: 2\n"), "--out", str(t / "p")], "objects"),
     ("7 an option that does nothing", lambda t: ["plan", "instance1", "--rejected", "3"], "--rejected applies"),
     ("5 a plan file that is not there", lambda t: ["render", "instance1", "-o", str(t / "r"), "--after",
                                                     "/nonexistent.json"], "nonexistent.json"),

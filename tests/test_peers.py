@@ -97,15 +97,15 @@ def test_a_lazy_strategy_with_a_pddl_planner_is_one_line_exit_2():
 
 
 def test_export_cli_writes_both_files(tmp_path):
-    r = runner.invoke(app, ["export", "instance3", "--pddl", str(tmp_path / "p"), "--checks", "all"])
+    r = runner.invoke(app, ["export", "instance3", "--out", str(tmp_path / "p"), "--checks", "all"])
     assert r.exit_code == 0, r.output
     dom, prob = (tmp_path / "p" / "domain.pddl").read_text(), (tmp_path / "p" / "problem.pddl").read_text()
     assert "(unstackable" in prob and "(blocks" in prob and "(:goal (and (handempty)" in prob
     assert "(:action release" in dom
-    r = runner.invoke(app, ["export", "instance1", "--pddl", str(tmp_path / "q"), "--optimal"])
+    r = runner.invoke(app, ["export", "instance1", "--out", str(tmp_path / "q"), "--optimal"])
     assert r.exit_code == 0 and "(:action release" not in (tmp_path / "q" / "domain.pddl").read_text()
     (tmp_path / "file").write_text("x")
-    r = runner.invoke(app, ["export", "instance1", "--pddl", str(tmp_path / "file")])
+    r = runner.invoke(app, ["export", "instance1", "--out", str(tmp_path / "file")])
     assert r.exit_code == 2 and r.stderr.startswith("seeplan: ")
 
 

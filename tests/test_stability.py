@@ -64,7 +64,7 @@ def test_a_bad_relation_file_is_one_line(damage, words):
 def test_the_cli_refuses_a_bad_relation_with_one_line_and_exit_2(tmp_path):
     bad = tmp_path / "relation.json"
     bad.write_text(json.dumps(_lab_relation())[:100])
-    for args in (["plan", "instance1"], ["bound", "instance1"], ["export", "instance1", "--pddl", str(tmp_path / "p")]):
+    for args in (["plan", "instance1"], ["bound", "instance1"], ["export", "instance1", "--out", str(tmp_path / "p")]):
         r = runner.invoke(app, [*args, "--stability", str(bad)])
         assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "not a whole JSON relation" in r.stderr, r.stderr
     assert not (tmp_path / "p").exists() or not any((tmp_path / "p").iterdir())

@@ -9,9 +9,7 @@ manipulation (after Duff, Erdem & Patoglu 2013).  The Python API
     print(res.status, res.plans[0], res.stats.perception_queries)
 """
 
-from typing import TYPE_CHECKING
-
-from seeplan.version import __version__
+TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (the `seeplan` script starts faster)
 
 _API = ("load_instance", "plan", "read_frame", "perceive", "bottom_up", "solve", "solve_scene", "PlanResult",
         "explain_result", "load_catalogue", "ROBOCUP", "Catalogue", "CatalogueError", "InstanceError",
@@ -49,6 +47,10 @@ if TYPE_CHECKING:  # pragma: no cover
 
 def __getattr__(name: str):
     """The API loads on first use, so ``import seeplan`` stays light (no clingo, no Open3D)."""
+    if name == "__version__":  # read from the installed metadata on first use (60 ms at import)
+        from seeplan.version import __version__
+
+        return __version__
     if name in _API:
         from seeplan import api  # lazy: clingo and Open3D load on first use, not at import
 

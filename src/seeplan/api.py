@@ -167,7 +167,7 @@ def _options(options: Options | None, **given: Any) -> Options:
     return Options(**named)
 
 
-def plan(instance: Instance | str | Path, strategy: str = "pre", plans: int | None = None, *,
+def plan(instance: Instance | str | Path, strategy: str = "int", plans: int | None = None, *,
          options: Options | None = None, prior: str | None = None, seed: int | None = None,
          timeout: float | None = None, max_steps: int | None = None, rejected: int | None = None,
          restart: bool | None = None, planner: str | None = None,

@@ -1,50 +1,36 @@
 """The command line: the only place that parses arguments and prints.
 
-One module per group of commands; they all register on the one Typer app.
+This module is light on purpose: :func:`main` installs the Ctrl-C handler
+before anything heavy is imported, so an interrupt at any moment after
+start-up (while typer, clingo or Open3D load included) ends with one line
+and exit 130.  The commands are assembled in :mod:`seeplan.cli.commands`.
 """
 
 from __future__ import annotations
 
 import sys
 
-import typer
-
-from seeplan.cli import bound, catalogue, experiment, export, physics, plan, run, scale, scenes, solve  # noqa: F401  (register the commands)
-from seeplan.cli.common import JsonOption, app
-from seeplan.cli.guard import install_interrupt
+TYPE_CHECKING = False  # typing's, without importing typing (see main)
+if TYPE_CHECKING:
+    from typing import Any
 
 
-def _version(value: bool) -> None:
-    if value:
-        from seeplan.version import __version__
+def main() -> None:  # pragma: no cover  (run as the `seeplan` script)
+    try:  # a Ctrl-C before the handler is in place still ends with one line
+        from seeplan.cli.guard import install_interrupt
 
-        typer.echo(f"seeplan {__version__}")
-        raise typer.Exit(0)
+        install_interrupt()  # first: the imports below take most of a second
+    except KeyboardInterrupt:
+        sys.stderr.write("seeplan: interrupted\n")
+        sys.exit(130)
+    from seeplan.cli.commands import app
 
-
-@app.callback()
-def _main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
-                                       help="print the version and exit")) -> None:
-    """seeplan: look only where the plan needs it."""
-
-
-@app.command("instances")
-def instances(as_json: JsonOption = False) -> None:
-    """List the packaged instances."""
-    from seeplan.world.loader import (
-        packaged_instances,  # lazy: a command loads its machinery only when it runs
-    )
-
-    names = list(packaged_instances())
-    if as_json:
-        import json
-
-        typer.echo(json.dumps({"instances": names}))
-        return
-    for name in names:
-        typer.echo(name)
-
-
-def main() -> None:  # pragma: no cover
-    install_interrupt()
     sys.exit(app())
+
+
+def __getattr__(name: str) -> Any:
+    if name == "app":  # `from seeplan.cli import app`: the Typer app, assembled on first use
+        from seeplan.cli.commands import app
+
+        return app
+    raise AttributeError(f"module 'seeplan.cli' has no attribute {name!r}")

@@ -7,9 +7,10 @@ from typing import Annotated
 
 import typer
 
+from seeplan.cli import layout
 from seeplan.cli.common import JsonOption, _catalogue, _output_file, app
 
-catalogue_app = typer.Typer(no_args_is_help=True, help="The shape catalogue.")
+catalogue_app = typer.Typer(cls=layout.Group, no_args_is_help=True, help="The shape catalogue.")
 app.add_typer(catalogue_app, name="catalogue")
 
 

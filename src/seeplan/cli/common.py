@@ -10,6 +10,7 @@ from typing import Annotated, NoReturn
 import typer
 from rich.console import Console
 
+from seeplan.cli import layout
 from seeplan.strategies import StrategyResult
 from seeplan.world.catalogue import Catalogue, CatalogueError
 from seeplan.world.loader import InstanceError, load_instance
@@ -20,6 +21,9 @@ app = typer.Typer(
     no_args_is_help=True,
     help="seeplan: look only where the plan needs it.",
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain helps: one line per option where it fits, no boxes
+    cls=layout.Group,
+    context_settings=layout.CONTEXT,
 )
 
 EXIT_SOLVED, EXIT_UNSOLVED, EXIT_BAD_INPUT = 0, 1, 2

@@ -38,7 +38,7 @@ def experiment(
              "true shapes with --query-latency")] = "scene",
     query_latency: Annotated[float, typer.Option(min=0.0, max=3600.0, help="oracle mode only: seconds per query, 0..3600")] = 0.0,
     prior: Annotated[common.PriorName, typer.Option(help=common.PRIOR_HELP)] = common.PriorName.catalogue,
-    out: Annotated[Path | None, typer.Option(help="results folder (default: results/<date-time>/)")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="results folder (default: results/<date-time>/)")] = None,
     scheduler: common.SchedulerOption = None,
     workers: common.WorkersOption = None,
     quick: Annotated[bool, typer.Option(

@@ -24,12 +24,11 @@ from seeplan.cli.common import (
 @app.command()
 def export(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
-    pddl: Annotated[Path, typer.Option(help="folder to write domain.pddl and problem.pddl in")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="folder to write domain.pddl and problem.pddl in")],
     checks: Annotated[ChecksMode, typer.Option(
-        help="none (the default here, unlike `plan`, which always decides every check: the bare domain "
-             "for a peer planner), or all: the checks decided from the instance's true shapes (PRE's view) "
-             "as static facts")
-    ] = ChecksMode.none,
+        help="all (as in `plan`): the checks decided from the instance's true shapes (PRE's view) as "
+             "static facts; none: the bare domain, every move allowed")
+    ] = ChecksMode.all,
     optimal: Annotated[bool, typer.Option(
         help="the form for optimal planners (what --planner fd runs): leaves out 'the goal first reached "
              "at the last step', which a shortest plan satisfies anyway, and deletes old values blindly")
@@ -50,22 +49,23 @@ def export(
 
     inst = _load(instance, cat).under(_stability(stability, cat))
     if checks is ChecksMode.all and inst.unknown_shapes:
-        _fail(f"{instance}: --checks all needs every shape; unknown for {', '.join(inst.unknown_shapes)}")
-    _output_dir(pddl, "--pddl")
+        _fail(f"{instance}: --checks all needs every shape; unknown for {', '.join(inst.unknown_shapes)} "
+              "(--checks none exports the bare domain)")
+    _output_dir(out, "--out")
     fails = truth_decide(inst) if checks is ChecksMode.all else None
     ex = to_pddl(inst.problem, fails, first_reach=not optimal)
-    pddl.mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     for name, text in (("domain.pddl", ex.domain), ("problem.pddl", ex.problem)):
         try:
-            write_text_atomic(pddl / name, text)
+            write_text_atomic(out / name, text)
         except OSError as e:
-            _fail(f"{pddl / name}: cannot write: {e.strerror or e}")
+            _fail(f"{out / name}: cannot write: {e.strerror or e}")
     if as_json:
         import json
 
-        typer.echo(json.dumps({"domain": str(pddl / "domain.pddl"), "problem": str(pddl / "problem.pddl"),
+        typer.echo(json.dumps({"domain": str(out / "domain.pddl"), "problem": str(out / "problem.pddl"),
                                "form": "optimal" if optimal else "exact", "checks": checks.value,
                                "stability": inst.problem.stability.to_json()}))
         return
-    typer.echo(f"wrote {pddl / 'domain.pddl'}, {pddl / 'problem.pddl'} "
+    typer.echo(f"wrote {out / 'domain.pddl'}, {out / 'problem.pddl'} "
                f"({'optimal' if optimal else 'exact'} form, checks {checks.value})")

@@ -20,16 +20,19 @@ clingo's grounding is one long C call.  So:
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import sys
 import threading
-from collections.abc import Callable
-from typing import TypeVar
 
-T = TypeVar("T")
-U = TypeVar("U")
+TYPE_CHECKING = False  # typing's, without importing typing: the `seeplan` script installs this first
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from typing import TypeVar
+
+    T = TypeVar("T")
+    U = TypeVar("U")
+
 EXIT_INTERRUPTED = 130
 INTERRUPT_GRACE_S = 1.5
 TIMEOUT_GRACE_S = 3.0
@@ -87,6 +90,8 @@ def hard_timeout(timeout: float | None, what: str, as_json: bool = False) -> Non
         line = (f"timeout: {what} still ran {timeout + TIMEOUT_GRACE_S:g} s after planning started "
                 f"(--timeout {timeout:g}; clingo's grounding cannot be interrupted): stopped")
         if as_json and not _said.is_set():
+            import json
+
             sys.stdout.write(json.dumps({"status": "timeout", "error": line}) + "\n")
             sys.stdout.flush()
         _last_line(line)

@@ -10,6 +10,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from seeplan.cli import layout
 from seeplan.cli.common import (
     EXIT_SOLVED,
     EXIT_UNSOLVED,
@@ -31,7 +32,7 @@ from seeplan.cli.scenes import _plan_from_json
 from seeplan.files import TooLarge, read_bounded
 from seeplan.world.loader import packaged_instances
 
-physics_app = typer.Typer(no_args_is_help=True, help="The stability rule against MuJoCo.")
+physics_app = typer.Typer(cls=layout.Group, no_args_is_help=True, help="The stability rule against MuJoCo.")
 app.add_typer(physics_app, name="physics")
 
 TABLE_HELP = """For every pair of (upper shape, orientation) on (lower shape, orientation) of the
@@ -53,7 +54,7 @@ def _physics():
 @physics_app.command("table", help=TABLE_HELP)
 def table(
     as_json: JsonOption = False,
-    out: Annotated[Path | None, typer.Option(help="write physics.png and summary.txt here")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="write physics.png and summary.txt here")] = None,
     force: Annotated[bool, typer.Option(help="recompute even when cached")] = False,
     quick: Annotated[bool, typer.Option(help="one pair per (shape, orientation) as the upper (24 for the "
                                              "packaged catalogue), not cached: a smoke test")] = False,
@@ -151,7 +152,7 @@ def simulate(
     instance: Annotated[str | None, typer.Option(help="instance file or packaged name (default: the plan's)")] = None,
     plan_index: Annotated[int, typer.Option(min=0, help="which plan of the file")] = 0,
     as_json: JsonOption = False,
-    out: Annotated[Path | None, typer.Option(help="write one frame per step and strip.png here")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="write one frame per step and strip.png here")] = None,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
     placement_error: Annotated[str | None, typer.Option(
@@ -202,7 +203,7 @@ def simulate(
 
 @physics_app.command("study")
 def study(
-    out: Annotated[Path, typer.Option(help="write study.json, study.md and fig_replay.png here")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="write study.json, study.md and fig_replay.png here")],
     quick: Annotated[bool, typer.Option(help="15 instances instead of 323: the smoke test")] = False,
     placement_error: Annotated[str, typer.Option(help=PLACEMENT_HELP)] = "5,5",
     workers: WorkersOption = None,

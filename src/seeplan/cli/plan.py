@@ -63,12 +63,12 @@ def plan(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
     strategy: Annotated[
         common.StrategyName | None,
-        typer.Option(help="how perception is integrated (default: pre, i.e. --checks all)"),
+        typer.Option(help="how perception is integrated (default: int; pre with --planner fd|symk)"),
     ] = None,
     checks: Annotated[
         common.ChecksMode | None,
-        typer.Option(help="shorthand: all = --strategy pre, none = --strategy none (plan decides every check "
-                          "by default; `export` leaves them out by default)"),
+        typer.Option(help="shorthand: all = --strategy pre (every check decided first), none = --strategy none "
+                          "(checks ignored); every strategy but none decides the checks"),
     ] = None,
     restart: Annotated[
         bool, typer.Option(help="repl only: a new clingo Control per replanning")
@@ -106,7 +106,8 @@ def plan(
         common._fail("give either --strategy or --checks, not both")
     if restart and strategy is not common.StrategyName.repl:
         common._fail("--restart applies to --strategy repl only")
-    name = strategy.value if strategy else ("none" if checks is common.ChecksMode.none else "pre")
+    name = (strategy.value if strategy else "none" if checks is common.ChecksMode.none
+            else "pre" if checks is common.ChecksMode.all or planner is not PlannerName.clingo else "int")
     if rejected is not None and name in ("pre", "int"):
         common._fail(f"--rejected applies to filt, repl and none: {name} returns only feasible plans and rejects none")
     rejected = 20 if rejected is None else rejected

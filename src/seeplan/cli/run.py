@@ -37,7 +37,7 @@ def run(
     open_loop: Annotated[bool, typer.Option("--open-loop", help="plan once, act blind: the baseline")] = False,
     timeout: common.TimeoutOption = 300.0,
     as_json: common.JsonOption = False,
-    out: Annotated[Path | None, typer.Option(help="episode: episode.json and storyboard.png; study: the "
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="episode: episode.json and storyboard.png; study: the "
                                                   "results folder (resumable)")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log every look for the Rerun viewer to this .rrd file")] = None,
     episodes: Annotated[int | None, typer.Option(help="the study: episodes per fault level and relation")] = None,

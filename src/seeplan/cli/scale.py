@@ -49,7 +49,7 @@ def scale(
     quick: Annotated[bool, typer.Option(help="a handful of instances in a few minutes: the smoke test")] = False,
     scheduler: common.SchedulerOption = None,
     workers: common.WorkersOption = 1,
-    out: Annotated[Path | None, typer.Option(help="results folder")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="results folder")] = None,
     catalogue: common.CatalogueOption = None,
     stability: common.StabilityOption = "physics",
     as_json: common.JsonOption = False,

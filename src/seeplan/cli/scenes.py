@@ -9,6 +9,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
+from seeplan.cli import layout
 from seeplan.cli.common import (
     CatalogueOption,
     JsonOption,
@@ -61,7 +62,7 @@ def _plan_from_json(path: Path, index: int) -> Plan:
 @app.command()
 def render(
     instance: Annotated[str, typer.Argument(help="instance file (YAML/JSON) or packaged name")],
-    out: Annotated[Path, typer.Option("-o", "--out", help="scene folder to write")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="scene folder to write")],
     seed: SeedOption = 0,
     ideal: Annotated[bool, typer.Option(help="switch every sensor effect off")] = False,
     after: Annotated[
@@ -239,7 +240,7 @@ def recognize(
         typer.echo(f"{len(rows)} objects recognised in {total:.2f} s", err=True)
 
 
-models_app = typer.Typer(help="The recognition model database.", no_args_is_help=True)
+models_app = typer.Typer(cls=layout.Group, help="The recognition model database.", no_args_is_help=True)
 app.add_typer(models_app, name="models")
 
 

@@ -189,7 +189,7 @@ def solve(
     seed: common.SeedOption = 0,
     prior: Annotated[common.PriorName, typer.Option(help=common.PRIOR_HELP)] = common.PriorName.catalogue,
     as_json: common.JsonOption = False,
-    out: Annotated[Path | None, typer.Option(help="write plan.json and the pictures here")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="write plan.json and the pictures here")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log the pass for the Rerun viewer to this .rrd file")] = None,
     simulate: Annotated[bool, typer.Option(help="replay the plan found in MuJoCo (seeplan simulate)")] = False,
     rejected: Annotated[int, typer.Option(min=0, max=10**6, help=common.REJECTED_HELP)] = 20,
@@ -225,7 +225,7 @@ def solve(
 
 @common.app.command()
 def demo(
-    out: Annotated[Path | None, typer.Option(help="folder for the scene and the pictures")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="folder for the scene and the pictures")] = None,
     strategy: Annotated[common.StrategyName, typer.Option(help="how perception is integrated")] = common.StrategyName.int,
     seed: common.SeedOption = 0,
     catalogue: common.CatalogueOption = None,
