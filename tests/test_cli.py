@@ -220,3 +220,47 @@ def test_bound_beyond_eight_objects(tmp_path):
     assert (out["bound"], out["shortest"]) == (0, 1)
     r = run("bound", str(f), "--method", "subsets", "--stability", "rule")
     assert r.exit_code == 2 and "--method subsets is for at most 8" in r.stderr and r.stderr.count("\n") == 1
+
+
+def _commands():
+    """Every command path (`plan`, `physics table`, ...) of the app."""
+    import typer
+
+    group = typer.main.get_command(app)
+    ctx = typer.Context(group)
+    out = []
+    for name in group.list_commands(ctx):
+        cmd = group.get_command(ctx, name)
+        subs = cmd.list_commands(ctx) if hasattr(cmd, "list_commands") else []
+        out += [[name, sub] for sub in subs] or [[name]]
+    return out
+
+
+def test_every_help_is_short_shows_examples_and_names_values_in_capitals():
+    """At 100 columns: at most 70 lines, an Examples block, INSTANCE not {instance}, no <bool>."""
+    commands = _commands()
+    assert [c[0] for c in commands][:5] == ["demo", "plan", "solve", "run", "bound"]
+    for path in commands:
+        r = runner.invoke(app, [*path, "--help"], terminal_width=100)
+        lines = r.stdout.splitlines()
+        assert r.exit_code == 0 and len(lines) <= 70, (path, len(lines))
+        assert "Examples:" in r.stdout and f"seeplan {' '.join(path)}" in r.stdout.split("Examples:")[1], path
+        assert not any(s in r.stdout for s in ("<bool>", "<str>", "<int", "<float", "{")), path
+        assert max(map(len, lines)) <= 100, path
+
+
+def test_every_output_folder_is_out_with_o_as_its_short_form():
+    import typer
+
+    group = typer.main.get_command(app)
+    ctx = typer.Context(group)
+    seen = 0
+    for path in _commands():
+        cmd = group
+        for word in path:
+            cmd = cmd.get_command(ctx, word)
+        for p in cmd.params:
+            if p.name in ("out", "pddl", "o"):
+                assert "--out" in p.opts and "-o" in p.opts, path
+                seen += 1
+    assert seen >= 10

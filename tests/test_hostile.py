@@ -265,6 +265,20 @@ def test_ctrl_c_and_timeout_bind_while_clingo_grounds(tmp_path):
     assert json.loads(out)["status"] == "timeout" and err.count("\n") == 1
 
 
+def test_ctrl_c_at_any_moment_of_start_up_is_one_line_and_exit_130(tmp_path):
+    """The script installs its handler before typer, clingo or Open3D load (about 10 ms after
+    the interpreter starts), so even 0.1 s after start, on a loaded machine, Ctrl-C is one line."""
+    import signal
+
+    (tmp_path / "huge.yaml").write_text(HUGE)
+    for delay in (0.1, 0.25, 0.5):
+        proc = _seeplan("plan", str(tmp_path / "huge.yaml"))
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+        assert (proc.returncode, err) == (130, "seeplan: interrupted\n"), delay
+
+
 def test_ctrl_c_in_python_lets_every_finally_block_run_to_its_end(tmp_path):
     """Outside one long C call the guard never hard-exits: a cleanup that takes twice the
     grace (a peer's join, a scratch folder) runs to its end, and the exit is 130."""

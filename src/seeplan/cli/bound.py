@@ -51,14 +51,18 @@ def bound(
                                                      f"up to {MAX_SUBSET_OBJECTS} objects); both exact")
                       ] = BoundMethod.hitting,
 ) -> None:
-    """The fewest objects whose shapes prove a shortest feasible plan feasible
-    and refute every shorter plan, under the prior's decisions.
+    """The least queries: the fewest objects whose shapes decide a shortest plan.
 
-    A hindsight bound: it knows the answers before asking. An online strategy
-    learns an answer only by asking, so it cannot always reach the bound; INT
-    never asks fewer. Exact: by default the fewest objects that prove a
-    shortest plan (one clingo optimisation), with every shorter plan cut
-    until none survives; --method subsets tries subsets by size instead."""
+    A hindsight bound: the fewest objects whose shapes prove a shortest feasible plan feasible
+    and refute every shorter plan, under the prior's decisions.  It knows the answers before
+    asking, so an online strategy cannot always reach it; INT never asks fewer.  Exact: by
+    default one clingo optimisation, with every shorter plan cut until none survives;
+    --method subsets tries subsets by size instead.
+
+    \b
+    Examples:
+      seeplan bound instance3
+      seeplan bound instance3 --prior none --json"""
     hard_timeout(timeout, "bound", as_json)
     cat = _catalogue(catalogue)
     from seeplan.feasibility.priors import (

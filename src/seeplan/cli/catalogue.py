@@ -20,9 +20,15 @@ def show(
     image: Annotated[Path | None, typer.Option(help="write a picture of every shape here (PNG)")] = None,
     as_json: JsonOption = False,
 ) -> None:
-    """Each entry with its derived facts: when it offers a top, whether it
-    rolls lying, whether it blocks a reach standing or lying; and what it
-    carries under each stability relation (the rule; physics when measured)."""
+    """Each shape with its derived facts and what it carries.
+
+    When it offers a top, whether it rolls lying, whether it blocks a reach standing or lying;
+    and what it carries under each stability relation (the rule; physics when measured).
+
+    \b
+    Examples:
+      seeplan catalogue show
+      seeplan catalogue show my_objects.yaml --image shapes.png"""
     if image is not None:
         _output_file(image, "--image", (".png",))
     cat = _catalogue(file)  # the checks --catalogue makes (meshes included)

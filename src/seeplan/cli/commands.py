@@ -24,7 +24,11 @@ def _main(version: bool = typer.Option(False, "--version", callback=_version, is
 
 @app.command("instances")
 def instances(as_json: JsonOption = False) -> None:
-    """List the packaged instances."""
+    """List the packaged instances.
+
+    \b
+    Examples:
+      seeplan instances"""
     from seeplan.world.loader import (
         packaged_instances,  # lazy: a command loads its machinery only when it runs
     )

@@ -72,17 +72,16 @@ def _load(instance: str, catalogue: Catalogue | None = None) -> Instance:
         _fail(str(e))
 
 
-JsonOption = Annotated[bool, typer.Option("--json", help="print one JSON object (a study's: its summary, at the end)")]
+JsonOption = Annotated[bool, typer.Option("--json", help="print one JSON object (a study: its summary, at the end)")]
 SeedOption = Annotated[int, typer.Option(
-    min=0, max=2**31 - 1, help="seed, 0..2^31-1: the solver's, and the placements, faults and noise of what "
-                               "the command generates or simulates")]
+    min=0, max=2**31 - 1, help="the solver's, and of what is generated or simulated (placements, faults, noise)")]
 TimeoutOption = Annotated[float | None, typer.Option(
-    min=0.0, max=1e6, help="wall-clock limit, s, 0..10^6: of planning (plan, solve, bound; exit 1 past it), the whole "
-                           "episode (run), or each run of a study (experiment, scale)")]
+    min=0.0, max=1e6, help="seconds: of planning (plan, solve, bound; exit 1 past it), of the episode (run), of each "
+                           "run (studies)")]
 SchedulerOption = Annotated[str | None, typer.Option(
     help="tcp://HOST:PORT of a Dask scheduler, or local (default: a local process pool)")]
 WorkersOption = Annotated[int | None, typer.Option(
-    min=1, max=256, help="local processes, 1..256 (default: the cores; scale: 1, timings undisturbed)")]
+    min=1, max=256, help="local processes (default: the cores; scale: 1, timings undisturbed)")]
 
 
 class LeversName(str, Enum):
@@ -91,15 +90,13 @@ class LeversName(str, Enum):
 
 
 LeversOption = Annotated[LeversName, typer.Option(
-    help="clingo's search control: default (start at the lower bound on the plan length, domain "
-         "heuristics, symmetry breaking, pruning; the shortest plans are unchanged) or none (the bare "
-         "encoding from horizon 0, for comparison)")]
+    help="clingo's search control: default (lower bound on the length, heuristics, symmetry breaking, "
+         "pruning; same shortest plans) or none (the bare encoding, for comparison)")]
 
 
 AnytimeOption = Annotated[bool, typer.Option(
-    help="a feasible plan fast, then shorter ones, until the shortest is proven or the time limit: each "
-         "plan is printed as found, and the summary gives the proven lower bound and the gap (strategies "
-         "none, pre and int; one plan)")]
+    help="a feasible plan fast, then shorter ones until the shortest is proven or time is up; prints "
+         "each plan, the proven lower bound and the gap (none, pre and int; one plan)")]
 
 
 def _check_anytime(anytime: bool, strategy: str, plans: int = 1, planner: str = "clingo") -> None:
@@ -122,9 +119,8 @@ class PriorName(str, Enum):
     extents = "extents"
 
 
-PRIOR_HELP = ("candidate shapes of objects not yet recognised: none (the paper: a check needs every "
-              "shape it names), catalogue (any catalogue shape), extents (scene input only: the shapes "
-              "that fit the measured size)")
+PRIOR_HELP = ("shapes an unrecognised object may have: none (the paper: a check needs every shape it "
+              "names), catalogue (any), extents (scenes: those that fit the measured size)")
 
 
 class StrategyName(str, Enum):
@@ -176,8 +172,7 @@ def _why_lines(r: StrategyResult) -> list[str]:
     return lines
 
 
-REJECTED_HELP = ("filt, repl, none: how many rejected plans to list in --json, with why (0: none; default 20); "
-                 "pre and int reject none")
+REJECTED_HELP = "filt, repl, none: rejected plans listed in --json, with why (default 20)"
 EXPLAIN_HELP = "when there is no plan, say why: a minimal set of goals, checks and the step bound"
 
 
@@ -264,9 +259,8 @@ def _placement_error(text: str) -> tuple[float, float]:
 
 
 StabilityOption = Annotated[str, typer.Option(
-    "--stability", help="what decides a stack check: rule (the paper's formula), physics (the relation "
-                        "measured in MuJoCo; shipped for the packaged catalogue, else measured once and "
-                        "cached), or FILE (a relation.json of `seeplan physics table`)")]
+    "--stability", help="what decides a stack check: rule (the paper's), physics (measured in MuJoCo; "
+                        "cached), or FILE (a `seeplan physics table` relation.json)")]
 
 
 def _stability(text: str, catalogue: Catalogue):

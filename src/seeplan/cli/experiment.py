@@ -48,7 +48,15 @@ def experiment(
                                                 "here), physics, or a relation.json FILE")] = "rule",
     as_json: common.JsonOption = False,
 ) -> None:
-    """Reproduce the paper's Table 1 and timing figures (resumable)."""
+    """Reproduce the paper's Table 1 and timing figures (resumable).
+
+    Stability defaults to the paper's rule here (every other command: physics), because this
+    command reproduces the paper.  An interrupted run resumes from --out.
+
+    \b
+    Examples:
+      seeplan experiment --quick --out results/quick
+      seeplan experiment --out results/full"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
     import time  # lazy: a command loads its machinery only when it runs

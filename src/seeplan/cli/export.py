@@ -37,9 +37,15 @@ def export(
     stability: StabilityOption = "physics",
     as_json: JsonOption = False,
 ) -> None:
-    """Write DIR/domain.pddl and DIR/problem.pddl: the domain the ASP encodes
-    (STRIPS, typing, negative preconditions, equality, action costs; the
-    header comment says which), a move as pick/place(/release)."""
+    """Write the instance as PDDL: DIR/domain.pddl and DIR/problem.pddl.
+
+    The domain the ASP encodes (STRIPS, typing, negative preconditions, equality, action
+    costs; the header comment says which), a move as pick/place(/release).
+
+    \b
+    Examples:
+      seeplan export instance3 --out pddl
+      seeplan export instance1 --out pddl --checks none --optimal"""
     cat = _catalogue(catalogue)
     from seeplan.feasibility.judge import (
         truth_decide,  # lazy: a command loads its machinery only when it runs

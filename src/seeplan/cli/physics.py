@@ -35,13 +35,20 @@ from seeplan.world.loader import packaged_instances
 physics_app = typer.Typer(cls=layout.Group, no_args_is_help=True, help="The stability rule against MuJoCo.")
 app.add_typer(physics_app, name="physics")
 
-TABLE_HELP = """For every pair of (upper shape, orientation) on (lower shape, orientation) of the
-catalogue (24 x 24 = 576 pairs for the packaged one), place the upper as the planner would (centred on the lower,
-contact face down, released 0.5 mm above it) in 5 trials with seeded placement error of
-±3 mm offset and ±5° yaw, simulate 2 s (1 ms steps, friction 0.5); physics calls the pair
-stable when in at least 4 of the 5 trials the upper ends within 5 mm and 10° of its placed
-pose and still rests on the lower. These parameters are fixed, never tuned to the rule.
-Cached by the parameters and the catalogue."""
+TABLE_HELP = """Measure the stability relation: which (shape, orientation) stands on which.
+
+For every pair of (upper shape, orientation) on (lower shape, orientation) of the catalogue
+(24 x 24 = 576 pairs for the packaged one), place the upper as the planner would (centred on the
+lower, contact face down, released 0.5 mm above it) in --trials placements with seeded
+placement error (--placement-error), simulate 2 s (1 ms steps, friction 0.5); physics calls
+the pair stable when in at least 95 % of the trials the upper ends within 5 mm and 10 degrees of
+its placed pose and still rests on the lower. These parameters are fixed, never tuned to the
+rule.  Cached by the parameters and the catalogue (the packaged one's ships).
+
+\b
+Examples:
+  seeplan physics table --quick
+  seeplan physics table --catalogue my_objects.yaml --out physics"""
 
 
 def _physics():
@@ -159,11 +166,17 @@ def simulate(
         help=PLACEMENT_HELP + " (default: the relation's, 5,5 for the rule)")] = None,
     seed: SeedOption = 0,
 ) -> None:
-    """Replay a plan in MuJoCo: lift each moved object, place it at its
-    destination pose (within the placement error), let it settle 1 s, and
-    compare every object's cell, orientation and height with the state the
-    plan predicts. Exit 0 when every step matches, 1 when one does not, 2 on
-    bad input (a plan made under another stability relation included)."""
+    """Replay a plan in MuJoCo and compare each step with the state it predicts.
+
+    Each moved object is lifted and placed at its destination pose (within the placement
+    error), left to settle 1 s, and every object's cell, orientation and height is compared
+    with the plan's state.  Exit 0 when every step matches, 1 when one does not, 2 on bad input
+    (a plan made under another stability relation included).
+
+    \b
+    Examples:
+      seeplan plan instance3 --json > plan.json && seeplan simulate plan.json
+      seeplan simulate plan.json --out frames --placement-error 5,5"""
     cat = _catalogue(catalogue)
     rel = _stability(stability, cat)
     error = _placement_error(placement_error) if placement_error is not None else (
@@ -209,9 +222,15 @@ def study(
     workers: WorkersOption = None,
     catalogue: CatalogueOption = None,
 ) -> None:
-    """Shortest plans of the paper's instances, random ones and towers of three
-    or four, planned under the rule and under the measured relation, replayed
-    in MuJoCo with the placement error; what the rule costs; INT's queries."""
+    """Shortest plans under the rule and under the relation, replayed in MuJoCo.
+
+    The paper's instances, random ones and towers of three or four, planned under the rule and
+    under the measured relation and replayed with the placement error; what the rule costs;
+    INT's queries.
+
+    \b
+    Examples:
+      seeplan physics study --quick --out physics"""
     cat = _catalogue(catalogue)
     error = _placement_error(placement_error)
     _physics()

@@ -98,8 +98,17 @@ def plan(
     levers: common.LeversOption = common.LeversName.default,
     anytime: common.AnytimeOption = False,
 ) -> None:
-    """Find the shortest plans for INSTANCE (an instance file, a packaged
-    instance, or a scene folder whose shapes are recognised on demand)."""
+    """Shortest plans for an instance, recognising only what the checks need.
+
+    INSTANCE is a packaged name (`seeplan instances`), an instance file (YAML/JSON), or a scene
+    folder of `seeplan render`, whose shapes are then recognised on demand.  Exit 0 with a plan,
+    1 with none, 2 on bad input.
+
+    \b
+    Examples:
+      seeplan plan instance3
+      seeplan plan instance3 --strategy pre --json
+      seeplan plan my_task.yaml --plans 5 --explain"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
     if strategy is not None and checks is not None:

@@ -42,7 +42,7 @@ def run(
     rerun: Annotated[Path | None, typer.Option(help="log every look for the Rerun viewer to this .rrd file")] = None,
     episodes: Annotated[int | None, typer.Option(help="the study: episodes per fault level and relation")] = None,
     fault_levels: Annotated[str | None, typer.Option(
-        help="the study's fault levels, separated by ';' (default: none; the issue's two levels)")] = None,
+        help="the study's fault levels, separated by ';' (default: none and the two fault levels of the study)")] = None,
     relations: Annotated[str | None, typer.Option(
         help="the study's relations, comma-separated (default physics,rule; --quick: physics)")] = None,
     quick: Annotated[bool, typer.Option(help=f"the study's smoke test: {QUICK_EPISODES} episodes, two levels")] = False,
@@ -53,10 +53,18 @@ def run(
         "seconds each planning call may take (default: the episode's time left; with --anytime 5, and "
         "the shortest plan found by then is carried out)"))] = None,
 ) -> None:
-    """The robot's loop in MuJoCo: look (render a Kinect frame, bottom-up perception), plan, recognise
-    what the plan needs, move, look again, replan when the world is not as predicted.  Exit 0 when the
-    goal holds (seen and true), 1 on failure (with why), 2 on bad input.  With --episodes (or --quick):
-    the study of task success under faults, closed loop against open loop."""
+    """The robot's loop in MuJoCo: look, plan, recognise, move, look again, replan.
+
+    Each look renders a Kinect frame and perceives it; the loop replans whenever the world is not
+    as predicted.  Exit 0 when the goal holds (seen and true), 1 on failure (with why), 2 on bad
+    input.  With --episodes (or --quick): the study of task success under faults, closed loop
+    against open loop.
+
+    \b
+    Examples:
+      seeplan run instance3
+      seeplan run instance3 --faults recognition=0.05,placement=5,knock=1 --seed 2 --out ep
+      seeplan run --quick --out loop"""
     cat = common._catalogue(catalogue)
     if episodes is not None or quick:
         if instance is not None:

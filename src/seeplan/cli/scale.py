@@ -54,10 +54,17 @@ def scale(
     stability: common.StabilityOption = "physics",
     as_json: common.JsonOption = False,
 ) -> None:
-    """Time to the first shortest plan (clingo, clingo-bare: --levers none, Fast Downward) and to 100 plans
-    (clingo, SymK), checks none and PRE, the queries of PRE, REPL, INT and the bound, and PRE and INT
-    anytime, on seeded instances of each task family, shallow and deep; writes scale.csv, scale.md,
-    fig_scale.png, fig_queries.png, fig_hypothesis.png and fig_depth.png."""
+    """The scale study: clingo against Fast Downward and SymK, shallow and deep tasks.
+
+    Time to the first shortest plan (clingo, clingo-bare: --levers none, Fast Downward) and to
+    100 plans (clingo, SymK), checks none and PRE, the queries of PRE, REPL, INT and the bound,
+    and PRE and INT anytime, on seeded instances of each task family; writes scale.csv,
+    scale.md, fig_scale.png, fig_queries.png, fig_hypothesis.png and fig_depth.png.
+
+    \b
+    Examples:
+      seeplan scale --quick --out scale
+      seeplan scale --objects 4..12 --tasks towers,two-towers --out scale"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
     from seeplan.experiments.scale import (  # lazy: a command loads its machinery only when it runs

@@ -71,7 +71,12 @@ def render(
     plan_index: Annotated[int, typer.Option(min=0, help="which plan of --after")] = 0,
     catalogue: CatalogueOption = None,
 ) -> None:
-    """Render INSTANCE as the robot's Kinect sees it into a scene folder."""
+    """Render INSTANCE as the robot's Kinect sees it into a scene folder.
+
+    \b
+    Examples:
+      seeplan render instance1 --out scene1
+      seeplan render instance3 --out after --after plan.json"""
     cat = _catalogue(catalogue)
     from seeplan.planning.validate import (  # lazy: a command loads its machinery only when it runs
         final_state,
@@ -142,7 +147,12 @@ def perceive(
     ] = False,
     catalogue: CatalogueOption = None,
 ) -> None:
-    """Bottom-up perception: find, place and name the objects of one frame."""
+    """Bottom-up perception: find, place and name the objects of one frame.
+
+    \b
+    Examples:
+      seeplan perceive scene1 --image overlay.png
+      seeplan perceive scene1 --as-instance > perceived.yaml"""
     cat = _catalogue(catalogue)
     from seeplan.api import bottom_up, read_frame  # lazy: a command loads its machinery only when it runs
     from seeplan.perception.associate import load_task
@@ -200,7 +210,12 @@ def recognize(
     as_json: JsonOption = False,
     catalogue: CatalogueOption = None,
 ) -> None:
-    """Top-down recognition: the shape of each perceived object (or of one)."""
+    """Top-down recognition: the shape of each perceived object (or of one).
+
+    \b
+    Examples:
+      seeplan recognize scene1
+      seeplan recognize scene1 --object obj1 --json"""
     cat = _catalogue(catalogue)
     import time  # lazy: a command loads its machinery only when it runs
 
@@ -250,7 +265,12 @@ def models_build(
     catalogue: CatalogueOption = None,
     as_json: JsonOption = False,
 ) -> None:
-    """Build (or rebuild) the cached model database."""
+    """Build (or rebuild) the cached model database.
+
+    \b
+    Examples:
+      seeplan models build
+      seeplan models build --catalogue my_objects.yaml"""
     cat = _catalogue(catalogue)
     from seeplan.cache import CacheUnwritable, writable_cache_dir
     from seeplan.perception import models  # lazy: a command loads its machinery only when it runs
@@ -273,7 +293,11 @@ def models_build(
 @models_app.command("info")
 def models_info(catalogue: CatalogueOption = None,
                 as_json: JsonOption = False) -> None:
-    """Where the database is cached, its key, and what it holds."""
+    """Where the database is cached, its key, and what it holds.
+
+    \b
+    Examples:
+      seeplan models info --json"""
     cat = _catalogue(catalogue)
     from seeplan.perception import models  # lazy: a command loads its machinery only when it runs
 

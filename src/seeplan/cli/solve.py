@@ -202,7 +202,15 @@ def solve(
     levers: common.LeversOption = common.LeversName.default,
     anytime: common.AnytimeOption = False,
 ) -> None:
-    """From a camera frame to a feasible plan: perceive, plan, recognise on demand."""
+    """From a camera frame to a feasible plan: perceive, plan, recognise on demand.
+
+    SCENE is a scene folder (`seeplan render`), a recorded cloud (.pcd/.ply), or a ROS bag.
+
+    \b
+    Examples:
+      seeplan render instance1 --out scene1 && seeplan solve scene1
+      seeplan solve scene1 --out result --json
+      seeplan solve robot.bag --task task.yaml --topic /camera/depth/points"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
     common._check_anytime(anytime, strategy.value, plans)
@@ -232,7 +240,15 @@ def demo(
     stability: common.StabilityOption = "physics",
     as_json: common.JsonOption = False,
 ) -> None:
-    """Render instance 1 as the Kinect sees it and solve it end to end."""
+    """Try it: render instance 1 as the Kinect sees it and solve it end to end.
+
+    Writes the scene, plan.json, perception.png, storyboard.png and final.png into
+    --out (default: a new folder it prints).
+
+    \b
+    Examples:
+      seeplan demo
+      seeplan demo --out demo/"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
     import tempfile  # lazy: a command loads its machinery only when it runs
