@@ -1,12 +1,19 @@
-"""The README's Python code blocks run, so they cannot rot."""
+"""The README runs as written: its Python blocks, and every console block, in the order the
+README gives them, in a scratch folder, each command's output compared with what it shows."""
 
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+TIME = re.compile(r"\d+(?:\.\d+)? s\b")  # timings differ from run to run; nothing else may
 
 
-def test_readme_python_blocks_run(capsys):
+def test_readme_python_blocks_run(capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)  # the block names examples/ as a user in the clone would
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
     assert blocks
     for code in blocks:
@@ -14,47 +21,48 @@ def test_readme_python_blocks_run(capsys):
     assert "solved" in capsys.readouterr().out
 
 
-FAST = ("plan", "bound", "instances")  # the console examples checked here: quick, and without a scene
-
-
-def _examples() -> list[tuple[str, list[str]]]:
-    """(command, the lines the README shows it printing) for each fast `$ seeplan …` example."""
-    out = []
-    for block in re.findall(r"```console\n(.*?)```", README.read_text(), flags=re.S):
-        lines = block.splitlines()
-        for k, line in enumerate(lines):
-            if not line.startswith("$ seeplan ") or "&&" in line or "|" in line:
-                continue
-            cmd = line[2:].split("  #")[0].strip()
-            words = cmd.split()
-            if words[1] not in FAST or "--json" in cmd or any(w.endswith((".yaml", ".json")) for w in words):
-                continue  # slow, or needs a file the README makes elsewhere
-            shown = []
-            for nxt in lines[k + 1:]:
-                if nxt.startswith("$ ") or not nxt.strip():
-                    break
-                shown.append(nxt)
-            out.append((cmd, shown))
+def console_examples(text: str) -> list[tuple[str, list[str]]]:
+    """(command, the lines the README shows it printing) for every `$ ` line of every console block."""
+    out: list[tuple[str, list[str]]] = []
+    for block in re.findall(r"```console\n(.*?)```", text, flags=re.S):
+        for line in block.splitlines():
+            if line.startswith("$ "):
+                out.append((line[2:], []))
+            else:
+                assert out, f"a console block starts without a command: {line!r}"
+                out[-1][1].append(line)
     return out
 
 
-def _pattern(line: str) -> str:
-    """A shown line as a regex: timings (``0.023 s``) may differ, nothing else may."""
-    return re.sub(r"\d+\\\.\d+(?=\\ s)", lambda m: "[0-9.]+", re.escape(line))
+def _same(shown: list[str], printed: list[str]) -> bool:
+    return [TIME.sub("T s", x) for x in shown] == [TIME.sub("T s", x) for x in printed]
 
 
-def test_readme_console_examples_print_what_they_show():
-    import shlex
+def test_console_examples_parse_the_way_a_reader_reads_them():
+    ex = console_examples("```console\n$ a\n1\n\n2\n$ b && c\n```\ntext\n```console\n$ d\n```\n")
+    assert ex == [("a", ["1", "", "2"]), ("b && c", []), ("d", [])]
+    assert _same(["took 0.05 s", "3 moves"], ["took 12 s", "3 moves"])
+    assert not _same(["3 moves"], ["4 moves"]) and not _same(["a"], ["a", "b"])
 
-    from typer.testing import CliRunner
 
-    from seeplan.cli import app
-
-    examples = _examples()
-    assert len(examples) >= 5
-    runner = CliRunner()
+def test_every_readme_console_block_prints_what_it_shows(tmp_path):
+    """The quick start and every later block, top to bottom, as a user in a fresh clone types
+    them (`seeplan` on the PATH after activating the venv; examples/ beside them)."""
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+           "COLUMNS": "100", "PYTHONUNBUFFERED": "1"}  # stdout and stderr interleave as on a terminal
+    examples = console_examples(README.read_text())
+    assert len(examples) >= 10 and examples[0][0] == "seeplan plan instance3"
     for cmd, shown in examples:
-        r = runner.invoke(app, shlex.split(cmd)[1:])
-        printed = (r.stdout + r.stderr).splitlines()
-        for line in shown:
-            assert any(re.fullmatch(_pattern(line), p) for p in printed), (cmd, line, printed)
+        r = subprocess.run(["bash", "-c", cmd], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, timeout=300)
+        printed = r.stdout.rstrip("\n").split("\n") if r.stdout else []
+        assert _same(shown, printed), f"$ {cmd}\nREADME shows:\n" + "\n".join(shown) + "\nprinted:\n" + r.stdout
+
+
+def test_every_example_file_the_readme_names_is_shipped():
+    text = README.read_text()
+    named = set(re.findall(r"\bexamples/[\w./-]+\.(?:yaml|yml|json)", text))
+    assert named and all((ROOT / n).is_file() for n in named), sorted(n for n in named if not (ROOT / n).is_file())
+    links = re.findall(r"\]\(((?:docs|examples)/[^)#]+)", text)
+    assert all((ROOT / link).exists() for link in links), [link for link in links if not (ROOT / link).exists()]

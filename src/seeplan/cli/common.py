@@ -131,12 +131,17 @@ class StrategyName(str, Enum):
     int = "int"
 
 
+def _count(n: int, one: str, many: str | None = None) -> str:
+    """``1 solver call``, ``3 solver calls``."""
+    return f"{n} {one if n == 1 else many or one + 's'}"
+
+
 def _summary(problem: Problem, r: StrategyResult) -> str:
     t = r.stats_dict()["time_s"]
     return (
         f"{problem.name} · {r.strategy} (prior {r.prior}): {r.status.value}; {r.feasible_plans} feasible / "
-        f"{r.infeasible_plans} infeasible plans; {r.perception_queries} perception queries; "
-        f"{r.solver_calls} solver calls; {t['total']:.3f} s "
+        f"{r.infeasible_plans} infeasible plans; {_count(r.perception_queries, 'perception query', 'perception queries')}; "
+        f"{_count(r.solver_calls, 'solver call')}; {t['total']:.3f} s "
         f"(planning {t['planning']:.3f} s, perception {t['perception']:.3f} s)" + _anytime_text(r)
     )
 

@@ -95,6 +95,8 @@ def experiment(
 
         return run_experiment(settings, folder, executor, on_result)
 
-    records = supervised("experiment", folder, scheduler, workers, work, (SettingsError,))
+    title = ("experiment under the paper's stability rule (it reproduces the paper; --stability physics for the "
+             "measured relation)" if stability == "rule" else f"experiment under --stability {stability}")
+    records = supervised(title, folder, scheduler, workers, work, (SettingsError,))
     list_files(folder, ("runs.jsonl", "table1.md", "table1.csv", "fig_first.png", "fig_100.png", "summary.md"),
                records, as_json)

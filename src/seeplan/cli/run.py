@@ -129,7 +129,8 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
         if as_json:
             return
         if st.move is None:
-            typer.echo(f"look 1: {st.look['objects']} objects; {st.queries} queries; plan: "
+            typer.echo(f"look 1: {common._count(st.look['objects'], 'object')}; "
+                       f"{common._count(st.queries, 'query', 'queries')}; plan: "
                        f"{', '.join(st.plan) if st.plan else 'none'}")
             return
         mark = "as predicted" if st.matched else ("not as predicted" if st.matched is False else "blind")
@@ -158,8 +159,9 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
         typer.echo(json.dumps(data, indent=2))
     else:
         verdict = "success" if ep.success else "failure"
-        typer.echo(f"{verdict}: {ep.reason} — {ep.moves} moves, {ep.replans} replans, {ep.queries} queries, "
-                   f"{ep.looks} looks, {sum(ep.times.values()):.1f} s")
+        typer.echo(f"{verdict}: {ep.reason} — {common._count(ep.moves, 'move')}, {common._count(ep.replans, 'replan')}, "
+                   f"{common._count(ep.queries, 'query', 'queries')}, {common._count(ep.looks, 'look')}, "
+                   f"{sum(ep.times.values()):.1f} s")
         if out is not None:
             typer.echo(f"wrote {out / 'episode.json'} and {out / 'storyboard.png'}")
     return 0 if ep.success else 1

@@ -144,7 +144,7 @@ def _goal_text(g: dict) -> str:
 def _text(p: Problem, goals: list[dict], failing: list[dict], bound: bool, beyond: int | None,
           unseen: list[str]) -> str:
     want = " and ".join(_goal_text(g) for g in goals) or "the goal"
-    parts = [f"No plan reaches {want}" + (f" within {p.max_steps} steps" if bound else "")]
+    parts = [f"No plan reaches {want}" + (f" within {p.max_steps} step{'s' * (p.max_steps != 1)}" if bound else "")]
     groups: dict[tuple, list[str]] = {}
     for c in failing:  # one line per pair of objects, however many orientations
         groups.setdefault((c["check"], tuple(c["objects"])), []).append(c["reason"])
