@@ -113,7 +113,7 @@ def test_solve_text_output_and_no_plan_exit(scenes, tmp_path):
     r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--strategy", "repl"])
     assert r.exit_code == 0
     assert "perception: 3 objects" in r.stdout and "query sco1: bolt_m20_100" in r.stdout
-    assert "0: move(sco1," in r.stdout and "perception queries" in r.stderr  # the summary on stderr, as plan's
+    assert "0: move(sco1," in r.stdout and "perception quer" in r.stderr  # the summary on stderr, as plan's
     task = tmp_path / "short.yaml"
     task.write_text(packaged_task("instance1").replace("max_steps: 3", "max_steps: 1"))
     r = runner.invoke(app, ["solve", str(scenes["instance1"]), "--task", str(task)])

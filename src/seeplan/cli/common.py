@@ -172,7 +172,7 @@ def _why_lines(r: StrategyResult) -> list[str]:
              for i, jp in enumerate(r.plans) if jp.feasible is False and jp.why]
     if r.rejected_plans:
         first = r.rejected[0].why[0] if r.rejected and r.rejected[0].why else None
-        lines.append(f"rejected {r.rejected_plans} plans" + (
+        lines.append(f"rejected {_count(r.rejected_plans, 'plan')}" + (
             f"; the first at step {first['step']}: {first['reason']}" if first else ""))
     return lines
 

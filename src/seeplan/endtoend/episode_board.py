@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from seeplan.endtoend.loop import Episode  # noqa: E402
-from seeplan.endtoend.storyboard import INFEASIBLE, _panel  # noqa: E402
+from seeplan.endtoend.storyboard import GOAL, INFEASIBLE, REASON, _panel, goal_text  # noqa: E402
 from seeplan.world.shapes import Orientation  # noqa: E402
 from seeplan.world.state import State  # noqa: E402
 
@@ -41,6 +41,10 @@ def _caption(step) -> str:
     return "; ".join(bits)
 
 
+def _n(k: int, one: str, many: str | None = None) -> str:
+    return f"{k} {one if k == 1 else many or one + 's'}"
+
+
 def episode_board(ep: Episode, out: Path) -> None:
     """Write the storyboard of ``ep`` to ``out`` (PNG)."""
     assert ep.problem is not None
@@ -61,27 +65,27 @@ def episode_board(ep: Episode, out: Path) -> None:
         top.set_xticks([])
         top.set_yticks([])
         moved = st.move.split("(")[1].split(",")[0] if st.move else None
-        title = "first look" if st.move is None else f"{k}: {st.move}"
+        top.set_title("first look" if st.move is None else f"{k}: {st.move}", fontsize=8)
         if seen is not None:
-            _panel(bottom, ep.problem, seen, ep.known, title, moved if prev is not None else None, prev)
+            _panel(bottom, ep.problem, seen, ep.known, "", moved if prev is not None else None, prev)
         bad = st.matched is False or bool(st.event)
         if bad:
             for ax in (top, bottom):
                 for side in ax.spines.values():
                     side.set_edgecolor(INFEASIBLE)
                     side.set_linewidth(3)
-            bottom.title.set_color(INFEASIBLE)
         bottom.set_xlabel("\n".join(textwrap.wrap(_caption(st), 40)), fontsize=5.5,
-                          color=INFEASIBLE if bad else "#333333")
+                          color=REASON if bad else "#333333")
         prev = seen
     verdict = "SUCCESS" if ep.success else "FAILURE"
     s = ep.settings
     head = (f"{ep.instance}, {s.strategy}, {'closed' if s.closed else 'open'} loop, faults {s.faults.label()}, "
-            f"seed {s.seed}: {verdict} — {ep.reason} ({ep.moves} moves, {ep.replans} replans, "
-            f"{ep.queries} queries, {ep.looks} looks)")
-    fig.suptitle("\n".join(textwrap.wrap(head, 34 * n)), fontsize=9, color="black" if ep.success else INFEASIBLE)
-    legend = ("top: the Kinect frame of each look; bottom: the state seen, from above (robot at the bottom; "
-              "'?': shape not known); red: the object moved; orange: a look that did not show what the plan "
+            f"seed {s.seed}: {verdict} — {ep.reason} ({_n(ep.moves, 'move')}, {_n(ep.replans, 'replan')}, "
+            f"{_n(ep.queries, 'query', 'queries')}, {_n(ep.looks, 'look')})")
+    fig.suptitle("\n".join(textwrap.wrap(head, 34 * n)), fontsize=9, color=GOAL if ep.success else REASON)
+    legend = (f"{goal_text(ep.problem)} (green dotted cells). Top: the Kinect frame of each look; bottom: the "
+              "state seen, from above (robot at the bottom; a stack drawn from the side, bottom to top; '?': "
+              "shape not known); red: the object moved; orange: a look that did not show what the plan "
               "predicted, and what happened")
     fig.text(0.5, 0.01, "\n".join(textwrap.wrap(legend, 45 * n)), ha="center", fontsize=6.5, color="#555555")
     fig.tight_layout(rect=(0, 0.05 if n < 3 else 0.03, 1, 0.91))

@@ -34,31 +34,56 @@ def _footprint(shape: Shape | None, r: Orientation) -> tuple[float, float]:
     return (fy / 1000, fx / 1000)
 
 
-def _draw_object(ax, p: Problem, s: State, obj: str, shapes: dict[str, Shape], level: int, moved: bool,
-                 moved_any=lambda stack: False):
+GOAL = "#2e8b57"
+LABEL_BOX = {"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.85}
+
+
+def _label(obj: str, shapes: dict[str, Shape]) -> str:
+    return obj if obj in shapes else f"{obj} ?"
+
+
+def _draw_single(ax, p: Problem, s: State, obj: str, shapes: dict[str, Shape], moved: bool) -> tuple[float, float]:
+    """One object alone on its cell, from above, its name under it."""
     cx, cy = _xy(p, s.table_cell(obj))
-    cx, cy = cx + 0.012 * level, cy + 0.012 * level  # stacked objects drawn offset up-right
     shape = shapes.get(obj)
     r = s.ori_is[obj]
     w, h = _footprint(shape, r)
     colour = material_of(shape).rgb if shape else (0.85, 0.85, 0.85)
-    edge = HIGHLIGHT if moved else "black"
-    lw = 2.5 if moved else 0.8
+    edge, lw = (HIGHLIGHT, 2.5) if moved else ("black", 0.8)
     if shape is not None and r is Orientation.VERT and shape.round:
-        ax.add_patch(Polygon(_hexagon(cx, cy, w / 2), closed=True, facecolor=colour, edgecolor=edge,
-                             lw=lw, zorder=3 + level))
+        ax.add_patch(Polygon(_hexagon(cx, cy, w / 2), closed=True, facecolor=colour, edgecolor=edge, lw=lw, zorder=3))
     else:
-        ax.add_patch(Rectangle((cx - w / 2, cy - h / 2), w, h, facecolor=colour, edgecolor=edge,
-                               lw=lw, ls="-" if shape else "--", zorder=3 + level))
-    if level == 0:  # one label per stack, top object first
-        stack = [obj]
-        while s.on(stack[-1]) is not None:
-            stack.append(s.on(stack[-1]))  # type: ignore[arg-type]
-        label = " / ".join(o if o in shapes else f"{o} ?" for o in reversed(stack))
-        y = cy - max(h, 0.03) / 2 - 0.008
-        ax.text(cx, y, label, ha="center", va="top", fontsize=7, zorder=10,
-                color=HIGHLIGHT if moved_any(stack) else "black")
+        ax.add_patch(Rectangle((cx - w / 2, cy - h / 2), w, h, facecolor=colour, edgecolor=edge, lw=lw,
+                               ls="-" if shape else "--", zorder=3))
+    low = cy - p.grid.pitch / 2 + 0.006
+    ax.text(cx, max(low, cy - max(h, 0.03) / 2 - 0.004), _label(obj, shapes), ha="center", va="top", fontsize=6.5,
+            zorder=25, color=HIGHLIGHT if moved else "black", bbox=LABEL_BOX)
     return cx, cy
+
+
+def _draw_tower(ax, p: Problem, cell: str, stack: list[str], shapes: dict[str, Shape],
+                moved: str | None) -> dict[str, tuple[float, float]]:
+    """A stack on one cell, seen from the side: one bar per object, bottom to top, each named
+    inside its bar (a tower reads as a tower; no label can overprint another)."""
+    cx, cy = _xy(p, cell)
+    pitch = p.grid.pitch
+    bar_h = min(0.8 * pitch / len(stack), 0.024)
+    bar_w = 0.86 * pitch
+    bottom = cy - len(stack) * bar_h / 2
+    centres = {}
+    for k, obj in enumerate(stack):
+        shape = shapes.get(obj)
+        colour = material_of(shape).rgb if shape else (0.85, 0.85, 0.85)
+        y = bottom + k * bar_h
+        edge, lw = (HIGHLIGHT, 2.2) if obj == moved else ("black", 0.8)
+        ax.add_patch(Rectangle((cx - bar_w / 2, y), bar_w, bar_h, facecolor=colour, edgecolor=edge, lw=lw,
+                               ls="-" if shape else "--", zorder=4 + k))
+        dark = sum(colour[:3]) / 3 < 0.45
+        ax.text(cx, y + bar_h / 2, _label(obj, shapes), ha="center", va="center", fontsize=6, zorder=10 + k,
+                color="white" if dark else "black", fontweight="bold" if obj == moved else "normal")
+        centres[obj] = (cx, y + bar_h / 2)
+    ax.plot([cx - bar_w / 2 - 0.004, cx + bar_w / 2 + 0.004], [bottom, bottom], color="#5a4d33", lw=1.5, zorder=4)
+    return centres
 
 
 def _hexagon(cx: float, cy: float, r: float) -> list[tuple[float, float]]:
@@ -68,29 +93,52 @@ def _hexagon(cx: float, cy: float, r: float) -> list[tuple[float, float]]:
             for k in range(6)]
 
 
+def _goal_cells(p: Problem) -> set[str]:
+    """The cells the goal names (under a stack, or as a place)."""
+    names = {c.name for c in p.grid.cells}
+    return {loc for loc, _ in p.goal.below if loc in names} | {loc for _, loc in p.goal.at if loc in names}
+
+
+def goal_text(p: Problem) -> str:
+    """The goal in words: ``goal: loc_0x0 under obj1, obj2, obj3; obj1 vert``."""
+    under: dict[str, list[str]] = {}
+    for loc, o in p.goal.below:
+        under.setdefault(loc, []).append(o)
+    bits = [f"{loc} under {', '.join(os)}" for loc, os in under.items()]
+    bits += [f"{o} at {loc}" for o, loc in p.goal.at] + [f"{o} {r}" for o, r in p.goal.orientation]
+    return "goal: " + "; ".join(bits) if bits else "goal: none"
+
+
 def _panel(ax, p: Problem, s: State, shapes: dict[str, Shape], title: str, moved: str | None,
            before: State | None) -> None:
     g = p.grid
+    goal = _goal_cells(p)
     for c in g.cells:
         x, y = _xy(p, c.name)
         ax.add_patch(Rectangle((x - g.pitch / 2, y - g.pitch / 2), g.pitch, g.pitch, facecolor="#f3ead9",
                                edgecolor="#b9ab8f", lw=0.8, zorder=1))
-        ax.text(x + g.pitch / 2 - 0.004, y - g.pitch / 2 + 0.004, f"{c.x}x{c.y}", fontsize=5,
-                color="#8a7d63", ha="right", va="bottom", zorder=2)
+        ax.text(x - g.pitch / 2 + 0.004, y + g.pitch / 2 - 0.004, f"{c.x}x{c.y}", fontsize=5,
+                color="#8a7d63", ha="left", va="top", zorder=2)
+        if c.name in goal:
+            ax.add_patch(Rectangle((x - g.pitch / 2 + 0.003, y - g.pitch / 2 + 0.003), g.pitch - 0.006,
+                                   g.pitch - 0.006, fill=False, edgecolor=GOAL, lw=1.6, ls=(0, (1, 1)), zorder=2))
     if moved is not None and before is not None:
-        dest = s.table_cell(moved)
-        x, y = _xy(p, dest)
+        x, y = _xy(p, s.table_cell(moved))
         ax.add_patch(Rectangle((x - g.pitch / 2, y - g.pitch / 2), g.pitch, g.pitch, fill=False,
                                edgecolor=HIGHLIGHT, lw=2, ls="--", zorder=2))
-    order = sorted(s.objects, key=lambda o: (len(s.supports(o)), o))
-    centres = {}
-    for o in order:
-        centres[o] = _draw_object(ax, p, s, o, shapes, len(s.supports(o)) - 1, o == moved,
-                                  lambda stack: moved in stack)
+    stacks: dict[str, list[str]] = {}
+    for o in sorted(s.objects, key=lambda o: (len(s.supports(o)), o)):  # bottom to top
+        stacks.setdefault(s.table_cell(o), []).append(o)
+    centres: dict[str, tuple[float, float]] = {}
+    for cell, stack in sorted(stacks.items()):
+        if len(stack) == 1:
+            centres[stack[0]] = _draw_single(ax, p, s, stack[0], shapes, stack[0] == moved)
+        else:
+            centres.update(_draw_tower(ax, p, cell, stack, shapes, moved))
     if moved is not None and before is not None:
         x0, y0 = _xy(p, before.table_cell(moved))
         ax.add_patch(FancyArrowPatch((x0, y0), centres[moved], arrowstyle="-|>", mutation_scale=12,
-                                     color=HIGHLIGHT, lw=1.5, zorder=20))
+                                     color=HIGHLIGHT, lw=1.5, alpha=0.8, zorder=20))
     ax.set_xlim(-(g.cols - 0.5) * g.pitch - 0.01, 0.5 * g.pitch + 0.01)
     ax.set_ylim(-0.5 * g.pitch - 0.03, (g.rows - 0.5) * g.pitch + 0.01)
     ax.set_aspect("equal")
@@ -99,7 +147,8 @@ def _panel(ax, p: Problem, s: State, shapes: dict[str, Shape], title: str, moved
     ax.set_title(title, fontsize=8)
 
 
-INFEASIBLE = "#f58231"
+INFEASIBLE = "#f58231"  # the frame of a step that fails
+REASON = "#8c3b00"  # its reason, dark enough to read beside the frame
 
 
 def storyboard(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, heading: str = "",
@@ -125,13 +174,15 @@ def storyboard(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, head
             for side in ax.spines.values():
                 side.set_edgecolor(INFEASIBLE)
                 side.set_linewidth(3)
-            ax.title.set_color(INFEASIBLE)
-            ax.set_xlabel("\n".join(textwrap.wrap(failing[t], 44)), fontsize=5.5, color=INFEASIBLE)
+            ax.set_xlabel("\n".join(textwrap.wrap(failing[t], 44)), fontsize=5.5, color=REASON)
     width = 30 * n  # characters that fit across the figure
     title = heading or f"{p.name}: {len(plan)}-step plan (robot at the bottom right)"
     fig.suptitle("\n".join(textwrap.wrap(title, width)), fontsize=9)
-    legend = ("seen from above: the robot's side at the bottom, column 0 on the right; red: the moved object "
-              "and its destination; dashed '?': shape never looked at"
+    if p.goal.holds(s):
+        axes[0][-1].set_title(axes[0][-1].get_title() + "\ngoal holds", fontsize=8, color=GOAL)
+    legend = (f"{goal_text(p)} (green dotted cells). Seen from above: the robot's side at the bottom, column 0 "
+              "on the right; a stack is drawn from the side, bottom to top; red: the moved object and its "
+              "destination; dashed '?': shape never looked at"
               + ("; orange: a step that fails, and why" if why else ""))
     fig.text(0.5, 0.01, "\n".join(textwrap.wrap(legend, int(width * 1.4))), ha="center", fontsize=7,
              color="#555555")

@@ -209,7 +209,7 @@ def figure(records: list[dict], path: Path) -> None:
     c = cells(records)
     levels = [f for f in dict.fromkeys(r["faults"] for r in sorted(records, key=lambda r: _level_rank(r["faults"])))]
     series = sorted({(rel, loop) for _, rel, loop in c})
-    fig, axes = plt.subplots(1, 4, figsize=(15, 3.8), dpi=110, gridspec_kw={"width_ratios": [2, 1, 1, 1]})
+    fig, axes = plt.subplots(1, 4, figsize=(15, 4.4), dpi=110, gridspec_kw={"width_ratios": [1.6, 1, 1, 1]})
     for rel, loop in series:
         name = rel.split()[0]
         style = {"ls": "-" if loop == "closed" else "--", "marker": "o" if name == "physics" else "s"}
@@ -220,13 +220,22 @@ def figure(records: list[dict], path: Path) -> None:
             vals = [c[(f, rel, loop)][what] if (f, rel, loop) in c and c[(f, rel, loop)][what] is not None
                     else float("nan") for f in levels]
             axes[k].plot(range(len(levels)), vals, label=label, **style)
+    labels = [parse_faults(lv).label() for lv in TARGETS]
+    goals = [(k, 100 * TARGETS[LEVELS[labels.index(f)]]) for k, f in enumerate(levels) if f in labels]
+    if goals:
+        axes[0].plot(*zip(*goals, strict=True), ls="none", marker="_", ms=22, mew=2.5, color="black",
+                     label="target, closed loop")
     axes[0].set_ylabel("task success (%)")
     axes[0].set_ylim(0, 105)
-    axes[0].legend(fontsize=7, loc="lower left")
+    axes[0].legend(fontsize=8, loc="lower left")
     for ax, title in zip(axes, ("success rate", "moves per success (mean)", "replans per success (mean)",
                                 "queries per success (mean)"), strict=True):
-        ax.set_xticks(range(len(levels)), [_short(f) for f in levels], fontsize=6)
+        ax.set_xticks(range(len(levels)), [_short(f) for f in levels], fontsize=7)
+        ax.set_xlim(-0.3, len(levels) - 0.7)
+        ax.set_xlabel("fault level (--faults)", fontsize=8)
         ax.set_title(title, fontsize=9)
+    for ax in axes[1:]:
+        ax.set_ylim(bottom=0)
     fig.suptitle("The robot's loop in MuJoCo: closed loop (look after every move, replan) against open loop "
                  "(plan once, act blind)", fontsize=9)
     fig.tight_layout()
@@ -240,5 +249,5 @@ def _level_rank(label: str) -> tuple[int, str]:
 
 
 def _short(label: str) -> str:
-    return label.replace("recognition=", "rec ").replace("placement=", "place ").replace(",", "\n", 1) \
+    return label.replace("recognition=", "rec ").replace("placement=", "place ").replace(",", "\n") \
         .replace("knock=", "knock ").replace("drop=", "drop ")

@@ -186,16 +186,15 @@ def figure(records: list[dict], names: list[str], path: Path) -> None:
         xs = [g + (k - (len(names) - 1) / 2) * width for g in range(len(groups))]
         bars = ax.bar(xs, shares, width, label=f"--stability {n}")
         for b, lab in zip(bars, labels, strict=True):
-            ax.text(b.get_x() + b.get_width() / 2, b.get_height() + 0.5, lab, ha="center", fontsize=7)
-    ax.axhline(100 * TARGET, color="black", lw=0.8, ls="--")
-    ax.text(len(groups) - 0.5, 100 * TARGET + 0.3, "target 99 %", ha="right", va="bottom", fontsize=7)
+            ax.text(b.get_x() + b.get_width() / 2, b.get_height() + 1, lab, ha="center", fontsize=7)
+    ax.axhline(100 * TARGET, color="black", lw=0.8, ls="--", label=f"target {100 * TARGET:g} %")
     ax.set_xticks(range(len(groups)), [g for g, _ in groups])
+    ax.set_xlabel("shortest plans, by the tallest tower they build")
     ax.set_ylabel("shortest plans replaying as predicted (%)")
-    lo = min([100.0] + [100 * _share([r for r in records if r["relation"] == n])[0]
-                        / max(1, _share([r for r in records if r["relation"] == n])[1]) for n in names])
-    ax.set_ylim(max(0, lo - 15), 109)
+    ax.set_ylim(0, 118)  # the whole scale (a cut axis would make 95 % look like 50 %); room for the counts
+    ax.set_yticks(range(0, 101, 20))
     ax.set_title("Shortest feasible plans replayed in MuJoCo with placement error", fontsize=9)
-    ax.legend(fontsize=8, loc="upper left", ncol=len(names))
+    ax.legend(fontsize=8, loc="upper left", ncol=len(names) + 1)
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})
     plt.close(fig)

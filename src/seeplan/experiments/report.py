@@ -161,10 +161,17 @@ def figure(s: Settings, cs: dict, target: int, path: Path) -> None:
                 ax.text(x, s.timeout * 1.15, f"cut: {c.timed_out}/{len(c.ok)}\ntimed out\n({s.timeout:g} s)",
                         ha="center", va="bottom", fontsize=6)
     ax.set_yscale("log")
-    ax.set_ylim(floor, max(s.timeout * 4, 10))
+    shown = [statistics.fmean(c.times("total")) for st in s.strategies for inst in s.instances
+             if (c := cs.get((inst, st, target))) is not None and c.ok]
+    cut = any((c := cs.get((inst, st, target))) is not None and c.timed_out for st in s.strategies
+              for inst in s.instances)
+    top = max([*shown, s.timeout if cut else 0.0, floor * 10])
+    ax.set_ylim(floor, top * (4 if cut else 3))  # no empty decades above the tallest bar
     ax.set_xticks(range(len(s.instances)), s.instances)
+    ax.set_xlabel("instance")
     ax.set_ylabel("mean time per run, s (log)")
-    ax.set_title(f"time to {'the FIRST feasible plan' if target == 1 else f'{target} feasible plans'}"
+    what = "the first feasible plan" if target == 1 else f"{target} plans (feasible ones; NONE: any)"
+    ax.set_title(f"time to {what}"
                  f", mean of {s.runs} runs\nhatched: perception, solid: planning; bars: std over runs",
                  fontsize=9)
     ax.legend(fontsize=7, ncol=len(s.strategies), loc="upper left")

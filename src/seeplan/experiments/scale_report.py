@@ -264,8 +264,9 @@ def fig_scale(records: list[dict], path: Path, timeout: float) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), dpi=110, sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), dpi=110, sharey=True)
     series = defaultdict(list)
     for r in records:
         if r["strategy"] in ("none", "pre") and r["planner"] != "bound":
@@ -283,18 +284,22 @@ def fig_scale(records: list[dict], path: Path, timeout: float) -> None:
                 by_n[r["objects"]].append(timeout if r["status"] == "timeout" else (r["time_s"] or timeout))
             ns = sorted(by_n)
             ys = [max(statistics.median(by_n[n]), 1e-3) for n in ns]
-            ax.plot(ns, ys, marker="o", ms=3, lw=1.2, color=colour[(p, st)], ls=dash[g], label=f"{p} {st} {g}")
+            ax.plot(ns, ys, marker="o", ms=3, lw=1.2, color=colour[(p, st)], ls=dash[g])
             outs = [n for n in ns if any(r["status"] == "timeout" for r in rs if r["objects"] == n)]
             ax.plot(outs, [timeout] * len(outs), "x", color=colour[(p, st)], ms=8)
         ax.axhline(timeout, color="grey", lw=0.5, ls=":")
-        ax.axhline(WALL_S, color="red", lw=0.5, ls="--")
+        ax.axhline(WALL_S, color="red", lw=0.8, ls="--")
         ax.set_yscale("log")
         ax.xaxis.get_major_locator().set_params(integer=True)
         ax.set_xlabel("objects")
         ax.set_title({"first": "time to the first shortest plan", "100": "time to 100 plans"}[target])
-        ax.legend(fontsize=5, ncol=2)
-    axes[0].set_ylabel("seconds (log); ✕ timeout; red: 10 s")
-    fig.tight_layout()
+    axes[0].set_ylabel("seconds (median over instances, log)")
+    handles = [Line2D([], [], color=colour[k], lw=2, label=f"{k[0]}, checks {k[1]}") for k in keys]
+    handles += [Line2D([], [], color="black", ls=dash[g], label=f"grid {g}") for g in grids]
+    handles += [Line2D([], [], color="grey", marker="x", ls="none", ms=8, label=f"timeout ({timeout:g} s)"),
+                Line2D([], [], color="red", ls="--", label=f"target: {WALL_S:g} s")]
+    fig.legend(handles=handles, loc="center left", bbox_to_anchor=(0.83, 0.5), fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0, 0.83, 1))
     fig.savefig(path, metadata={"Software": None})
     plt.close(fig)
 
@@ -311,6 +316,8 @@ def _queries_by_n(records: list[dict], planner: str, strategy: str, solved_only:
 
 def _save_queries_figure(fig, ax, path: Path, ylabel: str, title: str) -> None:
     ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.yaxis.get_major_locator().set_params(integer=True)  # counts: whole ticks
+    ax.set_ylim(bottom=0)
     ax.set_xlabel("objects")
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
@@ -366,5 +373,7 @@ def fig_hypothesis(records: list[dict], path: Path) -> None:
         ns = sorted(by_n)
         ax.fill_between(ns, [min(by_n[n]) for n in ns], [max(by_n[n]) for n in ns], color="grey", alpha=0.3,
                         label="the bound (least possible), range")
+        ax.plot(ns, [statistics.median(by_n[n]) for n in ns], color="black", lw=1.5, ls="-.",
+                label="the bound, median")
     _save_queries_figure(fig, ax, path, "perception queries to the first feasible plan",
                          "Does REPL gain on PRE as objects grow? (median, range)")
