@@ -1,4 +1,5 @@
 # seeplan: `make demo` and `make test` do all set-up themselves.
+SHELL  := /bin/bash
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
@@ -23,14 +24,19 @@ $(STAMP): pyproject.toml
 	@touch $@
 
 # lint, the architecture's import contracts, then the suite on both cores (work-stealing) with
-# mypy beside it (it runs while the test workers start up); both must pass
+# mypy beside it (it runs while the test workers start up); both must pass. The output ends on
+# what failed: mypy's report, then the failing tests again and one line naming what failed.
 test: setup
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/lint-imports
 	@$(VENV)/bin/mypy > .mypy.out 2>&1 & mypy=$$!; \
-	$(PY) -m pytest -n 2 --dist worksteal --durations=15; tests=$$?; \
-	wait $$mypy; types=$$?; cat .mypy.out; rm -f .mypy.out; \
-	test $$tests -eq 0 -a $$types -eq 0
+	$(PY) -m pytest -n 2 --dist worksteal --durations=15 -rfE $(PYTEST_ARGS) 2>&1 | tee .pytest.out; tests=$${PIPESTATUS[0]}; \
+	wait $$mypy; types=$$?; cat .mypy.out; \
+	if [ $$tests -ne 0 ]; then echo; sed -n '/short test summary info/,$$p' .pytest.out; fi; \
+	rm -f .mypy.out .pytest.out; \
+	if [ $$tests -ne 0 ] || [ $$types -ne 0 ]; then \
+	  echo "make test FAILED:$$( [ $$tests -ne 0 ] && echo ' the tests (listed above)')$$( [ $$types -ne 0 ] && echo ' mypy (its report above)')"; \
+	  exit 1; fi
 
 # the recognition model database is part of the set-up (cached; fast when built)
 models: setup
