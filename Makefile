@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system-deps models test demo bench physics scale loop clean
+.PHONY: setup system-deps models test demo bench physics scale loop experiment clean
 
 setup: system-deps $(STAMP)
 
@@ -44,6 +44,12 @@ models: setup
 
 demo: models
 	$(VENV)/bin/seeplan demo
+	@echo "seeplan is installed in .venv/bin: '. .venv/bin/activate' puts it on your PATH"
+
+# the paper's Table 1 in full: 5 runs per cell, a 2000 s timeout, rendered scenes and real
+# recognition, under the paper's stability rule (resumable); docs/experiment/
+experiment: models
+	$(VENV)/bin/seeplan experiment --out docs/experiment --runs 5 --timeout 2000
 
 # the full scale study: clingo against Fast Downward and SymK, shallow and deep task families
 # (2 workers, about 1-2 hours)

@@ -45,19 +45,49 @@ def test_console_examples_parse_the_way_a_reader_reads_them():
     assert not _same(["3 moves"], ["4 moves"]) and not _same(["a"], ["a", "b"])
 
 
-def test_every_readme_console_block_prints_what_it_shows(tmp_path):
-    """The quick start and every later block, top to bottom, as a user in a fresh clone types
-    them (`seeplan` on the PATH after activating the venv; examples/ beside them)."""
+def _invoke(cmd: str) -> str:
+    """What ``cmd`` (``seeplan …`` commands joined by ``&&``, a ``#`` comment allowed) prints, stdout
+    and stderr interleaved as on a terminal; run in this process, as the script would run it."""
+    import shlex
+
+    from typer.testing import CliRunner
+
+    from seeplan.cli import app
+
+    printed = ""
+    for step in cmd.split("#")[0].split("&&"):
+        words = shlex.split(step)
+        assert words[0] == "seeplan", f"not a seeplan command: {step!r}"
+        r = CliRunner().invoke(app, words[1:], terminal_width=100)
+        printed += r.output
+        if r.exit_code != 0:
+            break
+    return printed
+
+
+def test_every_readme_console_block_prints_what_it_shows(tmp_path, monkeypatch):
+    """The quick start and every later block, top to bottom, in a scratch folder with examples/
+    beside it, as a user in a fresh clone types them."""
     (tmp_path / "examples").symlink_to(ROOT / "examples")
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
-           "COLUMNS": "100", "PYTHONUNBUFFERED": "1"}  # stdout and stderr interleave as on a terminal
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("COLUMNS", "100")
     examples = console_examples(README.read_text())
     assert len(examples) >= 10 and examples[0][0] == "seeplan plan instance3"
     for cmd, shown in examples:
-        r = subprocess.run(["bash", "-c", cmd], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-                           stderr=subprocess.STDOUT, text=True, timeout=300)
-        printed = r.stdout.rstrip("\n").split("\n") if r.stdout else []
-        assert _same(shown, printed), f"$ {cmd}\nREADME shows:\n" + "\n".join(shown) + "\nprinted:\n" + r.stdout
+        out = _invoke(cmd)
+        printed = out.rstrip("\n").split("\n") if out else []
+        assert _same(shown, printed), f"$ {cmd}\nREADME shows:\n" + "\n".join(shown) + "\nprinted:\n" + out
+
+
+def test_the_quick_starts_first_command_runs_as_the_seeplan_script(tmp_path):
+    """After `. .venv/bin/activate`, `seeplan` is the venv's script: the first quick-start command
+    through it prints what the README shows."""
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+           "COLUMNS": "100", "PYTHONUNBUFFERED": "1"}  # stdout and stderr interleave as on a terminal
+    cmd, shown = console_examples(README.read_text())[0]
+    r = subprocess.run(["bash", "-c", cmd], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=300)
+    assert r.returncode == 0 and _same(shown, r.stdout.rstrip("\n").split("\n")), r.stdout
 
 
 def test_every_example_file_the_readme_names_is_shipped():
