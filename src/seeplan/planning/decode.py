@@ -24,11 +24,16 @@ def _name(s: Symbol) -> str:
 
 
 def decode_plan(symbols: Iterable[Symbol]) -> Plan:
-    """The plan of a model's ``moved/2``, ``dest/2`` and ``rot/2`` atoms, ordered by step (1-based)."""
+    """The plan of a model's ``moved/2``, ``dest/2`` and ``rot/2`` atoms, ordered by step (1-based).
+    Each accessor of a clingo symbol is a call into C, so each is read once (FILT decodes
+    thousands of plans)."""
     steps: dict[int, dict[str, str]] = defaultdict(dict)
     for s in symbols:
-        if s.name in PARTS and len(s.arguments) == 2:
-            steps[s.arguments[1].number][s.name] = _name(s.arguments[0])
+        name = s.name
+        if name in PARTS:
+            args = s.arguments
+            if len(args) == 2:
+                steps[args[1].number][name] = _name(args[0])
     times = sorted(steps)
     if times != list(range(1, len(times) + 1)):
         raise ValueError(f"plan steps are not 1..n: {times}")
