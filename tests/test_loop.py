@@ -108,7 +108,7 @@ def test_run_json_is_one_object_and_the_exit_code_is_the_verdict():
     (["instance1", "--faults", "wind=1"], "unknown fault"),
     (["instance1", "--faults", "drop=2"], "probability"),
     (["instance1", "--faults", "placement=-3"], "negative"),
-    (["--episodes", "0", "--out", "OUT"], "at least 1"),
+    (["--episodes", "0", "--out", "OUT"], "give 1.."),
     (["instance1", "--out", "/proc/seeplan-out"], "--out"),
     (["--quick"], "--out"),
     ([], "INSTANCE"),

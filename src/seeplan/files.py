@@ -4,13 +4,16 @@ folder is checked before the work that fills it."""
 
 from __future__ import annotations
 
+import errno
+import json
 import os
 import shutil
+import stat
 import tempfile
 import uuid
 from collections.abc import Callable
 from pathlib import Path
-from typing import BinaryIO
+from typing import Any, BinaryIO
 
 
 class OutputError(ValueError):
@@ -18,12 +21,20 @@ class OutputError(ValueError):
 
 
 def check_output_dir(path: Path, what: str = "--out") -> None:
-    """Fail now, before any work, unless ``path`` is (or can be) a writable folder."""
+    """Fail now, before any work, unless ``path`` is (or can be made) a writable folder.  Nothing
+    is created: the folder is made when the first result is written, so a run that fails before
+    it leaves no empty folder behind."""
     if path.exists() and not path.is_dir():
         raise OutputError(f"{what} {path}: is a file, not a folder")
+    base = path
+    while not base.exists():  # the nearest folder that exists: the new ones would be made in it
+        if base.parent == base:
+            break
+        base = base.parent
+    if not base.is_dir():
+        raise OutputError(f"{what} {path}: {base} is a file, not a folder")
     try:
-        path.mkdir(parents=True, exist_ok=True)
-        probe = tempfile.NamedTemporaryFile(dir=path, prefix=".seeplan-probe-", delete=True)
+        probe = tempfile.NamedTemporaryFile(dir=base, prefix=".seeplan-probe-", delete=True)
         probe.close()
     except OSError as e:
         raise OutputError(f"{what} {path}: cannot write here ({e.strerror or e})") from None
@@ -93,9 +104,29 @@ class TooLarge(ValueError):
 
 def read_bounded(path: Path, limit: int) -> bytes:
     """The file's bytes, reading no more than ``limit`` (a device like /dev/zero included);
-    TooLarge beyond it, OSError when it cannot be read."""
+    TooLarge beyond it, OSError when it cannot be read (a FIFO or socket included: opening one
+    would wait for a writer)."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        mode = 0  # open() below says why
+    if stat.S_ISFIFO(mode) or stat.S_ISSOCK(mode):
+        raise OSError(errno.EINVAL, "a pipe or socket, not a file", str(path))
     with open(path, "rb") as f:
         data = f.read(limit + 1)
     if len(data) > limit:
         raise TooLarge(f"{path}: larger than {limit // 2**20} MB: not a file this tool reads")
     return data
+
+
+class NestedTooDeep(ValueError):
+    """A JSON or YAML document nested deeper than any file format of the tool."""
+
+
+def load_json(data: str | bytes) -> Any:
+    """``json.loads``, with a document nested too deeply for the parser (``[[[…]]]``) a ValueError
+    like any other malformed one, never a RecursionError."""
+    try:
+        return json.loads(data)
+    except RecursionError:
+        raise NestedTooDeep("nested too deeply: not a file this tool writes") from None

@@ -14,6 +14,8 @@ exception, or an answer outside the candidates or a confidence outside
 from __future__ import annotations
 
 import importlib
+import numbers
+import os
 import sys
 import threading
 import time
@@ -26,6 +28,7 @@ import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover  (loading a plug-in must not load Open3D)
     from seeplan.perception.perceive import Perception
+from seeplan.interrupts import Interrupted
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.shapes import Orientation, Shape
 
@@ -53,17 +56,49 @@ class PluginError(RuntimeError):
 
 @contextmanager
 def _contained() -> Iterator[None]:
-    """A plug-in's prints go to stderr, so they never corrupt ``--json`` on stdout.
-    On the way out, stdout is put back only if it is still the redirect: a
-    plug-in abandoned by a timeout, returning long after, never puts back a
-    stream its caller has since moved on from (the caller restores it itself)."""
+    """A plug-in's prints go to stderr, so they never corrupt ``--json`` on stdout: Python's
+    ``sys.stdout`` and the process's file descriptor 1 both point at stderr while it runs (its C
+    code and ``os.write(1, ...)`` included), and fd 1 is put back afterwards even if the plug-in
+    closed it.  On the way out, ``sys.stdout`` is put back only if it is still the redirect: a
+    plug-in abandoned by a timeout, returning long after, never puts back a stream its caller has
+    since moved on from (the caller restores it itself)."""
     saved, target = sys.stdout, sys.stderr
+    for stream in (saved, target):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    try:
+        fd = os.dup(1)
+        os.dup2(2, 1)
+    except OSError:  # no fd 1 or 2 to juggle (an embedding host): Python's streams only
+        fd = None
     sys.stdout = target
     try:
         yield
     finally:
         if sys.stdout is target:
             sys.stdout = saved
+        if fd is not None:
+            try:
+                sys.stderr.flush()
+            except (OSError, ValueError):
+                pass
+            os.dup2(fd, 1)
+            os.close(fd)
+
+
+def _contain(e: BaseException) -> bool:
+    """Whether a plug-in's exception is its own failure (reported in one line), not the user's
+    Ctrl-C (which must end the run): the seeplan process's handler raises Interrupted; where
+    Python's own handler is in place, a KeyboardInterrupt may be the user's."""
+    import signal
+
+    if isinstance(e, Interrupted):
+        return False
+    if isinstance(e, KeyboardInterrupt):
+        return signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    return True
 
 
 def _line(e: BaseException) -> str:
@@ -81,7 +116,9 @@ def load_recognizer(spec: str) -> Recognizer:
             obj = importlib.import_module(module)
         for part in attr.split("."):
             obj = getattr(obj, part)
-    except (Exception, SystemExit) as e:  # a module that fails at import (a syntax error, an exit) included
+    except BaseException as e:  # a module that fails at import (a syntax error, an exit) included
+        if not _contain(e):
+            raise
         raise PluginError(f"--recognizer {spec}: cannot load it ({type(e).__name__}: {_line(e)})") from None
     if not callable(obj):
         raise PluginError(f"--recognizer {spec}: not callable")
@@ -139,13 +176,18 @@ class PluginSource:
         start = time.perf_counter()
         try:
             answer = self._call(obj)
-            shape, confidence = answer
-            confidence = float(confidence)
-        except (Exception, SystemExit) as e:  # a plug-in's failure (an exit included) is reported, never a traceback
+        except BaseException as e:  # a plug-in's failure (an exit included) is reported, never a traceback
+            if not _contain(e):
+                raise
             raise PluginError(f"recognizer {self.name} on {obj}: {type(e).__name__}: {_line(e)}") from None
+        if not isinstance(answer, tuple | list) or len(answer) != 2 or not isinstance(answer[0], str) \
+                or isinstance(answer[1], bool) or not isinstance(answer[1], numbers.Real):
+            raise PluginError(f"recognizer {self.name} on {obj}: answered a {type(answer).__name__}, not "
+                              "(shape name, confidence)")
+        shape, confidence = answer[0], float(answer[1])
         if shape not in self.candidates:
             raise PluginError(f"recognizer {self.name} on {obj}: {shape!r} is not one of the candidates")
-        if not 0.0 <= confidence <= 1.0:
+        if not 0.0 <= confidence <= 1.0:  # NaN included
             raise PluginError(f"recognizer {self.name} on {obj}: confidence {confidence} is not in [0, 1]")
         from seeplan.perception.recognize import Recognition  # lazy: Open3D
 

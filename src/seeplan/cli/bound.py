@@ -20,7 +20,7 @@ from seeplan.cli.common import (
     _stability,
     app,
 )
-from seeplan.cli.guard import hard_timeout
+from seeplan.cli.guard import emit_json, hard_timeout
 
 
 class BoundPrior(str, Enum):
@@ -84,7 +84,7 @@ def bound(
         typer.echo(f"seeplan: {e}", err=True)
         raise typer.Exit(EXIT_UNSOLVED) from None
     if as_json:
-        typer.echo(json.dumps({**b.to_json(), "stability": inst.problem.stability.to_json()}, indent=2))
+        emit_json(json.dumps({**b.to_json(), "stability": inst.problem.stability.to_json()}, indent=2))
         return
     shortest = "no feasible plan within max_steps" if b.shortest is None else f"shortest plan {b.shortest} steps"
     cert = ", ".join(b.certificate) or "nothing"

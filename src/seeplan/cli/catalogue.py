@@ -9,6 +9,7 @@ import typer
 
 from seeplan.cli import layout
 from seeplan.cli.common import JsonOption, _catalogue, _output_file, app
+from seeplan.cli.guard import emit_json
 
 catalogue_app = typer.Typer(cls=layout.Group, no_args_is_help=True, help="The shape catalogue.")
 app.add_typer(catalogue_app, name="catalogue")
@@ -38,7 +39,7 @@ def show(
 
         if image is not None:
             _picture(cat, image)
-        typer.echo(json.dumps(data, indent=2))
+        emit_json(json.dumps(data, indent=2))
         return
     typer.echo(f"{cat.name} ({cat.source}, {len(cat.specs)} shapes, content {cat.content_hash})")
     for x in data["shapes"]:

@@ -6,6 +6,7 @@ import typer
 
 from seeplan.cli import bound, catalogue, experiment, export, physics, plan, run, scale, scenes, solve  # noqa: F401  (register the commands)
 from seeplan.cli.common import JsonOption, app
+from seeplan.cli.guard import emit_json
 
 
 def _version(value: bool) -> None:
@@ -37,7 +38,7 @@ def instances(as_json: JsonOption = False) -> None:
     if as_json:
         import json
 
-        typer.echo(json.dumps({"instances": names}))
+        emit_json(json.dumps({"instances": names}))
         return
     for name in names:
         typer.echo(name)

@@ -72,7 +72,17 @@ def _load(instance: str, catalogue: Catalogue | None = None) -> Instance:
         _fail(str(e))
 
 
-JsonOption = Annotated[bool, typer.Option("--json", help="print one JSON object (a study: its summary, at the end)")]
+def _json_mode(value: bool) -> bool:
+    """``--json`` given: stdout is the JSON's alone (:func:`seeplan.cli.guard.json_stdout`)."""
+    if value:
+        from seeplan.cli.guard import json_stdout
+
+        json_stdout()
+    return value
+
+
+JsonOption = Annotated[bool, typer.Option("--json", callback=_json_mode, is_eager=True,
+                                          help="print one JSON object (a study: its summary, at the end)")]
 SeedOption = Annotated[int, typer.Option(
     min=0, max=2**31 - 1, help="the solver's, and of what is generated or simulated (placements, faults, noise)")]
 TimeoutOption = Annotated[float | None, typer.Option(
@@ -234,6 +244,8 @@ def _executor(scheduler: str | None, workers: int | None):
         LocalPool,
     )
 
+    if scheduler is not None and not scheduler.strip():
+        _fail("--scheduler '': give tcp://HOST:PORT, or local")
     try:
         return DaskCluster(scheduler, workers) if scheduler else LocalPool(workers)
     except Exception as e:  # a bad address (bogus, foo://bar) is one line, whatever dask raises

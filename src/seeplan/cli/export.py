@@ -19,6 +19,7 @@ from seeplan.cli.common import (
     _stability,
     app,
 )
+from seeplan.cli.guard import emit_json
 
 
 @app.command()
@@ -59,7 +60,10 @@ def export(
               "(--checks none exports the bare domain)")
     _output_dir(out, "--out")
     fails = truth_decide(inst) if checks is ChecksMode.all else None
-    ex = to_pddl(inst.problem, fails, first_reach=not optimal)
+    try:
+        ex = to_pddl(inst.problem, fails, first_reach=not optimal)
+    except ValueError as e:  # an object named like one of the domain's names
+        _fail(f"{instance}: {e}")
     out.mkdir(parents=True, exist_ok=True)
     for name, text in (("domain.pddl", ex.domain), ("problem.pddl", ex.problem)):
         try:
@@ -69,7 +73,7 @@ def export(
     if as_json:
         import json
 
-        typer.echo(json.dumps({"domain": str(out / "domain.pddl"), "problem": str(out / "problem.pddl"),
+        emit_json(json.dumps({"domain": str(out / "domain.pddl"), "problem": str(out / "problem.pddl"),
                                "form": "optimal" if optimal else "exact", "checks": checks.value,
                                "stability": inst.problem.stability.to_json()}))
         return

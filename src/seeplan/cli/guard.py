@@ -25,6 +25,8 @@ import signal
 import sys
 import threading
 
+from seeplan.interrupts import Interrupted  # a SystemExit that contained code lets through
+
 TYPE_CHECKING = False  # typing's, without importing typing: the `seeplan` script installs this first
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -51,7 +53,7 @@ def _last_line(line: str) -> None:
 def _on_sigint(signum, frame) -> None:
     _handled.set()
     _last_line("seeplan: interrupted")
-    raise SystemExit(EXIT_INTERRUPTED)
+    raise Interrupted(EXIT_INTERRUPTED)
 
 
 def _watch(fd: int) -> None:
@@ -78,6 +80,34 @@ def install_interrupt() -> None:
     threading.Thread(target=_watch, args=(r,), name="seeplan-interrupt", daemon=True).start()
 
 
+_json = threading.Event()  # stdout is the JSON's alone (see json_stdout)
+
+
+def json_stdout() -> None:
+    """Under ``--json``, stdout carries the one JSON object and nothing else: from now on the
+    process's file descriptor 1 and ``sys.stdout`` point at stderr (so a plug-in's
+    ``os.write(1, ...)``, its prints at import or from its threads, and Open3D's C++ warnings go
+    there), and :func:`emit_json` writes to a private copy of the real stdout.  Only in the seeplan process itself (after
+    :func:`install_interrupt`): a caller's process (a test's CliRunner) keeps its streams."""
+    if not _process.is_set() or _json.is_set():
+        return
+    sys.stdout.flush()
+    _out.append(open(os.dup(1), "w", encoding="utf-8", closefd=True))  # noqa: SIM115  (lives with the process)
+    os.dup2(2, 1)
+    sys.stdout = sys.stderr  # every print, a plug-in thread's after it returned included
+    _json.set()
+
+
+_out: list = []  # the private copy of the real stdout, once json_stdout has run
+
+
+def emit_json(text: str) -> None:
+    """Write the command's JSON object (one line or several) to the real stdout."""
+    out = _out[0] if _json.is_set() else sys.stdout
+    out.write(text + "\n")
+    out.flush()
+
+
 def hard_timeout(timeout: float | None, what: str, as_json: bool = False) -> None:
     """From now (call it where planning starts), end the process if ``what`` still runs
     ``TIMEOUT_GRACE_S`` after ``timeout`` seconds.  Only in the seeplan process itself
@@ -92,8 +122,7 @@ def hard_timeout(timeout: float | None, what: str, as_json: bool = False) -> Non
         if as_json and not _said.is_set():
             import json
 
-            sys.stdout.write(json.dumps({"status": "timeout", "error": line}) + "\n")
-            sys.stdout.flush()
+            emit_json(json.dumps({"status": "timeout", "error": line}))
         _last_line(line)
         os._exit(1)
 

@@ -28,8 +28,9 @@ from seeplan.cli.common import (
     _stability,
     app,
 )
+from seeplan.cli.guard import emit_json
 from seeplan.cli.scenes import _plan_from_json
-from seeplan.files import TooLarge, read_bounded
+from seeplan.files import TooLarge, load_json, read_bounded
 from seeplan.world.loader import packaged_instances
 
 physics_app = typer.Typer(cls=layout.Group, no_args_is_help=True, help="The stability rule against MuJoCo.")
@@ -101,7 +102,7 @@ def table(
         if not quick:  # a relation needs every pair
             write_text_atomic(out / "relation.json", json.dumps(tbl.relation_json(results, cat, params), indent=0))
     if as_json:
-        typer.echo(json.dumps({"pairs": [asdict(r) for r in results], "agreement": round(agree / len(results), 4),
+        emit_json(json.dumps({"pairs": [asdict(r) for r in results], "agreement": round(agree / len(results), 4),
                                "parameters": asdict(params), "cached": cached,
                                "time_s": round(elapsed, 2)}, indent=2))
         return
@@ -116,7 +117,7 @@ PLAN_LIMIT = 64 * 2**20  # a plan file of 100 000 plans is about 30 MB
 
 def _plan_file(path: Path) -> tuple[dict, int]:
     try:
-        data = json.loads(read_bounded(path, PLAN_LIMIT))
+        data = load_json(read_bounded(path, PLAN_LIMIT))
     except TooLarge as e:
         _fail(str(e))
     except OSError as e:
@@ -142,7 +143,7 @@ def simulate_plan(inst, plan, as_json: bool, out: Path | None, error: tuple[floa
         except OSError as e:
             _fail(f"{out}: cannot write the frames: {e.strerror or e}")
     if as_json:
-        typer.echo(json.dumps({**r.to_json(), "stability": inst.problem.stability.to_json(),
+        emit_json(json.dumps({**r.to_json(), "stability": inst.problem.stability.to_json(),
                                "placement_error": list(error), "seed": seed}, indent=2))
     else:
         for s in r.steps:
@@ -208,6 +209,8 @@ def simulate(
     if not verdict:
         _fail(f"{plan}: plans.{plan_index} does not run on {inst.name}: {verdict}")
     made = data.get("stability") or {"name": "rule"}  # files before relations were planned by the rule
+    if not isinstance(made, dict) or not isinstance(made.get("name"), str):
+        _fail(f"{plan}: stability: {made!r} is not the relation a plan file records (name and hash)")
     if made.get("hash") != rel.to_json().get("hash"):  # the rule has none; a table is its content
         _fail(f"{plan}: stability: the plan was made under {made.get('name')} {made.get('hash', '')}".rstrip()
               + f", not {rel.label()}: replay it with --stability {made.get('name')} (or plan again)")

@@ -13,7 +13,7 @@ import typer
 from rich.console import Console
 
 from seeplan.cli import common
-from seeplan.cli.guard import armed, hard_timeout
+from seeplan.cli.guard import armed, emit_json, hard_timeout
 from seeplan.feasibility.priors import simple_prior
 from seeplan.planning.status import Status
 from seeplan.strategies import Options, StrategyResult
@@ -25,7 +25,7 @@ def _print_result(problem: Problem, r: StrategyResult, as_json: bool, explain: b
 
     explanation = common._explanation(problem, r) if explain else None
     if as_json:
-        typer.echo(json.dumps(PlanResult(problem, r, explanation).to_json(), indent=2))
+        emit_json(json.dumps(PlanResult(problem, r, explanation).to_json(), indent=2))
         return
     if r.plans:
         typer.echo("\n\n".join(str(jp.plan) if jp.plan.moves else "(empty plan)" for jp in r.plans))

@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from seeplan.cli import common
-from seeplan.cli.guard import hard_timeout
+from seeplan.cli.guard import emit_json, hard_timeout
 from seeplan.cli.study import supervised
 
 FAULTS_HELP = ("comma list of recognition=P (a wrong shape with probability P), placement=MM[,DEG] (each "
@@ -17,6 +17,7 @@ FAULTS_HELP = ("comma list of recognition=P (a wrong shape with probability P), 
                "fails with probability P); or none")
 QUICK_EPISODES = 2
 QUICK_LEVELS = ("none", "recognition=0.2,placement=8,knock=2,drop=0.1")
+MAX_EPISODES = 100_000  # per fault level and relation: 2 x 100 000 episodes would take weeks already
 
 
 @common.app.command()
@@ -69,8 +70,15 @@ def run(
     if episodes is not None or quick:
         if instance is not None:
             common._fail("give an INSTANCE for one episode, or --episodes/--quick for the study, not both")
-        if anytime or plan_timeout is not None:
-            common._fail("--anytime and --plan-timeout apply to one episode (run INSTANCE), not to the study")
+        episode_only = [flag for flag, given in (
+            ("--anytime", anytime), ("--plan-timeout", plan_timeout is not None), ("--faults", faults != "none"),
+            ("--recognizer", recognizer is not None), ("--rerun", rerun is not None), ("--seed", seed != 0),
+            ("--max-replans", max_replans != 10), ("--open-loop", open_loop),
+            ("--prior", prior is not common.PriorName.catalogue), ("--stability", stability != "physics"))
+            if given]
+        if episode_only:
+            common._fail(f"{episode_only[0]} applies to one episode (run INSTANCE), not to the study "
+                         "(it takes --fault-levels and --relations)")
         raise typer.Exit(_study(episodes, quick, fault_levels, relations, strategy.value, cat, timeout, out,
                                 scheduler, workers, as_json))
     if instance is None:
@@ -156,7 +164,7 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
         except OSError as e:
             common._fail(f"{out}: cannot write the episode: {e.strerror or e}")
     if as_json:
-        typer.echo(json.dumps(data, indent=2))
+        emit_json(json.dumps(data, indent=2))
     else:
         verdict = "success" if ep.success else "failure"
         typer.echo(f"{verdict}: {ep.reason} — {common._count(ep.moves, 'move')}, {common._count(ep.replans, 'replan')}, "
@@ -174,19 +182,23 @@ def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out
 
     if out is None:
         common._fail("--out DIR is required for the study (it resumes from it)")
-    if episodes is not None and episodes < 1:
-        common._fail(f"--episodes {episodes}: give at least 1")
-    levels = tuple(x.strip() for x in fault_levels.split(";") if x.strip()) if fault_levels else (
+    if episodes is not None and not 1 <= episodes <= MAX_EPISODES:
+        common._fail(f"--episodes {episodes}: give 1..{MAX_EPISODES}")
+    given = fault_levels is not None
+    levels = tuple(x.strip() for x in fault_levels.split(";") if x.strip()) if given else (  # type: ignore[union-attr]
         QUICK_LEVELS if quick else LEVELS)
+    if not levels:
+        common._fail(f"--fault-levels {fault_levels!r}: give at least one level (none, or a --faults list)")
     try:
-        for lv in levels:
-            parse_faults(lv)
+        by_label = {parse_faults(lv).label(): lv for lv in levels}  # each level once
     except FaultError as e:
         common._fail(str(e))
-    names = [r.strip() for r in (relations or ("physics" if quick else "physics,rule")).split(",") if r.strip()]
+    levels = tuple(by_label.values())
+    names = [r.strip() for r in (relations if relations is not None else ("physics" if quick else "physics,rule"))
+             .split(",") if r.strip()]
     if not names:
-        common._fail("--relations: give at least one of physics, rule, FILE")
-    rels = tuple(common._stability(n, cat) for n in names)
+        common._fail(f"--relations {relations!r}: give at least one of physics, rule, FILE")
+    rels = tuple({r.label(): r for r in (common._stability(n, cat) for n in names)}.values())  # each once
     s = LoopStudySettings(episodes=episodes or QUICK_EPISODES, levels=levels, relations=rels, strategy=strategy,
                           timeout=min(timeout, 120.0), catalogue=cat)
 
@@ -196,7 +208,7 @@ def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out
     records = supervised("loop study", out, scheduler, workers, work, (LoopStudyError,)) or []
     table = {f"{f} | {rel} | {loop}": {k: v for k, v in x.items()} for (f, rel, loop), x in cells(records).items()}
     if as_json:
-        typer.echo(json.dumps({"out": str(out), "episodes": len(records), "cells": table}, indent=2))
+        emit_json(json.dumps({"out": str(out), "episodes": len(records), "cells": table}, indent=2))
     else:
         typer.echo((out / "summary.md").read_text())
         typer.echo(f"wrote {out / 'runs.csv'}, {out / 'summary.md'} and {out / 'fig_success.png'}")

@@ -25,11 +25,14 @@ def _ints(text: str) -> tuple[int, ...]:
     try:
         if ".." in text:
             lo, hi = (int(x) for x in text.split(".."))
+            if not 1 <= lo <= hi <= 60:  # checked before the range is made: 4..10^9 is refused at once
+                raise ScaleError(f"--objects: {text!r}: give 1..60 objects, the smaller first")
             values = tuple(range(lo, hi + 1))
         else:
             values = tuple(int(x) for x in text.split(","))
     except ValueError:
         raise ScaleError(f"--objects: {text!r} is not a range (3..12) or a list (3,5,8)") from None
+    values = tuple(dict.fromkeys(values))  # each count once
     if not values or any(not 1 <= v <= 60 for v in values):
         raise ScaleError(f"--objects: {text!r}: give 1..60 objects")
     return values
@@ -78,7 +81,7 @@ def scale(
         common._fail("--out DIR is required (the study resumes from it)")
     base = QUICK if quick else _D
     try:
-        chosen = tuple(p for p in planners.split(",") if p)
+        chosen = tuple(dict.fromkeys(p.strip() for p in planners.split(",") if p.strip()))
         known = {r[0] for r in ROWS}
         bad = [p for p in chosen if p not in known]
         if bad or not chosen:
@@ -87,10 +90,13 @@ def scale(
             families = family_names(tasks)
         except FamilyError as e:
             raise ScaleError(str(e)) from None
-        s = ScaleSettings(objects=_ints(objects) if objects else base.objects,
-                          grids=tuple(g for g in grids.split(",") if g) if grids else base.grids,
+        s = ScaleSettings(objects=_ints(objects) if objects is not None else base.objects,
+                          grids=tuple(dict.fromkeys(g.strip() for g in grids.split(",") if g.strip()))
+                          if grids is not None else base.grids,
                           runs=runs or base.runs, timeout=timeout or base.timeout, planners=chosen, catalogue=cat,
                           stability=rel, tasks=families, deep=base.deep)
+        if not s.grids:
+            raise ScaleError(f"--grids {grids!r}: give ROWSxCOLS, comma-separated (like 5x3,8x6)")
         s.instances()  # checks the grids
     except ScaleError as e:
         common._fail(str(e))

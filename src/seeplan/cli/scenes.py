@@ -22,7 +22,8 @@ from seeplan.cli.common import (
     _output_file,
     app,
 )
-from seeplan.files import TooLarge, read_bounded
+from seeplan.cli.guard import emit_json
+from seeplan.files import TooLarge, load_json, read_bounded
 from seeplan.world.loader import InstanceError
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan
@@ -31,7 +32,7 @@ from seeplan.world.task import Move, Plan
 def _plan_instance(path: Path) -> str | None:
     """The instance a plan file names, if it names one."""
     try:
-        data = json.loads(read_bounded(path, 64 * 2**20))
+        data = load_json(read_bounded(path, 64 * 2**20))
     except (OSError, ValueError, UnicodeDecodeError):  # TooLarge included
         return None
     name = data.get("instance") if isinstance(data, dict) else None
@@ -41,9 +42,13 @@ def _plan_instance(path: Path) -> str | None:
 def _plan_from_json(path: Path, index: int) -> Plan:
     """Plan ``index`` of a ``seeplan plan --json`` output file."""
     try:
-        data = json.loads(read_bounded(path, 64 * 2**20))
+        data = load_json(read_bounded(path, 64 * 2**20))
         entry = data["plans"][index]
         steps = entry["steps"]
+        for k, step in enumerate(steps):
+            bad = [f for f in ("object", "to", "orientation") if not isinstance(step.get(f), str)]
+            if bad:
+                _fail(f"{path}: plans.{index}.steps.{k}.{bad[0]}: {step.get(bad[0])!r} is not a name")
         moves = tuple(Move(s["object"], s["to"], Orientation(s["orientation"])) for s in steps)
         bad_t = [k for k, s in enumerate(steps) if "t" in s and s["t"] != k]
         if bad_t:
@@ -85,6 +90,9 @@ def render(
     from seeplan.scenes.scene import render_to_folder
 
     inst = _load(instance, cat)
+    if inst.unknown_shapes:
+        _fail(f"{instance}: shapes unknown for {', '.join(inst.unknown_shapes)}: a scene is rendered from "
+              "every object's shape")
     problem = inst.problem
     state, label = None, "initial state"
     if after is not None:
@@ -184,11 +192,11 @@ def perceive(
 
         as_dict = instance_to_dict(Instance(problem, {}))
         if as_json:  # the instance as one JSON object (an instance file may be JSON)
-            typer.echo(json.dumps(as_dict, indent=2))
+            emit_json(json.dumps(as_dict, indent=2))
         else:
             typer.echo(yaml.safe_dump(as_dict, sort_keys=False).rstrip())
     elif as_json:
-        typer.echo(json.dumps(result.to_json(), indent=2))
+        emit_json(json.dumps(result.to_json(), indent=2))
     else:
         for b in result.objects:
             where = b.cell or f"({b.centroid[0]:.3f}, {b.centroid[1]:.3f})"
@@ -250,7 +258,7 @@ def recognize(
                        f"{rec.time_s:.2f} s{note}")
     total = time.perf_counter() - start
     if as_json:
-        typer.echo(json.dumps({"objects": rows, "time_s": round(total, 4)}, indent=2))
+        emit_json(json.dumps({"objects": rows, "time_s": round(total, 4)}, indent=2))
     else:
         typer.echo(f"{len(rows)} objects recognised in {total:.2f} s", err=True)
 
@@ -284,7 +292,7 @@ def models_build(
         models.cache_path(cat).unlink(missing_ok=True)
     db = _model_db(cat)
     if as_json:
-        typer.echo(json.dumps({"views": len(db.views), "shapes": list(db.shapes()),
+        emit_json(json.dumps({"views": len(db.views), "shapes": list(db.shapes()),
                                "path": str(db.path) if db.path else None}))
         return
     typer.echo(f"{len(db.views)} reference views of {len(db.shapes())} shapes: {db.path or '(not cached)'}")
@@ -313,7 +321,7 @@ def models_info(catalogue: CatalogueOption = None,
             ext = np.mean([v.described.extents for v in views], axis=0) * 1000
             info["shapes"][shape] = {"views": len(views), "sensed_extents_mm": [round(float(x), 1) for x in ext]}
     if as_json:
-        typer.echo(json.dumps(info, indent=2))
+        emit_json(json.dumps(info, indent=2))
         return
     typer.echo(f"cache: {path}")
     typer.echo(f"key:   {info['key']}")

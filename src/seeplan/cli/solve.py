@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from seeplan.cli import common
-from seeplan.cli.guard import armed
+from seeplan.cli.guard import armed, emit_json
 from seeplan.planning.status import Status
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue
@@ -159,7 +159,7 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
                              on_query=None if as_json else on_query,
                              on_perceived=None if as_json else on_perceived, **(frame or {}))
     except StageError as e:
-        if out is not None and made and not any(out.iterdir()):
+        if out is not None and made and out.is_dir() and not any(out.iterdir()):
             out.rmdir()  # a failed solve leaves no empty --out behind
         common._fail(str(e))
     written = _write_outputs(solved, out, rerun)
@@ -169,7 +169,7 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
     if as_json:
         extra = {**({"simulation": sim} if simulate else {}),
                  **({"explanation": explanation} if explanation is not None else {})}
-        typer.echo(json.dumps({**solved.to_json(), **extra}, indent=2))
+        emit_json(json.dumps({**solved.to_json(), **extra}, indent=2))
     else:
         _print_solved(solved, sim, explanation, written)
     return common.EXIT_SOLVED if r.status is Status.SOLVED else common.EXIT_UNSOLVED

@@ -14,6 +14,7 @@ import typer
 from rich.console import Console
 
 from seeplan.cli.common import _executor, _fail, _output_dir
+from seeplan.cli.guard import emit_json
 
 Tick = Callable[[str, int, int], None]  # (what was just done, done, total)
 
@@ -60,7 +61,7 @@ def list_files(out: Path, names: tuple[str, ...], records: list | None, as_json:
     """The study's files, one per line, or one JSON object (``out``, ``runs``, ``files``)."""
     files = [str(out / f) for f in names]
     if as_json:
-        typer.echo(json.dumps({"out": str(out), "runs": len(records) if records is not None else None,
+        emit_json(json.dumps({"out": str(out), "runs": len(records) if records is not None else None,
                                "files": files}))
         return
     for f in files:

@@ -96,7 +96,7 @@ def plan_runs(s: Settings) -> list[RunSpec]:
 
 
 def parse_list(text: str, what: str) -> tuple[str, ...]:
-    items = tuple(x.strip() for x in text.split(",") if x.strip())
+    items = tuple(dict.fromkeys(x.strip() for x in text.split(",") if x.strip()))  # each once, in order
     if not items:
         raise SettingsError(f"--{what}: give a comma-separated list")
     return items
@@ -104,6 +104,6 @@ def parse_list(text: str, what: str) -> tuple[str, ...]:
 
 def parse_targets(text: str) -> tuple[int, ...]:
     try:
-        return tuple(int(x) for x in parse_list(text, "targets"))
+        return tuple(dict.fromkeys(int(x) for x in parse_list(text, "targets")))
     except ValueError:
         raise SettingsError(f"--targets: {text!r} is not a comma-separated list of integers") from None

@@ -103,6 +103,8 @@ def _grid(text: str) -> tuple[int, int]:
         raise ScaleError(f"--grids: {text!r} is not ROWSxCOLS (like 5x3)") from None
     if not (1 <= rows <= 20 and 1 <= cols <= 20):
         raise ScaleError(f"--grids: {text!r}: rows and columns must be 1..20")
+    if rows * cols < 2:
+        raise ScaleError(f"--grids: {text!r}: a task needs at least 2 cells (nothing could move)")
     return rows, cols
 
 

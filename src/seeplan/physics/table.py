@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from seeplan.cache import cached_path, content_key, fetch
-from seeplan.files import write_atomic
+from seeplan.files import load_json, write_atomic
 from seeplan.physics.models import build
 from seeplan.physics.tolerance import GAP_M, SHIFT_MM, TURN_DEG
 from seeplan.pool import run_all
@@ -192,7 +192,7 @@ def load(catalogue: Catalogue, p: Parameters = PARAMETERS, path: Path | None = N
     try:
         text = path.read_text(encoding="utf-8")
         parse_relation(text, str(path), catalogue)  # whole, of this catalogue, every pair
-        data = json.loads(text)
+        data = load_json(text)
         return _results(data) if _same_parameters(data, p) else None
     except (OSError, ValueError, KeyError, TypeError):
         return None

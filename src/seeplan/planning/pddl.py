@@ -306,11 +306,30 @@ class _Model:
                           *([] if self.first_reach else ["  (:metric minimize (total-cost))"]), ")"]) + "\n"
 
 
+class NameClash(ValueError):
+    """An object named like one of the domain's types, predicates or actions (one line)."""
+
+
+def _domain_names(domain: str) -> set[str]:
+    """The names the domain defines: its types, predicates, functions and actions."""
+    import re
+
+    names = set(re.findall(r"\(:action ([a-z][a-z0-9_-]*)", domain))
+    names |= set(re.findall(r"\((?!:)([a-z][a-z0-9_-]*)[ )]", domain.split("(:action")[0]))
+    return names | {"cell", "obj", "loc", "orient", "object", "number", "either", "total-cost"}
+
+
 def export(p: Problem, fails: Callable | None = None, *, first_reach: bool = True) -> Export:
     """The PDDL of ``p``: no checks (``fails`` None), or checks compiled from
-    ``fails(basis) -> bool`` (PRE's view: every basis decided by the true shapes)."""
+    ``fails(basis) -> bool`` (PRE's view: every basis decided by the true shapes).  NameClash
+    when an object is named like one of the domain's own names (PDDL has one namespace)."""
     m = _Model(p, fails, first_reach)
-    return Export(m.domain(), m.problem(), first_reach, fails is not None)
+    domain = m.domain()
+    clash = sorted(set(p.objects) & _domain_names(domain))
+    if clash:
+        raise NameClash(f"object name{'s' * (len(clash) > 1)} {', '.join(clash)}: also a name of the PDDL "
+                        "domain (a type, predicate or action); rename, or plan with --planner clingo")
+    return Export(domain, m.problem(), first_reach, fails is not None)
 
 
 def plan_from_actions(actions: list[tuple[str, list[str]]]) -> Plan:

@@ -169,6 +169,27 @@ def mesh_file(body: Body) -> str:
 MAX_TRIANGLES = 500_000  # a catalogue mesh; a RoboCup part needs a few thousand
 
 
+def declared_triangles(path: str) -> int:
+    """How many triangles the file holds, read without loading it: a binary STL's count, a PLY
+    header's face element, or the facets of an ASCII STL or the faces of an OBJ (counted in the
+    bytes).  0 when the file cannot be read (the loader says why)."""
+    import re
+
+    try:
+        with open(path, "rb") as f:
+            head = f.read(84)
+            if path.lower().endswith(".stl") and not head.lstrip().startswith(b"solid"):
+                return int.from_bytes(head[80:84], "little") if len(head) == 84 else 0
+            if path.lower().endswith(".ply"):
+                header = (head + f.read(4096)).split(b"end_header")[0]
+                m = re.search(rb"element face (\d+)", header)
+                return int(m.group(1)) if m else 0
+            data = head + f.read()
+    except OSError:
+        return 0
+    return data.count(b"facet normal") if path.lower().endswith(".stl") else data.count(b"\nf ")
+
+
 def closed(triangles: np.ndarray) -> bool:
     """Watertight in the sense the renderer and the physics need: every edge
     is shared by exactly two triangles (linear time; Open3D's
@@ -186,12 +207,19 @@ def read_mesh(path: str, dims_mm: tuple[float, float, float]) -> o3d.geometry.Tr
     object frame: centred on the z axis, base at z = 0, metres."""
     if not path.lower().endswith((".stl", ".obj", ".ply")):
         raise MeshError(f"{path}: a catalogue mesh must be STL, OBJ or PLY")
-    m = o3d.io.read_triangle_mesh(path)  # type: ignore[arg-type]
+    declared = declared_triangles(path)
+    if declared > MAX_TRIANGLES:  # counted before loading: a huge file is refused in a second, not minutes
+        raise MeshError(f"{path}: {declared} triangles, more than the {MAX_TRIANGLES} a catalogue mesh "
+                        "may have (simplify it)")
+    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+        m = o3d.io.read_triangle_mesh(path)  # type: ignore[arg-type]
     if len(m.triangles) == 0:
         raise MeshError(f"{path}: no triangles (unreadable or empty mesh)")
     if len(m.triangles) > MAX_TRIANGLES:
         raise MeshError(f"{path}: {len(m.triangles)} triangles, more than the {MAX_TRIANGLES} a catalogue mesh "
                         "may have (simplify it)")
+    if not np.all(np.isfinite(np.asarray(m.vertices))):
+        raise MeshError(f"{path}: a vertex coordinate is not a finite number")
     m.remove_duplicated_vertices()
     if not closed(np.asarray(m.triangles)):
         raise MeshError(f"{path}: the mesh is not watertight")

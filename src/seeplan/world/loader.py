@@ -22,6 +22,8 @@ from seeplan.world.task import Goal, Instance, Problem
 from seeplan.world.yamlfile import DuplicateKey, load_yaml
 
 _NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
+RESERVED = frozenset({"not", "unknown", "vert", "horiz_x", "horiz_y"})
+"""Names an object cannot have: ASP's keyword, and the words the files give other meanings."""
 UNKNOWN_SHAPE = "unknown"  # left to perception
 
 
@@ -84,9 +86,10 @@ class InstanceSpec(_Strict):
 
 def _check_names(spec: InstanceSpec, grid: Grid, source: str) -> None:
     for o in spec.objects:
-        if not _NAME_RE.match(o) or o.startswith("loc_"):
+        if not _NAME_RE.match(o) or o.startswith("loc_") or o in RESERVED:
             raise InstanceError(
-                source, f"objects.{o}", "object names are lower-case identifiers not starting with loc_"
+                source, f"objects.{o}", "object names are lower-case identifiers not starting with loc_, "
+                                        f"and none of {', '.join(sorted(RESERVED))}"
             )
     locations = set(spec.objects) | {c.name for c in grid.cells}
     for i, g in enumerate(spec.goal):

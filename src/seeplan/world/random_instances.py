@@ -144,8 +144,21 @@ def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, in
     feasible length is at most its length."""
     if n_objects > len(grid.cells):
         raise ValueError(f"{n_objects} objects do not fit on {len(grid.cells)} cells")
+    for attempt in range(TRIES):  # a layout whose walk reaches no goal that differs from the start: the next seed
+        found = _scale_attempt(seed + 7919 * attempt, n_objects, grid, walk, goals, max_steps,
+                               catalogue or packaged_catalogue(), stability)
+        if found is not None:
+            return found
+    raise ValueError(f"no task of {n_objects} objects on a {grid.rows}x{grid.cols} grid in {TRIES} seeded layouts "
+                     "(no move leads anywhere)")
+
+
+TRIES = 50  # seeded layouts tried for a scale instance before giving up
+
+
+def _scale_attempt(seed: int, n_objects: int, grid: Grid, walk: tuple[int, int], goals: tuple[int, int],
+                   max_steps: int, cat: Catalogue, stability: StabilityRelation) -> Instance | None:
     rng = np.random.default_rng(seed)
-    cat = catalogue or packaged_catalogue()
     at, ori, shapes = scatter(rng, grid, n_objects, cat)
     name = f"scale-{grid.rows}x{grid.cols}-n{n_objects}-s{seed}"
     base = Problem(name, grid, State.of(at, ori), Goal(), max_steps, Thresholds(stability=stability), cat)
@@ -164,8 +177,7 @@ def scale_instance(seed: int, n_objects: int, grid: Grid, *, walk: tuple[int, in
         below.append((support, o) if support in s.is_at and rng.random() < 0.7 else (s.table_cell(o), o))
     goal = Goal(below=tuple(below))
     if not below or goal.holds(base.init):
-        return scale_instance(seed + 7919, n_objects, grid, walk=walk, goals=goals, max_steps=max_steps,
-                              catalogue=cat, stability=stability)
+        return None
     return Instance(replace(base, goal=goal), shapes)
 
 

@@ -32,6 +32,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from seeplan.files import TooLarge, load_json, read_bounded
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.shapes import Orientation
 
@@ -101,7 +102,7 @@ def _fail(source: str, what: str) -> RelationError:
 def parse_relation(text: str, source: str, catalogue: Catalogue, name: str | None = None) -> StabilityRelation:
     """A relation file's text, checked against ``catalogue``."""
     try:
-        data = json.loads(text)
+        data = load_json(text)
     except ValueError:
         raise _fail(source, "not a whole JSON relation file (truncated?)") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
@@ -147,6 +148,9 @@ def _table(pairs: Any, trials: int, share: float, source: str) -> dict[Pair, tup
                                 f"(min_share {share:g})")
         if key in table:
             raise _fail(source, f"pairs.{i}: {' '.join(key)} twice")
+        moved = p.get("max_displacement_mm", 0.0)
+        if isinstance(moved, bool) or not isinstance(moved, int | float) or not 0 <= moved < float("inf"):
+            raise _fail(source, f"pairs.{i}: max_displacement_mm {moved!r}: a distance, finite and not negative")
         table[key] = (stood, n)
     return table
 
@@ -157,13 +161,13 @@ def load_relation(path: str | Path, catalogue: Catalogue) -> StabilityRelation:
     try:
         if p.is_file() and p.stat().st_size > MAX_BYTES:
             raise _fail(str(p), f"larger than {MAX_BYTES // 2**20} MB: not a relation file")
-        with p.open("rb") as f:
-            raw = f.read(MAX_BYTES + 1)
-        text = raw.decode("utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise _fail(str(p), f"cannot read ({type(e).__name__})") from None
-    if len(raw) > MAX_BYTES:
-        raise _fail(str(p), f"larger than {MAX_BYTES // 2**20} MB: not a relation file")
+        text = read_bounded(p, MAX_BYTES).decode("utf-8-sig")  # a byte-order mark is allowed
+    except TooLarge:
+        raise _fail(str(p), f"larger than {MAX_BYTES // 2**20} MB: not a relation file") from None
+    except OSError as e:
+        raise _fail(str(p), f"cannot read ({e.strerror or type(e).__name__})") from None
+    except UnicodeDecodeError:
+        raise _fail(str(p), "not UTF-8 text: not a relation file") from None
     return parse_relation(text, str(p), catalogue)
 
 
@@ -182,6 +186,6 @@ def packaged_relation(catalogue: Catalogue) -> StabilityRelation | None:
         text = packaged_relation_text()
     except FileNotFoundError:  # a source tree before the relation was measured
         return None
-    if json.loads(text).get("catalogue", {}).get("content_hash") != catalogue.content_hash:
+    if load_json(text).get("catalogue", {}).get("content_hash") != catalogue.content_hash:
         return None
     return parse_relation(text, PACKAGED, catalogue, name="physics")

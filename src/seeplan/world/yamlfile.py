@@ -30,6 +30,14 @@ def _mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) 
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
 
 
+class TooDeep(yaml.YAMLError):
+    """A document nested deeper than the parser can follow (``[[[…]]]``)."""
+
+
 def load_yaml(text: str) -> Any:
-    """``yaml.safe_load``, refusing duplicate keys (DuplicateKey, a YAMLError)."""
-    return yaml.load(text, Loader=_StrictLoader)  # noqa: S506  (a SafeLoader subclass)
+    """``yaml.safe_load``, refusing duplicate keys (DuplicateKey) and documents nested too deeply
+    for the parser (TooDeep), both YAMLErrors."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506  (a SafeLoader subclass)
+    except RecursionError:
+        raise TooDeep("nested too deeply: not a file this tool reads") from None

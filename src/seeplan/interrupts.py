@@ -1,0 +1,14 @@
+"""The one exception a Ctrl-C becomes in the seeplan process.
+
+The command line's handler (``seeplan.cli.guard``) raises :class:`Interrupted`
+rather than a bare ``SystemExit`` or ``KeyboardInterrupt``, so code that
+contains other people's failures (a recognizer plug-in) can tell the user's
+Ctrl-C, which must end the run, from a plug-in's own exit or exception,
+which is reported as the plug-in's failure.
+"""
+
+from __future__ import annotations
+
+
+class Interrupted(SystemExit):
+    """The user pressed Ctrl-C: unwind (``finally`` blocks run) and exit 130."""
