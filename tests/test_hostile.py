@@ -65,9 +65,9 @@ def test_plugins_cannot_break_the_output(plugins, tmp_path):
     r = runner.invoke(app, ["solve", str(scene), "--recognizer", "quitter:rec"])
     _one_line_exit_2(r)
     assert "SystemExit" in r.stderr
-    r = runner.invoke(app, ["solve", str(scene), "--recognizer", "sleeper:rec", "--timeout", "1"])
-    _one_line_exit_2(r)  # the timeout binds the plug-in too
-    assert "no answer within the run's --timeout" in r.stderr
+    r = runner.invoke(app, ["solve", str(scene), "--recognizer", "sleeper:rec", "--timeout", "1", "--json"])
+    assert r.exit_code == 1 and r.stderr.count("\n") == 1  # the timeout binds the plug-in too: a timeout, exit 1
+    assert json.loads(r.stdout)["status"] == "timeout" and "no answer within the run's --timeout" in r.stderr
 
 
 @pytest.mark.parametrize("study", [["experiment", "--quick"], ["scale", "--quick"], ["run", "--quick"]])
@@ -216,7 +216,7 @@ def test_an_abandoned_plugin_never_puts_back_a_stale_stdout(tmp_path, monkeypatc
 
     render_to_folder(load_instance("instance1"), tmp_path / "scene", seed=0)
     r = runner.invoke(app, ["solve", str(tmp_path / "scene"), "--recognizer", "lateplug:late", "--timeout", "0.5"])
-    _one_line_exit_2(r)
+    assert r.exit_code == 1 and r.stderr.startswith("timeout: ")  # the run's timeout: exit 1
     r = runner.invoke(app, ["solve", str(tmp_path / "scene"), "--recognizer", "lateplug:trigger", "--json"])
     time.sleep(0.5)  # the late plug-in returns, while this process goes on
     r = runner.invoke(app, ["instances", "--json"])

@@ -269,7 +269,7 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
                 on_query: Callable[[Query], None] | None = None,
                 on_perceived: Callable[[ScenePlanning], None] | None = None,
                 topic: str | None = None, index: int | None = None, camera: str | Path | None = None,
-                recognizer: Callable | None = None,
+                recognizer: Callable | None = None, recognizer_timeout: float | None = None,
                 db_loader: Callable[[Catalogue], models.ModelDatabase] | None = None,
                 catalogue: Catalogue | None = None, stability: Stability = "physics") -> Solved:
     """``seeplan solve`` as a call: perceive a scene folder (or a bag's frame
@@ -284,7 +284,7 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
     return _solve_scene(Path(scene), Path(task) if task is not None else None, _strategy(strategy),
                         options or Options(), db_loader or models.get, prior, on_query, on_perceived,
                         topic=topic, index=index, camera=Path(camera) if camera is not None else None,
-                        recognizer=recognizer, catalogue=catalogue,
+                        recognizer=recognizer, recognizer_timeout=recognizer_timeout, catalogue=catalogue,
                         stability=stability_relation(stability, catalogue or packaged_catalogue()))
 
 

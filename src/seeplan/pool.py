@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
 PR_SET_PDEATHSIG = 1
@@ -17,11 +17,14 @@ PR_SET_PDEATHSIG = 1
 
 def die_with_parent() -> None:
     """Worker initializer: on Linux, the kernel kills this worker when its
-    parent dies (even by kill -9), so no worker outlives the caller."""
+    parent dies (even by kill -9), so no worker outlives the caller.  A Ctrl-C
+    to the process group is the parent's: the worker ignores it, and the parent
+    ends its workers (:func:`run_all`) and says the one line."""
     import ctypes
     import signal
     import sys
 
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
         try:
             ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
@@ -39,15 +42,6 @@ def _pool(workers: int) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=die_with_parent)
 
 
-def _drain(futures: Sequence[Future], results: Iterable[Future]) -> Iterator[Any]:
-    try:
-        for f in results:
-            yield f.result()
-    finally:
-        for f in futures:
-            f.cancel()
-
-
 def run_all(fn: Callable[..., Any], jobs: Sequence[tuple], workers: int | None = None,
             ordered: bool = False) -> Iterator[Any]:
     """``fn(*job)`` for every job, yielded as each finishes (``ordered``: in
@@ -56,6 +50,19 @@ def run_all(fn: Callable[..., Any], jobs: Sequence[tuple], workers: int | None =
     if n == 1:
         yield from (fn(*job) for job in jobs)
         return
-    with _pool(n) as pool:
-        futures = [pool.submit(fn, *job) for job in jobs]
-        yield from _drain(futures, futures if ordered else as_completed(futures))
+    pool = _pool(n)
+    futures = [pool.submit(fn, *job) for job in jobs]
+    try:
+        for f in futures if ordered else as_completed(futures):
+            yield f.result()
+    except GeneratorExit:  # the caller stopped early: the jobs not started are dropped, the running ones end
+        for f in futures:
+            f.cancel()
+        pool.shutdown(wait=True)
+        raise
+    except BaseException:  # Ctrl-C or a failure: the workers end now, not after their running jobs
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            proc.kill()
+        pool.shutdown(wait=False, cancel_futures=False)
+        raise
+    pool.shutdown(wait=True)

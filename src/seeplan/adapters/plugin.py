@@ -51,7 +51,16 @@ class Recognizer(Protocol):
 
 
 class PluginError(RuntimeError):
-    """A recognizer that failed or answered out of bounds (one line)."""
+    """A recognizer that failed or answered out of bounds (one line); ``timed_out``: it was still
+    answering when the run's time ran out (a timeout of the run, not a fault of the plug-in)."""
+
+    def __init__(self, message: str, timed_out: bool = False) -> None:
+        super().__init__(message)
+        self.timed_out = timed_out
+
+
+class RunOut(TimeoutError):
+    """The run's time ran out while the recognizer answered."""
 
 
 @contextmanager
@@ -136,9 +145,11 @@ class PluginSource:
     """The shape source of a recognizer callable over one perceived scene."""
 
     def __init__(self, perception: Perception, recognizer: Recognizer, catalogue: Catalogue,
-                 name: str | None = None, on_result=None, timeout: float | None = None) -> None:
+                 name: str | None = None, on_result=None, timeout: float | None = None,
+                 per_answer: float | None = None) -> None:
         self.perception, self.recognizer, self.on_result = perception, recognizer, on_result
         self.end = None if timeout is None else time.monotonic() + timeout  # the run's, which binds the plug-in
+        self.per_answer = per_answer  # each answer's own limit (--recognizer-timeout)
         self.catalogue = catalogue
         self.name = name or getattr(recognizer, "__qualname__", None) or repr(recognizer)
         self.candidates = catalogue.names
@@ -148,9 +159,12 @@ class PluginSource:
         """The recognizer's answer; within the run's time when it has one (a
         plug-in that never returns is left behind in a daemon thread)."""
         cluster, candidates = cluster_of(self.perception, obj), list(self.candidates)
-        if self.end is None:
+        if self.end is None and self.per_answer is None:
             with _contained():
                 return self.recognizer(cluster, candidates)
+        left = float("inf") if self.end is None else self.end - time.monotonic()
+        own = self.per_answer is not None and self.per_answer <= left
+        wait = self.per_answer if own else left
         box: dict = {}
 
         def work() -> None:
@@ -163,11 +177,13 @@ class PluginSource:
         before = sys.stdout
         thread = threading.Thread(target=work, daemon=True)
         thread.start()
-        thread.join(max(0.0, self.end - time.monotonic()))
+        thread.join(max(0.0, wait))  # type: ignore[arg-type]
         if thread.is_alive():
             if sys.stdout is not before:  # the abandoned plug-in's redirect: undo it here, now
                 sys.stdout = before
-            raise TimeoutError("no answer within the run's --timeout")
+            if own:
+                raise TimeoutError(f"no answer within --recognizer-timeout {self.per_answer:g} s")
+            raise RunOut("no answer within the run's --timeout")
         if "error" in box:
             raise box["error"]
         return box["answer"]
@@ -179,7 +195,8 @@ class PluginSource:
         except BaseException as e:  # a plug-in's failure (an exit included) is reported, never a traceback
             if not _contain(e):
                 raise
-            raise PluginError(f"recognizer {self.name} on {obj}: {type(e).__name__}: {_line(e)}") from None
+            raise PluginError(f"recognizer {self.name} on {obj}: {type(e).__name__}: {_line(e)}",
+                              timed_out=isinstance(e, RunOut)) from None
         if not isinstance(answer, tuple | list) or len(answer) != 2 or not isinstance(answer[0], str) \
                 or isinstance(answer[1], bool) or not isinstance(answer[1], numbers.Real):
             raise PluginError(f"recognizer {self.name} on {obj}: answered a {type(answer).__name__}, not "

@@ -81,6 +81,9 @@ def bound(
     try:
         b = form(inst, simple_prior(prior.value), timeout)
     except BoundTimeout as e:
+        if as_json:  # a timeout object, as plan prints one
+            emit_json(json.dumps({"instance": inst.name, "prior": prior.value, "status": "timeout", "bound": None,
+                                  "error": str(e), "stability": inst.problem.stability.to_json()}))
         typer.echo(f"seeplan: {e}", err=True)
         raise typer.Exit(EXIT_UNSOLVED) from None
     if as_json:

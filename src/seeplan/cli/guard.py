@@ -51,6 +51,8 @@ def _last_line(line: str) -> None:
 
 
 def _on_sigint(signum, frame) -> None:
+    if _handled.is_set():  # a second Ctrl-C while the first unwinds (its finally blocks, atexit): let them finish
+        return
     _handled.set()
     _last_line("seeplan: interrupted")
     raise Interrupted(EXIT_INTERRUPTED)
@@ -108,17 +110,19 @@ def emit_json(text: str) -> None:
     out.flush()
 
 
-def hard_timeout(timeout: float | None, what: str, as_json: bool = False) -> None:
+def hard_timeout(timeout: float | None, what: str, as_json: bool = False, start_s: float = 0.0,
+                 why: str = "clingo's grounding cannot be interrupted") -> None:
     """From now (call it where planning starts), end the process if ``what`` still runs
-    ``TIMEOUT_GRACE_S`` after ``timeout`` seconds.  Only in the seeplan process itself
-    (after :func:`install_interrupt`): a command invoked in a caller's process (a test's
-    CliRunner) must not end it."""
+    ``TIMEOUT_GRACE_S`` after ``timeout`` seconds (and ``start_s``, a planner's own start-up
+    that the planner's clock leaves out).  Only in the seeplan process itself (after
+    :func:`install_interrupt`): a command invoked in a caller's process (a test's CliRunner)
+    must not end it."""
     if timeout is None or not _process.is_set():
         return
 
     def fire() -> None:
-        line = (f"timeout: {what} still ran {timeout + TIMEOUT_GRACE_S:g} s after planning started "
-                f"(--timeout {timeout:g}; clingo's grounding cannot be interrupted): stopped")
+        line = (f"timeout: {what} still ran {timeout + TIMEOUT_GRACE_S + start_s:g} s after planning started "
+                f"(--timeout {timeout:g}; {why}): stopped")
         if as_json and not _said.is_set():
             import json
 
@@ -126,7 +130,7 @@ def hard_timeout(timeout: float | None, what: str, as_json: bool = False) -> Non
         _last_line(line)
         os._exit(1)
 
-    timer = threading.Timer(timeout + TIMEOUT_GRACE_S, fire)
+    timer = threading.Timer(timeout + TIMEOUT_GRACE_S + start_s, fire)
     timer.daemon = True
     timer.start()
 

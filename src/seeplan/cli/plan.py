@@ -148,7 +148,13 @@ def plan(
     from seeplan.api import UnknownShapes  # lazy, as every command's: the API loads clingo and Open3D
     from seeplan.api import plan as plan_call
 
-    hard_timeout(timeout, "plan", as_json)  # planning starts
+    if options.planner == "clingo":
+        hard_timeout(timeout, "plan", as_json)  # planning starts
+    else:  # the peer's clock starts after its child's imports; it stops itself at --timeout from then
+        from seeplan.planning.peers import START_SLACK_S
+
+        hard_timeout(timeout, f"plan (--planner {options.planner})", as_json, start_s=START_SLACK_S,
+                     why="the peer did not stop")
     try:
         with _progress(name, inst.name, quiet=as_json) as tick:
             res = plan_call(inst, name, options=replace(options, prior=simple_prior(prior.value), progress=tick),

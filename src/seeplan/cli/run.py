@@ -113,9 +113,12 @@ def run(
 
 def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeout, plugin, recognizer_timeout,
              as_json, out, rerun, anytime=False, plan_timeout=None) -> int:
+    from contextlib import ExitStack
+
     from seeplan.adapters.plugin import PluginError
     from seeplan.api import run as run_episode  # lazy: the API loads clingo, Open3D and MuJoCo
 
+    stack = ExitStack()  # the recording: renamed into place when the episode ends, removed if it is cut short
     rec = None
     if rerun is not None:
         from seeplan.endtoend.viewer import (  # lazy: rerun-sdk is the optional viewer extra
@@ -124,7 +127,7 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
         )
 
         try:
-            rec = open_recording(rerun)
+            rec = stack.enter_context(open_recording(rerun))
         except (OSError, RuntimeError) as e:
             common._fail(f"{rerun}: cannot write the recording: {e}")
 
@@ -145,13 +148,14 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
         typer.echo(f"  {st.move}: {mark}" + (f" ({st.event})" if st.event else "")
                    + (f"; replanned: {', '.join(st.plan)}" if st.plan is not None else ""))
 
-    try:
-        ep = run_episode(inst, strategy, prior=prior, stability=rel, faults=spec, seed=seed, max_replans=max_replans,
-                         closed=closed, timeout=timeout, recognizer=plugin, recognizer_timeout=recognizer_timeout,
-                         db_loader=common._model_db, on_step=on_step, on_look=on_look, anytime=anytime,
-                         plan_timeout=plan_timeout)
-    except PluginError as e:
-        common._fail(str(e))
+    with stack:
+        try:
+            ep = run_episode(inst, strategy, prior=prior, stability=rel, faults=spec, seed=seed,
+                             max_replans=max_replans, closed=closed, timeout=timeout, recognizer=plugin,
+                             recognizer_timeout=recognizer_timeout, db_loader=common._model_db, on_step=on_step,
+                             on_look=on_look, anytime=anytime, plan_timeout=plan_timeout)
+        except PluginError as e:
+            common._fail(str(e))
     data = ep.to_json()
     if out is not None:
         from seeplan.endtoend.episode_board import episode_board  # lazy: matplotlib

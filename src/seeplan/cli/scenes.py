@@ -129,9 +129,8 @@ def _write_perception(result, image: Path | None, rerun: Path | None) -> None:
         )
 
         try:
-            rec = open_recording(rerun)
-            log_perception(rec, result)
-            rec.flush()
+            with open_recording(rerun) as rec:
+                log_perception(rec, result)
         except (OSError, RuntimeError) as e:
             _fail(f"{rerun}: cannot write the recording: {e}")
 

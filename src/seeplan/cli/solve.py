@@ -58,15 +58,14 @@ def _record(solved, path: Path) -> None:
         open_recording,
     )
 
-    rec = open_recording(path)
-    log_perception(rec, solved.planning.perception)
-    for q in solved.queries:
-        r = q.recognition
-        log_query(rec, q.object, r.shape, r.confidence, r.orientation.value if r.orientation else None)
-    best = solved.result.best
-    if best is not None:
-        log_plan(rec, solved.planned, best.plan, solved.planning.perception)
-    rec.flush()
+    with open_recording(path) as rec:
+        log_perception(rec, solved.planning.perception)
+        for q in solved.queries:
+            r = q.recognition
+            log_query(rec, q.object, r.shape, r.confidence, r.orientation.value if r.orientation else None)
+        best = solved.result.best
+        if best is not None:
+            log_plan(rec, solved.planned, best.plan, solved.planning.perception)
 
 
 def _simulation(solved) -> dict | None:
@@ -161,6 +160,11 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
     except StageError as e:
         if out is not None and made and out.is_dir() and not any(out.iterdir()):
             out.rmdir()  # a failed solve leaves no empty --out behind
+        if e.timed_out:  # the run's --timeout: a timeout as plan reports one (exit 1), not bad input
+            if as_json:
+                emit_json(json.dumps({"status": "timeout", "error": str(e)}))
+            typer.echo(f"timeout: {e}", err=True)
+            return common.EXIT_UNSOLVED
         common._fail(str(e))
     written = _write_outputs(solved, out, rerun)
     r = solved.result
@@ -197,6 +201,8 @@ def solve(
     recognizer: Annotated[str | None, typer.Option(
         help="package.module:callable answering (cluster, candidates) -> (shape, confidence), used "
              "instead of the built-in recognition")] = None,
+    recognizer_timeout: Annotated[float, typer.Option(min=0.01, max=1e5,
+                                                      help="seconds a recognizer may take per answer")] = 10.0,
     catalogue: common.CatalogueOption = None,
     stability: common.StabilityOption = "physics",
     levers: common.LeversOption = common.LeversName.default,
@@ -216,6 +222,11 @@ def solve(
     common._check_anytime(anytime, strategy.value, plans)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected,
                       levers=levers is common.LeversName.default, anytime=anytime)
+    if scene.is_dir() and (scene / "color.png").exists():  # a scene folder carries its own camera
+        given = [f for f, v in (("--camera", camera), ("--topic", topic), ("--index", index)) if v is not None]
+        if given:
+            common._fail(f"{given[0]} applies to a bag or a recorded cloud; {scene} is a scene folder with its "
+                         "own camera.json")
     frame = {"topic": topic, "index": index, "camera": camera}
     if recognizer is not None:
         from seeplan.adapters.plugin import (  # lazy: a command loads its machinery only when it runs
@@ -225,6 +236,7 @@ def solve(
 
         try:
             frame["recognizer"] = load_recognizer(recognizer)  # type: ignore[assignment]
+            frame["recognizer_timeout"] = recognizer_timeout  # type: ignore[assignment]
         except PluginError as e:
             common._fail(str(e))
     raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, cat, rel, prior.value, frame, rerun,

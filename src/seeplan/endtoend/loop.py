@@ -229,7 +229,7 @@ class Robot:
         cat = problem.catalogue
         source: PluginSource | RecognitionSource
         if self.s.recognizer is not None:
-            source = PluginSource(perception, self.s.recognizer, cat, timeout=self.s.recognizer_timeout)
+            source = PluginSource(perception, self.s.recognizer, cat, per_answer=self.s.recognizer_timeout)
         else:
             source = RecognitionSource(perception, self.db)
         faulty = FaultyRecognition(source, self.s.faults.recognition, tuple(cat.shapes.values()), self.rng)

@@ -27,9 +27,10 @@ from seeplan.world.task import Problem
 class StageError(RuntimeError):
     """A failure in one stage of the chain; ``str()`` names the stage and the cause."""
 
-    def __init__(self, stage: str, cause: str) -> None:
+    def __init__(self, stage: str, cause: str, timed_out: bool = False) -> None:
         super().__init__(f"{stage}: {cause}")
         self.stage = stage
+        self.timed_out = timed_out  # the run's time ran out in this stage (exit 1, status timeout)
 
 
 @dataclass
@@ -98,8 +99,8 @@ def solve(
     on_perceived: Callable[[ScenePlanning], None] | None = None,
     *,
     topic: str | None = None, index: int | None = None, camera: Path | None = None,
-    recognizer: Callable | None = None, catalogue: Catalogue | None = None,
-    stability: StabilityRelation | None = None,
+    recognizer: Callable | None = None, recognizer_timeout: float | None = None,
+    catalogue: Catalogue | None = None, stability: StabilityRelation | None = None,
 ) -> Solved:
     """Perceive ``scene`` (a scene folder, or a bag's frame with ``camera``)
     with ``catalogue``'s shapes, then plan with ``strategy`` and the recognition oracle."""
@@ -114,7 +115,7 @@ def solve(
     if on_perceived is not None:
         on_perceived(sp)
     return solve_perceived(sp, strategy, options, db_loader, prior, on_query, recognizer=recognizer,
-                           scene=scene, start=start)
+                           recognizer_timeout=recognizer_timeout, scene=scene, start=start)
 
 
 def solve_perceived(
@@ -126,6 +127,7 @@ def solve_perceived(
     on_query: Callable[[Query], None] | None = None,
     *,
     recognizer: Callable | None = None,
+    recognizer_timeout: float | None = None,
     scene: Path | None = None,
     start: float | None = None,
 ) -> Solved:
@@ -148,7 +150,8 @@ def solve_perceived(
 
     if recognizer is not None:
         source: RecognitionSource | PluginSource = PluginSource(sp.perception, recognizer, sp.problem.catalogue,
-                                                                on_result=log, timeout=options.timeout)
+                                                                on_result=log, timeout=options.timeout,
+                                                                per_answer=recognizer_timeout)
     else:
         source = RecognitionSource(sp.perception, db, on_result=log)
     problem = sp.problem
@@ -161,7 +164,7 @@ def solve_perceived(
     try:
         planned = plan_with(strategy, problem, source, options, truth=truth, correct=True)
     except PluginError as e:
-        raise StageError("recognition", str(e)) from None
+        raise StageError("recognition", str(e), e.timed_out) from None
     except RuntimeError as e:
         raise StageError("planning", str(e)) from None
     result, problem, fixes = planned.result, planned.problem, planned.corrections

@@ -10,7 +10,12 @@ calibrated, else the support frame (z up from the support).  Needs the
 
 from __future__ import annotations
 
+import os
+import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -21,15 +26,28 @@ from seeplan.world.task import Plan, Problem
 MAX_POINTS = 150_000  # the cloud is thinned to this many points
 
 
-def open_recording(path: Path):
-    """A recording stream that writes to ``path``."""
+@contextmanager
+def open_recording(path: Path) -> Iterator[Any]:
+    """A recording stream that writes to a temporary file beside ``path``, renamed to ``path``
+    when the block ends; a block that fails or is interrupted leaves no partial recording."""
     try:
         import rerun as rr  # lazy: rerun-sdk is the optional viewer extra
     except ImportError:  # pragma: no cover
         raise RuntimeError("--rerun needs rerun-sdk: pip install 'seeplan[viewer]'") from None
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:12]}.tmp")
     rec = rr.RecordingStream("seeplan")
-    rec.save(str(path))
-    return rec
+    rec.save(str(tmp))
+    try:
+        yield rec
+        rec.flush()
+        rec.disconnect()
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            rec.disconnect()
+        finally:
+            tmp.unlink(missing_ok=True)
+        raise
 
 
 def _box(rr, b: Blob, colour, label: str):

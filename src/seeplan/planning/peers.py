@@ -77,6 +77,9 @@ def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None, marke
     solve, send ("start",), ("plan", actions) per plan, ("done", status, time, message).
     It marks its own environment (the planners it starts inherit the marker) and ends
     when its parent does."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a Ctrl-C to the group is its caller's, which ends it
     if marker is not None:
         os.environ[ENV] = marker  # this child's own environment, inherited by its planners
     try:
