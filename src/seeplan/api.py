@@ -134,7 +134,7 @@ def stability_relation(stability: Stability, catalogue: Catalogue,
 def load_instance(name_or_path: str | Path, *, catalogue: Catalogue | None = None) -> Instance:
     """An instance file, or a packaged instance by name (``instance1`` …),
     its shape names read in ``catalogue`` (default: the packaged one)."""
-    return _load_instance(name_or_path, catalogue)
+    return _load_instance(name_or_path, _catalogue_arg(catalogue))
 
 
 def _strategy(name: str) -> str:
@@ -152,6 +152,46 @@ def _anytime(anytime: bool, strategy: str, plans: int, planner: str) -> None:
                          f"(got {strategy!r}, {plans}, {planner!r})")
 
 
+_RANGES = {"n_plans": (1, 10**7), "seed": (0, 2**31 - 1), "max_steps": (0, 50), "rejected": (0, 10**6)}
+
+
+def _whole(name: str, value: Any, lo: int, hi: int) -> None:
+    """TypeError unless ``value`` is an int (not a bool), ValueError unless ``lo <= value <= hi``."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise TypeError(f"{name} must be an int, not {type(value).__name__} {value!r}")
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} must be {lo}..{hi}, not {value}")
+
+
+def _seconds(name: str, value: Any, positive: bool = False) -> None:
+    """TypeError unless a number, ValueError unless finite and not negative (``positive``: > 0)."""
+    import math
+
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise TypeError(f"{name} must be a number of seconds, not {type(value).__name__} {value!r}")
+    if not math.isfinite(value) or value < 0 or (positive and value == 0):
+        raise ValueError(f"{name} must be {'positive' if positive else 'finite, not negative'} seconds, not {value!r}")
+
+
+def _checked(o: Options) -> Options:
+    """``o`` when every field is in its range (the command line's ranges), else a TypeError or
+    ValueError naming the argument."""
+    for field_name, (lo, hi) in _RANGES.items():
+        value = getattr(o, field_name)
+        if value is not None:
+            _whole("plans" if field_name == "n_plans" else field_name, value, lo, hi)
+    if o.timeout is not None:
+        _seconds("timeout", o.timeout)
+    return o
+
+
+def _catalogue_arg(catalogue: Any) -> Catalogue | None:
+    if catalogue is not None and not isinstance(catalogue, Catalogue):
+        raise TypeError(f"catalogue= takes a Catalogue (seeplan.load_catalogue(path) or seeplan.ROBOCUP), "
+                        f"not {type(catalogue).__name__} {catalogue!r}")
+    return catalogue
+
+
 def _options(options: Options | None, **given: Any) -> Options:
     """``options`` as given, or the same :class:`Options` built from the keywords that are set
     (``plans`` is ``n_plans``; a prior may be named); ValueError (one line) for both."""
@@ -159,12 +199,12 @@ def _options(options: Options | None, **given: Any) -> Options:
     if options is not None:
         if named:
             raise ValueError(f"give options= or the keywords ({', '.join(sorted(named))}), not both")
-        return options
+        return _checked(options)
     if "plans" in named:
         named["n_plans"] = named.pop("plans")
     if isinstance(named.get("prior"), str):
         named["prior"] = simple_prior(named["prior"])
-    return Options(**named)
+    return _checked(Options(**named))
 
 
 def plan(instance: Instance | str | Path, strategy: str = "int", plans: int | None = None, *,
@@ -191,13 +231,14 @@ def plan(instance: Instance | str | Path, strategy: str = "int", plans: int | No
                     rejected=rejected, restart=restart, planner=planner, progress=progress, levers=levers,
                     anytime=anytime)
     _anytime(opts.anytime, strategy, opts.n_plans, opts.planner)
+    _catalogue_arg(catalogue)
     if isinstance(instance, Instance):
         if catalogue is not None and catalogue != instance.catalogue:
             raise ValueError(f"{instance.name} was read with catalogue {instance.catalogue.name!r}, "
                              f"not {catalogue.name!r}: load it with catalogue=")
         inst = instance
     else:
-        inst = _load_instance(instance, catalogue)
+        inst = _load_instance(instance, _catalogue_arg(catalogue))
     inst = inst.under(stability_relation(stability, inst.catalogue))
     result = plan_instance(inst, strategy, opts, query_latency)
     problem = replace(inst.problem, max_steps=opts.steps(inst.problem))
@@ -329,9 +370,16 @@ def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = 
 
     _strategy(strategy)
     _anytime(anytime, strategy, 1, "clingo")
-    if plan_timeout is not None and not plan_timeout > 0:
-        raise ValueError(f"plan_timeout must be positive seconds, not {plan_timeout!r}")
-    inst = instance if isinstance(instance, Instance) else _load_instance(instance, catalogue)
+    if plan_timeout is not None:
+        _seconds("plan_timeout", plan_timeout, positive=True)
+    _whole("seed", seed, 0, 2**31 - 1)
+    _whole("max_replans", max_replans, 0, 1000)
+    _seconds("timeout", timeout)
+    _seconds("recognizer_timeout", recognizer_timeout, positive=True)
+    inst = instance if isinstance(instance, Instance) else _load_instance(instance, _catalogue_arg(catalogue))
+    if inst.unknown_shapes:
+        raise ValueError(f"{inst.name}: the simulated world needs every true shape; unknown: "
+                         f"{', '.join(inst.unknown_shapes)}")
     relation = stability_relation(stability, inst.catalogue)
     settings = LoopSettings(strategy=strategy, prior=prior, seed=seed, max_replans=max_replans, closed=closed,
                             timeout=timeout, recognizer=recognizer, recognizer_timeout=recognizer_timeout,

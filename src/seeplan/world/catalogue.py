@@ -94,6 +94,12 @@ class CatalogueSpec(BaseModel):
     name: str
     shapes: Annotated[dict[Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")], ShapeSpec], Field(min_length=1)]
 
+    @model_validator(mode="after")
+    def _no_reserved_names(self) -> CatalogueSpec:
+        if "unknown" in self.shapes:  # an instance's word for a shape left to perception
+            raise ValueError("shapes: 'unknown' is not a shape name (instance files use it for a shape not yet known)")
+        return self
+
 
 @dataclass(frozen=True, eq=False)
 class Catalogue:
