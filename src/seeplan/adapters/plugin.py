@@ -164,7 +164,7 @@ class PluginSource:
                 return self.recognizer(cluster, candidates)
         left = float("inf") if self.end is None else self.end - time.monotonic()
         own = self.per_answer is not None and self.per_answer <= left
-        wait = self.per_answer if own else left
+        wait: float = self.per_answer if own and self.per_answer is not None else left
         box: dict = {}
 
         def work() -> None:
@@ -177,7 +177,7 @@ class PluginSource:
         before = sys.stdout
         thread = threading.Thread(target=work, daemon=True)
         thread.start()
-        thread.join(max(0.0, wait))  # type: ignore[arg-type]
+        thread.join(max(0.0, wait))
         if thread.is_alive():
             if sys.stdout is not before:  # the abandoned plug-in's redirect: undo it here, now
                 sys.stdout = before

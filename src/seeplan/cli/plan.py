@@ -161,6 +161,8 @@ def plan(
                             query_latency=query_latency, stability=rel)
     except UnknownShapes as e:
         common._fail(str(e))
+    if res.status is Status.ERROR and not as_json:  # a planner that broke: its one line, not a summary too
+        common._fail(f"{options.planner}: {res.result.error}")
     _print_result(res.problem, res.result, as_json, explain)
     if res.status is Status.ERROR:
         common._fail(f"{options.planner}: {res.result.error}")

@@ -188,8 +188,7 @@ def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out
         common._fail("--out DIR is required for the study (it resumes from it)")
     if episodes is not None and not 1 <= episodes <= MAX_EPISODES:
         common._fail(f"--episodes {episodes}: give 1..{MAX_EPISODES}")
-    given = fault_levels is not None
-    levels = tuple(x.strip() for x in fault_levels.split(";") if x.strip()) if given else (  # type: ignore[union-attr]
+    levels = tuple(x.strip() for x in fault_levels.split(";") if x.strip()) if fault_levels is not None else (
         QUICK_LEVELS if quick else LEVELS)
     if not levels:
         common._fail(f"--fault-levels {fault_levels!r}: give at least one level (none, or a --faults list)")

@@ -25,13 +25,14 @@ def _ints(text: str) -> tuple[int, ...]:
     try:
         if ".." in text:
             lo, hi = (int(x) for x in text.split(".."))
-            if not 1 <= lo <= hi <= 60:  # checked before the range is made: 4..10^9 is refused at once
-                raise ScaleError(f"--objects: {text!r}: give 1..60 objects, the smaller first")
-            values = tuple(range(lo, hi + 1))
         else:
             values = tuple(int(x) for x in text.split(","))
     except ValueError:
         raise ScaleError(f"--objects: {text!r} is not a range (3..12) or a list (3,5,8)") from None
+    if ".." in text:
+        if not 1 <= lo <= hi <= 60:  # checked before the range is made: 4..10^9 is refused at once
+            raise ScaleError(f"--objects: {text!r}: give 1..60 objects, the smaller first")
+        values = tuple(range(lo, hi + 1))
     values = tuple(dict.fromkeys(values))  # each count once
     if not values or any(not 1 <= v <= 60 for v in values):
         raise ScaleError(f"--objects: {text!r}: give 1..60 objects")

@@ -39,19 +39,25 @@ def supervised(title: str, out: Path, scheduler: str | None, workers: int | None
         if made and out.is_dir() and not any(out.iterdir()):
             out.rmdir()  # a bad scheduler leaves no empty --out behind
         raise
-    typer.echo(f"{title} into {out} on {executor.name}", err=True)
+    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                   console=Console(stderr=True))
+    job = bar.add_task("starting", total=None)
+
+    def tick(what: str, done: int, total: int) -> None:
+        if not bar.live.is_started:  # the first result: the folder is claimed, so say where the study runs
+            typer.echo(f"{title} into {out} on {executor.name}", err=True)
+            bar.start()
+        bar.update(job, completed=done, total=total, description=what)
+
     try:
-        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
-                      console=Console(stderr=True)) as bar:
-            job = bar.add_task("starting", total=None)
-
-            def tick(what: str, done: int, total: int) -> None:
-                bar.update(job, completed=done, total=total, description=what)
-
-            return work(executor, tick)
+        return work(executor, tick)
     except errors as e:
+        if bar.live.is_started:
+            bar.stop()
         _fail(str(e))
     finally:
+        if bar.live.is_started:
+            bar.stop()
         close = getattr(executor, "close", None)
         if close is not None:
             close()

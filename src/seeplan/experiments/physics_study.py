@@ -146,8 +146,10 @@ def report(records: list[dict], names: list[str], s: StudySettings) -> str:
              "|---|---|---|---|---|---|"]
     for n in names:
         x = f[n]
-        lines.append(f"| {n} | {x['plans']} | {x['replayed']} ({x['share']:.1%}) | {x['towers']} | "
-                     f"{x['towers_replayed']} | {x['int_queries_mean']:.2f} |")
+        share = "—" if x["plans"] == 0 else f"{x['share']:.1%}"  # no plan of this relation: no share, not nan%
+        mean = "—" if x["int_queries_mean"] != x["int_queries_mean"] else f"{x['int_queries_mean']:.2f}"
+        lines.append(f"| {n} | {x['plans']} | {x['replayed']} ({share}) | {x['towers']} | "
+                     f"{x['towers_replayed']} | {mean} |")
     lines += ["", f"Target: at least {TARGET:.0%} of the plans replay as predicted under `physics`."]
     if "rule_cost" in f:
         c = f["rule_cost"]
