@@ -23,17 +23,31 @@ def _name(s: Symbol) -> str:
     return s.name
 
 
-def decode_plan(symbols: Iterable[Symbol]) -> Plan:
+def _atom(s: Symbol) -> tuple[str, int, str] | None:
+    """(part, step, value) of one plan atom, or None for any other atom."""
+    name = s.name
+    if name in PARTS:
+        args = s.arguments
+        if len(args) == 2:
+            return name, args[1].number, _name(args[0])
+    return None
+
+
+def decode_plan(symbols: Iterable[Symbol], seen: dict[Symbol, tuple[str, int, str] | None] | None = None) -> Plan:
     """The plan of a model's ``moved/2``, ``dest/2`` and ``rot/2`` atoms, ordered by step (1-based).
-    Each accessor of a clingo symbol is a call into C, so each is read once (FILT decodes
-    thousands of plans)."""
+    Each accessor of a clingo symbol is a call into C, so ``seen`` (the caller's, one per
+    planner) keeps each atom's reading: FILT decodes thousands of plans of the same atoms."""
     steps: dict[int, dict[str, str]] = defaultdict(dict)
     for s in symbols:
-        name = s.name
-        if name in PARTS:
-            args = s.arguments
-            if len(args) == 2:
-                steps[args[1].number][name] = _name(args[0])
+        if seen is None:
+            atom = _atom(s)
+        else:
+            atom = seen.get(s, False)  # type: ignore[arg-type]
+            if atom is False:
+                atom = seen[s] = _atom(s)
+        if atom is not None:
+            part, t, value = atom  # type: ignore[misc]
+            steps[t][part] = value
     times = sorted(steps)
     if times != list(range(1, len(times) + 1)):
         raise ValueError(f"plan steps are not 1..n: {times}")

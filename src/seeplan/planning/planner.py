@@ -103,6 +103,7 @@ class Planner:
         self.interrupted = False
         self.exhausted = False  # the last search ended by itself, not by a conflict limit
         self._blocks = 0
+        self._atoms: dict = {}  # each plan atom's reading, decoded once (decode_plan)
         self.last_cost: list[int] = []
         args = ["0", f"--seed={seed}", "--opt-mode=ignore"]
         if randomize:
@@ -214,7 +215,7 @@ class Planner:
         """Enumerate the plans of length exactly ``h``; leaving the iterator
         early stops the search.  Sets ``interrupted`` when the deadline expired."""
         for symbols in self._models(h, deadline, atoms=False):
-            yield decode_plan(symbols)
+            yield decode_plan(symbols, self._atoms)
 
     def attempt(self, h: int, conflicts: int, deadline: Deadline | None = None) -> Plan | Outcome:
         """A plan of ``h`` steps (or fewer, with idle steps allowed: levers'
