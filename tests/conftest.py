@@ -29,3 +29,26 @@ INSTANCES = ("instance1", "instance2", "instance3")
 @pytest.fixture(params=INSTANCES)
 def instance(request):
     return load_instance(request.param)
+
+
+SLOW_FIRST = (  # the longest tests (`make test` prints them under --durations), started first
+    "test_accuracy_on_covering_scenes", "test_scale_quick_writes_all_four_outputs",
+    "test_quick_run_shows_the_papers_pattern", "test_the_quick_study_survives_sigkill_and_resumes",
+    "test_fd_finds_the_reference_shortest_length_and_its_plans_validate",
+    "test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length", "test_recognition_of_the_lab_objects",
+    "test_strategies_agree_with_bfs", "test_a_killed_scale_study_resumes", "test_resume_after_kill_loses_only_the_running_run",
+    "test_every_readme_console_block_prints_what_it_shows",
+    "test_the_planner_finds_every_shortest_plan_of_small_deep_tasks",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    """The longest tests first, dealt alternately to the two halves of the collection: xdist's
+    work-stealing gives each worker one contiguous half and steals from the ends, so each worker
+    starts on its share of the long tests and the short ones even out the finish.  The order of
+    the rest is unchanged; no test depends on another's order."""
+    slow = [it for it in items if it.originalname in SLOW_FIRST]
+    rest = [it for it in items if it.originalname not in SLOW_FIRST]
+    half = len(items) // 2
+    first, second = slow[0::2], slow[1::2]
+    items[:] = first + rest[: half - len(first)] + second + rest[half - len(first):]

@@ -41,12 +41,12 @@ def decode_plan(symbols: Iterable[Symbol], seen: dict[Symbol, tuple[str, int, st
     for s in symbols:
         if seen is None:
             atom = _atom(s)
+        elif s in seen:
+            atom = seen[s]
         else:
-            atom = seen.get(s, False)  # type: ignore[arg-type]
-            if atom is False:
-                atom = seen[s] = _atom(s)
+            atom = seen[s] = _atom(s)
         if atom is not None:
-            part, t, value = atom  # type: ignore[misc]
+            part, t, value = atom
             steps[t][part] = value
     times = sorted(steps)
     if times != list(range(1, len(times) + 1)):
