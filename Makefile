@@ -29,6 +29,7 @@ $(STAMP): pyproject.toml
 test: setup
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/lint-imports
+	@$(PY) -m compileall -q src tests  # bytecode once: every test process would compile it again (PYTHONDONTWRITEBYTECODE)
 	@$(VENV)/bin/mypy > .mypy.out 2>&1 & mypy=$$!; \
 	$(PY) -m pytest -n 2 --dist worksteal --durations=15 -rfE $(PYTEST_ARGS) 2>&1 | tee .pytest.out; tests=$${PIPESTATUS[0]}; \
 	wait $$mypy; types=$$?; cat .mypy.out; \
