@@ -76,6 +76,16 @@ def _fresh(parent: Path, prefix: str, suffix: str, make: Callable[[Path], object
         return candidate
 
 
+def save_figure(fig: Any, path: Path) -> None:
+    """A matplotlib figure as a PNG at ``path``, written in one rename (its folder made)."""
+    write_atomic(Path(path), lambda f: fig.savefig(f, format="png", metadata={"Software": None}))
+
+
+def save_image(image: Any, path: Path, **options: Any) -> None:
+    """A PIL image as a PNG at ``path``, written in one rename (its folder made)."""
+    write_atomic(Path(path), lambda f: image.save(f, format="PNG", **options))
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` in one rename."""
     write_atomic(path, lambda f: f.write(text.encode("utf-8")))

@@ -10,6 +10,7 @@ import typer
 from seeplan.cli import layout
 from seeplan.cli.common import JsonOption, _catalogue, _output_file, app
 from seeplan.cli.guard import emit_json
+from seeplan.files import save_figure  # noqa: E402
 
 catalogue_app = typer.Typer(cls=layout.Group, no_args_is_help=True, help="The shape catalogue.")
 app.add_typer(catalogue_app, name="catalogue")
@@ -113,5 +114,5 @@ def _picture(cat, path: Path) -> None:
             ax.set_title(f"{name} {r.value}" if j == 0 else r.value, fontsize=6)
     fig.suptitle(f"{cat.name}: side views (x to the right), to scale", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
+    save_figure(fig, path)
     plt.close(fig)

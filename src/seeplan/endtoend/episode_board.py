@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from seeplan.endtoend.loop import Episode  # noqa: E402
 from seeplan.endtoend.storyboard import GOAL, INFEASIBLE, REASON, _panel, goal_text  # noqa: E402
+from seeplan.files import save_figure  # noqa: E402
 from seeplan.world.shapes import Orientation  # noqa: E402
 from seeplan.world.state import State  # noqa: E402
 
@@ -89,5 +90,5 @@ def episode_board(ep: Episode, out: Path) -> None:
               "predicted, and what happened")
     fig.text(0.5, 0.01, "\n".join(textwrap.wrap(legend, 45 * n)), ha="center", fontsize=6.5, color="#555555")
     fig.tight_layout(rect=(0, 0.05 if n < 3 else 0.03, 1, 0.91))
-    fig.savefig(out, metadata={"Software": None})
+    save_figure(fig, out)
     plt.close(fig)

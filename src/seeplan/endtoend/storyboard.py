@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import FancyArrowPatch, Polygon, Rectangle  # noqa: E402
 
+from seeplan.files import save_figure, save_image  # noqa: E402
 from seeplan.planning.validate import final_state  # noqa: E402
 from seeplan.scenes.meshes import material_of  # noqa: E402
 from seeplan.world.shapes import Orientation, Shape  # noqa: E402
@@ -187,7 +188,7 @@ def storyboard(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, head
     fig.text(0.5, 0.01, "\n".join(textwrap.wrap(legend, int(width * 1.4))), ha="center", fontsize=7,
              color="#555555")
     fig.tight_layout(rect=(0, 0.09 if n < 4 else 0.04, 1, 0.92 if n < 4 else 0.95))
-    fig.savefig(out, metadata={"Software": None})
+    save_figure(fig, out)
     plt.close(fig)
 
 
@@ -198,4 +199,4 @@ def final_picture(p: Problem, plan: Plan, shapes: dict[str, Shape], out: Path, s
 
     state = final_state(p, plan)
     frame, camera, _ = render_state(Instance(p, shapes), state, seed=seed)
-    grid_overlay(frame.color, camera, p.grid).save(out)
+    save_image(grid_overlay(frame.color, camera, p.grid), out)

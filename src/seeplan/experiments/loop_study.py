@@ -22,7 +22,7 @@ from seeplan.endtoend.faults import Faults, parse_faults
 from seeplan.endtoend.instance import plan_instance
 from seeplan.endtoend.loop import LoopSettings, run_episode
 from seeplan.experiments.store import RunStore, claim_folder, folder_lock
-from seeplan.files import write_text_atomic
+from seeplan.files import save_figure, write_text_atomic
 from seeplan.perception import models
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
@@ -239,7 +239,7 @@ def figure(records: list[dict], path: Path) -> None:
     fig.suptitle("The robot's loop in MuJoCo: closed loop (look after every move, replan) against open loop "
                  "(plan once, act blind)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
+    save_figure(fig, path)
     plt.close(fig)
 
 

@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from seeplan.endtoend.instance import plan_instance
-from seeplan.files import write_text_atomic
+from seeplan.files import save_figure, write_text_atomic
 from seeplan.physics.replay import replay
 from seeplan.planning.planner import plan_problem
 from seeplan.pool import run_all
@@ -198,5 +198,5 @@ def figure(records: list[dict], names: list[str], path: Path) -> None:
     ax.set_title("Shortest feasible plans replayed in MuJoCo with placement error", fontsize=9)
     ax.legend(fontsize=8, loc="upper left", ncol=len(names) + 1)
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
+    save_figure(fig, path)
     plt.close(fig)

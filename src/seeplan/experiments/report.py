@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from seeplan.experiments.config import Settings  # noqa: E402
-from seeplan.files import write_text_atomic  # noqa: E402
+from seeplan.files import save_figure, write_text_atomic  # noqa: E402
 
 METRICS = (("perception_queries", "# perception queries"), ("feasible_plans", "# feasible plans"),
            ("infeasible_plans", "# infeasible plans"))
@@ -177,7 +177,7 @@ def figure(s: Settings, cs: dict, target: int, path: Path) -> None:
     ax.legend(fontsize=7, ncol=len(s.strategies), loc="upper left")
     ax.grid(axis="y", which="major", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
+    save_figure(fig, path)
     plt.close(fig)
 
 

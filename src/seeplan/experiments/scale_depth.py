@@ -11,6 +11,8 @@ import statistics
 from collections import defaultdict
 from pathlib import Path
 
+from seeplan.files import save_figure
+
 WALL_S, PRE_MEDIAN_S, INT_PRE, DEEP8_S = 10.0, 1.0, 1.5, 30.0
 FIRST_S, ANYTIME_LIMIT_S, SHORTEST_SHARE = 1.0, 5.0, 0.9
 # (planner, strategy, target) -> label, for the table and the figure; anytime: the time to its first plan
@@ -202,5 +204,5 @@ def fig_depth(records: list[dict], path: Path, timeout: float) -> None:
     ax.set_title("Time against plan length: points per instance, lines their median", fontsize=10)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
+    save_figure(fig, path)
     plt.close(fig)

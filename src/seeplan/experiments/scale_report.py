@@ -16,7 +16,7 @@ import statistics
 from collections import defaultdict
 from pathlib import Path
 
-from seeplan.files import write_text_atomic
+from seeplan.files import save_figure, write_text_atomic
 
 COLUMNS = ("instance", "family", "objects", "grid", "planner", "strategy", "target", "status", "time_s", "length",
            "queries")
@@ -300,7 +300,7 @@ def fig_scale(records: list[dict], path: Path, timeout: float) -> None:
                 Line2D([], [], color="red", ls="--", label=f"target: {WALL_S:g} s")]
     fig.legend(handles=handles, loc="center left", bbox_to_anchor=(0.83, 0.5), fontsize=9, frameon=False)
     fig.tight_layout(rect=(0, 0, 0.83, 1))
-    fig.savefig(path, metadata={"Software": None})
+    save_figure(fig, path)
     plt.close(fig)
 
 
@@ -323,7 +323,7 @@ def _save_queries_figure(fig, ax, path: Path, ylabel: str, title: str) -> None:
     ax.set_title(title, fontsize=10)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
+    save_figure(fig, path)
     import matplotlib.pyplot as plt
 
     plt.close(fig)

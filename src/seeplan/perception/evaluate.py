@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from seeplan.files import save_figure  # noqa: E402
 from seeplan.perception.io import read_scene_folder
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import perceive
@@ -114,7 +115,7 @@ def save_confusion_png(ev: Evaluation, path: Path, title: str = "") -> None:
     ax.set_ylabel("true shape")
     ax.set_title(title or f"recognition on {len(ev.trials)} objects: {ev.accuracy():.1%} correct")
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
+    save_figure(fig, path)
     plt.close(fig)
 
 

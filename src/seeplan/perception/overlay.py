@@ -9,6 +9,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 from scipy.spatial import ConvexHull, QhullError
 
+from seeplan.files import save_image  # noqa: E402
 from seeplan.perception.perceive import Perception
 
 PALETTE = [(230, 25, 75), (60, 180, 75), (255, 225, 25), (0, 130, 200), (245, 130, 48),
@@ -78,4 +79,4 @@ def draw(p: Perception, out: Path) -> None:
                stroke_width=2, stroke_fill=(0, 0, 0, 255))
     d.text((6, 6), f"{len(p.objects)} objects, {len(p.partial)} partial, {p.time_s * 1000:.0f} ms",
            fill=(255, 255, 255, 255), font=font, stroke_width=2, stroke_fill=(0, 0, 0, 255))
-    Image.alpha_composite(img, layer).convert("RGB").save(out)
+    save_image(Image.alpha_composite(img, layer).convert("RGB"), out)

@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
+from seeplan.files import save_figure  # noqa: E402
 from seeplan.physics.table import PairResult, items  # noqa: E402
 from seeplan.world.catalogue import Catalogue  # noqa: E402
 from seeplan.world.geometry import DEFAULT_THRESHOLDS, stack_verdict  # noqa: E402
@@ -104,7 +105,7 @@ def matrix_png(results: list[PairResult], path: Path, catalogue: Catalogue) -> N
                  "green both stable · grey both unstable · red rule stable, physics falls · "
                  "orange rule unstable, physics stays · ✕ disagreement", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, metadata={"Software": None})
+    save_figure(fig, path)
     plt.close(fig)
 
 
@@ -132,14 +133,14 @@ def frames_png(inst, replay, out: Path) -> list[Path]:
             _draw(a, grid, shapes, poses, fell, title)
         fig.tight_layout()
         path = out / f"step{k:02d}.png"
-        fig.savefig(path, metadata={"Software": None})
+        save_figure(fig, path)
         plt.close(fig)
         written.append(path)
     fig_all.suptitle(f"{inst.name}: simulated, {'matches the plan' if replay.matches else 'does NOT match'}"
                      " (red: fell or not where the plan says)", fontsize=9)
     fig_all.tight_layout()
     strip = out / "strip.png"
-    fig_all.savefig(strip, metadata={"Software": None})
+    save_figure(fig_all, strip)
     plt.close(fig_all)
     return written + [strip]
 
