@@ -66,10 +66,11 @@ def _records(path: Path) -> list[dict]:
 
 
 def test_a_killed_scale_study_resumes(tmp_path):
-    pytest.importorskip("up_fast_downward")
+    """clingo's rows only: a peer's timeout as a record is tested by the quick study, and no peer
+    outliving a killed caller by tests/test_peers.py."""
     out = tmp_path / "k"
-    cmd = [str(Path(sys.executable).parent / "seeplan"), "scale", "--objects", "3,4", "--grids", "5x3",
-           "--planners", "clingo,fd", "--timeout", "3", "--runs", "1", "--tasks", "shallow", "--out", str(out)]
+    cmd = [str(Path(sys.executable).parent / "seeplan"), "scale", "--objects", "3,4,5,6", "--grids", "5x3",
+           "--planners", "clingo", "--timeout", "3", "--runs", "1", "--tasks", "shallow", "--out", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     runs = out / "runs.jsonl"
     deadline = time.monotonic() + 120
@@ -78,15 +79,15 @@ def test_a_killed_scale_study_resumes(tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     before = _records(runs)
-    assert 3 <= len(before)
-    r = runner.invoke(app, ["scale", "--objects", "3,4", "--grids", "5x3", "--planners", "clingo,fd", "--runs", "1",
-                            "--timeout", "3", "--tasks", "shallow", "--out", str(out)])  # Fast Downward may time out: still a record
+    assert 3 <= len(before) < 4 * 6, len(before)  # killed in the middle: the second run has work to resume
+    r = runner.invoke(app, ["scale", "--objects", "3,4,5,6", "--grids", "5x3", "--planners", "clingo", "--runs", "1",
+                            "--timeout", "3", "--tasks", "shallow", "--out", str(out)])
     assert r.exit_code == 0, r.output
     after = _records(runs)
     keys = [(x["instance"], x["planner"], x["strategy"], x["target"]) for x in after]
     assert len(keys) == len(set(keys))  # nothing run twice
     assert after[: len(before)] == before  # nothing lost or redone
-    assert len(after) == 2 * 8  # 2 instances × (clingo none/pre × first/100, fd none/pre, repl, int)
+    assert len(after) == 4 * 6  # 4 instances × (clingo none/pre × first/100, repl, int)
     assert (out / "scale.csv").exists()
 
 
