@@ -3,6 +3,9 @@ SHELL  := /bin/bash
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
+# mypy's incremental cache lives with the user's other caches (uv's wheels, the model database), so
+# a fresh clone re-checks only what changed; a file's content, not its path or age, decides a hit
+MYPY_CACHE := $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/seeplan/mypy
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: setup system-deps models test demo bench physics scale loop experiment clean
@@ -30,7 +33,7 @@ test: setup
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/lint-imports
 	@$(PY) -m compileall -q src tests  # bytecode once: every test process would compile it again (PYTHONDONTWRITEBYTECODE)
-	@$(VENV)/bin/mypy > .mypy.out 2>&1 & mypy=$$!; \
+	@$(VENV)/bin/mypy --cache-dir "$(MYPY_CACHE)" > .mypy.out 2>&1 & mypy=$$!; \
 	$(PY) -m pytest -n 2 --dist worksteal --durations=15 -rfE $(PYTEST_ARGS) 2>&1 | tee .pytest.out; tests=$${PIPESTATUS[0]}; \
 	wait $$mypy; types=$$?; cat .mypy.out; \
 	if [ $$tests -ne 0 ]; then echo; sed -n '/short test summary info/,$$p' .pytest.out; fi; \
