@@ -43,12 +43,18 @@ SLOW_FIRST = (  # the longest tests (`make test` prints them under --durations),
 
 
 def pytest_collection_modifyitems(config, items):
-    """The longest tests first, dealt alternately to the two halves of the collection: xdist's
-    work-stealing gives each worker one contiguous half and steals from the ends, so each worker
-    starts on its share of the long tests and the short ones even out the finish.  The order of
-    the rest is unchanged; no test depends on another's order."""
+    """The longest tests first, dealt round-robin to the starts of the workers' shares: xdist's
+    work-stealing gives each worker one contiguous share of the collection and steals from the
+    ends, so each worker starts on its part of the long tests and the short ones even out the
+    finish.  The order of the rest is unchanged; no test depends on another's order."""
+    workers = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")))
     slow = [it for it in items if it.originalname in SLOW_FIRST]
     rest = [it for it in items if it.originalname not in SLOW_FIRST]
-    half = len(items) // 2
-    first, second = slow[0::2], slow[1::2]
-    items[:] = first + rest[: half - len(first)] + second + rest[half - len(first):]
+    share = -(-len(items) // workers)  # each worker's contiguous share, as xdist deals it
+    out: list = []
+    for w in range(workers):
+        mine = slow[w::workers]
+        take = max(0, share - len(mine)) if w < workers - 1 else len(rest)
+        out += mine + rest[:take]
+        rest = rest[take:]
+    items[:] = out + rest
