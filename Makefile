@@ -34,7 +34,7 @@ test: setup
 	$(VENV)/bin/lint-imports
 	@$(PY) -m compileall -q src tests  # bytecode once: every test process would compile it again (PYTHONDONTWRITEBYTECODE)
 	@$(VENV)/bin/mypy --cache-dir "$(MYPY_CACHE)" > .mypy.out 2>&1 & mypy=$$!; \
-	$(PY) -m pytest -n 3 --dist worksteal --durations=15 -rfE $(PYTEST_ARGS) 2>&1 | tee .pytest.out; tests=$${PIPESTATUS[0]}; \
+	$(PY) -m pytest -n 2 --dist worksteal --durations=15 -rfE $(PYTEST_ARGS) 2>&1 | tee .pytest.out; tests=$${PIPESTATUS[0]}; \
 	wait $$mypy; types=$$?; cat .mypy.out; \
 	if [ $$tests -ne 0 ]; then echo; sed -n '/short test summary info/,$$p' .pytest.out; fi; \
 	rm -f .mypy.out .pytest.out; \
