@@ -1,5 +1,8 @@
 # seeplan: `make demo` and `make test` do all set-up themselves.
 SHELL  := /bin/bash
+# Python writes each module's bytecode the first time any process imports it (the default; some
+# environments switch it off, and then every test process compiles every module it imports again)
+unexport PYTHONDONTWRITEBYTECODE
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
@@ -19,11 +22,12 @@ system-deps:
 	  $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq libusb-1.0-0; \
 	fi
 
-# uv installs the package and every extra in seconds (pip takes about a minute)
+# uv installs the package and every extra in seconds (pip takes about a minute); modules are
+# compiled when first imported, not all of them up front
 $(STAMP): pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
 	@test -x $(VENV)/bin/uv || $(PY) -m pip install -q uv
-	$(VENV)/bin/uv pip install --python $(PY) -q --compile-bytecode -e '.[vision,test,cluster,ros,viewer,physics,peers]'
+	$(VENV)/bin/uv pip install --python $(PY) -q -e '.[vision,test,cluster,ros,viewer,physics,peers]'
 	@touch $@
 
 # lint, the architecture's import contracts, then the suite on both cores (work-stealing) with
@@ -32,7 +36,6 @@ $(STAMP): pyproject.toml
 test: setup
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/lint-imports
-	@$(PY) -m compileall -q src tests  # bytecode once: every test process would compile it again (PYTHONDONTWRITEBYTECODE)
 	@$(VENV)/bin/mypy --cache-dir "$(MYPY_CACHE)" > .mypy.out 2>&1 & mypy=$$!; \
 	$(PY) -m pytest -n 2 --dist worksteal --durations=15 -rfE $(PYTEST_ARGS) 2>&1 | tee .pytest.out; tests=$${PIPESTATUS[0]}; \
 	wait $$mypy; types=$$?; cat .mypy.out; \
