@@ -203,3 +203,22 @@ def test_under_json_stdout_is_the_json_whatever_a_plugin_writes(hostile, tmp_pat
         assert r.returncode == 0
         if f == "rec":
             assert "os.write" in r.stderr and "dunder" in r.stderr and "import-time print" in r.stderr
+
+
+def test_ctrl_c_to_the_process_group_of_a_study_is_one_line_and_no_worker_traceback(tmp_path):
+    """The workers leave a group Ctrl-C to the study, which ends them and says one line (item 8)."""
+    import signal
+    import time
+
+    out = tmp_path / "exp"
+    proc = subprocess.Popen([str(Path(sys.executable).parent / "seeplan"), "experiment", "--perception", "oracle",
+                             "--instances", "instance3", "--strategies", "filt", "--targets", "1", "--runs", "8",
+                             "--workers", "2", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not ((out / "runs.jsonl").exists() and (out / "runs.jsonl").read_text()):
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "seeplan: interrupted" in err, err[-500:]
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err[-500:]

@@ -61,7 +61,8 @@ def run_all(fn: Callable[..., Any], jobs: Sequence[tuple], workers: int | None =
         pool.shutdown(wait=True)
         raise
     except BaseException:  # Ctrl-C or a failure: the workers end now, not after their running jobs
-        for proc in list(getattr(pool, "_processes", {}).values()):
+        # the executor has no public way to end running workers: its process table, read defensively
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
             proc.kill()
         pool.shutdown(wait=False, cancel_futures=False)
         raise

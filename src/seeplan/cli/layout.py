@@ -29,7 +29,7 @@ def _metavar(param: Any) -> str:
     if desc.is_choice:
         return "[" + "|".join(str(getattr(c, "value", c)) for c in desc.choices or ()) + "]"
     name = (param.name or "").lower()
-    if name in ("out", "pddl"):
+    if name == "out":
         return "DIR"
     annotation = desc.annotation
     if desc.is_path or annotation is Path:
