@@ -53,6 +53,17 @@ def _inside(d, font, text: str, at, size) -> tuple[float, float]:
     return float(np.clip(at[0], half, size[0] - half)), float(np.clip(at[1], 14, size[1] - 4))
 
 
+def _free(d, font, text: str, x: float, y: float, placed: list) -> float:
+    """``y``, moved up a line at a time until the label's box overlaps none placed; records its box."""
+    for _ in range(12):
+        box = d.textbbox((x, y), text, font=font, anchor="mb", stroke_width=2)
+        if not any(box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3] for b in placed):
+            break
+        y -= box[3] - box[1] + 2
+    placed.append(d.textbbox((x, y), text, font=font, anchor="mb", stroke_width=2))
+    return y
+
+
 def draw(p: Perception, out: Path) -> None:
     img = _base_image(p).convert("RGBA")
     layer = Image.new("RGBA", img.size, (0, 0, 0, 0))
@@ -67,6 +78,7 @@ def draw(p: Perception, out: Path) -> None:
         x, y = _inside(d, font, text, uv.mean(axis=0), img.size)
         d.text((x, y), text, fill=(220, 220, 220, 255), font=font, anchor="mm",
                stroke_width=1, stroke_fill=(40, 40, 40, 255))
+    placed: list[tuple[float, float, float, float]] = []  # the labels' boxes so far: none overprints another
     for k, blob in enumerate(p.objects):
         colour = PALETTE[k % len(PALETTE)]
         uv = _pixels(p, blob.indices)
@@ -75,6 +87,7 @@ def draw(p: Perception, out: Path) -> None:
             d.polygon(poly, outline=(*colour, 255), width=2)
         label = " ".join(s for s in (blob.name, blob.cell, blob.orientation.value) if s)
         x, y = _inside(d, font, label, (uv[:, 0].mean(), uv[:, 1].min() - 10), img.size)
+        y = _free(d, font, label, x, y, placed)
         d.text((x, y), label, fill=(*colour, 255), font=font, anchor="mb",
                stroke_width=2, stroke_fill=(0, 0, 0, 255))
     d.text((6, 6), f"{len(p.objects)} objects, {len(p.partial)} partial, {p.time_s * 1000:.0f} ms",
