@@ -12,6 +12,7 @@ from rich.console import Console
 
 from seeplan.cli import layout
 from seeplan.strategies import StrategyResult
+from seeplan.wording import counted as _count
 from seeplan.world.catalogue import Catalogue, CatalogueError
 from seeplan.world.loader import InstanceError, load_instance
 from seeplan.world.task import Instance, Problem
@@ -139,11 +140,6 @@ class StrategyName(str, Enum):
     filt = "filt"
     repl = "repl"
     int = "int"
-
-
-def _count(n: int, one: str, many: str | None = None) -> str:
-    """``1 solver call``, ``3 solver calls``."""
-    return f"{n} {one if n == 1 else many or one + 's'}"
 
 
 def _summary(problem: Problem, r: StrategyResult) -> str:

@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from seeplan.endtoend.loop import Episode  # noqa: E402
 from seeplan.endtoend.storyboard import GOAL, INFEASIBLE, REASON, _panel, goal_text  # noqa: E402
 from seeplan.files import save_figure  # noqa: E402
+from seeplan.wording import counted  # noqa: E402
 from seeplan.world.shapes import Orientation  # noqa: E402
 from seeplan.world.state import State  # noqa: E402
 
@@ -40,10 +41,6 @@ def _caption(step) -> str:
         bits.append(f"{step.queries} recognition(s)")
     bits += step.look.get("partial", [])[:2] if step.look else []
     return "; ".join(bits)
-
-
-def _n(k: int, one: str, many: str | None = None) -> str:
-    return f"{k} {one if k == 1 else many or one + 's'}"
 
 
 def episode_board(ep: Episode, out: Path) -> None:
@@ -81,8 +78,8 @@ def episode_board(ep: Episode, out: Path) -> None:
     verdict = "SUCCESS" if ep.success else "FAILURE"
     s = ep.settings
     head = (f"{ep.instance}, {s.strategy}, {'closed' if s.closed else 'open'} loop, faults {s.faults.label()}, "
-            f"seed {s.seed}: {verdict} — {ep.reason} ({_n(ep.moves, 'move')}, {_n(ep.replans, 'replan')}, "
-            f"{_n(ep.queries, 'query', 'queries')}, {_n(ep.looks, 'look')})")
+            f"seed {s.seed}: {verdict} — {ep.reason} ({counted(ep.moves, 'move')}, {counted(ep.replans, 'replan')}, "
+            f"{counted(ep.queries, 'query', 'queries')}, {counted(ep.looks, 'look')})")
     fig.suptitle("\n".join(textwrap.wrap(head, 34 * n)), fontsize=9, color=GOAL if ep.success else REASON)
     legend = (f"{goal_text(ep.problem)} (green dotted cells). Top: the Kinect frame of each look; bottom: the "
               "state seen, from above (robot at the bottom; a stack drawn from the side, bottom to top; '?': "

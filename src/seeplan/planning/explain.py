@@ -26,6 +26,7 @@ from clingo import Function, Symbol
 
 from seeplan.planning.facts import basis_atom, const
 from seeplan.planning.planner import Planner
+from seeplan.wording import counted
 from seeplan.world.checks import Basis, Candidates, all_bases
 from seeplan.world.reasons import why_entry
 from seeplan.world.shapes import Orientation
@@ -144,7 +145,7 @@ def _goal_text(g: dict) -> str:
 def _text(p: Problem, goals: list[dict], failing: list[dict], bound: bool, beyond: int | None,
           unseen: list[str]) -> str:
     want = " and ".join(_goal_text(g) for g in goals) or "the goal"
-    parts = [f"No plan reaches {want}" + (f" within {p.max_steps} step{'s' * (p.max_steps != 1)}" if bound else "")]
+    parts = [f"No plan reaches {want}" + (f" within {counted(p.max_steps, 'step')}" if bound else "")]
     groups: dict[tuple, list[str]] = {}
     for c in failing:  # one line per pair of objects, however many orientations
         groups.setdefault((c["check"], tuple(c["objects"])), []).append(c["reason"])
