@@ -39,7 +39,7 @@ from seeplan.feasibility.priors import Prior
 from seeplan.planning.bound import Bound, BoundTimeout, knowledge_of
 from seeplan.planning.facts import basis_atom
 from seeplan.planning.knowing import KnowledgePlanner
-from seeplan.planning.planner import Deadline, Planner, plan_problem, quiet, read_encoding
+from seeplan.planning.planner import QUIET, Deadline, Planner, plan_problem, read_encoding
 from seeplan.planning.status import Status
 from seeplan.world.checks import Basis, all_bases, plan_checks
 from seeplan.world.task import Instance
@@ -74,7 +74,7 @@ class _Master:
         self.prove, self.cuts, self.planner = prove, 0, None
         self.found: list[list[Basis]] = []  # the failing bases of each cut
         if prove is None:
-            self.ctl = clingo.Control(["0", "--opt-mode=opt"], logger=quiet)
+            self.ctl = clingo.Control(["0", "--opt-mode=opt", *QUIET])
             names = "".join(f"object({o})." for o in p.objects)
             self.ctl.add("base", [], read_encoding("bound.lp") + read_encoding("hitting.lp") + names + facts)
             self.ctl.ground([("base", [])])  # base only: no plan to prove

@@ -10,7 +10,6 @@ shortest plans and plans of different horizons never repeat.
 from __future__ import annotations
 
 import time
-import warnings
 from collections.abc import Generator, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -55,12 +54,10 @@ def parsed_encoding(extra: tuple[str, ...] = ()) -> tuple[ast.AST, ...]:
     return tuple(statements)
 
 
-def quiet(code: clingo.MessageCode, message: str) -> None:
-    """Drop clingo's informational messages (atoms of later horizons are
-    undefined when a part is grounded); pass other messages on as warnings."""
-    if code in (clingo.MessageCode.AtomUndefined, clingo.MessageCode.OperationUndefined):
-        return
-    warnings.warn(f"clingo: {message}", RuntimeWarning, stacklevel=2)
+QUIET = ("--warn=no-atom-undefined", "--warn=no-operation-undefined")
+"""clingo's informational messages dropped (atoms of later horizons are undefined when a part is
+grounded) by its own options, not by a Python logger: clingo calls a logger where an exception
+cannot pass, so a Ctrl-C whose handler ran inside one ended the process with clingo's PANIC."""
 
 
 class Deadline:
@@ -108,7 +105,7 @@ class Planner:
         args = ["0", f"--seed={seed}", "--opt-mode=ignore"]
         if randomize:
             args += ["--sign-def=rnd", "--rand-freq=0.05"]
-        self.ctl = clingo.Control([*args, "--heuristic=Domain"] if levers else args, logger=quiet)
+        self.ctl = clingo.Control([*args, *QUIET, "--heuristic=Domain"] if levers else [*args, *QUIET])
         with ast.ProgramBuilder(self.ctl) as builder:
             for statement in parsed_encoding(tuple(extra)):
                 builder.add(statement)
