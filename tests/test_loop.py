@@ -173,3 +173,25 @@ def test_the_quick_study_survives_sigkill_and_resumes(tmp_path):
     for name in ("runs.csv", "summary.md", "fig_success.png"):
         assert (out / name).stat().st_size > 100
     assert "closed" in (out / "summary.md").read_text()
+
+
+def test_one_account_per_episode(tmp_path):
+    """The printed lines, episode.json and the summary agree on moves, replans and events, and a
+    fault's words say what it changed: on an episode that replans and ends by failing mid-step."""
+    out = tmp_path / "ep"
+    r = runner.invoke(app, ["run", "instance3", "--faults", "recognition=0.2,placement=8,knock=2,drop=0.1",
+                            "--seed", "3", "--stability", "rule", "--out", str(out)])
+    data = json.loads((out / "episode.json").read_text())
+    lines = r.output.splitlines()
+    moves = [ln for ln in lines if ln.startswith("  move(")]
+    last = next(ln for ln in lines if ln.startswith(("success:", "failure:")))
+    steps = data["steps"][1:]
+    assert len(moves) == len(steps) == data["moves"] and f"{data['moves']} moves" in last
+    replans = sum(st["replanned"] for st in steps)
+    assert replans == data["replans"] == sum("; replanned:" in ln for ln in moves)
+    assert f"{replans} replan" in last
+    for st, ln in zip(steps, moves, strict=True):
+        if st.get("event", "").startswith("knock") and ": as predicted" in ln:
+            assert "came to rest as it was" in st["event"], ln
+    if not data["success"]:
+        assert steps[-1]["end"] == data["reason"] and moves[-1].endswith(data["reason"])

@@ -116,6 +116,7 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
     from contextlib import ExitStack
 
     from seeplan.adapters.plugin import PluginError
+    from seeplan.endtoend.loop import step_account
     from seeplan.api import run as run_episode  # lazy: the API loads clingo, Open3D and MuJoCo
 
     stack = ExitStack()  # the recording: renamed into place when the episode ends, removed if it is cut short
@@ -144,9 +145,7 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
                        f"{common._count(st.queries, 'query', 'queries')}; plan: "
                        f"{', '.join(st.plan) if st.plan else 'none'}")
             return
-        mark = "as predicted" if st.matched else ("not as predicted" if st.matched is False else "blind")
-        typer.echo(f"  {st.move}: {mark}" + (f" ({st.event})" if st.event else "")
-                   + (f"; replanned: {', '.join(st.plan)}" if st.plan is not None else ""))
+        typer.echo(f"  {st.move}: {step_account(st)}")
 
     with stack:
         try:

@@ -35,8 +35,10 @@ def _caption(step) -> str:
         bits.append(step.event)
     if step.matched is False:
         bits.append("not as predicted")
-    if step.plan is not None and step.move is not None:
-        bits.append(f"replanned: {len(step.plan)} moves")
+    if step.replanned:
+        bits.append(f"replanned: {counted(len(step.plan), 'move')}" if step.plan is not None else "replanned: none")
+    if step.end:
+        bits.append(step.end)
     if step.queries:
         bits.append(f"{step.queries} recognition(s)")
     bits += step.look.get("partial", [])[:2] if step.look else []

@@ -75,11 +75,14 @@ class Step:
     matched: bool | None
     event: str | None = None  # a knock or a dropped grasp before the look
     asked: list[str] = field(default_factory=list)  # the objects recognised at this step (wrong answers marked)
+    end: str | None = None  # why the episode ended at this step (the episode's reason), if it did
+    replanned: bool = False  # a replan was made here (``plan`` its plan; None when it found none)
 
     def to_json(self) -> dict:
         return {"look": self.look, "queries": self.queries, "plan": self.plan, "move": self.move,
                 "predicted": self.predicted, "seen": self.seen, "truth": self.truth, "matched": self.matched,
-                "asked": self.asked, **({"event": self.event} if self.event else {})}
+                "asked": self.asked, "replanned": self.replanned, **({"event": self.event} if self.event else {}),
+                **({"end": self.end} if self.end else {})}
 
 
 @dataclass
@@ -111,6 +114,21 @@ class Episode:
                 "wrong_recognitions": self.wrong_recognitions,
                 "time_s": {k: round(v, 4) for k, v in self.times.items()},
                 "steps": [st.to_json() for st in self.steps]}
+
+
+def step_account(st: Step) -> str:
+    """A move's one line: what was seen against the prediction, the fault that struck, the replan
+    (its plan, or that it found none) and, on the last step, why the episode ended there."""
+    if st.matched is None and not st.look:
+        mark = "blind" if st.end is None else "not looked at"
+    else:
+        mark = "as predicted" if st.matched else "not as predicted"
+    text = mark + (f" ({st.event})" if st.event else "")
+    if st.replanned:
+        text += "; replanned: " + ("none" if st.plan is None else ", ".join(st.plan) or "no move needed")
+    if st.end:
+        text += f"; {st.end}"
+    return text
 
 
 def state_json(s: State | None) -> dict | None:
@@ -274,8 +292,25 @@ class Robot:
         taken = {truth.table_cell(o) for o in truth.objects}
         free = [c.name for c in self.grid.cells if c.name not in taken]
         name = {b: o for o, b in self.body.items()}
+        before = self.truth()[0]
         what = self._timed("simulation", lambda: self.world.knock(body, self.rng, free))
-        return "knock: " + what.replace(body, name[body], 1)
+        return "knock: " + what.replace(body, name[body], 1) + _changed(before, self.truth()[0], name[body])
+
+
+def _changed(before: State, after: State, o: str) -> str:
+    """What a fault did to the state, in the planner's terms: the event's words never hide that it
+    changed nothing (the part came to rest as it was) or what it changed."""
+    moved = sorted((x for x in after.objects
+                    if (after.is_at[x], after.ori_is[x]) != (before.is_at[x], before.ori_is[x])),
+                   key=lambda x: (x != o, x))
+    if not moved:
+        return ", and came to rest as it was"
+
+    def change(x: str) -> str:
+        now = after.ori_is[x].value + ("" if before.is_at[x] == after.is_at[x] else f" at {after.is_at[x]}")
+        return f"now {now}" if x == o else f"{x} now {now}"
+
+    return ", " + ", ".join(change(x) for x in moved)
 
 
 def _tolerate_spans(p: Perception) -> None:
@@ -373,47 +408,62 @@ def _episode(robot: Robot, on_step) -> None:
             if not pending:
                 _judge(robot, None)
             continue
-        seen = robot.look(predicted)
-        truth, tilted = robot.truth()
-        matched = seen.state == predicted
-        q0 = ep.queries
-        new_plan: list[str] | None = None
-        robot.asked = []
-        if seen.state is None:
-            _record(robot, Step(_look_json(seen, None), 0, None, str(m), state_json(predicted), None,
-                                state_json(truth), False, event), on_step)
-            raise EpisodeOver(False, f"cannot tell apart: {', '.join(seen.lost)}")
-        belief = seen.state
-        if not matched:
-            pending = _replan(robot, problem, before, m, seen, predicted, truth, budget, event, q0, on_step)
-            new_plan = [str(x) for x in pending]
-        _record(robot, Step(_look_json(seen, None), ep.queries - q0, new_plan, str(m), state_json(predicted),
-                            state_json(belief), state_json(truth), matched, event, robot.asked), on_step)
+        try:
+            belief, pending = _look_and_replan(robot, problem, before, m, predicted, pending, budget, event,
+                                               on_step)
+        except EpisodeOver as over:
+            if len(ep.steps) < ep.moves + 1:  # the move's step was not written yet: write it, one line per move
+                _record(robot, Step({}, 0, None, str(m), state_json(predicted), None,
+                                    state_json(robot.truth()[0]), None, event, end=over.reason), on_step)
+            raise
         if problem.goal.holds(belief):
             _judge(robot, belief)
 
 
-def _replan(robot: Robot, problem: Problem, before: State, m: Move, seen, predicted: State, truth: State,
-            budget: int, event: str | None, q0: int, on_step) -> list[Move]:
-    """The world is not as predicted after ``m``: forget the shapes its checks needed, and plan
-    again from what is seen (the episode ends when the replans are spent or there is no plan)."""
+def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, predicted: State,
+                     pending: list[Move], budget: int, event: str | None, on_step) -> tuple[State, list[Move]]:
+    """Look after ``m``; replan when the world is not as predicted.  Records the step (with the
+    replan's plan, or its end) and returns the belief and the moves still to make."""
     ep, s = robot.ep, robot.s
+    seen = robot.look(predicted)
+    truth, _ = robot.truth()
+    matched = seen.state == predicted
+    q0 = ep.queries
+    robot.asked = []
+
+    def step(plan: list[str] | None, end: str | None = None, replanned: bool = False) -> None:
+        _record(robot, Step(_look_json(seen, None), ep.queries - q0, plan, str(m), state_json(predicted),
+                            state_json(seen.state), state_json(truth), matched if seen.state is not None else False,
+                            event, robot.asked, end=end, replanned=replanned), on_step)
+
+    if seen.state is None:
+        reason = f"cannot tell apart: {', '.join(seen.lost)}"
+        step(None, reason)
+        raise EpisodeOver(False, reason)
     belief = seen.state
-    for c in move_checks(problem.grid, before, m):
+    if matched:
+        step(None)
+        return belief, pending
+    for c in move_checks(problem.grid, before, m):  # the shapes its checks relied on are asked again
         for o in c.needs:
             robot.known.pop(o, None)
+    if ep.replans >= s.max_replans:
+        reason = f"replans spent ({s.max_replans})"
+        step(None, reason)
+        raise EpisodeOver(False, reason)
     ep.replans += 1
-    if ep.replans > s.max_replans:
-        _record(robot, Step(_look_json(seen, None), 0, None, str(m), state_json(predicted),
-                            state_json(belief), state_json(truth), False, event), on_step)
-        raise EpisodeOver(False, f"replans spent ({s.max_replans})")
     horizon = max(problem.max_steps, budget - ep.moves)  # what is left may need more than the first bound
-    again = robot.plan(replace(problem, init=belief, max_steps=horizon), seen.perception)
+    try:
+        again = robot.plan(replace(problem, init=belief, max_steps=horizon), seen.perception)
+    except EpisodeOver as over:
+        step(None, over.reason, replanned=True)
+        raise
     if again is None:
-        _record(robot, Step(_look_json(seen, None), ep.queries - q0, None, str(m), state_json(predicted),
-                            state_json(belief), state_json(truth), False, event), on_step)
-        raise EpisodeOver(False, "no plan from what is seen")
-    return list(again.moves)
+        reason = "no plan from what is seen"
+        step(None, reason, replanned=True)
+        raise EpisodeOver(False, reason)
+    step([str(x) for x in again.moves], replanned=True)
+    return belief, list(again.moves)
 
 
 def _judge(robot: Robot, seen: State | None) -> None:

@@ -87,8 +87,11 @@ def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Sign
         cost = sig.cost(blob) if sig is not None else 0.0
         if cost > 2 * MATCH_LIMIT:  # where it was predicted: a looser match than anywhere else
             return 0, 0.0
-        h = height(o, state.ori_is[o])
+        r = state.ori_is[o]
+        h = height(o, r)
         if h is None:
+            if _turned(blob, o, r, height):
+                return 0, 0.0
             return 1, 0.01 * cost
         err = abs(blob.height - h)
         return (1, err + 0.01 * cost) if err < HEIGHT_TOL_M else (0, 0.0)
@@ -105,6 +108,17 @@ def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Sign
         if abs(blob.height - total) < HEIGHT_TOL_M:
             best = (k, abs(blob.height - total))
     return best
+
+
+def _turned(blob: Blob, o: str, predicted: Orientation, height: Height) -> bool:
+    """The blob is ``o`` standing where it was predicted lying, or lying where predicted standing:
+    it is seen in that other orientation, at the height measured for it there (its height in the
+    predicted one is not known, so only the other can be told)."""
+    r = blob.orientation
+    if (r is Orientation.VERT) == (predicted is Orientation.VERT):
+        return False  # between horiz_x and horiz_y the height tells nothing
+    h = height(o, r)
+    return h is not None and abs(blob.height - h) < HEIGHT_TOL_M
 
 
 def _clamped_cell(p: Perception, b: Blob) -> str:
