@@ -299,7 +299,7 @@ def perceive(frame: Cloud | str | Path, task: str | Path | TaskSpec | None = Non
     spec = _task(task)
     if spec is None:
         raise ValueError("perceive needs a task file (task=...) to name the task objects and the goal")
-    seen = _bottom_up(frame, spec)
+    seen = _bottom_up(frame, spec, cat)
     source = Path(frame.source)
     return ScenePlanning(to_problem(seen, spec, frame.source, cat), seen, spec,
                          truth_shapes(source, seen, cat) if source.is_dir() else None)

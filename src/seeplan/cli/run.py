@@ -17,6 +17,7 @@ FAULTS_HELP = ("comma list of recognition=P (a wrong shape with probability P), 
                "fails with probability P); or none")
 QUICK_EPISODES = 2
 QUICK_LEVELS = ("none", "recognition=0.2,placement=8,knock=2,drop=0.1")
+QUICK_TASKS = ("shallow", "towers")
 MAX_EPISODES = 100_000  # per fault level and relation: 2 x 100 000 episodes would take weeks already
 
 
@@ -41,11 +42,14 @@ def run(
     out: Annotated[Path | None, typer.Option("--out", "-o", help="episode: episode.json and storyboard.png; study: the "
                                                   "results folder (resumable)")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log every look for the Rerun viewer to this .rrd file")] = None,
-    episodes: Annotated[int | None, typer.Option(help="the study: episodes per fault level and relation")] = None,
+    episodes: Annotated[int | None, typer.Option(help="the study: episodes per fault level and relation (the --tasks families in turn)")] = None,
     fault_levels: Annotated[str | None, typer.Option(
         help="the study's fault levels, separated by ';' (default: none and the two fault levels of the study)")] = None,
     relations: Annotated[str | None, typer.Option(
         help="the study's relations, comma-separated (default physics,rule; --quick: physics)")] = None,
+    tasks: Annotated[str | None, typer.Option(help=(
+        "the study's task families, comma-separated, drawn in turn: shallow, towers, two-towers, crowded, "
+        f"rearrange; all; deep (default all; --quick: {','.join(QUICK_TASKS)})"))] = None,
     quick: Annotated[bool, typer.Option(help=f"the study's smoke test: {QUICK_EPISODES} episodes, two levels")] = False,
     scheduler: common.SchedulerOption = None,
     workers: common.WorkersOption = None,
@@ -79,8 +83,13 @@ def run(
         if episode_only:
             common._fail(f"{episode_only[0]} applies to one episode (run INSTANCE), not to the study "
                          "(it takes --fault-levels and --relations)")
-        raise typer.Exit(_study(episodes, quick, fault_levels, relations, strategy.value, cat, timeout, out,
+        raise typer.Exit(_study(episodes, quick, fault_levels, relations, tasks, strategy.value, cat, timeout, out,
                                 scheduler, workers, as_json))
+    study_only = [flag for flag, given in (("--fault-levels", fault_levels), ("--relations", relations),
+                                           ("--tasks", tasks), ("--scheduler", scheduler), ("--workers", workers))
+                  if given is not None]
+    if study_only:
+        common._fail(f"{study_only[0]} applies to the study (--episodes N or --quick), not to one episode")
     if instance is None:
         common._fail("give an INSTANCE (a packaged name or a file), or --episodes N --out DIR for the study")
     common._check_anytime(anytime, strategy.value)
@@ -178,10 +187,11 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
     return 0 if ep.success else 1
 
 
-def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out, scheduler, workers,
+def _study(episodes, quick, fault_levels, relations, tasks, strategy, cat, timeout, out, scheduler, workers,
            as_json) -> int:
     from seeplan.endtoend.faults import FaultError, parse_faults
-    from seeplan.experiments.loop_study import LEVELS, LoopStudyError, LoopStudySettings, cells, run_study
+    from seeplan.experiments.loop_report import cells, family_cells
+    from seeplan.experiments.loop_study import LEVELS, LoopStudyError, LoopStudySettings, run_study
 
     if out is None:
         common._fail("--out DIR is required for the study (it resumes from it)")
@@ -201,8 +211,14 @@ def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out
     if not names:
         common._fail(f"--relations {relations!r}: give at least one of physics, rule, FILE")
     rels = tuple({r.label(): r for r in (common._stability(n, cat) for n in names)}.values())  # each once
+    from seeplan.world.families import FamilyError, family_names
+
+    try:
+        families = family_names(tasks) if tasks is not None else (QUICK_TASKS if quick else family_names("all"))
+    except FamilyError as e:
+        common._fail(str(e))
     s = LoopStudySettings(episodes=episodes or QUICK_EPISODES, levels=levels, relations=rels, strategy=strategy,
-                          timeout=min(timeout, 120.0), catalogue=cat)
+                          timeout=min(timeout, 120.0), catalogue=cat, tasks=families)
 
     def work(executor, tick):
         return run_study(s, out, executor, lambda rec, done, total: tick("episodes", done, total))
@@ -210,7 +226,9 @@ def _study(episodes, quick, fault_levels, relations, strategy, cat, timeout, out
     records = supervised("loop study", out, scheduler, workers, work, (LoopStudyError,)) or []
     table = {f"{f} | {rel} | {loop}": {k: v for k, v in x.items()} for (f, rel, loop), x in cells(records).items()}
     if as_json:
-        emit_json(json.dumps({"out": str(out), "episodes": len(records), "cells": table}, indent=2))
+        per_family = {f"{f} | {rel} | {loop} | {fam}": x for (f, rel, loop, fam), x in family_cells(records).items()}
+        emit_json(json.dumps({"out": str(out), "episodes": len(records), "tasks": list(families), "cells": table,
+                              "families": per_family}, indent=2))
     else:
         typer.echo((out / "summary.md").read_text())
         typer.echo(f"wrote {out / 'runs.csv'}, {out / 'summary.md'} and {out / 'fig_success.png'}")

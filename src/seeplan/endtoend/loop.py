@@ -34,7 +34,7 @@ from seeplan.perception.localize import SPANS
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception, perceive, to_problem
 from seeplan.perception.scene import ScenePlanning
-from seeplan.perception.track import Seen, Signature, track
+from seeplan.perception.track import Seen, Signature, columns_of, track
 from seeplan.physics.world import SimWorld
 from seeplan.scenes.camera import Camera
 from seeplan.scenes.placement import placement_at
@@ -77,11 +77,13 @@ class Step:
     asked: list[str] = field(default_factory=list)  # the objects recognised at this step (wrong answers marked)
     end: str | None = None  # why the episode ended at this step (the episode's reason), if it did
     replanned: bool = False  # a replan was made here (``plan`` its plan; None when it found none)
+    plan_s: float | None = None  # seconds the planning of this step took (recognition apart)
 
     def to_json(self) -> dict:
         return {"look": self.look, "queries": self.queries, "plan": self.plan, "move": self.move,
                 "predicted": self.predicted, "seen": self.seen, "truth": self.truth, "matched": self.matched,
-                "asked": self.asked, "replanned": self.replanned, **({"event": self.event} if self.event else {}),
+                "asked": self.asked, "replanned": self.replanned,
+                **({"plan_s": round(self.plan_s, 4)} if self.plan_s is not None else {}), **({"event": self.event} if self.event else {}),
                 **({"end": self.end} if self.end else {})}
 
 
@@ -164,6 +166,7 @@ class Robot:
         self.measured: dict[tuple[str, Orientation], float] = {}
         self.body: dict[str, str] = {}  # the robot's name -> the simulator's body
         self.asked: list[str] = []  # what the last plan asked
+        self.last_plan_s: float | None = None  # the last planning call's seconds
 
     # --- bookkeeping -----------------------------------------------------
     def _timed(self, what: str, fn):
@@ -198,7 +201,7 @@ class Robot:
         cloud = self._frame()
         task = TaskSpec.model_validate(task_dict(self.inst.problem, self.inst.task))
         try:
-            p = self._timed("perception", lambda: perceive(cloud, task))
+            p = self._timed("perception", lambda: perceive(cloud, task, self.inst.catalogue))
             _tolerate_spans(p)
             problem = to_problem(p, task, self.inst.name, self.inst.catalogue).under(self.relation)
         except PerceptionError as e:
@@ -206,12 +209,15 @@ class Robot:
         if self.on_look is not None:
             self.on_look(self.ep.looks, p)
         truth = self.world.truth().state
-        by_cell = {truth.table_cell(o): o for o in truth.objects if truth.is_at[o] not in truth.is_at}
-        for b in p.objects:
-            if b.cell not in by_cell:
-                raise EpisodeOver(False, f"perception: {b.name} seen at {b.cell}, where nothing stands")
-            self.body[b.name] = by_cell[b.cell]
-            self._remember(b.name, b)
+        true_columns = columns_of(truth)
+        seen_columns = columns_of(problem.init)
+        for cell, col in sorted(seen_columns.items()):
+            there = true_columns.get(cell, [])
+            if len(there) != len(col):
+                raise EpisodeOver(False, f"perception: {len(col)} object(s) seen at {cell}, where {len(there)} stand")
+            for o, body in zip(col, there, strict=True):
+                self.body[o] = body
+                self._remember(o, p.object(o))
         if len(self.body) != len(truth.objects):
             raise EpisodeOver(False, f"perception: {len(p.objects)} objects seen of {len(truth.objects)}")
         return problem, p
@@ -258,7 +264,8 @@ class Robot:
         t = time.perf_counter()
         planned = plan_with(self.s.strategy, problem, timed, options, given=self.known)
         result, oracle = planned.result, planned.oracle
-        self.ep.times["planning"] += time.perf_counter() - t - timed.spent
+        self.last_plan_s = time.perf_counter() - t - timed.spent
+        self.ep.times["planning"] += self.last_plan_s
         self.known.update(oracle.shapes)
         self.ep.queries += oracle.queries
         self.ep.wrong_recognitions += faulty.wrong
@@ -377,7 +384,8 @@ def _episode(robot: Robot, on_step) -> None:
     plan = robot.plan(problem, perception)
     truth, _ = robot.truth()
     _record(robot, Step(_look_json(None, perception), ep.queries - q0, [str(m) for m in plan.moves] if plan else None,
-                        None, None, state_json(belief), state_json(truth), None, asked=robot.asked), on_step)
+                        None, None, state_json(belief), state_json(truth), None, asked=robot.asked,
+                        plan_s=robot.last_plan_s), on_step)
     if plan is None:
         raise EpisodeOver(False, "no plan from what is seen")
     ep.first_plan = len(plan)
@@ -434,7 +442,8 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
     def step(plan: list[str] | None, end: str | None = None, replanned: bool = False) -> None:
         _record(robot, Step(_look_json(seen, None), ep.queries - q0, plan, str(m), state_json(predicted),
                             state_json(seen.state), state_json(truth), matched if seen.state is not None else False,
-                            event, robot.asked, end=end, replanned=replanned), on_step)
+                            event, robot.asked, end=end, replanned=replanned,
+                            plan_s=robot.last_plan_s if replanned else None), on_step)
 
     if seen.state is None:
         reason = f"cannot tell apart: {', '.join(seen.lost)}"
@@ -452,6 +461,7 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
         step(None, reason)
         raise EpisodeOver(False, reason)
     ep.replans += 1
+    robot.last_plan_s = None
     horizon = max(problem.max_steps, budget - ep.moves)  # what is left may need more than the first bound
     try:
         again = robot.plan(replace(problem, init=belief, max_steps=horizon), seen.perception)

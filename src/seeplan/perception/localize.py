@@ -33,6 +33,7 @@ class Blob:
     orientation: Orientation = Orientation.VERT
     name: str = ""
     notes: list[str] = field(default_factory=list)
+    rests_on: Blob | None = field(default=None, repr=False)  # the part below it in a column cut by the first look
 
     @property
     def points(self) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-from seeplan.perception.associate import TaskSpec, name_objects
+from seeplan.perception.associate import TaskSpec, name_objects, named_near, stack_questions
 from seeplan.perception.cloud import Cloud, PerceptionError
 from seeplan.perception.localize import (
     MIN_POINTS,
@@ -70,7 +70,7 @@ def _ambiguities(objects: list[Blob]) -> list[str]:
     msgs = []
     by_cell: dict[str, list[Blob]] = {}
     for b in objects:
-        if b.cell and b.cell != "off_grid":
+        if b.cell and b.cell != "off_grid" and b.rests_on is None:
             by_cell.setdefault(b.cell, []).append(b)
         msgs += [f"{b.name}: {n}" for n in b.notes]
     for cell, bs in sorted(by_cell.items()):
@@ -80,8 +80,9 @@ def _ambiguities(objects: list[Blob]) -> list[str]:
     return msgs
 
 
-def perceive(cloud: Cloud, task: TaskSpec | None = None) -> Perception:
-    """Segment, localize and name the objects of one frame."""
+def perceive(cloud: Cloud, task: TaskSpec | None = None, catalogue: Catalogue | None = None) -> Perception:
+    """Segment, localize and name the objects of one frame.  With ``catalogue`` (the first look of
+    a scene on a grid): blobs no one part explains are cut (:mod:`seeplan.perception.columns`)."""
     start = time.perf_counter()
     support = find_support(cloud)
     edges = FrameEdges.of(cloud.valid().reshape(cloud.image_shape)) if cloud.organized else None
@@ -99,11 +100,16 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None) -> Perception:
         objects.append(blob)
     if task is not None and task.objects and cloud.grid is None:
         raise PerceptionError(f"{cloud.source}: task objects need a calibrated scene with a grid")
+    cut: list[str] = []
+    if catalogue is not None and cloud.grid is not None:  # the first look: columns and parts end to end
+        from seeplan.perception.columns import cut_columns  # lazy: only the first look cuts
+
+        objects, cut = cut_columns(objects, support, cloud.rgb, cloud.grid, catalogue, named_near(task, cloud.grid))
     name_objects(objects, task, cloud.grid)
     named = set(task.objects) if task is not None else set()
     objects.sort(key=lambda b: (b.name not in named, len(b.name), b.name))  # the task's objects first
     result = Perception(cloud, support, objects, partial)
-    result.ambiguous = _ambiguities(objects)
+    result.ambiguous = cut + stack_questions(task) + _ambiguities(objects)
     result.time_s = time.perf_counter() - start
     return result
 
@@ -123,7 +129,8 @@ def to_problem(p: Perception, task: TaskSpec, source: str = "<perceived>",
         name=task.name,
         grid={"rows": p.cloud.grid.rows, "cols": p.cloud.grid.cols, "pitch": p.cloud.grid.pitch},  # type: ignore[arg-type]
         objects={
-            b.name: {"shape": UNKNOWN_SHAPE, "at": b.cell, "orientation": b.orientation}  # type: ignore[misc]
+            b.name: {"shape": UNKNOWN_SHAPE, "at": b.rests_on.name if b.rests_on is not None else b.cell,  # type: ignore[misc]
+                     "orientation": b.orientation}
             for b in p.objects
         },
         goal=task.goal,

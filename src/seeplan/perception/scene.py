@@ -82,7 +82,7 @@ def scene_problem(
     cloud = read_input(scene, topic, index)
     if bag:
         cloud = calibrated(cloud, camera)  # type: ignore[arg-type]
-    perception = perceive(cloud, task)
+    perception = perceive(cloud, task, catalogue)
     problem = to_problem(perception, task, str(scene), catalogue)
     problem = problem.under(stability) if stability is not None else problem
     return ScenePlanning(problem, perception, task, truth_shapes(scene, perception, catalogue))

@@ -63,7 +63,7 @@ class Seen:
     notes: list[str] = field(default_factory=list)
 
 
-def _columns(state: State) -> dict[str, list[str]]:
+def columns_of(state: State) -> dict[str, list[str]]:
     """cell -> the objects stacked on it, bottom first."""
     out: dict[str, list[str]] = {}
     for o in state.objects:
@@ -251,7 +251,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     ori: dict[str, Orientation] = {}
     named: dict[str, Blob] = {}
     notes: list[str] = []
-    columns = _columns(belief)
+    columns = columns_of(belief)
     left = list(p.objects)
     floating = [b for b, why in p.partial if why == FLOATING]
     for f in floating:

@@ -68,7 +68,27 @@ class Camera:
 
     @staticmethod
     def default(grid: Grid, eye=DEFAULT_EYE) -> Camera:
-        return Camera(Intrinsics(), look_at(np.array(eye), grid_centre(grid)))
+        """At ``eye``, looking at the grid's centre; a grid too large to be in view from there
+        (8x6, say) is seen from further back along the same line, the least step that frames it."""
+        cam = Camera(Intrinsics(), look_at(np.array(eye), grid_centre(grid)))
+        centre = grid_centre(grid)
+        for k in range(40):
+            if cam.frames(grid):
+                break
+            back = centre + (np.array(eye) - centre) * (1.0 + 0.05 * (k + 1))
+            cam = Camera(Intrinsics(), look_at(back, centre))
+        return cam
+
+    def frames(self, grid: Grid, margin_m: float = 0.02, border_px: int = 16) -> bool:
+        """Every cell, with ``margin_m`` around the grid and parts up to 0.12 m tall, is in view,
+        ``border_px`` inside the image (the Kinect's dead band and a cut blob's edge)."""
+        lo, hx, hy = -grid.pitch / 2 - margin_m, (grid.rows - 0.5) * grid.pitch + margin_m, \
+            (grid.cols - 0.5) * grid.pitch + margin_m
+        corners = np.array([[x, y, z] for x in (lo, hx) for y in (lo, hy) for z in (0.0, 0.12)])
+        uv, depth = self.project(corners)
+        k = self.intrinsics
+        return bool((depth > 0).all() and (uv[:, 0] >= border_px).all() and (uv[:, 0] <= k.width - border_px).all()
+                    and (uv[:, 1] >= border_px).all() and (uv[:, 1] <= k.height - border_px).all())
 
     @property
     def camera_from_table(self) -> np.ndarray:

@@ -19,13 +19,20 @@ def task_objects(p: Problem, declared: Iterable[str] = ()) -> list[str]:
     named |= {o for _, o in p.goal.below} | {o for o, _ in p.goal.at} | {o for o, _ in p.goal.orientation}
     named |= {loc for loc, _ in p.goal.below if loc in p.init.is_at}
     named |= {loc for _, loc in p.goal.at if loc in p.init.is_at}
+    for o in list(named):  # a task object in a stack: the whole column is named (on: says its order)
+        named |= {x for x in p.objects if p.init.table_cell(x) == p.init.table_cell(o)}
     return sorted(named)
+
+
+def _on(p: Problem, o: str) -> dict:
+    below = p.init.is_at[o]
+    return {"on": below} if below in p.init.is_at else {}
 
 
 def task_dict(p: Problem, declared: Iterable[str] = ()) -> dict:
     return {
         "name": p.name,
-        "objects": {o: {"near": p.init.table_cell(o)} for o in task_objects(p, declared)},
+        "objects": {o: {"near": p.init.table_cell(o), **_on(p, o)} for o in task_objects(p, declared)},
         "goal": p.goal.to_list(),
         "max_steps": p.max_steps,
     }

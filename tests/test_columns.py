@@ -1,0 +1,98 @@
+"""The first look's columns: initial stacks cut into their objects, in order; parts lying end to
+end told apart; a stack the task leaves unordered reported by name."""
+
+from __future__ import annotations
+
+import pytest
+
+from seeplan.perception.associate import TaskSpec
+from seeplan.perception.cloud import PerceptionError
+from seeplan.perception.io import cloud_of_frame
+from seeplan.perception.perceive import perceive, to_problem
+from seeplan.scenes.scene import render_state
+from seeplan.world.loader import parse_instance
+from seeplan.world.tasks import task_dict
+
+STACK2 = """
+name: stack2
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_f20_100_black, at: loc_1x1, orientation: horiz_x}
+  obj2: {shape: aluprofil_f20_100_gray, at: obj1, orientation: horiz_x}
+  sco1: {shape: bolt_m20_100, at: loc_3x0, orientation: vert}
+goal:
+  - below: [loc_3x2, obj1]
+max_steps: 4
+"""
+STACK3 = """
+name: stack3
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_s40_100_black, at: loc_2x1, orientation: horiz_y}
+  obj2: {shape: aluprofil_f20_100_gray, at: obj1, orientation: horiz_y}
+  obj3: {shape: nut_m30, at: obj2, orientation: vert}
+  sco1: {shape: bolt_m20_100, at: loc_0x2, orientation: horiz_x}
+goal:
+  - below: [loc_4x0, obj1]
+max_steps: 5
+"""
+UNNAMED = """
+name: unnamed
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: nut_m30, at: loc_1x1, orientation: vert}
+  sco1: {shape: aluprofil_f20_100_black, at: loc_3x1, orientation: horiz_y}
+  sco2: {shape: aluprofil_f20_100_gray, at: sco1, orientation: horiz_y}
+goal:
+  - below: [loc_4x0, obj1]
+max_steps: 3
+"""
+END_TO_END = """
+name: ends
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_f20_100_black, at: loc_0x2, orientation: horiz_x}
+  sco1: {shape: aluprofil_f20_100_black, at: loc_1x2, orientation: horiz_x}
+goal:
+  - below: [loc_4x0, obj1]
+max_steps: 3
+"""
+
+
+def _seen(text: str, task: dict | None = None, seed: int = 0):
+    inst = parse_instance(text)
+    frame, camera, _ = render_state(inst, seed=seed)
+    cloud = cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name)
+    spec = TaskSpec.model_validate(task or task_dict(inst.problem))
+    return inst, spec, perceive(cloud, spec, inst.catalogue)
+
+
+@pytest.mark.parametrize("text", [STACK2, STACK3, UNNAMED, END_TO_END], ids=["stack2", "stack3", "unnamed", "ends"])
+def test_the_first_look_sees_each_object_of_a_column_in_order(text):
+    inst, spec, p = _seen(text)
+    assert not p.ambiguous, p.ambiguous
+    seen = to_problem(p, spec, inst.name, inst.catalogue).init
+    truth = inst.problem.init
+    assert {o: (seen.is_at[o], seen.ori_is[o]) for o in seen.objects} == \
+        {o: (truth.is_at[o], truth.ori_is[o]) for o in truth.objects}
+
+
+def test_a_task_file_says_which_object_rests_on_which():
+    inst = parse_instance(STACK2)
+    task = task_dict(inst.problem)
+    assert task["objects"]["obj2"] == {"near": "loc_1x1", "on": "obj1"}
+    del task["objects"]["obj2"]["on"]  # two task objects near one cell, their order left unsaid
+    with pytest.raises(PerceptionError, match=r"loc_1x1: the task names obj1, obj2 near it.*\(on:\)"):
+        _seen(STACK2, task)
+
+
+@pytest.mark.parametrize("objects, says", [
+    ({"a": {"near": "loc_0x0", "on": "b"}}, "not an object of the task"),
+    ({"a": {"near": "loc_0x0", "on": "b"}, "b": {"near": "loc_1x0"}}, "near loc_1x0"),
+    ({"a": {"near": "loc_0x0", "on": "b"}, "b": {"near": "loc_0x0", "on": "a"}}, "cycle"),
+    ({"a": {"near": "loc_0x0", "on": "c"}, "b": {"near": "loc_0x0", "on": "c"}, "c": {"near": "loc_0x0"}},
+     "two objects rest on c"),
+])
+def test_bad_stacks_in_a_task_file_are_refused(objects, says):
+    with pytest.raises(ValueError, match=says):
+        TaskSpec.model_validate({"objects": objects})
