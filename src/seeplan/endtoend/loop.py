@@ -34,16 +34,17 @@ from seeplan.perception.localize import SPANS
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception, perceive, to_problem
 from seeplan.perception.scene import ScenePlanning
-from seeplan.perception.track import Seen, Signature, columns_of, track
+from seeplan.perception.track import MATCH_LIMIT, Seen, Signature, columns_of, track
 from seeplan.physics.world import SimWorld
 from seeplan.scenes.camera import Camera
 from seeplan.scenes.placement import placement_at
 from seeplan.scenes.render import render
 from seeplan.scenes.sensor import SensorModel
 from seeplan.strategies import Options
+from seeplan.wording import counted
 from seeplan.world.checks import move_checks
 from seeplan.world.shapes import Orientation, Shape
-from seeplan.world.state import State
+from seeplan.world.state import State, StateError
 from seeplan.world.task import Instance, Move, Plan, Problem
 from seeplan.world.tasks import task_dict
 
@@ -78,13 +79,14 @@ class Step:
     end: str | None = None  # why the episode ended at this step (the episode's reason), if it did
     replanned: bool = False  # a replan was made here (``plan`` its plan; None when it found none)
     plan_s: float | None = None  # seconds the planning of this step took (recognition apart)
+    repair: str | None = None  # the goal was seen but not verified: the object placed again, and why
 
     def to_json(self) -> dict:
         return {"look": self.look, "queries": self.queries, "plan": self.plan, "move": self.move,
                 "predicted": self.predicted, "seen": self.seen, "truth": self.truth, "matched": self.matched,
                 "asked": self.asked, "replanned": self.replanned,
                 **({"plan_s": round(self.plan_s, 4)} if self.plan_s is not None else {}), **({"event": self.event} if self.event else {}),
-                **({"end": self.end} if self.end else {})}
+                **({"end": self.end} if self.end else {}), **({"repair": self.repair} if self.repair else {})}
 
 
 @dataclass
@@ -128,6 +130,8 @@ def step_account(st: Step) -> str:
     text = mark + (f" ({st.event})" if st.event else "")
     if st.replanned:
         text += "; replanned: " + ("none" if st.plan is None else ", ".join(st.plan) or "no move needed")
+    if st.repair and not st.end:
+        text += f"; the goal is seen but not verified ({st.repair}): placing it again"
     if st.end:
         text += f"; {st.end}"
     return text
@@ -167,6 +171,9 @@ class Robot:
         self.body: dict[str, str] = {}  # the robot's name -> the simulator's body
         self.asked: list[str] = []  # what the last plan asked
         self.last_plan_s: float | None = None  # the last planning call's seconds
+        self.raw: Perception | None = None  # the last look's bottom-up perception
+        self.repairs = 0  # goal objects placed again because the goal could not be verified
+        self.repairing: dict[Move, str] = {}  # a repair move -> the cell where the object is believed
 
     # --- bookkeeping -----------------------------------------------------
     def _timed(self, what: str, fn):
@@ -238,6 +245,7 @@ class Robot:
         except PerceptionError as e:
             raise EpisodeOver(False, f"perception: {e}") from None
         seen = track(p, belief, self.signatures, self.height)
+        self.raw = p
         if self.on_look is not None:
             self.on_look(self.ep.looks, seen.perception)
         for o in seen.lost:
@@ -247,6 +255,11 @@ class Robot:
                 if seen.state.is_at[b.name] not in seen.state.is_at and seen.state.on(b.name) is None:
                     self._remember(b.name, b, seen.state.ori_is[b.name])
         return seen
+
+    def recheck(self, belief: State) -> Seen:
+        """The last look again, strictly (:func:`seeplan.perception.track.track`): what it shows of
+        ``belief`` without assuming what it does not show."""
+        return track(self.raw, belief, self.signatures, self.height, strict=True)
 
     # --- planning -------------------------------------------------------------
     def plan(self, problem: Problem, perception: Perception) -> Plan | None:
@@ -280,11 +293,15 @@ class Robot:
         return None
 
     # --- acting -----------------------------------------------------------------
-    def act(self, m: Move) -> str | None:
-        """Carry out ``m`` in the simulator; returns what went wrong that the robot did not intend."""
+    def act(self, m: Move, repair_at: str | None = None) -> str | None:
+        """Carry out ``m`` in the simulator; returns what went wrong that the robot did not intend.
+        A repair grasps the object at the cell ``repair_at`` where the robot believes it is:
+        nothing is there to grasp when it lies in another cell."""
         obj = self.body[m.obj]
         to = self.body.get(m.to, m.to)
         self.ep.moves += 1
+        if repair_at is not None and self.truth()[0].table_cell(m.obj) != repair_at:
+            return f"the grasp of {m.obj} found nothing at {repair_at}"
         if self.s.faults.drop and self.rng.random() < self.s.faults.drop:
             self._timed("simulation", lambda: self.world.drop(obj, self.rng))
             return f"the grasp of {m.obj} failed: it fell at its source"
@@ -405,7 +422,7 @@ def _episode(robot: Robot, on_step) -> None:
         m = pending.pop(0)
         before = belief
         predicted = belief.moved(m.obj, m.to, m.orientation)
-        slip = robot.act(m)
+        slip = robot.act(m, robot.repairing.pop(m, None))
         events = [slip] if slip else []
         events += [robot.knock() for k in knocks if k == ep.moves - 1]  # between this move and the next
         event = "; ".join(events) or None
@@ -417,42 +434,59 @@ def _episode(robot: Robot, on_step) -> None:
                 _judge(robot, None)
             continue
         try:
-            belief, pending = _look_and_replan(robot, problem, before, m, predicted, pending, budget, event,
-                                               on_step)
+            belief, pending, verified = _look_and_replan(robot, problem, before, m, predicted, pending, budget,
+                                                         event, on_step)
         except EpisodeOver as over:
             if len(ep.steps) < ep.moves + 1:  # the move's step was not written yet: write it, one line per move
                 _record(robot, Step({}, 0, None, str(m), state_json(predicted), None,
                                     state_json(robot.truth()[0]), None, event, end=over.reason), on_step)
             raise
-        if problem.goal.holds(belief):
+        if verified:
             _judge(robot, belief)
 
 
 def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, predicted: State,
-                     pending: list[Move], budget: int, event: str | None, on_step) -> tuple[State, list[Move]]:
+                     pending: list[Move], budget: int, event: str | None,
+                     on_step) -> tuple[State, list[Move], bool]:
     """Look after ``m``; replan when the world is not as predicted.  Records the step (with the
-    replan's plan, or its end) and returns the belief and the moves still to make."""
+    replan's plan, or its end) and returns the belief, the moves still to make, and whether the
+    goal holds as seen and verified (:func:`_verify`)."""
     ep, s = robot.ep, robot.s
     seen = robot.look(predicted)
     truth, _ = robot.truth()
-    matched = seen.state == predicted
     q0 = ep.queries
     robot.asked = []
+    check = _verify(robot, problem, seen) if seen.state is not None and problem.goal.holds(seen.state) else None
+    if isinstance(check, Seen):  # the strict look sees otherwise: that is what is seen
+        seen, check = check, None
+    matched = seen.state == predicted
 
     def step(plan: list[str] | None, end: str | None = None, replanned: bool = False) -> None:
         _record(robot, Step(_look_json(seen, None), ep.queries - q0, plan, str(m), state_json(predicted),
                             state_json(seen.state), state_json(truth), matched if seen.state is not None else False,
                             event, robot.asked, end=end, replanned=replanned,
-                            plan_s=robot.last_plan_s if replanned else None), on_step)
+                            plan_s=robot.last_plan_s if replanned else None, repair=check), on_step)
 
     if seen.state is None:
         reason = f"cannot tell apart: {', '.join(seen.lost)}"
         step(None, reason)
         raise EpisodeOver(False, reason)
     belief = seen.state
+    if check is not None:  # the goal is seen, but not shown: place the unsure object again, or give up
+        o = check.split(":")[0]
+        if robot.repairs >= MAX_REPAIRS or belief.on(o) is not None:  # spent, or another part rests on it
+            reason = (f"the goal is seen but not verified after {counted(robot.repairs, 'repair')}: {check}"
+                      + ("" if belief.on(o) is None else f" (under {belief.on(o)}: it cannot be placed again)"))
+            step(None, reason)
+            raise EpisodeOver(False, reason)
+        robot.repairs += 1
+        again = Move(o, belief.is_at[o], belief.ori_is[o])
+        robot.repairing[again] = belief.table_cell(o)
+        step(None)
+        return belief, [again, *pending], False
     if matched:
         step(None)
-        return belief, pending
+        return belief, pending, problem.goal.holds(belief)
     for c in move_checks(problem.grid, before, m):  # the shapes its checks relied on are asked again
         for o in c.needs:
             robot.known.pop(o, None)
@@ -473,7 +507,56 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
         step(None, reason, replanned=True)
         raise EpisodeOver(False, reason)
     step([str(x) for x in again.moves], replanned=True)
-    return belief, list(again.moves)
+    return belief, list(again.moves), False
+
+
+MAX_REPAIRS = 2  # goal objects placed again before an unverified goal is a failure
+
+
+def _verify(robot: Robot, problem: Problem, seen: Seen) -> Seen | str | None:
+    """The goal holds as seen: is it shown?  The look is tracked again strictly (no object kept where
+    it was believed, no stacked object assumed from a column's height range).  None: verified.  A
+    Seen: the strict look sees another state (replan from it).  A string ``"obj: why"``: an object
+    the goal names is not shown where believed, or leans (place it again)."""
+    assert seen.state is not None
+    strict = robot.recheck(seen.state)
+    if strict.state is not None and strict.state != seen.state:
+        strict.notes.append("the goal looked reached, but a strict look sees otherwise")
+        return strict
+    named = problem.goal.names() & set(seen.state.objects)
+    moved = _unexplained_goal_part(robot, seen.state, strict, named)
+    if moved is not None:
+        return moved
+    column = {o: k for col in columns_of(seen.state).values() for k, o in enumerate(col)}
+    unsure = sorted({o for o in strict.lost if o in named} | {o for o in strict.tilted if o in named}
+                    | {o for o in seen.tilted if o in named}, key=lambda o: (-column.get(o, 0), o))
+    if not unsure:
+        return None
+    o = unsure[0]
+    where = seen.state.is_at[o]
+    return f"{o}: " + (f"leans on {where}" if o not in strict.lost else f"not shown on {where}" if where in
+                       seen.state.is_at else f"not shown at {where}")
+
+
+def _unexplained_goal_part(robot: Robot, state: State, strict: Seen, named: set[str]) -> Seen | None:
+    """A part no object explains that is like an object the goal names: that object is there (it
+    fell, and a column's height alone cannot tell it is gone); the look tracked with it there."""
+    taken = {state.table_cell(o) for o in state.objects}
+    for b in strict.extra:
+        likest = sorted((robot.signatures[o].cost(b), o) for o in named if o in robot.signatures)
+        if not likest or likest[0][0] > 2 * MATCH_LIMIT or b.cell in taken or b.cell is None:
+            continue
+        o = likest[0][1]
+        if any(state.is_at[x] == o for x in state.objects):
+            continue  # something rests on it where it is believed: it is there
+        try:
+            moved = robot.recheck(state.moved(o, b.cell, b.orientation))
+        except StateError:
+            continue
+        if moved.state is not None:
+            moved.notes.append(f"{o}: not where it was believed; the part at {b.cell} is like it")
+            return moved
+    return None
 
 
 def _judge(robot: Robot, seen: State | None) -> None:

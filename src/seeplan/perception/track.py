@@ -61,6 +61,7 @@ class Seen:
     tilted: list[str] = field(default_factory=list)
     lost: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    extra: list[Blob] = field(default_factory=list)  # parts no object explains
 
 
 def columns_of(state: State) -> dict[str, list[str]]:
@@ -76,7 +77,7 @@ def columns_of(state: State) -> dict[str, list[str]]:
 
 
 def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Signature],
-         height: Height) -> tuple[int, float]:
+         height: Height, strict: bool = False) -> tuple[int, float]:
     """(how many of the column's objects, bottom first, the blob's height
     explains, how far off): 0 for none.  A lone object must also match its
     signature; its height in the predicted orientation is checked when known
@@ -99,6 +100,8 @@ def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Sign
     for k, o in enumerate(column, start=1):
         h = height(o, state.ori_is[o])
         if h is None:  # between its smallest and largest extent, then nothing more can be told
+            if strict:  # verifying: only what the heights show
+                return best
             sig = signatures.get(o)
             lo, hi = (min(sig.dims), max(sig.dims)) if sig else (0.0, np.inf)
             if k > 1 and total + lo - HEIGHT_TOL_M < blob.height < total + hi + HEIGHT_TOL_M:
@@ -207,18 +210,19 @@ def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
 
 
 def _best_fit(here: list[Blob], above: list[Blob], column: list[str], cell: str, belief: State,
-              signatures: dict[str, Signature], height: Height, p: Perception) -> tuple[int, Blob | None]:
+              signatures: dict[str, Signature], height: Height, p: Perception,
+              strict: bool = False) -> tuple[int, Blob | None]:
     """The part of a believed column's cell that explains most of the column from its foot
     (ties: the smaller height error), or the column's pieces merged when that explains more."""
     k, err = 0, 0.0
     b: Blob | None = None
     for cand in here:
-        kc, ec = _fit(cand, column, belief, signatures, height)
+        kc, ec = _fit(cand, column, belief, signatures, height, strict)
         if kc > k or (kc == k and kc and ec < err):
             k, b, err = kc, cand, ec
     if len(column) > k and len(here) + len(above) > 1:  # a column seen in pieces explains more?
         merged = _merged(here + above, cell, p)
-        kc, _ = _fit(merged, column, belief, signatures, height)
+        kc, _ = _fit(merged, column, belief, signatures, height, strict)
         if kc > k:
             k, b = kc, merged
     return k, b
@@ -245,8 +249,11 @@ def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures:
     return tilted
 
 
-def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height) -> Seen:
-    """Associate ``p``'s blobs with the believed objects; the state seen."""
+def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height,
+          strict: bool = False) -> Seen:
+    """Associate ``p``'s blobs with the believed objects; the state seen.  ``strict`` (verifying a
+    goal): a stacked object counts as seen only when the column's height shows it, and an object
+    no part matches is lost, never kept where it was believed."""
     at: dict[str, str] = {}
     ori: dict[str, Orientation] = {}
     named: dict[str, Blob] = {}
@@ -259,7 +266,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     for cell, column in sorted(columns.items()):
         here = [b for b in left if b.cell == cell]
         above = [b for b in floating if b.cell == cell]
-        k, b = _best_fit(here, above, column, cell, belief, signatures, height, p)
+        k, b = _best_fit(here, above, column, cell, belief, signatures, height, p, strict)
         if k == 0 or b is None:
             continue
         used = [b] if any(b is h for h in here) else here + above
@@ -278,7 +285,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             notes.append(f"a part off the grid, taken as at {b.cell}")
     tilted = _match_rest(missing, left, belief, signatures, at, ori, named)
     extra = [b for b in left if all(b is not named[o] for o in named)]
-    extra = _last_resort(belief, signatures, at, ori, named, extra + floating, tilted, notes, height, p)
+    extra = _last_resort(belief, signatures, at, ori, named, extra + floating, tilted, notes, height, p, strict)
     lost = [o for o in belief.objects if o not in at]
     notes += [f"{o}: not seen where it was, and no part seen matches it" for o in lost]
     notes += [f"an unexplained part at {b.cell} ({b.height * 1000:.0f} mm high)" for b in extra]
@@ -294,12 +301,12 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
         except StateError as e:
             notes.append(f"what is seen is not a state: {e}")
             state, lost = None, sorted(at)
-    return Seen(state, seen_p, sorted(tilted), lost, notes)
+    return Seen(state, seen_p, sorted(tilted), lost, notes, extra)
 
 
 def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, str],
                  ori: dict[str, Orientation], named: dict[str, Blob], extra: list[Blob], tilted: list[str],
-                 notes: list[str], height: Height, p: Perception) -> list[Blob]:
+                 notes: list[str], height: Height, p: Perception, strict: bool = False) -> list[Blob]:
     """Objects still unplaced take the parts still unexplained, likest
     first, whatever the likeness (a part leaning on another rests on what
     is seen at its cell); an object with no part left stays where it was
@@ -318,7 +325,7 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
         if o in signatures and _split_off(o, signatures, at, ori, named, p):
             notes.append(f"{o}: seen touching {at[o] if at[o] in at else 'another part'}; told apart by its points")
             missing.remove(o)
-    for o in missing:
+    for o in missing if not strict else ():
         loc = belief.is_at[o]
         above = [x for x in at if at[x] == belief.table_cell(o) and o in belief.supports(x)]
         if above:  # seen standing where o was believed to carry it: o is under it, hidden in the column

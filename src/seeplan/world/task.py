@@ -28,6 +28,10 @@ class Goal:
             and all(s.ori_is[o] == r for o, r in self.orientation)
         )
 
+    def names(self) -> frozenset[str]:
+        """Every object or location the goal names."""
+        return frozenset({x for pair in (*self.below, *self.at) for x in pair} | {o for o, _ in self.orientation})
+
     def to_list(self) -> list[dict[str, list[str]]]:
         """The goal items in the file format."""
         items: list[dict[str, list[str]]] = [{"below": list(b)} for b in self.below]
