@@ -515,7 +515,7 @@ MAX_REPAIRS = 2  # goal objects placed again before an unverified goal is a fail
 
 def _verify(robot: Robot, problem: Problem, seen: Seen) -> Seen | str | None:
     """The goal holds as seen: is it shown?  The look is tracked again strictly (no object kept where
-    it was believed, no stacked object assumed from a column's height range).  None: verified.  A
+    it was believed).  None: verified.  A
     Seen: the strict look sees another state (replan from it).  A string ``"obj: why"``: an object
     the goal names is not shown where believed, or leans (place it again)."""
     assert seen.state is not None

@@ -77,7 +77,7 @@ def columns_of(state: State) -> dict[str, list[str]]:
 
 
 def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Signature],
-         height: Height, strict: bool = False) -> tuple[int, float]:
+         height: Height) -> tuple[int, float]:
     """(how many of the column's objects, bottom first, the blob's height
     explains, how far off): 0 for none.  A lone object must also match its
     signature; its height in the predicted orientation is checked when known
@@ -100,8 +100,6 @@ def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Sign
     for k, o in enumerate(column, start=1):
         h = height(o, state.ori_is[o])
         if h is None:  # between its smallest and largest extent, then nothing more can be told
-            if strict:  # verifying: only what the heights show
-                return best
             sig = signatures.get(o)
             lo, hi = (min(sig.dims), max(sig.dims)) if sig else (0.0, np.inf)
             if k > 1 and total + lo - HEIGHT_TOL_M < blob.height < total + hi + HEIGHT_TOL_M:
@@ -210,19 +208,18 @@ def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
 
 
 def _best_fit(here: list[Blob], above: list[Blob], column: list[str], cell: str, belief: State,
-              signatures: dict[str, Signature], height: Height, p: Perception,
-              strict: bool = False) -> tuple[int, Blob | None]:
+              signatures: dict[str, Signature], height: Height, p: Perception) -> tuple[int, Blob | None]:
     """The part of a believed column's cell that explains most of the column from its foot
     (ties: the smaller height error), or the column's pieces merged when that explains more."""
     k, err = 0, 0.0
     b: Blob | None = None
     for cand in here:
-        kc, ec = _fit(cand, column, belief, signatures, height, strict)
+        kc, ec = _fit(cand, column, belief, signatures, height)
         if kc > k or (kc == k and kc and ec < err):
             k, b, err = kc, cand, ec
     if len(column) > k and len(here) + len(above) > 1:  # a column seen in pieces explains more?
         merged = _merged(here + above, cell, p)
-        kc, _ = _fit(merged, column, belief, signatures, height, strict)
+        kc, _ = _fit(merged, column, belief, signatures, height)
         if kc > k:
             k, b = kc, merged
     return k, b
@@ -252,8 +249,7 @@ def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures:
 def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height,
           strict: bool = False) -> Seen:
     """Associate ``p``'s blobs with the believed objects; the state seen.  ``strict`` (verifying a
-    goal): a stacked object counts as seen only when the column's height shows it, and an object
-    no part matches is lost, never kept where it was believed."""
+    goal): an object no part shows is lost, never kept where it was believed."""
     at: dict[str, str] = {}
     ori: dict[str, Orientation] = {}
     named: dict[str, Blob] = {}
@@ -266,7 +262,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     for cell, column in sorted(columns.items()):
         here = [b for b in left if b.cell == cell]
         above = [b for b in floating if b.cell == cell]
-        k, b = _best_fit(here, above, column, cell, belief, signatures, height, p, strict)
+        k, b = _best_fit(here, above, column, cell, belief, signatures, height, p)
         if k == 0 or b is None:
             continue
         used = [b] if any(b is h for h in here) else here + above
