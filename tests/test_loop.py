@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -173,6 +174,10 @@ def test_the_quick_study_survives_sigkill_and_resumes(tmp_path):
     for name in ("runs.csv", "summary.md", "fig_success.png"):
         assert (out / name).stat().st_size > 100
     assert "closed" in (out / "summary.md").read_text()
+    # the deep family of --quick (a tower of 3 among 16 on 8x6) succeeds with no faults, as the shallow one does
+    for family in ("shallow", "towers"):
+        cell = summary["families"][f"none | {after[0]['stability']} | closed | {family}"]
+        assert cell["rate"] == 1.0 and cell["shortest"] == cell["successes"], (family, cell)
 
 
 def test_one_account_per_episode(tmp_path):
@@ -195,3 +200,55 @@ def test_one_account_per_episode(tmp_path):
             assert "came to rest as it was" in st["event"], ln
     if not data["success"]:
         assert steps[-1]["end"] == data["reason"] and moves[-1].endswith(data["reason"])
+
+
+@pytest.mark.parametrize("family", ["crowded", "rearrange"])
+def test_a_deep_task_succeeds_with_no_faults(family):
+    """One seeded episode of a deep family at its loop size (a tower of 3 among 12 on 5x3; 4 objects
+    to each other's cells among 12 on 6x4), in the shortest plan's moves.  Towers are in the quick
+    study; two towers among 20 in the loop study (docs/loop-families)."""
+    from seeplan.experiments.loop_study import LOOP_VARIANTS
+    from seeplan.world.catalogue import packaged_catalogue
+    from seeplan.world.families import family_instance
+    from seeplan.world.stability import packaged_relation
+
+    cat = packaged_catalogue()
+    ep = seeplan.run(family_instance(LOOP_VARIANTS[family][0], 1, cat, packaged_relation(cat)))
+    assert ep.success, ep.reason
+    assert ep.moves == ep.first_plan and ep.replans == 0
+
+
+def test_a_leaning_top_is_placed_again_or_named_never_taken_for_the_goal(monkeypatch):
+    """After the last move of instance3's tower, the top is tipped 15 degrees: it slides down beside
+    the tower, and the look, which cannot tell it apart, keeps it where it was believed.  The goal is
+    seen but not verified: the loop places it again and succeeds, or ends in a named failure; never
+    in 'the goal is seen' with the goal false."""
+    from scipy.spatial.transform import Rotation
+
+    from seeplan.endtoend import loop
+
+    act = loop.Robot.act
+    leaned: list[str] = []
+
+    def act_then_lean(self, m, repair_at=None):
+        slip = act(self, m, repair_at)
+        if len(self.ep.steps) == (self.ep.first_plan or 0) and not leaned:  # the last move of the first plan
+            body = self.body[m.obj]
+            pose = self.world.pose(body)
+            pose[:3, :3] = Rotation.from_rotvec([np.radians(15), 0, 0]).as_matrix() @ pose[:3, :3]
+            pose[2, 3] += 0.01
+            self.world.set_pose(body, pose)
+            self.world.settle()
+            leaned.append(m.obj)
+        return slip
+
+    monkeypatch.setattr(loop.Robot, "act", act_then_lean)
+    ep = seeplan.run("instance3")
+    assert leaned
+    assert "does not hold in the simulator" not in ep.reason, ep.reason
+    repairs = [st for st in ep.steps if st.repair]
+    assert repairs and repairs[0].repair.startswith(leaned[0])  # the top was not taken for the goal
+    if ep.success:
+        assert ep.moves == ep.first_plan + len(repairs)
+    else:
+        assert ep.reason.startswith("the goal is seen but not verified"), ep.reason

@@ -174,6 +174,7 @@ class Robot:
         self.raw: Perception | None = None  # the last look's bottom-up perception
         self.repairs = 0  # goal objects placed again because the goal could not be verified
         self.repairing: dict[Move, str] = {}  # a repair move -> the cell where the object is believed
+        self.failed: set[tuple[State, Move]] = set()  # moves that did not end as predicted, from the state seen
 
     # --- bookkeeping -----------------------------------------------------
     def _timed(self, what: str, fn):
@@ -487,6 +488,12 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
     if matched:
         step(None)
         return belief, pending, problem.goal.holds(belief)
+    if event is None:  # with no fault to blame, the same failure twice: the world is not as it is seen
+        if (before, m) in robot.failed:
+            reason = f"{m} did not end as predicted twice from the same state seen: the world is not as seen"
+            step(None, reason)
+            raise EpisodeOver(False, reason)
+        robot.failed.add((before, m))
     for c in move_checks(problem.grid, before, m):  # the shapes its checks relied on are asked again
         for o in c.needs:
             robot.known.pop(o, None)
@@ -528,8 +535,8 @@ def _verify(robot: Robot, problem: Problem, seen: Seen) -> Seen | str | None:
     if moved is not None:
         return moved
     column = {o: k for col in columns_of(seen.state).values() for k, o in enumerate(col)}
-    unsure = sorted({o for o in strict.lost if o in named} | {o for o in strict.tilted if o in named}
-                    | {o for o in seen.tilted if o in named}, key=lambda o: (-column.get(o, 0), o))
+    unsure = sorted({o for o in strict.lost if o in named} | {o for o in strict.leaning if o in named},
+                    key=lambda o: (-column.get(o, 0), o))
     if not unsure:
         return None
     o = unsure[0]

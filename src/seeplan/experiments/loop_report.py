@@ -24,7 +24,7 @@ def _csv(records: list[dict]) -> str:
     w = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
     w.writeheader()
     for r in sorted(records, key=lambda r: (r["faults"], r["stability"], r["loop"], r["seed"])):
-        w.writerow(r)
+        w.writerow({**r, "family": _family(r)})
     return buf.getvalue()
 
 
@@ -128,7 +128,9 @@ def figure(records: list[dict], path: Path) -> None:
     c = cells(records)
     levels = [f for f in dict.fromkeys(r["faults"] for r in sorted(records, key=lambda r: _level_rank(r["faults"])))]
     series = sorted({(rel, loop) for _, rel, loop in c})
-    fig, axes = plt.subplots(1, 4, figsize=(15, 4.4), dpi=110, gridspec_kw={"width_ratios": [1.6, 1, 1, 1]})
+    families = sorted({_family(r) for r in records}, key=lambda f: (f != "shallow", f))
+    fig, axes = plt.subplots(1, 5, figsize=(19, 4.4), dpi=110, gridspec_kw={"width_ratios": [1.6, 1, 1, 1, 1.4]})
+    _per_family(axes[4], records, levels, families)
     for rel, loop in series:
         name = rel.split()[0]
         style = {"ls": "-" if loop == "closed" else "--", "marker": "o" if name == "physics" else "s"}
@@ -148,18 +150,39 @@ def figure(records: list[dict], path: Path) -> None:
     axes[0].set_ylim(0, 105)
     axes[0].legend(fontsize=8, loc="lower left")
     for ax, title in zip(axes, ("success rate", "moves per success (mean)", "replans per success (mean)",
-                                "queries per success (mean)"), strict=True):
+                                "queries per success (mean)", "closed-loop success per task family"), strict=True):
         ax.set_xticks(range(len(levels)), [_short(f) for f in levels], fontsize=7)
         ax.set_xlim(-0.3, len(levels) - 0.7)
         ax.set_xlabel("fault level (--faults)", fontsize=8)
         ax.set_title(title, fontsize=9)
-    for ax in axes[1:]:
+    for ax in axes[1:4]:
         ax.set_ylim(bottom=0)
+    axes[4].set_xlim(-0.5, len(levels) - 0.5)
     fig.suptitle("The robot's loop in MuJoCo: closed loop (look after every move, replan) against open loop "
                  "(plan once, act blind)", fontsize=9)
     fig.tight_layout()
     save_figure(fig, path)
     plt.close(fig)
+
+
+def _per_family(ax, records: list[dict], levels: list[str], families: list[str]) -> None:
+    """Closed-loop success per family at each level (the first relation), bars side by side."""
+    rel = sorted({r["stability"] for r in records})[0]
+    c = family_cells(records)
+    width = 0.8 / max(1, len(families))
+    for j, fam in enumerate(families):
+        xs = [k - 0.4 + width * (j + 0.5) for k in range(len(levels))]
+        rates = [100 * c[(f, rel, "closed", fam)]["rate"] if (f, rel, "closed", fam) in c else 0.0 for f in levels]
+        bars = ax.bar(xs, rates, width * 0.9, label=fam)
+        for bar, f in zip(bars, levels, strict=True):
+            if (f, rel, "closed", fam) in c:
+                ax.text(bar.get_x() + bar.get_width() / 2, bar.get_height() + 1,
+                        str(c[(f, rel, "closed", fam)]["episodes"]), ha="center", fontsize=6)
+    ax.set_ylim(0, 125)
+    ax.set_yticks(range(0, 101, 20))
+    ax.set_ylabel(f"closed-loop success (%), --stability {rel.split()[0]}", fontsize=8)
+    ax.legend(fontsize=7, loc="upper center", ncol=len(families), title="family (the number on a bar: episodes)",
+              title_fontsize=6, handlelength=1, columnspacing=0.8)
 
 
 def _level_rank(label: str) -> tuple[int, str]:

@@ -230,7 +230,7 @@ def cut_columns(blobs: list[Blob], support: Support, rgb: np.ndarray, grid: Grid
     parts = _distinct(parts_of(catalogue))
     out: list[Blob] = []
     ambiguous: list[str] = []
-    for b in split_long(blobs, support, rgb, grid, catalogue):
+    for b in _merge_pieces(split_long(blobs, support, rgb, grid, catalogue), support, rgb, parts, named_at):
         named = named_at.get(str(b.cell), 0)
         if b.cell == "off_grid" or (named <= 1 and _one_part(b, support, parts)):
             out.append(b)
@@ -244,6 +244,25 @@ def cut_columns(blobs: list[Blob], support: Support, rgb: np.ndarray, grid: Grid
                              f"catalogue make a column of {b.height * 1000:.0f} mm")
         out += cut or [b]
     return out, ambiguous
+
+
+def _merge_pieces(blobs: list[Blob], support: Support, rgb: np.ndarray, parts: Sequence[Part],
+                  named_at: dict[str, int]) -> list[Blob]:
+    """Blobs in one cell that together are one part of the catalogue (a far part whose few points
+    fall apart) are one blob, unless the task names more objects near that cell."""
+    by_cell: dict[str, list[Blob]] = {}
+    for b in blobs:
+        by_cell.setdefault(str(b.cell), []).append(b)
+    out: list[Blob] = []
+    for cell, group in by_cell.items():
+        if len(group) > 1 and cell != "off_grid" and named_at.get(cell, 0) <= 1:
+            merged = describe(np.concatenate([b.indices for b in group]), support, rgb)
+            merged.cell = cell
+            if _one_part(merged, support, parts):
+                out.append(merged)
+                continue
+        out += group
+    return out
 
 
 def _one_part(b: Blob, support: Support, parts: Sequence[Part]) -> bool:

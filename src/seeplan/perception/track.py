@@ -62,6 +62,7 @@ class Seen:
     lost: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     extra: list[Blob] = field(default_factory=list)  # parts no object explains
+    leaning: list[str] = field(default_factory=list)  # matched to a part whose height is none of its extents
 
 
 def columns_of(state: State) -> dict[str, list[str]]:
@@ -249,7 +250,8 @@ def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures:
 def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height,
           strict: bool = False) -> Seen:
     """Associate ``p``'s blobs with the believed objects; the state seen.  ``strict`` (verifying a
-    goal): an object no part shows is lost, never kept where it was believed."""
+    goal): an object no part shows is lost, never kept where it was believed, and kept under a part
+    only when that part's column rises above the part alone."""
     at: dict[str, str] = {}
     ori: dict[str, Orientation] = {}
     named: dict[str, Blob] = {}
@@ -280,6 +282,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             b.cell = _clamped_cell(p, b)
             notes.append(f"a part off the grid, taken as at {b.cell}")
     tilted = _match_rest(missing, left, belief, signatures, at, ori, named)
+    leaning = list(tilted)  # its height is none of its extents (the last resort's are only guesses)
     extra = [b for b in left if all(b is not named[o] for o in named)]
     extra = _last_resort(belief, signatures, at, ori, named, extra + floating, tilted, notes, height, p, strict)
     lost = [o for o in belief.objects if o not in at]
@@ -297,7 +300,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
         except StateError as e:
             notes.append(f"what is seen is not a state: {e}")
             state, lost = None, sorted(at)
-    return Seen(state, seen_p, sorted(tilted), lost, notes, extra)
+    return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning))
 
 
 def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, str],
@@ -321,19 +324,32 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
         if o in signatures and _split_off(o, signatures, at, ori, named, p):
             notes.append(f"{o}: seen touching {at[o] if at[o] in at else 'another part'}; told apart by its points")
             missing.remove(o)
-    for o in missing if not strict else ():
+    for o in missing:
         loc = belief.is_at[o]
         above = [x for x in at if at[x] == belief.table_cell(o) and o in belief.supports(x)]
+        if above and strict and not _taller_than(named.get(above[0]), above[0], belief, signatures, height):
+            continue  # verifying: the column is no taller than the part on top alone
         if above:  # seen standing where o was believed to carry it: o is under it, hidden in the column
             x = above[0]
             at[o], at[x], ori[o] = at[x], o, belief.ori_is[o]
             if x in named:
                 named[o], named[x] = _cut(named[x], [o, x], belief, height, p)
             notes.append(f"{o}: not told apart under {x}; kept under it")
-        elif (loc in at or loc not in belief.is_at) and loc not in at.values():
+        elif not strict and (loc in at or loc not in belief.is_at) and loc not in at.values():
             at[o], ori[o] = loc, belief.ori_is[o]
             notes.append(f"{o}: not seen; kept where it was believed ({loc})")
     return extra
+
+
+def _taller_than(b: Blob | None, x: str, belief: State, signatures: dict[str, Signature], height: Height) -> bool:
+    """The part taken as ``x`` rises clearly above what ``x`` alone would: something is under it."""
+    if b is None:
+        return False
+    h = height(x, belief.ori_is[x])
+    if h is None:
+        sig = signatures.get(x)
+        h = min(sig.dims) if sig is not None else 0.0
+    return b.height > h + HEIGHT_TOL_M
 
 
 def _split_off(o: str, signatures: dict[str, Signature], at: dict[str, str], ori: dict[str, Orientation],
