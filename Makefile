@@ -11,7 +11,7 @@ STAMP  := $(VENV)/.installed-stamp
 MYPY_CACHE := $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/seeplan/mypy
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system-deps models test demo bench physics scale loop experiment clean
+.PHONY: setup system-deps models test demo bench physics scale loop loop-shallow experiment clean
 
 setup: system-deps $(STAMP)
 
@@ -63,10 +63,15 @@ experiment: models
 scale: setup
 	$(VENV)/bin/seeplan scale --out docs/scale --workers 2
 
-# the robot's loop under faults: 200 episodes per fault level and relation, closed and open loop,
-# in MuJoCo with rendered looks (about an hour on 2 cores); docs/loop/
+# the robot's loop under faults on every task family (shallow, towers, two towers, a crowded
+# tower, rearrangements) drawn in turn: 200 episodes per fault level, closed and open loop, in
+# MuJoCo with rendered looks (about 4 hours on 2 cores; resumes docs/loop-families/);
+# loop-shallow: the shallow tasks only, under both relations (about an hour; docs/loop/)
 loop: models
-	$(VENV)/bin/seeplan run --episodes 200 --out docs/loop
+	$(VENV)/bin/seeplan run --episodes 200 --relations physics --out docs/loop-families
+
+loop-shallow: models
+	$(VENV)/bin/seeplan run --episodes 200 --tasks shallow --out docs/loop
 
 bench: setup
 	$(PY) benchmarks/bench_planner.py

@@ -260,6 +260,7 @@ class Robot:
     def recheck(self, belief: State) -> Seen:
         """The last look again, strictly (:func:`seeplan.perception.track.track`): what it shows of
         ``belief`` without assuming what it does not show."""
+        assert self.raw is not None, "a look comes first"
         return track(self.raw, belief, self.signatures, self.height, strict=True)
 
     # --- planning -------------------------------------------------------------
@@ -481,10 +482,10 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
             step(None, reason)
             raise EpisodeOver(False, reason)
         robot.repairs += 1
-        again = Move(o, belief.is_at[o], belief.ori_is[o])
-        robot.repairing[again] = belief.table_cell(o)
+        repair = Move(o, belief.is_at[o], belief.ori_is[o])
+        robot.repairing[repair] = belief.table_cell(o)
         step(None)
-        return belief, [again, *pending], False
+        return belief, [repair, *pending], False
     if matched:
         step(None)
         return belief, pending, problem.goal.holds(belief)
@@ -545,7 +546,7 @@ def _verify(robot: Robot, problem: Problem, seen: Seen) -> Seen | str | None:
                        seen.state.is_at else f"not shown at {where}")
 
 
-def _unexplained_goal_part(robot: Robot, state: State, strict: Seen, named: set[str]) -> Seen | None:
+def _unexplained_goal_part(robot: Robot, state: State, strict: Seen, named: set[str] | frozenset[str]) -> Seen | None:
     """A part no object explains that is like an object the goal names: that object is there (it
     fell, and a column's height alone cannot tell it is gone); the look tracked with it there."""
     taken = {state.table_cell(o) for o in state.objects}

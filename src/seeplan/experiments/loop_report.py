@@ -10,9 +10,10 @@ import statistics
 from pathlib import Path
 
 from seeplan.endtoend.faults import parse_faults
-from seeplan.experiments.loop_study import LEVELS, TARGETS, LoopStudySettings
 from seeplan.files import save_figure, write_text_atomic
 
+LEVELS = ("none", "recognition=0.05,placement=5,knock=1", "recognition=0.2,placement=8,knock=2,drop=0.1")
+TARGETS = {LEVELS[0]: 1.00, LEVELS[1]: 0.97, LEVELS[2]: 0.90}  # closed loop, --stability physics
 
 COLUMNS = ("instance", "task", "family", "objects", "faults", "stability", "loop", "seed", "success", "reason", "moves",
            "first_plan", "replans", "queries", "looks", "wrong_recognitions", "time_s", "t_render",
@@ -71,10 +72,10 @@ def _target(f: str, rel: str, loop: str, rate: float) -> str:
     return f"≥ {target:.0%}" + (" (met)" if rate >= target else " (missed)")
 
 
-def summary(s: LoopStudySettings, records: list[dict]) -> str:
+def summary(strategy: str, tasks: tuple[str, ...], records: list[dict]) -> str:
     c = cells(records)
-    lines = [f"# The robot's loop under faults ({s.strategy}, {len({r['instance'] for r in records})} instances "
-             f"of the families {', '.join(s.tasks)})", "",
+    lines = [f"# The robot's loop under faults ({strategy}, {len({r['instance'] for r in records})} instances "
+             f"of the families {', '.join(tasks)})", "",
              "| faults | stability | loop | episodes | success | target | median moves / replans / queries per "
              "success | extra moves |", "|---|---|---|---|---|---|---|---|"]
     for (f, rel, loop), x in c.items():
@@ -112,9 +113,9 @@ def summary(s: LoopStudySettings, records: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_report(s: LoopStudySettings, records: list[dict], out: Path) -> None:
+def write_report(strategy: str, tasks: tuple[str, ...], records: list[dict], out: Path) -> None:
     write_text_atomic(out / "runs.csv", _csv(records))
-    write_text_atomic(out / "summary.md", summary(s, records))
+    write_text_atomic(out / "summary.md", summary(strategy, tasks, records))
     if records:
         figure(records, out / "fig_success.png")
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from seeplan.endtoend.faults import Faults, parse_faults
 from seeplan.endtoend.instance import plan_instance
 from seeplan.endtoend.loop import LoopSettings, run_episode
+from seeplan.experiments.loop_report import LEVELS, write_report
 from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.perception import models
 from seeplan.strategies import Options
@@ -33,8 +34,6 @@ from seeplan.world.stability import RULE, StabilityRelation
 from seeplan.world.task import Instance
 
 LOOP_SEED = 500_000  # far from the other studies' instance seeds
-LEVELS = ("none", "recognition=0.05,placement=5,knock=1", "recognition=0.2,placement=8,knock=2,drop=0.1")
-TARGETS = {LEVELS[0]: 1.00, LEVELS[1]: 0.97, LEVELS[2]: 0.90}
 # the deep variants the loop runs: towers of 3-5 among 16, two towers, a crowded tower, rearrangements of 4 and 6
 LOOP_VARIANTS: dict[str, tuple[Variant, ...]] = {
     "towers": DEEP["towers"][:3], "two-towers": DEEP["two-towers"], "crowded": DEEP["crowded"],
@@ -146,13 +145,8 @@ def run_study(s: LoopStudySettings, out: Path, executor,
         jobs = planned(s)
         records = RunStore(out / "runs.jsonl", key=record_key).run_missing(
             executor, episode_job, jobs, [_key(s, j) for j in jobs], (s,), on_result)
-    write_report(s, records, out)
+    write_report(s.strategy, s.tasks, records, out)
     return records
 
 
 
-
-def write_report(s: LoopStudySettings, records: list[dict], out: Path) -> None:
-    from seeplan.experiments.loop_report import write_report as write  # lazy: matplotlib
-
-    write(s, records, out)

@@ -63,7 +63,8 @@ class TaskSpec(BaseModel):
                 raise ValueError(f"objects.{name}.on: {t.on!r} is not an object of the task")
             if below.near != t.near:
                 raise ValueError(f"objects.{name}: on {t.on}, which is near {below.near}, not {t.near}")
-            seen, x = {name}, t.on
+            seen: set[str] = {name}
+            x: str | None = t.on
             while x is not None:
                 if x in seen:
                     raise ValueError(f"objects.{name}.on: the objects rest on one another in a cycle")

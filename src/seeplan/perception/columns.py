@@ -85,7 +85,7 @@ def _cut_at_border(b: Blob, support: Support, rgb: np.ndarray, grid: Grid) -> li
     if len(vals) < 2:
         return None
     two = vals[np.argsort(-counts, kind="stable")[:2]]
-    centres = np.array([grid.centre(grid.nearest(*(c * grid.pitch))) for c in two])  # type: ignore[arg-type]
+    centres = np.array([grid.centre(grid.nearest(*(c * grid.pitch))) for c in two])
     nearer = np.argmin(np.linalg.norm(xy[:, None, :] - centres[None], axis=2), axis=1)
     out = []
     for k in range(2):
