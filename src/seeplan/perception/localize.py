@@ -14,6 +14,7 @@ from seeplan.world.shapes import Orientation
 MIN_POINTS = 40  # smaller clusters are dropped
 EDGE_PX = 3  # a cluster this close to the frame edge is cut by it
 MAX_BAND_PX = 48  # an invalid run this short from the image border is the sensor's dead band
+FOOT_POINTS = 10  # the lowest points but this many may be stray
 FLOAT_GAP = 0.025  # lowest point higher than this above the support: not standing on it
 VERT_RATIO = 1.2
 SPAN_FRACTION = 0.25  # this much of a cluster in another cell: it spans two cells
@@ -155,7 +156,8 @@ def partial_reason(blob: Blob, support: Support, edges: FrameEdges | None) -> st
     not: cut by the frame edge (organized frames), or not standing on it."""
     if edges is not None and edges.touches(blob.indices):
         return "touches frame edge"
-    lowest = float(np.percentile(support.points[blob.indices][:, 2], 2))
+    z = np.sort(support.points[blob.indices][:, 2])
+    lowest = float(z[min(len(z) - 1, FOOT_POINTS)])  # a count, not a share: a tall tower's foot is few points
     if lowest > FLOAT_GAP:
         return FLOATING
     return None

@@ -107,9 +107,18 @@ def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Sign
                 return k, HEIGHT_TOL_M
             return best
         total += h
-        if abs(blob.height - total) < HEIGHT_TOL_M:
+        if -_shortfall(total) < blob.height - total < HEIGHT_TOL_M:
             best = (k, abs(blob.height - total))
     return best
+
+
+TALL_M, TALL_SHARE = 0.2, 0.2  # a column taller than this is seen up to this share of the excess short
+
+
+def _shortfall(total: float) -> float:
+    """How much shorter than ``total`` a column may be seen: the top of a tall thin tower shows few
+    points (a standing bolt's end is 20 mm across), so its measured top falls short."""
+    return HEIGHT_TOL_M + TALL_SHARE * max(0.0, total - TALL_M)
 
 
 def _turned(blob: Blob, o: str, predicted: Orientation, height: Height) -> bool:
