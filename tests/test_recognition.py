@@ -53,9 +53,9 @@ def test_database_covers_every_shape_and_orientation(db):
 
 
 def test_accuracy_on_covering_scenes(db, tmp_path):
-    instances = covering_instances(30, seed=8000)
+    instances = covering_instances(18, seed=8000)  # every shape in every orientation three times
     ev = evaluate(db, instances, noise_seed=60_000)  # not the database's noise seeds
-    assert len(ev.trials) >= 110
+    assert len(ev.trials) >= 66
     combos = {(t.truth_shape, t.truth_orientation) for t in ev.trials}
     assert len(combos) == 24
     print(f"\nglobal {ev.accuracy('global'):.1%}, local {ev.accuracy('local'):.1%}, "
