@@ -52,7 +52,9 @@ def episode_board(ep: Episode, out: Path) -> None:
     if len(looks) > MAX_PANELS:
         looks = looks[: MAX_PANELS // 2] + looks[-MAX_PANELS // 2:]
     n = max(1, len(looks))
-    fig, axes = plt.subplots(2, n, figsize=(2.7 * n, 6.0), dpi=110, squeeze=False,
+    g = ep.problem.grid
+    grow = min(2.0, max(1.0, g.cols / 3, g.rows / 5))  # a larger grid: larger panels, so its labels stay apart
+    fig, axes = plt.subplots(2, n, figsize=(2.7 * n * grow, 6.0 * grow), dpi=110, squeeze=False,
                              gridspec_kw={"height_ratios": [3, 4]})
     prev: State | None = None
     for col, k in enumerate(looks):

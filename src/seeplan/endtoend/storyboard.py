@@ -80,11 +80,23 @@ def _draw_tower(ax, p: Problem, cell: str, stack: list[str], shapes: dict[str, S
         ax.add_patch(Rectangle((cx - bar_w / 2, y), bar_w, bar_h, facecolor=colour, edgecolor=edge, lw=lw,
                                ls="-" if shape else "--", zorder=4 + k))
         dark = sum(colour[:3]) / 3 < 0.45
-        ax.text(cx, y + bar_h / 2, _label(obj, shapes), ha="center", va="center", fontsize=6, zorder=10 + k,
-                color="white" if dark else "black", fontweight="bold" if obj == moved else "normal")
+        ax.text(cx, y + bar_h / 2, _label(obj, shapes), ha="center", va="center", fontsize=_fitting(ax, bar_h, bar_w,
+                _label(obj, shapes)), zorder=10 + k, color="white" if dark else "black",
+                fontweight="bold" if obj == moved else "normal")
         centres[obj] = (cx, y + bar_h / 2)
     ax.plot([cx - bar_w / 2 - 0.004, cx + bar_w / 2 + 0.004], [bottom, bottom], color="#5a4d33", lw=1.5, zorder=4)
     return centres
+
+
+def _fitting(ax, height: float, width: float, text: str) -> float:
+    """A font size (points, at most 6) at which ``text`` fits a bar ``height`` by ``width`` metres
+    on ``ax``: a tall tower on a large grid gets small print, never print over its neighbours."""
+    fig = ax.figure
+    box = ax.get_position()
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    per_m = 72 * min(box.width * fig.get_figwidth() / max(1e-9, abs(x1 - x0)),  # points per metre, as drawn
+                     box.height * fig.get_figheight() / max(1e-9, abs(y1 - y0)))
+    return max(2.5, min(6.0, 0.8 * height * per_m, 1.6 * width * per_m / max(1, len(text))))
 
 
 def _hexagon(cx: float, cy: float, r: float) -> list[tuple[float, float]]:
@@ -114,6 +126,9 @@ def _panel(ax, p: Problem, s: State, shapes: dict[str, Shape], title: str, moved
            before: State | None) -> None:
     g = p.grid
     goal = _goal_cells(p)
+    ax.set_xlim(-(g.cols - 0.5) * g.pitch - 0.01, 0.5 * g.pitch + 0.01)  # first: labels are sized by the scale
+    ax.set_ylim(-0.5 * g.pitch - 0.03, (g.rows - 0.5) * g.pitch + 0.01)
+    ax.set_aspect("equal")
     for c in g.cells:
         x, y = _xy(p, c.name)
         ax.add_patch(Rectangle((x - g.pitch / 2, y - g.pitch / 2), g.pitch, g.pitch, facecolor="#f3ead9",
@@ -140,9 +155,6 @@ def _panel(ax, p: Problem, s: State, shapes: dict[str, Shape], title: str, moved
         x0, y0 = _xy(p, before.table_cell(moved))
         ax.add_patch(FancyArrowPatch((x0, y0), centres[moved], arrowstyle="-|>", mutation_scale=12,
                                      color=HIGHLIGHT, lw=1.5, alpha=0.8, zorder=20))
-    ax.set_xlim(-(g.cols - 0.5) * g.pitch - 0.01, 0.5 * g.pitch + 0.01)
-    ax.set_ylim(-0.5 * g.pitch - 0.03, (g.rows - 0.5) * g.pitch + 0.01)
-    ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
     ax.set_title(title, fontsize=8)
