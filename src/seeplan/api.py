@@ -41,7 +41,7 @@ from seeplan.world.stability import RULE, RelationError, StabilityRelation, load
 from seeplan.world.task import Instance, Plan, Problem
 
 if TYPE_CHECKING:  # pragma: no cover
-    from seeplan.endtoend.loop import Episode, Step
+    from seeplan.endtoend.record import Episode, Step
     from seeplan.endtoend.solve import Query, Solved, StageError  # noqa: F401
     from seeplan.perception import models
     from seeplan.perception.associate import TaskSpec
@@ -51,7 +51,7 @@ if TYPE_CHECKING:  # pragma: no cover
 # Open3D, matplotlib and MuJoCo load only when a call needs them (perception,
 # recognition, the loop): ``plan`` and ``--help`` stay fast.  These names are
 # the API's all the same, read on first use.
-_LAZY = {"Episode": "seeplan.endtoend.loop", "Step": "seeplan.endtoend.loop",
+_LAZY = {"Episode": "seeplan.endtoend.record", "Step": "seeplan.endtoend.record",
          "Query": "seeplan.endtoend.solve", "Solved": "seeplan.endtoend.solve",
          "StageError": "seeplan.endtoend.solve", "TaskSpec": "seeplan.perception.associate",
          "Perception": "seeplan.perception.perceive", "ScenePlanning": "seeplan.perception.scene"}
@@ -365,7 +365,8 @@ def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = 
     ``plan_timeout``: seconds each planning call may take (default: the episode's time left; with
     ``anytime``, 5 s, and the shortest plan found by then is carried out).
     Raises ``FaultError`` for a bad fault list, ``PluginError`` for a recognizer that breaks."""
-    from seeplan.endtoend.loop import LoopSettings, run_episode  # lazy: MuJoCo, Open3D
+    from seeplan.endtoend.loop import run_episode  # lazy: MuJoCo, Open3D
+    from seeplan.endtoend.record import LoopSettings
     from seeplan.perception import models
 
     _strategy(strategy)

@@ -126,7 +126,7 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
 
     from seeplan.adapters.plugin import PluginError
     from seeplan.api import run as run_episode  # lazy: the API loads clingo, Open3D and MuJoCo
-    from seeplan.endtoend.loop import step_account
+    from seeplan.endtoend.record import step_account
 
     stack = ExitStack()  # the recording: renamed into place when the episode ends, removed if it is cut short
     rec = None

@@ -13,7 +13,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from seeplan.endtoend.loop import Episode  # noqa: E402
+from seeplan.endtoend.record import Episode  # noqa: E402
 from seeplan.endtoend.storyboard import GOAL, INFEASIBLE, REASON, _panel, goal_text  # noqa: E402
 from seeplan.files import save_figure  # noqa: E402
 from seeplan.wording import counted  # noqa: E402

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -26,7 +26,9 @@ from seeplan.adapters.plugin import PluginSource
 from seeplan.adapters.priors import scene_prior
 from seeplan.adapters.recognition import RecognitionSource
 from seeplan.endtoend.compose import plan_with
-from seeplan.endtoend.faults import Faults, FaultyRecognition
+from seeplan.endtoend.faults import FaultyRecognition
+from seeplan.endtoend.record import Episode, LoopSettings, Step, changed, state_json
+from seeplan.endtoend.verify import MAX_REPAIRS, verify
 from seeplan.perception.associate import TaskSpec
 from seeplan.perception.cloud import PerceptionError
 from seeplan.perception.io import cloud_of_frame
@@ -34,7 +36,7 @@ from seeplan.perception.localize import SPANS
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception, perceive, to_problem
 from seeplan.perception.scene import ScenePlanning
-from seeplan.perception.track import MATCH_LIMIT, Seen, Signature, columns_of, track
+from seeplan.perception.track import Seen, Signature, columns_of, track
 from seeplan.physics.world import SimWorld
 from seeplan.scenes.camera import Camera
 from seeplan.scenes.placement import placement_at
@@ -44,103 +46,9 @@ from seeplan.strategies import Options
 from seeplan.wording import counted
 from seeplan.world.checks import move_checks
 from seeplan.world.shapes import Orientation, Shape
-from seeplan.world.state import State, StateError
+from seeplan.world.state import State
 from seeplan.world.task import Instance, Move, Plan, Problem
 from seeplan.world.tasks import task_dict
-
-
-@dataclass(frozen=True)
-class LoopSettings:
-    strategy: str = "int"
-    prior: str = "catalogue"
-    faults: Faults = Faults()
-    seed: int = 0
-    max_replans: int = 10
-    closed: bool = True
-    timeout: float = 300.0  # the whole episode, seconds
-    recognizer: Callable | None = None
-    recognizer_timeout: float = 10.0
-    anytime: bool = False  # each plan by the anytime search: the shortest found within plan_timeout is carried out
-    plan_timeout: float | None = None  # seconds per planning call (None: the episode's time left)
-
-
-@dataclass
-class Step:
-    look: dict
-    queries: int
-    plan: list[str] | None
-    move: str | None
-    predicted: dict | None
-    seen: dict | None
-    truth: dict | None
-    matched: bool | None
-    event: str | None = None  # a knock or a dropped grasp before the look
-    asked: list[str] = field(default_factory=list)  # the objects recognised at this step (wrong answers marked)
-    end: str | None = None  # why the episode ended at this step (the episode's reason), if it did
-    replanned: bool = False  # a replan was made here (``plan`` its plan; None when it found none)
-    plan_s: float | None = None  # seconds the planning of this step took (recognition apart)
-    repair: str | None = None  # the goal was seen but not verified: the object placed again, and why
-
-    def to_json(self) -> dict:
-        return {"look": self.look, "queries": self.queries, "plan": self.plan, "move": self.move,
-                "predicted": self.predicted, "seen": self.seen, "truth": self.truth, "matched": self.matched,
-                "asked": self.asked, "replanned": self.replanned,
-                **({"plan_s": round(self.plan_s, 4)} if self.plan_s is not None else {}), **({"event": self.event} if self.event else {}),
-                **({"end": self.end} if self.end else {}), **({"repair": self.repair} if self.repair else {})}
-
-
-@dataclass
-class Episode:
-    instance: str
-    settings: LoopSettings
-    stability: dict  # the relation's name, and its hash for a measured one
-    success: bool = False
-    reason: str = ""
-    moves: int = 0
-    replans: int = 0
-    queries: int = 0
-    looks: int = 0
-    wrong_recognitions: list[str] = field(default_factory=list)
-    times: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
-        ("render", "perception", "recognition", "planning", "simulation"), 0.0))
-    steps: list[Step] = field(default_factory=list)
-    problem: Problem | None = None  # the first look's, for pictures
-    first_plan: int | None = None
-    frames: list[np.ndarray] = field(default_factory=list, repr=False)  # each look's colour image, quarter size
-    known: dict[str, Shape] = field(default_factory=dict, repr=False)  # the shapes known at the end
-
-    def to_json(self) -> dict:
-        s = self.settings
-        return {"instance": self.instance, "strategy": s.strategy, "prior": s.prior, "stability": self.stability,
-                "faults": s.faults.label(), "seed": s.seed, "loop": "closed" if s.closed else "open",
-                "success": self.success, "reason": self.reason, "moves": self.moves, "replans": self.replans,
-                "queries": self.queries, "looks": self.looks, "first_plan": self.first_plan,
-                "wrong_recognitions": self.wrong_recognitions,
-                "time_s": {k: round(v, 4) for k, v in self.times.items()},
-                "steps": [st.to_json() for st in self.steps]}
-
-
-def step_account(st: Step) -> str:
-    """A move's one line: what was seen against the prediction, the fault that struck, the replan
-    (its plan, or that it found none) and, on the last step, why the episode ended there."""
-    if st.matched is None and not st.look:
-        mark = "blind" if st.end is None else "not looked at"
-    else:
-        mark = "as predicted" if st.matched else "not as predicted"
-    text = mark + (f" ({st.event})" if st.event else "")
-    if st.replanned:
-        text += "; replanned: " + ("none" if st.plan is None else ", ".join(st.plan) or "no move needed")
-    if st.repair and not st.end:
-        text += f"; the goal is seen but not verified ({st.repair}): placing it again"
-    if st.end:
-        text += f"; {st.end}"
-    return text
-
-
-def state_json(s: State | None) -> dict | None:
-    if s is None:
-        return None
-    return {o: {"at": s.is_at[o], "orientation": s.ori_is[o].value} for o in s.objects}
 
 
 class EpisodeOver(Exception):
@@ -320,23 +228,7 @@ class Robot:
         name = {b: o for o, b in self.body.items()}
         before = self.truth()[0]
         what = self._timed("simulation", lambda: self.world.knock(body, self.rng, free))
-        return "knock: " + what.replace(body, name[body], 1) + _changed(before, self.truth()[0], name[body])
-
-
-def _changed(before: State, after: State, o: str) -> str:
-    """What a fault did to the state, in the planner's terms: the event's words never hide that it
-    changed nothing (the part came to rest as it was) or what it changed."""
-    moved = sorted((x for x in after.objects
-                    if (after.is_at[x], after.ori_is[x]) != (before.is_at[x], before.ori_is[x])),
-                   key=lambda x: (x != o, x))
-    if not moved:
-        return ", and came to rest as it was"
-
-    def change(x: str) -> str:
-        now = after.ori_is[x].value + ("" if before.is_at[x] == after.is_at[x] else f" at {after.is_at[x]}")
-        return f"now {now}" if x == o else f"{x} now {now}"
-
-    return ", " + ", ".join(change(x) for x in moved)
+        return "knock: " + what.replace(body, name[body], 1) + changed(before, self.truth()[0], name[body])
 
 
 def _tolerate_spans(p: Perception) -> None:
@@ -458,7 +350,7 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
     truth, _ = robot.truth()
     q0 = ep.queries
     robot.asked = []
-    check = _verify(robot, problem, seen) if seen.state is not None and problem.goal.holds(seen.state) else None
+    check = verify(robot.recheck, robot.signatures, problem, seen) if seen.state is not None and problem.goal.holds(seen.state) else None
     if isinstance(check, Seen):  # the strict look sees otherwise: that is what is seen
         seen, check = check, None
     matched = seen.state == predicted
@@ -516,55 +408,6 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
         raise EpisodeOver(False, reason)
     step([str(x) for x in again.moves], replanned=True)
     return belief, list(again.moves), False
-
-
-MAX_REPAIRS = 2  # goal objects placed again before an unverified goal is a failure
-
-
-def _verify(robot: Robot, problem: Problem, seen: Seen) -> Seen | str | None:
-    """The goal holds as seen: is it shown?  The look is tracked again strictly (no object kept where
-    it was believed).  None: verified.  A
-    Seen: the strict look sees another state (replan from it).  A string ``"obj: why"``: an object
-    the goal names is not shown where believed, or leans (place it again)."""
-    assert seen.state is not None
-    strict = robot.recheck(seen.state)
-    if strict.state is not None and strict.state != seen.state:
-        strict.notes.append("the goal looked reached, but a strict look sees otherwise")
-        return strict
-    named = problem.goal.names() & set(seen.state.objects)
-    moved = _unexplained_goal_part(robot, seen.state, strict, named)
-    if moved is not None:
-        return moved
-    column = {o: k for col in columns_of(seen.state).values() for k, o in enumerate(col)}
-    unsure = sorted({o for o in strict.lost if o in named} | {o for o in strict.leaning if o in named},
-                    key=lambda o: (-column.get(o, 0), o))
-    if not unsure:
-        return None
-    o = unsure[0]
-    where = seen.state.is_at[o]
-    return f"{o}: " + (f"leans on {where}" if o not in strict.lost else f"not shown on {where}" if where in
-                       seen.state.is_at else f"not shown at {where}")
-
-
-def _unexplained_goal_part(robot: Robot, state: State, strict: Seen, named: set[str] | frozenset[str]) -> Seen | None:
-    """A part no object explains that is like an object the goal names: that object is there (it
-    fell, and a column's height alone cannot tell it is gone); the look tracked with it there."""
-    taken = {state.table_cell(o) for o in state.objects}
-    for b in strict.extra:
-        likest = sorted((robot.signatures[o].cost(b), o) for o in named if o in robot.signatures)
-        if not likest or likest[0][0] > 2 * MATCH_LIMIT or b.cell in taken or b.cell is None:
-            continue
-        o = likest[0][1]
-        if any(state.is_at[x] == o for x in state.objects):
-            continue  # something rests on it where it is believed: it is there
-        try:
-            moved = robot.recheck(state.moved(o, b.cell, b.orientation))
-        except StateError:
-            continue
-        if moved.state is not None:
-            moved.notes.append(f"{o}: not where it was believed; the part at {b.cell} is like it")
-            return moved
-    return None
 
 
 def _judge(robot: Robot, seen: State | None) -> None:

@@ -22,7 +22,8 @@ from pathlib import Path
 
 from seeplan.endtoend.faults import Faults, parse_faults
 from seeplan.endtoend.instance import plan_instance
-from seeplan.endtoend.loop import LoopSettings, run_episode
+from seeplan.endtoend.loop import run_episode
+from seeplan.endtoend.record import LoopSettings
 from seeplan.experiments.loop_report import LEVELS, write_report
 from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.perception import models

@@ -1,0 +1,67 @@
+"""Goal verification: when a look shows the goal, is it shown?  The look is tracked again
+strictly (:func:`seeplan.perception.track.track`, ``strict``); what that shows decides whether
+the goal holds as seen, the belief must change (replan), or a goal object must be placed again.
+
+Input: the look (``Seen``), a ``recheck`` that tracks the same look strictly from a belief, the
+parts' signatures.  Output: None (verified), a ``Seen`` (what is really seen), or ``"obj: why"``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from seeplan.perception.track import MATCH_LIMIT, Seen, Signature, columns_of
+from seeplan.world.state import State, StateError
+from seeplan.world.task import Problem
+
+Recheck = Callable[[State], Seen]
+
+
+MAX_REPAIRS = 2  # goal objects placed again before an unverified goal is a failure
+
+
+def verify(recheck: Recheck, signatures: dict[str, Signature], problem: Problem, seen: Seen) -> Seen | str | None:
+    """The goal holds as seen: is it shown?  The look is tracked again strictly (no object kept where
+    it was believed).  None: verified.  A
+    Seen: the strict look sees another state (replan from it).  A string ``"obj: why"``: an object
+    the goal names is not shown where believed, or leans (place it again)."""
+    assert seen.state is not None
+    strict = recheck(seen.state)
+    if strict.state is not None and strict.state != seen.state:
+        strict.notes.append("the goal looked reached, but a strict look sees otherwise")
+        return strict
+    named = problem.goal.names() & set(seen.state.objects)
+    moved = _unexplained_goal_part(recheck, signatures, seen.state, strict, named)
+    if moved is not None:
+        return moved
+    column = {o: k for col in columns_of(seen.state).values() for k, o in enumerate(col)}
+    unsure = sorted({o for o in strict.lost if o in named} | {o for o in strict.leaning if o in named},
+                    key=lambda o: (-column.get(o, 0), o))
+    if not unsure:
+        return None
+    o = unsure[0]
+    where = seen.state.is_at[o]
+    return f"{o}: " + (f"leans on {where}" if o not in strict.lost else f"not shown on {where}" if where in
+                       seen.state.is_at else f"not shown at {where}")
+
+
+def _unexplained_goal_part(recheck: Recheck, signatures: dict[str, Signature], state: State, strict: Seen,
+                           named: frozenset[str]) -> Seen | None:
+    """A part no object explains that is like an object the goal names: that object is there (it
+    fell, and a column's height alone cannot tell it is gone); the look tracked with it there."""
+    taken = {state.table_cell(o) for o in state.objects}
+    for b in strict.extra:
+        likest = sorted((signatures[o].cost(b), o) for o in named if o in signatures)
+        if not likest or likest[0][0] > 2 * MATCH_LIMIT or b.cell in taken or b.cell is None:
+            continue
+        o = likest[0][1]
+        if any(state.is_at[x] == o for x in state.objects):
+            continue  # something rests on it where it is believed: it is there
+        try:
+            moved = recheck(state.moved(o, b.cell, b.orientation))
+        except StateError:
+            continue
+        if moved.state is not None:
+            moved.notes.append(f"{o}: not where it was believed; the part at {b.cell} is like it")
+            return moved
+    return None
