@@ -99,7 +99,7 @@ def load_task(path: Path) -> TaskSpec:
         raise InstanceError(str(path), *first_error(e)) from None
 
 
-def named_near(task: TaskSpec | None, grid: Grid) -> dict[str, int]:
+def named_near(task: TaskSpec | None) -> dict[str, int]:
     """cell -> how many task objects the task says are near it."""
     out: dict[str, int] = {}
     for t in (task.objects.values() if task else ()):

@@ -132,22 +132,22 @@ def explain(b: Blob, support: Support, parts: Sequence[Part], k: int) -> list[Ex
     found: list[Explanation] = []
     memo: dict[tuple[float, int, bool], float] = {}
 
-    def _layer_score(z, xy, axis, base, p, top):  # noqa: ANN001 - the band score, once per (foot, part)
+    def band(base: float, p: Part, top: bool) -> float:  # the band score, once per (foot, part)
         key = (round(base, 4), id(p), top)
         if key not in memo:
-            memo[key] = layer_score(z, xy, axis, base, p, top)
+            memo[key] = layer_score(z, xy, b.axis, base, p, top)
         return memo[key]
 
     def grow(layers: list[Part], base: float, score: float) -> None:
         if len(layers) == k - 1:
             for p in parts:
                 if abs(base + p.height - b.height) < HEIGHT_TOL_M * max(1, len(layers)):
-                    s = score + _layer_score(z, xy, b.axis, base, p, top=True) + abs(base + p.height - b.height) / 0.05
+                    s = score + band(base, p, True) + abs(base + p.height - b.height) / 0.05
                     found.append(Explanation((*layers, p), s / k))
             return
         for p in parts:
             if base + p.height < b.height - 0.01:
-                grow([*layers, p], base + p.height, score + _layer_score(z, xy, b.axis, base, p, top=False))
+                grow([*layers, p], base + p.height, score + band(base, p, False))
 
     grow([], 0.0, 0.0)
     found.sort(key=lambda e: (e.score, [(p.shape, p.orientation.value) for p in e.layers]))

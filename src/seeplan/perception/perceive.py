@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 from seeplan.perception.associate import TaskSpec, name_objects, named_near, stack_questions
 from seeplan.perception.cloud import Cloud, PerceptionError
+from seeplan.perception.columns import cut_columns
 from seeplan.perception.localize import (
     MIN_POINTS,
     Blob,
@@ -102,9 +103,7 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None, catalogue: Catalogue | 
         raise PerceptionError(f"{cloud.source}: task objects need a calibrated scene with a grid")
     cut: list[str] = []
     if catalogue is not None and cloud.grid is not None:  # the first look: columns and parts end to end
-        from seeplan.perception.columns import cut_columns  # lazy: only the first look cuts
-
-        objects, cut = cut_columns(objects, support, cloud.rgb, cloud.grid, catalogue, named_near(task, cloud.grid))
+        objects, cut = cut_columns(objects, support, cloud.rgb, cloud.grid, catalogue, named_near(task))
     name_objects(objects, task, cloud.grid)
     named = set(task.objects) if task is not None else set()
     objects.sort(key=lambda b: (b.name not in named, len(b.name), b.name))  # the task's objects first
