@@ -85,10 +85,12 @@ bench: setup
 	$(PY) benchmarks/bench_physics.py
 
 # the stability relation measured in MuJoCo (576 pairs x 20 trials; shipped for the packaged
-# catalogue, so --force re-measures it), then the study: shortest plans under the rule and under
-# the relation, replayed with placement error (323 instances, towers included); docs/physics/
+# catalogue, so --force re-measures it), what each stack carries (411 stacks x loads 1-4 x 20
+# towers, about 25 minutes), then the study: shortest plans under the rule and under the
+# relation, replayed with placement error (323 instances, towers included); docs/physics/
 physics: setup
 	$(VENV)/bin/seeplan physics table --force --out docs/physics
+	$(VENV)/bin/seeplan physics towers --out docs/physics
 	$(VENV)/bin/seeplan physics study --out docs/physics
 	$(PY) benchmarks/bench_physics.py
 

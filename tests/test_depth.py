@@ -73,7 +73,7 @@ def test_families_are_named_once_and_bad_names_get_one_line():
 def _shortest_plans(inst, checks: bool, levers: bool = True):
     p = inst.problem
     planner = Planner(p, levers=levers)
-    failing = failing_check_atoms(truth_decide(inst), p.objects) if checks else []
+    failing = failing_check_atoms(truth_decide(inst), p.objects, towers=p.stability.has_loads) if checks else []
     planner.assign(failing)
     plans, shortest = set(), None
     for plan in enumerate_plans(planner, 10**6, p.max_steps, Deadline(None), not failing and not p.goal.orientation,

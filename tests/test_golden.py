@@ -18,7 +18,10 @@ counts on instance3 moved with the order; and when INT planned on the
 canonical renaming of the problem with no random choices, its cost counting
 every unknown object of an open check and its ties broken by the likeliest
 stack: INT's first 20 plans on the three instances are others, its statuses
-and queries the same)."""
+and queries the same; and when checks.lp and knowledge.lp gained the carry
+checks of whole towers (grounded only under a relation with loads, not under
+the rule recorded here): INT's first 20 plans on instance3 are others, its
+status and queries the same)."""
 
 import json
 from pathlib import Path

@@ -19,7 +19,8 @@ def _planner(inst, strategy, levers):
     planner = Planner(inst.problem, levers=levers)
     failing = []
     if strategy == "pre":
-        failing = failing_check_atoms(truth_decide(inst), inst.problem.objects)
+        failing = failing_check_atoms(truth_decide(inst), inst.problem.objects,
+                                      towers=inst.problem.stability.has_loads)
         planner.assign(failing)
     return planner, (not failing and not inst.problem.goal.orientation, not failing)
 

@@ -72,8 +72,9 @@ def test_no_faults_the_loop_does_what_plan_does(name, paper_int):
 def test_a_wrong_recognition_exposed_by_a_move_is_asked_again():
     """Seeded: one of instance3's objects is taken for another shape; the move that relied on it does
     not end as predicted; its shape is forgotten, asked again (rightly) and the episode succeeds.
-    (The seed picks the scene; which object is wrong follows from the planner's first plan.)"""
-    ep = seeplan.run("instance3", faults="recognition=0.3", seed=40)
+    (The seed picks the scene; which object is wrong follows from the planner's first plan: under
+    the paper's rule, whose plan of instance3 is the one this seed was chosen for.)"""
+    ep = seeplan.run("instance3", faults="recognition=0.3", seed=40, stability="rule")
     steps = ep.to_json()["steps"]
     wrong = {a.split()[0] for a in steps[0]["asked"] if a.endswith("(wrong)")}
     failed = next(k for k, st in enumerate(steps) if st["matched"] is False)
@@ -222,7 +223,8 @@ def test_a_leaning_top_is_placed_again_or_named_never_taken_for_the_goal(monkeyp
     """After the last move of instance3's tower, the top is tipped 15 degrees: it slides down beside
     the tower, and the look, which cannot tell it apart, keeps it where it was believed.  The goal is
     seen but not verified: the loop places it again and succeeds, or ends in a named failure; never
-    in 'the goal is seen' with the goal false."""
+    in 'the goal is seen' with the goal false.  (Under the paper's rule: its plan ends with a
+    standing bolt on two lying profiles, a top that can lean and stay.)"""
     from scipy.spatial.transform import Rotation
 
     from seeplan.endtoend import loop
@@ -243,7 +245,7 @@ def test_a_leaning_top_is_placed_again_or_named_never_taken_for_the_goal(monkeyp
         return slip
 
     monkeypatch.setattr(loop.Robot, "act", act_then_lean)
-    ep = seeplan.run("instance3")
+    ep = seeplan.run("instance3", stability="rule")
     assert leaned
     assert "does not hold in the simulator" not in ep.reason, ep.reason
     repairs = [st for st in ep.steps if st.repair]

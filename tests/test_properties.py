@@ -8,9 +8,11 @@ from seeplan.planning.planner import Status, plan_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.world import Goal, Grid, Orientation, Problem, State
 from seeplan.world.catalogue import packaged_catalogue
+from seeplan.world.stability import packaged_relation
 from seeplan.world.task import Instance
 
 CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
+PHYSICS = packaged_relation(packaged_catalogue())
 
 SHAPES = sorted(CATALOGUE)
 
@@ -49,8 +51,12 @@ def instances(draw):
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(instances(), st.booleans())
-def test_planner_matches_bfs_and_validator(inst, checks):
+@given(instances(), st.booleans(), st.booleans())
+def test_planner_matches_bfs_and_validator(inst, checks, towers):
+    """(towers: under the packaged physics relation, which judges whole towers; the BFS decides every
+    check in world.checks, the planner in checks.lp)"""
+    if towers:
+        inst = inst.under(PHYSICS)
     p, shapes = inst.problem, (inst.shapes if checks else None)
     expected = bfs_shortest_length(p, shapes)
     r = plan_problem(p, shapes, n_plans=5)

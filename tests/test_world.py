@@ -85,14 +85,14 @@ def test_footprints_follow_the_orientation():
 def test_instance1_checks_of_the_blind_move():
     inst = load_instance("instance1")
     p = inst.problem
-    checks = move_checks(p.grid, p.init, Move("obj1", "loc_2x1", Y))
+    checks = move_checks(p.grid, p.init, Move("obj1", "loc_2x1", Y), towers=False)
     assert checks == [ReachCheck("sco1", "loc_0x0", V, "obj1", "loc_0x1")]
     assert checks[0].fails(inst.shapes.__getitem__, p.thresholds)
 
 
 def test_stack_check_generated_for_object_destination():
     p = load_problem("instance3")
-    checks = move_checks(p.grid, p.init, Move("obj1", "sco1", X))
+    checks = move_checks(p.grid, p.init, Move("obj1", "sco1", X), towers=False)
     assert StackCheck("obj1", X, "sco1", V) in checks
 
 

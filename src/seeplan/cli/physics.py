@@ -112,6 +112,65 @@ def table(
                   + ("" if quick else f", {out / 'relation.json'}") if out else ""), err=True)
 
 
+TOWERS_HELP = """Measure what each stack carries: the load relation over towers.
+
+For every stack the measured pair relation lets stand (an object, lying as it lies, on another or on
+the table: 411 for the packaged catalogue), and for each load k = 1..4: --trials seeded towers of
+k more objects on it, each drawn among those the relation allows there (standing on the one below,
+carrying the ones above it by the earlier loads' results), every placement with the stability
+table's error (5 mm, 5 degrees), settled 1 s.  A tower counts against the stack when the lowest
+part that moved is the stack's own or the one placed on it.  A stack carries k when 95 % of its
+towers did not count against it; its capacity is the largest such k (4: any load).  Shapes that
+differ only in colour are measured once.  Writes relation.json (the pair relation with its loads)
+and towers.txt to --out; the packaged catalogue's relation ships with its loads, so plans under
+--stability physics judge whole towers (about 25 minutes on 2 cores).
+
+\b
+Examples:
+  seeplan physics towers --quick
+  seeplan physics towers --out physics"""
+
+
+@physics_app.command("towers", help=TOWERS_HELP)
+def towers(
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="write relation.json and towers.txt here")] = None,
+    quick: Annotated[bool, typer.Option(help="the 24 stacks on the table, load 1, one trial each, "
+                                             "no relation written: a smoke test")] = False,
+    trials: Annotated[int, typer.Option(min=1, max=1000, help="towers per stack and load, 1..1000")] = 20,
+    workers: WorkersOption = None,
+    catalogue: CatalogueOption = None,
+) -> None:
+    cat = _catalogue(catalogue)
+    _physics()
+    import time  # lazy: a command loads its machinery only when it runs
+
+    from rich.progress import Progress
+
+    from seeplan.files import write_text_atomic
+    from seeplan.physics import towers as tw
+
+    relation = _stability("physics", cat)
+    if out is not None:
+        _output_dir(out, "--out")
+    wanted = [s for s in tw.stacks(relation, cat) if s[2] is None] if quick else None
+    start = time.perf_counter()
+    with Progress(console=Console(stderr=True), transient=True) as bar:
+        job = bar.add_task("towers: stacks × loads", total=None)
+        results = tw.compute_loads(relation, cat, 1 if quick else trials,
+                                   lambda k, n: bar.update(job, completed=k, total=n), workers,
+                                   subset=wanted, max_load=1 if quick else tw.MAX_LOAD)
+    text = tw.summary(results)
+    typer.echo(text)
+    if out is not None:
+        write_text_atomic(out / "towers.txt", text + "\n")
+        if not quick:
+            data = tw.relation_with_loads(cat, results, trials)
+            write_text_atomic(out / "relation.json", json.dumps(data, indent=0))
+    typer.echo(f"measured in {time.perf_counter() - start:.1f} s"
+               + (f"; wrote {out / 'towers.txt'}" + ("" if quick else f", {out / 'relation.json'}") if out else ""),
+               err=True)
+
+
 PLAN_LIMIT = 64 * 2**20  # a plan file of 100 000 plans is about 30 MB
 
 

@@ -387,7 +387,7 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
             step(None, reason)
             raise EpisodeOver(False, reason)
         robot.failed.add((before, m))
-    for c in move_checks(problem.grid, before, m):  # the shapes its checks relied on are asked again
+    for c in move_checks(problem.grid, before, m, towers=problem.stability.has_loads):  # the shapes its checks relied on are asked again
         for o in c.needs:
             robot.known.pop(o, None)
     if ep.replans >= s.max_replans:

@@ -11,7 +11,7 @@ from typing import Any
 from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import CataloguePrior, Prior
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
-from seeplan.world.checks import Basis, Check, StackCheck, decide
+from seeplan.world.checks import Basis, Check, decide
 from seeplan.world.geometry import Thresholds
 from seeplan.world.shapes import Shape
 
@@ -36,8 +36,7 @@ class Knowledge:
     def _key(self, b: Basis) -> tuple:
         """What a decision depends on: the kind of basis, its orientations and
         the candidate shapes of the objects it needs (not their names)."""
-        orients = (b.r_upper, b.r_lower) if isinstance(b, StackCheck) else (b.r_blocker,)
-        return (type(b), orients, tuple(self._candidate_names(o) for o in b.needs))
+        return (type(b), b.pattern, tuple(self._candidate_names(o) for o in b.needs))
 
     def signature(self, obj: str) -> tuple[bool, tuple[str, ...] | None]:
         """What a decision reads of ``obj``: whether it is known, and its candidate shapes' names."""

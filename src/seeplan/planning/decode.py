@@ -10,7 +10,7 @@ from collections.abc import Iterable
 
 from clingo import Symbol, SymbolType
 
-from seeplan.world.checks import Check, ReachCheck, StackCheck
+from seeplan.world.checks import CarryCheck, Check, ReachCheck, StackCheck
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan
 
@@ -66,12 +66,15 @@ def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
     make, as (0-based step, check), sorted: ``onto(L,Rp,t)`` with the step's
     move is a stack check; ``blocker(B,Cb,t)`` with ``ori_is(B,Rb,t-1)`` is a
     reach check for each ``front(K,Cb,C,t)`` (``pick``: of the moved object,
-    ``dest``: of the destination).  Read the model with all its atoms."""
+    ``dest``: of the destination); ``rests(X,R,Y,Ry,t)`` with ``bears(X,K,t)``
+    is a carry check.  Read the model with all its atoms."""
     symbols = list(symbols)
     moves = decode_plan(symbols).moves
     ori: dict[tuple[str, int], str] = {}
     fronts: dict[tuple[str, int], list[tuple[str, str]]] = defaultdict(list)
     blockers: list[tuple[str, str, int]] = []
+    rests: list[tuple[str, str, Symbol, Symbol, int]] = []
+    bears: dict[tuple[str, int], int] = {}
     out: list[tuple[int, Check]] = []
     for s in symbols:
         args = s.arguments
@@ -81,6 +84,10 @@ def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
             fronts[(_name(args[1]), args[3].number)].append((_name(args[0]), _name(args[2])))
         elif s.name == "blocker" and len(args) == 3:
             blockers.append((_name(args[0]), _name(args[1]), args[2].number))
+        elif s.name == "rests" and len(args) == 5:
+            rests.append((_name(args[0]), _name(args[1]), args[2], args[3], args[4].number))
+        elif s.name == "bears" and len(args) == 3:
+            bears[(_name(args[0]), args[2].number)] = args[1].number
         elif s.name == "onto" and len(args) == 3:
             t = args[2].number
             m = moves[t - 1]
@@ -90,4 +97,8 @@ def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
         m = moves[t - 1]
         for role, c in fronts[(cb, t)]:
             out.append((t - 1, ReachCheck(b, cb, rb, m.obj if role == "pick" else m.to, c)))
+    for x, r, y, ry, t in rests:
+        on_table = y.type is SymbolType.Number
+        out.append((t - 1, CarryCheck(x, Orientation(r), None if on_table else _name(y),
+                                      None if on_table else Orientation(_name(ry)), bears[(x, t)])))
     return sorted(out, key=lambda tc: (tc[0], str(tc[1])))

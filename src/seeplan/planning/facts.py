@@ -7,11 +7,12 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from functools import lru_cache
 
-from clingo import Function, Symbol
+from clingo import Function, Number, Symbol
 
-from seeplan.world.checks import Basis, StackCheck, all_bases
+from seeplan.world.checks import Basis, Blocks, CarryCheck, StackCheck, all_bases
 from seeplan.world.lower_bound import least_moves
 from seeplan.world.shapes import Orientation
+from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
 
 ORIENTS = tuple(Orientation)
@@ -40,23 +41,39 @@ def problem_facts(p: Problem) -> str:
     least = least_moves(p)
     lines += [_fact("least_moves", o, str(k)) for o, k in least.items()]
     lines.append(_fact("lower_bound", str(sum(least.values()))))
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n" + tower_facts(p)
+
+
+TABLE = Number(0)  # a carry check's support and its orientation when the object stands on the table
 
 
 def basis_args(b: Basis) -> list[Symbol]:
     if isinstance(b, StackCheck):
         return [const(b.upper), const(b.r_upper.value), const(b.lower), const(b.r_lower.value)]
+    if isinstance(b, CarryCheck):
+        under = [TABLE, TABLE] if b.support is None or b.r_support is None else [const(b.support),
+                                                                                 const(b.r_support.value)]
+        return [const(b.obj), const(b.r_obj.value), *under, Number(b.load)]
     return [const(b.blocker), const(b.r_blocker.value)]
+
+
+NAMES = {StackCheck: "unstackable", CarryCheck: "overload", Blocks: "blocks"}  # each basis's external
 
 
 @lru_cache(maxsize=65536)
 def basis_atom(b: Basis) -> Symbol:
     """The external that, true, makes every check on this basis fail:
-    ``unstackable(O,R,L,Rl)`` or ``blocks(B,R)`` (checks.lp)."""
-    return Function("unstackable" if isinstance(b, StackCheck) else "blocks", basis_args(b))
+    ``unstackable(O,R,L,Rl)``, ``overload(X,R,Y,Ry,K)`` or ``blocks(B,R)`` (checks.lp)."""
+    return Function(NAMES[type(b)], basis_args(b))
 
 
-def failing_check_atoms(decide: Callable[[Basis], bool | None], objects: Iterable[str]) -> list[Symbol]:
+def failing_check_atoms(decide: Callable[[Basis], bool | None], objects: Iterable[str], *,
+                        towers: bool) -> list[Symbol]:
     """The externals of every basis over ``objects`` decided to fail.
     Assigning them true hands the checks to the planner for all time steps."""
-    return [basis_atom(b) for b in all_bases(objects) if decide(b) is True]
+    return [basis_atom(b) for b in all_bases(objects, towers=towers) if decide(b) is True]
+
+
+def tower_facts(p: Problem) -> str:
+    """``towers.`` and ``max_load/1`` when the problem's relation judges whole towers (checks.lp)."""
+    return f"towers. max_load({MAX_LOAD}).\n" if p.stability.has_loads else ""

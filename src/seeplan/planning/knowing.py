@@ -30,12 +30,13 @@ from seeplan.feasibility.knowledge import Knowledge
 from seeplan.planning.facts import basis_args, basis_atom, const
 from seeplan.planning.planner import Deadline, Planner
 from seeplan.world.canonical import canonical
-from seeplan.world.checks import Basis, Blocks, StackCheck, plan_checks
+from seeplan.world.checks import Basis, Blocks, CarryCheck, StackCheck, carry_bases, plan_checks
 from seeplan.world.geometry import stable
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Plan, Problem
 
 DECIDED_ONLY: Symbol = Function("decided_only", [])
+PASSES = {StackCheck: "passes", Blocks: "passes_blocks", CarryCheck: "passes_carry"}  # knowledge.lp
 ORIENTS = tuple(Orientation)
 OPEN = (False, False)  # fails, passes: both externals false
 
@@ -43,7 +44,7 @@ OPEN = (False, False)  # fails, passes: both externals false
 @lru_cache(maxsize=65536)
 def passes_atom(b: Basis) -> Symbol:
     """The external that marks the basis decided to pass (knowledge.lp)."""
-    return Function("passes" if isinstance(b, StackCheck) else "passes_blocks", basis_args(b))
+    return Function(PASSES[type(b)], basis_args(b))
 
 
 def stack_odds(problem: Problem, knowledge: Knowledge) -> str:
@@ -73,8 +74,13 @@ class KnowledgePlanner:
         self.planner = Planner(self.names.problem(problem), seed=seed, extra=("knowledge.lp",), levers=levers,
                                facts=stack_odds(problem, knowledge), randomize=False)
         objs = sorted(back)  # canonical names; each basis paired with its basis in the problem's names
-        self._stacks = [(StackCheck(u, ru, lo, rl), StackCheck(back[u], ru, back[lo], rl))
-                        for u in objs for lo in objs if u != lo for ru in ORIENTS for rl in ORIENTS]
+        # the bases of two objects (stack and carry checks), decided once per pattern of what they read
+        self._paired: list[tuple[Basis, StackCheck | CarryCheck]] = [
+            (StackCheck(u, ru, lo, rl), StackCheck(back[u], ru, back[lo], rl))
+            for u in objs for lo in objs if u != lo for ru in ORIENTS for rl in ORIENTS]
+        if problem.stability.has_loads:
+            self._paired += [(c, CarryCheck(back[c.obj], c.r_obj, back[c.support] if c.support else None,
+                                            c.r_support, c.load)) for c in carry_bases(objs)]
         self._blocks = [(Blocks(b, r), Blocks(back[b], r)) for b in objs for r in ORIENTS]
         self._state: dict[Basis, tuple[bool, ...]] = {}  # absent: OPEN
         self._known: set[str] = set()
@@ -98,10 +104,10 @@ class KnowledgePlanner:
         sig = {o: kn.signature(o) for o in self.problem.objects}
         values: list[tuple[Symbol, bool]] = []
         patterns: dict[tuple, tuple[bool, ...]] = {}
-        for b, orig in self._stacks:
-            if new is not None and orig.upper not in new and orig.lower not in new:
+        for b, orig in self._paired:
+            if new is not None and not new.intersection(orig.needs):
                 continue
-            key = (b.r_upper, b.r_lower, sig[orig.upper], sig[orig.lower])
+            key = (type(orig), orig.pattern, *(sig[o] for o in orig.needs))
             value = patterns.get(key)
             if value is None:
                 d = kn.decide(orig)
@@ -129,7 +135,8 @@ class KnowledgePlanner:
             self._state[b] = value
 
     def open_checks(self, plan: Plan) -> list:
-        return [c for _, c in plan_checks(self.problem.grid, self.problem.init, plan.moves)
+        return [c for _, c in plan_checks(self.problem.grid, self.problem.init, plan.moves,
+                                          towers=self.problem.stability.has_loads)
                 if self.knowledge.decide(c) is None]
 
     # --- the planner's answers, in the problem's own names ----------------------

@@ -46,6 +46,9 @@ The model, rule by rule (the ASP's C+ laws):
   ``(front ?f ?c)``, ``nocell`` (never clear, never holding anything) when
   none is in front; ``pick`` needs no blocker in front of the object's
   cell, ``place`` none in front of the destination's.
+* Whole towers (``--checks all`` under a relation that measured what each
+  stack carries): ``(room ?o ?h)``, how many more objects the column topped
+  by ``?o`` takes, set by ``place`` (:mod:`seeplan.planning.rooms`).
 * One move per step: PDDL's sequential plans.  *The goal first reached at
   the last step* has no PDDL form as such; a shortest plan satisfies it
   anyway (else a prefix would be shorter), so the optimal export
@@ -61,6 +64,7 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from itertools import product
 
+from seeplan.planning import rooms
 from seeplan.world.checks import Blocks, StackCheck, all_bases
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan, Problem
@@ -117,6 +121,8 @@ class _Model:
         self.anchors = sorted({lo for lo, _ in self.p.goal.below if lo not in self.cells})
         self.goal = _goal_literals(self.p)
         self.tcell = self.checks is not None or any(g[0] == "tcell" for g in self.goal)
+        self.towers = self.checks is not None and self.p.stability.has_loads
+        self.rooms = list(rooms.LEVELS) if self.towers else []
 
     # -- actions -----------------------------------------------------------
     def actions(self) -> Iterator[tuple[str, str, list[str], list[str], list[str], int]]:
@@ -183,6 +189,10 @@ class _Model:
             params.append("?co - cell")
             pre.append("(tcell ?o ?co)")
             dele.append("(tcell ?o ?co)")
+        if self.towers:
+            params.append("?hold - rlevel")
+            pre.append("(room ?o ?hold)")
+            dele.append("(room ?o ?hold)")
         for a, on in held:
             pre.append(_lit("above", "?o", a, neg=not on))
             if on:
@@ -213,6 +223,7 @@ class _Model:
             dele += [f"(tcell ?o {c})" for c in self.cells] if self.tcell else []
             dele += [f"(above ?o {a})" for a in self.anchors]
             dele += [f"(picked-from {loc})" for loc in (*self.cells, *self.objects)]
+            dele += [f"(room ?o {h})" for h in self.rooms]
             add.append("(handempty)")
         if not to_cell:
             pre.append("(not (= ?o ?to))")
@@ -236,6 +247,9 @@ class _Model:
             if not to_cell:
                 params.append("?rt - orient")
                 pre += ["(ori ?to ?rt)", "(not (unstackable ?o ?r ?to ?rt))"]
+        if self.towers:
+            more = rooms.place_part(to_cell)
+            params, pre, add = params + more[0], pre + more[1], add + more[2]
         return name, " ".join(params), pre, dele, add, 1
 
     # -- files ---------------------------------------------------------------
@@ -250,13 +264,17 @@ class _Model:
             preds += ["(front ?f - cell ?c - cell)", "(tall-at ?o - obj ?c - cell)",
                       "(blocks ?o - obj ?r - orient)",
                       "(unstackable ?o - obj ?r - orient ?p - obj ?rp - orient)"]
+        if self.towers:
+            preds += rooms.PREDICATES
         consts = [f"  {' '.join(self.cells)}{' ' + NOCELL if self.checks is not None else ''} - cell",
-                  f"  {' '.join(self.objects)} - obj", f"  {' '.join(r.value for r in Orientation)} - orient"]
+                  f"  {' '.join(self.objects)} - obj", f"  {' '.join(r.value for r in Orientation)} - orient",
+                  *([f"  {' '.join(self.rooms)} - rlevel"] if self.towers else [])]
         costs = not self.first_reach  # the optimal form: pick costs 0, place 1
         req = REQUIREMENTS[:-1] + (" :action-costs)" if costs else ")")
         lines = [f";; seeplan domain for {_comment(self.p.name)}: {self._header()}",
                  f"(define (domain seeplan-{pddl_name(self.p.name)})", f"  {req}",
-                 "  (:types cell obj - loc orient)", "  (:constants", *consts, "  )",
+                 f"  (:types cell obj - loc orient{' rlevel' if self.towers else ''})", "  (:constants", *consts,
+                 "  )",
                  "  (:predicates " + " ".join(preds) + ")"]
         if costs:
             lines.append("  (:functions (total-cost) - number)")
@@ -290,13 +308,14 @@ class _Model:
             for c in grid.cells:
                 f = grid.front_of(c)
                 init.append(_lit("front", f.name if f is not None else NOCELL, c.name))
-            for b in all_bases(self.objects):
+            for b in all_bases(self.objects, towers=False):  # carry checks: the rooms (planning.rooms)
                 if self.checks(b) and isinstance(b, Blocks):
                     init.append(_lit("blocks", b.blocker, b.r_blocker.value))
                 elif self.checks(b) and isinstance(b, StackCheck):
                     init.append(_lit("unstackable", b.upper, b.r_upper.value, b.lower, b.r_lower.value))
             init += [_lit("tall-at", o, s.table_cell(o)) for o in self.objects
                      if self.checks(Blocks(o, s.ori_is[o]))]
+            init += rooms.init_facts(self.objects, s, self.checks) if self.towers else []
         goal = " ".join(["(handempty)", *(_lit(*g) for g in self.goal)])
         name = pddl_name(self.p.name)
         return "\n".join([f";; seeplan problem {_comment(self.p.name)} (domain seeplan-{name})",
@@ -316,7 +335,8 @@ def _domain_names(domain: str) -> set[str]:
 
     names = set(re.findall(r"\(:action ([a-z][a-z0-9_-]*)", domain))
     names |= set(re.findall(r"\((?!:)([a-z][a-z0-9_-]*)[ )]", domain.split("(:action")[0]))
-    return names | {"cell", "obj", "loc", "orient", "object", "number", "either", "total-cost"}
+    return names | {"cell", "obj", "loc", "orient", "object", "number", "either", "total-cost", "rlevel",
+                    *rooms.LEVELS}
 
 
 def export(p: Problem, fails: Callable | None = None, *, first_reach: bool = True) -> Export:

@@ -344,7 +344,8 @@ def plan_problem(
     failing = []
     if shapes is not None:
         truth = known(shapes.__getitem__)
-        failing = failing_check_atoms(lambda b: decide(b, truth, problem.thresholds), problem.objects)
+        failing = failing_check_atoms(lambda b: decide(b, truth, problem.thresholds), problem.objects,
+                                      towers=problem.stability.has_loads)
     steps = problem.max_steps if max_steps is None else max_steps
     plans = list(decided_plans(planner, failing, n_plans, steps, deadline))
     status = status_of(bool(plans), planner.interrupted)

@@ -17,7 +17,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     if options.planner != "clingo":
         return peer.run(ctx, problem, lambda b: bool(ctx.knowledge.decide(b)), judged=True)
     planner = Planner(problem, seed=options.seed, levers=options.levers)
-    failing = failing_check_atoms(ctx.knowledge.decide, problem.objects)
+    failing = failing_check_atoms(ctx.knowledge.decide, problem.objects, towers=problem.stability.has_loads)
     for plan in decided_plans(planner, failing, options.n_plans, options.steps(problem), ctx.deadline,
                               ctx.result.anytime):
         ctx.feasible(plan)

@@ -9,7 +9,12 @@ A move ``move(o, l, r)`` in state s needs:
 * a stack check ``unstackable(o, r, l, ori_is(l))`` when l is an object;
 * a reach check for every other object b whose table cell is in front of o's
   table cell (reaching o), and for every object b ≠ o whose table cell is in
-  front of the destination's table cell (placing at l).
+  front of the destination's table cell (placing at l);
+* under a relation that judges whole towers (``towers``: it measured what
+  each stack carries, :mod:`seeplan.world.stability`), when l is an object, a
+  carry check ``overloaded(x, r_x, y, r_y, k)`` for l and every object x
+  below it: x, lying on y (or on the table), would bear k objects (those
+  above it now, and o), k capped at ``MAX_LOAD``.
 
 A check whose front cell holds no object is decided without shapes, so it is
 never generated.
@@ -17,7 +22,8 @@ never generated.
 Every check rests on a *basis*, the proposition that decides it and that the
 planner receives as an external atom: a stack check is its own basis; a reach
 check rests on :class:`Blocks` (is the blocker, lying as it lies, taller than
-the reach clearance?), whatever is reached behind it.
+the reach clearance?), whatever is reached behind it; a carry check is its
+own basis.
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ from itertools import product
 from seeplan.world.geometry import Thresholds, blocks, unstackable
 from seeplan.world.grid import Grid
 from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.stability import MAX_LOAD
 from seeplan.world.state import State
 from seeplan.world.task import Move
 
@@ -57,6 +64,10 @@ class StackCheck:
     def basis(self) -> StackCheck:
         return self
 
+    @property
+    def pattern(self) -> tuple:
+        return (self.r_upper, self.r_lower)
+
     def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
         return unstackable(shape(self.upper), self.r_upper, shape(self.lower), self.r_lower, th)
 
@@ -78,6 +89,10 @@ class Blocks:
     @property
     def basis(self) -> Blocks:
         return self
+
+    @property
+    def pattern(self) -> tuple:
+        return (self.r_blocker,)
 
     def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
         return blocks(shape(self.blocker), self.r_blocker, th)
@@ -117,8 +132,43 @@ class ReachCheck:
         )
 
 
-Check = StackCheck | ReachCheck
-Basis = StackCheck | Blocks
+@dataclass(frozen=True)
+class CarryCheck:
+    """overloaded(obj, r_obj, support, r_support, load): ``obj``, lying
+    ``r_obj`` on ``support`` lying ``r_support`` (None, None: on the table),
+    cannot bear ``load`` objects above it (the relation's measured capacity)."""
+
+    obj: str
+    r_obj: Orientation
+    support: str | None
+    r_support: Orientation | None
+    load: int
+
+    kind = "overloaded"
+
+    @property
+    def needs(self) -> tuple[str, ...]:
+        return (self.obj,) if self.support is None else (self.obj, self.support)
+
+    @property
+    def basis(self) -> CarryCheck:
+        return self
+
+    @property
+    def pattern(self) -> tuple:
+        return (self.r_obj, self.r_support, self.load)
+
+    def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
+        under = shape(self.support).name if self.support is not None else None
+        return not th.stability.carries(shape(self.obj).name, self.r_obj, under, self.r_support, self.load)
+
+    def __str__(self) -> str:
+        under = f"{self.support},{self.r_support}" if self.support is not None else "table,-"
+        return f"overloaded({self.obj},{self.r_obj},{under},{self.load})"
+
+
+Check = StackCheck | ReachCheck | CarryCheck
+Basis = StackCheck | Blocks | CarryCheck
 
 
 def decide(check: Check | Basis, candidates: Candidates, th: Thresholds) -> bool | None:
@@ -146,8 +196,9 @@ def known(shape: ShapeOf) -> Candidates:
     return lambda o: (shape(o),)
 
 
-def all_bases(objects: Iterable[str]) -> Iterator[Basis]:
-    """Every basis over these objects: the domain of the check externals."""
+def all_bases(objects: Iterable[str], *, towers: bool) -> Iterator[Basis]:
+    """Every basis over these objects: the domain of the check externals
+    (``towers``: the carry checks' too)."""
     objs = sorted(set(objects))
     for b in objs:
         for r in Orientation:
@@ -157,6 +208,19 @@ def all_bases(objects: Iterable[str]) -> Iterator[Basis]:
             if o != lower:
                 for r, r_l in product(Orientation, Orientation):
                     yield StackCheck(o, r, lower, r_l)
+    if towers:
+        yield from carry_bases(objs)
+
+
+def carry_bases(objs: Sequence[str]) -> Iterator[CarryCheck]:
+    loads = range(1, MAX_LOAD + 1)
+    for x in objs:
+        for r, k in product(Orientation, loads):
+            yield CarryCheck(x, r, None, None, k)
+        for y in objs:
+            if x != y:
+                for r, r_y, k in product(Orientation, Orientation, loads):
+                    yield CarryCheck(x, r, y, r_y, k)
 
 
 def _blockers(grid: Grid, s: State, cell: str, exclude: str) -> list[tuple[str, str]]:
@@ -169,11 +233,25 @@ def _blockers(grid: Grid, s: State, cell: str, exclude: str) -> list[tuple[str, 
     return [(b, name) for b in s.objects if b != exclude and s.table_cell(b) == name]
 
 
-def move_checks(grid: Grid, s: State, m: Move) -> list[Check]:
-    """The checks that decide whether ``m`` is feasible in ``s``, stack check first."""
+def carry_checks(s: State, onto: str) -> list[CarryCheck]:
+    """One more object on ``onto``: the load each object of its column would bear, top first."""
+    out, x, load = [], onto, 1
+    while x in s.is_at:
+        y = s.is_at[x]
+        support = y if y in s.is_at else None
+        out.append(CarryCheck(x, s.ori_is[x], support, s.ori_is[y] if support else None, min(load, MAX_LOAD)))
+        x, load = y, load + 1
+    return out
+
+
+def move_checks(grid: Grid, s: State, m: Move, *, towers: bool) -> list[Check]:
+    """The checks that decide whether ``m`` is feasible in ``s``, stack check
+    first (``towers``: the relation judges whole towers, so carry checks follow it)."""
     checks: list[Check] = []
     if m.to in s.is_at:
         checks.append(StackCheck(m.obj, m.orientation, m.to, s.ori_is[m.to]))
+        if towers:
+            checks += carry_checks(s, m.to)
     c_o = s.table_cell(m.obj)
     for b, c_b in _blockers(grid, s, c_o, m.obj):
         checks.append(ReachCheck(b, c_b, s.ori_is[b], m.obj, c_o))
@@ -183,12 +261,12 @@ def move_checks(grid: Grid, s: State, m: Move) -> list[Check]:
     return checks
 
 
-def plan_checks(grid: Grid, init: State, moves: Iterable[Move]) -> list[tuple[int, Check]]:
+def plan_checks(grid: Grid, init: State, moves: Iterable[Move], *, towers: bool) -> list[tuple[int, Check]]:
     """(step, check) for every check of every move of a plan, simulated from
     ``init`` (later moves are checked in the state the earlier ones leave)."""
     out: list[tuple[int, Check]] = []
     s = init
     for t, m in enumerate(moves):
-        out += [(t, c) for c in move_checks(grid, s, m)]
+        out += [(t, c) for c in move_checks(grid, s, m, towers=towers)]
         s = s.moved(m.obj, m.to, m.orientation)
     return out

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
+from seeplan.world.checks import carry_checks
 from seeplan.world.geometry import Thresholds, stable
 from seeplan.world.grid import Grid
 from seeplan.world.lower_bound import lower_bound
@@ -96,10 +97,20 @@ def family_names(text: str) -> tuple[str, ...]:
     return tuple(f for f in FAMILIES if f in chosen)
 
 
+def carries_one_more(chain: Sequence[tuple[str, Orientation]], shapes: dict[str, Shape], th: Thresholds) -> bool:
+    """Whether the tower ``chain`` (bottom first) takes one more object on top (its carry checks pass)."""
+    if not th.stability.has_loads:
+        return True
+    names = [o for o, _ in chain]
+    s = State.of({o: names[i - 1] if i else "base" for i, o in enumerate(names)}, dict(chain))
+    return not any(c.fails(shapes.__getitem__, th) for c in carry_checks(s, names[-1]))
+
+
 def standing_order(objects: Sequence[str], shapes: dict[str, Shape], th: Thresholds,
                    rng: np.random.Generator) -> list[tuple[str, Orientation]] | None:
     """A random order of ``objects``, bottom first, with orientations under which each
-    stands on the one below it (by :func:`seeplan.world.geometry.stable`), or None."""
+    stands on the one below it (by :func:`seeplan.world.geometry.stable`) and, under a
+    relation that judges whole towers, every object bears the ones above it; or None."""
 
     def extend(chain: list[tuple[str, Orientation]], rest: list[str]) -> list[tuple[str, Orientation]] | None:
         if not rest:
@@ -108,7 +119,8 @@ def standing_order(objects: Sequence[str], shapes: dict[str, Shape], th: Thresho
             o = rest[int(i)]
             for j in rng.permutation(3):
                 r = list(Orientation)[int(j)]
-                if chain and not stable(shapes[o], r, shapes[chain[-1][0]], chain[-1][1], th):
+                if chain and not (stable(shapes[o], r, shapes[chain[-1][0]], chain[-1][1], th)
+                                  and carries_one_more(chain, shapes, th)):
                     continue
                 found = extend([*chain, (o, r)], [x for x in rest if x != o])
                 if found:

@@ -6,14 +6,15 @@ face; the overlap against ``min_overlap``; the tipping angle against
 ``min_tip_deg``; a blocker's height against the reach clearance.  When a
 prior decided the check without every shape, the sentence says so.  Under a
 measured stability relation, a stack check's sentence gives the placements
-that stood in MuJoCo.
+that stood in MuJoCo, and a carry check's the towers that stood with the
+load it would bear.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from seeplan.world.checks import Blocks, Candidates, Check, ReachCheck, StackCheck
+from seeplan.world.checks import Blocks, Candidates, CarryCheck, Check, ReachCheck, StackCheck
 from seeplan.world.geometry import Thresholds, stack_verdict
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import needed
@@ -58,9 +59,26 @@ def _stack(c: StackCheck, u: Shape, lo: Shape, th: Thresholds) -> str:
             f"{v.side_mm:g} mm side), below {th.min_tip_deg:g}°")
 
 
+def _carry(c: CarryCheck, candidates: Candidates, th: Thresholds) -> str:
+    xs = candidates(c.obj)
+    ys = candidates(c.support) if c.support is not None else None
+    where = "on the table" if c.support is None or c.r_support is None else f"on {_named(c.support, ys, c.r_support)}"
+    text = f"{_named(c.obj, xs, c.r_obj)} {where} cannot bear {c.load} object{'s' * (c.load > 1)} above it"
+    cap = th.stability.capacity
+    if xs and len(xs) == 1 and (c.support is None or (ys and len(ys) == 1)) and cap is not None:
+        key = (xs[0].name, c.r_obj.value, ys[0].name if ys and c.support else None,
+               c.r_support.value if c.r_support else None)
+        if key in cap:
+            bore = f"at most {cap[key]}" if cap[key] else "nothing"
+            text += f": in MuJoCo's towers it bore {bore} (stability relation {th.stability.name})"
+    return text
+
+
 def reason(check: Check | Blocks, candidates: Candidates, th: Thresholds) -> str:
     """The sentence for a failing check, from the shapes it was decided with
     (one each when known; several when a prior decided it)."""
+    if isinstance(check, CarryCheck):
+        return _carry(check, candidates, th)
     if isinstance(check, (ReachCheck, Blocks)):
         b = check.blocker
         shapes = candidates(b)
@@ -89,10 +107,14 @@ def objects_of(check: Check | Blocks) -> list[str]:
         return [check.upper, check.lower]
     if isinstance(check, ReachCheck):
         return [check.blocker, check.target]
+    if isinstance(check, CarryCheck):
+        return list(check.needs)
     return [check.blocker]
 
 
 def kind_of(check: Check | Blocks) -> str:
+    if isinstance(check, CarryCheck):
+        return check.kind
     return "unstackable" if isinstance(check, StackCheck) else "reach_blocked"
 
 

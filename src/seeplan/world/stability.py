@@ -14,7 +14,16 @@ and every stack check is decided through it.
      "pairs": [{"upper": ..., "upper_orientation": ..., "lower": ..., "lower_orientation": ...,
                 "trials": 20, "stood": 19, "stands": true, ...}, ...]}
 
-A pair stands when at least ``min_share`` of its trials stood.  A file is
+A pair stands when at least ``min_share`` of its trials stood.
+
+A measured relation may also say what each stack **carries**
+(:mod:`seeplan.physics.towers`): ``"loads": {"parameters": {"trials": 10,
+"min_share": 0.95, "max_load": 4, ...}, "stacks": [{"lower": X,
+"lower_orientation": ..., "support": Y or null (the table),
+"support_orientation": ... or null, "trials": 10, "stood": [10, 10, 7],
+"carries": 2}, ...]}``: X lying as it lies on Y carries at most ``carries``
+objects above it (a capacity of ``max_load`` carries any load).  A relation
+without loads (the rule, or an older file) carries any load.  A file is
 refused (:class:`RelationError`, one line) when it is not whole JSON, was
 made for another catalogue, states trial counts other than its parameters',
 a verdict its counts contradict, or leaves a pair of the catalogue out.
@@ -39,6 +48,9 @@ from seeplan.world.shapes import Orientation
 FORMAT = 1
 MAX_BYTES = 64 * 1024 * 1024  # a relation of 100 shapes is about 10 MB
 Pair = tuple[str, str, str, str]  # upper, its orientation, lower, its orientation
+Stack = tuple[str, str, str | None, str | None]  # an object, its orientation; its support (None: the table), its
+ORIENTS = tuple(r.value for r in Orientation)
+MAX_LOAD = 4  # the largest load measured: a capacity of MAX_LOAD carries any
 
 
 class RelationError(ValueError):
@@ -55,6 +67,7 @@ class StabilityRelation:
     catalogue_hash: str | None = None
     parameters: Mapping[str, Any] = field(default_factory=dict, repr=False)
     content_hash: str = "rule"
+    capacity: Mapping[Stack, int] | None = field(default=None, repr=False)  # None: carries any load
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, StabilityRelation) and other.content_hash == self.content_hash
@@ -77,6 +90,26 @@ class StabilityRelation:
     def stands(self, upper: str, r_u: Orientation, lower: str, r_l: Orientation) -> bool:
         stood, trials = self.measured(upper, r_u, lower, r_l)
         return stood >= needed(trials, self.min_share)
+
+    @property
+    def has_loads(self) -> bool:
+        """Whether it judges whole towers (what each stack carries), not pairs only."""
+        return self.capacity is not None
+
+    def carries(self, obj: str, r: Orientation, support: str | None, r_s: Orientation | None, load: int) -> bool:
+        """Whether ``obj`` lying ``r`` on ``support`` lying ``r_s`` (None: the
+        table) stands with ``load`` objects above it.  A stack the pair
+        relation does not let stand (one a task may start from) carries
+        nothing; KeyError names a shape the relation does not know."""
+        if self.capacity is None:
+            return True
+        key = (obj, r.value, support, r_s.value if r_s is not None else None)
+        if key not in self.capacity:
+            if support is not None and r_s is not None and not self.stands(obj, r, support, r_s):
+                return False
+            raise KeyError(f"the stability relation {self.name} has no load for {key}")
+        cap = self.capacity[key]
+        return cap >= MAX_LOAD or load <= cap
 
     def to_json(self) -> dict[str, Any]:
         """What a result or a run record says of the relation."""
@@ -124,8 +157,51 @@ def parse_relation(text: str, source: str, catalogue: Catalogue, name: str | Non
     missing = sorted(wanted - set(table))
     if missing:
         raise _fail(source, f"{len(missing)} pairs missing, the first {' '.join(missing[0])}")
-    h = hashlib.sha256(json.dumps([sorted(table.items()), trials, share], sort_keys=True).encode()).hexdigest()[:16]
-    return StabilityRelation(name or Path(source).name, table, share, their_hash, dict(params), h)
+    capacity = _loads(data["loads"], catalogue, source) if "loads" in data else None
+    if capacity is not None:
+        need: list[Stack] = [(x, rx, None, None) for x in catalogue.names for rx in ORIENTS]
+        need += [(u, ru, lo, rl) for (u, ru, lo, rl), (stood, n) in table.items() if stood >= needed(n, share)]
+        lacking = [k for k in need if k not in capacity]
+        if lacking:
+            raise _fail(source, f"loads: {len(lacking)} stacks missing, the first {lacking[0]}")
+    hashed: list[Any] = [sorted(table.items()), trials, share]
+    if capacity is not None:
+        hashed.append(sorted(([str(a) for a in k], v) for k, v in capacity.items()))
+    h = hashlib.sha256(json.dumps(hashed, sort_keys=True, default=str).encode()).hexdigest()[:16]
+    return StabilityRelation(name or Path(source).name, table, share, their_hash, dict(params), h, capacity)
+
+
+def _loads(loads: Any, catalogue: Catalogue, source: str) -> dict[Stack, int]:
+    """The ``loads`` section: every stack's capacity, consistent with its counts."""
+    try:
+        params, rows = loads["parameters"], loads["stacks"]
+        trials, share, top = int(params["trials"]), float(params["min_share"]), int(params["max_load"])
+    except (KeyError, TypeError, ValueError):
+        raise _fail(source, "loads: needs parameters.trials, parameters.min_share, parameters.max_load and "
+                            "stacks") from None
+    if top != MAX_LOAD or trials < 1 or not 0 < share <= 1 or not isinstance(rows, list):
+        raise _fail(source, f"loads: max_load must be {MAX_LOAD}, trials >= 1, min_share in (0, 1], stacks a list")
+    names, out = set(catalogue.names), {}
+    for i, row in enumerate(rows):
+        try:
+            key = (str(row["lower"]), Orientation(row["lower_orientation"]).value,
+                   None if row["support"] is None else str(row["support"]),
+                   None if row["support_orientation"] is None else Orientation(row["support_orientation"]).value)
+            n, stood, carries = int(row["trials"]), [int(s) for s in row["stood"]], int(row["carries"])
+        except (KeyError, TypeError, ValueError):
+            raise _fail(source, f"loads.stacks.{i}: needs lower, support, their orientations, trials, stood, "
+                                "carries") from None
+        if key[0] not in names or (key[2] is not None and key[2] not in names) or (key[2] is None) != (key[3] is None):
+            raise _fail(source, f"loads.stacks.{i}: not a stack of this catalogue")
+        ok = [s >= needed(n, share) for s in stood]
+        if n != trials or any(not 0 <= s <= n for s in stood) or len(stood) > top:
+            raise _fail(source, f"loads.stacks.{i}: stood {stood} of {n} trials (the parameters say {trials})")
+        if carries != (ok.index(False) if False in ok else len(ok)) or (carries < top and False not in ok):
+            raise _fail(source, f"loads.stacks.{i}: carries {carries}, but its trials stood {stood} of {n}")
+        if key in out:
+            raise _fail(source, f"loads.stacks.{i}: {key} twice")
+        out[key] = carries
+    return out
 
 
 def _table(pairs: Any, trials: int, share: float, source: str) -> dict[Pair, tuple[int, int]]:

@@ -1,8 +1,10 @@
 % checks.lp -- the feasibility checks of the external predicates.
 %
-% Input : externals unstackable/4 and blocks/2 (assigned by the strategy; false
-%         by default, i.e. the check passes), in_front/2, moved/2, dest/2, rot/2,
-%         tcell/3, dest_cell/2, ori_is/3
+% Input : externals unstackable/4, blocks/2 and, with towers, overload/5
+%         (assigned by the strategy; false by default, i.e. the check passes),
+%         in_front/2, moved/2, dest/2, rot/2, tcell/3, dest_cell/2, ori_is/3,
+%         is_at/3, below/3; facts towers and max_load/1 when the stability
+%         relation judges whole towers (seeplan.planning.facts.tower_facts)
 % Output: the checks of seeplan.world.checks.move_checks, tested equal to it
 %         (seeplan.planning.decode.decode_checks reads them off a model):
 %         onto(L,Rp,t)       the move at t goes onto object L lying Rp: with
@@ -15,6 +17,11 @@
 %                            reached cell: with ori_is(B,Rb,t-1), the move needs
 %                            reach_blocked_ext(B,Cb,Rb,X,C,_) for each such front
 %                            (X the moved object or the destination)
+%         rests(X,R,Y,Ry,t)  with towers: the move at t puts one more object
+%                            on X's column; X lies R on Y lying Ry (Y, Ry
+%                            both 0: on the table)
+%         bears(X,K,t)       ... and X would then bear K objects (at most
+%                            max_load): the move needs overload_ext(X,R,Y,Ry,K)
 % A check is the conjunction of these atoms, never one atom of its own: the
 % ground program grows with objects x locations per step, not with their
 % product (one action per step fixes O and R, and a reached cell's blockers
@@ -27,6 +34,9 @@
 #program base.
 #external unstackable(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
 #external blocks(B,R) : object(B), orient(R).
+load(1..K) :- max_load(K).
+#external overload(X,R,Y,Ry,K) : towers, object(X), object(Y), X != Y, orient(R), orient(Ry), load(K).
+#external overload(X,R,0,0,K) : towers, object(X), orient(R), load(K).
 
 #program step(t).
 
@@ -51,3 +61,17 @@ blocker(B,Cb,t) :- front_cell(Cb,t), tcell(B,Cb,t-1), not moved(B,t).
 % nonexecutable move(obj,loc,orient) if is_below(Cb,B) & ori_is(B)=Rb & is_below(C,obj)
 %     where reach_blocked_ext(B,Cb,Rb,obj,C,_)     (and likewise for the destination)
 :- blocker(B,_,t), ori_is(B,Rb,t-1), blocks(B,Rb).
+
+% A tower is judged whole (only with towers): the object placed onto L adds
+% one to the load of L and of every object under L.
+loaded(L,t) :- towers, dest(L,t), object(L).
+loaded(X,t) :- towers, dest(L,t), below(X,L,t-1).
+rests(X,R,Y,Ry,t) :- loaded(X,t), ori_is(X,R,t-1), is_at(X,Y,t-1), object(Y), ori_is(Y,Ry,t-1).
+rests(X,R,0,0,t) :- loaded(X,t), ori_is(X,R,t-1), is_at(X,C,t-1), cell(C).
+load_above(X,N,t) :- loaded(X,t), N = #count { O : below(X,O,t-1) }.
+bears(X,N+1,t) :- load_above(X,N,t), max_load(M), N < M.
+bears(X,M,t) :- load_above(X,N,t), max_load(M), N >= M.
+
+% nonexecutable move(obj,loc,orient) if is_below(X,loc) & ori_is(X)=R & is_at(X)=Y & ori_is(Y)=Ry
+%     where overload_ext(X,R,Y,Ry,K), K the objects X would bear
+:- rests(X,R,Y,Ry,t), bears(X,K,t), overload(X,R,Y,Ry,K).
