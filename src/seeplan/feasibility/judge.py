@@ -7,7 +7,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from seeplan.feasibility.knowledge import Knowledge
-from seeplan.world.checks import Check, decide, known, plan_checks
+from seeplan.world.checks import Check, known, plan_checks, truth
 from seeplan.world.reasons import why_entry
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
@@ -64,5 +64,4 @@ class TruthJudge:
 
 def truth_decide(inst):
     """``basis -> fails`` from an instance's true shapes (PRE's view of every check)."""
-    shape = inst.shapes.__getitem__
-    return lambda b: bool(decide(b, known(shape), inst.problem.thresholds))
+    return truth(inst.shapes.__getitem__, inst.problem.thresholds)

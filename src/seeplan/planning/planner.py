@@ -24,7 +24,7 @@ from seeplan.planning.decode import decode_checks, decode_plan, move_literals
 from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.planning.levers import anytime_lever_plans, lever_plans, spare_facts
 from seeplan.planning.status import Status, status_of
-from seeplan.world.checks import Check, decide, known
+from seeplan.world.checks import Check, truth
 from seeplan.world.lower_bound import lower_bound
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
@@ -343,8 +343,7 @@ def plan_problem(
     planner = Planner(problem, seed=seed)
     failing = []
     if shapes is not None:
-        truth = known(shapes.__getitem__)
-        failing = failing_check_atoms(lambda b: decide(b, truth, problem.thresholds), problem.objects,
+        failing = failing_check_atoms(truth(shapes.__getitem__, problem.thresholds), problem.objects,
                                       towers=problem.stability.has_loads)
     steps = problem.max_steps if max_steps is None else max_steps
     plans = list(decided_plans(planner, failing, n_plans, steps, deadline))

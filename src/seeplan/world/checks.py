@@ -196,6 +196,21 @@ def known(shape: ShapeOf) -> Candidates:
     return lambda o: (shape(o),)
 
 
+def truth(shape: ShapeOf, th: Thresholds) -> Callable[[Check | Basis], bool]:
+    """``check -> fails`` when every shape is known, decided once per pattern of
+    what a basis reads (its kind, orientations and load, and its objects' shapes)."""
+    memo: dict[tuple, bool] = {}
+
+    def fails(check: Check | Basis) -> bool:
+        b = check.basis
+        key = (type(b), b.pattern, *(shape(o).name for o in b.needs))
+        if key not in memo:
+            memo[key] = b.fails(shape, th)
+        return memo[key]
+
+    return fails
+
+
 def all_bases(objects: Iterable[str], *, towers: bool) -> Iterator[Basis]:
     """Every basis over these objects: the domain of the check externals
     (``towers``: the carry checks' too)."""
