@@ -254,3 +254,19 @@ def test_a_leaning_top_is_placed_again_or_named_never_taken_for_the_goal(monkeyp
         assert ep.moves == ep.first_plan + len(repairs)
     else:
         assert ep.reason.startswith("the goal is seen but not verified"), ep.reason
+
+
+def test_a_look_that_misses_a_fault_never_reads_as_predicted(tmp_path):
+    """A knock tips instance3's top after its last move; the look still sees it standing.  The
+    printed line says the look matched but the simulator does not (so does episode.json's truth),
+    and every plain 'as predicted' is true in the simulator."""
+    out = tmp_path / "ep"
+    r = runner.invoke(app, ["run", "instance3", "--faults", "recognition=0.05,placement=5,knock=1", "--seed", "5",
+                            "--out", str(out)])
+    steps = json.loads((out / "episode.json").read_text())["steps"][1:]
+    lines = [ln for ln in r.output.splitlines() if ln.startswith("  move(")]
+    missed = [ln for ln in lines if "seen as predicted, but not so in the simulator" in ln]
+    assert missed and "knock" in missed[0], lines
+    for st, ln in zip(steps, lines, strict=True):
+        if ": as predicted" in ln:
+            assert st["truth"] == st["predicted"], ln

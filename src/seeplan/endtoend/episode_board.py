@@ -35,6 +35,8 @@ def _caption(step) -> str:
         bits.append(step.event)
     if step.matched is False:
         bits.append("not as predicted")
+    elif step.matched and step.truth is not None and step.predicted is not None and step.truth != step.predicted:
+        bits.append("seen as predicted, not so in the simulator")
     if step.replanned:
         bits.append(f"replanned: {counted(len(step.plan), 'move')}" if step.plan is not None else "replanned: none")
     if step.end:

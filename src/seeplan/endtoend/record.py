@@ -88,10 +88,13 @@ class Episode:
 
 
 def step_account(st: Step) -> str:
-    """A move's one line: what was seen against the prediction, the fault that struck, the replan
-    (its plan, or that it found none) and, on the last step, why the episode ended there."""
+    """A move's one line: what was seen against the prediction (and, when the look matched it but
+    the simulator does not, that too), the fault that struck, the replan (its plan, or that it
+    found none) and, on the last step, why the episode ended there."""
     if st.matched is None and not st.look:
         mark = "blind" if st.end is None else "not looked at"
+    elif st.matched and st.truth is not None and st.predicted is not None and st.truth != st.predicted:
+        mark = "seen as predicted, but not so in the simulator"  # the look missed what a fault (or a fall) did
     else:
         mark = "as predicted" if st.matched else "not as predicted"
     text = mark + (f" ({st.event})" if st.event else "")
