@@ -64,13 +64,10 @@ def _carry(c: CarryCheck, candidates: Candidates, th: Thresholds) -> str:
     ys = candidates(c.support) if c.support is not None else None
     where = "on the table" if c.support is None or c.r_support is None else f"on {_named(c.support, ys, c.r_support)}"
     text = f"{_named(c.obj, xs, c.r_obj)} {where} cannot bear {c.load} object{'s' * (c.load > 1)} above it"
-    cap = th.stability.capacity
-    if xs and len(xs) == 1 and (c.support is None or (ys and len(ys) == 1)) and cap is not None:
-        key = (xs[0].name, c.r_obj.value, ys[0].name if ys and c.support else None,
-               c.r_support.value if c.r_support else None)
-        if key in cap:
-            bore = f"at most {cap[key]}" if cap[key] else "nothing"
-            text += f": in MuJoCo's towers it bore {bore} (stability relation {th.stability.name})"
+    if xs and len(xs) == 1 and (c.support is None or (ys and len(ys) == 1)) and th.stability.has_loads:
+        cap = th.stability.bears(xs[0].name, c.r_obj, ys[0].name if ys and c.support else None, c.r_support)
+        bore = "any load" if cap is None else f"at most {cap}" if cap else "nothing"
+        text += f": in MuJoCo's towers it bore {bore} (stability relation {th.stability.name})"
     return text
 
 

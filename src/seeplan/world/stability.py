@@ -96,20 +96,26 @@ class StabilityRelation:
         """Whether it judges whole towers (what each stack carries), not pairs only."""
         return self.capacity is not None
 
-    def carries(self, obj: str, r: Orientation, support: str | None, r_s: Orientation | None, load: int) -> bool:
-        """Whether ``obj`` lying ``r`` on ``support`` lying ``r_s`` (None: the
-        table) stands with ``load`` objects above it.  A stack the pair
-        relation does not let stand (one a task may start from) carries
-        nothing; KeyError names a shape the relation does not know."""
+    def bears(self, obj: str, r: Orientation, support: str | None, r_s: Orientation | None) -> int | None:
+        """How many objects ``obj`` lying ``r`` on ``support`` lying ``r_s``
+        (None: the table) bears: None for any load (no loads measured, or a
+        capacity of MAX_LOAD).  A stack the pair relation does not let stand
+        (one a task may start from) bears nothing; KeyError names a shape the
+        relation does not know."""
         if self.capacity is None:
-            return True
+            return None
         key = (obj, r.value, support, r_s.value if r_s is not None else None)
         if key not in self.capacity:
             if support is not None and r_s is not None and not self.stands(obj, r, support, r_s):
-                return False
+                return 0
             raise KeyError(f"the stability relation {self.name} has no load for {key}")
         cap = self.capacity[key]
-        return cap >= MAX_LOAD or load <= cap
+        return None if cap >= MAX_LOAD else cap
+
+    def carries(self, obj: str, r: Orientation, support: str | None, r_s: Orientation | None, load: int) -> bool:
+        """Whether ``obj`` lying ``r`` on ``support`` (None: the table) stands with ``load`` objects above it."""
+        cap = self.bears(obj, r, support, r_s)
+        return cap is None or load <= cap
 
     def to_json(self) -> dict[str, Any]:
         """What a result or a run record says of the relation."""
