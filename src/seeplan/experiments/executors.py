@@ -6,6 +6,7 @@ runs.jsonl.
 
 from __future__ import annotations
 
+import gc
 import os
 from collections.abc import Callable, Iterator, Sequence
 
@@ -40,7 +41,15 @@ class DaskCluster:
                                          processes=True, dashboard_address=None)
             self.client = Client(self._cluster)
         else:
-            self.client = Client(address, timeout="10s")
+            try:
+                self.client = Client(address, timeout="10s")
+            except Exception:
+                # A Client that failed to start is left half-built; collected later, its __del__
+                # stops its loop runner from inside whichever Client starts next on this thread,
+                # and both wait on one lock (seen in CI: two bad --scheduler values in a row).
+                # Collect it now, while no other Client is starting.
+                gc.collect()
+                raise
         self.name = f"dask ({address})"
 
     def run(self, fn: Callable, jobs: Sequence[tuple]) -> Iterator[dict]:
