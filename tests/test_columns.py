@@ -96,3 +96,41 @@ def test_a_task_file_says_which_object_rests_on_which():
 def test_bad_stacks_in_a_task_file_are_refused(objects, says):
     with pytest.raises(ValueError, match=says):
         TaskSpec.model_validate({"objects": objects})
+
+
+ALIKE_END_TO_END = """
+name: alike
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: SHAPE, at: loc_2x0, orientation: horiz_y}
+  sco1: {shape: SHAPE, at: loc_2x1, orientation: horiz_y}
+  sco2: {shape: nut_m30, at: loc_0x2, orientation: vert}
+goal:
+  - below: [loc_4x0, obj1]
+max_steps: 3
+"""
+
+
+def test_tracking_keeps_two_alike_parts_lying_end_to_end_at_their_cells():
+    """Two parts alike, touching end to end, are seen as one blob; tracking cuts it, and each
+    piece keeps the cell of the object it was (a swap, or both on one cell, put one a cell away)."""
+    from seeplan.perception.track import Signature, track
+
+    inst = parse_instance(ALIKE_END_TO_END.replace("SHAPE", "aluprofil_s40_100_gray"))
+    truth = inst.problem.init
+    by_cell = {truth.is_at[o]: o for o in truth.objects}
+
+    def look(seed):
+        frame, camera, _ = render_state(inst, seed=seed)
+        return perceive(cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name))
+
+    apart = next(p for p in map(look, range(50, 60)) if len(p.objects) == 3)  # the signatures, each part alone
+    signatures = {by_cell[b.cell]: Signature.of(b) for b in apart.objects}
+    heights = {(by_cell[b.cell], b.orientation): b.height for b in apart.objects}
+    merged = 0
+    for seed in range(8):
+        p = look(seed)
+        merged += len(p.objects) == 2
+        seen = track(p, truth, signatures, lambda o, r: heights.get((o, r)))
+        assert seen.state == truth, (seed, seen.notes)
+    assert merged >= 2  # the case under test happened

@@ -387,8 +387,11 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
             step(None, reason)
             raise EpisodeOver(False, reason)
         robot.failed.add((before, m))
-    for c in move_checks(problem.grid, before, m, towers=problem.stability.has_loads):  # the shapes its checks relied on are asked again
-        for o in c.needs:
+    checks = move_checks(problem.grid, before, m, towers=problem.stability.has_loads)
+    relied = set().union(*(c.needs for c in checks))
+    if any(belief.is_at[o] != predicted.is_at[o] or belief.ori_is[o] != predicted.ori_is[o]
+           for o in relied | {m.obj}):  # the move did not end as its checks said: their shapes are asked again
+        for o in relied:
             robot.known.pop(o, None)
     if ep.replans >= s.max_replans:
         reason = f"replans spent ({s.max_replans})"

@@ -330,7 +330,7 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
         missing.remove(o)
         extra = [x for x in extra if x is not b]
     for o in list(missing):
-        if o in signatures and _split_off(o, signatures, at, ori, named, p):
+        if o in signatures and _split_off(o, belief, signatures, at, ori, named, p):
             notes.append(f"{o}: seen touching {at[o] if at[o] in at else 'another part'}; told apart by its points")
             missing.remove(o)
     for o in missing:
@@ -361,10 +361,15 @@ def _taller_than(b: Blob | None, x: str, belief: State, signatures: dict[str, Si
     return b.height > h + HEIGHT_TOL_M
 
 
-def _split_off(o: str, signatures: dict[str, Signature], at: dict[str, str], ori: dict[str, Orientation],
-               named: dict[str, Blob], p: Perception) -> bool:
+def _split_off(o: str, belief: State, signatures: dict[str, Signature], at: dict[str, str],
+               ori: dict[str, Orientation], named: dict[str, Blob], p: Perception) -> bool:
     """``o`` touches a part taken as another object ``x`` on the table: cut
-    x's blob in two, and keep the cut when one piece is like x and the other like o."""
+    x's blob in two, and keep the cut when one piece is like x and the other like o.
+    Which piece is which: the likelier, a piece at the cell where its object was counting as
+    likelier (two parts alike, end to end, keep their cells)."""
+    def cost(y: str, b: Blob) -> float:
+        return signatures[y].cost(b) - (0.5 if b.cell == belief.table_cell(y) else 0.0)
+
     best = None
     for x, b in named.items():
         if x not in signatures or at.get(x) in at or any(at[y] == x for y in at):
@@ -372,15 +377,16 @@ def _split_off(o: str, signatures: dict[str, Signature], at: dict[str, str], ori
         parts = _split(b, 2, p)
         if not parts:
             continue
-        a, c = parts if signatures[x].cost(parts[0]) <= signatures[x].cost(parts[1]) else parts[::-1]
-        cost = signatures[x].cost(a) + signatures[o].cost(c)
+        a, c = min((parts, parts[::-1]), key=lambda ac: cost(x, ac[0]) + cost(o, ac[1]))
         if signatures[x].cost(a) <= 2 * MATCH_LIMIT and signatures[o].cost(c) <= 2 * MATCH_LIMIT and (
-                best is None or cost < best[0]) and cost < signatures[x].cost(b):
-            best = (cost, x, a, c)
+                best is None or cost(x, a) + cost(o, c) < best[0]) and \
+                signatures[x].cost(a) + signatures[o].cost(c) < signatures[x].cost(b):
+            best = (cost(x, a) + cost(o, c), x, a, c)
     if best is None:
         return False
     _, x, a, c = best
     named[x], named[o] = a, c
+    at[x] = str(a.cell)  # the piece's own cell, no longer the pair's
     at[o], ori[o] = str(c.cell), c.orientation
     return True
 
