@@ -1,8 +1,11 @@
 """The first look's columns: initial stacks cut into their objects, in order; parts lying end to
-end told apart; a stack the task leaves unordered reported by name."""
+end told apart; a stack the task leaves unordered reported by name.  Tracking's columns: alike
+parts end to end keep their cells; a column's top at a height its believed shape does not give
+is seen, its shape in doubt."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from seeplan.perception.associate import TaskSpec
@@ -134,3 +137,77 @@ def test_tracking_keeps_two_alike_parts_lying_end_to_end_at_their_cells():
         seen = track(p, truth, signatures, lambda o, r: heights.get((o, r)))
         assert seen.state == truth, (seed, seen.notes)
     assert merged >= 2  # the case under test happened
+
+
+NUT_ON_PROFILE = """
+name: nut_on_profile
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_s40_100_gray, at: loc_2x1, orientation: horiz_x}
+  obj2: {shape: nut_m30, at: obj1, orientation: vert}
+goal:
+  - below: [loc_4x0, obj1]
+max_steps: 3
+"""
+
+
+@pytest.mark.parametrize("top_mm, resized", [(None, []), (100, ["obj2"])], ids=["as-believed", "wrong-shape"])
+def test_a_column_top_at_another_height_than_its_shape_is_seen_and_put_in_doubt(top_mm, resized):
+    """A nut lies on a profile.  Believed with its true height, the column is explained as it is;
+    believed 100 mm high (a wrong recognition: a standing bolt), the column is still explained,
+    the nut seen where it is, and its shape put in doubt, never lost."""
+    from seeplan.perception.track import Signature, track
+
+    inst = parse_instance(NUT_ON_PROFILE)
+    truth = inst.problem.init
+    frame, camera, _ = render_state(inst, seed=3)
+    p = perceive(cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name))
+    assert len(p.objects) == 1  # one column
+    apart = truth.moved("obj2", "loc_0x2", truth.ori_is["obj2"])
+    frame, camera, _ = render_state(inst, apart, seed=4)
+    alone = perceive(cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name))
+    by_cell = {"loc_2x1": "obj1", "loc_0x2": "obj2"}
+    signatures = {by_cell[b.cell]: Signature.of(b) for b in alone.objects}
+    heights = {by_cell[b.cell]: b.height for b in alone.objects}
+    if top_mm is not None:
+        heights["obj2"] = top_mm / 1000
+    seen = track(p, truth, signatures, lambda o, r: heights[o])
+    assert seen.state == truth, seen.notes
+    assert seen.resized == resized, seen.notes
+
+
+TOWER3 = """
+name: tower3
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_s40_100_gray, at: loc_2x1, orientation: horiz_x}
+  obj2: {shape: aluprofil_s40_100_black, at: obj1, orientation: horiz_y}
+  obj3: {shape: bolt_m20_100, at: obj2, orientation: vert}
+goal:
+  - below: [loc_2x1, obj1]
+  - below: [obj1, obj2]
+  - below: [obj2, obj3]
+max_steps: 3
+"""
+
+
+@pytest.mark.parametrize("off_mm, says", [(20, None), (70, "obj3: the column under it leans (70 mm off its foot)")])
+def test_a_goal_tower_seen_leaning_is_not_verified(off_mm, says):
+    """The goal's tower is seen, but its top's part is centred ``off_mm`` from its foot's: upright
+    (within the 30 mm that upright towers show), it is verified; leaning, its top is named."""
+    from types import SimpleNamespace
+
+    from seeplan.endtoend.verify import verify
+    from seeplan.perception.localize import Blob
+    from seeplan.perception.track import Seen
+
+    inst = parse_instance(TOWER3)
+    state = inst.problem.init
+
+    def part(name, x):
+        return Blob(np.arange(1), np.array([0.24 + x, 0.12, 0.05]), 0.1, np.array([1.0, 0.0]), (0.1, 0.04),
+                    np.ones(3), cell="loc_2x1", name=name)
+
+    seen = Seen(state, SimpleNamespace(objects=[part("obj1", 0.0), part("obj2", off_mm / 2000),
+                                                part("obj3", off_mm / 1000)]))  # type: ignore[arg-type]
+    assert verify(lambda s: seen, {}, inst.problem, seen) == says

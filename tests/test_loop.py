@@ -74,7 +74,7 @@ def test_a_wrong_recognition_exposed_by_a_move_is_asked_again():
     not end as predicted; its shape is forgotten, asked again (rightly) and the episode succeeds.
     (The seed picks the scene; which object is wrong follows from the planner's first plan: under
     the paper's rule, whose plan of instance3 is the one this seed was chosen for.)"""
-    ep = seeplan.run("instance3", faults="recognition=0.3", seed=40, stability="rule")
+    ep = seeplan.run("instance3", faults="recognition=0.3", seed=12, stability="rule")
     steps = ep.to_json()["steps"]
     wrong = {a.split()[0] for a in steps[0]["asked"] if a.endswith("(wrong)")}
     failed = next(k for k, st in enumerate(steps) if st["matched"] is False)

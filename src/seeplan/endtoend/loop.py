@@ -157,7 +157,7 @@ class Robot:
         self.raw = p
         if self.on_look is not None:
             self.on_look(self.ep.looks, seen.perception)
-        for o in seen.lost:
+        for o in seen.lost + seen.resized:  # lost, or seen at a height its shape does not give
             self.known.pop(o, None)
         if seen.state is not None:
             for b in seen.perception.objects:
@@ -353,7 +353,7 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
     check = verify(robot.recheck, robot.signatures, problem, seen) if seen.state is not None and problem.goal.holds(seen.state) else None
     if isinstance(check, Seen):  # the strict look sees otherwise: that is what is seen
         seen, check = check, None
-    matched = seen.state == predicted
+    matched = seen.state == predicted and not seen.resized  # a shape in doubt: replan, asking it again
 
     def step(plan: list[str] | None, end: str | None = None, replanned: bool = False) -> None:
         _record(robot, Step(_look_json(seen, None), ep.queries - q0, plan, str(m), state_json(predicted),

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import numpy as np
+
 from seeplan.perception.track import MATCH_LIMIT, Seen, Signature, columns_of
 from seeplan.world.state import State, StateError
 from seeplan.world.task import Problem
@@ -35,14 +37,34 @@ def verify(recheck: Recheck, signatures: dict[str, Signature], problem: Problem,
     if moved is not None:
         return moved
     column = {o: k for col in columns_of(seen.state).values() for k, o in enumerate(col)}
-    unsure = sorted({o for o in strict.lost if o in named} | {o for o in strict.leaning if o in named},
+    askew = _askew(seen, named)
+    unsure = sorted({o for o in strict.lost if o in named} | {o for o in strict.leaning if o in named} | set(askew),
                     key=lambda o: (-column.get(o, 0), o))
     if not unsure:
         return None
     o = unsure[0]
     where = seen.state.is_at[o]
+    if o in askew:
+        return f"{o}: the column under it leans ({askew[o] * 1000:.0f} mm off its foot)"
     return f"{o}: " + (f"leans on {where}" if o not in strict.lost else f"not shown on {where}" if where in
                        seen.state.is_at else f"not shown at {where}")
+
+
+ASKEW_M = 0.045  # a column's top this far (in plan) from its foot: it leans (upright towers: under 30 mm)
+
+
+def _askew(seen: Seen, named: frozenset[str]) -> dict[str, float]:
+    """The tops of the goal's columns seen leaning: the top's part centred this far from the foot's."""
+    assert seen.state is not None
+    part = {b.name: b for b in seen.perception.objects}
+    out = {}
+    for col in columns_of(seen.state).values():
+        if len(col) < 2 or not named & set(col) or col[0] not in part or col[-1] not in part:
+            continue
+        off = float(np.linalg.norm(part[col[-1]].centroid[:2] - part[col[0]].centroid[:2]))
+        if off > ASKEW_M:
+            out[col[-1]] = off
+    return out
 
 
 def _unexplained_goal_part(recheck: Recheck, signatures: dict[str, Signature], state: State, strict: Seen,

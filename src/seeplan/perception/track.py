@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from seeplan.perception.localize import FLOATING, Blob, describe
+from seeplan.perception.localize import FLOATING, Blob, describe, orientation_from_extents
 from seeplan.perception.perceive import Perception
 from seeplan.world.shapes import Orientation
 from seeplan.world.state import State, StateError
@@ -63,6 +63,7 @@ class Seen:
     notes: list[str] = field(default_factory=list)
     extra: list[Blob] = field(default_factory=list)  # parts no object explains
     leaning: list[str] = field(default_factory=list)  # matched to a part whose height is none of its extents
+    resized: list[str] = field(default_factory=list)  # a column's top at a height its believed shape does not give
 
 
 def columns_of(state: State) -> dict[str, list[str]]:
@@ -218,9 +219,12 @@ def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
 
 
 def _best_fit(here: list[Blob], above: list[Blob], column: list[str], cell: str, belief: State,
-              signatures: dict[str, Signature], height: Height, p: Perception) -> tuple[int, Blob | None]:
+              signatures: dict[str, Signature], height: Height,
+              p: Perception) -> tuple[int, Blob | None, float | None]:
     """The part of a believed column's cell that explains most of the column from its foot
-    (ties: the smaller height error), or the column's pieces merged when that explains more."""
+    (ties: the smaller height error), or the column's pieces merged when that explains more;
+    and, when the whole column is explained only with its top at another height
+    (:func:`_top_height`), that height."""
     k, err = 0, 0.0
     b: Blob | None = None
     for cand in here:
@@ -232,7 +236,34 @@ def _best_fit(here: list[Blob], above: list[Blob], column: list[str], cell: str,
         kc, _ = _fit(merged, column, belief, signatures, height)
         if kc > k:
             k, b = kc, merged
-    return k, b
+    if len(column) > max(k, 1):
+        for cand in [b] if b is not None else here:
+            top = _top_height(cand, column, belief, signatures, height, p)
+            if top is not None:
+                return len(column), cand, top
+    return k, b, None
+
+
+def _top_height(blob: Blob, column: list[str], state: State, signatures: dict[str, Signature],
+                height: Height, p: Perception) -> float | None:
+    """The height of the column's top object when the blob is the whole column with that top
+    at a height its shape does not give (a wrong recognition, or a part that turned as it was
+    placed): every object below it has a known height, and what rises above them is like the
+    top object (colour and extents, by its signature).  None otherwise."""
+    sig = signatures.get(column[-1])
+    below = [height(o, state.ori_is[o]) for o in column[:-1]]
+    if sig is None or any(h is None for h in below):
+        return None
+    base = float(sum(below))  # type: ignore[arg-type]
+    rest = blob.height - base
+    if not max(HEIGHT_TOL_M, min(sig.dims) - HEIGHT_TOL_M) < rest < max(sig.dims) + HEIGHT_TOL_M:
+        return None  # (not the column without its top)
+    idx = blob.indices[p.support.points[blob.indices][:, 2] >= base + 0.005]
+    if len(idx) < 20:
+        return None
+    piece = describe(idx, p.support, p.cloud.rgb)
+    piece.height = rest
+    return rest if sig.cost(piece) <= 2 * MATCH_LIMIT else None
 
 
 def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures: dict[str, Signature],
@@ -265,6 +296,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     ori: dict[str, Orientation] = {}
     named: dict[str, Blob] = {}
     notes: list[str] = []
+    resized: list[str] = []
     columns = columns_of(belief)
     left = list(p.objects)
     floating = [b for b, why in p.partial if why == FLOATING]
@@ -273,7 +305,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     for cell, column in sorted(columns.items()):
         here = [b for b in left if b.cell == cell]
         above = [b for b in floating if b.cell == cell]
-        k, b = _best_fit(here, above, column, cell, belief, signatures, height, p)
+        k, b, top = _best_fit(here, above, column, cell, belief, signatures, height, p)
         if k == 0 or b is None:
             continue
         used = [b] if any(b is h for h in here) else here + above
@@ -284,6 +316,11 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             at[o] = cell if i == 0 else objs[i - 1]
             ori[o] = belief.ori_is[o]  # its height is the predicted one's: perceived orientations flicker
             named[o] = part
+        if top is not None:  # its top at another height than its shape says: seen as it lies, its shape in doubt
+            o, part = objs[-1], named[objs[-1]]
+            ori[o] = part.orientation = orientation_from_extents(top, part.extents, part.axis)
+            resized.append(o)
+            notes.append(f"{o}: {top * 1000:.0f} mm high on {objs[-2]}, not as its shape says; seen {ori[o].value}")
     missing = [o for o in belief.objects if o not in at]
     left = _unmerged(left, missing, signatures, p)
     for b in left:
@@ -309,7 +346,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
         except StateError as e:
             notes.append(f"what is seen is not a state: {e}")
             state, lost = None, sorted(at)
-    return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning))
+    return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning), sorted(resized))
 
 
 def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, str],
