@@ -117,7 +117,8 @@ max_steps: 3
 def test_tracking_keeps_two_alike_parts_lying_end_to_end_at_their_cells():
     """Two parts alike, touching end to end, are seen as one blob; tracking cuts it, and each
     piece keeps the cell of the object it was (a swap, or both on one cell, put one a cell away)."""
-    from seeplan.perception.track import Signature, track
+    from seeplan.perception.column_fit import Signature
+    from seeplan.perception.track import track
 
     inst = parse_instance(ALIKE_END_TO_END.replace("SHAPE", "aluprofil_s40_100_gray"))
     truth = inst.problem.init
@@ -156,7 +157,8 @@ def test_a_column_top_at_another_height_than_its_shape_is_seen_and_put_in_doubt(
     """A nut lies on a profile.  Believed with its true height, the column is explained as it is;
     believed 100 mm high (a wrong recognition: a standing bolt), the column is still explained,
     the nut seen where it is, and its shape put in doubt, never lost."""
-    from seeplan.perception.track import Signature, track
+    from seeplan.perception.column_fit import Signature
+    from seeplan.perception.track import track
 
     inst = parse_instance(NUT_ON_PROFILE)
     truth = inst.problem.init

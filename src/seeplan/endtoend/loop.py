@@ -31,12 +31,13 @@ from seeplan.endtoend.record import Episode, LoopSettings, Step, changed, state_
 from seeplan.endtoend.verify import MAX_REPAIRS, verify
 from seeplan.perception.associate import TaskSpec
 from seeplan.perception.cloud import PerceptionError
+from seeplan.perception.column_fit import Signature
 from seeplan.perception.io import cloud_of_frame
 from seeplan.perception.localize import SPANS
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception, perceive, to_problem
 from seeplan.perception.scene import ScenePlanning
-from seeplan.perception.track import Seen, Signature, columns_of, track
+from seeplan.perception.track import Seen, columns_of, track
 from seeplan.physics.world import SimWorld
 from seeplan.scenes.camera import Camera
 from seeplan.scenes.placement import placement_at

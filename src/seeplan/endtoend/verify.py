@@ -12,7 +12,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from seeplan.perception.track import MATCH_LIMIT, Seen, Signature, columns_of
+from seeplan.perception.column_fit import MATCH_LIMIT, Signature
+from seeplan.perception.track import Seen, columns_of
 from seeplan.world.state import State, StateError
 from seeplan.world.task import Problem
 

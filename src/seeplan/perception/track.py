@@ -1,12 +1,8 @@
 """Tracking between looks: a new frame's blobs associated with the objects
 the robot already knows, against the state its plan predicts.
 
-Bottom-up perception sees a stack as one column.  A column at a cell the
-belief stacks on is explained by the longest bottom part of the predicted
-stack whose height it has (heights from known shapes, else from the height
-last measured in the same orientation); the column is cut into one blob per
-object by those heights, so recognition can be asked of a stacked object.
-Every object not explained so is matched to a blob left over by its
+A column at a cell the belief stacks on is explained first, and cut into one
+blob per object (:mod:`seeplan.perception.column_fit`).  Every object not explained so is matched to a blob left over by its
 *signature* (colour, and its three measured extents sorted), fewest
 differences first (Hungarian assignment).  An object no blob matches is
 reported, never guessed: the robot cannot tell it apart.
@@ -14,42 +10,16 @@ reported, never guessed: the robot cannot tell it apart.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from seeplan.perception.column_fit import HEIGHT_TOL_M, MATCH_LIMIT, Height, Signature, best_fit, cut
 from seeplan.perception.localize import FLOATING, Blob, describe, orientation_from_extents
 from seeplan.perception.perceive import Perception
 from seeplan.world.shapes import Orientation
 from seeplan.world.state import State, StateError
-
-HEIGHT_TOL_M = 0.015  # a column this close to a predicted stack's height is that stack
-MATCH_LIMIT = 1.0  # a signature cost above this: not the same part
-Height = Callable[[str, Orientation], float | None]  # metres, None when not known
-
-
-@dataclass(frozen=True)
-class Signature:
-    """What tells a part apart without recognising it."""
-
-    color: tuple[float, float, float]
-    dims: tuple[float, float, float]  # metres, sorted, largest first
-
-    @staticmethod
-    def of(blob: Blob) -> Signature:
-        d = sorted([blob.height, *blob.extents], reverse=True)
-        return Signature(tuple(float(c) for c in blob.color), (d[0], d[1], d[2]))  # type: ignore[arg-type]
-
-    def cost(self, blob: Blob) -> float:
-        """0 for the same colour and extents; about 1 for a clearly different part."""
-        other = Signature.of(blob)
-        a, b = np.maximum(self.color, 1e-3), np.maximum(other.color, 1e-3)
-        chroma = float(np.abs(a / a.sum() - b / b.sum()).max()) / 0.03  # the hue, whatever the shading
-        bright = abs(float(np.log(a.sum() / b.sum()))) / 0.9  # shading alone changes it by up to ~2x
-        dims = float(np.max(np.abs(np.log(np.maximum(self.dims, 1e-3)) - np.log(np.maximum(other.dims, 1e-3)))))
-        return chroma + bright + dims / 0.5
 
 
 @dataclass
@@ -76,61 +46,6 @@ def columns_of(state: State) -> dict[str, list[str]]:
                 col.append(x)
             out[state.is_at[o]] = col
     return out
-
-
-def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Signature],
-         height: Height) -> tuple[int, float]:
-    """(how many of the column's objects, bottom first, the blob's height
-    explains, how far off): 0 for none.  A lone object must also match its
-    signature; its height in the predicted orientation is checked when known
-    (a part the robot placed itself is trusted to lie as placed)."""
-    if len(column) == 1:
-        o = column[0]
-        sig = signatures.get(o)
-        cost = sig.cost(blob) if sig is not None else 0.0
-        if cost > 2 * MATCH_LIMIT:  # where it was predicted: a looser match than anywhere else
-            return 0, 0.0
-        r = state.ori_is[o]
-        h = height(o, r)
-        if h is None:
-            if _turned(blob, o, r, height):
-                return 0, 0.0
-            return 1, 0.01 * cost
-        err = abs(blob.height - h)
-        return (1, err + 0.01 * cost) if err < HEIGHT_TOL_M else (0, 0.0)
-    total, best = 0.0, (0, 0.0)
-    for k, o in enumerate(column, start=1):
-        h = height(o, state.ori_is[o])
-        if h is None:  # between its smallest and largest extent, then nothing more can be told
-            sig = signatures.get(o)
-            lo, hi = (min(sig.dims), max(sig.dims)) if sig else (0.0, np.inf)
-            if k > 1 and total + lo - HEIGHT_TOL_M < blob.height < total + hi + HEIGHT_TOL_M:
-                return k, HEIGHT_TOL_M
-            return best
-        total += h
-        if -_shortfall(total) < blob.height - total < HEIGHT_TOL_M:
-            best = (k, abs(blob.height - total))
-    return best
-
-
-TALL_M, TALL_SHARE = 0.2, 0.2  # a column taller than this is seen up to this share of the excess short
-
-
-def _shortfall(total: float) -> float:
-    """How much shorter than ``total`` a column may be seen: the top of a tall thin tower shows few
-    points (a standing bolt's end is 20 mm across), so its measured top falls short."""
-    return HEIGHT_TOL_M + TALL_SHARE * max(0.0, total - TALL_M)
-
-
-def _turned(blob: Blob, o: str, predicted: Orientation, height: Height) -> bool:
-    """The blob is ``o`` standing where it was predicted lying, or lying where predicted standing:
-    it is seen in that other orientation, at the height measured for it there (its height in the
-    predicted one is not known, so only the other can be told)."""
-    r = blob.orientation
-    if (r is Orientation.VERT) == (predicted is Orientation.VERT):
-        return False  # between horiz_x and horiz_y the height tells nothing
-    h = height(o, r)
-    return h is not None and abs(blob.height - h) < HEIGHT_TOL_M
 
 
 def _clamped_cell(p: Perception, b: Blob) -> str:
@@ -178,30 +93,6 @@ def _unmerged(left: list[Blob], missing: list[str], signatures: dict[str, Signat
     return out
 
 
-def _merged(blobs: list[Blob], cell: str, p: Perception) -> Blob:
-    out = describe(np.concatenate([b.indices for b in blobs]), p.support, p.cloud.rgb)
-    out.cell = cell
-    return out
-
-
-def _cut(blob: Blob, objs: list[str], state: State, height: Height, p: Perception) -> list[Blob]:
-    """One blob per stacked object, by the heights of those below."""
-    if len(objs) == 1:
-        return [blob]
-    z = p.support.points[blob.indices][:, 2]
-    out, base = [], 0.0
-    for k, o in enumerate(objs):
-        h = height(o, state.ori_is[o]) or 0.0
-        top = np.inf if k == len(objs) - 1 else base + h
-        idx = blob.indices[(z >= base) & (z < top)]
-        part = describe(idx, p.support, p.cloud.rgb) if len(idx) > 10 else blob
-        part.cell = blob.cell
-        part.orientation = state.ori_is[o]
-        out.append(part)
-        base += h
-    return out
-
-
 def _tilted(blob: Blob, sig: Signature | None) -> bool:
     """Its height is none of its three extents: not standing or lying cleanly."""
     if sig is None:
@@ -216,54 +107,6 @@ def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
     assert c0 is not None
     free = [c for c in grid.cells if c.name not in taken]
     return min(free, key=lambda c: (abs(c.x - c0.x) + abs(c.y - c0.y), c.name)).name if free else None
-
-
-def _best_fit(here: list[Blob], above: list[Blob], column: list[str], cell: str, belief: State,
-              signatures: dict[str, Signature], height: Height,
-              p: Perception) -> tuple[int, Blob | None, float | None]:
-    """The part of a believed column's cell that explains most of the column from its foot
-    (ties: the smaller height error), or the column's pieces merged when that explains more;
-    and, when the whole column is explained only with its top at another height
-    (:func:`_top_height`), that height."""
-    k, err = 0, 0.0
-    b: Blob | None = None
-    for cand in here:
-        kc, ec = _fit(cand, column, belief, signatures, height)
-        if kc > k or (kc == k and kc and ec < err):
-            k, b, err = kc, cand, ec
-    if len(column) > k and len(here) + len(above) > 1:  # a column seen in pieces explains more?
-        merged = _merged(here + above, cell, p)
-        kc, _ = _fit(merged, column, belief, signatures, height)
-        if kc > k:
-            k, b = kc, merged
-    if len(column) > max(k, 1):
-        for cand in [b] if b is not None else here:
-            top = _top_height(cand, column, belief, signatures, height, p)
-            if top is not None:
-                return len(column), cand, top
-    return k, b, None
-
-
-def _top_height(blob: Blob, column: list[str], state: State, signatures: dict[str, Signature],
-                height: Height, p: Perception) -> float | None:
-    """The height of the column's top object when the blob is the whole column with that top
-    at a height its shape does not give (a wrong recognition, or a part that turned as it was
-    placed): every object below it has a known height, and what rises above them is like the
-    top object (colour and extents, by its signature).  None otherwise."""
-    sig = signatures.get(column[-1])
-    below = [height(o, state.ori_is[o]) for o in column[:-1]]
-    if sig is None or any(h is None for h in below):
-        return None
-    base = float(sum(below))  # type: ignore[arg-type]
-    rest = blob.height - base
-    if not max(HEIGHT_TOL_M, min(sig.dims) - HEIGHT_TOL_M) < rest < max(sig.dims) + HEIGHT_TOL_M:
-        return None  # (not the column without its top)
-    idx = blob.indices[p.support.points[blob.indices][:, 2] >= base + 0.005]
-    if len(idx) < 20:
-        return None
-    piece = describe(idx, p.support, p.cloud.rgb)
-    piece.height = rest
-    return rest if sig.cost(piece) <= 2 * MATCH_LIMIT else None
 
 
 def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures: dict[str, Signature],
@@ -305,14 +148,14 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     for cell, column in sorted(columns.items()):
         here = [b for b in left if b.cell == cell]
         above = [b for b in floating if b.cell == cell]
-        k, b, top = _best_fit(here, above, column, cell, belief, signatures, height, p)
+        k, b, top = best_fit(here, above, column, cell, belief, signatures, height, p)
         if k == 0 or b is None:
             continue
         used = [b] if any(b is h for h in here) else here + above
         left = [x for x in left if all(x is not u for u in used)]
         floating = [x for x in floating if all(x is not u for u in used)]
         objs = column[:k]
-        for i, (o, part) in enumerate(zip(objs, _cut(b, objs, belief, height, p), strict=True)):
+        for i, (o, part) in enumerate(zip(objs, cut(b, objs, belief, height, p), strict=True)):
             at[o] = cell if i == 0 else objs[i - 1]
             ori[o] = belief.ori_is[o]  # its height is the predicted one's: perceived orientations flicker
             named[o] = part
@@ -379,7 +222,7 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
             x = above[0]
             at[o], at[x], ori[o] = at[x], o, belief.ori_is[o]
             if x in named:
-                named[o], named[x] = _cut(named[x], [o, x], belief, height, p)
+                named[o], named[x] = cut(named[x], [o, x], belief, height, p)
             notes.append(f"{o}: not told apart under {x}; kept under it")
         elif not strict and (loc in at or loc not in belief.is_at) and loc not in at.values():
             at[o], ori[o] = loc, belief.ori_is[o]
