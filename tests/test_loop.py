@@ -270,3 +270,22 @@ def test_a_look_that_misses_a_fault_never_reads_as_predicted(tmp_path):
     for st, ln in zip(steps, lines, strict=True):
         if ": as predicted" in ln:
             assert st["truth"] == st["predicted"], ln
+
+
+def test_the_study_draws_its_instances_by_count_not_by_time(monkeypatch):
+    """Which seed a study episode's task comes from is decided by a conflict budget: a clock that
+    runs a thousand times fast (a loaded machine) draws the same deep instance."""
+    import itertools
+
+    from seeplan.experiments import loop_study
+    from seeplan.world.catalogue import packaged_catalogue
+    from seeplan.world.stability import packaged_relation
+
+    cat = packaged_catalogue()
+    s = loop_study.LoopStudySettings(episodes=4, relations=(packaged_relation(cat),), catalogue=cat,
+                                     tasks=("crowded",))
+    calm = loop_study.study_instance(0, s).name
+    ticks = itertools.count(0, 1000.0)
+    monkeypatch.setattr(time, "monotonic", lambda: next(ticks))
+    monkeypatch.setattr(time, "perf_counter", lambda: next(ticks))
+    assert loop_study.study_instance(0, s).name == calm

@@ -21,18 +21,20 @@ from functools import lru_cache
 from pathlib import Path
 
 from seeplan.endtoend.faults import Faults, parse_faults
-from seeplan.endtoend.instance import plan_instance
 from seeplan.endtoend.loop import run_episode
 from seeplan.endtoend.record import LoopSettings
 from seeplan.experiments.loop_report import LEVELS, write_report
 from seeplan.experiments.store import RunStore, claim_folder, folder_lock
+from seeplan.feasibility.judge import truth_decide
 from seeplan.perception import models
-from seeplan.strategies import Options
+from seeplan.planning.facts import failing_check_atoms
+from seeplan.planning.levers import allow_idle
+from seeplan.planning.planner import Planner
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.families import DEEP, FAMILIES, Variant, family_instance
 from seeplan.world.random_instances import random_task_instance
 from seeplan.world.stability import RULE, StabilityRelation
-from seeplan.world.task import Instance
+from seeplan.world.task import Instance, Plan
 
 LOOP_SEED = 500_000  # far from the other studies' instance seeds
 # the deep variants the loop runs: towers of 3-5 among 16, two towers, a crowded tower, rearrangements of 4 and 6
@@ -83,11 +85,26 @@ def _db(catalogue: Catalogue) -> models.ModelDatabase:
     return models.get(catalogue)  # once per worker process: loading it takes a second
 
 
+SOLVABLE_CONFLICTS = 200_000  # the budget of the search for some plan (deep tasks: seconds)
+
+
+def solvable(inst: Instance) -> bool:
+    """Some plan of at most ``max_steps`` moves under the true shapes, found by clingo within a
+    conflict budget: a count, not a time, so the instances a study draws never depend on the
+    machine's speed or load."""
+    p = inst.problem
+    planner = Planner(p, seed=0)
+    planner.assign(failing_check_atoms(truth_decide(inst), p.objects, towers=p.stability.has_loads))
+    allow_idle(planner, True)
+    return isinstance(planner.attempt(p.max_steps, SOLVABLE_CONFLICTS), Plan)
+
+
 def study_instance(k: int, s: LoopStudySettings) -> Instance:
     """The study's k-th instance, of its family (:meth:`LoopStudySettings.family`): the first of
     its seeds whose goal does not hold at the start and has a plan under every relation of the
-    study (by the true shapes), so that a failure is the loop's, never the task's.  A shallow
-    task's seeds are ``LOOP_SEED + 1000 j + i``; a deep one's variant is the family's j-th in turn."""
+    study (by the true shapes, :func:`solvable`), so that a failure is the loop's, never the
+    task's.  A shallow task's seeds are ``LOOP_SEED + 1000 j + i``; a deep one's variant is the
+    family's j-th in turn."""
     family, j = s.family(k)
     for i in range(1000 if family == "shallow" else 20):
         if family == "shallow":
@@ -99,8 +116,7 @@ def study_instance(k: int, s: LoopStudySettings) -> Instance:
                                    s.relations[0] if s.relations else RULE)
         if inst.problem.goal.holds(inst.problem.init):
             continue
-        if all(plan_instance(inst.under(r), "int" if family != "shallow" else "pre", Options(timeout=60)).plans
-               for r in s.relations):
+        if all(solvable(inst.under(r)) for r in s.relations or (RULE,)):
             return inst
     raise LoopStudyError(f"no solvable {family} instance among the seeds for episode {k}")
 
