@@ -66,6 +66,15 @@ def test_catalogue_show(tmp_path):
     r = runner.invoke(app, ["catalogue", "show", "--image", str(tmp_path / "c.png")])
     assert r.exit_code == 0 and "bolt_m20_100: 112.5×30×30 mm, bolt; carries when never" in r.stdout
     assert (tmp_path / "c.png").stat().st_size > 1000
+    from seeplan.world.catalogue import packaged_catalogue
+    from seeplan.world.shapes import Orientation
+    from seeplan.world.stability import packaged_relation
+
+    rel = packaged_relation(packaged_catalogue())
+    for shape in ("bolt_m20_100", "nut_m20", "tube_r20"):  # what the shipped loads say of each on the table
+        cap = rel.bears(shape, Orientation.VERT, None, None)
+        said = "any load" if cap is None else "none" if cap == 0 else f"{cap} part" + "s" * (cap > 1)
+        assert f"  {shape} vert: on the table, {said}" in r.stdout
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: x\nshapes: {}\n")
     r = runner.invoke(app, ["catalogue", "show", str(bad)])

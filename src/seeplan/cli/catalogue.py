@@ -54,6 +54,13 @@ def show(
                    + (f": {', '.join(on)}" if on and len(on) <= 6 else ""))
     if "physics" not in data["relations"]:
         typer.echo("  physics: not measured for this catalogue yet (seeplan physics table --catalogue FILE)")
+    if data["loads"]:
+        typer.echo("\nwhat each part bears (parts above it, measured in towers in MuJoCo; a support: a shape lying one way):")
+        for b in data["loads"]:
+            n = sum(b["on_parts"].values())
+            on = ", ".join(f"{_load(k)} on {c}" for k, c in b["on_parts"].items())
+            typer.echo(f"  {b['lower']} {b['orientation']}: on the table, {_load(b['on_table'])}"
+                       + (f"; on the {n} supports it stands on, {on}" if n else ""))
     if image is not None:
         _picture(cat, image)
         typer.echo(f"wrote {image}", err=True)
@@ -85,7 +92,29 @@ def _describe(cat) -> dict:
                             if stable(u, ru, lo, rl, Thresholds(stability=rel))]}
                for lo, rl in items for rel in relations]
     return {"name": cat.name, "source": str(cat.source), "content_hash": cat.content_hash, "shapes": shapes,
-            "relations": [r.name for r in relations], "items": len(items), "carries": carries}
+            "relations": [r.name for r in relations], "items": len(items), "carries": carries,
+            "loads": _loads(items, physics) if physics is not None and physics.has_loads else []}
+
+
+def _load(k: str) -> str:
+    return {"any": "any load", "0": "none", "1": "1 part"}.get(k, f"{k} parts")
+
+
+def _loads(items: list, relation) -> list[dict]:
+    """Per shape and orientation: the load it bears on the table, and how many of the parts it
+    stands on let it bear each load ('any', or a count of parts)."""
+    from collections import Counter
+
+    def said(cap: int | None) -> str:
+        return "any" if cap is None else f"{cap}"
+
+    out = []
+    for lo, rl in items:
+        on = Counter(said(relation.bears(lo.name, rl, s.name, rs)) for s, rs in items
+                     if relation.stands(lo.name, rl, s.name, rs))
+        out.append({"lower": lo.name, "orientation": rl.value, "on_table": said(relation.bears(lo.name, rl, None, None)),
+                    "on_parts": dict(sorted(on.items(), key=lambda kv: (kv[0] != "any", -int(kv[0] != "any" and kv[0]))))})
+    return out
 
 
 def _picture(cat, path: Path) -> None:
