@@ -213,3 +213,26 @@ def test_a_goal_tower_seen_leaning_is_not_verified(off_mm, says):
     seen = Seen(state, SimpleNamespace(objects=[part("obj1", 0.0), part("obj2", off_mm / 2000),
                                                 part("obj3", off_mm / 1000)]))  # type: ignore[arg-type]
     assert verify(lambda s: seen, {}, inst.problem, seen) == says
+
+
+FAR_NUT = """
+name: far_nut
+grid: {rows: 8, cols: 6}
+objects:
+  obj1: {shape: nut_m20, at: loc_7x5, orientation: vert}
+  sco1: {shape: bolt_m20_100, at: loc_1x1, orientation: vert}
+  sco2: {shape: nut_m20, at: loc_7x2, orientation: vert}
+goal:
+  - below: [loc_0x0, obj1]
+max_steps: 3
+"""
+
+
+def test_a_flat_nut_at_the_far_corner_is_seen_though_by_few_points():
+    """At the far corner of an 8x6 grid a flat nut shows 20-50 points, sometimes in two clusters,
+    fewer than a part alone needs; taken together on a cell no part occupies, it is seen."""
+    inst = parse_instance(FAR_NUT)
+    for seed in range(6):
+        frame, camera, _ = render_state(inst, seed=seed)
+        p = perceive(cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name))
+        assert sorted(b.cell for b in p.objects) == ["loc_1x1", "loc_7x2", "loc_7x5"], seed

@@ -5,6 +5,8 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from seeplan.perception.associate import TaskSpec, name_objects, named_near, stack_questions
 from seeplan.perception.cloud import Cloud, PerceptionError
 from seeplan.perception.columns import cut_columns
@@ -87,9 +89,10 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None, catalogue: Catalogue | 
     start = time.perf_counter()
     support = find_support(cloud)
     edges = FrameEdges.of(cloud.valid().reshape(cloud.image_shape)) if cloud.organized else None
-    objects, partial = [], []
+    objects, partial, faint = [], [], []
     for idx in cluster(support):
         if len(idx) < MIN_POINTS:
+            faint.append(idx)
             continue
         blob = describe(idx, support, cloud.rgb)
         why = partial_reason(blob, support, edges)
@@ -99,6 +102,8 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None, catalogue: Catalogue | 
         if cloud.grid is not None:
             place_on_grid(blob, support, cloud.grid)
         objects.append(blob)
+    if cloud.grid is not None:
+        objects += _faint_parts(faint, objects + [b for b, _ in partial], support, cloud, edges)
     if task is not None and task.objects and cloud.grid is None:
         raise PerceptionError(f"{cloud.source}: task objects need a calibrated scene with a grid")
     cut: list[str] = []
@@ -111,6 +116,34 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None, catalogue: Catalogue | 
     result.ambiguous = cut + stack_questions(task) + _ambiguities(objects)
     result.time_s = time.perf_counter() - start
     return result
+
+
+FAINT_POINTS = 20  # a cell's small clusters together: a part seen by few points (a far, flat nut)
+
+
+def _faint_parts(faint: list, seen: list[Blob], support: Support, cloud: Cloud, edges) -> list[Blob]:
+    """Parts seen by few points: the clusters too small to be a part alone, taken together per
+    cell of the grid that no part occupies, when they add up to ``FAINT_POINTS`` (a flat nut at
+    the far edge of an 8x6 grid shows 20-50 points, sometimes in two clusters)."""
+    assert cloud.grid is not None
+    by_cell: dict[str, list] = {}
+    for idx in faint:
+        b = describe(idx, support, cloud.rgb)
+        place_on_grid(b, support, cloud.grid)
+        if b.cell != "off_grid":
+            by_cell.setdefault(str(b.cell), []).append(idx)
+    taken = {b.cell for b in seen}
+    out = []
+    for cell, parts in sorted(by_cell.items()):
+        idx = np.concatenate(parts)
+        if cell in taken or len(idx) < FAINT_POINTS:
+            continue
+        blob = describe(idx, support, cloud.rgb)
+        if partial_reason(blob, support, edges):
+            continue
+        place_on_grid(blob, support, cloud.grid)
+        out.append(blob)
+    return out
 
 
 def to_problem(p: Perception, task: TaskSpec, source: str = "<perceived>",
