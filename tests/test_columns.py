@@ -171,11 +171,14 @@ def test_a_column_top_at_another_height_than_its_shape_is_seen_and_put_in_doubt(
     by_cell = {"loc_2x1": "obj1", "loc_0x2": "obj2"}
     signatures = {by_cell[b.cell]: Signature.of(b) for b in alone.objects}
     heights = {by_cell[b.cell]: b.height for b in alone.objects}
+    heights_true = dict(heights)
     if top_mm is not None:
         heights["obj2"] = top_mm / 1000
     seen = track(p, truth, signatures, lambda o, r: heights[o])
     assert seen.state == truth, seen.notes
-    assert seen.resized == resized, seen.notes
+    assert list(seen.resized) == resized, seen.notes
+    for o, h in seen.resized.items():  # the height seen: the nut's thickness, not the bolt's 100 mm
+        assert abs(h - heights_true[o]) < 0.01, (h, heights_true[o])
 
 
 TOWER3 = """

@@ -158,8 +158,11 @@ class Robot:
         self.raw = p
         if self.on_look is not None:
             self.on_look(self.ep.looks, seen.perception)
-        for o in seen.lost + seen.resized:  # lost, or seen at a height its shape does not give
+        for o in seen.lost + list(seen.resized):  # lost, or seen at a height its shape does not give
             self.known.pop(o, None)
+        if seen.state is not None:
+            for o, h in seen.resized.items():  # its height as seen, until it is recognised again
+                self.measured[(o, seen.state.ori_is[o])] = h
         if seen.state is not None:
             for b in seen.perception.objects:
                 if seen.state.is_at[b.name] not in seen.state.is_at and seen.state.on(b.name) is None:

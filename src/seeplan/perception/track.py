@@ -33,7 +33,7 @@ class Seen:
     notes: list[str] = field(default_factory=list)
     extra: list[Blob] = field(default_factory=list)  # parts no object explains
     leaning: list[str] = field(default_factory=list)  # matched to a part whose height is none of its extents
-    resized: list[str] = field(default_factory=list)  # a column's top at a height its believed shape does not give
+    resized: dict[str, float] = field(default_factory=dict)  # a column's top at a height (m) its believed shape does not give
 
 
 def columns_of(state: State) -> dict[str, list[str]]:
@@ -139,7 +139,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     ori: dict[str, Orientation] = {}
     named: dict[str, Blob] = {}
     notes: list[str] = []
-    resized: list[str] = []
+    resized: dict[str, float] = {}
     columns = columns_of(belief)
     left = list(p.objects)
     floating = [b for b, why in p.partial if why == FLOATING]
@@ -162,7 +162,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
         if top is not None:  # its top at another height than its shape says: seen as it lies, its shape in doubt
             o, part = objs[-1], named[objs[-1]]
             ori[o] = part.orientation = orientation_from_extents(top, part.extents, part.axis)
-            resized.append(o)
+            resized[o] = top
             notes.append(f"{o}: {top * 1000:.0f} mm high on {objs[-2]}, not as its shape says; seen {ori[o].value}")
     missing = [o for o in belief.objects if o not in at]
     left = _unmerged(left, missing, signatures, p)
@@ -189,7 +189,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
         except StateError as e:
             notes.append(f"what is seen is not a state: {e}")
             state, lost = None, sorted(at)
-    return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning), sorted(resized))
+    return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning), dict(sorted(resized.items())))
 
 
 def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, str],
