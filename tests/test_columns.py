@@ -62,12 +62,20 @@ max_steps: 3
 """
 
 
+def _cloud(inst, state=None, seed: int = 0):
+    frame, camera, _ = render_state(inst, state, seed=seed)
+    return cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name)
+
+
+def _look(inst, state=None, seed: int = 0):
+    """A later look: bottom-up perception of a rendered state, no task, no catalogue."""
+    return perceive(_cloud(inst, state, seed))
+
+
 def _seen(text: str, task: dict | None = None, seed: int = 0):
     inst = parse_instance(text)
-    frame, camera, _ = render_state(inst, seed=seed)
-    cloud = cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name)
     spec = TaskSpec.model_validate(task or task_dict(inst.problem))
-    return inst, spec, perceive(cloud, spec, inst.catalogue)
+    return inst, spec, perceive(_cloud(inst, seed=seed), spec, inst.catalogue)
 
 
 @pytest.mark.parametrize("text", [STACK2, STACK3, UNNAMED, END_TO_END], ids=["stack2", "stack3", "unnamed", "ends"])
@@ -124,16 +132,12 @@ def test_tracking_keeps_two_alike_parts_lying_end_to_end_at_their_cells():
     truth = inst.problem.init
     by_cell = {truth.is_at[o]: o for o in truth.objects}
 
-    def look(seed):
-        frame, camera, _ = render_state(inst, seed=seed)
-        return perceive(cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name))
-
-    apart = next(p for p in map(look, range(50, 60)) if len(p.objects) == 3)  # the signatures, each part alone
+    apart = next(p for p in (_look(inst, seed=k) for k in range(50, 60)) if len(p.objects) == 3)  # the signatures, each part alone
     signatures = {by_cell[b.cell]: Signature.of(b) for b in apart.objects}
     heights = {(by_cell[b.cell], b.orientation): b.height for b in apart.objects}
     merged = 0
     for seed in range(8):
-        p = look(seed)
+        p = _look(inst, seed=seed)
         merged += len(p.objects) == 2
         seen = track(p, truth, signatures, lambda o, r: heights.get((o, r)))
         assert seen.state == truth, (seed, seen.notes)
@@ -162,12 +166,10 @@ def test_a_column_top_at_another_height_than_its_shape_is_seen_and_put_in_doubt(
 
     inst = parse_instance(NUT_ON_PROFILE)
     truth = inst.problem.init
-    frame, camera, _ = render_state(inst, seed=3)
-    p = perceive(cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name))
+    p = _look(inst, seed=3)
     assert len(p.objects) == 1  # one column
     apart = truth.moved("obj2", "loc_0x2", truth.ori_is["obj2"])
-    frame, camera, _ = render_state(inst, apart, seed=4)
-    alone = perceive(cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name))
+    alone = _look(inst, apart, seed=4)
     by_cell = {"loc_2x1": "obj1", "loc_0x2": "obj2"}
     signatures = {by_cell[b.cell]: Signature.of(b) for b in alone.objects}
     heights = {by_cell[b.cell]: b.height for b in alone.objects}
@@ -236,6 +238,5 @@ def test_a_flat_nut_at_the_far_corner_is_seen_though_by_few_points():
     fewer than a part alone needs; taken together on a cell no part occupies, it is seen."""
     inst = parse_instance(FAR_NUT)
     for seed in range(6):
-        frame, camera, _ = render_state(inst, seed=seed)
-        p = perceive(cloud_of_frame(frame.color, frame.depth_mm, camera, inst.problem.grid, inst.name))
+        p = _look(inst, seed=seed)
         assert sorted(b.cell for b in p.objects) == ["loc_1x1", "loc_7x2", "loc_7x5"], seed
