@@ -101,8 +101,8 @@ def _load(k: str) -> str:
 
 
 def _loads(items: list, relation) -> list[dict]:
-    """Per shape and orientation: the load it bears on the table, and how many of the parts it
-    stands on let it bear each load ('any', or a count of parts)."""
+    """Per shape and orientation: the load it bears on the table, and how many of the supports it
+    stands on let it bear each load ('any', or a count of parts), the largest load first."""
     from collections import Counter
 
     def said(cap: int | None) -> str:
@@ -113,7 +113,7 @@ def _loads(items: list, relation) -> list[dict]:
         on = Counter(said(relation.bears(lo.name, rl, s.name, rs)) for s, rs in items
                      if relation.stands(lo.name, rl, s.name, rs))
         out.append({"lower": lo.name, "orientation": rl.value, "on_table": said(relation.bears(lo.name, rl, None, None)),
-                    "on_parts": dict(sorted(on.items(), key=lambda kv: (kv[0] != "any", -int(kv[0] != "any" and kv[0]))))})
+                    "on_parts": dict(sorted(on.items(), key=lambda kv: (0, 0) if kv[0] == "any" else (1, -int(kv[0]))))})
     return out
 
 
