@@ -17,7 +17,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from seeplan.perception.column_fit import HEIGHT_TOL_M, MATCH_LIMIT, Height, Signature, best_fit, cut
-from seeplan.perception.localize import FLOATING, Blob, describe, orientation_from_extents
+from seeplan.perception.localize import FLOATING, Blob, describe
 from seeplan.perception.perceive import Perception
 from seeplan.world.shapes import Orientation
 from seeplan.world.state import State, StateError
@@ -160,11 +160,10 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             at[o] = cell if i == 0 else objs[i - 1]
             ori[o] = belief.ori_is[o]  # its height is the predicted one's: perceived orientations flicker
             named[o] = part
-        if top is not None:  # its top at another height than its shape says: seen as it lies, its shape in doubt
-            o, part = objs[-1], named[objs[-1]]
-            ori[o] = part.orientation = orientation_from_extents(top, part.extents, part.axis)
+        if top is not None:  # its top at another height than its shape says: its shape in doubt (it lies as
+            o = objs[-1]  # placed: a top's piece is too few points to tell its orientation)
             resized[o] = top
-            notes.append(f"{o}: {top * 1000:.0f} mm high on {objs[-2]}, not as its shape says; seen {ori[o].value}")
+            notes.append(f"{o}: {top * 1000:.0f} mm high on {objs[-2]}, not as its shape says")
     missing = [o for o in belief.objects if o not in at]
     left = _unmerged(left, missing, signatures, p)
     for b in left:
