@@ -5,8 +5,8 @@ A column at a cell the belief stacks on is explained first, and cut into one
 blob per object (:mod:`seeplan.perception.column_fit`).  Every object not
 explained so is matched to a blob left over by its *signature* (colour, and
 its three measured extents sorted), fewest differences first (Hungarian
-assignment).  An object no blob matches is
-reported, never guessed: the robot cannot tell it apart.
+assignment).  An object no blob matches is reported, never guessed: the robot
+cannot tell it apart.
 """
 
 from __future__ import annotations
