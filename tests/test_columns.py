@@ -1,7 +1,7 @@
 """The first look's columns: initial stacks cut into their objects, in order; parts lying end to
 end told apart; a stack the task leaves unordered reported by name.  Tracking's columns: alike
 parts end to end keep their cells; a column's top at a height its believed shape does not give
-is seen, its shape in doubt."""
+is seen, its shape in doubt, and so is a lone part's."""
 
 from __future__ import annotations
 
@@ -181,6 +181,32 @@ def test_a_column_top_at_another_height_than_its_shape_is_seen_and_put_in_doubt(
     assert list(seen.resized) == resized, seen.notes
     for o, h in seen.resized.items():  # the height seen: the nut's thickness, not the bolt's 100 mm
         assert abs(h - heights_true[o]) < 0.01, (h, heights_true[o])
+
+
+
+@pytest.mark.parametrize("believed_mm, resized", [(None, []), (100, ["obj1"])], ids=["as-believed", "wrong-shape"])
+def test_a_lone_part_at_another_height_than_its_shape_is_put_in_doubt(believed_mm, resized):
+    """A profile lies alone.  Believed 100 mm high (a wrong recognition: a standing part), it is
+    still seen where it is, and its shape is put in doubt with the height seen, so the next
+    stack on it is explained by what is there."""
+    from seeplan.perception.column_fit import Signature
+    from seeplan.perception.track import track
+
+    inst = parse_instance(NUT_ON_PROFILE)
+    truth = inst.problem.init
+    apart = truth.moved("obj2", "loc_0x2", truth.ori_is["obj2"])
+    p = _look(inst, apart, seed=4)
+    by_cell = {"loc_2x1": "obj1", "loc_0x2": "obj2"}
+    signatures = {by_cell[b.cell]: Signature.of(b) for b in p.objects}
+    heights = {by_cell[b.cell]: b.height for b in p.objects}
+    true_h = heights["obj1"]
+    if believed_mm is not None:
+        heights["obj1"] = believed_mm / 1000
+    seen = track(_look(inst, apart, seed=5), apart, signatures, lambda o, r: heights[o])
+    assert seen.state == apart, seen.notes
+    assert list(seen.resized) == resized, seen.notes
+    for h in seen.resized.values():  # the profile's 40 mm, not the 100 believed
+        assert abs(h - true_h) < 0.01, (h, true_h)
 
 
 TOWER3 = """

@@ -69,18 +69,17 @@ def test_no_faults_the_loop_does_what_plan_does(name, paper_int):
     assert all(st["matched"] for st in data["steps"][1:])
 
 
-def test_a_wrong_recognition_exposed_by_a_move_is_asked_again():
-    """Seeded: one of instance3's objects is taken for another shape; the move that relied on it does
-    not end as predicted; its shape is forgotten, asked again (rightly) and the episode succeeds.
-    (The seed picks the scene; which object is wrong follows from the planner's first plan: under
-    the paper's rule, whose plan of instance3 is the one this seed was chosen for.)"""
+def test_a_wrong_recognition_exposed_by_a_look_is_asked_again():
+    """Seeded: some of instance3's objects are taken for other shapes; the first look after a move
+    shows one of them at a height its believed shape does not give (alone, or under the moved
+    part), so the step does not end as predicted; that shape is forgotten, asked again (rightly)
+    and the episode succeeds.  (The seed picks the scene and the wrong answers.)"""
     ep = seeplan.run("instance3", faults="recognition=0.3", seed=12, stability="rule")
     steps = ep.to_json()["steps"]
     wrong = {a.split()[0] for a in steps[0]["asked"] if a.endswith("(wrong)")}
     failed = next(k for k, st in enumerate(steps) if st["matched"] is False)
-    exposed = [o for o in wrong if f"move({o}," in steps[failed]["move"]]
-    assert exposed, (wrong, steps[failed]["move"])
-    assert exposed[0] in [a for st in steps[failed:] for a in st["asked"]]  # asked again, answered right
+    again = [a for a in steps[failed]["asked"] if a.split()[0] in wrong]
+    assert again and not again[0].endswith("(wrong)"), (wrong, steps[failed]["asked"])  # asked again, right
     assert ep.success, ep.reason
 
 

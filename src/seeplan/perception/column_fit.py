@@ -176,3 +176,24 @@ def _top_height(blob: Blob, column: list[str], state: State, signatures: dict[st
     piece = describe(idx, p.support, p.cloud.rgb)
     piece.height = rest
     return rest if sig.cost(piece) <= 2 * MATCH_LIMIT else None
+
+
+def is_tilted(blob: Blob, sig: Signature | None) -> bool:
+    """Its height is none of its three extents: not standing or lying cleanly."""
+    if sig is None:
+        return False
+    return min(abs(blob.height - d) for d in sig.dims) > max(0.012, 0.25 * min(sig.dims))
+
+
+def lone_resized(objs: list[str], at: dict[str, str], ori: dict[str, Orientation], named: dict[str, Blob],
+                 height: Height) -> dict[str, float]:
+    """The parts matched alone on the table, nothing on them, at a height their believed shape does
+    not give in the orientation seen (a wrong recognition): their heights as seen."""
+    bearing = set(at.values())
+    out = {}
+    for o in objs:
+        h = height(o, ori[o])
+        b = named[o]
+        if o not in bearing and at[o] == b.cell and h is not None and not -_shortfall(h) < b.height - h < HEIGHT_TOL_M:
+            out[o] = float(b.height)
+    return out

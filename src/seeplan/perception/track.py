@@ -16,7 +16,16 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from seeplan.perception.column_fit import HEIGHT_TOL_M, MATCH_LIMIT, Height, Signature, best_fit, cut
+from seeplan.perception.column_fit import (
+    HEIGHT_TOL_M,
+    MATCH_LIMIT,
+    Height,
+    Signature,
+    best_fit,
+    cut,
+    is_tilted,
+    lone_resized,
+)
 from seeplan.perception.localize import FLOATING, Blob, describe
 from seeplan.perception.perceive import Perception
 from seeplan.world.shapes import Orientation
@@ -34,7 +43,7 @@ class Seen:
     notes: list[str] = field(default_factory=list)
     extra: list[Blob] = field(default_factory=list)  # parts no object explains
     leaning: list[str] = field(default_factory=list)  # matched to a part whose height is none of its extents
-    resized: dict[str, float] = field(default_factory=dict)  # a column's top at a height (m) its believed shape does not give
+    resized: dict[str, float] = field(default_factory=dict)  # a column's top or a lone part: its height (m), not its shape's
 
 
 def columns_of(state: State) -> dict[str, list[str]]:
@@ -94,13 +103,6 @@ def _unmerged(left: list[Blob], missing: list[str], signatures: dict[str, Signat
     return out
 
 
-def _tilted(blob: Blob, sig: Signature | None) -> bool:
-    """Its height is none of its three extents: not standing or lying cleanly."""
-    if sig is None:
-        return False
-    return min(abs(blob.height - d) for d in sig.dims) > max(0.012, 0.25 * min(sig.dims))
-
-
 def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
     grid = p.cloud.grid
     assert grid is not None
@@ -126,7 +128,7 @@ def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures:
             continue
         o, b = missing[r], left[c]
         at[o], ori[o], named[o] = str(b.cell), b.orientation, b
-        if _tilted(b, signatures.get(o)):
+        if is_tilted(b, signatures.get(o)):
             tilted.append(o)
     return tilted
 
@@ -172,6 +174,8 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             notes.append(f"a part off the grid, taken as at {b.cell}")
     tilted = _match_rest(missing, left, belief, signatures, at, ori, named)
     leaning = list(tilted)  # its height is none of its extents (the last resort's are only guesses)
+    lone = lone_resized([o for o in missing if o in at and o not in tilted], at, ori, named, height)
+    notes += [f"{o}: {h * 1000:.0f} mm high alone, not as its shape says" for o, h in lone.items()]
     extra = [b for b in left if all(b is not named[o] for o in named)]
     extra = _last_resort(belief, signatures, at, ori, named, extra + floating, tilted, notes, height, p, strict)
     lost = [o for o in belief.objects if o not in at]
@@ -189,7 +193,8 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
         except StateError as e:
             notes.append(f"what is seen is not a state: {e}")
             state, lost = None, sorted(at)
-    return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning), dict(sorted(resized.items())))
+    resized = dict(sorted({**resized, **lone}.items()))
+    return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning), resized)
 
 
 def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, str],
