@@ -124,3 +124,30 @@ def test_a_cycle_of_at_goals_costs_one_move_more_and_the_bound_stays_admissible(
             cycles += bool(at_cycles(p))
             tight += lower_bound(p) == shortest
     assert cycles >= 5 and tight >= 20
+
+
+def test_a_cheapest_plan_search_that_finds_none_within_its_limit_still_finds_one(monkeypatch):
+    """INT's candidate search (:meth:`Planner.best`) with a conflict limit too small to find any
+    plan: the first plan at any cost, then bettered within the limit; never a cost below the
+    proven optimum's, and the optimum's own cost when it says proven."""
+    from seeplan.feasibility import simple_prior
+    from seeplan.planning.bound import knowledge_of
+    from seeplan.planning.knowing import KnowledgePlanner
+
+    taken = []
+    first = Planner._first_then_improved
+    monkeypatch.setattr(Planner, "_first_then_improved", lambda self, *a: taken.append(1) or first(self, *a))
+    prior = simple_prior("catalogue")
+    for inst in [deep_instance(v, s, stability=PHYSICS) for v in SMALL for s in range(2)]:
+        def fresh(inst=inst):
+            return KnowledgePlanner(inst.problem, knowledge_of(inst, prior, ()))
+        exact = fresh()
+        h = next(h for h in range(exact.planner.first_horizon, inst.problem.max_steps + 1)
+                 if exact.best(h) is not None)
+        _, least, proven = exact.best(h)
+        assert proven
+        found = fresh().best(h, conflicts=1)
+        assert found is not None, inst.name
+        plan, cost, says_proven = found
+        assert 0 < len(plan.moves) <= h and cost >= least and (cost == least or not says_proven), inst.name
+    assert len(taken) >= len(SMALL), taken  # the limit found no plan on most: the path was taken

@@ -272,19 +272,47 @@ class Planner:
         try:
             while True:
                 solve_conf.solve_limit = "umax,umax" if conflicts is None else str(conflicts)
-                last, cost = None, 0
-                for symbols in self._models(h, deadline, atoms=False):
-                    last, cost = symbols, self.last_cost[0] if self.last_cost else 0  # the first priority's
-                if self.interrupted:
-                    return None
-                if last is not None:
-                    return last, cost, self.exhausted
+                found = self._improved(h, deadline)
+                if found is not None or self.interrupted:
+                    return found
                 if self.exhausted or conflicts is None or (give_up is not None and conflicts >= give_up):
                     return None
+                if give_up is None:  # no plan within the limit: the first one at any cost, then improve it
+                    return self._first_then_improved(h, deadline, conflicts)
                 conflicts *= 2
         finally:
             solve_conf.opt_mode = "ignore"
             solve_conf.solve_limit = "umax,umax"
+
+    def _improved(self, h: int, deadline: Deadline | None) -> tuple[list[Symbol], int, bool] | None:
+        """The last model of one optimising search (each better than the one before), its first
+        priority's cost, and whether the search proved it optimal; None when it found none."""
+        last, cost = None, 0
+        for symbols in self._models(h, deadline, atoms=False):
+            last, cost = symbols, self.last_cost[0] if self.last_cost else 0
+        return None if last is None or self.interrupted else (last, cost, self.exhausted)
+
+    def _first_then_improved(self, h: int, deadline: Deadline | None,
+                             conflicts: int) -> tuple[list[Symbol], int, bool] | None:
+        """A plan of ``h`` found with no conflict limit, then bettered within ``conflicts``
+        conflicts by a search bounded below its cost (clingo's ``opt,<bound>``): doubling a limit
+        that finds no plan at all repeats the same search (seconds each at 20 objects)."""
+        solve_conf: Any = self.ctl.configuration.solve
+        solve_conf.solve_limit = "umax,umax"
+        models = self._models(h, deadline, atoms=False)
+        first = next(models, None)
+        models.close()
+        if first is None or self.interrupted:
+            return None
+        cost = self.last_cost[0] if self.last_cost else 0
+        if cost == 0:
+            return first, 0, True  # (costs are counts: none is lower)
+        solve_conf.opt_mode = f"opt,{cost - 1}"
+        solve_conf.solve_limit = str(conflicts)
+        better = self._improved(h, deadline)
+        if better is not None or self.interrupted:
+            return better
+        return first, cost, self.exhausted  # none better: proven when that search ended
 
 
 @dataclass
