@@ -1,7 +1,8 @@
 """The first look's columns: initial stacks cut into their objects, in order; parts lying end to
 end told apart; a stack the task leaves unordered reported by name.  Tracking's columns: alike
 parts end to end keep their cells; a column's top at a height its believed shape does not give
-is seen, its shape in doubt, and so is a lone part's."""
+is seen, its shape in doubt, and so is a lone part's; a part touching a tower from the next
+cell is seen, not swallowed by the tower."""
 
 from __future__ import annotations
 
@@ -208,6 +209,41 @@ def test_a_lone_part_at_another_height_than_its_shape_is_put_in_doubt(believed_m
     for h in seen.resized.values():  # the profile's 40 mm, not the 100 believed
         assert abs(h - true_h) < 0.01, (h, true_h)
 
+
+
+BESIDE_TOWER = """
+name: beside_tower
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_s40_100_gray, at: loc_2x1, orientation: horiz_x}
+  obj2: {shape: nut_m30, at: obj1, orientation: vert}
+  sco1: {shape: bolt_m20_100, at: loc_1x1, orientation: horiz_x}
+goal:
+  - below: [loc_4x0, obj1]
+max_steps: 3
+"""
+
+
+def test_a_part_touching_a_tower_from_the_next_cell_is_seen_not_swallowed():
+    """A bolt lies end to end against a tower from the next cell, so perception gives one blob
+    longer than any part.  The tower is explained by its part of the blob and the bolt by the
+    rest: seen where it is, not kept where it was believed."""
+    from seeplan.perception.column_fit import Signature
+    from seeplan.perception.track import track
+
+    inst = parse_instance(BESIDE_TOWER)
+    truth = inst.problem.init
+    apart = truth.moved("obj2", "loc_0x2", truth.ori_is["obj2"]).moved("sco1", "loc_4x2", truth.ori_is["sco1"])
+    alone = _look(inst, apart, seed=4)
+    by_cell = {"loc_2x1": "obj1", "loc_0x2": "obj2", "loc_4x2": "sco1"}
+    signatures = {by_cell[b.cell]: Signature.of(b) for b in alone.objects}
+    heights = {by_cell[b.cell]: b.height for b in alone.objects}
+    p = _look(inst, seed=3)
+    assert len(p.objects) == 1  # the bolt and the tower touch
+    seen = track(p, truth, signatures, lambda o, r: heights[o])
+    assert seen.state == truth, seen.notes
+    assert not any("not seen" in n for n in seen.notes), seen.notes
+    assert {b.name for b in seen.perception.objects} == {"obj1", "obj2", "sco1"}
 
 TOWER3 = """
 name: tower3

@@ -26,6 +26,8 @@ from seeplan.world.state import State
 
 HEIGHT_TOL_M = 0.015  # a column this close to a predicted stack's height is that stack
 MATCH_LIMIT = 1.0  # a signature cost above this: not the same part
+SPAN_M = 0.04  # a blob longer than the longest believed part by this much is parts that touch
+PIECE_POINTS = 40  # a believed column's cell with fewer of such a blob's points gets no piece of it
 Height = Callable[[str, Orientation], float | None]  # metres, None when not known
 
 
@@ -196,4 +198,34 @@ def lone_resized(objs: list[str], at: dict[str, str], ori: dict[str, Orientation
         b = named[o]
         if o not in bearing and at[o] == b.cell and h is not None and not -_shortfall(h) < b.height - h < HEIGHT_TOL_M:
             out[o] = float(b.height)
+    return out
+
+
+def by_cells(blobs: list[Blob], cells: list[str], signatures: dict[str, Signature], p: Perception) -> list[Blob]:
+    """Each blob longer than any believed part (parts that touch across cells: a part fallen
+    against a tower) cut at the borders of the believed columns' ``cells`` it covers, one piece
+    per cell with enough of its points; every other blob as it is."""
+    grid = p.cloud.grid
+    found = [grid.cell(n) for n in cells] if grid is not None else []
+    if grid is None or len(cells) < 2 or None in found:
+        return blobs
+    centres = np.array([grid.centre(c) for c in found if c is not None])
+    longest = max((max(s.dims) for s in signatures.values()), default=np.inf)
+    out: list[Blob] = []
+    for b in blobs:
+        if max(b.extents) <= longest + SPAN_M:
+            out.append(b)
+            continue
+        xy = p.support.points[b.indices][:, :2]
+        nearest = np.argmin(((xy[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2), axis=1)
+        counts = np.bincount(nearest, minlength=len(centres))
+        kept = np.flatnonzero(counts >= PIECE_POINTS)
+        if len(kept) < 2:
+            out.append(b)
+            continue
+        nearest = kept[np.argmin(((xy[:, None, :] - centres[None, kept, :]) ** 2).sum(axis=2), axis=1)]
+        for i in kept:  # (a few points nearer another cell go to the nearest kept one)
+            part = describe(b.indices[nearest == i], p.support, p.cloud.rgb)
+            part.cell = cells[i]
+            out.append(part)
     return out

@@ -22,6 +22,7 @@ from seeplan.perception.column_fit import (
     Height,
     Signature,
     best_fit,
+    by_cells,
     cut,
     is_tilted,
     lone_resized,
@@ -144,7 +145,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     notes: list[str] = []
     resized: dict[str, float] = {}
     columns = columns_of(belief)
-    left = list(p.objects)
+    left = by_cells(list(p.objects), sorted(columns), signatures, p)
     floating = [b for b, why in p.partial if why == FLOATING]
     for f in floating:
         f.cell = _clamped_cell(p, f)

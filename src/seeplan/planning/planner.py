@@ -177,7 +177,7 @@ class Planner:
         self.ctl.ground([(name, [])])
 
     def _models(self, h: int, deadline: Deadline | None, atoms: bool,
-                assumptions: Iterable[tuple[Symbol, bool]] = ()) -> Iterator[list[Symbol]]:
+                assumptions: Iterable[tuple[Symbol, bool]] = ()) -> Generator[list[Symbol], None, None]:
         """The symbols of each model at horizon ``h`` (shown, or all atoms);
         ``last_cost`` holds the cost of the model last yielded."""
         self._horizon_on(h)
