@@ -80,6 +80,8 @@ def test_a_wrong_recognition_exposed_by_a_look_is_asked_again():
     failed = next(k for k, st in enumerate(steps) if st["matched"] is False)
     again = [a for a in steps[failed]["asked"] if a.split()[0] in wrong]
     assert again and not again[0].endswith("(wrong)"), (wrong, steps[failed]["asked"])  # asked again, right
+    from seeplan.endtoend.record import step_account
+    assert "not as its shape says" in step_account(ep.steps[failed])  # the printed line says why
     assert ep.success, ep.reason
 
 

@@ -265,7 +265,8 @@ def _look_json(seen: Seen | None, perception: Perception | None) -> dict:
     p = seen.perception if seen is not None else perception
     assert p is not None
     return {"objects": len(p.objects), "tilted": seen.tilted if seen else [],
-            "partial": [why for _, why in p.partial] + (seen.notes if seen else [])}
+            "partial": [why for _, why in p.partial] + (seen.notes if seen else []),
+            **({"resized_mm": {o: round(h * 1000) for o, h in seen.resized.items()}} if seen and seen.resized else {})}
 
 
 def run_episode(inst: Instance, settings: LoopSettings, db: ModelDatabase,

@@ -97,6 +97,9 @@ def step_account(st: Step) -> str:
         mark = "seen as predicted, but not so in the simulator"  # the look missed what a fault (or a fall) did
     else:
         mark = "as predicted" if st.matched else "not as predicted"
+        doubt = st.look.get("resized_mm", {})  # seen where predicted, at a height not its shape's
+        if doubt and not st.matched:
+            mark += ": " + ", ".join(f"{o} {mm} mm high, not as its shape says" for o, mm in doubt.items())
     text = mark + (f" ({st.event})" if st.event else "")
     if st.replanned:
         text += "; replanned: " + ("none" if st.plan is None else ", ".join(st.plan) or "no move needed")
