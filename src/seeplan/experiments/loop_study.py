@@ -142,8 +142,10 @@ def episode_job(k: int, faults: Faults, relation: StabilityRelation, closed: boo
 
 
 def planned(s: LoopStudySettings) -> list[tuple]:
-    return [(k, f, r, closed) for f in s.faults() for r in s.relations for closed in (True, False)
-            for k in range(s.episodes)]
+    """Every episode of the study, episode by episode across the cells: a study stopped part way
+    has as many episodes in each cell, give or take one."""
+    return [(k, f, r, closed) for k in range(s.episodes) for f in s.faults() for r in s.relations
+            for closed in (True, False)]
 
 
 def _key(s: LoopStudySettings, job: tuple) -> tuple:
