@@ -259,8 +259,10 @@ class Planner:
         its cost (of the highest priority), and whether that optimum is proven (None when there is no
         plan, or the deadline expired first).  ``conflicts``: stop proving
         the optimum after that many conflicts and return the best plan so
-        far, unproven; while none is found, the limit doubles, up to
-        ``give_up`` conflicts (then None, with ``exhausted`` false)."""
+        far, unproven.  When the limit finds none: with ``give_up``, the limit
+        doubles up to ``give_up`` conflicts (then None, with ``exhausted``
+        false); without, the first plan at any cost, then bettered within the
+        limit (:meth:`_first_then_improved`)."""
         found = self.best_symbols(h, deadline, conflicts, give_up)
         return None if found is None else (decode_plan(found[0]), found[1], found[2])
 
