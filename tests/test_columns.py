@@ -73,6 +73,15 @@ def _look(inst, state=None, seed: int = 0):
     return perceive(_cloud(inst, state, seed))
 
 
+def _known(p, by_cell: dict[str, str]):
+    """What the robot knows of each part from a look where they stand apart: its signature and
+    its height, by the object at each cell."""
+    from seeplan.perception.column_fit import Signature
+
+    return ({by_cell[b.cell]: Signature.of(b) for b in p.objects},
+            {by_cell[b.cell]: b.height for b in p.objects})
+
+
 def _seen(text: str, task: dict | None = None, seed: int = 0):
     inst = parse_instance(text)
     spec = TaskSpec.model_validate(task or task_dict(inst.problem))
@@ -162,7 +171,6 @@ def test_a_column_top_at_another_height_than_its_shape_is_seen_and_put_in_doubt(
     """A nut lies on a profile.  Believed with its true height, the column is explained as it is;
     believed 100 mm high (a wrong recognition: a standing bolt), the column is still explained,
     the nut seen where it is, and its shape put in doubt, never lost."""
-    from seeplan.perception.column_fit import Signature
     from seeplan.perception.track import track
 
     inst = parse_instance(NUT_ON_PROFILE)
@@ -171,9 +179,7 @@ def test_a_column_top_at_another_height_than_its_shape_is_seen_and_put_in_doubt(
     assert len(p.objects) == 1  # one column
     apart = truth.moved("obj2", "loc_0x2", truth.ori_is["obj2"])
     alone = _look(inst, apart, seed=4)
-    by_cell = {"loc_2x1": "obj1", "loc_0x2": "obj2"}
-    signatures = {by_cell[b.cell]: Signature.of(b) for b in alone.objects}
-    heights = {by_cell[b.cell]: b.height for b in alone.objects}
+    signatures, heights = _known(alone, {"loc_2x1": "obj1", "loc_0x2": "obj2"})
     heights_true = dict(heights)
     if top_mm is not None:
         heights["obj2"] = top_mm / 1000
@@ -190,16 +196,13 @@ def test_a_lone_part_at_another_height_than_its_shape_is_put_in_doubt(believed_m
     """A profile lies alone.  Believed 100 mm high (a wrong recognition: a standing part), it is
     still seen where it is, and its shape is put in doubt with the height seen, so the next
     stack on it is explained by what is there."""
-    from seeplan.perception.column_fit import Signature
     from seeplan.perception.track import track
 
     inst = parse_instance(NUT_ON_PROFILE)
     truth = inst.problem.init
     apart = truth.moved("obj2", "loc_0x2", truth.ori_is["obj2"])
     p = _look(inst, apart, seed=4)
-    by_cell = {"loc_2x1": "obj1", "loc_0x2": "obj2"}
-    signatures = {by_cell[b.cell]: Signature.of(b) for b in p.objects}
-    heights = {by_cell[b.cell]: b.height for b in p.objects}
+    signatures, heights = _known(p, {"loc_2x1": "obj1", "loc_0x2": "obj2"})
     true_h = heights["obj1"]
     if believed_mm is not None:
         heights["obj1"] = believed_mm / 1000
@@ -228,16 +231,13 @@ def test_a_part_touching_a_tower_from_the_next_cell_is_seen_not_swallowed():
     """A bolt lies end to end against a tower from the next cell, so perception gives one blob
     longer than any part.  The tower is explained by its part of the blob and the bolt by the
     rest: seen where it is, not kept where it was believed."""
-    from seeplan.perception.column_fit import Signature
     from seeplan.perception.track import track
 
     inst = parse_instance(BESIDE_TOWER)
     truth = inst.problem.init
     apart = truth.moved("obj2", "loc_0x2", truth.ori_is["obj2"]).moved("sco1", "loc_4x2", truth.ori_is["sco1"])
     alone = _look(inst, apart, seed=4)
-    by_cell = {"loc_2x1": "obj1", "loc_0x2": "obj2", "loc_4x2": "sco1"}
-    signatures = {by_cell[b.cell]: Signature.of(b) for b in alone.objects}
-    heights = {by_cell[b.cell]: b.height for b in alone.objects}
+    signatures, heights = _known(alone, {"loc_2x1": "obj1", "loc_0x2": "obj2", "loc_4x2": "sco1"})
     p = _look(inst, seed=3)
     assert len(p.objects) == 1  # the bolt and the tower touch
     seen = track(p, truth, signatures, lambda o, r: heights[o])
