@@ -290,3 +290,23 @@ def test_the_study_draws_its_instances_by_count_not_by_time(monkeypatch):
     monkeypatch.setattr(time, "monotonic", lambda: next(ticks))
     monkeypatch.setattr(time, "perf_counter", lambda: next(ticks))
     assert loop_study.study_instance(0, s).name == calm
+
+
+@pytest.mark.parametrize("k, cell", [(46, "loc_7x5"), (129, "loc_3x2")])
+def test_the_first_look_does_not_stack_a_lone_part_the_task_names(k, cell):
+    """The study's episodes 46 and 129 (a tube standing alone at the far corner; a part alone in
+    mid-grid): the first look once cut each into a column of two (in 46, layers of 44 and 35
+    points), so the episode ended before its first move.  A layer the task does not name must
+    show the points a part alone must."""
+    from seeplan.endtoend.loop import Robot
+    from seeplan.endtoend.record import LoopSettings
+    from seeplan.experiments.loop_study import FAMILIES, LOOP_SEED, LoopStudySettings, _db, study_instance
+    from seeplan.perception.track import columns_of
+    from seeplan.world.catalogue import packaged_catalogue
+    from seeplan.world.stability import packaged_relation
+
+    cat = packaged_catalogue()
+    rel = packaged_relation(cat)
+    inst = study_instance(k, LoopStudySettings(relations=(rel,), catalogue=cat, tasks=FAMILIES)).under(rel)
+    problem, _ = Robot(inst, LoopSettings(seed=LOOP_SEED + k), _db(cat)).first_look()
+    assert len(columns_of(problem.init)[cell]) == 1

@@ -182,16 +182,21 @@ def _says(e: Explanation) -> str:
         if len(e.layers) > 1 else "1 part"
 
 
-def cut_column(b: Blob, e: Explanation, support: Support, rgb: np.ndarray) -> list[Blob] | None:
+LAYER_POINTS = 15  # a layer with fewer points cannot be described
+
+
+def cut_column(b: Blob, e: Explanation, support: Support, rgb: np.ndarray,
+               least: int = LAYER_POINTS) -> list[Blob] | None:
     """One blob per layer of ``e``, bottom first, each resting on the one before (None when a
-    layer has too few points to be described)."""
+    layer has fewer than ``least`` points: too few to describe, or, for layers the task does not
+    name, fewer than a part alone must show)."""
     z = support.points[b.indices][:, 2]
     out: list[Blob] = []
     base = 0.0
     for k, p in enumerate(e.layers):
         top = np.inf if k == len(e.layers) - 1 else base + p.height
         idx = b.indices[(z >= base) & (z < top)]
-        if len(idx) < 15:
+        if len(idx) < least:
             return None
         part = describe(idx, support, rgb)
         part.height = (b.height if k == len(e.layers) - 1 else base + p.height) - base
@@ -238,7 +243,8 @@ def cut_columns(blobs: list[Blob], support: Support, rgb: np.ndarray, grid: Grid
         e, why = best_explanation(b, support, parts, max(named, 2))
         if why:
             ambiguous.append(why)
-        cut = cut_column(b, e, support, rgb) if e is not None and len(e.layers) > 1 else None
+        few = MIN_POINTS if e is not None and len(e.layers) > max(named, 1) else LAYER_POINTS  # unnamed layers
+        cut = cut_column(b, e, support, rgb, few) if e is not None and len(e.layers) > 1 else None
         if e is None and named > 1:
             ambiguous.append(f"{b.cell}: the task names {named} objects near it, and no {named} parts of the "
                              f"catalogue make a column of {b.height * 1000:.0f} mm")
