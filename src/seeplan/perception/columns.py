@@ -243,8 +243,8 @@ def cut_columns(blobs: list[Blob], support: Support, rgb: np.ndarray, grid: Grid
         e, why = best_explanation(b, support, parts, max(named, 2))
         if why:
             ambiguous.append(why)
-        few = MIN_POINTS if e is not None and len(e.layers) > max(named, 1) else LAYER_POINTS  # unnamed layers
-        cut = cut_column(b, e, support, rgb, few) if e is not None and len(e.layers) > 1 else None
+        least = MIN_POINTS if e is not None and len(e.layers) > max(named, 1) else LAYER_POINTS  # unnamed layers
+        cut = cut_column(b, e, support, rgb, least) if e is not None and len(e.layers) > 1 else None
         if e is None and named > 1:
             ambiguous.append(f"{b.cell}: the task names {named} objects near it, and no {named} parts of the "
                              f"catalogue make a column of {b.height * 1000:.0f} mm")
