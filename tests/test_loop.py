@@ -292,12 +292,21 @@ def test_the_study_draws_its_instances_by_count_not_by_time(monkeypatch):
     assert loop_study.study_instance(0, s).name == calm
 
 
-@pytest.mark.parametrize("k, cell", [(46, "loc_7x5"), (129, "loc_3x2")])
-def test_the_first_look_does_not_stack_a_lone_part_the_task_names(k, cell):
-    """The study's episodes 46 and 129 (a tube standing alone at the far corner; a part alone in
-    mid-grid): the first look once cut each into a column of two (in 46, layers of 44 and 35
-    points), so the episode ended before its first move.  A layer the task does not name must
-    show the points a part alone must."""
+FIRST_LOOKS = [  # the study's episodes whose first look once ended them before the first move
+    (46, "loc_7x5"),  # a tube alone at the far corner, cut into two layers of 44 and 35 points
+    (129, "loc_3x2"),  # a profile alone, a neighbour's pixels on its end: cut into two
+    (92, "loc_0x2"),  # a bolt lying alone, 35 mm high: its shank's width made it two profiles
+    (109, "loc_6x5"),  # a tube lying at the far corner: 24 points, only its top, seemed to float
+    (156, "loc_5x5"),  # a profile standing, its foot hidden behind the part in front: seemed to float
+]
+
+
+@pytest.mark.parametrize("k, cell", FIRST_LOOKS)
+def test_the_first_look_sees_each_lone_part_once(k, cell):
+    """A layer the task does not name must show, in its upper half, the points a part alone must;
+    a part's width is its widest slice's; a part far off or with its foot hidden, alone in its
+    cell and as high as a part stands, is a part.  Each episode's first look sees every object, and
+    one at ``cell``."""
     from seeplan.endtoend.loop import Robot
     from seeplan.endtoend.record import LoopSettings
     from seeplan.experiments.loop_study import FAMILIES, LOOP_SEED, LoopStudySettings, _db, study_instance
@@ -308,5 +317,5 @@ def test_the_first_look_does_not_stack_a_lone_part_the_task_names(k, cell):
     cat = packaged_catalogue()
     rel = packaged_relation(cat)
     inst = study_instance(k, LoopStudySettings(relations=(rel,), catalogue=cat, tasks=FAMILIES)).under(rel)
-    problem, _ = Robot(inst, LoopSettings(seed=LOOP_SEED + k), _db(cat)).first_look()
+    problem, _ = Robot(inst, LoopSettings(seed=LOOP_SEED + k), _db(cat)).first_look()  # raises when any is missed
     assert len(columns_of(problem.init)[cell]) == 1

@@ -111,9 +111,25 @@ def layer_score(z: np.ndarray, xy: np.ndarray, axis: np.ndarray, base: float, pa
     pts = xy[band]
     c = np.median(pts, axis=0)
     across = np.array([-axis[1], axis[0]])
-    spans = sorted((float(np.ptp(np.percentile((pts - c) @ v, [2, 98]))) for v in (axis, across)), reverse=True)
+    along_t, across_t = (pts - c) @ axis, (pts - c) @ across
+    spans = sorted((_span(along_t), _widest(along_t, across_t)), reverse=True)
     err = [abs(np.log(max(o, 5e-3) / p)) for o, p in zip(spans, part.footprint, strict=True)]
     return float(max(err)) if top else 0.5 * float(max(err))  # a lower layer is partly hidden
+
+
+def _span(t: np.ndarray) -> float:
+    return float(np.ptp(np.percentile(t, [2, 98])))
+
+
+SLICE_M = 0.015  # the footprint is a bounding box: a part's width is that of its widest slice
+
+
+def _widest(along: np.ndarray, across: np.ndarray) -> float:
+    """The band's width across its axis: its widest slice's (a lying bolt is as wide as its head,
+    not its shank), slices of fewer than 15 points aside."""
+    slices = np.floor((along - along.min()) / SLICE_M).astype(int)
+    widths = [_span(across[slices == k]) for k in np.unique(slices) if (slices == k).sum() >= 15]
+    return max(widths) if widths else _span(across)
 
 
 @dataclass(frozen=True)
@@ -188,15 +204,17 @@ LAYER_POINTS = 15  # a layer with fewer points cannot be described
 def cut_column(b: Blob, e: Explanation, support: Support, rgb: np.ndarray,
                least: int = LAYER_POINTS) -> list[Blob] | None:
     """One blob per layer of ``e``, bottom first, each resting on the one before (None when a
-    layer has fewer than ``least`` points: too few to describe, or, for layers the task does not
-    name, fewer than a part alone must show)."""
+    layer shows fewer than ``least`` points in its upper half: too few to describe, or, for layers
+    the task does not name, fewer than a part alone must show; the lower half of a layer holds the
+    top face of the one below)."""
     z = support.points[b.indices][:, 2]
     out: list[Blob] = []
     base = 0.0
     for k, p in enumerate(e.layers):
         top = np.inf if k == len(e.layers) - 1 else base + p.height
-        idx = b.indices[(z >= base) & (z < top)]
-        if len(idx) < least:
+        inside = (z >= base) & (z < top)
+        idx = b.indices[inside]
+        if (inside & (z >= base + min(p.height / 2, CUT_TOL_M))).sum() < least:
             return None
         part = describe(idx, support, rgb)
         part.height = (b.height if k == len(e.layers) - 1 else base + p.height) - base

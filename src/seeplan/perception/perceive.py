@@ -9,8 +9,9 @@ import numpy as np
 
 from seeplan.perception.associate import TaskSpec, name_objects, named_near, stack_questions
 from seeplan.perception.cloud import Cloud, PerceptionError
-from seeplan.perception.columns import cut_columns
+from seeplan.perception.columns import HEIGHT_TOL_M, cut_columns
 from seeplan.perception.localize import (
+    FLOATING,
     MIN_POINTS,
     Blob,
     FrameEdges,
@@ -20,7 +21,9 @@ from seeplan.perception.localize import (
 )
 from seeplan.perception.segment import Support, cluster, find_support
 from seeplan.world.catalogue import Catalogue
+from seeplan.world.grid import Grid
 from seeplan.world.loader import UNKNOWN_SHAPE, InstanceSpec, instance_from_spec
+from seeplan.world.shapes import Orientation
 from seeplan.world.task import Problem
 
 
@@ -103,11 +106,16 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None, catalogue: Catalogue | 
             place_on_grid(blob, support, cloud.grid)
         objects.append(blob)
     if cloud.grid is not None:
-        objects += _faint_parts(faint, objects + [b for b, _ in partial], support, cloud, edges)
+        faint_parts, faint_tops = _faint_parts(faint, objects + [b for b, _ in partial], support, cloud, edges)
+        objects += faint_parts
+        partial += [(b, FLOATING) for b in faint_tops]
     if task is not None and task.objects and cloud.grid is None:
         raise PerceptionError(f"{cloud.source}: task objects need a calibrated scene with a grid")
     cut: list[str] = []
     if catalogue is not None and cloud.grid is not None:  # the first look: columns and parts end to end
+        feet = _hidden_feet(partial, objects, support, cloud.grid, catalogue)
+        objects += feet
+        partial = [(b, why) for b, why in partial if all(b is not f for f in feet)]
         objects, cut = cut_columns(objects, support, cloud.rgb, cloud.grid, catalogue, named_near(task))
     name_objects(objects, task, cloud.grid)
     named = set(task.objects) if task is not None else set()
@@ -121,10 +129,12 @@ def perceive(cloud: Cloud, task: TaskSpec | None = None, catalogue: Catalogue | 
 FAINT_POINTS = 20  # a cell's small clusters together: a part seen by few points (a far, flat nut)
 
 
-def _faint_parts(faint: list, seen: list[Blob], support: Support, cloud: Cloud, edges) -> list[Blob]:
+def _faint_parts(faint: list, seen: list[Blob], support: Support, cloud: Cloud,
+                 edges) -> tuple[list[Blob], list[Blob]]:
     """Parts seen by few points: the clusters too small to be a part alone, taken together per
     cell of the grid that no part occupies, when they add up to ``FAINT_POINTS`` (a flat nut at
-    the far edge of an 8x6 grid shows 20-50 points, sometimes in two clusters)."""
+    the far edge of an 8x6 grid shows 20-50 points, sometimes in two clusters).  Also those that
+    seem to float (a lying tube there may show only its top)."""
     assert cloud.grid is not None
     by_cell: dict[str, list] = {}
     for idx in faint:
@@ -133,17 +143,33 @@ def _faint_parts(faint: list, seen: list[Blob], support: Support, cloud: Cloud, 
         if b.cell != "off_grid":
             by_cell.setdefault(str(b.cell), []).append(idx)
     taken = {b.cell for b in seen}
-    out = []
+    out: tuple[list[Blob], list[Blob]] = ([], [])
     for cell, parts in sorted(by_cell.items()):
         idx = np.concatenate(parts)
         if cell in taken or len(idx) < FAINT_POINTS:
             continue
         blob = describe(idx, support, cloud.rgb)
-        if partial_reason(blob, support, edges):
-            continue
-        place_on_grid(blob, support, cloud.grid)
-        out.append(blob)
+        why = partial_reason(blob, support, edges)
+        if why in (None, FLOATING):
+            place_on_grid(blob, support, cloud.grid)
+            out[why is not None].append(blob)
     return out
+
+
+def _hidden_feet(partial: list[tuple[Blob, str]], seen: list[Blob], support: Support, grid: Grid,
+                 catalogue: Catalogue) -> list[Blob]:
+    """Clusters that seem to float but are a part on the table with its foot hidden (behind a part
+    in front, from the camera; or far off, only its top seen): the only such cluster in a cell no
+    part occupies, its top as high as a part of the catalogue stands or lies on the table."""
+    heights = [s.height(r) / 1000 for s in catalogue.shapes.values() for r in Orientation]
+    by_cell: dict[str, list[Blob]] = {}
+    for b, why in partial:
+        if why == FLOATING:
+            place_on_grid(b, support, grid)
+            by_cell.setdefault(str(b.cell), []).append(b)
+    taken = {b.cell for b in seen}
+    return [bs[0] for cell, bs in sorted(by_cell.items()) if cell not in taken and cell != "off_grid"
+            and len(bs) == 1 and min(abs(bs[0].height - h) for h in heights) < HEIGHT_TOL_M]
 
 
 def to_problem(p: Perception, task: TaskSpec, source: str = "<perceived>",
