@@ -302,3 +302,28 @@ def test_a_flat_nut_at_the_far_corner_is_seen_though_by_few_points():
     for seed in range(6):
         p = _look(inst, seed=seed)
         assert sorted(b.cell for b in p.objects) == ["loc_1x1", "loc_7x2", "loc_7x5"], seed
+
+
+def _end_to_end(first_top: float, second_top: float, gap: tuple[float, float], rng) -> np.ndarray:
+    """Points of two parts' tops along t (metres), the first below ``gap[0]``, the second above
+    ``gap[1]``, with the first's end face seen (points from the table to its top at ``gap[0]``)."""
+    t1, t2 = rng.uniform(-0.1, gap[0], 400), rng.uniform(gap[1], 0.1, 400)
+    face = np.column_stack([np.full(40, gap[0]), np.zeros(40), rng.uniform(0.008, first_top, 40)])
+    tops = [np.column_stack([t, np.zeros_like(t), h + rng.normal(0, 0.001, len(t))])
+            for t, h in ((t1, first_top), (t2, second_top))]
+    return np.vstack([*tops, face])
+
+
+@pytest.mark.parametrize("first_top, second_top, gap, meets", [
+    (0.040, 0.020, (0.009, 0.009), 0.009),  # a high part's end 9 mm past the border: where the top steps
+    (0.020, 0.020, (0.010, 0.016), 0.013),  # parts as high: the gap between them
+    (0.020, 0.020, (0.0, 0.0), 0.0),  # no step, no gap: the border
+], ids=["step", "gap", "flat"])
+def test_two_parts_end_to_end_are_cut_where_they_meet_not_at_the_border(first_top, second_top, gap, meets):
+    """Episode 127 of the loop study: a profile 40 mm high lay across its cell's border, end to end
+    with a 20 mm one, which took its end, was seen 40 mm high and recognised as a bolt; the plan
+    that followed took INT past the episode's time."""
+    from seeplan.perception.meeting import meeting
+
+    pts = _end_to_end(first_top, second_top, gap, np.random.default_rng(0))
+    assert abs(meeting(pts[:, 0], pts[:, 2]) - meets) <= 0.003

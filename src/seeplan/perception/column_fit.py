@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from seeplan.perception.localize import Blob, describe
+from seeplan.perception.meeting import beyond_meeting
 from seeplan.perception.perceive import Perception
 from seeplan.world.shapes import Orientation
 from seeplan.world.state import State
@@ -203,8 +204,8 @@ def lone_resized(objs: list[str], at: dict[str, str], ori: dict[str, Orientation
 
 def by_cells(blobs: list[Blob], cells: list[str], signatures: dict[str, Signature], p: Perception) -> list[Blob]:
     """Each blob longer than any believed part (parts that touch across cells: a part fallen
-    against a tower) cut at the borders of the believed columns' ``cells`` it covers, one piece
-    per cell with enough of its points; every other blob as it is."""
+    against a tower) cut at the borders of the believed columns' ``cells`` it covers (two: where
+    the parts meet), one piece per cell with enough of its points; every other blob as it is."""
     grid = p.cloud.grid
     found = [grid.cell(n) for n in cells] if grid is not None else []
     if grid is None or len(cells) < 2 or None in found:
@@ -224,6 +225,9 @@ def by_cells(blobs: list[Blob], cells: list[str], signatures: dict[str, Signatur
             out.append(b)
             continue
         nearest = kept[np.argmin(((xy[:, None, :] - centres[None, kept, :]) ** 2).sum(axis=2), axis=1)]
+        if len(kept) == 2:  # two parts end to end: cut where they meet
+            far = beyond_meeting(p.support.points[b.indices], centres[kept[0]], centres[kept[1]])
+            nearest = np.where(far, kept[1], kept[0])
         for i in kept:  # (a few points nearer another cell go to the nearest kept one)
             part = describe(b.indices[nearest == i], p.support, p.cloud.rgb)
             part.cell = cells[i]

@@ -3,7 +3,8 @@ is cut into parts that do, so each can be named and recognised.
 
 * **Too long.**  Two parts lying end to end in neighbouring cells touch and
   are seen as one blob, longer than any part of the catalogue lies: it is cut
-  at the border of the two cells that hold most of its points.
+  where they meet, near the border of the two cells that hold most of its
+  points (:mod:`seeplan.perception.meeting`).
 * **A stack.**  Seen from above, a stack is one column.  It is explained by
   layers, bottom first, each a (shape, orientation) of the catalogue whose
   height and footprint fit the points between its foot and its top; the
@@ -29,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from seeplan.perception.localize import MIN_POINTS, Blob, describe, place_on_grid
+from seeplan.perception.meeting import beyond_meeting
 from seeplan.perception.segment import Support
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.grid import Grid
@@ -86,7 +88,7 @@ def _cut_at_border(b: Blob, support: Support, rgb: np.ndarray, grid: Grid) -> li
         return None
     two = vals[np.argsort(-counts, kind="stable")[:2]]
     centres = np.array([grid.centre(grid.nearest(*(c * grid.pitch))) for c in two])
-    nearer = np.argmin(np.linalg.norm(xy[:, None, :] - centres[None], axis=2), axis=1)
+    nearer = beyond_meeting(support.points[b.indices], centres[0], centres[1]).astype(int)
     out = []
     for k in range(2):
         idx = b.indices[nearer == k]
