@@ -143,17 +143,18 @@ def _faint_parts(faint: list, seen: list[Blob], support: Support, cloud: Cloud,
         if b.cell != "off_grid":
             by_cell.setdefault(str(b.cell), []).append(idx)
     taken = {b.cell for b in seen}
-    out: tuple[list[Blob], list[Blob]] = ([], [])
-    for cell, parts in sorted(by_cell.items()):
-        idx = np.concatenate(parts)
+    parts: list[Blob] = []
+    tops: list[Blob] = []
+    for cell, pieces in sorted(by_cell.items()):
+        idx = np.concatenate(pieces)
         if cell in taken or len(idx) < FAINT_POINTS:
             continue
         blob = describe(idx, support, cloud.rgb)
         why = partial_reason(blob, support, edges)
         if why in (None, FLOATING):
             place_on_grid(blob, support, cloud.grid)
-            out[why is not None].append(blob)
-    return out
+            (tops if why else parts).append(blob)
+    return parts, tops
 
 
 def _hidden_feet(partial: list[tuple[Blob, str]], seen: list[Blob], support: Support, grid: Grid,
