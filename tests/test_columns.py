@@ -15,6 +15,7 @@ from seeplan.perception.io import cloud_of_frame
 from seeplan.perception.perceive import perceive, to_problem
 from seeplan.scenes.scene import render_state
 from seeplan.world.loader import parse_instance
+from seeplan.world.shapes import Orientation
 from seeplan.world.tasks import task_dict
 
 STACK2 = """
@@ -327,3 +328,109 @@ def test_two_parts_end_to_end_are_cut_where_they_meet_not_at_the_border(first_to
 
     pts = _end_to_end(first_top, second_top, gap, np.random.default_rng(0))
     assert abs(meeting(pts[:, 0], pts[:, 2]) - meets) <= 0.003
+
+
+TOWER_OF_FIVE = """
+name: tower_of_five
+grid: {rows: 8, cols: 6}
+objects:
+  obj1: {shape: aluprofil_f20_100_black, at: loc_7x1, orientation: vert}
+  obj2: {shape: aluprofil_f20_100_gray, at: obj1, orientation: vert}
+  obj3: {shape: aluprofil_f20_100_black, at: obj2, orientation: vert}
+  obj4: {shape: aluprofil_f20_100_gray, at: obj3, orientation: vert}
+  obj5: {shape: aluprofil_f20_100_black, at: obj4, orientation: vert}
+goal:
+  - below: [loc_0x2, obj1]
+max_steps: 3
+"""
+TOWER_BEFORE_COLUMN = """
+name: tower_before_column
+grid: {rows: 5, cols: 3}
+objects:
+  sco1: {shape: aluprofil_s40_100_black, at: loc_1x0, orientation: vert}
+  sco2: {shape: aluprofil_s40_100_gray, at: sco1, orientation: vert}
+  sco3: {shape: aluprofil_s40_100_black, at: sco2, orientation: vert}
+  obj1: {shape: aluprofil_f20_100_gray, at: loc_3x1, orientation: horiz_x}
+  obj2: {shape: nut_m30, at: obj1, orientation: vert}
+goal:
+  - below: [loc_0x2, obj1]
+max_steps: 3
+"""
+
+
+def test_a_tower_of_five_is_seen_to_its_top_and_what_a_tower_hides_from_the_other_side():
+    """Episode 161 of the loop study: a tower of five standing profiles, 0.5 m, lost its top to the
+    work volume's old 0.4 m.  Episode 152: a column behind a taller one, on the camera's line of
+    sight, is hidden from the robot's side (here a nut on a profile behind a tower of three) and
+    seen from the grid's other side (``Camera.opposite``)."""
+    from seeplan.scenes.camera import Camera
+
+    def heights(inst, camera=None):
+        frame, cam, _ = render_state(inst, seed=1, camera=camera)
+        p = perceive(cloud_of_frame(frame.color, frame.depth_mm, cam, inst.problem.grid, inst.name))
+        return {b.cell: b.height for b in p.objects}
+
+    five = heights(parse_instance(TOWER_OF_FIVE))
+    assert abs(five["loc_7x1"] - 0.5) < 0.02, five
+    inst = parse_instance(TOWER_BEFORE_COLUMN)
+    mine, other = heights(inst), heights(inst, Camera.opposite(inst.problem.grid))
+    assert "loc_3x1" not in mine and abs(other["loc_3x1"] - 0.049) < 0.01, (mine, other)
+
+
+PROFILE_BEHIND_TOWER = """
+name: profile_behind_tower
+grid: {rows: 5, cols: 3}
+objects:
+  sco1: {shape: aluprofil_s40_100_black, at: loc_1x0, orientation: vert}
+  sco2: {shape: aluprofil_s40_100_gray, at: loc_0x2, orientation: horiz_x}
+  sco3: {shape: aluprofil_s40_100_black, at: loc_4x0, orientation: horiz_y}
+  obj1: {shape: aluprofil_f20_100_black, at: loc_3x1, orientation: horiz_y}
+  obj2: {shape: tube_r20, at: loc_4x2, orientation: horiz_x}
+goal:
+  - below: [loc_0x0, obj1]
+max_steps: 3
+"""
+
+
+@pytest.mark.parametrize("tower", [True, False], ids=["behind-a-tower", "in-the-open"])
+def test_a_part_seen_only_in_part_where_it_was_is_that_part(tower):
+    """Episode 71: a profile lying behind a tower showed a few points of its end, more like a tube
+    hidden one cell away than like the profile's whole; the tube took them and the profile was
+    lost.  A piece where an object was, of its colour and no larger, with a taller part hiding the
+    rest of its cell, is that object in its believed orientation, and the tube, unseen, stays where
+    it was.  With nothing in front to hide the rest, a piece is only what its likeness says."""
+    from seeplan.perception.column_fit import Signature
+    from seeplan.perception.track import track
+
+    inst = parse_instance(PROFILE_BEHIND_TOWER)
+    low = inst.problem.init  # the tower one part high: every part seen whole
+    built = low.moved("sco2", "sco1", Orientation.VERT).moved("sco3", "sco2", Orientation.VERT)
+    by_cell = {low.is_at[o]: o for o in low.objects}
+    signatures = {by_cell[b.cell]: Signature.of(b) for b in _look(inst, low, seed=1).objects}
+    p = _look(inst, built, seed=1)
+    piece = next(b for b in p.objects if b.cell == "loc_3x1")
+    assert piece.points < 150 and max(piece.extents) < 0.04  # the profile's end, the rest hidden
+    assert signatures["obj1"].cost(piece) > signatures["obj2"].cost(piece)  # like the tube, as a whole
+    p.objects = [b for b in p.objects if b.cell != "loc_4x2" and (tower or b.cell != "loc_1x0")]  # the tube hidden too
+    seen = track(p, built, signatures, lambda o, r: inst.shapes[o].height(r) / 1000)
+    if tower:
+        assert seen.pieces == ["obj1"] and seen.state is not None, seen.notes
+        assert seen.state.is_at["obj1"] == "loc_3x1" and seen.state.ori_is["obj1"] is Orientation.HORIZ_Y
+        assert any("obj2: not seen" in n for n in seen.notes), seen.notes
+    else:
+        assert not seen.pieces and (seen.state is None or seen.state.is_at["obj2"] == "loc_3x1"), seen.notes
+
+
+def test_a_column_top_of_unknown_height_is_measured_on_what_is_below():
+    """Episode 152: a bolt placed standing on a tower (its standing height not known) was seen
+    without that height being kept, and the next part placed on it made a column no belief
+    explained.  The top's height is the column's less the parts' below."""
+    from seeplan.perception.track import track
+
+    inst = parse_instance(NUT_ON_PROFILE)
+    truth = inst.problem.init
+    apart = _look(inst, truth.moved("obj2", "loc_0x2", truth.ori_is["obj2"]), seed=4)
+    signatures, heights = _known(apart, {"loc_2x1": "obj1", "loc_0x2": "obj2"})
+    seen = track(_look(inst, seed=3), truth, signatures, lambda o, r: heights[o] if o == "obj1" else None)
+    assert seen.state == truth and not seen.resized, seen.notes
+    assert abs(seen.measured["obj2"] - heights["obj2"]) < 0.01, (seen.measured, heights)

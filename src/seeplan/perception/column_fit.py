@@ -47,11 +47,22 @@ class Signature:
     def cost(self, blob: Blob) -> float:
         """0 for the same colour and extents; about 1 for a clearly different part."""
         other = Signature.of(blob)
+        return self._colour(other) + float(np.max(np.abs(self._log_ratio(other)))) / 0.5
+
+    def piece_cost(self, blob: Blob) -> float:
+        """As :meth:`cost` for the part seen only in part (the rest hidden behind a nearer,
+        taller column): its colour, and only its extents larger than the whole's count."""
+        other = Signature.of(blob)
+        return self._colour(other) + max(0.0, -float(np.min(self._log_ratio(other)))) / 0.5
+
+    def _colour(self, other: Signature) -> float:
         a, b = np.maximum(self.color, 1e-3), np.maximum(other.color, 1e-3)
         chroma = float(np.abs(a / a.sum() - b / b.sum()).max()) / 0.03  # the hue, whatever the shading
         bright = abs(float(np.log(a.sum() / b.sum()))) / 0.9  # shading alone changes it by up to ~2x
-        dims = float(np.max(np.abs(np.log(np.maximum(self.dims, 1e-3)) - np.log(np.maximum(other.dims, 1e-3)))))
-        return chroma + bright + dims / 0.5
+        return chroma + bright
+
+    def _log_ratio(self, other: Signature) -> np.ndarray:
+        return np.log(np.maximum(self.dims, 1e-3)) - np.log(np.maximum(other.dims, 1e-3))
 
 
 def _fit(blob: Blob, column: list[str], state: State, signatures: dict[str, Signature],

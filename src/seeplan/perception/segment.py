@@ -1,7 +1,7 @@
 """Find the supporting surface, remove it, and cluster what stands on it.
 
 Calibrated input: points go to the table frame, are cropped to the grid plus
-a margin and 0–0.4 m above the table, and the table plane is refined with
+a margin and 0–0.6 m above the table, and the table plane is refined with
 RANSAC near z = 0.  Uncalibrated input: several RANSAC planes are found in
 the sensor's near range and the support is the upward-facing one with the
 most points standing on it; the support frame has z along its normal and x
@@ -17,7 +17,8 @@ import open3d as o3d
 
 from seeplan.perception.cloud import Cloud, PerceptionError
 
-MAX_HEIGHT = 0.40  # work volume above the support, metres
+MAX_HEIGHT = 0.60  # work volume above the support, metres: a tower of five of the catalogue's
+# tallest standing parts (112.5 mm) is 0.56 m; at 0.40 a tower of five profiles lost its top
 MIN_HEIGHT = 0.008  # points lower than this belong to the support
 GRID_MARGIN = 0.10  # beyond the outer cell borders
 NEAR_RANGE = (0.4, 1.2)  # uncalibrated: the sensor's near working range

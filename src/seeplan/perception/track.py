@@ -5,8 +5,9 @@ A column at a cell the belief stacks on is explained first, and cut into one
 blob per object (:mod:`seeplan.perception.column_fit`).  Every object not
 explained so is matched to a blob left over by its *signature* (colour, and
 its three measured extents sorted), fewest differences first (Hungarian
-assignment).  An object no blob matches is reported, never guessed: the robot
-cannot tell it apart.
+assignment); a blob where an object was may be a piece of it, the rest hidden behind a
+taller column.  Parts that touch are told apart by :mod:`seeplan.perception.touching`.  An
+object no blob matches is reported, never guessed: the robot cannot tell it apart.
 """
 
 from __future__ import annotations
@@ -27,8 +28,10 @@ from seeplan.perception.column_fit import (
     is_tilted,
     lone_resized,
 )
-from seeplan.perception.localize import FLOATING, Blob, describe
+from seeplan.perception.localize import FLOATING, Blob
+from seeplan.perception.occlusion import hidden_by
 from seeplan.perception.perceive import Perception
+from seeplan.perception.touching import clamped_cell, split_off, unmerged
 from seeplan.world.shapes import Orientation
 from seeplan.world.state import State, StateError
 
@@ -45,6 +48,8 @@ class Seen:
     extra: list[Blob] = field(default_factory=list)  # parts no object explains
     leaning: list[str] = field(default_factory=list)  # matched to a part whose height is none of its extents
     resized: dict[str, float] = field(default_factory=dict)  # a column's top or a lone part: its height (m), not its shape's
+    pieces: list[str] = field(default_factory=list)  # seen only in part where they were, the rest hidden
+    measured: dict[str, float] = field(default_factory=dict)  # a column's top of no known height: its height (m)
 
 
 def columns_of(state: State) -> dict[str, list[str]]:
@@ -59,51 +64,6 @@ def columns_of(state: State) -> dict[str, list[str]]:
     return out
 
 
-def _clamped_cell(p: Perception, b: Blob) -> str:
-    assert p.cloud.grid is not None
-    return p.cloud.grid.nearest(float(b.centroid[0]), float(b.centroid[1])).name
-
-
-def _split(b: Blob, k: int, p: Perception) -> list[Blob] | None:
-    """The blob cut into ``k`` parts by k-means over its points (seeded)."""
-    from scipy.cluster.vq import kmeans2
-
-    pts = p.support.points[b.indices]
-    if len(pts) < 20 * k:
-        return None
-    _, label = kmeans2(pts, k, minit="++", seed=1234)
-    parts = []
-    for j in range(k):
-        idx = b.indices[label == j]
-        if len(idx) < 10:
-            return None
-        part = describe(idx, p.support, p.cloud.rgb)
-        part.cell = _clamped_cell(p, part)
-        parts.append(part)
-    return parts
-
-
-def _unmerged(left: list[Blob], missing: list[str], signatures: dict[str, Signature], p: Perception) -> list[Blob]:
-    """Parts that touch are seen as one blob: a blob like none of the
-    missing objects is cut in two or three when each piece is like one of them."""
-    if len(missing) < 2:
-        return left
-    sigs = [signatures[o] for o in missing if o in signatures]
-    out: list[Blob] = []
-    for b in left:
-        if not sigs or min(s.cost(b) for s in sigs) <= MATCH_LIMIT:
-            out.append(b)
-            continue
-        for k in range(2, min(3, len(missing)) + 1):
-            parts = _split(b, k, p)
-            if parts and all(min(s.cost(x) for s in sigs) <= 2 * MATCH_LIMIT for x in parts):
-                out += parts
-                break
-        else:
-            out.append(b)
-    return out
-
-
 def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
     grid = p.cloud.grid
     assert grid is not None
@@ -114,24 +74,48 @@ def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
 
 
 def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures: dict[str, Signature],
-                at: dict[str, str], ori: dict[str, Orientation], named: dict[str, Blob]) -> list[str]:
+                p: Perception, at: dict[str, str], ori: dict[str, Orientation], named: dict[str, Blob]) -> tuple[list[str], list[str]]:
     """The objects no column explains, matched to the parts left at the least total cost (a
-    part where the object was is cheaper); sets their cell, orientation and part.  The tilted ones."""
+    part where the object was is cheaper, and may be a piece of it: the rest hidden behind a
+    taller column); sets their cell, orientation and part.  (The tilted ones, the pieces.)"""
     tilted: list[str] = []
+    pieces: list[str] = []
     if not (missing and left):
-        return tilted
-    costs = np.array([[(signatures[o].cost(b) if o in signatures else MATCH_LIMIT)
-                       - (0.5 if b.cell == belief.table_cell(o) else 0.0) for b in left] for o in missing])
-    rows, cols = linear_sum_assignment(costs)
+        return tilted, pieces
+
+    def cost(o: str, b: Blob) -> tuple[float, bool]:  # (its cost, taken as a piece of o)
+        if o not in signatures:
+            return MATCH_LIMIT, False
+        whole = signatures[o].cost(b)
+        if b.cell != belief.table_cell(o):
+            return whole, False
+        piece = signatures[o].piece_cost(b)
+        if piece >= whole or not _rest_hidden(p, b, signatures[o]):
+            return whole - 0.5, False
+        return piece - 0.5, True
+
+    pairs = [[cost(o, b) for b in left] for o in missing]
+    rows, cols = linear_sum_assignment(np.array([[c for c, _ in row] for row in pairs]))
     last = len(missing) == 1 and len(left) == 1  # everything else explained: the one part left is it
     for r, c in zip(rows, cols, strict=True):
-        if costs[r, c] > (3 if last else 2) * MATCH_LIMIT:
+        (cst, piece), o, b = pairs[r][c], missing[r], left[c]
+        if cst > (3 if last else 2) * MATCH_LIMIT:
             continue
-        o, b = missing[r], left[c]
-        at[o], ori[o], named[o] = str(b.cell), b.orientation, b
-        if is_tilted(b, signatures.get(o)):
+        at[o], ori[o], named[o] = str(b.cell), (belief.ori_is[o] if piece else b.orientation), b
+        if piece:
+            pieces.append(o)
+        elif is_tilted(b, signatures.get(o)):
             tilted.append(o)
-    return tilted
+    return tilted, pieces
+
+
+def _rest_hidden(p: Perception, b: Blob, whole: Signature) -> bool:
+    """A taller part hides the middle of ``b``'s cell, as high as the whole part lies, from the camera."""
+    grid = p.cloud.grid
+    cell = grid.cell(str(b.cell)) if grid is not None else None
+    if grid is None or cell is None:
+        return False
+    return hidden_by(p, np.array([*grid.centre(cell), max(whole.dims[2], b.height)]), b) is not None
 
 
 def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height,
@@ -144,11 +128,12 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     named: dict[str, Blob] = {}
     notes: list[str] = []
     resized: dict[str, float] = {}
+    measured: dict[str, float] = {}
     columns = columns_of(belief)
     left = by_cells(list(p.objects), sorted(columns), signatures, p)
     floating = [b for b, why in p.partial if why == FLOATING]
     for f in floating:
-        f.cell = _clamped_cell(p, f)
+        f.cell = clamped_cell(p, f)
     for cell, column in sorted(columns.items()):
         here = [b for b in left if b.cell == cell]
         above = [b for b in floating if b.cell == cell]
@@ -167,15 +152,18 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             o = objs[-1]  # placed: a top's piece is too few points to tell its orientation)
             resized[o] = top
             notes.append(f"{o}: {top * 1000:.0f} mm high on {objs[-2]}, not as its shape says")
+        elif (h := _top_measured(b, objs, belief, height)) is not None:
+            measured[objs[-1]] = h  # its height here not known before: as measured, for the looks to come
     missing = [o for o in belief.objects if o not in at]
-    left = _unmerged(left, missing, signatures, p)
+    left = unmerged(left, missing, signatures, p)
     for b in left:
         if b.cell == "off_grid":  # fallen beyond the grid's edge: the nearest cell, so it can be picked
-            b.cell = _clamped_cell(p, b)
+            b.cell = clamped_cell(p, b)
             notes.append(f"a part off the grid, taken as at {b.cell}")
-    tilted = _match_rest(missing, left, belief, signatures, at, ori, named)
+    tilted, pieces = _match_rest(missing, left, belief, signatures, p, at, ori, named)
+    notes += [f"{o}: seen only in part at {at[o]}, the rest hidden" for o in pieces]
     leaning = list(tilted)  # its height is none of its extents (the last resort's are only guesses)
-    lone = lone_resized([o for o in missing if o in at and o not in tilted], at, ori, named, height)
+    lone = lone_resized([o for o in missing if o in at and o not in tilted + pieces], at, ori, named, height)
     notes += [f"{o}: {h * 1000:.0f} mm high alone, not as its shape says" for o, h in lone.items()]
     extra = [b for b in left if all(b is not named[o] for o in named)]
     extra = _last_resort(belief, signatures, at, ori, named, extra + floating, tilted, notes, height, p, strict)
@@ -195,7 +183,8 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             notes.append(f"what is seen is not a state: {e}")
             state, lost = None, sorted(at)
     resized = dict(sorted({**resized, **lone}.items()))
-    return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning), resized)
+    return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning), resized, sorted(pieces),
+                dict(sorted(measured.items())))
 
 
 def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, str],
@@ -216,7 +205,7 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
         missing.remove(o)
         extra = [x for x in extra if x is not b]
     for o in list(missing):
-        if o in signatures and _split_off(o, belief, signatures, at, ori, named, p):
+        if o in signatures and split_off(o, belief, signatures, at, ori, named, p):
             notes.append(f"{o}: seen touching {at[o] if at[o] in at else 'another part'}; told apart by its points")
             missing.remove(o)
     for o in missing:
@@ -236,6 +225,15 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
     return extra
 
 
+def _top_measured(b: Blob, objs: list[str], belief: State, height: Height) -> float | None:
+    """The height of a column's top whose height in its orientation is not known, when those of
+    every part below it are: the column's height less theirs."""
+    if len(objs) < 2 or height(objs[-1], belief.ori_is[objs[-1]]) is not None:
+        return None
+    below = [height(o, belief.ori_is[o]) for o in objs[:-1]]
+    return None if any(h is None for h in below) else b.height - float(sum(below))  # type: ignore[arg-type]
+
+
 def _taller_than(b: Blob | None, x: str, belief: State, signatures: dict[str, Signature], height: Height) -> bool:
     """The part taken as ``x`` rises clearly above what ``x`` alone would: something is under it."""
     if b is None:
@@ -245,36 +243,6 @@ def _taller_than(b: Blob | None, x: str, belief: State, signatures: dict[str, Si
         sig = signatures.get(x)
         h = min(sig.dims) if sig is not None else 0.0
     return b.height > h + HEIGHT_TOL_M
-
-
-def _split_off(o: str, belief: State, signatures: dict[str, Signature], at: dict[str, str],
-               ori: dict[str, Orientation], named: dict[str, Blob], p: Perception) -> bool:
-    """``o`` touches a part taken as another object ``x`` on the table: cut
-    x's blob in two, and keep the cut when one piece is like x and the other like o.
-    Which piece is which: the likelier, a piece at the cell where its object was counting as
-    likelier (two parts alike, end to end, keep their cells)."""
-    def cost(y: str, b: Blob) -> float:
-        return signatures[y].cost(b) - (0.5 if b.cell == belief.table_cell(y) else 0.0)
-
-    best = None
-    for x, b in named.items():
-        if x not in signatures or at.get(x) in at or any(at[y] == x for y in at):
-            continue  # only a lone part on the table
-        parts = _split(b, 2, p)
-        if not parts:
-            continue
-        a, c = min((parts, parts[::-1]), key=lambda ac: cost(x, ac[0]) + cost(o, ac[1]))
-        if signatures[x].cost(a) <= 2 * MATCH_LIMIT and signatures[o].cost(c) <= 2 * MATCH_LIMIT and (
-                best is None or cost(x, a) + cost(o, c) < best[0]) and \
-                signatures[x].cost(a) + signatures[o].cost(c) < signatures[x].cost(b):
-            best = (cost(x, a) + cost(o, c), x, a, c)
-    if best is None:
-        return False
-    _, x, a, c = best
-    named[x], named[o] = a, c
-    at[x] = str(a.cell)  # the piece's own cell, no longer the pair's
-    at[o], ori[o] = str(c.cell), c.orientation
-    return True
 
 
 def _on_cell(at: dict[str, str], o: str) -> str:

@@ -79,6 +79,13 @@ class Camera:
             cam = Camera(Intrinsics(), look_at(back, centre))
         return cam
 
+    @staticmethod
+    def opposite(grid: Grid, eye=DEFAULT_EYE) -> Camera:
+        """:meth:`default` from the grid's other side: ``eye`` mirrored across the grid's middle
+        column, so what a taller column hides from one side is seen from the other."""
+        x, y, z = eye
+        return Camera.default(grid, (x, (grid.cols - 1) * grid.pitch - y, z))
+
     def frames(self, grid: Grid, margin_m: float = 0.02, border_px: int = 16) -> bool:
         """Every cell, with ``margin_m`` around the grid and parts up to 0.12 m tall, is in view,
         ``border_px`` inside the image (the Kinect's dead band and a cut blob's edge)."""
