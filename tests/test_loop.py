@@ -220,6 +220,37 @@ def test_a_deep_task_succeeds_with_no_faults(family):
     assert ep.moves == ep.first_plan and ep.replans == 0
 
 
+HIDDEN_BEHIND_TOWER = """
+name: hidden_behind_tower
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_s40_100_black, at: loc_1x0, orientation: vert}
+  obj2: {shape: aluprofil_s40_100_gray, at: loc_0x2, orientation: horiz_y}
+  obj3: {shape: aluprofil_s40_100_black, at: loc_4x0, orientation: horiz_x}
+  obj4: {shape: aluprofil_f20_100_gray, at: loc_3x1, orientation: horiz_x}
+  obj5: {shape: nut_m30, at: loc_2x2, orientation: vert}
+goal:
+  - below: [obj1, obj2]
+  - below: [obj2, obj3]
+  - below: [obj4, obj5]
+  - orientation: [obj2, vert]
+  - orientation: [obj3, vert]
+max_steps: 4
+"""
+
+
+def test_a_goal_hidden_behind_a_tower_is_verified_from_the_other_side():
+    """Episode 152: the goal's tower hid another goal column from the robot's side; the goal,
+    seen but not shown, was placed again twice and failed.  Now the robot looks from the grid's
+    other side: the goal is shown there, with no repair and no replan."""
+    from seeplan.world.loader import parse_instance
+
+    ep = seeplan.run(parse_instance(HIDDEN_BEHIND_TOWER))
+    assert ep.success, ep.reason
+    assert ep.moves == ep.first_plan == 3 and ep.replans == 0
+    assert "shown from the grid's other side" in " ".join(ep.steps[-1].look["partial"])
+
+
 def test_a_leaning_top_is_placed_again_or_named_never_taken_for_the_goal(monkeypatch):
     """After the last move of instance3's tower, the top is tipped 15 degrees: it slides down beside
     the tower, and the look, which cannot tell it apart, keeps it where it was believed.  The goal is
@@ -228,9 +259,9 @@ def test_a_leaning_top_is_placed_again_or_named_never_taken_for_the_goal(monkeyp
     standing bolt on two lying profiles, a top that can lean and stay.)"""
     from scipy.spatial.transform import Rotation
 
-    from seeplan.endtoend import loop
+    from seeplan.endtoend.robot import Robot
 
-    act = loop.Robot.act
+    act = Robot.act
     leaned: list[str] = []
 
     def act_then_lean(self, m, repair_at=None):
@@ -245,7 +276,7 @@ def test_a_leaning_top_is_placed_again_or_named_never_taken_for_the_goal(monkeyp
             leaned.append(m.obj)
         return slip
 
-    monkeypatch.setattr(loop.Robot, "act", act_then_lean)
+    monkeypatch.setattr(Robot, "act", act_then_lean)
     ep = seeplan.run("instance3", stability="rule")
     assert leaned
     assert "does not hold in the simulator" not in ep.reason, ep.reason
@@ -307,7 +338,7 @@ def test_the_first_look_sees_each_lone_part_once(k, cell):
     a part's width is its widest slice's; a part far off or with its foot hidden, alone in its
     cell and as high as a part stands, is a part.  Each episode's first look sees every object, and
     one at ``cell``."""
-    from seeplan.endtoend.loop import Robot
+    from seeplan.endtoend.robot import Robot
     from seeplan.endtoend.record import LoopSettings
     from seeplan.experiments.loop_study import FAMILIES, LOOP_SEED, LoopStudySettings, _db, study_instance
     from seeplan.perception.track import columns_of
