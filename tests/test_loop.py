@@ -338,8 +338,8 @@ def test_the_first_look_sees_each_lone_part_once(k, cell):
     a part's width is its widest slice's; a part far off or with its foot hidden, alone in its
     cell and as high as a part stands, is a part.  Each episode's first look sees every object, and
     one at ``cell``."""
-    from seeplan.endtoend.robot import Robot
     from seeplan.endtoend.record import LoopSettings
+    from seeplan.endtoend.robot import Robot
     from seeplan.experiments.loop_study import FAMILIES, LOOP_SEED, LoopStudySettings, _db, study_instance
     from seeplan.perception.track import columns_of
     from seeplan.world.catalogue import packaged_catalogue
@@ -350,3 +350,23 @@ def test_the_first_look_sees_each_lone_part_once(k, cell):
     inst = study_instance(k, LoopStudySettings(relations=(rel,), catalogue=cat, tasks=FAMILIES)).under(rel)
     problem, _ = Robot(inst, LoopSettings(seed=LOOP_SEED + k), _db(cat)).first_look()  # raises when any is missed
     assert len(columns_of(problem.init)[cell]) == 1
+
+
+def test_a_part_knocked_over_on_its_goal_is_placed_again_as_planned():
+    """Episode 50 of the loop study (shallow, the middle fault level): a knock tipped o1, placed
+    standing on sco3, over; it lay leaning, and was placed again lying, as it was seen, twice, and
+    leaned again each time.  It is placed again as the plan placed it, and the goal holds."""
+    from seeplan.endtoend.faults import parse_faults
+    from seeplan.endtoend.loop import run_episode
+    from seeplan.endtoend.record import LoopSettings
+    from seeplan.experiments.loop_study import FAMILIES, LOOP_SEED, LoopStudySettings, _db, study_instance
+    from seeplan.world.catalogue import packaged_catalogue
+    from seeplan.world.stability import packaged_relation
+
+    cat = packaged_catalogue()
+    rel = packaged_relation(cat)
+    inst = study_instance(50, LoopStudySettings(relations=(rel,), catalogue=cat, tasks=FAMILIES)).under(rel)
+    faults = parse_faults("recognition=0.05,placement=5,knock=1")
+    ep = run_episode(inst, LoopSettings(faults=faults, seed=LOOP_SEED + 50, timeout=120), _db(cat))
+    assert ep.success, ep.reason
+    assert any(st.event and st.event.startswith("knock: o1 tipped over") for st in ep.steps)

@@ -82,7 +82,10 @@ def _episode(robot: Robot, on_step) -> None:
         m = pending.pop(0)
         before = belief
         predicted = belief.moved(m.obj, m.to, m.orientation)
-        slip = robot.act(m, robot.repairing.pop(m, None))
+        repair_at = robot.repairing.pop(m, None)
+        if repair_at is None:
+            robot.planned[m.obj] = m.orientation
+        slip = robot.act(m, repair_at)
         events = [slip] if slip else []
         events += [robot.knock() for k in knocks if k == ep.moves - 1]  # between this move and the next
         event = "; ".join(events) or None
@@ -143,7 +146,7 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
             step(None, reason)
             raise EpisodeOver(False, reason)
         robot.repairs += 1
-        repair = Move(o, belief.is_at[o], belief.ori_is[o])
+        repair = Move(o, belief.is_at[o], robot.planned.get(o, belief.ori_is[o]))  # as planned, not as it leans
         robot.repairing[repair] = belief.table_cell(o)
         step(None)
         return belief, [repair, *pending], False

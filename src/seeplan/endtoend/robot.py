@@ -77,6 +77,7 @@ class Robot:
         self.raw: Perception | None = None  # the last look's bottom-up perception
         self.repairs = 0  # goal objects placed again because the goal could not be verified
         self.repairing: dict[Move, str] = {}  # a repair move -> the cell where the object is believed
+        self.planned: dict[str, Orientation] = {}  # each object's orientation in the last planned move of it
         self.failed: set[tuple[State, Move]] = set()  # moves that did not end as predicted, from the state seen
 
     # --- bookkeeping -----------------------------------------------------
