@@ -89,8 +89,8 @@ def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures:
         whole = signatures[o].cost(b)
         if b.cell != belief.table_cell(o):
             return whole, False
-        piece = signatures[o].piece_cost(b)
-        if piece >= whole or not _rest_hidden(p, b, signatures[o]):
+        piece = signatures[o].piece_cost(b)  # a piece: only of a part alone on the table
+        if piece >= whole or belief.is_at[o] != b.cell or not _rest_hidden(p, b, signatures[o]):
             return whole - 0.5, False
         return piece - 0.5, True
 
@@ -110,12 +110,14 @@ def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures:
 
 
 def _rest_hidden(p: Perception, b: Blob, whole: Signature) -> bool:
-    """A taller part hides the middle of ``b``'s cell, as high as the whole part lies, from the camera."""
+    """A taller part in another cell hides the middle of ``b``'s cell, as high as the whole part
+    lies, from the camera."""
     grid = p.cloud.grid
     cell = grid.cell(str(b.cell)) if grid is not None else None
     if grid is None or cell is None:
         return False
-    return hidden_by(p, np.array([*grid.centre(cell), max(whole.dims[2], b.height)]), b) is not None
+    others = [x for x in p.objects if x.cell != b.cell]
+    return hidden_by(p, np.array([*grid.centre(cell), max(whole.dims[2], b.height)]), others) is not None
 
 
 def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height,
