@@ -122,6 +122,31 @@ def test_an_object_that_must_leave_and_come_back_counts_twice():
     assert least_moves(turn) == {"obj1": 2}
 
 
+TOWER_MOVED_WHOLE = """
+name: tower_moved_whole
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_s40_100_gray, at: loc_1x1, orientation: horiz_x}
+  obj2: {shape: nut_m30, at: obj1, orientation: vert}
+goal:
+  - below: [loc_3x1, obj1]
+  - below: [obj1, obj2]
+max_steps: 4
+"""
+
+
+def test_a_part_whose_goal_holds_but_whose_support_moves_counts_twice():
+    """A nut on a profile, the profile to go to another cell with the nut still on it: the nut
+    must leave and come back (when it first moves it is its column's clear top, so nothing above
+    the profile is free for it).  The bound is 3, the shortest length without the levers."""
+    from seeplan.world.loader import parse_instance
+    from seeplan.world.lower_bound import least_moves, lower_bound
+
+    inst = parse_instance(TOWER_MOVED_WHOLE)
+    assert least_moves(inst.problem) == {"obj1": 1, "obj2": 2}
+    assert lower_bound(inst.problem) == 3 == _first_length(inst, "none", False)
+
+
 def test_a_horizon_below_the_first_is_tested_when_solved():
     """The goal test of a horizon below the lower bound is grounded only when that horizon is
     solved; solved, it finds what the planner without levers finds there: nothing."""

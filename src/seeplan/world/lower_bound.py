@@ -11,8 +11,11 @@ Each rule says an object moves at least once (or twice) in *every* plan:
 2. an ``at(X,L)`` goal with another object ``Y`` directly at ``L`` at the
    start: ``Y`` moves (two objects are never directly at one location).
 3. everything above an object that moves, moves (it must leave first).
-4. an object that moves and must end where it started (an ``at`` goal that
-   holds at the start): twice, since no move goes where the object stands.
+4. an object that moves and whose goal place holds at the start (an ``at``
+   goal, or a ``below(L,O)`` goal with ``L`` under ``O`` already): twice.  No
+   move goes where the object stands; and when ``O`` first moves it is the
+   clear top of its column, so nothing above ``L`` is clear for it: it must
+   leave ``L``'s column and come back.
 
 And one move more for each cycle of ``at`` goals (:func:`at_cycles`):
 objects x1, ..., xk, each to go directly where the next one stands now (xk
@@ -45,6 +48,7 @@ def least_moves(p: Problem) -> dict[str, int]:
         changed = not above <= must
         must |= above
     stays = {o for o, loc in goal.at if init.is_at[o] == loc}
+    stays |= {o for loc, o in goal.below if init.is_below(loc, o)}
     return {o: 2 if o in stays else 1 for o in sorted(must)}
 
 
