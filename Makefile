@@ -65,7 +65,7 @@ scale: setup
 
 # the robot's loop under faults on every task family (shallow, towers, two towers, a crowded
 # tower, rearrangements) drawn in turn: 200 episodes per fault level, closed and open loop, in
-# MuJoCo with rendered looks (about 1.5-2 hours on 2 cores; resumes docs/loop-families/);
+# MuJoCo with rendered looks (about 2 hours on 2 cores; resumes docs/loop-families/);
 # loop-shallow: the shallow tasks only, under both relations (about an hour; docs/loop/)
 loop: models
 	$(VENV)/bin/seeplan run --episodes 200 --relations physics --out docs/loop-families

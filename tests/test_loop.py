@@ -323,12 +323,10 @@ def test_the_study_draws_its_instances_by_count_not_by_time(monkeypatch):
     assert loop_study.study_instance(0, s).name == calm
 
 
-FIRST_LOOKS = [  # the study's episodes whose first look once ended them before the first move
-    (46, "loc_7x5"),  # a tube alone at the far corner, cut into two layers of 44 and 35 points
-    (129, "loc_3x2"),  # a profile alone, a neighbour's pixels on its end: cut into two
+FIRST_LOOKS = [  # the study's episodes whose first look once ended them before the first move, one per rule
+    (46, "loc_7x5"),  # a tube alone at the far corner, cut into two layers of 44 and 35 points (so was 129's profile)
     (92, "loc_0x2"),  # a bolt lying alone, 35 mm high: its shank's width made it two profiles
-    (109, "loc_6x5"),  # a tube lying at the far corner: 24 points, only its top, seemed to float
-    (156, "loc_5x5"),  # a profile standing, its foot hidden behind the part in front: seemed to float
+    (156, "loc_5x5"),  # a profile standing, its foot hidden behind the part in front: seemed to float (so did 109's tube)
 ]
 
 
