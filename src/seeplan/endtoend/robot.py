@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from functools import partial
 
 import numpy as np
 
@@ -178,8 +177,8 @@ class Robot:
         seen = track(p, belief, self.signatures, self.height)
         if seen.state is None or not problem.goal.holds(seen.state):
             return False
-        strict = partial(track, p, signatures=self.signatures, height=self.height, strict=True)
-        return verify(lambda b: strict(belief=b), self.signatures, problem, seen) is None
+        return verify(lambda b: track(p, b, self.signatures, self.height, strict=True),
+                      self.signatures, problem, seen) is None
 
     def recheck(self, belief: State) -> Seen:
         """The last look again, strictly (:func:`seeplan.perception.track.track`): what it shows of
