@@ -301,6 +301,21 @@ def test_ctrl_c_in_python_lets_every_finally_block_run_to_its_end(tmp_path):
     assert done.read_text() == "yes"
 
 
+def test_ctrl_c_inside_a_clingo_callback_is_still_one_line_and_exit_130():
+    """clingo re-raises a callback's exception as ``type(e)(e)`` (seen in CI: Ctrl-C while the
+    encodings were parsed ended with '130' and exit 1), and an object the interrupt cut short
+    may fail in its ``__del__`` (clingo's AST did): neither shows."""
+    import subprocess
+
+    code = ("import os, signal\nfrom clingo.ast import parse_string\nfrom seeplan.cli.guard import install_interrupt\n"
+            "install_interrupt()\nclass Half:\n    def __del__(self):\n        self.never_set\n"
+            "def cb(stm):\n    global half\n    half = Half()\n    os.kill(os.getpid(), signal.SIGINT)\n"
+            "    sum(range(10))\n"
+            "parse_string('a. b.', cb)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert (r.returncode, r.stderr) == (130, "seeplan: interrupted\n")
+
+
 @pytest.mark.parametrize("args", [["--help"], ["plan", "instance1"], ["plan", "instance1", "--json"]])
 def test_help_and_plan_never_load_open3d_mujoco_or_the_peers(args):
     import subprocess

@@ -11,4 +11,13 @@ from __future__ import annotations
 
 
 class Interrupted(SystemExit):
-    """The user pressed Ctrl-C: unwind (``finally`` blocks run) and exit 130."""
+    """The user pressed Ctrl-C: unwind (``finally`` blocks run) and exit 130.
+
+    clingo re-raises an exception from inside one of its callbacks as
+    ``type(e)(e)``; the code of such a copy is the original's code, not the
+    original itself (which Python would print, exiting 1)."""
+
+    def __init__(self, code: object = 130) -> None:
+        while isinstance(code, SystemExit):
+            code = code.code
+        super().__init__(code)

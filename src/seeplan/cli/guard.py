@@ -55,7 +55,12 @@ def _on_sigint(signum, frame) -> None:
         return
     _handled.set()
     _last_line("seeplan: interrupted")
+    sys.unraisablehook = _quiet  # an object the interrupt cut short in its __init__ (a clingo AST) fails in its __del__
     raise Interrupted(EXIT_INTERRUPTED)
+
+
+def _quiet(unraisable: object) -> None:
+    """After the one line, the unwinding's unraisable errors are not the user's news."""
 
 
 def _watch(fd: int) -> None:
