@@ -9,6 +9,7 @@ from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.planner import Deadline, Planner, enumerate_plans
 from seeplan.strategies import Options, run_strategy
+from seeplan.world.checks import Blocks
 from seeplan.world.loader import load_instance
 from seeplan.world.random_instances import random_task_instance
 from seeplan.world.shapes import Orientation
@@ -16,11 +17,13 @@ from seeplan.world.task import Goal, Instance
 
 
 def _planner(inst, strategy, levers):
-    planner = Planner(inst.problem, levers=levers)
+    """PRE's planner (the true checks, and the bound's rule 5 from them), or NONE's."""
+    decide = truth_decide(inst)
+    pre = strategy == "pre"
+    planner = Planner(inst.problem, levers=levers, blocks=(lambda o, r: decide(Blocks(o, r))) if pre else None)
     failing = []
-    if strategy == "pre":
-        failing = failing_check_atoms(truth_decide(inst), inst.problem.objects,
-                                      towers=inst.problem.stability.has_loads)
+    if pre:
+        failing = failing_check_atoms(decide, inst.problem.objects, towers=inst.problem.stability.has_loads)
         planner.assign(failing)
     return planner, (not failing and not inst.problem.goal.orientation, not failing)
 
@@ -97,12 +100,12 @@ def _first_length(inst, strategy, levers):
 def test_the_lower_bound_is_admissible_and_the_levers_keep_the_shortest_length():
     """The bound never exceeds breadth-first search's shortest length (ignoring the
     checks, which only lengthen plans), and the default planner (every lever on,
-    starting at the bound) finds that length; with the true checks, the same length
-    as the planner without levers."""
+    starting at the bound) finds that length; with the true checks (and the bound's
+    rule 5 from them, which raises it on some), the same length as the planner without levers."""
     from bfs import bfs_shortest_length
     from seeplan.world.lower_bound import lower_bound
 
-    tight = solved = 0
+    tight = solved = raised = 0
     for inst in _small_instances():
         shortest = bfs_shortest_length(inst.problem, None)
         lb = lower_bound(inst.problem)
@@ -112,7 +115,9 @@ def test_the_lower_bound_is_admissible_and_the_levers_keep_the_shortest_length()
             solved += 1
         assert _first_length(inst, "none", True) == shortest, inst.problem.name
         assert _first_length(inst, "pre", True) == _first_length(inst, "pre", False), inst.problem.name
-    assert solved >= 25 and tight >= 10  # the bound is not trivially 0
+        decide = truth_decide(inst)
+        raised += lower_bound(inst.problem, lambda o, r, d=decide: d(Blocks(o, r))) > lb  # rule 5: PRE starts higher
+    assert solved >= 25 and tight >= 10 and raised >= 3  # the bound is not trivially 0
 
 
 def test_an_object_that_must_leave_and_come_back_counts_twice():
@@ -145,6 +150,49 @@ def test_a_part_whose_goal_holds_but_whose_support_moves_counts_twice():
     inst = parse_instance(TOWER_MOVED_WHOLE)
     assert least_moves(inst.problem) == {"obj1": 1, "obj2": 2}
     assert lower_bound(inst.problem) == 3 == _first_length(inst, "none", False)
+
+
+BLOCKED_BOTH_WAYS = """
+name: blocked_both_ways
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: nut_m30, at: loc_2x2, orientation: vert}
+  obj2: {shape: aluprofil_s40_100_gray, at: loc_1x1, orientation: vert}
+  obj3: {shape: bolt_m20_100, at: loc_3x0, orientation: vert}
+  obj4: {shape: aluprofil_s40_100_gray, at: loc_3x1, orientation: horiz_x}
+goal:
+  - below: [loc_4x0, obj1]
+max_steps: 4
+"""
+
+
+def test_a_known_blocker_in_front_of_a_pick_or_a_goal_cell_moves():
+    """Rule 5 of the bound: a nut to go to loc_4x0, a standing profile in front of it (loc_1x1)
+    and a standing bolt in front of its goal cell (loc_3x0): both move, so 3 moves, the
+    exhaustive search's length under the true checks and PRE's first; a lying profile in front of
+    nothing that moves, and a bound that knows nothing of the checks, add none."""
+    from bfs import bfs_shortest_length
+    from seeplan.world.checks import Blocks, truth
+    from seeplan.world.loader import parse_instance
+    from seeplan.world.lower_bound import least_moves, lower_bound
+
+    inst = parse_instance(BLOCKED_BOTH_WAYS)
+    p, th = inst.problem, inst.problem.thresholds
+    decide = truth(inst.shapes.__getitem__, th)
+    blocks = lambda o, r: decide(Blocks(o, r))  # noqa: E731
+    assert least_moves(p) == {"obj1": 1} and lower_bound(p) == 1
+    assert least_moves(p, blocks) == {"obj1": 1, "obj2": 1, "obj3": 1}
+    assert lower_bound(p, blocks) == 3 == bfs_shortest_length(p, inst.shapes) == _first_length(inst, "pre", True)
+
+
+def test_int_raises_its_bound_when_an_answer_shows_a_blocker():
+    """INT knows no shape at the start (bound 1); once its answers show the two blockers, its
+    search starts again from the bound they give (3), PRE's length, and asks only those two."""
+    from seeplan.endtoend.instance import plan_instance
+    from seeplan.world.loader import parse_instance
+
+    r = plan_instance(parse_instance(BLOCKED_BOTH_WAYS), "int", Options())
+    assert (r.status.value, len(r.plans[0].plan), r.from_horizon, r.perception_queries) == ("solved", 3, 3, 2)
 
 
 def test_a_horizon_below_the_first_is_tested_when_solved():

@@ -25,7 +25,7 @@ from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.planning.levers import anytime_lever_plans, lever_plans, spare_facts
 from seeplan.planning.status import Status, status_of
 from seeplan.world.checks import Check, truth
-from seeplan.world.lower_bound import lower_bound
+from seeplan.world.lower_bound import Blocking, lower_bound
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
 
@@ -86,16 +86,19 @@ class Planner:
         levers: bool = True,
         facts: str = "",
         randomize: bool = True,
+        blocks: Blocking | None = None,
     ) -> None:
         """``extra``: encoding files beside the domain's; ``facts``: more
         ASP text for the base program (grounded with it, once);
-        ``randomize``: random signs in the search (seeded), else none at all."""
+        ``randomize``: random signs in the search (seeded), else none at all;
+        ``blocks``: the objects known to block a reach as they stand, for the
+        lower bound (its rule 5: only for a search that respects the checks)."""
         self.problem = problem
         self.levers = levers
         if levers:
             extra = (*extra, "levers.lp")
         # no plan is shorter (seeplan.world.lower_bound): with levers, no shorter horizon is searched
-        self.first_horizon = lower_bound(problem) if levers else 0
+        self.first_horizon = lower_bound(problem, blocks) if levers else 0
         self.solver_calls = 0
         self.interrupted = False
         self.exhausted = False  # the last search ended by itself, not by a conflict limit
@@ -109,7 +112,7 @@ class Planner:
         with ast.ProgramBuilder(self.ctl) as builder:
             for statement in parsed_encoding(tuple(extra)):
                 builder.add(statement)
-        self.ctl.add("base", [], problem_facts(problem) + facts)
+        self.ctl.add("base", [], problem_facts(problem, blocks) + facts)
         if levers:
             self.ctl.add("base", [], spare_facts(problem))
         # the goal test (check/1; nothing else reads query/1) of a horizon below

@@ -33,6 +33,8 @@ from seeplan.planning.anytime import Outcome, anytime
 from seeplan.planning.knowing import KnowledgePlanner
 from seeplan.planning.levers import allow_idle
 from seeplan.strategies.base import Options, Run, StrategyResult
+from seeplan.world.checks import Blocks
+from seeplan.world.lower_bound import lower_bound
 from seeplan.world.task import Plan, Problem
 
 # Proving a candidate the cheapest may stall where refuting every cheaper plan
@@ -104,7 +106,14 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
                             ctx.result.anytime):
             ctx.feasible(plan)
         return ctx.finish(planner.solver_calls, planner.interrupted, planner)
-    for h in range(planner.first_horizon, options.steps(problem) + 1):
+    h = built = planner.first_horizon
+    while h <= options.steps(problem):
+        now = _bound_now(problem, ctx) if options.levers else 0
+        if now > built:  # an answer showed a blocker that every plan must move (the bound's rule 5)
+            kp, built = _rebuilt(kp, problem, ctx, options), now
+            planner = kp.planner
+            h = max(h, now)
+            continue
         while not ctx.enough() and not planner.interrupted:
             candidate = _proven(ctx, kp, h)
             if not isinstance(candidate, Plan):  # every plan of this horizon is refuted (or time is up)
@@ -116,4 +125,23 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
             _free_plans(ctx, kp, h)
         if ctx.enough() or planner.interrupted:
             break
+        h += 1
     return ctx.finish(planner.solver_calls, planner.interrupted, planner)
+
+
+def _bound_now(problem: Problem, ctx: Run) -> int:
+    """The lower bound under what is known now (its rule 5: the blockers known so far)."""
+    kn = ctx.knowledge
+    return lower_bound(problem, lambda o, r: kn.decide(Blocks(o, r)) is True)
+
+
+def _rebuilt(kp: KnowledgePlanner, problem: Problem, ctx: Run, options: Options) -> KnowledgePlanner:
+    """A planner whose bound (and lever 4's moves) holds what was learnt since ``kp``'s was
+    grounded: an answer showed an object that every plan must move out of the way.  The times
+    and calls of the one it replaces carry over."""
+    old = kp.planner
+    new = KnowledgePlanner(problem, ctx.knowledge, options.seed, options.levers)
+    new.planner.ground_time += old.ground_time
+    new.planner.solve_time += old.solve_time
+    new.planner.solver_calls += old.solver_calls
+    return new

@@ -7,6 +7,7 @@ from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.planner import Planner, decided_plans
 from seeplan.strategies import peer
 from seeplan.strategies.base import Options, Run, StrategyResult
+from seeplan.world.checks import Blocks
 from seeplan.world.task import Problem
 
 
@@ -16,7 +17,8 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         oracle.shape(obj)
     if options.planner != "clingo":
         return peer.run(ctx, problem, lambda b: bool(ctx.knowledge.decide(b)), judged=True)
-    planner = Planner(problem, seed=options.seed, levers=options.levers)
+    planner = Planner(problem, seed=options.seed, levers=options.levers,
+                      blocks=lambda o, r: ctx.knowledge.decide(Blocks(o, r)) is True)
     failing = failing_check_atoms(ctx.knowledge.decide, problem.objects, towers=problem.stability.has_loads)
     for plan in decided_plans(planner, failing, options.n_plans, options.steps(problem), ctx.deadline,
                               ctx.result.anytime):

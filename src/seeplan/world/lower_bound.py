@@ -1,6 +1,6 @@
 """An admissible lower bound on the length of any plan: the moves that every
-plan must make, read off the initial state and the goal alone (no shapes,
-so it costs no perception query).
+plan must make, read off the initial state and the goal (and, for rule 5 only,
+what is already known of which objects block a reach: no new perception query).
 
 Each rule says an object moves at least once (or twice) in *every* plan:
 
@@ -16,6 +16,16 @@ Each rule says an object moves at least once (or twice) in *every* plan:
    move goes where the object stands; and when ``O`` first moves it is the
    clear top of its column, so nothing above ``L`` is clear for it: it must
    leave ``L``'s column and come back.
+5. (given ``blocks``, what is known of the reach checks: only for plans that
+   respect them) an object ``B`` known to block a reach as it stands at the
+   start, in the cell in front of a cell that some move must reach while
+   ``B`` would still stand there unmoved: ``B`` moves.  Such cells are an
+   object's table cell at the start, when the object moves (its first move
+   picks it there), and the cell of a goal place that does not hold at the
+   start on a cell (not on an object, which a plan may move elsewhere first):
+   the object's last move reaches it.  Either move needs ``B`` gone or turned
+   before it (``seeplan.world.checks``: every object of the front cell's
+   column is a blocker of the move).
 
 And one move more for each cycle of ``at`` goals (:func:`at_cycles`):
 objects x1, ..., xk, each to go directly where the next one stands now (xk
@@ -32,24 +42,49 @@ breadth-first search.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
+from seeplan.world.shapes import Orientation
 from seeplan.world.task import Problem
 
+Blocking = Callable[[str, Orientation], bool]  # True: the object, so oriented, is known to block a reach past it
 
-def least_moves(p: Problem) -> dict[str, int]:
-    """Each object that every plan moves, and how many times at least."""
+
+def least_moves(p: Problem, blocks: Blocking | None = None) -> dict[str, int]:
+    """Each object that every plan moves, and how many times at least (``blocks``: rule 5 too)."""
     init, goal = p.init, p.goal
     must = {o for loc, o in goal.below if not init.is_below(loc, o)}
     must |= {o for o, loc in goal.at if init.is_at[o] != loc}
     must |= {o for o, r in goal.orientation if init.ori_is[o] != r}
     must |= {y for x, loc in goal.at if (y := init.on(loc)) is not None and y != x}
     changed = True
-    while changed:  # rule 3: the objects above a moving one
-        above = {y for x in must if (y := init.on(x)) is not None}
-        changed = not above <= must
-        must |= above
+    while changed:  # rule 3: the objects above a moving one; rule 5: the blockers of a reach that must be made
+        more = {y for x in must if (y := init.on(x)) is not None}
+        if blocks is not None:
+            more |= _blockers_in_the_way(p, must, blocks)
+        changed = not more <= must
+        must |= more
     stays = {o for o, loc in goal.at if init.is_at[o] == loc}
     stays |= {o for loc, o in goal.below if init.is_below(loc, o)}
     return {o: 2 if o in stays else 1 for o in sorted(must)}
+
+
+def _blockers_in_the_way(p: Problem, must: set[str], blocks: Blocking) -> set[str]:
+    """Rule 5: the objects known to block, as they stand at the start, a reach that some move
+    must make before they move (see the module)."""
+    init, grid = p.init, p.grid
+    reached = {(init.table_cell(o), o) for o in must}  # each moving object's first pick
+    places = [(loc, o) for loc, o in p.goal.below if not init.is_below(loc, o)]
+    places += [(loc, o) for o, loc in p.goal.at if init.is_at[o] != loc]
+    reached |= {(loc, o) for loc, o in places if grid.cell(loc) is not None}  # the last move of o
+    out = set()
+    for cell, mover in reached:
+        c = grid.cell(cell)
+        front = grid.front_of(c) if c is not None else None
+        if front is not None:
+            out |= {b for b in init.objects
+                    if b != mover and init.table_cell(b) == front.name and blocks(b, init.ori_is[b])}
+    return out
 
 
 def at_cycles(p: Problem) -> list[tuple[str, ...]]:
@@ -71,6 +106,7 @@ def at_cycles(p: Problem) -> list[tuple[str, ...]]:
     return cycles
 
 
-def lower_bound(p: Problem) -> int:
-    """No plan of ``p`` is shorter than this (admissible: tested against breadth-first search)."""
-    return sum(least_moves(p).values()) + len(at_cycles(p))
+def lower_bound(p: Problem, blocks: Blocking | None = None) -> int:
+    """No plan of ``p`` is shorter than this (admissible: tested against breadth-first search);
+    ``blocks`` (what is known of the reach checks, rule 5): no plan that respects them."""
+    return sum(least_moves(p, blocks).values()) + len(at_cycles(p))
