@@ -18,6 +18,7 @@ from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import CarryCheck, StackCheck, carry_checks, move_checks
 from seeplan.world.geometry import Thresholds
 from seeplan.world.loader import load_instance
+from seeplan.world.lower_bound import unreachable_goals
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD, RelationError, packaged_relation, parse_relation
 from seeplan.world.state import State
@@ -145,3 +146,32 @@ def test_physics_towers_quick_measures_the_stacks_on_the_table(tmp_path):
     assert not (tmp_path / "relation.json").exists()  # a smoke test is not a relation
     bolt_lying = next(line for line in text.splitlines() if "bolt_m20_100" in line and "horiz_x" in line)
     assert bolt_lying.split()[2] == "0"  # a round part lying offers no top: it carries nothing
+
+
+def _tower_on(bottom: str) -> Instance:
+    """Loop study episode 56's goal in small: a tower of five on a profile lying on the table."""
+    names = {"a": bottom, "b": "aluprofil_f20_100_black", "c": "tube_r20", "d": "aluprofil_f20_100_black",
+             "e": "aluprofil_f20_100_gray"}
+    init = State.of({"a": "loc_0x0", "b": "loc_0x1", "c": "loc_0x2", "d": "loc_1x0", "e": "loc_1x2"},
+                    {"a": Y, "b": Y, "c": V, "d": V, "e": Y})
+    goal = Goal(below=(("loc_1x1", "a"), ("a", "b"), ("b", "c"), ("c", "d"), ("d", "e")))
+    cat = packaged_catalogue()
+    return Instance(Problem("tower-of-five", Grid(rows=2, cols=3), init, goal, 9),
+                    {o: cat.shape(s) for o, s in names.items()}).under(PHYSICS)
+
+
+def test_a_goal_tower_that_its_bottom_cannot_carry_has_no_plan_and_names_the_bottom():
+    """Episode 56 (heavy level): the 40 mm profile at the bottom of a goal tower of five was
+    recognised as a 20 mm one, which carries no such tower in any orientation; INT then refuted
+    horizon after horizon until the episode's time ran out.  Now the goal is known unreachable as
+    soon as that answer comes: INT ends with no plan at its first horizon, and the loop names the
+    bottom's shape among those to ask again.  With the right shape, the tower is built."""
+    from seeplan.endtoend.robot import doubted_shapes
+
+    wrong, right = _tower_on("aluprofil_f20_100_gray"), _tower_on("aluprofil_s40_100_black")
+    unreachable = unreachable_goals(wrong.problem, truth_decide(wrong))
+    assert unreachable and all(isinstance(c, CarryCheck) and "a" in c.needs for c in unreachable)
+    assert "a" in doubted_shapes(wrong.problem, wrong.shapes) and doubted_shapes(right.problem, right.shapes) == []
+    r = seeplan.plan(wrong, strategy="int", stability=PHYSICS).result
+    assert r.status.value == "no_plan" and r.horizon == r.from_horizon
+    assert seeplan.plan(right, strategy="int", stability=PHYSICS).plans

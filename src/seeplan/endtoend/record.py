@@ -68,6 +68,7 @@ class Episode:
     queries: int = 0
     looks: int = 0
     wrong_recognitions: list[str] = field(default_factory=list)
+    doubted: list[str] = field(default_factory=list)  # shapes asked again: with them a goal stack was impossible
     times: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
         ("render", "perception", "recognition", "planning", "simulation"), 0.0))
     steps: list[Step] = field(default_factory=list)
@@ -82,7 +83,7 @@ class Episode:
                 "faults": s.faults.label(), "seed": s.seed, "loop": "closed" if s.closed else "open",
                 "success": self.success, "reason": self.reason, "moves": self.moves, "replans": self.replans,
                 "queries": self.queries, "looks": self.looks, "first_plan": self.first_plan,
-                "wrong_recognitions": self.wrong_recognitions,
+                "wrong_recognitions": self.wrong_recognitions, "doubted": self.doubted,
                 "time_s": {k: round(v, 4) for k, v in self.times.items()},
                 "steps": [st.to_json() for st in self.steps]}
 

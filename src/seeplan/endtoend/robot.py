@@ -39,6 +39,8 @@ from seeplan.scenes.placement import placement_at
 from seeplan.scenes.render import render
 from seeplan.scenes.sensor import SensorModel
 from seeplan.strategies import Options
+from seeplan.world.checks import decide
+from seeplan.world.lower_bound import unreachable_goals
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Move, Plan, Problem
@@ -188,6 +190,20 @@ class Robot:
 
     # --- planning -------------------------------------------------------------
     def plan(self, problem: Problem, perception: Perception) -> Plan | None:
+        """A plan from what is known, asking what it needs; when there is none because a goal stack
+        is impossible under shapes recognised before (a wrong answer), those shapes are asked again
+        (up to :data:`DOUBTS` times)."""
+        for _ in range(DOUBTS + 1):
+            plan = self._plan_once(problem, perception)
+            doubted = [] if plan is not None else doubted_shapes(problem, self.known)
+            if not doubted:
+                return plan
+            for o in doubted:
+                self.known.pop(o, None)
+            self.ep.doubted += doubted
+        return None
+
+    def _plan_once(self, problem: Problem, perception: Perception) -> Plan | None:
         cat = problem.catalogue
         source: PluginSource | RecognitionSource
         if self.s.recognizer is not None:
@@ -252,6 +268,18 @@ def _tolerate_spans(p: Perception) -> None:
     for b in p.objects:
         b.notes = [n for n in b.notes if not n.startswith(SPANS)]
     p.ambiguous = [m for m in p.ambiguous if SPANS not in m]
+
+
+def doubted_shapes(problem: Problem, known: dict[str, Shape]) -> list[str]:
+    """The objects recognised so far (``known``) whose shapes make a goal stack impossible in every
+    orientation (:func:`seeplan.world.lower_bound.unreachable_goals`): a wrong answer among them."""
+    th = problem.thresholds
+    cands = lambda o: (known[o],) if o in known else None  # noqa: E731
+    checks = unreachable_goals(problem, lambda c: decide(c, cands, th))
+    return sorted({o for c in checks for o in c.needs if o in known})
+
+
+DOUBTS = 2  # the times a plan is sought again with the shapes that made a goal impossible asked again
 
 
 class _TimedSource:

@@ -23,7 +23,10 @@ re-grounded.  Within each horizon:
 INT returns no infeasible plan (every returned plan has all its checks
 decided to pass), shortest plans first (a horizon is left only when every
 plan of it is refuted), and, enumerated to the end, the same plans as PRE.
-Queries are asked from this thread only, between solver calls.
+Queries are asked from this thread only, between solver calls.  When the
+answers make a goal stack impossible in every orientation
+(:func:`seeplan.world.lower_bound.unreachable_goals`), no plan exists at any
+horizon, and INT stops there rather than refute each one.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ from seeplan.planning.knowing import KnowledgePlanner
 from seeplan.planning.levers import allow_idle
 from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.checks import Blocks
-from seeplan.world.lower_bound import lower_bound
+from seeplan.world.lower_bound import lower_bound, unreachable_goals
 from seeplan.world.task import Plan, Problem
 
 # Proving a candidate the cheapest may stall where refuting every cheaper plan
@@ -108,6 +111,8 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         return ctx.finish(planner.solver_calls, planner.interrupted, planner)
     h = built = planner.first_horizon
     while h <= options.steps(problem):
+        if unreachable_goals(problem, ctx.knowledge.decide):  # an answer made a goal stack impossible
+            break
         now = _bound_now(problem, ctx) if options.levers else 0
         if now > built:  # an answer showed a blocker that every plan must move (the bound's rule 5)
             kp, built = _rebuilt(kp, problem, ctx, options), now

@@ -8,6 +8,7 @@ from seeplan.planning.planner import Planner, decided_plans
 from seeplan.strategies import peer
 from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.checks import Blocks
+from seeplan.world.lower_bound import unreachable_goals
 from seeplan.world.task import Problem
 
 
@@ -17,6 +18,8 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         oracle.shape(obj)
     if options.planner != "clingo":
         return peer.run(ctx, problem, lambda b: bool(ctx.knowledge.decide(b)), judged=True)
+    if unreachable_goals(problem, ctx.knowledge.decide):  # a goal stack is impossible: no plan, however long
+        return ctx.finish(0, False)
     planner = Planner(problem, seed=options.seed, levers=options.levers,
                       blocks=lambda o, r: ctx.knowledge.decide(Blocks(o, r)) is True)
     failing = failing_check_atoms(ctx.knowledge.decide, problem.objects, towers=problem.stability.has_loads)

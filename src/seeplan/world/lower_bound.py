@@ -44,7 +44,9 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from seeplan.world.checks import CarryCheck, Check, StackCheck
 from seeplan.world.shapes import Orientation
+from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
 
 Blocking = Callable[[str, Orientation], bool]  # True: the object, so oriented, is known to block a reach past it
@@ -110,3 +112,41 @@ def lower_bound(p: Problem, blocks: Blocking | None = None) -> int:
     """No plan of ``p`` is shorter than this (admissible: tested against breadth-first search);
     ``blocks`` (what is known of the reach checks, rule 5): no plan that respects them."""
     return sum(least_moves(p, blocks).values()) + len(at_cycles(p))
+
+
+def unreachable_goals(p: Problem, decide: Callable[[Check], bool | None]) -> list[Check]:
+    """For each goal stack that no plan builds under what is known (``decide``: True, the check is
+    known to fail), one check that makes it so (its objects' shapes are the reason).  The goal
+    does not hold at the start, so the object's last
+    move goes onto its support, and a check of that move is known to fail in every orientation
+    the goal leaves the objects it reads: the stack check; and, when the relation judges whole
+    towers, a carry check of the goal's column under it (nothing under the support can change
+    once the object is on it, so that column is the goal's then, each part bearing the parts
+    above it).  Any such check: the problem has no plan, however long."""
+    init, oris = p.init, dict(p.goal.orientation)
+    under = {o: loc for loc, o in p.goal.below}  # each goal object's goal support
+
+    def turns(o: str | None) -> tuple[Orientation | None, ...]:
+        return (None,) if o is None else (oris[o],) if o in oris else tuple(Orientation)
+
+    def fails_always(make: Callable[..., Check], a: str, b: str | None) -> bool:
+        return all(decide(make(ra, rb)) is True for ra in turns(a) for rb in turns(b))
+
+    out: list[Check] = []
+    for loc, o in p.goal.below:
+        if loc not in init.is_at or init.is_below(loc, o):
+            continue
+        stack = lambda ra, rb, o=o, loc=loc: StackCheck(o, ra, loc, rb)  # noqa: E731
+        if fails_always(stack, o, loc):
+            out.append(stack(turns(o)[0], turns(loc)[0]))
+            continue
+        x, load = loc, 1
+        while p.stability.has_loads and x in under:  # the goal's column under the object
+            y = under[x]
+            y_obj, k = (y if y in init.is_at else None), min(load, MAX_LOAD)
+            carry = lambda ra, rb, x=x, y=y_obj, k=k: CarryCheck(x, ra, y, rb, k)  # noqa: E731
+            if fails_always(carry, x, y_obj):
+                out.append(carry(turns(x)[0], turns(y_obj)[0]))
+                break
+            x, load = y, load + 1
+    return out
