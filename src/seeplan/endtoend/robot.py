@@ -272,9 +272,10 @@ def _tolerate_spans(p: Perception) -> None:
 
 def doubted_shapes(problem: Problem, known: dict[str, Shape]) -> list[str]:
     """The objects recognised so far (``known``) whose shapes make a goal stack impossible in every
-    orientation (:func:`seeplan.world.lower_bound.unreachable_goals`): a wrong answer among them."""
-    th = problem.thresholds
-    cands = lambda o: (known[o],) if o in known else None  # noqa: E731
+    orientation (:func:`seeplan.world.lower_bound.unreachable_goals`; an object not recognised may
+    be any shape of the catalogue): a wrong answer among them."""
+    th, anything = problem.thresholds, tuple(problem.catalogue.shapes.values())
+    cands = lambda o: (known[o],) if o in known else anything  # noqa: E731
     checks = unreachable_goals(problem, lambda c: decide(c, cands, th))
     return sorted({o for c in checks for o in c.needs if o in known})
 
