@@ -195,6 +195,25 @@ def test_int_raises_its_bound_when_an_answer_shows_a_blocker():
     assert (r.status.value, len(r.plans[0].plan), r.from_horizon, r.perception_queries) == ("solved", 3, 3, 2)
 
 
+def test_int_asks_first_among_equally_likely_the_answer_that_may_raise_its_bound():
+    """Loop study episode 47 (two towers of four among 20): two objects as likely to refute INT's
+    first candidate, one of them standing in front of a part that must move.  Asking that one
+    first raises the bound (rule 5) and skips a horizon's search (INT: 160 s to 53 s, the same
+    9 queries).  ``in_the_way`` names the objects whose answers may raise the bound."""
+    from seeplan.feasibility.knowledge import Knowledge
+    from seeplan.feasibility.priors import CataloguePrior
+    from seeplan.world.checks import ReachCheck
+    from seeplan.world.loader import parse_instance
+    from seeplan.world.lower_bound import in_the_way
+
+    inst = parse_instance(BLOCKED_BOTH_WAYS)
+    assert in_the_way(inst.problem) == {"obj2", "obj3"}
+    kn = Knowledge(Oracle(GroundTruth(inst.shapes)), inst.problem.thresholds, CataloguePrior())
+    V = Orientation.VERT
+    checks = [ReachCheck("obj2", "loc_1x1", V, "obj1", "loc_2x2"), ReachCheck("obj4", "loc_1x1", V, "obj1", "loc_2x2")]
+    assert kn.fail_first(checks) == "obj2" and kn.fail_first(checks, prefer=frozenset({"obj4"})) == "obj4"
+
+
 def test_a_horizon_below_the_first_is_tested_when_solved():
     """The goal test of a horizon below the lower bound is grounded only when that horizon is
     solved; solved, it finds what the planner without levers finds there: nothing."""

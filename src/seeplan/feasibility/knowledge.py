@@ -94,9 +94,11 @@ class Knowledge:
         hits = sum(any(self.if_answer(c, obj, s) is True for c in mine) for s in cands)
         return hits / len(cands)
 
-    def fail_first(self, open_checks: Sequence[Check], rank: Callable[[str], Any] | None = None) -> str:
+    def fail_first(self, open_checks: Sequence[Check], rank: Callable[[str], Any] | None = None,
+                   prefer: frozenset[str] = frozenset()) -> str:
         """The unknown object whose answer is most likely to refute one of
-        these open checks; ties go to the object in the most open checks,
+        these open checks; ties go to an object of ``prefer`` (one whose answer
+        may raise the lower bound), then to the object in the most open checks,
         then to the lower object of a stack, then by ``rank`` (one that the
         objects' names do not decide, such as where they stand), else by name."""
         objs = sorted({o for c in open_checks for o in self.unknown(c)})
@@ -107,7 +109,7 @@ class Knowledge:
         def score(o: str) -> tuple:
             n = sum(o in c.basis.needs for c in open_checks)
             lower = sum(getattr(c, "lower", None) == o for c in open_checks)
-            return (-self.refutation_odds(o, open_checks), -n, -lower, last(o))
+            return (-self.refutation_odds(o, open_checks), o not in prefer, -n, -lower, last(o))
 
         return min(objs, key=score)
 

@@ -37,7 +37,7 @@ from seeplan.planning.knowing import KnowledgePlanner
 from seeplan.planning.levers import allow_idle
 from seeplan.strategies.base import Options, Run, StrategyResult
 from seeplan.world.checks import Blocks
-from seeplan.world.lower_bound import lower_bound, unreachable_goals
+from seeplan.world.lower_bound import in_the_way, lower_bound, unreachable_goals
 from seeplan.world.task import Plan, Problem
 
 # Proving a candidate the cheapest may stall where refuting every cheaper plan
@@ -58,7 +58,7 @@ def _ask_until_decided(kp: KnowledgePlanner, candidate: Plan) -> bool:
         pending = kp.open_checks(candidate)
         if not pending:
             return True
-        kn.oracle.shape(kn.fail_first(pending, kp.rank))
+        kn.oracle.shape(kn.fail_first(pending, kp.rank, in_the_way(kp.problem)))
         if any(kn.decide(c) is True for c in pending):
             return False
 

@@ -89,6 +89,12 @@ def _blockers_in_the_way(p: Problem, must: set[str], blocks: Blocking) -> set[st
     return out
 
 
+def in_the_way(p: Problem) -> frozenset[str]:
+    """The objects that rule 5 counts if they block a reach as they stand: an answer on any of
+    them may raise the bound."""
+    return frozenset(_blockers_in_the_way(p, set(least_moves(p)), lambda o, r: True))
+
+
 def at_cycles(p: Problem) -> list[tuple[str, ...]]:
     """The cycles of ``at`` goals (see the module), each from its smallest object: x goes directly
     where the next one stands at the start, none of them already where its goal wants it."""
