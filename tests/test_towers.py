@@ -149,29 +149,28 @@ def test_physics_towers_quick_measures_the_stacks_on_the_table(tmp_path):
 
 
 def _tower_on(bottom: str) -> Instance:
-    """Loop study episode 56's goal in small: a tower of five on a profile lying on the table."""
-    names = {"a": bottom, "b": "aluprofil_f20_100_black", "c": "tube_r20", "d": "aluprofil_f20_100_black",
-             "e": "aluprofil_f20_100_gray"}
-    init = State.of({"a": "loc_0x0", "b": "loc_0x1", "c": "loc_0x2", "d": "loc_1x0", "e": "loc_1x2"},
-                    {"a": Y, "b": Y, "c": V, "d": V, "e": Y})
-    goal = Goal(below=(("loc_1x1", "a"), ("a", "b"), ("b", "c"), ("c", "d"), ("d", "e")))
+    """Three parts to stand on ``bottom``, which is to lie along x."""
+    names = {"a": bottom, "b": "aluprofil_f20_100_black", "c": "nut_m20", "d": "aluprofil_f20_100_gray"}
+    init = State.of({"a": "loc_0x0", "b": "loc_0x1", "c": "loc_0x2", "d": "loc_1x0"}, {"a": X, "b": Y, "c": V, "d": Y})
+    goal = Goal(below=(("a", "b"), ("b", "c"), ("c", "d")), orientation=(("a", X),))
     cat = packaged_catalogue()
-    return Instance(Problem("tower-of-five", Grid(rows=2, cols=3), init, goal, 9),
+    return Instance(Problem("tower-on-lying", Grid(rows=2, cols=3), init, goal, 9),
                     {o: cat.shape(s) for o, s in names.items()}).under(PHYSICS)
 
 
-def test_a_goal_tower_that_its_bottom_cannot_carry_has_no_plan_and_names_the_bottom():
-    """Episode 56 (heavy level): the 40 mm profile at the bottom of a goal tower of five was
-    recognised as a 20 mm one, which carries no such tower in any orientation; INT then refuted
-    horizon after horizon until the episode's time ran out.  Now the goal is known unreachable as
-    soon as that answer comes: INT ends with no plan at its first horizon, and the loop names the
-    bottom's shape among those to ask again.  With the right shape, the tower is built."""
+def test_a_goal_part_that_cannot_bear_the_goal_above_it_has_no_plan_and_is_named():
+    """Goals below hold through stacks, so three goal parts above a lying bolt end in its
+    column: at the last one's placement the bolt bears three parts or more, which it cannot, on
+    any support.  INT ends with no plan at its first horizon (it searched to horizon 9 before),
+    and the loop names the bolt's shape as the one to ask again.  On a lying 40 mm profile,
+    the tower is built."""
     from seeplan.endtoend.robot import doubted_shapes
 
-    wrong, right = _tower_on("aluprofil_f20_100_gray"), _tower_on("aluprofil_s40_100_black")
+    wrong, right = _tower_on("bolt_m20_100"), _tower_on("aluprofil_s40_100_black")
     unreachable = unreachable_goals(wrong.problem, truth_decide(wrong))
-    assert unreachable and all(isinstance(c, CarryCheck) and "a" in c.needs for c in unreachable)
-    assert "a" in doubted_shapes(wrong.problem, wrong.shapes) and doubted_shapes(right.problem, right.shapes) == []
+    assert unreachable == [CarryCheck("a", X, None, None, 3)]
+    assert unreachable_goals(right.problem, truth_decide(right)) == []
+    assert doubted_shapes(wrong.problem, wrong.shapes) == ["a"] and doubted_shapes(right.problem, right.shapes) == []
     r = seeplan.plan(wrong, strategy="int", stability=PHYSICS).result
     assert r.status.value == "no_plan" and r.horizon == r.from_horizon
     assert seeplan.plan(right, strategy="int", stability=PHYSICS).plans

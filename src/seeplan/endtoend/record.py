@@ -68,7 +68,7 @@ class Episode:
     queries: int = 0
     looks: int = 0
     wrong_recognitions: list[str] = field(default_factory=list)
-    doubted: list[str] = field(default_factory=list)  # shapes asked again: with them a goal stack was impossible
+    doubted: list[str] = field(default_factory=list)  # shapes asked again: with them the goal was impossible
     times: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
         ("render", "perception", "recognition", "planning", "simulation"), 0.0))
     steps: list[Step] = field(default_factory=list)

@@ -190,8 +190,8 @@ class Robot:
 
     # --- planning -------------------------------------------------------------
     def plan(self, problem: Problem, perception: Perception) -> Plan | None:
-        """A plan from what is known, asking what it needs; when there is none because a goal stack
-        is impossible under shapes recognised before (a wrong answer), those shapes are asked again
+        """A plan from what is known, asking what it needs; when there is none because a goal part
+        recognised before cannot bear the goal above it (a wrong answer), its shape is asked again
         (up to :data:`DOUBTS` times)."""
         for _ in range(DOUBTS + 1):
             plan = self._plan_once(problem, perception)
@@ -271,16 +271,16 @@ def _tolerate_spans(p: Perception) -> None:
 
 
 def doubted_shapes(problem: Problem, known: dict[str, Shape]) -> list[str]:
-    """The objects recognised so far (``known``) whose shapes make a goal stack impossible in every
-    orientation (:func:`seeplan.world.lower_bound.unreachable_goals`; an object not recognised may
-    be any shape of the catalogue): a wrong answer among them."""
+    """The objects recognised so far (``known``) whose shapes cannot bear the goal above them
+    (:func:`seeplan.world.lower_bound.unreachable_goals`; an object not recognised may be any
+    shape of the catalogue): a wrong answer among them."""
     th, anything = problem.thresholds, tuple(problem.catalogue.shapes.values())
     cands = lambda o: (known[o],) if o in known else anything  # noqa: E731
     checks = unreachable_goals(problem, lambda c: decide(c, cands, th))
     return sorted({o for c in checks for o in c.needs if o in known})
 
 
-DOUBTS = 2  # the times a plan is sought again with the shapes that made a goal impossible asked again
+DOUBTS = 2  # the times a plan is sought again, the shapes that made the goal impossible asked again
 
 
 class _TimedSource:

@@ -24,7 +24,7 @@ INT returns no infeasible plan (every returned plan has all its checks
 decided to pass), shortest plans first (a horizon is left only when every
 plan of it is refuted), and, enumerated to the end, the same plans as PRE.
 Queries are asked from this thread only, between solver calls.  When the
-answers make a goal stack impossible in every orientation
+answers show a goal part that cannot bear the goal's parts above it
 (:func:`seeplan.world.lower_bound.unreachable_goals`), no plan exists at any
 horizon, and INT stops there rather than refute each one.
 """
@@ -111,7 +111,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         return ctx.finish(planner.solver_calls, planner.interrupted, planner)
     h = built = planner.first_horizon
     while h <= options.steps(problem):
-        if unreachable_goals(problem, ctx.knowledge.decide):  # an answer made a goal stack impossible
+        if unreachable_goals(problem, ctx.knowledge.decide):  # an answer made a goal impossible
             break
         now = _bound_now(problem, ctx) if options.levers else 0
         if now > built:  # an answer showed a blocker that every plan must move (the bound's rule 5)

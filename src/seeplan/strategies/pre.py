@@ -18,7 +18,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         oracle.shape(obj)
     if options.planner != "clingo":
         return peer.run(ctx, problem, lambda b: bool(ctx.knowledge.decide(b)), judged=True)
-    if unreachable_goals(problem, ctx.knowledge.decide):  # a goal stack is impossible: no plan, however long
+    if unreachable_goals(problem, ctx.knowledge.decide):  # a goal part cannot bear the goal above it: no plan, however long
         return ctx.finish(0, False)
     planner = Planner(problem, seed=options.seed, levers=options.levers,
                       blocks=lambda o, r: ctx.knowledge.decide(Blocks(o, r)) is True)

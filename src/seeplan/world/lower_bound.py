@@ -44,7 +44,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from seeplan.world.checks import CarryCheck, Check, StackCheck
+from seeplan.world.checks import CarryCheck, Check
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
@@ -121,38 +121,38 @@ def lower_bound(p: Problem, blocks: Blocking | None = None) -> int:
 
 
 def unreachable_goals(p: Problem, decide: Callable[[Check], bool | None]) -> list[Check]:
-    """For each goal stack that no plan builds under what is known (``decide``: True, the check is
-    known to fail), one check that makes it so (its objects' shapes are the reason).  The goal
-    does not hold at the start, so the object's last
-    move goes onto its support, and a check of that move is known to fail in every orientation
-    the goal leaves the objects it reads: the stack check; and, when the relation judges whole
-    towers, a carry check of the goal's column under it (nothing under the support can change
-    once the object is on it, so that column is the goal's then, each part bearing the parts
-    above it).  Any such check: the problem has no plan, however long."""
+    """For each goal object that no plan can load as the goal needs under what is known
+    (``decide``: True, the check is known to fail), one check that makes it so (its object's
+    shape is the reason).  Any: the problem has no plan, however long.
+
+    Only when the relation judges whole towers.  Goals ``below`` hold through stacks, so the
+    goal's objects above ``X`` (those the ``below`` goals put over it, directly or through one
+    another), ``k`` of them, end in ``X``'s column; the last of them to be placed, when its goal
+    does not hold at the start, is placed onto that column, so ``X`` then bears ``k`` parts or
+    more (nothing under it can change later).  ``X`` cannot, when every carry check of it is
+    known to fail with any load from ``k`` up, in every orientation the goal leaves it, on the
+    table or on any object in any orientation."""
+    if not p.stability.has_loads:
+        return []
     init, oris = p.init, dict(p.goal.orientation)
-    under = {o: loc for loc, o in p.goal.below}  # each goal object's goal support
-
-    def turns(o: str | None) -> tuple[Orientation | None, ...]:
-        return (None,) if o is None else (oris[o],) if o in oris else tuple(Orientation)
-
-    def fails_always(make: Callable[..., Check], a: str, b: str | None) -> bool:
-        return all(decide(make(ra, rb)) is True for ra in turns(a) for rb in turns(b))
-
-    out: list[Check] = []
+    over: dict[str, set[str]] = {}  # each goal object's goal objects above it
     for loc, o in p.goal.below:
-        if loc not in init.is_at or init.is_below(loc, o):
+        over.setdefault(loc, set()).add(o)
+    changed = True
+    while changed:
+        changed = False
+        for x in list(over):
+            more = set().union(*(over.get(y, set()) for y in over[x])) - over[x]
+            if more:
+                over[x] |= more
+                changed = True
+    out: list[Check] = []
+    for x, above in sorted(over.items()):
+        if x not in init.is_at or all(init.is_below(x, o) for o in above):
             continue
-        stack = lambda ra, rb, o=o, loc=loc: StackCheck(o, ra, loc, rb)  # noqa: E731
-        if fails_always(stack, o, loc):
-            out.append(stack(turns(o)[0], turns(loc)[0]))
-            continue
-        x, load = loc, 1
-        while p.stability.has_loads and x in under:  # the goal's column under the object
-            y = under[x]
-            y_obj, k = (y if y in init.is_at else None), min(load, MAX_LOAD)
-            carry = lambda ra, rb, x=x, y=y_obj, k=k: CarryCheck(x, ra, y, rb, k)  # noqa: E731
-            if fails_always(carry, x, y_obj):
-                out.append(carry(turns(x)[0], turns(y_obj)[0]))
-                break
-            x, load = y, load + 1
+        r_x = (oris[x],) if x in oris else tuple(Orientation)
+        loads = range(min(len(above), MAX_LOAD), MAX_LOAD + 1)
+        supports = [(None, None)] + [(y, r) for y in p.objects if y != x for r in Orientation]
+        if all(decide(CarryCheck(x, r, y, ry, k)) is True for r in r_x for k in loads for y, ry in supports):
+            out.append(CarryCheck(x, r_x[0], None, None, loads[0]))
     return out
