@@ -73,7 +73,7 @@ class KnowledgePlanner:
         back = self.names.back
         self.planner = Planner(self.names.problem(problem), seed=seed, extra=("knowledge.lp",), levers=levers,
                                facts=stack_odds(problem, knowledge), randomize=False,
-                               blocks=lambda o, r: knowledge.decide(Blocks(back[o], r)) is True)
+                               blocks=lambda o, r: knowledge.blocks(back[o], r))
         objs = sorted(back)  # canonical names; each basis paired with its basis in the problem's names
         # the bases of two objects (stack and carry checks), decided once per pattern of what they read
         self._paired: list[tuple[Basis, StackCheck | CarryCheck]] = [

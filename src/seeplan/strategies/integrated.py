@@ -36,7 +36,6 @@ from seeplan.planning.anytime import Outcome, anytime
 from seeplan.planning.knowing import KnowledgePlanner
 from seeplan.planning.levers import allow_idle
 from seeplan.strategies.base import Options, Run, StrategyResult
-from seeplan.world.checks import Blocks
 from seeplan.world.lower_bound import in_the_way, lower_bound, unreachable_goals
 from seeplan.world.task import Plan, Problem
 
@@ -136,8 +135,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
 
 def _bound_now(problem: Problem, ctx: Run) -> int:
     """The lower bound under what is known now (its rule 5: the blockers known so far)."""
-    kn = ctx.knowledge
-    return lower_bound(problem, lambda o, r: kn.decide(Blocks(o, r)) is True)
+    return lower_bound(problem, ctx.knowledge.blocks)
 
 
 def _rebuilt(kp: KnowledgePlanner, problem: Problem, ctx: Run, options: Options) -> KnowledgePlanner:

@@ -7,7 +7,6 @@ from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.planner import Planner, decided_plans
 from seeplan.strategies import peer
 from seeplan.strategies.base import Options, Run, StrategyResult
-from seeplan.world.checks import Blocks
 from seeplan.world.lower_bound import unreachable_goals
 from seeplan.world.task import Problem
 
@@ -21,7 +20,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     if unreachable_goals(problem, ctx.knowledge.decide):  # a goal part cannot bear the goal above it: no plan, however long
         return ctx.finish(0, False)
     planner = Planner(problem, seed=options.seed, levers=options.levers,
-                      blocks=lambda o, r: ctx.knowledge.decide(Blocks(o, r)) is True)
+                      blocks=ctx.knowledge.blocks)
     failing = failing_check_atoms(ctx.knowledge.decide, problem.objects, towers=problem.stability.has_loads)
     for plan in decided_plans(planner, failing, options.n_plans, options.steps(problem), ctx.deadline,
                               ctx.result.anytime):
