@@ -168,10 +168,10 @@ max_steps: 4
 
 def test_a_known_blocker_in_front_of_a_pick_or_a_goal_cell_moves():
     """Rule 5 of the bound: a nut to go to loc_4x0, a standing profile in front of it (loc_1x1)
-    and a standing bolt in front of its goal cell (loc_3x0): both move, so 3 moves, the
-    exhaustive search's length under the true checks and PRE's first; a lying profile in front of
+    and a standing bolt in front of its goal cell (loc_3x0): both move, so 3 moves, the bare
+    encoding's shortest length under the true checks (no bound, no levers) and PRE's first (the
+    bound against breadth-first search: the small deep tasks' test); a lying profile in front of
     nothing that moves, and a bound that knows nothing of the checks, add none."""
-    from bfs import bfs_shortest_length
     from seeplan.world.checks import Blocks, truth
     from seeplan.world.loader import parse_instance
     from seeplan.world.lower_bound import least_moves, lower_bound
@@ -182,7 +182,7 @@ def test_a_known_blocker_in_front_of_a_pick_or_a_goal_cell_moves():
     blocks = lambda o, r: decide(Blocks(o, r))  # noqa: E731
     assert least_moves(p) == {"obj1": 1} and lower_bound(p) == 1
     assert least_moves(p, blocks) == {"obj1": 1, "obj2": 1, "obj3": 1}
-    assert lower_bound(p, blocks) == 3 == bfs_shortest_length(p, inst.shapes) == _first_length(inst, "pre", True)
+    assert lower_bound(p, blocks) == 3 == _first_length(inst, "pre", False) == _first_length(inst, "pre", True)
 
 
 def test_int_raises_its_bound_when_an_answer_shows_a_blocker():
