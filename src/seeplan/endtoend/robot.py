@@ -8,7 +8,8 @@ A goal seen but not shown from the robot's side is looked at from the grid's oth
 Recognition is asked of that frame, only when a plan needs it.  A shape once
 recognised stays known while tracking keeps the object; when a move does not
 end as predicted, the shapes its checks relied on are forgotten and asked
-again if a plan needs them.  Every query is counted.
+again if a plan needs them; one that the look does not show then (a part fell on it) is recalled,
+the answer of the look that last showed it.  Every query is counted.
 """
 from __future__ import annotations
 
@@ -70,6 +71,7 @@ class Robot:
         self.camera = Camera.default(self.grid)
         self.sensor = SensorModel()
         self.known: dict[str, Shape] = {}
+        self.answered: dict[str, Shape] = {}  # every object's last answer, even when forgotten since
         self.signatures: dict[str, Signature] = {}
         self.measured: dict[tuple[str, Orientation], float] = {}
         self.body: dict[str, str] = {}  # the robot's name -> the simulator's body
@@ -211,7 +213,7 @@ class Robot:
         else:
             source = RecognitionSource(perception, self.db)
         faulty = FaultyRecognition(source, self.s.faults.recognition, tuple(cat.shapes.values()), self.rng)
-        timed = _TimedSource(faulty, self.ep.times)
+        timed = _TimedSource(faulty, self.ep.times, self.answered)
         sp = ScenePlanning(problem, perception, TaskSpec(), None)
         limit = self.remaining() if self.s.plan_timeout is None else min(self.remaining(), self.s.plan_timeout)
         options = Options(timeout=limit, prior=scene_prior(self.s.prior, sp.perception, sp.problem.catalogue), anytime=self.s.anytime)
@@ -221,9 +223,11 @@ class Robot:
         self.last_plan_s = time.perf_counter() - t - timed.spent
         self.ep.times["planning"] += self.last_plan_s
         self.known.update(oracle.shapes)
+        self.answered.update(oracle.shapes)
         self.ep.queries += oracle.queries
         self.ep.wrong_recognitions += faulty.wrong
-        self.asked = [f"{o} (wrong)" if o in faulty.wrong else o for o in oracle.order]
+        self.asked = [f"{o} (recalled: not seen)" if o in timed.recalled else f"{o} (wrong)" if o in faulty.wrong else o
+                      for o in oracle.order]
         best = result.best
         if best is not None:
             return best.plan
@@ -284,16 +288,22 @@ DOUBTS = 2  # the times a plan is sought again, the shapes that made the goal im
 
 
 class _TimedSource:
-    """Times recognition apart from planning."""
+    """Times recognition apart from planning.  An object not seen in this look (hidden under a
+    part that fell on it) is recalled: the answer of the look that last showed it, for the same
+    points would give the same answer; one never recognised ends the episode."""
 
-    def __init__(self, source, times: dict[str, float]) -> None:
-        self.source, self.times, self.spent = source, times, 0.0
+    def __init__(self, source, times: dict[str, float], answered: dict[str, Shape]) -> None:
+        self.source, self.times, self.spent, self.answered = source, times, 0.0, answered
+        self.recalled: list[str] = []
 
     def recognise(self, obj: str) -> Shape:
         t = time.perf_counter()
         try:
             return self.source.recognise(obj)
         except KeyError:
+            if obj in self.answered:
+                self.recalled.append(obj)
+                return self.answered[obj]
             raise EpisodeOver(False, f"cannot tell apart: {obj} is not seen, and a plan needs its shape") from None
         finally:
             dt = time.perf_counter() - t
