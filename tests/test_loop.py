@@ -385,3 +385,24 @@ def test_a_part_hidden_since_it_was_recognised_is_recalled_not_lost():
     assert src.recognise("o7") == nut and src.recalled == ["o7"]
     with pytest.raises(EpisodeOver, match="cannot tell apart: o8 is not seen"):
         src.recognise("o8")
+
+
+def test_a_replan_past_its_cap_asks_the_goal_shapes_again_of_a_new_look():
+    """A search that runs past its cap (every replan over 15 s in the study ended in failure:
+    refuting horizon after horizon under a wrong answer) forgets the shapes it asked and the
+    goal parts', looks again from the grid's other side, and plans; the last try is uncapped,
+    and the planning time counts every try."""
+    from seeplan.endtoend.record import LoopSettings
+    from seeplan.endtoend.robot import Robot
+    from seeplan.perception import models
+    from seeplan.world.stability import RULE
+
+    inst = seeplan.load_instance("instance1").under(RULE)
+    robot = Robot(inst, LoopSettings(), models.get(inst.catalogue))
+    problem, perception = robot.first_look()
+    goal = sorted(problem.goal.names() & set(problem.objects))
+    robot.known = {o: inst.shapes[robot.body[o]] for o in goal}
+    plan = robot.plan(problem, perception, cap=1e-6)
+    assert plan is not None and len(plan) == len(seeplan.plan(inst, stability=RULE).result.best.plan)  # shortest
+    assert robot.ep.doubted == goal and robot.ep.looks == 2  # the first look, and one from the other side
+    assert robot.last_plan_s is not None and robot.last_plan_s > 0

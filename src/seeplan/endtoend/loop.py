@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from seeplan.endtoend.record import Episode, LoopSettings, Step, state_json
-from seeplan.endtoend.robot import EpisodeOver, Robot
+from seeplan.endtoend.robot import REPLAN_CAP_S, EpisodeOver, Robot
 from seeplan.endtoend.verify import MAX_REPAIRS, verify
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception
@@ -173,7 +173,7 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
     robot.last_plan_s = None
     horizon = max(problem.max_steps, budget - ep.moves)  # what is left may need more than the first bound
     try:
-        again = robot.plan(replace(problem, init=belief, max_steps=horizon), seen.perception)
+        again = robot.plan(replace(problem, init=belief, max_steps=horizon), seen.perception, REPLAN_CAP_S)
     except EpisodeOver as over:
         step(None, over.reason, replanned=True)
         raise

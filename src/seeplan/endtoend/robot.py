@@ -184,6 +184,17 @@ class Robot:
         return verify(lambda b: track(p, b, self.signatures, self.height, strict=True),
                       self.signatures, problem, seen) is None
 
+    def _relook(self, belief: State, k: int) -> Perception | None:
+        """A new look (from the grid's other side first, then the robot's), tracked from ``belief``:
+        its perception, when it sees ``belief``."""
+        try:
+            p = self._timed("perception", lambda: perceive(self._frame(Camera.opposite(self.grid) if k % 2 == 0
+                                                                       else self.camera)))
+        except PerceptionError:
+            return None
+        seen = track(p, belief, self.signatures, self.height)
+        return seen.perception if seen.state == belief else None
+
     def recheck(self, belief: State) -> Seen:
         """The last look again, strictly (:func:`seeplan.perception.track.track`): what it shows of
         ``belief`` without assuming what it does not show."""
@@ -191,21 +202,38 @@ class Robot:
         return track(self.raw, belief, self.signatures, self.height, strict=True)
 
     # --- planning -------------------------------------------------------------
-    def plan(self, problem: Problem, perception: Perception) -> Plan | None:
-        """A plan from what is known, asking what it needs; when there is none because a goal part
-        recognised before cannot bear the goal above it (a wrong answer), its shape is asked again
-        (up to :data:`DOUBTS` times)."""
-        for _ in range(DOUBTS + 1):
-            plan = self._plan_once(problem, perception)
-            doubted = [] if plan is not None else doubted_shapes(problem, self.known)
-            if not doubted:
-                return plan
-            for o in doubted:
-                self.known.pop(o, None)
-            self.ep.doubted += doubted
-        return None
+    def plan(self, problem: Problem, perception: Perception, cap: float | None = None) -> Plan | None:
+        """A plan from what is known, asking what it needs.  Asked again (up to :data:`DOUBTS`
+        times): when there is none because a goal part recognised before cannot bear the goal
+        above it (a wrong answer), that part's shape; when the search runs past ``cap`` seconds
+        (a replan refuting horizon after horizon, most often under a wrong answer), the shapes
+        it asked and those of the goal's parts.  The last try has the episode's time left;
+        ``last_plan_s`` counts every try."""
+        spent = 0.0
+        try:
+            for attempt in range(DOUBTS + 1):
+                plan, capped = self._plan_once(problem, perception, None if attempt == DOUBTS else cap)
+                spent += self.last_plan_s or 0.0
+                if plan is not None:
+                    return plan
+                doubted = doubted_shapes(problem, self.known) if capped is None else capped
+                if capped is None and not doubted:
+                    return None
+                if capped is not None and not doubted:  # nothing to doubt: the search goes on, uncapped
+                    cap = None
+                if capped:  # asked again of a new look: the same points would give the same answers
+                    perception = self._relook(problem.init, attempt) or perception
+                for o in doubted:
+                    self.known.pop(o, None)
+                self.ep.doubted += doubted
+            return None
+        finally:
+            self.last_plan_s = spent
 
-    def _plan_once(self, problem: Problem, perception: Perception) -> Plan | None:
+    def _plan_once(self, problem: Problem, perception: Perception,
+                   cap: float | None) -> tuple[Plan | None, list[str] | None]:
+        """One planning call: its plan (None: no plan), and when it ran past ``cap`` first, the
+        shapes to doubt (:meth:`plan`)."""
         cat = problem.catalogue
         source: PluginSource | RecognitionSource
         if self.s.recognizer is not None:
@@ -215,7 +243,8 @@ class Robot:
         faulty = FaultyRecognition(source, self.s.faults.recognition, tuple(cat.shapes.values()), self.rng)
         timed = _TimedSource(faulty, self.ep.times, self.answered)
         sp = ScenePlanning(problem, perception, TaskSpec(), None)
-        limit = self.remaining() if self.s.plan_timeout is None else min(self.remaining(), self.s.plan_timeout)
+        left = self.remaining()
+        limit = min(x for x in (left, self.s.plan_timeout, cap) if x is not None)
         options = Options(timeout=limit, prior=scene_prior(self.s.prior, sp.perception, sp.problem.catalogue), anytime=self.s.anytime)
         t = time.perf_counter()
         planned = plan_with(self.s.strategy, problem, timed, options, given=self.known)
@@ -230,12 +259,15 @@ class Robot:
                       for o in oracle.order]
         best = result.best
         if best is not None:
-            return best.plan
+            return best.plan, None
         if result.status.value == "timeout":
+            if cap is not None and limit == cap and cap < left:
+                goal = problem.goal.names()
+                return None, sorted(o for o in self.known if o in goal or o in oracle.order)
             if self.s.plan_timeout is not None and limit < self.remaining():
                 raise EpisodeOver(False, f"timeout: no plan within the planning limit of {self.s.plan_timeout:g} s")
             raise EpisodeOver(False, f"timeout: planning ran out of the episode's {self.s.timeout:g} s")
-        return None
+        return None, None
 
     # --- acting -----------------------------------------------------------------
     def act(self, m: Move, repair_at: str | None = None) -> str | None:
@@ -284,6 +316,7 @@ def doubted_shapes(problem: Problem, known: dict[str, Shape]) -> list[str]:
     return sorted({o for c in checks for o in c.needs if o in known})
 
 
+REPLAN_CAP_S = 15.0  # a replan's search before the shapes it relied on are doubted (most take under 1 s)
 DOUBTS = 2  # the times a plan is sought again, the shapes that made the goal impossible asked again
 
 
