@@ -196,7 +196,7 @@ def _model_db(catalogue: Catalogue):
     db = models.load(models.cache_path(catalogue), catalogue)
     if db is not None:
         return db
-    with Progress(console=Console(stderr=True), transient=True) as bar:
+    with _transient_bar(Progress) as bar:
         job = bar.add_task("building the model database (once)", total=1)
 
         def tick(i: int, n: int, what: str) -> None:
@@ -287,6 +287,13 @@ def _stability(text: str, catalogue: Catalogue):
         _fail(f"--stability {text}: {e}")
 
 
+def _transient_bar(progress_cls):
+    """A bar on stderr that leaves nothing behind: drawn on a terminal only (elsewhere, a log or a
+    test's captured output, even a transient bar leaves a blank line)."""
+    err = Console(stderr=True)
+    return progress_cls(console=err, transient=True, disable=not err.is_terminal)
+
+
 def _relation_progress():
     """A progress bar for measuring a relation (only shown when one is measured)."""
     from rich.progress import Progress
@@ -295,7 +302,7 @@ def _relation_progress():
 
     def tick(done: int, total: int) -> None:
         if "bar" not in state:
-            state["bar"] = Progress(console=Console(stderr=True), transient=True)
+            state["bar"] = _transient_bar(Progress)
             state["bar"].start()
             state["job"] = state["bar"].add_task("measuring the stability relation in MuJoCo (once)", total=total)
         state["bar"].update(state["job"], completed=done)
