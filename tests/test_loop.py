@@ -373,7 +373,7 @@ def test_a_part_knocked_over_on_its_goal_is_placed_again_as_planned():
 def test_a_part_hidden_since_it_was_recognised_is_recalled_not_lost():
     """A shape asked again of a part that this look does not show (a part fell on it) is the
     answer of the look that last showed it; a part never recognised ends the episode by name."""
-    from seeplan.endtoend.robot import EpisodeOver, _TimedSource
+    from seeplan.endtoend.asking import EpisodeOver, TimedSource
     from seeplan.world.catalogue import packaged_catalogue
 
     class Unseen:
@@ -381,7 +381,7 @@ def test_a_part_hidden_since_it_was_recognised_is_recalled_not_lost():
             raise KeyError(obj)
 
     nut = packaged_catalogue().shape("nut_m20")
-    src = _TimedSource(Unseen(), {"recognition": 0.0}, {"o7": nut})
+    src = TimedSource(Unseen(), {"recognition": 0.0}, {"o7": nut})
     assert src.recognise("o7") == nut and src.recalled == ["o7"]
     with pytest.raises(EpisodeOver, match="cannot tell apart: o8 is not seen"):
         src.recognise("o8")

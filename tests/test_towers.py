@@ -164,7 +164,7 @@ def test_a_goal_part_that_cannot_bear_the_goal_above_it_has_no_plan_and_is_named
     any support.  INT ends with no plan at its first horizon (it searched to horizon 9 before),
     and the loop names the bolt's shape as the one to ask again.  On a lying 40 mm profile,
     the tower is built."""
-    from seeplan.endtoend.robot import doubted_shapes
+    from seeplan.endtoend.asking import doubted_shapes
 
     wrong, right = _tower_on("bolt_m20_100"), _tower_on("aluprofil_s40_100_black")
     unreachable = unreachable_goals(wrong.problem, truth_decide(wrong))

@@ -10,8 +10,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import replace
 
+from seeplan.endtoend.asking import REPLAN_CAP_S, EpisodeOver
 from seeplan.endtoend.record import Episode, LoopSettings, Step, state_json
-from seeplan.endtoend.robot import REPLAN_CAP_S, EpisodeOver, Robot
+from seeplan.endtoend.robot import Robot
 from seeplan.endtoend.verify import MAX_REPAIRS, verify
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception

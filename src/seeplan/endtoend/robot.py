@@ -21,6 +21,7 @@ import numpy as np
 from seeplan.adapters.plugin import PluginSource
 from seeplan.adapters.priors import scene_prior
 from seeplan.adapters.recognition import RecognitionSource
+from seeplan.endtoend.asking import DOUBTS, EpisodeOver, TimedSource, doubted_shapes
 from seeplan.endtoend.compose import plan_with
 from seeplan.endtoend.faults import FaultyRecognition
 from seeplan.endtoend.record import Episode, LoopSettings, changed
@@ -40,20 +41,10 @@ from seeplan.scenes.placement import placement_at
 from seeplan.scenes.render import render
 from seeplan.scenes.sensor import SensorModel
 from seeplan.strategies import Options
-from seeplan.world.checks import decide
-from seeplan.world.lower_bound import unreachable_goals
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Move, Plan, Problem
 from seeplan.world.tasks import task_dict
-
-
-class EpisodeOver(Exception):
-    """The episode ends: ``success`` and one line saying why."""
-
-    def __init__(self, success: bool, reason: str) -> None:
-        super().__init__(reason)
-        self.success, self.reason = success, reason
 
 
 class Robot:
@@ -212,8 +203,11 @@ class Robot:
         spent = 0.0
         try:
             for attempt in range(DOUBTS + 1):
-                plan, capped = self._plan_once(problem, perception, None if attempt == DOUBTS else cap)
-                spent += self.last_plan_s or 0.0
+                self.last_plan_s = None
+                try:
+                    plan, capped = self._plan_once(problem, perception, None if attempt == DOUBTS else cap)
+                finally:  # a try that ends the episode (time is up) counts too
+                    spent += self.last_plan_s or 0.0
                 if plan is not None:
                     return plan
                 doubted = doubted_shapes(problem, self.known) if capped is None else capped
@@ -241,7 +235,7 @@ class Robot:
         else:
             source = RecognitionSource(perception, self.db)
         faulty = FaultyRecognition(source, self.s.faults.recognition, tuple(cat.shapes.values()), self.rng)
-        timed = _TimedSource(faulty, self.ep.times, self.answered)
+        timed = TimedSource(faulty, self.ep.times, self.answered)
         sp = ScenePlanning(problem, perception, TaskSpec(), None)
         left = self.remaining()
         limit = min(x for x in (left, self.s.plan_timeout, cap) if x is not None)
@@ -304,41 +298,3 @@ def _tolerate_spans(p: Perception) -> None:
     for b in p.objects:
         b.notes = [n for n in b.notes if not n.startswith(SPANS)]
     p.ambiguous = [m for m in p.ambiguous if SPANS not in m]
-
-
-def doubted_shapes(problem: Problem, known: dict[str, Shape]) -> list[str]:
-    """The objects recognised so far (``known``) whose shapes cannot bear the goal above them
-    (:func:`seeplan.world.lower_bound.unreachable_goals`; an object not recognised may be any
-    shape of the catalogue): a wrong answer among them."""
-    th, anything = problem.thresholds, tuple(problem.catalogue.shapes.values())
-    cands = lambda o: (known[o],) if o in known else anything  # noqa: E731
-    checks = unreachable_goals(problem, lambda c: decide(c, cands, th))
-    return sorted({o for c in checks for o in c.needs if o in known})
-
-
-REPLAN_CAP_S = 15.0  # a replan's search before the shapes it relied on are doubted (most take under 1 s)
-DOUBTS = 2  # the times a plan is sought again, the shapes that made the goal impossible asked again
-
-
-class _TimedSource:
-    """Times recognition apart from planning.  An object not seen in this look (hidden under a
-    part that fell on it) is recalled: the answer of the look that last showed it, for the same
-    points would give the same answer; one never recognised ends the episode."""
-
-    def __init__(self, source, times: dict[str, float], answered: dict[str, Shape]) -> None:
-        self.source, self.times, self.spent, self.answered = source, times, 0.0, answered
-        self.recalled: list[str] = []
-
-    def recognise(self, obj: str) -> Shape:
-        t = time.perf_counter()
-        try:
-            return self.source.recognise(obj)
-        except KeyError:
-            if obj in self.answered:
-                self.recalled.append(obj)
-                return self.answered[obj]
-            raise EpisodeOver(False, f"cannot tell apart: {obj} is not seen, and a plan needs its shape") from None
-        finally:
-            dt = time.perf_counter() - t
-            self.spent += dt
-            self.times["recognition"] += dt

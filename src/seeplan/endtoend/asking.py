@@ -1,0 +1,61 @@
+"""What the robot asks of recognition in the loop (:mod:`seeplan.endtoend.robot`): answers timed
+apart from planning, a part the look does not show recalled, and the shapes to doubt when a goal
+turns out impossible or a replan runs long.
+
+Input: a shape source, the answers given so far.  Output: shapes, or the episode's end
+(:class:`EpisodeOver`) naming a part that cannot be recognised.
+"""
+from __future__ import annotations
+
+import time
+
+from seeplan.world.checks import decide
+from seeplan.world.lower_bound import unreachable_goals
+from seeplan.world.shapes import Shape
+from seeplan.world.task import Problem
+
+
+class EpisodeOver(Exception):
+    """The episode ends: ``success`` and one line saying why."""
+
+    def __init__(self, success: bool, reason: str) -> None:
+        super().__init__(reason)
+        self.success, self.reason = success, reason
+
+
+def doubted_shapes(problem: Problem, known: dict[str, Shape]) -> list[str]:
+    """The objects recognised so far (``known``) whose shapes cannot bear the goal above them
+    (:func:`seeplan.world.lower_bound.unreachable_goals`; an object not recognised may be any
+    shape of the catalogue): a wrong answer among them."""
+    th, anything = problem.thresholds, tuple(problem.catalogue.shapes.values())
+    cands = lambda o: (known[o],) if o in known else anything  # noqa: E731
+    checks = unreachable_goals(problem, lambda c: decide(c, cands, th))
+    return sorted({o for c in checks for o in c.needs if o in known})
+
+
+REPLAN_CAP_S = 15.0  # a replan's search before the shapes it relied on are doubted (most take under 1 s)
+DOUBTS = 2  # the times a plan is sought again, the shapes that made the goal impossible asked again
+
+
+class TimedSource:
+    """Times recognition apart from planning.  An object not seen in this look (hidden under a
+    part that fell on it) is recalled: the answer of the look that last showed it, for the same
+    points would give the same answer; one never recognised ends the episode."""
+
+    def __init__(self, source, times: dict[str, float], answered: dict[str, Shape]) -> None:
+        self.source, self.times, self.spent, self.answered = source, times, 0.0, answered
+        self.recalled: list[str] = []
+
+    def recognise(self, obj: str) -> Shape:
+        t = time.perf_counter()
+        try:
+            return self.source.recognise(obj)
+        except KeyError:
+            if obj in self.answered:
+                self.recalled.append(obj)
+                return self.answered[obj]
+            raise EpisodeOver(False, f"cannot tell apart: {obj} is not seen, and a plan needs its shape") from None
+        finally:
+            dt = time.perf_counter() - t
+            self.spent += dt
+            self.times["recognition"] += dt
