@@ -73,8 +73,9 @@ def test_a_wrong_recognition_exposed_by_a_look_is_asked_again():
     """Seeded: some of instance3's objects are taken for other shapes; the first look after a move
     shows one of them at a height its believed shape does not give (alone, or under the moved
     part), so the step does not end as predicted; that shape is forgotten, asked again (rightly)
-    and the episode succeeds.  (The seed picks the scene and the wrong answers.)"""
-    ep = seeplan.run("instance3", faults="recognition=0.3", seed=12, stability="rule")
+    and the episode succeeds.  (The seed picks the scene and the wrong answers: one whose wrong
+    answer fits the part's measured size, so that it is not asked again at once.)"""
+    ep = seeplan.run("instance3", faults="recognition=0.3", seed=5, stability="rule")
     steps = ep.to_json()["steps"]
     wrong = {a.split()[0] for a in steps[0]["asked"] if a.endswith("(wrong)")}
     failed = next(k for k, st in enumerate(steps) if st["matched"] is False)
@@ -402,7 +403,37 @@ def test_a_replan_past_its_cap_asks_the_goal_shapes_again_of_a_new_look():
     problem, perception = robot.first_look()
     goal = sorted(problem.goal.names() & set(problem.objects))
     robot.known = {o: inst.shapes[robot.body[o]] for o in goal}
+    looked_at: list = []
+    once = robot._plan_once
+    robot._plan_once = lambda pr, pe, cap: looked_at.append(pe) or once(pr, pe, cap)  # type: ignore[method-assign]
     plan = robot.plan(problem, perception, cap=1e-6)
     assert plan is not None and len(plan) == len(seeplan.plan(inst, stability=RULE).result.best.plan)  # shortest
-    assert robot.ep.doubted == goal and robot.ep.looks == 2  # the first look, and one from the other side
+    assert robot.ep.doubted == goal
+    assert looked_at[0] is perception and looked_at[1] is not perception  # the second try: a new look
     assert robot.last_plan_s is not None and robot.last_plan_s > 0
+
+
+def test_an_answer_that_does_not_fit_the_size_seen_is_asked_again_of_a_new_look():
+    """A part measured too large for the answer (a nut, for a part the look measured as a profile)
+    is asked once more, of a new look; the second answer is taken when it fits, else the first."""
+    from seeplan.endtoend.asking import TimedSource
+    from seeplan.world.catalogue import packaged_catalogue
+
+    cat = packaged_catalogue()
+    nut, profile = cat.shape("nut_m20"), cat.shape("aluprofil_s40_100_gray")
+
+    class Says:
+        def __init__(self, shape):
+            self.shape = shape
+
+        def recognise(self, obj):
+            return self.shape
+
+    fits = {"o1": frozenset({profile.name})}
+    looks: list[str] = []
+    src = TimedSource(Says(nut), {"recognition": 0.0}, {}, fits, lambda: looks.append("new") or Says(profile))
+    assert src.recognise("o1") == profile and src.second == ["o1"] and src.taken == {"o1"}
+    assert src.recognise("o2") == nut and src.second == ["o1"]  # nothing measured: not asked again
+    assert looks == ["new"]  # one new look, made on first need
+    stubborn = TimedSource(Says(nut), {"recognition": 0.0}, {}, fits, lambda: Says(nut))
+    assert stubborn.recognise("o1") == nut and stubborn.second == ["o1"] and not stubborn.taken

@@ -8,6 +8,8 @@ Input: a shape source, the answers given so far.  Output: shapes, or the episode
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Mapping
+from typing import Any
 
 from seeplan.world.checks import decide
 from seeplan.world.lower_bound import unreachable_goals
@@ -38,18 +40,33 @@ DOUBTS = 2  # the times a plan is sought again, the shapes that made the goal im
 
 
 class TimedSource:
-    """Times recognition apart from planning.  An object not seen in this look (hidden under a
-    part that fell on it) is recalled: the answer of the look that last showed it, for the same
-    points would give the same answer; one never recognised ends the episode."""
+    """Times recognition apart from planning.  An answer that does not fit the part's size as
+    this look measured it (``fits``: the shapes large enough, :mod:`seeplan.perception.extents`)
+    is asked once more of a new look (``again``: a source over it, made on first need), and the
+    second answer is taken when it fits.  An object not seen in this look (hidden under a part
+    that fell on it) is recalled: the answer of the look that last showed it, for the same points
+    would give the same answer; one never recognised ends the episode."""
 
-    def __init__(self, source, times: dict[str, float], answered: dict[str, Shape]) -> None:
+    def __init__(self, source, times: dict[str, float], answered: dict[str, Shape],
+                 fits: Mapping[str, frozenset[str]] | None = None, again: Callable[[], Any] | None = None) -> None:
         self.source, self.times, self.spent, self.answered = source, times, 0.0, answered
+        self.fits, self.again = fits or {}, again
         self.recalled: list[str] = []
+        self.second: list[str] = []  # asked again of a new look: the first answer did not fit the size
+        self.taken: set[str] = set()  # ... and the second answer taken
+        self._other: list = []
 
     def recognise(self, obj: str) -> Shape:
         t = time.perf_counter()
         try:
-            return self.source.recognise(obj)
+            answer = self.source.recognise(obj)
+            fit = self.fits.get(obj)
+            if fit and answer.name not in fit and self.again is not None:
+                second = self._second(obj)
+                if second is not None and second.name in fit:
+                    answer = second
+                    self.taken.add(obj)
+            return answer
         except KeyError:
             if obj in self.answered:
                 self.recalled.append(obj)
@@ -59,3 +76,16 @@ class TimedSource:
             dt = time.perf_counter() - t
             self.spent += dt
             self.times["recognition"] += dt
+
+    def _second(self, obj: str) -> Shape | None:
+        assert self.again is not None
+        if not self._other:
+            self._other.append(self.again())
+        other = self._other[0]
+        if other is None:
+            return None
+        self.second.append(obj)
+        try:
+            return other.recognise(obj)
+        except KeyError:  # the new look does not show it
+            return None

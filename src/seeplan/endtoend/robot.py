@@ -19,7 +19,7 @@ from collections.abc import Callable
 import numpy as np
 
 from seeplan.adapters.plugin import PluginSource
-from seeplan.adapters.priors import scene_prior
+from seeplan.adapters.priors import extents_prior, scene_prior
 from seeplan.adapters.recognition import RecognitionSource
 from seeplan.endtoend.asking import DOUBTS, EpisodeOver, TimedSource, doubted_shapes
 from seeplan.endtoend.compose import plan_with
@@ -229,13 +229,16 @@ class Robot:
         """One planning call: its plan (None: no plan), and when it ran past ``cap`` first, the
         shapes to doubt (:meth:`plan`)."""
         cat = problem.catalogue
-        source: PluginSource | RecognitionSource
-        if self.s.recognizer is not None:
-            source = PluginSource(perception, self.s.recognizer, cat, per_answer=self.s.recognizer_timeout)
-        else:
-            source = RecognitionSource(perception, self.db)
-        faulty = FaultyRecognition(source, self.s.faults.recognition, tuple(cat.shapes.values()), self.rng)
-        timed = TimedSource(faulty, self.ep.times, self.answered)
+        faulty = self._source(perception)
+        news: list[FaultyRecognition] = []  # the source over a new look, when an answer is asked again
+
+        def again() -> FaultyRecognition | None:
+            p = self._relook(problem.init, 0)
+            news.extend([] if p is None else [self._source(p)])
+            return news[0] if news else None
+
+        fits = {o: frozenset(x.name for x in c) for o, c in extents_prior(perception, cat).by_object.items()}
+        timed = TimedSource(faulty, self.ep.times, self.answered, fits, again)
         sp = ScenePlanning(problem, perception, TaskSpec(), None)
         left = self.remaining()
         limit = min(x for x in (left, self.s.plan_timeout, cap) if x is not None)
@@ -247,10 +250,12 @@ class Robot:
         self.ep.times["planning"] += self.last_plan_s
         self.known.update(oracle.shapes)
         self.answered.update(oracle.shapes)
-        self.ep.queries += oracle.queries
-        self.ep.wrong_recognitions += faulty.wrong
-        self.asked = [f"{o} (recalled: not seen)" if o in timed.recalled else f"{o} (wrong)" if o in faulty.wrong else o
-                      for o in oracle.order]
+        self.ep.queries += oracle.queries + len(timed.second)
+        wrong = {o for o in faulty.wrong if o not in timed.taken} | {o for f in news for o in f.wrong if o in timed.taken}
+        self.ep.wrong_recognitions += sorted(wrong)
+        self.asked = [o + (" (recalled: not seen)" if o in timed.recalled else "")
+                      + (" (asked again of a new look: not its size)" if o in timed.second else "")
+                      + (" (wrong)" if o in wrong else "") for o in oracle.order]
         best = result.best
         if best is not None:
             return best.plan, None
@@ -262,6 +267,16 @@ class Robot:
                 raise EpisodeOver(False, f"timeout: no plan within the planning limit of {self.s.plan_timeout:g} s")
             raise EpisodeOver(False, f"timeout: planning ran out of the episode's {self.s.timeout:g} s")
         return None, None
+
+    def _source(self, perception: Perception) -> FaultyRecognition:
+        """Recognition of a look's parts (built in, or the plug-in), with the faults of the episode."""
+        cat = self.inst.catalogue
+        source: PluginSource | RecognitionSource
+        if self.s.recognizer is not None:
+            source = PluginSource(perception, self.s.recognizer, cat, per_answer=self.s.recognizer_timeout)
+        else:
+            source = RecognitionSource(perception, self.db)
+        return FaultyRecognition(source, self.s.faults.recognition, tuple(cat.shapes.values()), self.rng)
 
     # --- acting -----------------------------------------------------------------
     def act(self, m: Move, repair_at: str | None = None) -> str | None:
