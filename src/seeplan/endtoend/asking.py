@@ -11,10 +11,30 @@ import time
 from collections.abc import Callable, Mapping
 from typing import Any
 
+import numpy as np
+
+from seeplan.adapters.plugin import PluginSource
+from seeplan.adapters.recognition import RecognitionSource
+from seeplan.endtoend.faults import FaultyRecognition
+from seeplan.endtoend.record import LoopSettings
+from seeplan.perception.models import ModelDatabase
+from seeplan.perception.perceive import Perception
+from seeplan.world.catalogue import Catalogue
 from seeplan.world.checks import decide
 from seeplan.world.lower_bound import unreachable_goals
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Problem
+
+
+def recognition_of(perception: Perception, s: LoopSettings, db: ModelDatabase, catalogue: Catalogue,
+                   rng: np.random.Generator) -> FaultyRecognition:
+    """Recognition of a look's parts (built in, or the plug-in), with the episode's faults."""
+    source: PluginSource | RecognitionSource
+    if s.recognizer is not None:
+        source = PluginSource(perception, s.recognizer, catalogue, per_answer=s.recognizer_timeout)
+    else:
+        source = RecognitionSource(perception, db)
+    return FaultyRecognition(source, s.faults.recognition, tuple(catalogue.shapes.values()), rng)
 
 
 class EpisodeOver(Exception):

@@ -18,10 +18,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from seeplan.adapters.plugin import PluginSource
 from seeplan.adapters.priors import extents_prior, scene_prior
-from seeplan.adapters.recognition import RecognitionSource
-from seeplan.endtoend.asking import DOUBTS, EpisodeOver, TimedSource, doubted_shapes
+from seeplan.endtoend.asking import DOUBTS, EpisodeOver, TimedSource, doubted_shapes, recognition_of
 from seeplan.endtoend.compose import plan_with
 from seeplan.endtoend.faults import FaultyRecognition
 from seeplan.endtoend.record import Episode, LoopSettings, changed
@@ -229,12 +227,12 @@ class Robot:
         """One planning call: its plan (None: no plan), and when it ran past ``cap`` first, the
         shapes to doubt (:meth:`plan`)."""
         cat = problem.catalogue
-        faulty = self._source(perception)
+        faulty = recognition_of(perception, self.s, self.db, self.inst.catalogue, self.rng)
         news: list[FaultyRecognition] = []  # the source over a new look, when an answer is asked again
 
         def again() -> FaultyRecognition | None:
             p = self._relook(problem.init, 0)
-            news.extend([] if p is None else [self._source(p)])
+            news.extend([] if p is None else [recognition_of(p, self.s, self.db, self.inst.catalogue, self.rng)])
             return news[0] if news else None
 
         fits = {o: frozenset(x.name for x in c) for o, c in extents_prior(perception, cat).by_object.items()}
@@ -267,16 +265,6 @@ class Robot:
                 raise EpisodeOver(False, f"timeout: no plan within the planning limit of {self.s.plan_timeout:g} s")
             raise EpisodeOver(False, f"timeout: planning ran out of the episode's {self.s.timeout:g} s")
         return None, None
-
-    def _source(self, perception: Perception) -> FaultyRecognition:
-        """Recognition of a look's parts (built in, or the plug-in), with the faults of the episode."""
-        cat = self.inst.catalogue
-        source: PluginSource | RecognitionSource
-        if self.s.recognizer is not None:
-            source = PluginSource(perception, self.s.recognizer, cat, per_answer=self.s.recognizer_timeout)
-        else:
-            source = RecognitionSource(perception, self.db)
-        return FaultyRecognition(source, self.s.faults.recognition, tuple(cat.shapes.values()), self.rng)
 
     # --- acting -----------------------------------------------------------------
     def act(self, m: Move, repair_at: str | None = None) -> str | None:
