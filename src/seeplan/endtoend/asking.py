@@ -74,7 +74,8 @@ class TimedSource:
         self.recalled: list[str] = []
         self.second: list[str] = []  # asked again of a new look: the first answer did not fit the size
         self.taken: set[str] = set()  # ... and the second answer taken
-        self._other: list = []
+        self.other: Any = None  # the source over the new look, once made
+        self._made = False
 
     def recognise(self, obj: str) -> Shape:
         t = time.perf_counter()
@@ -99,13 +100,12 @@ class TimedSource:
 
     def _second(self, obj: str) -> Shape | None:
         assert self.again is not None
-        if not self._other:
-            self._other.append(self.again())
-        other = self._other[0]
-        if other is None:
+        if not self._made:
+            self.other, self._made = self.again(), True
+        if self.other is None:
             return None
         self.second.append(obj)
         try:
-            return other.recognise(obj)
+            return self.other.recognise(obj)
         except KeyError:  # the new look does not show it
             return None

@@ -228,12 +228,10 @@ class Robot:
         shapes to doubt (:meth:`plan`)."""
         cat = problem.catalogue
         faulty = recognition_of(perception, self.s, self.db, self.inst.catalogue, self.rng)
-        news: list[FaultyRecognition] = []  # the source over a new look, when an answer is asked again
 
-        def again() -> FaultyRecognition | None:
+        def again() -> FaultyRecognition | None:  # the source over a new look, when an answer is asked again
             p = self._relook(problem.init, 0)
-            news.extend([] if p is None else [recognition_of(p, self.s, self.db, self.inst.catalogue, self.rng)])
-            return news[0] if news else None
+            return None if p is None else recognition_of(p, self.s, self.db, self.inst.catalogue, self.rng)
 
         fits = {o: frozenset(x.name for x in c) for o, c in extents_prior(perception, cat).by_object.items()}
         timed = TimedSource(faulty, self.ep.times, self.answered, fits, again)
@@ -249,7 +247,7 @@ class Robot:
         self.known.update(oracle.shapes)
         self.answered.update(oracle.shapes)
         self.ep.queries += oracle.queries + len(timed.second)
-        wrong = {o for o in faulty.wrong if o not in timed.taken} | {o for f in news for o in f.wrong if o in timed.taken}
+        wrong = {o for o in faulty.wrong if o not in timed.taken} | {o for o in (timed.other.wrong if timed.other else ()) if o in timed.taken}
         self.ep.wrong_recognitions += sorted(wrong)
         self.asked = [o + (" (recalled: not seen)" if o in timed.recalled else "")
                       + (" (asked again of a new look: not its size)" if o in timed.second else "")
