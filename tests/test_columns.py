@@ -283,6 +283,41 @@ def test_a_goal_tower_seen_leaning_is_not_verified(off_mm, says):
     assert verify(lambda s: seen, {}, inst.problem, seen) == says
 
 
+@pytest.mark.parametrize("case", ["top-unknown", "top-wrong", "middle-wrong"])
+def test_a_tower_seen_whole_at_heights_its_shapes_do_not_give_is_kept_as_believed(case):
+    """A tower of three is seen as one part, at a height the heights believed do not give, and the
+    bolt on top was first seen short (its extents 70 % of its own, part hidden).  Its top never
+    recognised: the top's height is measured on the parts below.  Its top believed 40 mm (a
+    wrong answer): the tower is kept, the top in doubt at the height left to it.  The middle
+    profile believed standing (100 mm), the top's shape just asked again and trusted: the middle
+    one is in doubt.  Verifying a goal, heights are never guessed: the wrong top leaves the
+    tower unexplained."""
+    from dataclasses import replace
+
+    from seeplan.perception.track import track
+
+    inst = parse_instance(TOWER3)
+    truth = inst.problem.init
+    p = _look(inst, seed=3)
+    assert len(p.objects) == 1  # the tower is one part
+    apart = truth.moved("obj2", "loc_0x2", truth.ori_is["obj2"]).moved("obj3", "loc_4x0", truth.ori_is["obj3"])
+    signatures, heights = _known(_look(inst, apart, seed=4), {"loc_2x1": "obj1", "loc_0x2": "obj2", "loc_4x0": "obj3"})
+    signatures["obj3"] = replace(signatures["obj3"], dims=tuple(0.7 * d for d in signatures["obj3"].dims))
+    true_h = {o: inst.shapes[o].height(truth.ori_is[o]) / 1000 for o in truth.objects}
+    believed = {"top-unknown": {**true_h, "obj3": None}, "top-wrong": {**true_h, "obj3": 0.04},
+                "middle-wrong": {**true_h, "obj2": 0.1}}[case]
+    trusted = frozenset({"obj3"} if case == "middle-wrong" else ())
+    seen = track(p, truth, signatures, lambda o, r: believed[o], trusted=trusted)
+    assert seen.state == truth, seen.notes
+    doubted = {"top-unknown": [], "top-wrong": ["obj3"], "middle-wrong": ["obj2"]}[case]
+    assert list(seen.resized) == doubted and seen.guessed == doubted, seen.notes
+    for o, h in {**seen.resized, **seen.measured}.items():  # the height left to it: its own
+        assert abs(h - true_h[o]) < 0.015, (o, h, true_h[o])
+    strict = track(p, truth, signatures, lambda o, r: believed[o], strict=True, trusted=trusted)
+    assert (strict.state == truth) == (case == "top-unknown"), strict.notes
+    assert not strict.guessed
+
+
 FAR_NUT = """
 name: far_nut
 grid: {rows: 8, cols: 6}

@@ -16,7 +16,7 @@ from seeplan.endtoend.robot import Robot
 from seeplan.endtoend.verify import MAX_REPAIRS, verify
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception
-from seeplan.perception.track import Seen
+from seeplan.perception.track import Seen, columns_of
 from seeplan.wording import counted
 from seeplan.world.checks import move_checks
 from seeplan.world.state import State
@@ -116,16 +116,11 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
     replan's plan, or its end) and returns the belief, the moves still to make, and whether the
     goal holds as seen and verified (:func:`_verify`)."""
     ep, s = robot.ep, robot.s
-    seen = robot.look(predicted)
-    truth, _ = robot.truth()
     q0 = ep.queries
+    seen = robot.look(predicted)
     robot.asked = []
-    check = verify(robot.recheck, robot.signatures, problem, seen) if seen.state is not None and problem.goal.holds(seen.state) else None
-    if isinstance(check, Seen):  # the strict look sees otherwise: that is what is seen
-        seen, check = check, None
-    if isinstance(check, str) and robot.shown_aside(problem, seen.state):  # type: ignore[arg-type]
-        seen.notes.append(f"{check}; shown from the grid's other side")
-        check = None
+    seen, check = _goal_check(robot, problem, predicted, seen)
+    truth, _ = robot.truth()
     matched = seen.state == predicted and not seen.resized  # a shape in doubt: replan, asking it again
 
     def step(plan: list[str] | None, end: str | None = None, replanned: bool = False) -> None:
@@ -184,6 +179,31 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
         raise EpisodeOver(False, reason)
     step([str(x) for x in again.moves], replanned=True)
     return belief, list(again.moves), False
+
+
+def _goal_check(robot: Robot, problem: Problem, predicted: State, seen: Seen) -> tuple[Seen, str | None]:
+    """When the look shows the goal: is it shown (:func:`seeplan.endtoend.verify.verify`)?  The look
+    (a strict one may see otherwise), and None (shown, or not the goal) or ``"obj: why"`` (place it
+    again).  Heights guessed (a column kept as believed) have their shapes asked first
+    (:meth:`Robot.settle`): a goal is never shown by guesses."""
+    if seen.state is None or not problem.goal.holds(seen.state):
+        return seen, None
+    if seen.guessed:
+        seen = robot.settle(predicted, seen)
+        if seen.state is None or not problem.goal.holds(seen.state):
+            return seen, None
+        if seen.guessed:
+            column = {o: k for col in columns_of(seen.state).values() for k, o in enumerate(col)}
+            o = max(seen.guessed, key=lambda x: (column.get(x, 0), x))
+            return seen, f"{o}: no shape asked gives its column's height"
+    assert seen.state is not None
+    check = verify(robot.recheck, robot.signatures, problem, seen)
+    if isinstance(check, Seen):  # the strict look sees otherwise: that is what is seen
+        return check, None
+    if check is not None and robot.shown_aside(problem, seen.state):
+        seen.notes.append(f"{check}; shown from the grid's other side")
+        return seen, None
+    return seen, check
 
 
 def _judge(robot: Robot, seen: State | None) -> None:

@@ -18,11 +18,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from seeplan.adapters.priors import extents_prior, scene_prior
-from seeplan.endtoend.asking import DOUBTS, EpisodeOver, TimedSource, doubted_shapes, recognition_of
-from seeplan.endtoend.compose import plan_with
-from seeplan.endtoend.faults import FaultyRecognition
+from seeplan.endtoend.asking import EpisodeOver
 from seeplan.endtoend.record import Episode, LoopSettings, changed
+from seeplan.endtoend.robot_planning import Planning
 from seeplan.endtoend.verify import verify
 from seeplan.perception.associate import TaskSpec
 from seeplan.perception.cloud import PerceptionError
@@ -31,21 +29,21 @@ from seeplan.perception.io import cloud_of_frame
 from seeplan.perception.localize import SPANS
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception, perceive, to_problem
-from seeplan.perception.scene import ScenePlanning
 from seeplan.perception.track import Seen, columns_of, track
 from seeplan.physics.world import SimWorld
 from seeplan.scenes.camera import Camera
 from seeplan.scenes.placement import placement_at
 from seeplan.scenes.render import render
 from seeplan.scenes.sensor import SensorModel
-from seeplan.strategies import Options
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
-from seeplan.world.task import Instance, Move, Plan, Problem
+from seeplan.world.task import Instance, Move, Problem
 from seeplan.world.tasks import task_dict
 
+SETTLE = 3  # the times a goal look's guessed heights are asked again (:meth:`Robot.settle`)
 
-class Robot:
+
+class Robot(Planning):
     """One episode: the simulated world, what the robot knows, and the record."""
 
     def __init__(self, inst: Instance, settings: LoopSettings, db: ModelDatabase,
@@ -144,15 +142,37 @@ class Robot:
             p = self._timed("perception", lambda: perceive(cloud))
         except PerceptionError as e:
             raise EpisodeOver(False, f"perception: {e}") from None
-        seen = track(p, belief, self.signatures, self.height)
         self.raw = p
+        seen = self._tracked(p, belief)
         if self.on_look is not None:
             self.on_look(self.ep.looks, seen.perception)
+        return seen
+
+    def settle(self, belief: State, seen: Seen) -> Seen:
+        """A look whose heights were guessed (a column kept as believed, its shapes in doubt): those
+        shapes asked of it now, and the look tracked again with their answers, trusted (up to
+        :data:`SETTLE` times: then the part below is in doubt)."""
+        asked: list[str] = []
+        marks: list[str] = []
+        for _ in range(SETTLE):
+            if not seen.guessed or seen.state is None:
+                break
+            self.ask(seen.guessed, seen.state, seen.perception)
+            asked, marks = asked + seen.guessed, marks + self.asked
+            assert self.raw is not None, "a look comes first"
+            seen = self._tracked(self.raw, belief, frozenset(asked))
+        self.asked = marks
+        return seen
+
+    def _tracked(self, p: Perception, belief: State, trusted: frozenset[str] = frozenset()) -> Seen:
+        """``p`` tracked from ``belief``; what it shows kept (heights seen, signatures of lone parts)."""
+        seen = track(p, belief, self.signatures, self.height, trusted=trusted)
         for o in seen.lost + list(seen.resized):  # lost, or seen at a height its shape does not give
             self.known.pop(o, None)
         if seen.state is not None:  # its height as seen, until it is recognised (again)
             for o, h in (seen.resized | seen.measured).items():
-                self.measured[(o, seen.state.ori_is[o])] = h
+                if o not in seen.guessed:
+                    self.measured[(o, seen.state.ori_is[o])] = h
         if seen.state is not None:
             for b in seen.perception.objects:  # a lone part seen whole: its signature as it is now
                 if seen.state.is_at[b.name] not in seen.state.is_at and seen.state.on(b.name) is None \
@@ -189,80 +209,6 @@ class Robot:
         ``belief`` without assuming what it does not show."""
         assert self.raw is not None, "a look comes first"
         return track(self.raw, belief, self.signatures, self.height, strict=True)
-
-    # --- planning -------------------------------------------------------------
-    def plan(self, problem: Problem, perception: Perception, cap: float | None = None) -> Plan | None:
-        """A plan from what is known, asking what it needs.  Asked again (up to :data:`DOUBTS`
-        times): when there is none because a goal part recognised before cannot bear the goal
-        above it (a wrong answer), that part's shape; when the search runs past ``cap`` seconds
-        (a replan refuting horizon after horizon, most often under a wrong answer), the shapes
-        it asked and those of the goal's parts.  The last try has the episode's time left;
-        ``last_plan_s`` counts every try."""
-        spent = 0.0
-        try:
-            for attempt in range(DOUBTS + 1):
-                self.last_plan_s = None
-                try:
-                    plan, capped = self._plan_once(problem, perception, None if attempt == DOUBTS else cap)
-                finally:  # a try that ends the episode (time is up) counts too
-                    spent += self.last_plan_s or 0.0
-                if plan is not None:
-                    return plan
-                doubted = doubted_shapes(problem, self.known) if capped is None else capped
-                if capped is None and not doubted:
-                    return None
-                if capped is not None and not doubted:  # nothing to doubt: the search goes on, uncapped
-                    cap = None
-                if capped:  # asked again of a new look: the same points would give the same answers
-                    perception = self._relook(problem.init, attempt) or perception
-                for o in doubted:
-                    self.known.pop(o, None)
-                self.ep.doubted += doubted
-            return None
-        finally:
-            self.last_plan_s = spent
-
-    def _plan_once(self, problem: Problem, perception: Perception,
-                   cap: float | None) -> tuple[Plan | None, list[str] | None]:
-        """One planning call: its plan (None: no plan), and when it ran past ``cap`` first, the
-        shapes to doubt (:meth:`plan`)."""
-        cat = problem.catalogue
-        faulty = recognition_of(perception, self.s, self.db, self.inst.catalogue, self.rng)
-
-        def again() -> FaultyRecognition | None:  # the source over a new look, when an answer is asked again
-            p = self._relook(problem.init, 0)
-            return None if p is None else recognition_of(p, self.s, self.db, self.inst.catalogue, self.rng)
-
-        fits = {o: frozenset(x.name for x in c) for o, c in extents_prior(perception, cat).by_object.items()}
-        timed = TimedSource(faulty, self.ep.times, self.answered, fits, again)
-        sp = ScenePlanning(problem, perception, TaskSpec(), None)
-        left = self.remaining()
-        limit = min(x for x in (left, self.s.plan_timeout, cap) if x is not None)
-        options = Options(timeout=limit, prior=scene_prior(self.s.prior, sp.perception, sp.problem.catalogue), anytime=self.s.anytime)
-        t = time.perf_counter()
-        planned = plan_with(self.s.strategy, problem, timed, options, given=self.known)
-        result, oracle = planned.result, planned.oracle
-        self.last_plan_s = time.perf_counter() - t - timed.spent
-        self.ep.times["planning"] += self.last_plan_s
-        self.known.update(oracle.shapes)
-        self.answered.update(oracle.shapes)
-        self.ep.queries += oracle.queries + len(timed.second)
-        wrong = {o for o in faulty.wrong if o not in timed.taken} | {o for o in (timed.other.wrong if timed.other else ()) if o in timed.taken}
-        self.ep.wrong_recognitions += sorted(wrong)
-        self.asked = [o + (" (recalled: not seen)" if o in timed.recalled else "")
-                      + (" (asked again of a new look: not its size)" if o in timed.second else "")
-                      + (" (wrong)" if o in wrong else "") for o in oracle.order]
-        best = result.best
-        if best is not None:
-            return best.plan, None
-        if result.status.value == "timeout":
-            if cap is not None and limit == cap and cap < left:
-                goal = problem.goal.names()
-                return None, sorted(o for o in self.known if o in goal or o in oracle.order)
-            if self.s.plan_timeout is not None and limit < self.remaining():
-                raise EpisodeOver(False, f"timeout: no plan within the planning limit of {self.s.plan_timeout:g} s")
-            raise EpisodeOver(False, f"timeout: planning ran out of the episode's {self.s.timeout:g} s")
-        return None, None
 
     # --- acting -----------------------------------------------------------------
     def act(self, m: Move, repair_at: str | None = None) -> str | None:

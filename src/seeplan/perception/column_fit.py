@@ -244,3 +244,23 @@ def by_cells(blobs: list[Blob], cells: list[str], signatures: dict[str, Signatur
             part.cell = cells[i]
             out.append(part)
     return out
+
+
+def top_measured(b: Blob, objs: list[str], belief: State, height: Height) -> float | None:
+    """The height of a column's top whose height in its orientation is not known, when those of
+    every part below it are: the column's height less theirs."""
+    if len(objs) < 2 or height(objs[-1], belief.ori_is[objs[-1]]) is not None:
+        return None
+    below = [height(o, belief.ori_is[o]) for o in objs[:-1]]
+    return None if any(h is None for h in below) else b.height - float(sum(below))  # type: ignore[arg-type]
+
+
+def taller_than(b: Blob | None, x: str, belief: State, signatures: dict[str, Signature], height: Height) -> bool:
+    """The part taken as ``x`` rises clearly above what ``x`` alone would: something is under it."""
+    if b is None:
+        return False
+    h = height(x, belief.ori_is[x])
+    if h is None:
+        sig = signatures.get(x)
+        h = min(sig.dims) if sig is not None else 0.0
+    return b.height > h + HEIGHT_TOL_M

@@ -18,7 +18,6 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from seeplan.perception.column_fit import (
-    HEIGHT_TOL_M,
     MATCH_LIMIT,
     Height,
     Signature,
@@ -27,7 +26,10 @@ from seeplan.perception.column_fit import (
     cut,
     is_tilted,
     lone_resized,
+    taller_than,
+    top_measured,
 )
+from seeplan.perception.column_kept import keep_column
 from seeplan.perception.localize import FLOATING, Blob
 from seeplan.perception.occlusion import hidden_by
 from seeplan.perception.perceive import Perception
@@ -50,6 +52,7 @@ class Seen:
     resized: dict[str, float] = field(default_factory=dict)  # a column's top or a lone part: its height (m), not its shape's
     pieces: list[str] = field(default_factory=list)  # seen only in part where they were, the rest hidden
     measured: dict[str, float] = field(default_factory=dict)  # a column's top of no known height: its height (m)
+    guessed: list[str] = field(default_factory=list)  # resized by a column kept as believed: guesses, not measures
 
 
 def columns_of(state: State) -> dict[str, list[str]]:
@@ -109,37 +112,23 @@ def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures:
     return tilted, pieces
 
 
-def _rest_hidden(p: Perception, b: Blob, whole: Signature) -> bool:
-    """A taller part in another cell hides the middle of ``b``'s cell, as high as the whole part
-    lies, from the camera."""
-    grid = p.cloud.grid
-    cell = grid.cell(str(b.cell)) if grid is not None else None
-    if grid is None or cell is None:
-        return False
-    others = [x for x in p.objects if x.cell != b.cell]
-    return hidden_by(p, np.array([*grid.centre(cell), max(whole.dims[2], b.height)]), others) is not None
-
-
-def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height,
-          strict: bool = False) -> Seen:
-    """Associate ``p``'s blobs with the believed objects; the state seen.  ``strict`` (verifying a
-    goal): an object no part shows is lost, never kept where it was believed, and kept under a part
-    only when that part's column rises above the part alone."""
-    at: dict[str, str] = {}
-    ori: dict[str, Orientation] = {}
-    named: dict[str, Blob] = {}
-    notes: list[str] = []
-    resized: dict[str, float] = {}
-    measured: dict[str, float] = {}
-    columns = columns_of(belief)
-    left = by_cells(list(p.objects), sorted(columns), signatures, p)
-    floating = [b for b, why in p.partial if why == FLOATING]
-    for f in floating:
-        f.cell = clamped_cell(p, f)
+def _explain_columns(columns: dict[str, list[str]], left: list[Blob], floating: list[Blob], belief: State,
+                     signatures: dict[str, Signature], height: Height, p: Perception, trusted: frozenset[str],
+                     at: dict[str, str], ori: dict[str, Orientation], named: dict[str, Blob],
+                     resized: dict[str, float], measured: dict[str, float],
+                     notes: list[str]) -> tuple[list[Blob], list[Blob], list[tuple[list[str], int, Blob]]]:
+    """Each believed column explained from its foot by a part at its cell (:func:`best_fit`), cut
+    into one part per object; sets their places and parts, a top resized or measured.  (The parts
+    and floating parts left, and the columns not explained whole though seen as one part.)"""
+    short: list[tuple[list[str], int, Blob]] = []  # columns not explained whole, seen as one part
     for cell, column in sorted(columns.items()):
         here = [b for b in left if b.cell == cell]
         above = [b for b in floating if b.cell == cell]
         k, b, top = best_fit(here, above, column, cell, belief, signatures, height, p)
+        if top is not None and column[-1] in trusted:  # its shape just asked again: the doubt is below
+            k, b, top = 0, None, None
+        if k < len(column) and top is None and len(here) == 1 and not above:
+            short.append((column, k, here[0]))
         if k == 0 or b is None:
             continue
         used = [b] if any(b is h for h in here) else here + above
@@ -154,8 +143,42 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             o = objs[-1]  # placed: a top's piece is too few points to tell its orientation)
             resized[o] = top
             notes.append(f"{o}: {top * 1000:.0f} mm high on {objs[-2]}, not as its shape says")
-        elif (h := _top_measured(b, objs, belief, height)) is not None:
+        elif (h := top_measured(b, objs, belief, height)) is not None:
             measured[objs[-1]] = h  # its height here not known before: as measured, for the looks to come
+    return left, floating, short
+
+
+def _rest_hidden(p: Perception, b: Blob, whole: Signature) -> bool:
+    """A taller part in another cell hides the middle of ``b``'s cell, as high as the whole part
+    lies, from the camera."""
+    grid = p.cloud.grid
+    cell = grid.cell(str(b.cell)) if grid is not None else None
+    if grid is None or cell is None:
+        return False
+    others = [x for x in p.objects if x.cell != b.cell]
+    return hidden_by(p, np.array([*grid.centre(cell), max(whole.dims[2], b.height)]), others) is not None
+
+
+def track(p: Perception, belief: State, signatures: dict[str, Signature], height: Height,
+          strict: bool = False, trusted: frozenset[str] = frozenset()) -> Seen:
+    """Associate ``p``'s blobs with the believed objects; the state seen.  ``strict`` (verifying a
+    goal): an object no part shows is lost, never kept where it was believed, and kept under a part
+    only when that part's column rises above the part alone.  ``trusted``: shapes just asked of
+    this look (:mod:`seeplan.perception.column_kept`)."""
+    at: dict[str, str] = {}
+    ori: dict[str, Orientation] = {}
+    named: dict[str, Blob] = {}
+    notes: list[str] = []
+    resized: dict[str, float] = {}
+    measured: dict[str, float] = {}
+    columns = columns_of(belief)
+    left = by_cells(list(p.objects), sorted(columns), signatures, p)
+    floating = [b for b, why in p.partial if why == FLOATING]
+    for f in floating:
+        f.cell = clamped_cell(p, f)
+    guessed: list[str] = []
+    left, floating, short = _explain_columns(columns, left, floating, belief, signatures, height, p, trusted,
+                                             at, ori, named, resized, measured, notes)
     missing = [o for o in belief.objects if o not in at]
     left = unmerged(left, missing, signatures, p)
     for b in left:
@@ -163,6 +186,17 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             b.cell = clamped_cell(p, b)
             notes.append(f"a part off the grid, taken as at {b.cell}")
     tilted, pieces = _match_rest(missing, left, belief, signatures, p, at, ori, named)
+    for column, k, b in short:
+        kept = keep_column(column, k, b, belief, signatures, height, p, at, ori, named, strict, trusted)
+        if kept is not None:
+            tilted, pieces = [o for o in tilted if o not in column], [o for o in pieces if o not in column]
+            h, doubted, replaced = kept
+            left = [x for x in left if all(x is not r for r in replaced)]
+            resized.update({o: h[o] for o in doubted})
+            guessed += doubted
+            measured.update({o: h[o] for o in column if o not in doubted and height(o, belief.ori_is[o]) is None})
+            notes.append(f"{b.cell}: the column of {', '.join(column)} seen {b.height * 1000:.0f} mm high, as one part: "
+                         + ("kept as believed, its shapes asked again" if doubted else "its top's height measured"))
     notes += [f"{o}: seen only in part at {at[o]}, the rest hidden" for o in pieces]
     leaning = list(tilted)  # its height is none of its extents (the last resort's are only guesses)
     lone = lone_resized([o for o in missing if o in at and o not in tilted + pieces], at, ori, named, height)
@@ -186,7 +220,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
             state, lost = None, sorted(at)
     resized = dict(sorted({**resized, **lone}.items()))
     return Seen(state, seen_p, sorted(tilted), lost, notes, extra, sorted(leaning), resized, sorted(pieces),
-                dict(sorted(measured.items())))
+                dict(sorted(measured.items())), sorted(guessed))
 
 
 def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, str],
@@ -213,7 +247,7 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
     for o in missing:
         loc = belief.is_at[o]
         above = [x for x in at if at[x] == belief.table_cell(o) and o in belief.supports(x)]
-        if above and strict and not _taller_than(named.get(above[0]), above[0], belief, signatures, height):
+        if above and strict and not taller_than(named.get(above[0]), above[0], belief, signatures, height):
             continue  # verifying: the column is no taller than the part on top alone
         if above:  # seen standing where o was believed to carry it: o is under it, hidden in the column
             x = above[0]
@@ -225,26 +259,6 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
             at[o], ori[o] = loc, belief.ori_is[o]
             notes.append(f"{o}: not seen; kept where it was believed ({loc})")
     return extra
-
-
-def _top_measured(b: Blob, objs: list[str], belief: State, height: Height) -> float | None:
-    """The height of a column's top whose height in its orientation is not known, when those of
-    every part below it are: the column's height less theirs."""
-    if len(objs) < 2 or height(objs[-1], belief.ori_is[objs[-1]]) is not None:
-        return None
-    below = [height(o, belief.ori_is[o]) for o in objs[:-1]]
-    return None if any(h is None for h in below) else b.height - float(sum(below))  # type: ignore[arg-type]
-
-
-def _taller_than(b: Blob | None, x: str, belief: State, signatures: dict[str, Signature], height: Height) -> bool:
-    """The part taken as ``x`` rises clearly above what ``x`` alone would: something is under it."""
-    if b is None:
-        return False
-    h = height(x, belief.ori_is[x])
-    if h is None:
-        sig = signatures.get(x)
-        h = min(sig.dims) if sig is not None else 0.0
-    return b.height > h + HEIGHT_TOL_M
 
 
 def _on_cell(at: dict[str, str], o: str) -> str:
