@@ -318,6 +318,38 @@ def test_a_tower_seen_whole_at_heights_its_shapes_do_not_give_is_kept_as_believe
     assert not strict.guessed
 
 
+def test_a_goal_top_fallen_beside_a_part_that_bears_others_is_not_verified():
+    """Study episode 32: a goal tower's top fell, and lies in a cell another part holds.  The strict
+    look leaves its part unexplained.  That part is likest the tower's foot, but the foot bears
+    the tower, so it is where believed; it is like the top too, which nothing rests on: the goal
+    is not verified, and the look is tracked with the top beside it, at the nearest free cell."""
+    from types import SimpleNamespace
+
+    from seeplan.endtoend.verify import verify
+    from seeplan.perception.column_fit import Signature
+    from seeplan.perception.localize import Blob
+    from seeplan.perception.track import Seen
+
+    inst = parse_instance(TOWER3)
+    state = inst.problem.init
+    grey = np.array([0.5, 0.5, 0.5])
+    fallen = Blob(np.arange(1), np.array([0.3, 0.1, 0.01]), 0.03, np.array([1.0, 0.0]), (0.11, 0.03), grey,
+                  cell="loc_2x1", orientation=Orientation.HORIZ_X)
+    signatures = {"obj1": Signature((0.5, 0.5, 0.5), (0.1, 0.04, 0.03)), "obj2": Signature((0.1, 0.1, 0.1), (0.1, 0.04, 0.04)),
+                  "obj3": Signature((0.5, 0.5, 0.5), (0.1125, 0.03, 0.02))}
+    assert signatures["obj1"].cost(fallen) < signatures["obj3"].cost(fallen) < 2  # likest the foot, like the top
+    rechecked = []
+
+    def recheck(belief):
+        rechecked.append(belief)
+        return Seen(belief, SimpleNamespace(objects=[]), extra=[] if rechecked[1:] else [fallen])  # type: ignore[arg-type]
+
+    out = verify(recheck, signatures, inst.problem, Seen(state, SimpleNamespace(objects=[])))  # type: ignore[arg-type]
+    assert isinstance(out, Seen) and out.state is not None
+    assert out.state.is_at["obj3"] != "obj2" and out.state.is_at["obj3"] not in state.is_at.values()
+    assert out.state.ori_is["obj3"] is Orientation.HORIZ_X
+
+
 FAR_NUT = """
 name: far_nut
 grid: {rows: 8, cols: 6}

@@ -14,6 +14,7 @@ import numpy as np
 
 from seeplan.perception.column_fit import MATCH_LIMIT, Signature
 from seeplan.perception.track import Seen, columns_of
+from seeplan.world.grid import Grid
 from seeplan.world.state import State, StateError
 from seeplan.world.task import Problem
 
@@ -34,7 +35,7 @@ def verify(recheck: Recheck, signatures: dict[str, Signature], problem: Problem,
         strict.notes.append("the goal looked reached, but a strict look sees otherwise")
         return strict
     named = problem.goal.names() & set(seen.state.objects)
-    moved = _unexplained_goal_part(recheck, signatures, seen.state, strict, named)
+    moved = _unexplained_goal_part(recheck, signatures, seen.state, strict, named, problem.grid)
     if moved is not None:
         return moved
     column = {o: k for col in columns_of(seen.state).values() for k, o in enumerate(col)}
@@ -68,20 +69,27 @@ def _askew(seen: Seen, named: frozenset[str]) -> dict[str, float]:
     return out
 
 
+def _nearest(grid: Grid, cells: list[str], near: str) -> str:
+    c0 = grid.cell(near)
+    assert c0 is not None
+    return min(cells, key=lambda n: (abs(grid.cell(n).x - c0.x) + abs(grid.cell(n).y - c0.y), n))  # type: ignore[union-attr]
+
+
 def _unexplained_goal_part(recheck: Recheck, signatures: dict[str, Signature], state: State, strict: Seen,
-                           named: frozenset[str]) -> Seen | None:
+                           named: frozenset[str], grid: Grid) -> Seen | None:
     """A part no object explains that is like an object the goal names: that object is there (it
-    fell, and a column's height alone cannot tell it is gone); the look tracked with it there."""
-    taken = {state.table_cell(o) for o in state.objects}
+    fell, and a column's height alone cannot tell it is gone); the look tracked with it there (in
+    a cell another part holds, beside it: tracking gives it the nearest free cell)."""
+    free = sorted(c.name for c in grid.cells if c.name not in {state.table_cell(o) for o in state.objects})
     for b in strict.extra:
-        likest = sorted((signatures[o].cost(b), o) for o in named if o in signatures)
-        if not likest or likest[0][0] > 2 * MATCH_LIMIT or b.cell in taken or b.cell is None:
+        likest = sorted((signatures[o].cost(b), o) for o in named if o in signatures  # (one something rests
+                        and not any(state.is_at[x] == o for x in state.objects))  # on where believed is there)
+        if not likest or likest[0][0] > 2 * MATCH_LIMIT or b.cell is None or not free:
             continue
         o = likest[0][1]
-        if any(state.is_at[x] == o for x in state.objects):
-            continue  # something rests on it where it is believed: it is there
         try:
-            moved = recheck(state.moved(o, b.cell, b.orientation))
+            moved = recheck(state.moved(o, b.cell if b.cell in free else _nearest(grid, free, str(b.cell)),
+                                        b.orientation))
         except StateError:
             continue
         if moved.state is not None:

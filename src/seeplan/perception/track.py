@@ -206,7 +206,7 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     lost = [o for o in belief.objects if o not in at]
     notes += [f"{o}: not seen where it was, and no part seen matches it" for o in lost]
     notes += [f"an unexplained part at {b.cell} ({b.height * 1000:.0f} mm high)" for b in extra]
-    _separate(at, p, notes)
+    _separate(at, p, notes, belief)
     for o, b in named.items():
         b.name = o
     seen_p = Perception(p.cloud, p.support, [named[o] for o in sorted(named)], p.partial, [], p.time_s)
@@ -268,12 +268,12 @@ def _on_cell(at: dict[str, str], o: str) -> str:
     return at.get(x, x)
 
 
-def _separate(at: dict[str, str], p: Perception, notes: list[str]) -> None:
+def _separate(at: dict[str, str], p: Perception, notes: list[str], belief: State) -> None:
     """Two objects seen on one cell of the table (a fallen part beside
-    another): the later one is given the nearest free cell, so the state
-    stays one object per place (the robot can still pick it where it lies)."""
+    another): the one not believed there (else the later) is given the nearest free cell, so the
+    state stays one object per place (the robot can still pick it where it lies)."""
     taken: dict[str, str] = {}
-    for o in sorted(at):
+    for o in sorted(at, key=lambda x: (at[x] != belief.is_at.get(x), x)):
         loc = at[o]
         if loc in at:  # on an object
             continue
