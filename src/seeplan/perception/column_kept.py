@@ -14,8 +14,7 @@ what is wrong is a height, not the belief.
   the highest such object is in doubt, at that height: the parts below it were seen before it
   came.  Failing that, the column is cut in proportion to the heights believed, and every known
   one is in doubt.  Each in doubt has its shape asked again; its height is a guess, never kept as
-  measured.  Never when verifying: a
-  goal is never shown by heights guessed from the same look.
+  measured.  Never when verifying: a goal is never shown by heights guessed from the same look.
 
 Input: the column's part, the column (bottom first), the belief, signatures and heights.
 Output: a height per object (metres), and the objects whose shapes are in doubt; None when the
@@ -62,8 +61,9 @@ def kept_heights(blob: Blob, column: list[str], belief: State, signatures: dict[
         return {**known, **{o: g * share for o, g in guess.items()}}, []
     if strict:
         return None
-    for o in [x for x in reversed(column) if x not in trusted] if not unknown else []:  # one wrong height, the highest first (those below
-        rest = blob.height - sum(h for x, h in known.items() if x != o)  # it were seen before it came)
+    alone = [x for x in reversed(column) if x not in trusted] if not unknown else []
+    for o in alone:  # one wrong height, the highest first: the parts below it were seen before it came
+        rest = blob.height - sum(h for x, h in known.items() if x != o)
         if min(signatures[o].dims) - HEIGHT_TOL_M < rest < max(signatures[o].dims) * (1 + HIDDEN_SHARE) + HEIGHT_TOL_M:
             return {**known, o: rest}, [o]
     believed = {**known, **guess}
@@ -77,7 +77,7 @@ def keep_column(column: list[str], k: int, b: Blob, belief: State, signatures: d
                  trusted: frozenset[str]) -> tuple[dict[str, float], list[str], list[Blob]] | None:
     """A believed column whose cell shows one part, which none of the heights believed explains
     whole: when no object of it is seen at another cell and no other object is taken as a part at
-    that cell, the column as believed (:func:`seeplan.perception.column_kept.kept_heights`), cut
+    that cell, the column as believed (:func:`kept_heights`), cut
     by the heights that make it; sets its objects' places and parts.  (The heights, the objects in
     doubt, and the parts it replaces: the column's own, or pieces of it told apart as touching.)"""
     here = [o for o in named if named[o].cell == b.cell]
