@@ -9,6 +9,7 @@ shortest plans and plans of different horizons never repeat.
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Generator, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
@@ -53,6 +54,11 @@ def parsed_encoding(extra: tuple[str, ...] = ()) -> tuple[ast.AST, ...]:
     ast.parse_string(encoding_text(extra), statements.append)
     return tuple(statements)
 
+
+_AST_LOCK = threading.Lock()
+"""clingo's parsed statements are shared by every planner of the process: two threads adding them
+at once (two plans in parallel) corrupted them (clingo: "invalid ast: term expected", then every
+later planner of that process failed), so one thread at a time parses or adds them."""
 
 QUIET = ("--warn=no-atom-undefined", "--warn=no-operation-undefined")
 """clingo's informational messages dropped (atoms of later horizons are undefined when a part is
@@ -109,7 +115,7 @@ class Planner:
         if randomize:
             args += ["--sign-def=rnd", "--rand-freq=0.05"]
         self.ctl = clingo.Control([*args, *QUIET, "--heuristic=Domain"] if levers else [*args, *QUIET])
-        with ast.ProgramBuilder(self.ctl) as builder:
+        with _AST_LOCK, ast.ProgramBuilder(self.ctl) as builder:
             for statement in parsed_encoding(tuple(extra)):
                 builder.add(statement)
         self.ctl.add("base", [], problem_facts(problem, blocks) + facts)
