@@ -69,27 +69,21 @@ def _askew(seen: Seen, named: frozenset[str]) -> dict[str, float]:
     return out
 
 
-def _nearest(grid: Grid, cells: list[str], near: str) -> str:
-    c0 = grid.cell(near)
-    assert c0 is not None
-    return min(cells, key=lambda n: (abs(grid.cell(n).x - c0.x) + abs(grid.cell(n).y - c0.y), n))  # type: ignore[union-attr]
-
-
 def _unexplained_goal_part(recheck: Recheck, signatures: dict[str, Signature], state: State, strict: Seen,
                            named: frozenset[str], grid: Grid) -> Seen | None:
     """A part no object explains that is like an object the goal names: that object is there (it
     fell, and a column's height alone cannot tell it is gone); the look tracked with it there (in
     a cell another part holds, beside it: tracking gives it the nearest free cell)."""
-    free = sorted(c.name for c in grid.cells if c.name not in {state.table_cell(o) for o in state.objects})
+    taken = {state.table_cell(o) for o in state.objects}
+    bare = [o for o in named if o in signatures and not any(state.is_at[x] == o for x in state.objects)]
     for b in strict.extra:
-        likest = sorted((signatures[o].cost(b), o) for o in named if o in signatures  # (one something rests
-                        and not any(state.is_at[x] == o for x in state.objects))  # on where believed is there)
-        if not likest or likest[0][0] > 2 * MATCH_LIMIT or b.cell is None or not free:
+        likest = sorted((signatures[o].cost(b), o) for o in bare)  # (one that bears a part is where believed)
+        to = None if b.cell is None else b.cell if b.cell not in taken else grid.nearest_free(taken, b.cell)
+        if not likest or likest[0][0] > 2 * MATCH_LIMIT or to is None:
             continue
         o = likest[0][1]
         try:
-            moved = recheck(state.moved(o, b.cell if b.cell in free else _nearest(grid, free, str(b.cell)),
-                                        b.orientation))
+            moved = recheck(state.moved(o, to, b.orientation))
         except StateError:
             continue
         if moved.state is not None:

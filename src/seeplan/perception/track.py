@@ -67,15 +67,6 @@ def columns_of(state: State) -> dict[str, list[str]]:
     return out
 
 
-def _free_cell(p: Perception, taken: set[str], near: str) -> str | None:
-    grid = p.cloud.grid
-    assert grid is not None
-    c0 = grid.cell(near)
-    assert c0 is not None
-    free = [c for c in grid.cells if c.name not in taken]
-    return min(free, key=lambda c: (abs(c.x - c0.x) + abs(c.y - c0.y), c.name)).name if free else None
-
-
 def _match_rest(missing: list[str], left: list[Blob], belief: State, signatures: dict[str, Signature],
                 p: Perception, at: dict[str, str], ori: dict[str, Orientation], named: dict[str, Blob]) -> tuple[list[str], list[str]]:
     """The objects no column explains, matched to the parts left at the least total cost (a
@@ -278,7 +269,8 @@ def _separate(at: dict[str, str], p: Perception, notes: list[str], belief: State
         if loc in at:  # on an object
             continue
         if loc in taken:
-            cell = _free_cell(p, set(taken) | {v for v in at.values()}, loc)
+            assert p.cloud.grid is not None
+            cell = p.cloud.grid.nearest_free(set(taken) | {v for v in at.values()}, loc)
             if cell is not None:
                 notes.append(f"{o} lies beside {taken[loc]} at {loc}: taken as at {cell}")
                 at[o] = cell

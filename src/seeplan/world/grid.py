@@ -86,6 +86,13 @@ class Grid:
         c = self.cell_at(x, y)
         return Cell(min(max(c.x, 0), self.rows - 1), min(max(c.y, 0), self.cols - 1))
 
+    def nearest_free(self, taken: set[str], near: str) -> str | None:
+        """The cell nearest ``near`` (city-block; ties by name) not in ``taken``; None when none is free."""
+        c0 = self.cell(near)
+        assert c0 is not None
+        free = [c for c in self.cells if c.name not in taken]
+        return min(free, key=lambda c: (abs(c.x - c0.x) + abs(c.y - c0.y), c.name)).name if free else None
+
     def cell(self, name: str) -> Cell | None:
         """The grid cell with this name, or None if it is not on this grid."""
         named = self._named
