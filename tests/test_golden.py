@@ -24,7 +24,9 @@ the rule recorded here): INT's first 20 plans on instance3 are others, its
 status and queries the same; and when the lower bound gained rule 5 (a blocker
 known to stand in the way moves: sco1 on instance1, so PRE and INT start at
 horizon 2): their first 20 plans on instance1 are others among the same 96
-shortest, their statuses and queries the same)."""
+shortest, their statuses and queries the same; and when INT's search gained
+seeded random signs, on the canonical problem: INT's first 20 plans on the
+three instances are others, its statuses and queries the same)."""
 
 import json
 from pathlib import Path

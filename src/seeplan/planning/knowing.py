@@ -9,9 +9,12 @@ default, the value of an open basis and of an object not asked yet, so a
 sync assigns only what is decided.
 
 The planner works on the problem's canonical renaming
-(:mod:`seeplan.world.canonical`) with no random choices in its search:
-what it finds does not depend on the objects' names.  Plans go in and come
-out in the problem's own names.
+(:mod:`seeplan.world.canonical`): two problems that differ only in their
+objects' names give clingo the same program, and its search, whose random
+signs are seeded (a search with none took 54 s to a first plan of two towers
+of 4 among 20 objects, against 4.5–49 s, median 13 s, over 12 seeds), is the
+same for both.  What it finds does not depend on the names.  Plans go in and
+come out in the problem's own names.
 
 A basis's value depends only on what :meth:`Knowledge.decide` reads: its
 orientations and, for each object it needs, whether it is known and its
@@ -72,7 +75,7 @@ class KnowledgePlanner:
         self.names = canonical(problem)
         back = self.names.back
         self.planner = Planner(self.names.problem(problem), seed=seed, extra=("knowledge.lp",), levers=levers,
-                               facts=stack_odds(problem, knowledge), randomize=False,
+                               facts=stack_odds(problem, knowledge),
                                blocks=lambda o, r: knowledge.blocks(back[o], r))
         objs = sorted(back)  # canonical names; each basis paired with its basis in the problem's names
         # the bases of two objects (stack and carry checks), decided once per pattern of what they read
