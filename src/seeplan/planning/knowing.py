@@ -10,10 +10,10 @@ sync assigns only what is decided.
 
 The planner works on the problem's canonical renaming
 (:mod:`seeplan.world.canonical`): two problems that differ only in their
-objects' names give clingo the same program, and its search, whose random
-signs are seeded (a search with none took 54 s to a first plan of two towers
-of 4 among 20 objects, against 4.5–49 s, median 13 s, over 12 seeds), is the
-same for both.  What it finds does not depend on the names.  Plans go in and
+objects' names give clingo the same program, and its seeded search is the
+same for both: what it finds does not depend on the names.  (Its random signs
+matter at depth: with none, the first plan of two towers of 4 among 20 objects
+took 54 s; with them, a median 13 s over 12 seeds, one past 60 s.)  Plans go in and
 come out in the problem's own names.
 
 A basis's value depends only on what :meth:`Knowledge.decide` reads: its

@@ -91,12 +91,10 @@ class Planner:
         extra: Iterable[str] = (),
         levers: bool = True,
         facts: str = "",
-        randomize: bool = True,
         blocks: Blocking | None = None,
     ) -> None:
         """``extra``: encoding files beside the domain's; ``facts``: more
         ASP text for the base program (grounded with it, once);
-        ``randomize``: random signs in the search (seeded), else none at all;
         ``blocks``: the objects known to block a reach as they stand, for the
         lower bound (its rule 5: only for a search that respects the checks)."""
         self.problem = problem
@@ -111,9 +109,7 @@ class Planner:
         self._blocks = 0
         self._atoms: dict = {}  # each plan atom's reading, decoded once (decode_plan)
         self.last_cost: list[int] = []
-        args = ["0", f"--seed={seed}", "--opt-mode=ignore"]
-        if randomize:
-            args += ["--sign-def=rnd", "--rand-freq=0.05"]
+        args = ["0", f"--seed={seed}", "--opt-mode=ignore", "--sign-def=rnd", "--rand-freq=0.05"]  # random signs, seeded
         self.ctl = clingo.Control([*args, *QUIET, "--heuristic=Domain"] if levers else [*args, *QUIET])
         with _AST_LOCK, ast.ProgramBuilder(self.ctl) as builder:
             for statement in parsed_encoding(tuple(extra)):
