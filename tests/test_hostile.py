@@ -279,6 +279,22 @@ def test_ctrl_c_at_any_moment_of_start_up_is_one_line_and_exit_130(tmp_path):
         assert (proc.returncode, err) == (130, "seeplan: interrupted\n"), delay
 
 
+def test_ctrl_c_that_python_swallows_in_a_weakref_callback_is_sent_again():
+    """Start-up's imports run importlib's module-lock callbacks (weakref callbacks), where Python
+    swallows an exception: a Ctrl-C handled there once left the process running (a CI hang).  The
+    guard sends it again, so the process still ends with one line and exit 130."""
+    import subprocess
+    import sys
+
+    code = ("import os, signal, time, weakref\nfrom seeplan.cli.guard import install_interrupt\ninstall_interrupt()\n"
+            "class A: pass\n"
+            "def cb(ref):\n    os.kill(os.getpid(), signal.SIGINT)\n    x = 1\n    x += 1\n"  # handled in here
+            "a = A()\nr = weakref.ref(a, cb)\ndel a\nprint('went on', flush=True)\ntime.sleep(60)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    out, err = proc.communicate(timeout=30)
+    assert (proc.returncode, err) == (130, "seeplan: interrupted\n")
+
+
 def test_ctrl_c_in_python_lets_every_finally_block_run_to_its_end(tmp_path):
     """Outside one long C call the guard never hard-exits: a cleanup that takes twice the
     grace (a peer's join, a scratch folder) runs to its end, and the exit is 130."""

@@ -24,13 +24,14 @@ import os
 import signal
 import sys
 import threading
+import time
 
 from seeplan.interrupts import Interrupted  # a SystemExit that contained code lets through
 
 TYPE_CHECKING = False  # typing's, without importing typing: the `seeplan` script installs this first
 if TYPE_CHECKING:
     from collections.abc import Callable
-    from typing import TypeVar
+    from typing import Any, TypeVar
 
     T = TypeVar("T")
     U = TypeVar("U")
@@ -41,6 +42,7 @@ TIMEOUT_GRACE_S = 3.0
 _said = threading.Event()  # the one last line was written
 _process = threading.Event()  # set by install_interrupt: this is the seeplan process, not a caller's
 _handled = threading.Event()  # the Python-level handler ran: the main thread is unwinding
+_again = threading.Event()  # a swallowed interrupt is being sent again
 
 
 def _last_line(line: str) -> None:
@@ -59,8 +61,24 @@ def _on_sigint(signum, frame) -> None:
     raise Interrupted(EXIT_INTERRUPTED)
 
 
-def _quiet(unraisable: object) -> None:
-    """After the one line, the unwinding's unraisable errors are not the user's news."""
+def _quiet(unraisable: Any) -> None:
+    """After the one line, the unwinding's unraisable errors are not the user's news.
+
+    One of them may be the interrupt itself: when the handler ran inside a weakref callback or a
+    ``__del__`` (importlib's module-lock callback, during start-up's imports), Python swallowed
+    the exception there and the main thread goes on.  Then the interrupt is sent again, a moment
+    later, from another thread: the handler runs at the main thread's next chance, which is outside
+    that callback."""
+    if isinstance(unraisable.exc_value, Interrupted) and not _again.is_set():
+        _again.set()
+        _handled.clear()
+        threading.Thread(target=_interrupt_again, name="seeplan-interrupt-again", daemon=True).start()
+
+
+def _interrupt_again() -> None:
+    time.sleep(0.01)  # let the callback that swallowed the first one return
+    _again.clear()
+    os.kill(os.getpid(), signal.SIGINT)
 
 
 def _watch(fd: int) -> None:
@@ -71,7 +89,7 @@ def _watch(fd: int) -> None:
             return
         if signal.SIGINT in data:
             if _handled.wait(INTERRUPT_GRACE_S):
-                return  # Python unwinds: its finally blocks and atexit hooks run to the end
+                continue  # Python unwinds: its finally blocks and atexit hooks run to the end
             _last_line("seeplan: interrupted")
             os._exit(EXIT_INTERRUPTED)  # inside one long C call (grounding): nothing else can stop it
 
