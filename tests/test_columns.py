@@ -501,3 +501,40 @@ def test_a_column_top_of_unknown_height_is_measured_on_what_is_below():
     seen = track(_look(inst, seed=3), truth, signatures, lambda o, r: heights[o] if o == "obj1" else None)
     assert seen.state == truth and not seen.resized, seen.notes
     assert abs(seen.measured["obj2"] - heights["obj2"]) < 0.01, (seen.measured, heights)
+
+
+CROSSWISE = """
+name: crosswise
+grid: {rows: 8, cols: 6}
+objects:
+  obj1: {shape: aluprofil_f20_100_gray, at: AT1, orientation: horiz_x}
+  obj2: {shape: aluprofil_f20_100_gray, at: AT2, orientation: horiz_y}
+  obj3: {shape: aluprofil_s40_100_gray, at: AT3, orientation: vert}
+  sco1: {shape: bolt_m20_100, at: loc_5x3, orientation: vert}
+goal:
+  - below: [loc_4x0, obj1]
+max_steps: 3
+"""
+
+
+def test_a_part_lying_across_the_one_below_leaves_no_unexplained_part():
+    """Loop study episode 82: a profile laid across another, a standing one on top.  From the
+    camera's side the lower profile's far end shows apart, low and small, and the middle one's
+    overhanging ends float with nothing seen under them; each is that layer's end, not a part of
+    its own (the last resort gave such a part to another tower's top, and the episode spent its
+    move budget)."""
+    from seeplan.perception.column_fit import Signature
+    from seeplan.perception.track import track
+
+    apart = parse_instance(CROSSWISE.replace("AT1", "loc_0x1").replace("AT2", "loc_3x1").replace("AT3", "loc_6x1"))
+    p = _look(apart)
+    by_cell = {apart.problem.init.is_at[o]: o for o in apart.problem.init.objects}
+    signatures = {by_cell[b.cell]: Signature.of(b) for b in p.objects}
+    heights = {(by_cell[b.cell], b.orientation): b.height for b in p.objects}
+    inst = parse_instance(CROSSWISE.replace("AT1", "loc_0x1").replace("AT2", "obj1").replace("AT3", "obj2"))
+    truth, ends = inst.problem.init, 0
+    for seed in range(4):
+        seen = track(_look(inst, seed=seed), truth, signatures, lambda o, r: heights.get((o, r)))
+        assert seen.state == truth and not seen.extra, (seed, seen.notes)
+        ends += sum("an end seen apart at loc_0x1" in n for n in seen.notes)
+    assert ends >= 4  # the case under test happened: without its handling, each was an unexplained part

@@ -30,6 +30,7 @@ from seeplan.perception.column_fit import (
     top_measured,
 )
 from seeplan.perception.column_kept import keep_column
+from seeplan.perception.crosswise import lower_ends
 from seeplan.perception.localize import FLOATING, Blob
 from seeplan.perception.occlusion import hidden_by
 from seeplan.perception.perceive import Perception
@@ -170,6 +171,8 @@ def track(p: Perception, belief: State, signatures: dict[str, Signature], height
     guessed: list[str] = []
     left, floating, short = _explain_columns(columns, left, floating, belief, signatures, height, p, trusted,
                                              at, ori, named, resized, measured, notes)
+    left = lower_ends(columns, left, belief, signatures, height, p, at, notes)
+    floating = lower_ends(columns, floating, belief, signatures, height, p, at, notes)
     missing = [o for o in belief.objects if o not in at]
     left = unmerged(left, missing, signatures, p)
     for b in left:
