@@ -538,3 +538,19 @@ def test_a_part_lying_across_the_one_below_leaves_no_unexplained_part():
         assert seen.state == truth and not seen.extra, (seed, seen.notes)
         ends += sum("an end seen apart at loc_0x1" in n for n in seen.notes)
     assert ends >= 4  # the case under test happened: without its handling, each was an unexplained part
+
+
+def test_a_part_hidden_in_a_columns_middle_is_kept_under_the_part_seen_above_it():
+    """Loop study episode 12 (two towers, middle faults): the top of a column of three is seen
+    straight on the bottom part, the middle one not told apart.  The middle one is kept between
+    them, as the bottom one is kept under a part seen where it was (it was lost: `cannot tell apart`)."""
+    from seeplan.perception.track import _last_resort
+    from seeplan.world.state import State
+
+    belief = State.of({"a": "loc_1x2", "b": "a", "t": "b", "s": "loc_3x0"},
+                      {"a": Orientation.HORIZ_X, "b": Orientation.HORIZ_X, "t": Orientation.VERT, "s": Orientation.VERT})
+    for seen_at in ({"a": "loc_1x2", "t": "a", "s": "loc_3x0"}, {"t": "loc_1x2", "s": "loc_3x0"}):
+        at, notes = dict(seen_at), []
+        _last_resort(belief, {}, at, {}, {}, [], [], notes, lambda o, r: None, None)  # type: ignore[arg-type]
+        assert State.of(at, belief.ori_is) == belief, (seen_at, notes)
+        assert all("kept under" in n for n in notes) and len(notes) == 3 - len(seen_at) + 1, notes

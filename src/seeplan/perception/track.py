@@ -238,21 +238,30 @@ def _last_resort(belief: State, signatures: dict[str, Signature], at: dict[str, 
         if o in signatures and split_off(o, belief, signatures, at, ori, named, p):
             notes.append(f"{o}: seen touching {at[o] if at[o] in at else 'another part'}; told apart by its points")
             missing.remove(o)
-    for o in missing:
+    for o in sorted(missing, key=lambda x: len(belief.supports(x))):  # bottom first: each goes under the one above
         loc = belief.is_at[o]
-        above = [x for x in at if at[x] == belief.table_cell(o) and o in belief.supports(x)]
+        above = _hidden_under(o, belief, at)
         if above and strict and not taller_than(named.get(above[0]), above[0], belief, signatures, height):
             continue  # verifying: the column is no taller than the part on top alone
         if above:  # seen standing where o was believed to carry it: o is under it, hidden in the column
             x = above[0]
             at[o], at[x], ori[o] = at[x], o, belief.ori_is[o]
-            if x in named:
-                named[o], named[x] = cut(named[x], [o, x], belief, height, p)
+            if x in named:  # cut by the heights from the cell up (o may lie in the column's middle)
+                named[o], named[x] = cut(named[x], [*reversed(belief.supports(o)[:-1]), o, x], belief, height, p)[-2:]
             notes.append(f"{o}: not told apart under {x}; kept under it")
         elif not strict and (loc in at or loc not in belief.is_at) and loc not in at.values():
             at[o], ori[o] = loc, belief.ori_is[o]
             notes.append(f"{o}: not seen; kept where it was believed ({loc})")
     return extra
+
+
+def _hidden_under(o: str, belief: State, at: dict[str, str]) -> list[str]:
+    """The object seen where ``o`` was believed to carry it: an object believed above ``o``, seen on
+    what was believed below ``o`` (the cell, or a part of the column), at ``o``'s cell; the
+    nearest above first."""
+    below = {belief.table_cell(o), *belief.supports(o)}
+    above = [x for x in at if at[x] in below and o in belief.supports(x) and _on_cell(at, x) == belief.table_cell(o)]
+    return sorted(above, key=lambda x: belief.supports(x).index(o))
 
 
 def _on_cell(at: dict[str, str], o: str) -> str:
