@@ -33,10 +33,10 @@ def _layer_tops(column: list[str], belief: State, height: Height) -> list[float 
     return tops
 
 
-def _owner(b: Blob, column: list[str], centre: np.ndarray, belief: State, signatures: dict[str, Signature],
-           height: Height) -> tuple[str, float] | None:
+def _owner(b: Blob, column: list[str], tops: list[float | None], centre: np.ndarray,
+           signatures: dict[str, Signature]) -> tuple[str, float] | None:
     """The layer below the top whose end ``b`` is (and the piece's cost), or None."""
-    for o, top in zip(column[:-1], _layer_tops(column, belief, height)[:-1], strict=True):
+    for o, top in zip(column[:-1], tops[:-1], strict=True):
         sig = signatures.get(o)
         if sig is None or top is None or abs(b.height - top) >= HEIGHT_TOL_M:
             continue
@@ -60,9 +60,9 @@ def lower_ends(columns: dict[str, list[str]], left: list[Blob], belief: State, s
         place = grid.cell(cell)
         if len(column) < 2 or place is None or any(o not in at for o in column) or at[column[0]] != cell:
             continue
-        centre = np.asarray(grid.centre(place))
+        centre, tops = np.asarray(grid.centre(place)), _layer_tops(column, belief, height)
         for b in list(left):
-            owner = _owner(b, column, centre, belief, signatures, height)
+            owner = _owner(b, column, tops, centre, signatures)
             if owner is None or any(m in signatures and signatures[m].cost(b) < owner[1] for m in missing):
                 continue
             left = [x for x in left if x is not b]

@@ -259,7 +259,7 @@ def _hidden_under(o: str, belief: State, at: dict[str, str]) -> list[str]:
     """The object seen where ``o`` was believed to carry it: an object believed above ``o``, seen on
     what was believed below ``o`` (the cell, or a part of the column), at ``o``'s cell; the
     nearest above first."""
-    below = {belief.table_cell(o), *belief.supports(o)}
+    below = set(belief.supports(o))  # ends at the cell
     above = [x for x in at if at[x] in below and o in belief.supports(x) and _on_cell(at, x) == belief.table_cell(o)]
     return sorted(above, key=lambda x: belief.supports(x).index(o))
 
