@@ -554,3 +554,44 @@ def test_a_part_hidden_in_a_columns_middle_is_kept_under_the_part_seen_above_it(
         _last_resort(belief, {}, at, {}, {}, [], [], notes, lambda o, r: None, None)  # type: ignore[arg-type]
         assert State.of(at, belief.ori_is) == belief, (seen_at, notes)
         assert all("kept under" in n for n in notes) and len(notes) == 3 - len(seen_at) + 1, notes
+
+
+T_SHAPE = """
+name: tee
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_f20_100_black, at: loc_2x1, orientation: horiz_x}
+  sco1: {shape: aluprofil_f20_100_gray, at: loc_3x1, orientation: horiz_y}
+goal:
+  - below: [loc_4x0, obj1]
+max_steps: 3
+"""
+
+
+@pytest.mark.parametrize("yaw", [0.0, 20.0])
+def test_two_parts_touching_in_a_t_are_told_apart(yaw):
+    """A profile fallen with its end against another's side (a T) is seen as one blob, which
+    k-means in two cuts across both parts.  Tracking regroups the blob's points and sees both,
+    the part lying where it was believed as long as its shape; before, one of them was lost."""
+    from seeplan.perception.track import track
+    from seeplan.scenes.camera import Camera
+    from seeplan.scenes.placement import object_pose, placement_at
+    from seeplan.scenes.render import render
+    from seeplan.scenes.sensor import SensorModel
+
+    inst = parse_instance(T_SHAPE)
+    grid, shapes, truth = inst.problem.grid, inst.shapes, inst.problem.init
+    signatures, heights = _known(_look(inst, seed=1), {"loc_2x1": "obj1", "loc_3x1": "sco1"})
+    centre = np.array(grid.centre(grid.cell("loc_2x1")))
+    placed = [placement_at(grid, "obj1", shapes["obj1"], object_pose(shapes["obj1"], Orientation.HORIZ_X, centre, 0.0, 0.0)),
+              placement_at(grid, "sco1", shapes["sco1"], object_pose(shapes["sco1"], Orientation.HORIZ_Y,
+                                                                     centre + [0.0, 0.061], 0.0, yaw))]
+    camera = Camera.default(grid)
+    frame = render(grid, placed, camera, SensorModel(), 0)
+    p = perceive(cloud_of_frame(frame.color, frame.depth_mm, camera, grid, inst.name))
+    assert len(p.objects) == 1  # the case under test: the two touch
+    seen = track(p, truth.moved("sco1", "loc_0x0", Orientation.HORIZ_Y), signatures, lambda o, r: heights[o])
+    assert seen.state is not None and not seen.lost, seen.notes
+    assert seen.state.is_at["obj1"] == "loc_2x1"
+    obj1 = next(b for b in seen.perception.objects if b.name == "obj1")
+    assert 0.09 < obj1.extents[0] < 0.11 and obj1.extents[1] < 0.03, obj1.extents
