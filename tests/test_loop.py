@@ -437,3 +437,22 @@ def test_an_answer_that_does_not_fit_the_size_seen_is_asked_again_of_a_new_look(
     assert looks == ["new"]  # one new look, made on first need
     stubborn = TimedSource(Says(nut), {"recognition": 0.0}, {}, fits, lambda: Says(nut))
     assert stubborn.recognise("o1") == nut and stubborn.second == ["o1"] and not stubborn.taken
+
+
+def test_a_slipped_grasp_is_known_from_the_empty_hand_and_the_move_made_again(tmp_path):
+    """A grasp that slips leaves the part at its source; the gripper tells the robot its hand is
+    empty, so the look is compared with the state before the move, and the move is made again
+    (no replan, no doubted shape); the episode still reaches its goal."""
+    out = tmp_path / "ep"
+    r = runner.invoke(app, ["run", "instance3", "--faults", "drop=0.5", "--seed", "1", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    steps = json.loads((out / "episode.json").read_text())["steps"]
+    slipped = [k for k, st in enumerate(steps) if "fell at its source" in (st.get("event") or "")]
+    assert slipped, "the case under test: a grasp slipped"
+    for k in slipped:
+        st = steps[k]
+        assert st["predicted"] == steps[k - 1]["seen"]  # the state before the move, not after it
+        if st.get("again"):
+            assert steps[k + 1]["move"] == st["move"]
+    assert any(steps[k].get("again") for k in slipped)
+    assert "the move is made again" in r.output

@@ -87,6 +87,8 @@ def _episode(robot: Robot, on_step) -> None:
         if repair_at is None:
             robot.planned[m.obj] = m.orientation
         slip = robot.act(m, repair_at)
+        if robot.dropped and s.closed:  # the hand came back empty: the part is at its source, as far as it knows
+            predicted, pending = before, [m, *pending]  # as seen there, the move is made again
         events = [slip] if slip else []
         events += [robot.knock() for k in knocks if k == ep.moves - 1]  # between this move and the next
         event = "; ".join(events) or None
@@ -127,7 +129,8 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
         _record(robot, Step(_look_json(seen, None), ep.queries - q0, plan, str(m), state_json(predicted),
                             state_json(seen.state), state_json(truth), matched if seen.state is not None else False,
                             event, robot.asked, end=end, replanned=replanned,
-                            plan_s=robot.last_plan_s if replanned else None, repair=check), on_step)
+                            plan_s=robot.last_plan_s if replanned else None, repair=check,
+                            again=robot.dropped and matched and end is None and not replanned), on_step)
 
     if seen.state is None:
         reason = f"cannot tell apart: {', '.join(seen.lost)}"
@@ -157,8 +160,8 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
         robot.failed.add((before, m))
     checks = move_checks(problem.grid, before, m, towers=problem.stability.has_loads)
     relied = set().union(*(c.needs for c in checks))
-    if any(belief.is_at[o] != predicted.is_at[o] or belief.ori_is[o] != predicted.ori_is[o]
-           for o in relied | {m.obj}):  # the move did not end as its checks said: their shapes are asked again
+    if not robot.dropped and any(belief.is_at[o] != predicted.is_at[o] or belief.ori_is[o] != predicted.ori_is[o]
+                                 for o in relied | {m.obj}):  # the move did not end as its checks said: their shapes are asked again
         for o in relied:
             robot.known.pop(o, None)
     if ep.replans >= s.max_replans:

@@ -47,13 +47,15 @@ class Step:
     replanned: bool = False  # a replan was made here (``plan`` its plan; None when it found none)
     plan_s: float | None = None  # seconds the planning of this step took (recognition apart)
     repair: str | None = None  # the goal was seen but not verified: the object placed again, and why
+    again: bool = False  # the grasp slipped (the hand came back empty) and the part is seen where it was: made again
 
     def to_json(self) -> dict:
         return {"look": self.look, "queries": self.queries, "plan": self.plan, "move": self.move,
                 "predicted": self.predicted, "seen": self.seen, "truth": self.truth, "matched": self.matched,
                 "asked": self.asked, "replanned": self.replanned,
                 **({"plan_s": round(self.plan_s, 4)} if self.plan_s is not None else {}), **({"event": self.event} if self.event else {}),
-                **({"end": self.end} if self.end else {}), **({"repair": self.repair} if self.repair else {})}
+                **({"end": self.end} if self.end else {}), **({"repair": self.repair} if self.repair else {}),
+                **({"again": True} if self.again else {})}
 
 
 @dataclass
@@ -94,6 +96,9 @@ def step_account(st: Step) -> str:
     found none) and, on the last step, why the episode ended there."""
     if st.matched is None and not st.look:
         mark = "blind" if st.end is None else "not looked at"
+    elif st.again:
+        mark = "the hand came back empty, the part seen where it was" + (
+            "" if st.truth is None or st.truth == st.predicted else ", but not so in the simulator")
     elif st.matched and st.truth is not None and st.predicted is not None and st.truth != st.predicted:
         mark = "seen as predicted, but not so in the simulator"  # the look missed what a fault (or a fall) did
     else:
@@ -104,6 +109,8 @@ def step_account(st: Step) -> str:
     text = mark + (f" ({st.event})" if st.event else "")
     if st.replanned:
         text += "; replanned: " + ("none" if st.plan is None else ", ".join(st.plan) or "no move needed")
+    if st.again:
+        text += "; the move is made again"
     if st.repair and not st.end:
         text += f"; the goal is seen but not verified ({st.repair}): placing it again"
     if st.end:

@@ -69,6 +69,7 @@ class Robot(Planning):
         self.repairing: dict[Move, str] = {}  # a repair move -> the cell where the object is believed
         self.planned: dict[str, Orientation] = {}  # each object's orientation in the last planned move of it
         self.failed: set[tuple[State, Move]] = set()  # moves that did not end as predicted, from the state seen
+        self.dropped = False  # the last grasp slipped: the hand came back empty (the gripper tells)
 
     # --- bookkeeping -----------------------------------------------------
     def _timed(self, what: str, fn):
@@ -214,14 +215,17 @@ class Robot(Planning):
     def act(self, m: Move, repair_at: str | None = None) -> str | None:
         """Carry out ``m`` in the simulator; returns what went wrong that the robot did not intend.
         A repair grasps the object at the cell ``repair_at`` where the robot believes it is:
-        nothing is there to grasp when it lies in another cell."""
+        nothing is there to grasp when it lies in another cell.  A grasp that slips sets ``dropped``:
+        the gripper closed on nothing, so the robot knows the part did not go (not where it fell)."""
         obj = self.body[m.obj]
         to = self.body.get(m.to, m.to)
         self.ep.moves += 1
+        self.dropped = False
         if repair_at is not None and self.truth()[0].table_cell(m.obj) != repair_at:
             return f"the grasp of {m.obj} found nothing at {repair_at}"
         if self.s.faults.drop and self.rng.random() < self.s.faults.drop:
             self._timed("simulation", lambda: self.world.drop(obj, self.rng))
+            self.dropped = True
             return f"the grasp of {m.obj} failed: it fell at its source"
         self._timed("simulation", lambda: self.world.lift_and_place(obj, to, m.orientation, self.rng,
                                                                     self.s.faults.placement))
