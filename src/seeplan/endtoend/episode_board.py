@@ -37,6 +37,8 @@ def _caption(step) -> str:
         bits.append("not as predicted")
     elif step.matched and step.truth is not None and step.predicted is not None and step.truth != step.predicted:
         bits.append("seen as predicted, not so in the simulator")
+    if step.again:
+        bits.append("the hand came back empty: the move made again")
     if step.replanned:
         bits.append(f"replanned: {counted(len(step.plan), 'move')}" if step.plan is not None else "replanned: none")
     if step.end:
