@@ -404,11 +404,19 @@ def test_a_replan_past_its_cap_asks_the_goal_shapes_again_of_a_new_look():
     goal = sorted(problem.goal.names() & set(problem.objects))
     robot.known = {o: inst.shapes[robot.body[o]] for o in goal}
     looked_at: list = []
+    asked: list[set[str]] = []  # what each try asked before its cap stopped it (how far it got is timing)
     once = robot._plan_once
-    robot._plan_once = lambda pr, pe, cap: looked_at.append(pe) or once(pr, pe, cap)  # type: ignore[method-assign]
+
+    def counted(pr, pe, cap):
+        looked_at.append(pe)
+        out = once(pr, pe, cap)
+        asked.append({o.split()[0] for o in robot.asked})
+        return out
+
+    robot._plan_once = counted  # type: ignore[method-assign]
     plan = robot.plan(problem, perception, cap=1e-6)
     assert plan is not None and len(plan) == len(seeplan.plan(inst, stability=RULE).result.best.plan)  # shortest
-    assert robot.ep.doubted == goal
+    assert robot.ep.doubted[:len(set(goal) | asked[0])] == sorted(set(goal) | asked[0])  # the goal's, and what it asked
     assert looked_at[0] is perception and looked_at[1] is not perception  # the second try: a new look
     assert robot.last_plan_s is not None and robot.last_plan_s > 0
 
