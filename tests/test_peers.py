@@ -238,3 +238,22 @@ def test_no_planner_outlives_its_killed_caller():
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
+
+
+def test_a_task_that_outlasts_its_timeout_while_read_leaves_the_warm_child_warm():
+    """The warm child keeps to the task's time limit itself, reading included: a task whose
+    reading alone outlasts it is answered as a timeout at once, and the same child answers the
+    next task (before, it went on to run the planner, did not answer in time, and was killed and
+    started again: seconds of imports per timeout)."""
+    pytest.importorskip("up_fast_downward")
+    from seeplan.planning.peers import PeerPool, run_peer
+    from seeplan.world.catalogue import packaged_catalogue
+    from seeplan.world.families import Variant, family_instance
+
+    tower = family_instance(Variant("towers", 5, 3, 6, (3,)), 0, packaged_catalogue(), max_steps=10)
+    with PeerPool() as pool:
+        child = pool.server("fd").child.pid
+        slow = run_peer(tower.problem, "fd", 1, truth_decide(tower), 0.5, pool)
+        after = run_peer(load_instance("instance3").problem, "fd", 1, None, 120, pool)
+        assert slow.status == "timeout" and after.status == "solved", (slow, after)
+        assert pool.server("fd").child.pid == child  # the same warm child

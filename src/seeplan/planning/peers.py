@@ -6,9 +6,10 @@ export for ``fd``, the exact top-k export for ``symk``), and hands it to a
 warm child interpreter of that peer (one per peer in a :class:`PeerPool`,
 which a ``with`` block owns: it imports unified-planning and the engine once,
 then reads and solves one task after another; a call without a pool has a
-cold child of its own).  A timeout, Ctrl-C or an error kills that child with every
-planner process it started (they carry its marker: :mod:`seeplan.planning.peerwatch`),
-and the next call starts a new one.  ``time_s`` is measured inside the child
+cold child of its own).  The child keeps to each task's time limit itself, reading the
+task included, and answers in time, so it stays warm; a Ctrl-C, an error or a child that
+does not answer in time is killed with every planner process it started (they carry its
+marker: :mod:`seeplan.planning.peerwatch`), and the next call starts a new one.  ``time_s`` is measured inside the child
 around reading and solving (the peer's own work, not the process start-up).
 
 A peer knows no step bound: a plan longer than the problem's ``max_steps``
@@ -105,16 +106,19 @@ def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None, marke
         if failure:
             out.put(("done", Status.ERROR, 0.0, failure))
             continue
-        domain, problem, n_plans, bound = job
+        domain, problem, n_plans, bound, timeout = job
         try:
-            status, took = _task(planner, PDDLReader, domain, problem, n_plans, bound, out, scratch)
+            status, took = _task(planner, PDDLReader, domain, problem, n_plans, bound, out, scratch, timeout)
             out.put(("done", status, took, ""))
         except Exception as e:  # reported as the run's error, one line
             out.put(("done", Status.ERROR, 0.0, f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"))
 
 
 def _task(planner: str, reader: Any, domain: str, problem: str, n_plans: int, bound: int | None,
-          out: Any, scratch: str | None = None) -> tuple[Status, float]:
+          out: Any, scratch: str | None = None, timeout: float | None = None) -> tuple[Status, float]:
+    """One task, within ``timeout`` seconds from its start (reading it included): the planner gets
+    what reading left, and none when reading took it all, so the child answers in time and stays
+    warm for the next task instead of being killed mid-read."""
     start = time.perf_counter()
     here = os.getcwd()
     with tempfile.TemporaryDirectory(prefix="seeplan-pddl-", dir=scratch) as d:
@@ -123,7 +127,8 @@ def _task(planner: str, reader: Any, domain: str, problem: str, n_plans: int, bo
             Path(d, "domain.pddl").write_text(domain)
             Path(d, "problem.pddl").write_text(problem)
             task = reader().parse_problem(str(Path(d, "domain.pddl")), str(Path(d, "problem.pddl")))
-            status = _solve(planner, task, n_plans, bound, out)
+            left = None if timeout is None else timeout - (time.perf_counter() - start)
+            status = Status.TIMEOUT if left is not None and left <= 0 else _solve(planner, task, n_plans, bound, out, left)
         finally:
             os.chdir(here)
     return status, time.perf_counter() - start
@@ -184,24 +189,27 @@ class PeerPool:
             self.retire(planner)
 
 
-def _solve(planner: str, task: Any, n_plans: int, bound: int | None, out: Any) -> Status:
-    """Run the engine on the unified-planning task; each plan goes to ``out`` as found."""
+def _solve(planner: str, task: Any, n_plans: int, bound: int | None, out: Any, left: float | None = None) -> Status:
+    """Run the engine on the unified-planning task for at most ``left`` seconds; each plan goes
+    to ``out`` as found."""
     from unified_planning.engines import PlanGenerationResultStatus as S  # lazy: the optional peers extra
     from unified_planning.shortcuts import AnytimePlanner, OneshotPlanner
 
     status = Status.NO_PLAN
     if planner == "fd":
         with OneshotPlanner(name=ENGINES["fd"]) as engine:
-            r = engine.solve(task)
+            r = engine.solve(task, timeout=left)
         if r.plan is not None:
             out.put(("plan", _actions(r.plan)))
             return Status.SOLVED
+        if r.status is S.TIMEOUT:
+            return Status.TIMEOUT
         return status if r.status in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY) else Status.ERROR
     params = {"number_of_plans": n_plans}
     if bound is not None:
         params["plan_cost_bound"] = 3 * bound + 1  # three unit-cost actions a move; SymK's bound is exclusive
     with AnytimePlanner(name=ENGINES["symk"], params=params) as engine:
-        for r in engine.get_solutions(task):
+        for r in engine.get_solutions(task, timeout=left):
             if r.plan is not None:
                 out.put(("plan", _actions(r.plan)))
                 status = Status.SOLVED
@@ -229,7 +237,7 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[
         return PeerRun(planner, Status.ERROR, message=str(e))
     server = pool.server(planner)
     wall = time.perf_counter()
-    server.inbox.put((ex.domain, ex.problem, n_plans, problem.max_steps))
+    server.inbox.put((ex.domain, ex.problem, n_plans, problem.max_steps, timeout))
     limit = None if timeout is None else wall + timeout + START_SLACK_S
     run = PeerRun(planner, Status.TIMEOUT)
     seen: set[Plan] = set()
