@@ -41,6 +41,7 @@ PLANNERS = ("clingo", "fd", "symk")
 ENGINES = {"fd": "fast-downward-opt", "symk": "symk"}
 START_SLACK_S = 20.0  # the child's imports before its clock starts
 DRAIN_S = 3.0  # after a timeout, how long the warm child may take to give up its task
+READ_DRAIN_S = 20.0  # ... when it is still reading the task (it answers once read: cheaper than a new child)
 PARENT_POLL_S = 1.0  # how often an idle child checks that its caller lives
 
 
@@ -75,7 +76,7 @@ def require(planner: str) -> Any:
 def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None, marker: str | None = None,
            parent: int | None = None) -> None:
     """The warm child: import the peer once, then for each task read the PDDL,
-    solve, send ("start",), ("plan", actions) per plan, ("done", status, time, message).
+    solve, send ("start",), ("read",) once read, ("plan", actions) per plan, ("done", status, time, message).
     It marks its own environment (the planners it starts inherit the marker) and ends
     when its parent does."""
     import signal
@@ -127,6 +128,7 @@ def _task(planner: str, reader: Any, domain: str, problem: str, n_plans: int, bo
             Path(d, "domain.pddl").write_text(domain)
             Path(d, "problem.pddl").write_text(problem)
             task = reader().parse_problem(str(Path(d, "domain.pddl")), str(Path(d, "problem.pddl")))
+            out.put(("read",))
             left = None if timeout is None else timeout - (time.perf_counter() - start)
             status = Status.TIMEOUT if left is not None and left <= 0 else _solve(planner, task, n_plans, bound, out, left)
         finally:
@@ -241,17 +243,20 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[
     limit = None if timeout is None else wall + timeout + START_SLACK_S
     run = PeerRun(planner, Status.TIMEOUT)
     seen: set[Plan] = set()
-    finished = False
+    finished = reading = False
     try:
         while True:
             wait = None if limit is None else max(0.0, limit - time.perf_counter())
             try:
                 msg = server.out.get(timeout=wait)
             except queue.Empty:  # the time is up: stop the planners; the warm child stays if it answers
-                finished = _cut_short(server)
+                finished = _cut_short(server, reading)
                 break
             if msg[0] == "start":  # the child's clock starts: so does the timeout
+                reading = True
                 limit = None if timeout is None else time.perf_counter() + timeout
+            elif msg[0] == "read":
+                reading = False
             elif msg[0] == "plan":
                 plan = plan_from_actions(msg[1])
                 if plan not in seen and (problem.max_steps is None or len(plan) <= problem.max_steps):
@@ -274,12 +279,13 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[
     return run
 
 
-def _cut_short(server: _Server) -> bool:
+def _cut_short(server: _Server, reading: bool = False) -> bool:
     """Kill the planner processes of a task that ran out of time, sparing the
     warm child, and wait briefly for the child's answer to that task (then it
-    is ready for the next one).  False when it does not answer: retire it."""
+    is ready for the next one; a child still ``reading`` the task answers once it
+    has read it, so it is waited for longer).  False when it does not answer: retire it."""
     kill_marked(server.marker, spare=(server.child.pid or -1,))
-    deadline = time.perf_counter() + DRAIN_S
+    deadline = time.perf_counter() + (READ_DRAIN_S if reading else DRAIN_S)
     while time.perf_counter() < deadline:
         try:
             msg = server.out.get(timeout=max(0.0, deadline - time.perf_counter()))
@@ -287,6 +293,9 @@ def _cut_short(server: _Server) -> bool:
             return False
         if msg[0] == "done":
             return True
+        if msg[0] == "read":  # read now: it stops at once (its planner gets no time), or is killed
+            kill_marked(server.marker, spare=(server.child.pid or -1,))
+            deadline = min(deadline, time.perf_counter() + DRAIN_S)
     return False
 
 
