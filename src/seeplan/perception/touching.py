@@ -98,7 +98,11 @@ def split_off(o: str, belief: State, signatures: dict[str, Signature], at: dict[
     lone = [(x, b) for x, b in named.items()
             if x in signatures and at.get(x) not in at and not any(at[y] == x for y in at)]  # alone on the table
     best = None
-    for cuts in (lambda b: [x for x in (split(b, 2, p),) if x], lambda b: regrouped(b, p)):  # k-means first
+    def by_kmeans(b: Blob) -> list[list[Blob]]:
+        parts = split(b, 2, p)
+        return [parts] if parts else []
+
+    for cuts in (by_kmeans, lambda b: regrouped(b, p)):  # k-means first
         for x, b in lone:
             for parts in cuts(b):
                 a, c = min((parts, parts[::-1]), key=lambda ac: cost(x, ac[0]) + cost(o, ac[1]))

@@ -9,8 +9,9 @@ then reads and solves one task after another; a call without a pool has a
 cold child of its own).  The child keeps to each task's time limit itself, reading the
 task included, and answers in time, so it stays warm; a Ctrl-C, an error or a child that
 does not answer in time is killed with every planner process it started (they carry its
-marker: :mod:`seeplan.planning.peerwatch`), and the next call starts a new one.  ``time_s`` is measured inside the child
-around reading and solving (the peer's own work, not the process start-up).
+marker: :mod:`seeplan.planning.peerwatch`), and the next call starts a new one.
+``time_s`` is measured inside the child around reading and solving (the peer's own work,
+not the process start-up).
 
 A peer knows no step bound: a plan longer than the problem's ``max_steps``
 counts as no plan, as clingo would say.
