@@ -8,7 +8,6 @@ from seeplan.feasibility.judge import truth_decide
 from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.planner import Deadline, Planner, enumerate_plans
 from seeplan.world.catalogue import packaged_catalogue
-from seeplan.world.checks import Blocks
 from seeplan.world.families import DEEP, FamilyError, Variant, deep_instance, family_names
 from seeplan.world.geometry import stable
 from seeplan.world.lower_bound import lower_bound
@@ -74,7 +73,7 @@ def test_families_are_named_once_and_bad_names_get_one_line():
 def _shortest_plans(inst, checks: bool, levers: bool = True):
     p = inst.problem
     decide = truth_decide(inst)
-    planner = Planner(p, levers=levers, blocks=(lambda o, r: decide(Blocks(o, r))) if checks else None)
+    planner = Planner(p, levers=levers, known=(lambda b: decide(b) is True) if checks else None)
     failing = failing_check_atoms(decide, p.objects, towers=p.stability.has_loads) if checks else []
     planner.assign(failing)
     plans, shortest = set(), None

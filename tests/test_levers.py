@@ -9,7 +9,6 @@ from seeplan.feasibility.oracle import GroundTruth, Oracle
 from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.planner import Deadline, Planner, enumerate_plans
 from seeplan.strategies import Options, run_strategy
-from seeplan.world.checks import Blocks
 from seeplan.world.loader import load_instance
 from seeplan.world.random_instances import random_task_instance
 from seeplan.world.shapes import Orientation
@@ -20,7 +19,7 @@ def _planner(inst, strategy, levers):
     """PRE's planner (the true checks, and the bound's rule 5 from them), or NONE's."""
     decide = truth_decide(inst)
     pre = strategy == "pre"
-    planner = Planner(inst.problem, levers=levers, blocks=(lambda o, r: decide(Blocks(o, r))) if pre else None)
+    planner = Planner(inst.problem, levers=levers, known=(lambda b: decide(b) is True) if pre else None)
     failing = []
     if pre:
         failing = failing_check_atoms(decide, inst.problem.objects, towers=inst.problem.stability.has_loads)
@@ -116,7 +115,7 @@ def test_the_lower_bound_is_admissible_and_the_levers_keep_the_shortest_length()
         assert _first_length(inst, "none", True) == shortest, inst.problem.name
         assert _first_length(inst, "pre", True) == _first_length(inst, "pre", False), inst.problem.name
         decide = truth_decide(inst)
-        raised += lower_bound(inst.problem, lambda o, r, d=decide: d(Blocks(o, r))) > lb  # rule 5: PRE starts higher
+        raised += lower_bound(inst.problem, lambda b, d=decide: d(b) is True) > lb  # rules 5, 6: PRE starts higher
     assert solved >= 25 and tight >= 10 and raised >= 3  # the bound is not trivially 0
 
 
@@ -172,17 +171,58 @@ def test_a_known_blocker_in_front_of_a_pick_or_a_goal_cell_moves():
     encoding's shortest length under the true checks (no bound, no levers) and PRE's first (the
     bound against breadth-first search: the small deep tasks' test); a lying profile in front of
     nothing that moves, and a bound that knows nothing of the checks, add none."""
-    from seeplan.world.checks import Blocks, truth
+    from seeplan.world.checks import truth
     from seeplan.world.loader import parse_instance
     from seeplan.world.lower_bound import least_moves, lower_bound
 
     inst = parse_instance(BLOCKED_BOTH_WAYS)
     p, th = inst.problem, inst.problem.thresholds
     decide = truth(inst.shapes.__getitem__, th)
-    blocks = lambda o, r: decide(Blocks(o, r))  # noqa: E731
+    blocks = lambda b: decide(b) is True  # noqa: E731
     assert least_moves(p) == {"obj1": 1} and lower_bound(p) == 1
     assert least_moves(p, blocks) == {"obj1": 1, "obj2": 1, "obj3": 1}
     assert lower_bound(p, blocks) == 3 == _first_length(inst, "pre", False) == _first_length(inst, "pre", True)
+
+
+COLUMN_TOO_WEAK = """
+name: column_too_weak
+grid: {rows: 5, cols: 3}
+objects:
+  nut: {shape: nut_m20, at: loc_2x1, orientation: horiz_x}
+  a: {shape: bolt_m20_100, at: loc_0x0, orientation: horiz_x}
+  b: {shape: aluprofil_s40_100_black, at: loc_0x2, orientation: horiz_x}
+  c: {shape: aluprofil_f20_100_black, at: loc_4x0, orientation: horiz_x}
+  d: {shape: aluprofil_s40_100_gray, at: loc_4x2, orientation: horiz_y}
+goal:
+  - below: [loc_2x1, a]
+  - below: [a, b]
+  - below: [b, c]
+  - below: [c, d]
+max_steps: 6
+"""
+
+
+def test_a_goal_column_too_weak_for_the_tower_has_its_top_moved():
+    """Rule 6 of the bound: a tower of 4 to stand at loc_2x1, where a lying nut is known (under
+    the measured relation) not to bear 4 parts: the nut moves, so 5 moves, the length of PRE
+    without the bound or levers; the relation of pairs (no loads) and a bound that knows nothing
+    of the checks add none.  (A replan of two towers among 20 objects refuted the horizon below
+    its shortest in 2 s with this rule, 21 s without.)"""
+    from seeplan.world.checks import truth
+    from seeplan.world.loader import parse_instance
+    from seeplan.world.lower_bound import least_moves, lower_bound
+    from seeplan.world.stability import packaged_relation
+
+    pairs = parse_instance(COLUMN_TOO_WEAK)
+    inst = pairs.under(packaged_relation(pairs.catalogue))
+    p = inst.problem
+    decide = truth(inst.shapes.__getitem__, p.thresholds)
+    known = lambda b: decide(b) is True  # noqa: E731
+    assert set(least_moves(p)) == {"a", "b", "c", "d"}
+    assert set(least_moves(p, known)) == {"nut", "a", "b", "c", "d"}
+    assert lower_bound(p, known) == 5 == _first_length(inst, "pre", False) == _first_length(inst, "pre", True)
+    decide_pairs = truth(pairs.shapes.__getitem__, pairs.problem.thresholds)
+    assert set(least_moves(pairs.problem, lambda b: decide_pairs(b) is True)) == {"a", "b", "c", "d"}
 
 
 def test_int_raises_its_bound_when_an_answer_shows_a_blocker():

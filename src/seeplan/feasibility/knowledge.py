@@ -11,9 +11,9 @@ from typing import Any
 from seeplan.feasibility.oracle import Oracle
 from seeplan.feasibility.priors import CataloguePrior, Prior
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
-from seeplan.world.checks import Basis, Blocks, Check, decide
+from seeplan.world.checks import Basis, Check, decide
 from seeplan.world.geometry import Thresholds
-from seeplan.world.shapes import Orientation, Shape
+from seeplan.world.shapes import Shape
 
 
 class Knowledge:
@@ -49,9 +49,9 @@ class Knowledge:
             self._names[key] = None if c is None else tuple(s.name for s in c)
         return self._names[key]
 
-    def blocks(self, obj: str, r: Orientation) -> bool:
-        """``obj``, so oriented, is known to block a reach past it (the lower bound's rule 5)."""
-        return self.decide(Blocks(obj, r)) is True
+    def fails(self, check: Check | Basis) -> bool:
+        """``check`` is known to fail (the lower bound's rules 5 and 6)."""
+        return self.decide(check) is True
 
     def decide(self, check: Check | Basis) -> bool | None:
         """True: fails; False: passes; None: open under what is known."""

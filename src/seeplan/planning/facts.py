@@ -10,7 +10,7 @@ from functools import lru_cache
 from clingo import Function, Number, Symbol
 
 from seeplan.world.checks import Basis, Blocks, CarryCheck, StackCheck, all_bases
-from seeplan.world.lower_bound import Blocking, least_moves
+from seeplan.world.lower_bound import Known, least_moves
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
@@ -27,9 +27,9 @@ def _fact(pred: str, *args: str) -> str:
     return f"{pred}({','.join(args)})." if args else f"{pred}."
 
 
-def problem_facts(p: Problem, blocks: Blocking | None = None) -> str:
+def problem_facts(p: Problem, known: Known | None = None) -> str:
     """All facts of the problem as ASP text: sorts, geometry, state, goal; and the moves every
-    plan makes (``blocks``: what is known of the reach checks, rule 5 of the lower bound)."""
+    plan makes (``known``: what is known of the checks, rules 5 and 6 of the lower bound)."""
     lines = [_fact("object", o) for o in p.objects]
     lines += [_fact("cell", c.name) for c in p.grid.cells]
     lines += [_fact("orient", r.value) for r in ORIENTS]
@@ -39,7 +39,7 @@ def problem_facts(p: Problem, blocks: Blocking | None = None) -> str:
     lines += [_fact("goal_below", loc, o) for loc, o in p.goal.below]
     lines += [_fact("goal_at", o, loc) for o, loc in p.goal.at]
     lines += [_fact("goal_ori", o, r.value) for o, r in p.goal.orientation]
-    least = least_moves(p, blocks)
+    least = least_moves(p, known)
     lines += [_fact("least_moves", o, str(k)) for o, k in least.items()]
     lines.append(_fact("lower_bound", str(sum(least.values()))))
     return "\n".join(lines) + "\n" + tower_facts(p)

@@ -24,7 +24,7 @@ pattern once and assigns the bases whose value changed.
 
 from __future__ import annotations
 
-from collections.abc import Generator
+from collections.abc import Generator, Mapping
 from functools import lru_cache
 
 from clingo import Function, Symbol
@@ -42,6 +42,15 @@ DECIDED_ONLY: Symbol = Function("decided_only", [])
 PASSES = {StackCheck: "passes", Blocks: "passes_blocks", CarryCheck: "passes_carry"}  # knowledge.lp
 ORIENTS = tuple(Orientation)
 OPEN = (False, False)  # fails, passes: both externals false
+
+
+def renamed(b: Basis, names: Mapping[str, str]) -> Basis:
+    """A basis in other names (a canonical basis in the problem's own)."""
+    if isinstance(b, Blocks):
+        return Blocks(names[b.blocker], b.r_blocker)
+    if isinstance(b, StackCheck):
+        return StackCheck(names[b.upper], b.r_upper, names[b.lower], b.r_lower)
+    return CarryCheck(names[b.obj], b.r_obj, None if b.support is None else names[b.support], b.r_support, b.load)
 
 
 @lru_cache(maxsize=65536)
@@ -76,7 +85,7 @@ class KnowledgePlanner:
         back = self.names.back
         self.planner = Planner(self.names.problem(problem), seed=seed, extra=("knowledge.lp",), levers=levers,
                                facts=stack_odds(problem, knowledge),
-                               blocks=lambda o, r: knowledge.blocks(back[o], r))
+                               known=lambda b: knowledge.fails(renamed(b, back)))
         objs = sorted(back)  # canonical names; each basis paired with its basis in the problem's names
         # the bases of two objects (stack and carry checks), decided once per pattern of what they read
         self._paired: list[tuple[Basis, StackCheck | CarryCheck]] = [

@@ -26,7 +26,7 @@ from seeplan.planning.facts import failing_check_atoms, problem_facts
 from seeplan.planning.levers import anytime_lever_plans, lever_plans, spare_facts
 from seeplan.planning.status import Status, status_of
 from seeplan.world.checks import Check, truth
-from seeplan.world.lower_bound import Blocking, lower_bound
+from seeplan.world.lower_bound import Known, lower_bound
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Plan, Problem
 
@@ -91,18 +91,18 @@ class Planner:
         extra: Iterable[str] = (),
         levers: bool = True,
         facts: str = "",
-        blocks: Blocking | None = None,
+        known: Known | None = None,
     ) -> None:
         """``extra``: encoding files beside the domain's; ``facts``: more
         ASP text for the base program (grounded with it, once);
-        ``blocks``: the objects known to block a reach as they stand, for the
-        lower bound (its rule 5: only for a search that respects the checks)."""
+        ``known``: the check bases known to fail, for the lower bound (its
+        rules 5 and 6: only for a search that respects the checks)."""
         self.problem = problem
         self.levers = levers
         if levers:
             extra = (*extra, "levers.lp")
         # no plan is shorter (seeplan.world.lower_bound): with levers, no shorter horizon is searched
-        self.first_horizon = lower_bound(problem, blocks) if levers else 0
+        self.first_horizon = lower_bound(problem, known) if levers else 0
         self.solver_calls = 0
         self.interrupted = False
         self.exhausted = False  # the last search ended by itself, not by a conflict limit
@@ -114,7 +114,7 @@ class Planner:
         with _AST_LOCK, ast.ProgramBuilder(self.ctl) as builder:
             for statement in parsed_encoding(tuple(extra)):
                 builder.add(statement)
-        self.ctl.add("base", [], problem_facts(problem, blocks) + facts)
+        self.ctl.add("base", [], problem_facts(problem, known) + facts)
         if levers:
             self.ctl.add("base", [], spare_facts(problem))
         # the goal test (check/1; nothing else reads query/1) of a horizon below

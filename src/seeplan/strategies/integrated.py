@@ -134,8 +134,8 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
 
 
 def _bound_now(problem: Problem, ctx: Run) -> int:
-    """The lower bound under what is known now (its rule 5: the blockers known so far)."""
-    return lower_bound(problem, ctx.knowledge.blocks)
+    """The lower bound under what is known now (its rules 5 and 6: the checks known to fail so far)."""
+    return lower_bound(problem, ctx.knowledge.fails)
 
 
 def _rebuilt(kp: KnowledgePlanner, problem: Problem, ctx: Run, options: Options) -> KnowledgePlanner:

@@ -20,7 +20,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     if unreachable_goals(problem, ctx.knowledge.decide):  # a goal part cannot bear the goal above it: no plan, however long
         return ctx.finish(0, False)
     planner = Planner(problem, seed=options.seed, levers=options.levers,
-                      blocks=ctx.knowledge.blocks)
+                      known=ctx.knowledge.fails)
     failing = failing_check_atoms(ctx.knowledge.decide, problem.objects, towers=problem.stability.has_loads)
     for plan in decided_plans(planner, failing, options.n_plans, options.steps(problem), ctx.deadline,
                               ctx.result.anytime):

@@ -1,6 +1,6 @@
 """An admissible lower bound on the length of any plan: the moves that every
-plan must make, read off the initial state and the goal (and, for rule 5 only,
-what is already known of which objects block a reach: no new perception query).
+plan must make, read off the initial state and the goal (and, for rules 5 and 6
+only, what is already known of the checks: no new perception query).
 
 Each rule says an object moves at least once (or twice) in *every* plan:
 
@@ -16,7 +16,7 @@ Each rule says an object moves at least once (or twice) in *every* plan:
    move goes where the object stands; and when ``O`` first moves it is the
    clear top of its column, so nothing above ``L`` is clear for it: it must
    leave ``L``'s column and come back.
-5. (given ``blocks``, what is known of the reach checks: only for plans that
+5. (given what is known of the reach checks: only for plans that
    respect them) an object ``B`` known to block a reach as it stands at the
    start, in the cell in front of a cell that some move must reach while
    ``B`` would still stand there unmoved: ``B`` moves.  Such cells are an
@@ -26,6 +26,13 @@ Each rule says an object moves at least once (or twice) in *every* plan:
    the object's last move reaches it.  Either move needs ``B`` gone or turned
    before it (``seeplan.world.checks``: every object of the front cell's
    column is a blocker of the move).
+
+6. (given what is known of the checks: only for plans that respect them) a
+   goal ``below(L,O)`` on a cell ``L`` whose column at the start is not empty,
+   with top ``T``, when ``O`` is not in it yet, and the column as it stands is
+   known not to bear ``O`` and the goal's objects above ``O`` (a carry check of
+   one of its objects fails with that load or more; they all end above ``T``
+   unless ``T`` moves): ``T`` moves.
 
 And one move more for each cycle of ``at`` goals (:func:`at_cycles`):
 objects x1, ..., xk, each to go directly where the next one stands now (xk
@@ -44,16 +51,16 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from seeplan.world.checks import CarryCheck, Check
+from seeplan.world.checks import Basis, Blocks, CarryCheck, Check
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
 
-Blocking = Callable[[str, Orientation], bool]  # True: the object, so oriented, is known to block a reach past it
+Known = Callable[[Basis], bool]  # True: the check basis is known to fail (an object blocks a reach, a stack falls)
 
 
-def least_moves(p: Problem, blocks: Blocking | None = None) -> dict[str, int]:
-    """Each object that every plan moves, and how many times at least (``blocks``: rule 5 too)."""
+def least_moves(p: Problem, known: Known | None = None) -> dict[str, int]:
+    """Each object that every plan moves, and how many times at least (``known``: rules 5 and 6 too)."""
     init, goal = p.init, p.goal
     must = {o for loc, o in goal.below if not init.is_below(loc, o)}
     must |= {o for o, loc in goal.at if init.is_at[o] != loc}
@@ -62,8 +69,8 @@ def least_moves(p: Problem, blocks: Blocking | None = None) -> dict[str, int]:
     changed = True
     while changed:  # rule 3: the objects above a moving one; rule 5: the blockers of a reach that must be made
         more = {y for x in must if (y := init.on(x)) is not None}
-        if blocks is not None:
-            more |= _blockers_in_the_way(p, must, blocks)
+        if known is not None:
+            more |= _blockers_in_the_way(p, must, known) | _overloaded_tops(p, known)
         changed = not more <= must
         must |= more
     stays = {o for o, loc in goal.at if init.is_at[o] == loc}
@@ -71,7 +78,7 @@ def least_moves(p: Problem, blocks: Blocking | None = None) -> dict[str, int]:
     return {o: 2 if o in stays else 1 for o in sorted(must)}
 
 
-def _blockers_in_the_way(p: Problem, must: set[str], blocks: Blocking) -> set[str]:
+def _blockers_in_the_way(p: Problem, must: set[str], known: Known) -> set[str]:
     """Rule 5: the objects known to block, as they stand at the start, a reach that some move
     must make before they move (see the module)."""
     init, grid = p.init, p.grid
@@ -85,14 +92,14 @@ def _blockers_in_the_way(p: Problem, must: set[str], blocks: Blocking) -> set[st
         front = grid.front_of(c) if c is not None else None
         if front is not None:
             out |= {b for b in init.objects
-                    if b != mover and init.table_cell(b) == front.name and blocks(b, init.ori_is[b])}
+                    if b != mover and init.table_cell(b) == front.name and known(Blocks(b, init.ori_is[b]))}
     return out
 
 
 def in_the_way(p: Problem) -> frozenset[str]:
     """The objects that rule 5 counts if they block a reach as they stand: an answer on any of
     them may raise the bound."""
-    return frozenset(_blockers_in_the_way(p, set(least_moves(p)), lambda o, r: True))
+    return frozenset(_blockers_in_the_way(p, set(least_moves(p)), lambda b: True))
 
 
 def at_cycles(p: Problem) -> list[tuple[str, ...]]:
@@ -114,10 +121,60 @@ def at_cycles(p: Problem) -> list[tuple[str, ...]]:
     return cycles
 
 
-def lower_bound(p: Problem, blocks: Blocking | None = None) -> int:
+def _top(p: Problem, cell: str) -> str | None:
+    """The clear top of ``cell``'s column at the start (None: the cell is empty)."""
+    x = p.init.on(cell)
+    while x is not None and (y := p.init.on(x)) is not None:
+        x = y
+    return x
+
+
+def _overloaded_tops(p: Problem, known: Known) -> set[str]:
+    """Rule 6: the tops of goal columns known not to bear the goal's objects to end above them."""
+    above, out = _goal_above(p), set()
+    for loc, o in p.goal.below:
+        top = _top(p, loc)
+        if (p.stability.has_loads and p.grid.cell(loc) is not None and top is not None
+                and not p.init.is_below(loc, o) and _overloaded(p, loc, 1 + len(above.get(o, ())), known)):
+            out.add(top)
+    return out
+
+
+def _overloaded(p: Problem, cell: str, more: int, known: Known) -> bool:
+    """Some object of ``cell``'s column, as it stands, is known not to bear what is above it
+    now and ``more`` objects on top (with any load from there up: the carry checks)."""
+    init = p.init
+    column = [o for o in init.objects if init.table_cell(o) == cell]
+    for x in column:
+        support = init.is_at[x] if init.is_at[x] in init.is_at else None
+        r_support = init.ori_is[support] if support is not None else None
+        load = sum(init.is_below(x, y) for y in column) + more
+        if all(known(CarryCheck(x, init.ori_is[x], support, r_support, k))
+               for k in range(min(load, MAX_LOAD), MAX_LOAD + 1)):
+            return True
+    return False
+
+
+def _goal_above(p: Problem) -> dict[str, set[str]]:
+    """Each object's objects that ``below`` goals put above it, directly or through one another."""
+    over: dict[str, set[str]] = {}
+    for loc, o in p.goal.below:
+        over.setdefault(loc, set()).add(o)
+    changed = True
+    while changed:
+        changed = False
+        for x in list(over):
+            more = set().union(*(over.get(y, set()) for y in over[x])) - over[x]
+            if more:
+                over[x] |= more
+                changed = True
+    return over
+
+
+def lower_bound(p: Problem, known: Known | None = None) -> int:
     """No plan of ``p`` is shorter than this (admissible: tested against breadth-first search);
-    ``blocks`` (what is known of the reach checks, rule 5): no plan that respects them."""
-    return sum(least_moves(p, blocks).values()) + len(at_cycles(p))
+    ``known`` (what is known of the checks, rules 5 and 6): no plan that respects them."""
+    return sum(least_moves(p, known).values()) + len(at_cycles(p))
 
 
 def unreachable_goals(p: Problem, decide: Callable[[Check], bool | None]) -> list[Check]:
@@ -135,17 +192,7 @@ def unreachable_goals(p: Problem, decide: Callable[[Check], bool | None]) -> lis
     if not p.stability.has_loads:
         return []
     init, oris = p.init, dict(p.goal.orientation)
-    over: dict[str, set[str]] = {}  # each goal object's goal objects above it
-    for loc, o in p.goal.below:
-        over.setdefault(loc, set()).add(o)
-    changed = True
-    while changed:
-        changed = False
-        for x in list(over):
-            more = set().union(*(over.get(y, set()) for y in over[x])) - over[x]
-            if more:
-                over[x] |= more
-                changed = True
+    over = _goal_above(p)  # each goal object's goal objects above it
     out: list[Check] = []
     for x, above in sorted(over.items()):
         if x not in init.is_at or all(init.is_below(x, o) for o in above):
