@@ -67,7 +67,8 @@ def least_moves(p: Problem, known: Known | None = None) -> dict[str, int]:
     must |= {o for o, r in goal.orientation if init.ori_is[o] != r}
     must |= {y for x, loc in goal.at if (y := init.on(loc)) is not None and y != x}
     changed = True
-    while changed:  # rule 3: the objects above a moving one; rule 5: the blockers of a reach that must be made
+    # rule 3: the objects above a moving one; 5: the blockers of a reach that must be made; 6: weak goal columns' tops
+    while changed:
         more = {y for x in must if (y := init.on(x)) is not None}
         if known is not None:
             more |= _blockers_in_the_way(p, must, known) | _overloaded_tops(p, known)
