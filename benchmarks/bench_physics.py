@@ -7,15 +7,13 @@
    failing check, in step order, is a stack check), up to ``--blind`` of them:
    how many show a fall in simulation at or after that step (target ≥ 90 %).
 
-    python benchmarks/bench_physics.py [--random 20] [--per-instance 10] [--blind 200] [--quick]
+    python benchmarks/bench_physics.py [--random 20] [--per-instance 10] [--blind 200] [--quick] [--workers N]
 """
 
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
 import sys
-from concurrent.futures import ProcessPoolExecutor
 
 from rich.console import Console
 from rich.progress import track
@@ -23,6 +21,7 @@ from rich.progress import track
 from seeplan.feasibility.judge import truth_failures
 from seeplan.physics.replay import replay_job
 from seeplan.planning.planner import plan_problem
+from seeplan.pool import run_all
 from seeplan.world.checks import StackCheck
 from seeplan.world.loader import load_instance
 from seeplan.world.random_instances import random_task_instance
@@ -59,10 +58,9 @@ def blind_jobs(n_random: int, limit: int) -> list:
     return jobs[:limit]
 
 
-def run(jobs, what: str, console: Console) -> list:
-    with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:
-        return list(track(pool.map(replay_job, jobs, chunksize=4), total=len(jobs), description=what,
-                          console=console, transient=True))
+def run(jobs, what: str, console: Console, workers: int | None) -> list:
+    return list(track(run_all(replay_job, [(j,) for j in jobs], workers, ordered=True), total=len(jobs),
+                      description=what, console=console, transient=True))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -71,11 +69,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--per-instance", type=int, default=10)
     ap.add_argument("--blind", type=int, default=200)
     ap.add_argument("--quick", action="store_true", help="2 plans of each paper instance and of 2 random ones, 10 blind plans")
+    ap.add_argument("--workers", type=int, default=None, help="processes (default: one per core; 1: in this process)")
     args = ap.parse_args(argv)
     if args.quick:
         args.random, args.per_instance, args.blind = 2, 2, 10
     console = Console()
-    feas = run(feasible_jobs(args.random, args.per_instance, args.quick), "replay feasible plans", console)
+    feas = run(feasible_jobs(args.random, args.per_instance, args.quick), "replay feasible plans", console, args.workers)
     by_inst: dict[str, list[bool]] = {}
     for name, matches, _ in feas:
         by_inst.setdefault(name, []).append(matches)
@@ -83,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     console.print(f"feasible plans replayed: {len(feas)} of {len(by_inst)} instances; "
                   f"matching the predicted states: {sum(m for _, m, _ in feas)} (target: all); "
                   f"instances with a mismatch: {bad or 'none'}")
-    blind = run(blind_jobs(args.random, args.blind), "replay blind unstackable plans", console)
+    blind = run(blind_jobs(args.random, args.blind), "replay blind unstackable plans", console, args.workers)
     falls = sum(f for _, _, f in blind)
     share = falls / len(blind) if blind else float("nan")
     console.print(f"blind plans FILT rejects as unstackable: {len(blind)}; showing a fall in simulation: "

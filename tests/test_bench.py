@@ -23,7 +23,7 @@ def test_bench_int_quick(capsys):
 
 
 def test_bench_physics_quick(capsys):
-    assert _load("bench_physics").main(["--quick"]) == 0
+    assert _load("bench_physics").main(["--quick", "--workers", "1"]) == 0
     out = capsys.readouterr().out
     assert "feasible plans replayed" in out and "instances with a mismatch: none" in out
     assert "blind plans FILT rejects as unstackable" in out
@@ -36,7 +36,7 @@ def test_physics_table_quick(tmp_path):
 
     from seeplan.cli import app
 
-    r = CliRunner().invoke(app, ["physics", "table", "--quick", "--trials", "5", "--json", "--out",
+    r = CliRunner().invoke(app, ["physics", "table", "--quick", "--trials", "5", "--workers", "1", "--json", "--out",
                                     str(tmp_path)])
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)

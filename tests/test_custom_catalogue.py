@@ -224,7 +224,7 @@ def test_bad_meshes_name_the_file(tmp_path):
 
 def test_the_physics_table_of_the_lab_catalogue(tmp_path):
     pytest.importorskip("mujoco")
-    r = runner.invoke(app, ["physics", "table", "--quick", "--trials", "5", "--json", "--catalogue", str(LAB)])
+    r = runner.invoke(app, ["physics", "table", "--quick", "--trials", "5", "--workers", "1", "--json", "--catalogue", str(LAB)])
     assert r.exit_code == 0, r.output
     pairs = json.loads(r.stdout)["pairs"]
     assert len(pairs) == 6 and {p["upper"] for p in pairs} == {"can_330", "box_50"}

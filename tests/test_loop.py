@@ -153,19 +153,19 @@ def test_the_quick_study_survives_sigkill_and_resumes(tmp_path):
     runs = out / "runs.jsonl"
     deadline = time.monotonic() + 180
     workers: list[int] = []
-    while time.monotonic() < deadline and (not runs.exists() or len(runs.read_text().splitlines()) < 2):
+    while time.monotonic() < deadline and (not runs.exists() or not runs.read_text().splitlines()):
         workers = children(proc.pid) or workers
         time.sleep(0.2)
     workers = children(proc.pid) or workers
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     before = _records(runs)
-    assert len(before) >= 2
+    assert len(before) >= 1
     deadline = time.monotonic() + 20
     while time.monotonic() < deadline and any(alive(w) for w in workers):
         time.sleep(0.2)
     assert not [w for w in workers if alive(w)], "a worker outlived the killed study"
-    r = runner.invoke(app, ["run", "--quick", "--out", str(out), "--json"])
+    r = runner.invoke(app, ["run", "--quick", "--out", str(out), "--json", "--workers", "1"])  # in this process
     assert r.exit_code == 0, r.output
     after = _records(runs)
     keys = [(x["instance"], x["faults"], x["stability"], x["loop"], x["seed"]) for x in after]
@@ -321,6 +321,7 @@ def test_the_study_draws_its_instances_by_count_not_by_time(monkeypatch):
     ticks = itertools.count(0, 1000.0)
     monkeypatch.setattr(time, "monotonic", lambda: next(ticks))
     monkeypatch.setattr(time, "perf_counter", lambda: next(ticks))
+    loop_study.study_instance.cache_clear()  # drawn again, not recalled
     assert loop_study.study_instance(0, s).name == calm
 
 

@@ -48,22 +48,24 @@ def _peer_instances(random: bool = True):
     return [load_instance(n) for n in INSTANCES] + ([random_task_instance(s) for s in (1, 4, 7)] if random else [])
 
 
-@pytest.mark.parametrize("checks", [False, True], ids=["none", "all"])
-def test_fd_finds_the_reference_shortest_length_and_its_plans_validate(checks):
+def test_fd_finds_the_reference_shortest_length_and_its_plans_validate():
+    """Without checks (the paper's instances) and with every check (and 3 random ones), in one
+    warm child."""
     pytest.importorskip("up_fast_downward")
     from seeplan.planning.peers import PeerPool, run_peer
 
     with PeerPool() as pool:  # one warm child for every instance
-        runs = [(inst, run_peer(inst.problem, "fd", 1, truth_decide(inst) if checks else None, 120, pool))
-                for inst in _peer_instances(random=checks)]  # without checks: the paper's instances (time)
-    for inst, r in runs:
+        runs = [(inst, checks, run_peer(inst.problem, "fd", 1, truth_decide(inst) if checks else None, 120, pool))
+                for checks in (False, True) for inst in _peer_instances(random=checks)]
+    for inst, checks, r in runs:
+        name = (inst.problem.name, checks)
         want = _shortest(inst, checks)
         if want < 0:
-            assert r.status == "no_plan", inst.problem.name
+            assert r.status == "no_plan", name
             continue
-        assert r.status == "solved" and len(r.plans) == 1, (inst.problem.name, r)
-        assert len(r.plans[0]) == want, inst.problem.name
-        assert validate_plan(inst.problem, r.plans[0], inst.shapes if checks else None), inst.problem.name
+        assert r.status == "solved" and len(r.plans) == 1, (name, r)
+        assert len(r.plans[0]) == want, name
+        assert validate_plan(inst.problem, r.plans[0], inst.shapes if checks else None), name
 
 
 def test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length():

@@ -114,7 +114,7 @@ def test_simulate_bad_input(tmp_path, content, args, needle):
 
 
 def test_physics_study_quick_writes_its_outputs(tmp_path):
-    r = runner.invoke(app, ["physics", "study", "--quick", "--out", str(tmp_path)])
+    r = runner.invoke(app, ["physics", "study", "--quick", "--workers", "1", "--out", str(tmp_path)])  # in this process
     assert r.exit_code == 0, r.output
     data = json.loads((tmp_path / "study.json").read_text())
     recs = data["records"]

@@ -35,7 +35,7 @@ def test_scale_instances_are_seeded_and_their_walk_bounds_the_shortest_length():
 
 def test_scale_quick_writes_all_four_outputs(tmp_path):
     pytest.importorskip("up_symk")
-    r = runner.invoke(app, ["scale", "--quick", "--out", str(tmp_path / "s")])
+    r = runner.invoke(app, ["scale", "--quick", "--workers", "1", "--out", str(tmp_path / "s")])  # in this process
     assert r.exit_code == 0, r.output
     d = tmp_path / "s"
     rows = list(csv.DictReader((d / "scale.csv").open()))

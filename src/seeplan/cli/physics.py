@@ -68,6 +68,7 @@ def table(
                                              "packaged catalogue), not cached: a smoke test")] = False,
     placement_error: Annotated[str, typer.Option(help=PLACEMENT_HELP)] = "5,5",
     trials: Annotated[int, typer.Option(min=1, max=1000, help="placements per pair, 1..1000")] = 20,
+    workers: WorkersOption = None,
     catalogue: CatalogueOption = None,
 ) -> None:
     cat = _catalogue(catalogue)
@@ -91,9 +92,9 @@ def table(
         job = bar.add_task(f"physics: {n} pairs × {trials} trials", total=n)
         tick = lambda k, _: bar.update(job, completed=k)  # noqa: E731
         if quick:
-            results, cached = tbl.compute(cat, tick, subset=tbl.quick_pairs(cat), p=params), False
+            results, cached = tbl.compute(cat, tick, workers, subset=tbl.quick_pairs(cat), p=params), False
         else:
-            results, cached = tbl.table(cat, progress=tick, use_cache=not force, p=params)
+            results, cached = tbl.table(cat, progress=tick, use_cache=not force, p=params, workers=workers)
     elapsed = time.perf_counter() - start
     agree = sum(r.agrees for r in results)
     if out is not None:

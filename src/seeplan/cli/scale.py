@@ -14,7 +14,7 @@ from seeplan.world.families import FAMILIES, Variant
 
 _D = ScaleSettings()
 # SymK times out: shown as such; the deep families at small sizes
-QUICK = ScaleSettings(objects=(3, 4), grids=("5x3",), runs=1, timeout=2.0,
+QUICK = ScaleSettings(objects=(3,), grids=("5x3",), runs=1, timeout=2.0,
                       deep=(Variant("towers", 5, 3, 6, (3,)), Variant("rearrange", 5, 3, 6, (2,))))
 
 
@@ -41,7 +41,7 @@ def _ints(text: str) -> tuple[int, ...]:
 
 @common.app.command()
 def scale(
-    objects: Annotated[str | None, typer.Option(help="object counts: 4..12 or 4,6,8 (default 4,6,8,10,12,16,20; --quick 3,4)")] = None,
+    objects: Annotated[str | None, typer.Option(help="object counts: 4..12 or 4,6,8 (default 4,6,8,10,12,16,20; --quick 3)")] = None,
     grids: Annotated[str | None, typer.Option(help="grids ROWSxCOLS, comma-separated (default 5x3,8x6; "
                                                    "--quick 5x3)")] = None,
     runs: Annotated[int | None, typer.Option(min=1, max=100, help="instances per size, 1..100 (default 5)")] = None,

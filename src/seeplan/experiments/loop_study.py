@@ -99,8 +99,9 @@ def solvable(inst: Instance) -> bool:
     return isinstance(planner.attempt(p.max_steps, SOLVABLE_CONFLICTS), Plan)
 
 
+@lru_cache(maxsize=8)
 def study_instance(k: int, s: LoopStudySettings) -> Instance:
-    """The study's k-th instance, of its family (:meth:`LoopStudySettings.family`): the first of
+    """The study's k-th instance (drawn once per process: each level and loop of an episode shares it), of its family (:meth:`LoopStudySettings.family`): the first of
     its seeds whose goal does not hold at the start and has a plan under every relation of the
     study (by the true shapes, :func:`solvable`), so that a failure is the loop's, never the
     task's.  A shallow task's seeds are ``LOOP_SEED + 1000 j + i``; a deep one's variant is the

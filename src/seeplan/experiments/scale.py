@@ -16,9 +16,12 @@ the local or Dask executors: a killed study resumes where it stopped.
 
 from __future__ import annotations
 
+import atexit
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
+from functools import lru_cache
+from multiprocessing.util import Finalize
 from pathlib import Path
 
 from seeplan.endtoend.instance import plan_instance
@@ -123,7 +126,7 @@ def record_key(rec: dict) -> tuple | None:
 def execute(variant: Variant, seed: int, row: tuple[str, str, str], timeout: float, max_steps: int,
             catalogue: Catalogue, stability: StabilityRelation = RULE, peers: PeerPool | None = None) -> dict:
     """One row of one instance; never raises (a failure is an ``error`` record).  ``peers``:
-    warm peer children to use (None: a cold one for this row)."""
+    warm peer children to use (None: this worker process's own, :func:`worker_peers`)."""
     planner, strategy, target = row
     rec = {"instance": None, "family": variant.family, "variant": variant.label, "objects": variant.objects,
            "grid": f"{variant.rows}x{variant.cols}", "seed": seed, "planner": planner, "strategy": strategy,
@@ -136,7 +139,7 @@ def execute(variant: Variant, seed: int, row: tuple[str, str, str], timeout: flo
         if planner == "anytime":
             rec.update(_anytime(inst, strategy, timeout))
         elif planner in PEERS:
-            rec.update(_peer(inst, planner, strategy, target, timeout, peers))
+            rec.update(_peer(inst, planner, strategy, target, timeout, peers if peers is not None else worker_peers()))
         elif planner == "bound":
             rec.update(_bound(inst, timeout))
         elif strategy in ("none", "pre"):
@@ -146,6 +149,17 @@ def execute(variant: Variant, seed: int, row: tuple[str, str, str], timeout: flo
     except Exception as e:  # recorded, never lost
         rec["message"] = f"{type(e).__name__}: {e}"
     return rec
+
+
+@lru_cache(maxsize=1)
+def worker_peers() -> PeerPool:
+    """The warm peer children of this process, made at its first peer row and stopped when it
+    exits (a pool's worker ends through multiprocessing's finalizers, not atexit; a killed one's
+    children are ended by their watchdogs).  A cold child costs 5 to 9 s of imports a row."""
+    pool = PeerPool()
+    Finalize(pool, pool.close, exitpriority=10)
+    atexit.register(pool.close)
+    return pool
 
 
 def _n(target: str) -> int:

@@ -205,14 +205,14 @@ def save(results: list[PairResult], catalogue: Catalogue, p: Parameters = PARAME
 
 
 def table(catalogue: Catalogue, progress: Callable[[int, int], None] | None = None, use_cache: bool = True,
-          p: Parameters = PARAMETERS) -> tuple[list[PairResult], bool]:
+          p: Parameters = PARAMETERS, workers: int | None = None) -> tuple[list[PairResult], bool]:
     """The table: the packaged one, or from the cache when there, else
-    computed and cached (second value: it was not computed now)."""
+    computed (on ``workers`` processes) and cached (second value: it was not computed now)."""
     if use_cache:
         if p == PARAMETERS and packaged_relation(catalogue) is not None:
             return _results(json.loads(packaged_relation_text())), True
     results, cached, _ = fetch(cache_path(catalogue, p), (lambda path: load(catalogue, p, path)) if use_cache
-                               else (lambda path: None), lambda: compute(catalogue, progress, p=p),
+                               else (lambda path: None), lambda: compute(catalogue, progress, workers, p=p),
                                lambda results, path: save(results, catalogue, p, path))
     return results, cached
 
