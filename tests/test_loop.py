@@ -465,3 +465,36 @@ def test_a_slipped_grasp_is_known_from_the_empty_hand_and_the_move_made_again(tm
             assert steps[k + 1]["move"] == st["move"]
     assert any(steps[k].get("again") for k in slipped)
     assert "the move is made again" in r.output
+
+
+def test_a_column_that_gave_way_is_learned_from_its_lowest_part_out_of_place():
+    """The loop's learning (no fault to blame): a top that fell off teaches its pair; a middle part
+    that slid off under the new top teaches its stack's load; unknown shapes teach nothing."""
+    from types import SimpleNamespace
+
+    from seeplan.endtoend.robot import Robot
+    from seeplan.world.catalogue import packaged_catalogue
+    from seeplan.world.shapes import Orientation as R
+    from seeplan.world.stability import packaged_relation
+    from seeplan.world.state import State
+    from seeplan.world.task import Move
+
+    cat = packaged_catalogue()
+    f20, s40 = cat.shape("aluprofil_f20_100_black"), cat.shape("aluprofil_s40_100_black")
+    before = State.of({"a": "loc_0x0", "b": "a", "c": "loc_2x0"}, {"a": R.HORIZ_X, "b": R.VERT, "c": R.HORIZ_X})
+    m = Move("c", "b", R.VERT)
+
+    def learn(seen_at, known):
+        robot = SimpleNamespace(known=known, relation=packaged_relation(cat), ep=SimpleNamespace(learned=[]))
+        seen = State.of(seen_at, {"a": R.HORIZ_X, "b": R.VERT, "c": R.HORIZ_X})
+        Robot.learn_fall(robot, before, m, seen)  # type: ignore[arg-type]
+        return robot
+
+    top_fell = learn({"a": "loc_0x0", "b": "a", "c": "loc_1x0"}, {"a": s40, "b": s40, "c": f20})
+    assert not top_fell.relation.stands(f20.name, R.VERT, s40.name, R.VERT)
+    assert top_fell.ep.learned == ["c lying vert on b lying vert gave way under 0 part(s)"]
+    slid = learn({"a": "loc_0x0", "b": "loc_1x0", "c": "loc_1x1"}, {"a": s40, "b": f20, "c": f20})
+    assert slid.relation.bears(f20.name, R.VERT, s40.name, R.HORIZ_X) == 0  # b gave way under c
+    assert slid.ep.learned == ["b lying vert on a lying horiz_x gave way under 1 part(s)"]
+    unknown = learn({"a": "loc_0x0", "b": "a", "c": "loc_1x0"}, {"a": s40, "b": s40})
+    assert unknown.ep.learned == [] and unknown.relation == packaged_relation(cat)

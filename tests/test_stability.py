@@ -147,3 +147,23 @@ def test_random_instances_under_physics_give_no_infeasible_plan_and_int_meets_th
     if runs["pre"].plans:
         assert runs["int"].stats.perception_queries >= least_queries(inst, CataloguePrior()).bound
         assert {len(p) for p in runs["int"].plans} == {len(p) for p in runs["pre"].plans}
+
+
+def test_a_relation_learns_a_pair_that_fell_and_a_stack_that_gave_way():
+    """What a robot saw fall (the loop's :meth:`Robot.learn_fall`) changes the relation's verdicts
+    through the one check model, and its hash; the rule learns nothing."""
+    cat = packaged_catalogue()
+    rel = packaged_relation(cat)
+    f20, s40, v = "aluprofil_f20_100_black", "aluprofil_s40_100_black", Orientation.VERT
+    assert rel.stands(f20, v, s40, v) and rel.bears(f20, v, s40, v) == 2
+    fell = rel.fallen(f20, v, s40, v, 0)
+    assert not fell.stands(f20, v, s40, v) and fell.bears(f20, v, s40, v) == 0
+    assert fell.content_hash != rel.content_hash and fell.fallen(f20, v, s40, v, 0) is fell
+    assert fell.stands(s40, v, s40, v) == rel.stands(s40, v, s40, v)  # only that pair
+    weaker = rel.fallen(f20, v, s40, v, 2)  # it gave way under two: it bears one from now on
+    assert weaker.stands(f20, v, s40, v) and weaker.bears(f20, v, s40, v) == 1
+    assert weaker.carries(f20, v, s40, v, 1) and not weaker.carries(f20, v, s40, v, 2)
+    th = Thresholds(stability=fell)
+    assert not stable(cat.shape(f20), v, cat.shape(s40), v, th) and stable(cat.shape(f20), v, cat.shape(s40), v,
+                                                                           Thresholds(stability=rel))
+    assert RULE.fallen(f20, v, s40, v, 0) is RULE

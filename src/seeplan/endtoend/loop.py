@@ -158,6 +158,8 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
             step(None, reason)
             raise EpisodeOver(False, reason)
         robot.failed.add((before, m))
+    if event is None and not robot.dropped:
+        robot.learn_fall(before, m, belief)
     checks = move_checks(problem.grid, before, m, towers=problem.stability.has_loads)
     relied = set().union(*(c.needs for c in checks))
     if not robot.dropped and any(belief.is_at[o] != predicted.is_at[o] or belief.ori_is[o] != predicted.ori_is[o]
@@ -172,7 +174,8 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
     robot.last_plan_s = None
     horizon = max(problem.max_steps, budget - ep.moves)  # what is left may need more than the first bound
     try:
-        again = robot.plan(replace(problem, init=belief, max_steps=horizon), seen.perception, REPLAN_CAP_S)
+        again = robot.plan(replace(problem, init=belief, max_steps=horizon).under(robot.relation), seen.perception,
+                           REPLAN_CAP_S)
     except EpisodeOver as over:
         step(None, over.reason, replanned=True)
         raise

@@ -71,6 +71,7 @@ class Episode:
     looks: int = 0
     wrong_recognitions: list[str] = field(default_factory=list)
     doubted: list[str] = field(default_factory=list)  # shapes asked again: with them the goal was impossible
+    learned: list[str] = field(default_factory=list)  # pairs seen to fall where placed (Robot.learn_fall)
     times: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
         ("render", "perception", "recognition", "planning", "simulation"), 0.0))
     steps: list[Step] = field(default_factory=list)
@@ -85,7 +86,7 @@ class Episode:
                 "faults": s.faults.label(), "seed": s.seed, "loop": "closed" if s.closed else "open",
                 "success": self.success, "reason": self.reason, "moves": self.moves, "replans": self.replans,
                 "queries": self.queries, "looks": self.looks, "first_plan": self.first_plan,
-                "wrong_recognitions": self.wrong_recognitions, "doubted": self.doubted,
+                "wrong_recognitions": self.wrong_recognitions, "doubted": self.doubted, "learned": self.learned,
                 "time_s": {k: round(v, 4) for k, v in self.times.items()},
                 "steps": [st.to_json() for st in self.steps]}
 

@@ -4,7 +4,10 @@ The world is :class:`~seeplan.physics.world.SimWorld`, the instance's true
 shapes at seeded poses; the robot knows only what it perceives.  Each look
 renders a Kinect frame of the simulator's poses, runs bottom-up perception,
 and (after the first) tracks the objects it knows (:mod:`seeplan.perception.track`).
-A goal seen but not shown from the robot's side is looked at from the grid's other side.
+A goal seen but not shown from the robot's side, and a look that loses an object, are looked at
+from the grid's other side.  A column that does not stand as placed, with no fault to blame,
+teaches the robot's stability relation what gave way (:meth:`Robot.learn_fall`); its replans
+are made under what it learned.
 Recognition is asked of that frame, only when a plan needs it.  A shape once
 recognised stays known while tracking keeps the object; when a move does not
 end as predicted, the shapes its checks relied on are forgotten and asked
@@ -143,11 +146,24 @@ class Robot(Planning):
             p = self._timed("perception", lambda: perceive(cloud))
         except PerceptionError as e:
             raise EpisodeOver(False, f"perception: {e}") from None
-        self.raw = p
-        seen = self._tracked(p, belief)
+        first = track(p, belief, self.signatures, self.height)
+        aside = self._aside(belief) if first.state is None and first.lost else None
+        self.raw = aside or p
+        seen = self._tracked(self.raw, belief)
+        if aside is not None:
+            seen.notes.insert(0, f"{', '.join(first.lost)}: not seen from the robot's side, seen from the grid's other side")
         if self.on_look is not None:
             self.on_look(self.ep.looks, seen.perception)
         return seen
+
+    def _aside(self, belief: State) -> Perception | None:
+        """A look from the grid's other side, when the robot's loses an object (hidden behind a
+        tower, or by a part fallen in front of it): its perception, when it shows every object."""
+        try:
+            p = self._timed("perception", lambda: perceive(self._frame(Camera.opposite(self.grid))))
+        except PerceptionError:
+            return None
+        return p if track(p, belief, self.signatures, self.height).state is not None else None
 
     def settle(self, belief: State, seen: Seen) -> Seen:
         """A look whose heights were guessed (a column kept as believed, its shapes in doubt): those
@@ -210,6 +226,32 @@ class Robot(Planning):
         ``belief`` without assuming what it does not show."""
         assert self.raw is not None, "a look comes first"
         return track(self.raw, belief, self.signatures, self.height, strict=True)
+
+    # --- learning ---------------------------------------------------------------
+    def learn_fall(self, before: State, m: Move, seen: State) -> None:
+        """With no fault to blame, the look shows the column ``m`` built not standing as placed: its
+        lowest part not where it was put gave way under the parts above it (none: the pair fell).
+        The robot's relation learns it (:meth:`~seeplan.world.stability.StabilityRelation.fallen`),
+        by the shapes known, and the plans that follow avoid it.  Nothing is learned of a part or
+        support whose shape is not known."""
+        column = [m.obj, m.to]  # the column as predicted, from m's object down to its cell
+        while column[-1] in before.is_at:
+            column.append(before.is_at[column[-1]])
+        cell = column[-1]
+        for depth in range(len(column) - 2, -1, -1):  # from the bottom up
+            x, under = column[depth], column[depth + 1]
+            r = m.orientation if x == m.obj else before.ori_is[x]
+            if seen.is_at[x] == under and seen.ori_is[x] == r:
+                continue
+            support = None if under == cell else under
+            if x not in self.known or (support is not None and support not in self.known):
+                return
+            r_s = None if support is None else before.ori_is[support]
+            self.relation = self.relation.fallen(self.known[x].name, r, None if support is None else
+                                                 self.known[support].name, r_s, depth)
+            self.ep.learned.append(f"{x} lying {r.value} on {under}" + (f" lying {r_s.value}" if r_s else "")
+                                   + f" gave way under {depth} part(s)")
+            return
 
     # --- acting -----------------------------------------------------------------
     def act(self, m: Move, repair_at: str | None = None) -> str | None:

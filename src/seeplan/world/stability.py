@@ -35,7 +35,7 @@ import hashlib
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from importlib import resources
 from pathlib import Path
@@ -68,6 +68,8 @@ class StabilityRelation:
     parameters: Mapping[str, Any] = field(default_factory=dict, repr=False)
     content_hash: str = "rule"
     capacity: Mapping[Stack, int] | None = field(default=None, repr=False)  # None: carries any load
+    falls: frozenset[Pair] = frozenset()  # pairs a robot placed and saw fall (:meth:`fallen`): they never stand
+    gave_way: Mapping[Stack, int] = field(default_factory=dict, repr=False)  # stacks seen to give way: the most they bear
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, StabilityRelation) and other.content_hash == self.content_hash
@@ -88,6 +90,8 @@ class StabilityRelation:
         return self.table[key]
 
     def stands(self, upper: str, r_u: Orientation, lower: str, r_l: Orientation) -> bool:
+        if (upper, r_u.value, lower, r_l.value) in self.falls:
+            return False
         stood, trials = self.measured(upper, r_u, lower, r_l)
         return stood >= needed(trials, self.min_share)
 
@@ -105,6 +109,10 @@ class StabilityRelation:
         if self.capacity is None:
             return None
         key = (obj, r.value, support, r_s.value if r_s is not None else None)
+        if key in self.falls:
+            return 0
+        if key in self.gave_way:
+            return min(self.gave_way[key], self.capacity.get(key, MAX_LOAD))
         if key not in self.capacity:
             if support is not None and r_s is not None and not self.stands(obj, r, support, r_s):
                 return 0
@@ -116,6 +124,27 @@ class StabilityRelation:
         """Whether ``obj`` lying ``r`` on ``support`` (None: the table) stands with ``load`` objects above it."""
         cap = self.bears(obj, r, support, r_s)
         return cap is None or load <= cap
+
+    def fallen(self, obj: str, r: Orientation, support: str | None, r_s: Orientation | None,
+               load: int) -> StabilityRelation:
+        """This relation, and ``obj`` lying ``r`` on ``support`` lying ``r_s`` (None: the table) seen
+        to give way where a robot placed it, with ``load`` objects above it: a pair (load 0) no
+        longer stands; a stack that judges loads bears fewer than ``load`` from now on.  The rule's
+        pairs stand by their dimensions and it judges no loads: it learns nothing.  The hash says
+        what was learned, so no cache mistakes the relation for the one measured."""
+        if self.is_rule:
+            return self
+        key: Stack = (obj, r.value, support, r_s.value if r_s is not None else None)
+        falls, gave_way = self.falls, dict(self.gave_way)
+        if load == 0 and support is not None and r_s is not None:
+            falls = falls | {(obj, r.value, support, r_s.value)}
+        elif load > 0 and self.has_loads:
+            gave_way[key] = min(gave_way.get(key, MAX_LOAD), load - 1)
+        if falls == self.falls and gave_way == dict(self.gave_way):
+            return self
+        learned = [self.content_hash, sorted(falls), sorted(([str(a) for a in k], v) for k, v in gave_way.items())]
+        h = hashlib.sha256(json.dumps(learned).encode()).hexdigest()[:16]
+        return replace(self, falls=falls, gave_way=gave_way, content_hash=h)
 
     def to_json(self) -> dict[str, Any]:
         """What a result or a run record says of the relation."""
