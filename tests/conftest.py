@@ -31,14 +31,17 @@ def instance(request):
     return load_instance(request.param)
 
 
-SLOW_FIRST = (  # the longest tests (`make test` prints them under --durations), started first
-    "test_accuracy_on_covering_scenes", "test_scale_quick_writes_all_four_outputs",
-    "test_quick_run_shows_the_papers_pattern", "test_the_quick_study_survives_sigkill_and_resumes",
-    "test_fd_finds_the_reference_shortest_length_and_its_plans_validate",
-    "test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length", "test_recognition_of_the_lab_objects",
-    "test_strategies_agree_with_bfs", "test_a_killed_scale_study_resumes", "test_resume_after_kill_loses_only_the_running_run",
-    "test_every_readme_console_block_prints_what_it_shows",
+SLOW_FIRST = (  # the longest tests, longest first (`make test` prints them under --durations), started first
+    "test_the_quick_study_survives_sigkill_and_resumes", "test_scale_quick_writes_all_four_outputs",
+    "test_quick_run_shows_the_papers_pattern", "test_fd_finds_the_reference_shortest_length_and_its_plans_validate",
+    "test_accuracy_on_covering_scenes", "test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length",
+    "test_strategies_agree_with_bfs", "test_ctrl_c_to_the_process_group_of_a_study_is_one_line_and_no_worker_traceback",
+    "test_recognition_of_the_lab_objects", "test_every_readme_console_block_prints_what_it_shows",
+    "test_no_planner_outlives_its_killed_caller", "test_resume_after_kill_loses_only_the_running_run",
+    "test_kill_9_leaves_no_worker_behind", "test_dask_local_cluster",
     "test_the_planner_finds_every_shortest_plan_of_small_deep_tasks",
+    "test_the_lower_bound_is_admissible_and_the_levers_keep_the_shortest_length",
+    "test_a_task_that_outlasts_its_timeout_while_read_leaves_the_warm_child_warm",
 )
 
 
@@ -48,7 +51,7 @@ def pytest_collection_modifyitems(config, items):
     ends, so each worker starts on its part of the long tests and the short ones even out the
     finish.  The order of the rest is unchanged; no test depends on another's order."""
     workers = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")))
-    slow = [it for it in items if it.originalname in SLOW_FIRST]
+    slow = sorted((it for it in items if it.originalname in SLOW_FIRST), key=lambda it: SLOW_FIRST.index(it.originalname))
     rest = [it for it in items if it.originalname not in SLOW_FIRST]
     share = -(-len(items) // workers)  # each worker's contiguous share, as xdist deals it
     out: list = []
