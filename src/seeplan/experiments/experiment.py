@@ -7,16 +7,12 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from seeplan.adapters.priors import scene_prior
 from seeplan.experiments.config import RunSpec, Settings, SettingsError, plan_runs
 from seeplan.experiments.report import write_all
 from seeplan.experiments.runner import execute
 from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.feasibility.priors import simple_prior
-from seeplan.perception import models
-from seeplan.perception.scene import scene_problem
 from seeplan.planning.hitting import least_queries_hitting
-from seeplan.scenes.scene import render_to_folder
 from seeplan.world.loader import load_instance
 from seeplan.world.task import Instance
 
@@ -30,6 +26,9 @@ def render_scenes(s: Settings, out: Path) -> dict[str, str]:
     """One rendered scene per instance (seed 0), reused by every run."""
     if s.perception != "scene":
         return {}
+    from seeplan.perception import models  # lazy, as below: only a run that perceives loads Open3D
+    from seeplan.scenes.scene import render_to_folder
+
     models.get(s.catalogue)  # build the model database once, before the workers load it
     dirs = {}
     for inst in s.instances:
@@ -46,6 +45,9 @@ def instance_bounds(s: Settings, scenes: dict[str, str]) -> dict[str, int]:
     out = {}
     for inst in s.instances:
         if inst in scenes:
+            from seeplan.adapters.priors import scene_prior
+            from seeplan.perception.scene import scene_problem
+
             sp = scene_problem(Path(scenes[inst]), catalogue=s.catalogue)
             if sp.truth is None:
                 continue

@@ -12,29 +12,34 @@ import time
 import traceback
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from seeplan.endtoend.instance import plan_instance
-from seeplan.endtoend.solve import solve_perceived
 from seeplan.experiments.config import RunSpec, Settings
 from seeplan.feasibility.priors import simple_prior
-from seeplan.perception import models
-from seeplan.perception.models import ModelDatabase
-from seeplan.perception.scene import ScenePlanning, scene_problem
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import load_instance
 from seeplan.world.stability import StabilityRelation
 
+if TYPE_CHECKING:  # the perceived runs' machinery (Open3D) is loaded only by a run that perceives
+    from seeplan.perception.models import ModelDatabase
+    from seeplan.perception.scene import ScenePlanning
+
 
 @lru_cache(maxsize=4)
 def _db(catalogue: Catalogue) -> ModelDatabase:
     """The catalogue's model database (a Catalogue hashes by its content)."""
+    from seeplan.perception import models
+
     return models.get(catalogue)
 
 
 @lru_cache(maxsize=32)
 def _scene(scene_dir: str, catalogue: Catalogue, stability: StabilityRelation) -> tuple[ScenePlanning, float]:
     """The perceived scene of a folder, and how long bottom-up perception took."""
+    from seeplan.perception.scene import scene_problem
+
     start = time.perf_counter()
     sp = scene_problem(Path(scene_dir), catalogue=catalogue, stability=stability)
     return sp, time.perf_counter() - start
@@ -49,6 +54,8 @@ def execute(spec: RunSpec, settings: Settings, scene_dir: str | None) -> dict:
     start = time.perf_counter()
     try:
         if settings.perception == "scene":
+            from seeplan.endtoend.solve import solve_perceived
+
             sp, bottom_up = _scene(str(scene_dir), settings.catalogue, settings.stability)
             options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed)
             solved = solve_perceived(sp, spec.strategy, options, _db, settings.prior)
