@@ -146,24 +146,27 @@ class Robot(Planning):
             p = self._timed("perception", lambda: perceive(cloud))
         except PerceptionError as e:
             raise EpisodeOver(False, f"perception: {e}") from None
-        first = track(p, belief, self.signatures, self.height)
-        aside = self._aside(belief) if first.state is None and first.lost else None
-        self.raw = aside or p
-        seen = self._tracked(self.raw, belief)
+        self.raw, seen = p, track(p, belief, self.signatures, self.height)
+        aside = self._aside(belief) if seen.state is None and seen.lost else None
         if aside is not None:
-            seen.notes.insert(0, f"{', '.join(first.lost)}: not seen from the robot's side, seen from the grid's other side")
+            lost = seen.lost
+            self.raw, seen = aside
+            seen.notes.insert(0, f"{', '.join(lost)}: not seen from the robot's side, seen from the grid's other side")
+        self._keep(seen)
         if self.on_look is not None:
             self.on_look(self.ep.looks, seen.perception)
         return seen
 
-    def _aside(self, belief: State) -> Perception | None:
+    def _aside(self, belief: State) -> tuple[Perception, Seen] | None:
         """A look from the grid's other side, when the robot's loses an object (hidden behind a
-        tower, or by a part fallen in front of it): its perception, when it shows every object."""
+        tower, or by a part fallen in front of it): its perception and what it shows, when it
+        shows every object."""
         try:
             p = self._timed("perception", lambda: perceive(self._frame(Camera.opposite(self.grid))))
         except PerceptionError:
             return None
-        return p if track(p, belief, self.signatures, self.height).state is not None else None
+        seen = track(p, belief, self.signatures, self.height)
+        return (p, seen) if seen.state is not None else None
 
     def settle(self, belief: State, seen: Seen) -> Seen:
         """A look whose heights were guessed (a column kept as believed, its shapes in doubt): those
@@ -182,8 +185,12 @@ class Robot(Planning):
         return seen
 
     def _tracked(self, p: Perception, belief: State, trusted: frozenset[str] = frozenset()) -> Seen:
-        """``p`` tracked from ``belief``; what it shows kept (heights seen, signatures of lone parts)."""
-        seen = track(p, belief, self.signatures, self.height, trusted=trusted)
+        """``p`` tracked from ``belief``; what it shows kept (:meth:`_keep`)."""
+        return self._keep(track(p, belief, self.signatures, self.height, trusted=trusted))
+
+    def _keep(self, seen: Seen) -> Seen:
+        """What a look shows, kept: heights seen, signatures of lone parts; shapes of parts lost or
+        seen at another height forgotten."""
         for o in seen.lost + list(seen.resized):  # lost, or seen at a height its shape does not give
             self.known.pop(o, None)
         if seen.state is not None:  # its height as seen, until it is recognised (again)
