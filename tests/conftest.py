@@ -1,3 +1,4 @@
+import importlib.util
 import os
 from pathlib import Path
 
@@ -22,6 +23,13 @@ def shared_pcl_dir() -> Path:
         if c and (Path(c) / "milk_cartoon_all_small_clorox.pcd").is_file():
             return Path(c)
     return Path(candidates[1])
+
+def needs(module: str) -> None:
+    """Skip unless ``module`` is installed, without importing it (``pytest.importorskip`` imports:
+    a peer's engine module loads unified-planning, 5 s, which only the peer's child needs)."""
+    if importlib.util.find_spec(module) is None:
+        pytest.skip(f"{module} is not installed")
+
 
 INSTANCES = ("instance1", "instance2", "instance3")
 

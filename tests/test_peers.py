@@ -6,6 +6,7 @@ from collections import Counter
 import pytest
 from typer.testing import CliRunner
 
+from conftest import needs
 from seeplan.cli import app
 from seeplan.feasibility.judge import truth_decide
 from seeplan.planning.pddl import export, plan_from_actions
@@ -51,7 +52,7 @@ def _peer_instances(random: bool = True):
 def test_fd_finds_the_reference_shortest_length_and_its_plans_validate():
     """Without checks (the paper's instances) and with every check (and 3 random ones), in one
     warm child."""
-    pytest.importorskip("up_fast_downward")
+    needs("up_fast_downward")
     from seeplan.planning.peers import PeerPool, run_peer
 
     with PeerPool() as pool:  # one warm child for every instance
@@ -69,7 +70,7 @@ def test_fd_finds_the_reference_shortest_length_and_its_plans_validate():
 
 
 def test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length():
-    pytest.importorskip("up_symk")
+    needs("up_symk")
     r = runner.invoke(app, ["plan", "instance1", "--planner", "symk", "--checks", "none", "--plans", "40",
                             "--json"])
     assert r.exit_code == 0, r.output
@@ -207,7 +208,7 @@ def test_no_planner_outlives_its_killed_caller():
     import sys
     import time
 
-    pytest.importorskip("up_symk")
+    needs("up_symk")
     # a large task: its translation runs for minutes, writing nothing a broken pipe would stop
     script = ("from seeplan.world.grid import Grid\nfrom seeplan.world.random_instances import scale_instance\n"
               "from seeplan.planning.peers import run_peer\n"
@@ -247,7 +248,7 @@ def test_a_task_that_outlasts_its_timeout_while_read_leaves_the_warm_child_warm(
     reading alone outlasts it is answered as a timeout at once, and the same child answers the
     next task (before, it went on to run the planner, did not answer in time, and was killed and
     started again: seconds of imports per timeout)."""
-    pytest.importorskip("up_fast_downward")
+    needs("up_fast_downward")
     from seeplan.planning.peers import PeerPool, run_peer
     from seeplan.world.catalogue import packaged_catalogue
     from seeplan.world.families import Variant, family_instance

@@ -9,9 +9,9 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
 from typer.testing import CliRunner
 
+from conftest import needs
 from seeplan.cli import app
 from seeplan.experiments.scale_report import COLUMNS
 from seeplan.planning.validate import validate_plan
@@ -34,7 +34,7 @@ def test_scale_instances_are_seeded_and_their_walk_bounds_the_shortest_length():
 
 
 def test_scale_quick_writes_all_four_outputs(tmp_path):
-    pytest.importorskip("up_symk")
+    needs("up_symk")
     r = runner.invoke(app, ["scale", "--quick", "--workers", "1", "--out", str(tmp_path / "s")])  # in this process
     assert r.exit_code == 0, r.output
     d = tmp_path / "s"

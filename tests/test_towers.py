@@ -8,6 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 import seeplan
+from conftest import needs
 from seeplan.cli import app
 from seeplan.experiments.physics_study import StudySettings, study_instances, tower_height
 from seeplan.feasibility.judge import truth_decide, truth_failures
@@ -120,7 +121,7 @@ def _tiny_tower() -> Instance:
 def test_fd_and_int_plan_a_tower_the_loads_allow_as_clingo_does():
     """A tower whose pair-relation plan the loads refuse: Fast Downward over the PDDL export (its
     rooms) finds clingo's shortest length, INT its plans, none infeasible, all valid under the loads."""
-    pytest.importorskip("up_fast_downward")
+    needs("up_fast_downward")
     from seeplan.planning.peers import PeerPool, run_peer
 
     inst = _tiny_tower()

@@ -59,19 +59,25 @@ class PeerRun:
     message: str = ""
 
 
-def require(planner: str) -> Any:
-    """The engine's module; PeerUnavailable (one line: what to install) when missing."""
-    try:
-        import unified_planning  # noqa: F401  (lazy: the optional peers extra)
+def require(planner: str) -> None:
+    """PeerUnavailable (one line: what to install) when unified-planning or the engine is not
+    installed.  Found, not imported: importing them costs 5 s (unified-planning's engines load
+    ConfigSpace, which loads scipy.stats), and only the warm child (:func:`_serve`) needs them."""
+    from importlib.util import find_spec
 
-        if planner == "fd":
-            import up_fast_downward as mod
-        else:
-            import up_symk as mod
-    except ImportError:
+    engine = "up_fast_downward" if planner == "fd" else "up_symk"
+    if find_spec("unified_planning") is None or find_spec(engine) is None:
         raise PeerUnavailable(f"--planner {planner} needs unified-planning and up-{'fast-downward' if planner == 'fd' else 'symk'}:"
-                              " pip install 'seeplan[peers]'") from None
-    return mod
+                              " pip install 'seeplan[peers]'")
+
+
+def _engine(planner: str) -> None:
+    """Import the engine in the warm child (unified-planning finds it by name)."""
+    require(planner)
+    if planner == "fd":
+        import up_fast_downward  # noqa: F401  (lazy: the optional peers extra)
+    else:
+        import up_symk  # noqa: F401
 
 
 def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None, marker: str | None = None,
@@ -86,7 +92,7 @@ def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None, marke
     if marker is not None:
         os.environ[ENV] = marker  # this child's own environment, inherited by its planners
     try:
-        require(planner)
+        _engine(planner)
         from unified_planning.io import PDDLReader  # lazy: the optional peers extra
         from unified_planning.shortcuts import get_environment
 
