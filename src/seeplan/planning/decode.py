@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable
+from typing import Any
 
 from clingo import Symbol, SymbolType
 
@@ -21,6 +22,9 @@ def _name(s: Symbol) -> str:
     if s.type is not SymbolType.Function or s.arguments:
         raise ValueError(f"expected a constant, got {s}")
     return s.name
+
+
+_UNSEEN: Any = object()  # no reading kept yet (None is the reading of an atom that is not a plan's)
 
 
 def _atom(s: Symbol) -> tuple[str, int, str] | None:
@@ -41,10 +45,10 @@ def decode_plan(symbols: Iterable[Symbol], seen: dict[Symbol, tuple[str, int, st
     for s in symbols:
         if seen is None:
             atom = _atom(s)
-        elif s in seen:
-            atom = seen[s]
-        else:
-            atom = seen[s] = _atom(s)
+        else:  # one lookup (a symbol's hash and equality are calls into C)
+            atom = seen.get(s, _UNSEEN)
+            if atom is _UNSEEN:
+                atom = seen[s] = _atom(s)
         if atom is not None:
             part, t, value = atom
             steps[t][part] = value

@@ -245,7 +245,7 @@ def _blockers(grid: Grid, s: State, cell: str, exclude: str) -> list[tuple[str, 
     if front is None:
         return []
     name = front.name
-    return [(b, name) for b in s.objects if b != exclude and s.table_cell(b) == name]
+    return [(b, name) for b in s.in_cell(name) if b != exclude]
 
 
 def carry_checks(s: State, onto: str) -> list[CarryCheck]:
@@ -276,12 +276,12 @@ def move_checks(grid: Grid, s: State, m: Move, *, towers: bool) -> list[Check]:
     return checks
 
 
-def plan_checks(grid: Grid, init: State, moves: Iterable[Move], *, towers: bool) -> list[tuple[int, Check]]:
+def plan_checks(grid: Grid, init: State, moves: Iterable[Move], *, towers: bool) -> Iterator[tuple[int, Check]]:
     """(step, check) for every check of every move of a plan, simulated from
-    ``init`` (later moves are checked in the state the earlier ones leave)."""
-    out: list[tuple[int, Check]] = []
+    ``init`` (later moves are checked in the state the earlier ones leave), in step order and
+    as asked: a judge that stops at a plan's first failing check simulates no further."""
     s = init
     for t, m in enumerate(moves):
-        out += [(t, c) for c in move_checks(grid, s, m, towers=towers)]
+        for c in move_checks(grid, s, m, towers=towers):
+            yield t, c
         s = s.moved(m.obj, m.to, m.orientation)
-    return out

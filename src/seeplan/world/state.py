@@ -76,6 +76,23 @@ class State:
             cells[obj] = self.supports(obj)[-1]
         return cells[obj]
 
+    def in_cell(self, cell: str) -> tuple[str, ...]:
+        """The objects whose stack stands on table cell ``cell``, by name."""
+        return self._by_cell.get(cell, ())
+
+    @cached_property
+    def _by_cell(self) -> dict[str, tuple[str, ...]]:
+        """table cell -> the objects of its stack, by name (each stack walked once, from its bottom)."""
+        out: dict[str, tuple[str, ...]] = {}
+        for o, loc in self.at:
+            if loc not in self.is_at:  # a stack's bottom: walk up it
+                col, x = [o], self._on.get(o)
+                while x is not None and x not in col:
+                    col.append(x)
+                    x = self._on.get(x)
+                out[loc] = tuple(sorted(col))
+        return out
+
     @cached_property
     def _table_cells(self) -> dict[str, str]:
         """object -> the cell under its stack, filled as asked (once per object and state)."""
