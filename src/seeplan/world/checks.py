@@ -240,11 +240,9 @@ def carry_bases(objs: Sequence[str]) -> Iterator[CarryCheck]:
 
 def _blockers(grid: Grid, s: State, cell: str, exclude: str) -> list[tuple[str, str]]:
     """(object, its table cell) for every object ≠ exclude standing in front of ``cell``."""
-    c = grid.cell(cell)
-    front = grid.front_of(c) if c is not None else None
-    if front is None:
+    name = grid.front_name(cell)
+    if name is None:
         return []
-    name = front.name
     return [(b, name) for b in s.in_cell(name) if b != exclude]
 
 

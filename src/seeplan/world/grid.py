@@ -105,6 +105,20 @@ class Grid:
     def _named(self) -> dict[str, Cell]:
         return {c.name: c for c in self.cells}
 
+    def front_name(self, name: str) -> str | None:
+        """The name of the cell in front of the cell named ``name`` (None: none, or not a cell
+        of this grid); looked up once per cell name (the checks ask it millions of times)."""
+        fronts = self._front_names
+        if name in fronts:
+            return fronts[name]
+        c = self.cell(name)
+        front = self.front_of(c) if c is not None else None
+        return front.name if front is not None else None
+
+    @cached_property
+    def _front_names(self) -> dict[str, str | None]:
+        return {c.name: (f.name if (f := self._fronts[c]) is not None else None) for c in self.cells}
+
     @cached_property
     def _fronts(self) -> dict[Cell, Cell | None]:
         return {c: self._front_of(c) for c in self.cells}
