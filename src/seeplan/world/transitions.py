@@ -49,10 +49,10 @@ def successors(
     the checks) and the state it leads to."""
     for o in p.objects:
         for to in p.locations():
+            if precondition_failure(p, s, Move(o, to, Orientation.VERT)):  # (no precondition reads the orientation)
+                continue
             for r in Orientation:
                 m = Move(o, to, r)
-                if precondition_failure(p, s, m):
-                    continue
                 if shapes is not None and feasibility_failure(p, s, m, shapes):
                     continue
                 yield m, s.moved(o, to, r)
