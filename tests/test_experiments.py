@@ -35,7 +35,7 @@ def test_quick_run_shows_the_papers_pattern(tmp_path):
     for f in OUTPUTS:
         assert (out / f).is_file() and (out / f).stat().st_size > 100, f
     recs = _records(out)
-    assert len(recs) == 3 * 5 * 2 * 2 and all(r["error"] is None for r in recs)
+    assert len(recs) == 3 * 5 * 2 * 1 and all(r["error"] is None for r in recs)
     cs = cells(recs)
     for (inst, st, t), c in cs.items():
         if st in ("pre", "int"):
@@ -142,7 +142,7 @@ def test_other_settings_in_the_same_folder_are_refused(tmp_path):
 
 
 def test_plan_runs_covers_every_cell():
-    s = Settings.quick()
+    s = Settings.quick(runs=2)
     runs = plan_runs(s)
     assert len(runs) == len(set(runs)) == 3 * 5 * 2 * 2
 

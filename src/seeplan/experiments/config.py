@@ -63,7 +63,7 @@ class Settings:
 
     @staticmethod
     def quick(**over) -> Settings:
-        return Settings(**{"runs": 2, "timeout": 60.0, "targets": (1, 10), **over})
+        return Settings(**{"runs": 1, "timeout": 60.0, "targets": (1, 10), **over})
 
     def to_json(self) -> dict:
         d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("catalogue", "stability")}
