@@ -32,18 +32,28 @@ def standing_or_long(shape, r):
     return r is V or not shape.name.startswith(("nut", "tube"))
 
 
-@pytest.fixture(scope="module")
-def scenes(tmp_path_factory):
-    root = tmp_path_factory.mktemp("scenes")
-    instances = [load_instance(f"instance{i}") for i in (1, 2, 3)]
-    instances += [random_instance(500 + i, allowed=standing_or_long) for i in range(20)]
+def _rendered(root, instances, first_seed: int) -> list:
     out = []
     for k, inst in enumerate(instances):
         p = inst.problem
         d = root / p.name
-        render_to_folder(inst, d, seed=77 + k)
+        render_to_folder(inst, d, seed=first_seed + k)
         out.append((p, d, json.loads((d / "truth.json").read_text())["objects"]))
     return out
+
+
+@pytest.fixture(scope="module")
+def papers(tmp_path_factory):
+    """The paper's three instances rendered (what most tests here read)."""
+    return _rendered(tmp_path_factory.mktemp("papers"), [load_instance(f"instance{i}") for i in (1, 2, 3)], 77)
+
+
+@pytest.fixture(scope="module")
+def scenes(papers, tmp_path_factory):
+    """The paper's three and 20 random instances rendered (the accuracy test: rendered only by
+    the test worker that runs it)."""
+    more = [random_instance(500 + i, allowed=standing_or_long) for i in range(20)]
+    return papers + _rendered(tmp_path_factory.mktemp("scenes"), more, 77 + len(papers))
 
 
 def test_accuracy_on_rendered_scenes(scenes):
@@ -55,17 +65,17 @@ def test_accuracy_on_rendered_scenes(scenes):
     assert score.false == 0 and score.ambiguous == 0
 
 
-def test_names_follow_the_documented_order(scenes):
+def test_names_follow_the_documented_order(papers):
     task = TaskSpec(objects={"obj1": {"near": "loc_0x1"}})
-    p1 = perceive(read_input(scenes[0][1]), task)
+    p1 = perceive(read_input(papers[0][1]), task)
     assert {b.name: b.cell for b in p1.objects} == {"obj1": "loc_0x1", "sco1": "loc_0x0", "sco2": "loc_2x2"}
     task2 = TaskSpec(objects={"obj1": {"near": "loc_0x0"}})
-    p2 = perceive(read_input(scenes[1][1]), task2)
+    p2 = perceive(read_input(papers[1][1]), task2)
     assert {b.name: b.cell for b in p2.objects} == {"obj1": "loc_0x0", "sco1": "loc_4x2", "sco2": "loc_4x0"}
 
 
-def test_as_instance_reproduces_the_initial_state(scenes):
-    truth_problem, d, _ = scenes[2]  # instance3
+def test_as_instance_reproduces_the_initial_state(papers):
+    truth_problem, d, _ = papers[2]  # instance3
     task = TaskSpec(
         name="instance3",
         objects={"obj1": {"near": "loc_3x1"}, "obj2": {"near": "loc_2x2"}, "obj3": {"near": "loc_4x0"}},
@@ -77,8 +87,8 @@ def test_as_instance_reproduces_the_initial_state(scenes):
     assert p.max_steps == 4
 
 
-def test_points_are_kept_as_frame_indices(scenes):
-    _, d, truth = scenes[0]
+def test_points_are_kept_as_frame_indices(papers):
+    _, d, truth = papers[0]
     cloud = read_input(d)
     result = perceive(cloud)
     for b in result.objects:
@@ -155,8 +165,8 @@ def test_the_edge_of_the_valid_band_is_the_frame_edge():
     assert edges.touches(px(479, 300)) and edges.touches(px(240, 1))
 
 
-def test_perceive_cli_json_image_and_instance(scenes, tmp_path):
-    d = scenes[0][1]
+def test_perceive_cli_json_image_and_instance(papers, tmp_path):
+    d = papers[0][1]
     task = tmp_path / "task.yaml"
     task.write_text("name: t1\nobjects: {obj1: {near: loc_0x1}}\ngoal: [{below: [loc_2x1, obj1]}]\nmax_steps: 3\n")
     r = runner.invoke(app, ["perceive", str(d), "--task", str(task), "--json", "--image", str(tmp_path / "o.png")])
@@ -181,8 +191,8 @@ def _copy_scene(src: Path, dst: Path) -> Path:
     return dst
 
 
-def test_perceive_bad_inputs(scenes, tmp_path):
-    src = scenes[0][1]
+def test_perceive_bad_inputs(papers, tmp_path):
+    src = papers[0][1]
     cases = []
     cases.append(tmp_path / "missing")
     corrupt = _copy_scene(src, tmp_path / "corrupt")
@@ -204,15 +214,15 @@ def test_perceive_bad_inputs(scenes, tmp_path):
         assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.output
 
 
-def test_task_object_not_found(scenes, tmp_path):
+def test_task_object_not_found(papers, tmp_path):
     task = tmp_path / "task.yaml"
     task.write_text("objects: {obj1: {near: loc_4x1}}\n")
-    r = runner.invoke(app, ["perceive", str(scenes[0][1]), "--task", str(task)])
+    r = runner.invoke(app, ["perceive", str(papers[0][1]), "--task", str(task)])
     assert r.exit_code == 2 and "obj1" in r.stderr and "loc_4x1" in r.stderr
 
 
-def test_perception_is_deterministic(scenes):
-    cloud = read_input(scenes[2][1])
+def test_perception_is_deterministic(papers):
+    cloud = read_input(papers[2][1])
     a, b = perceive(cloud).to_json(), perceive(cloud).to_json()
     a.pop("time_s"), b.pop("time_s")
     assert a == b
