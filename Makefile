@@ -81,6 +81,7 @@ bench: setup
 	$(PY) benchmarks/bench_strategies.py --latency 0 --latency 0.5
 	$(PY) benchmarks/bench_int.py
 	$(PY) benchmarks/bench_depth.py --anytime
+	$(PY) benchmarks/bench_replans.py
 	$(VENV)/bin/seeplan physics table --out docs/physics
 	$(PY) benchmarks/bench_physics.py
 
