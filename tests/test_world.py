@@ -102,6 +102,8 @@ def test_state_queries():
     assert s.is_below("loc_0x0", "obj2") and s.is_below("sco1", "obj2")
     assert s.table_cell("obj2") == "loc_0x0"
     assert not s.is_below("obj2", "obj1")
+    for cell in {*s.is_at.values(), *(c.name for c in p.grid.cells)}:  # the index the reach checks read
+        assert s.in_cell(cell) == tuple(o for o in s.objects if s.table_cell(o) == cell), cell
 
 
 def test_one_point_to_cell_rule_its_centre_and_its_clamp():

@@ -90,7 +90,7 @@ class State:
                 while x is not None and x not in col:
                     col.append(x)
                     x = self._on.get(x)
-                out[loc] = tuple(sorted(col))
+                out[loc] = tuple(sorted((*out.get(loc, ()), *col)))  # (a state not validated may hold two)
         return out
 
     @cached_property
