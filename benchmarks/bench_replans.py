@@ -16,14 +16,12 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
 
-from seeplan.endtoend.instance import plan_instance
-from seeplan.strategies import Options
+from bench_depth import measure as depth_measure  # this script's folder is on the path
 from seeplan.world.loader import load_instance
 from seeplan.world.stability import packaged_relation
 
@@ -32,17 +30,10 @@ MEDIAN_S, WORST_S = 5.0, 20.0
 
 
 def measure(path: Path, reps: int, timeout: float) -> dict:
+    """bench_depth's measure (best of ``reps`` alternating PRE and INT runs) on one replan."""
     inst = load_instance(str(path))
     inst = inst.under(packaged_relation(inst.catalogue))
-    row: dict = {"instance": path.stem, "objects": len(inst.problem.objects)}
-    for _ in range(reps):
-        for st in ("pre", "int"):
-            start = time.perf_counter()
-            r = plan_instance(inst, st, Options(timeout=timeout))
-            t = time.perf_counter() - start if r.status.value == "solved" else float("inf")
-            row[f"{st}_s"] = min(row.get(f"{st}_s", float("inf")), t)
-            row[f"{st}_length"] = len(r.plans[0].plan) if r.plans else None
-    return row
+    return {**depth_measure(inst, reps, timeout, None), "instance": path.stem, "objects": len(inst.problem.objects)}
 
 
 def _s(x: float, unit: str = "") -> str:
