@@ -74,7 +74,7 @@ def table_markdown(s: Settings, cs: dict, bounds: dict[str, int] | None = None) 
     out = []
     head = ["", *[f"{st.upper()} {target_label(t)}" for t in s.targets for st in s.strategies]]
     for inst in s.instances:
-        out.append(f"**{inst}** — mean over runs (timed-out runs in brackets)\n")
+        out.append(f"**{inst}** — {'mean over runs' if s.runs > 1 else 'one run'} (timed-out runs in brackets)\n")
         out.append("| " + " | ".join(head) + " |")
         out.append("|" + "---|" * len(head))
         for metric, label in METRICS:
@@ -172,7 +172,8 @@ def figure(s: Settings, cs: dict, target: int, path: Path) -> None:
     ax.set_ylabel("mean time per run, s (log)")
     what = "the first feasible plan" if target == 1 else f"{target} plans (feasible ones; NONE: any)"
     ax.set_title(f"time to {what}"
-                 f", mean of {s.runs} runs\nhatched: perception, solid: planning; bars: std over runs",
+                 + (f", mean of {s.runs} runs\nhatched: perception, solid: planning; bars: std over runs" if s.runs > 1
+                  else ", one run\nhatched: perception, solid: planning"),
                  fontsize=9)
     ax.legend(fontsize=7, ncol=len(s.strategies), loc="upper left")
     ax.grid(axis="y", which="major", alpha=0.3)
@@ -251,7 +252,7 @@ def summary(s: Settings, cs: dict, out: Path, executor: str, wall_s: float, n_re
         f"- machine: {platform.platform()}, {platform.machine()}, {os.cpu_count()} cores{mem}",
         f"- python {platform.python_version()}; {_versions()}",
         f"- settings: instances {', '.join(s.instances)}; strategies {', '.join(s.strategies)}; "
-        f"targets {', '.join(map(str, s.targets))}; {s.runs} runs (seeds 0..{s.runs - 1}); "
+        f"targets {', '.join(map(str, s.targets))}; {s.runs} run{'s' if s.runs > 1 else ''} (seeds 0..{s.runs - 1}); "
         f"timeout {s.timeout:g} s; prior {s.prior}; perception {s.perception}"
         + (f" (query latency {s.query_latency:g} s)" if s.perception == "oracle" else
            " (rendered Kinect scene, bottom-up perception once per instance, recognition per query)"),
