@@ -171,10 +171,8 @@ def figure(s: Settings, cs: dict, target: int, path: Path) -> None:
     ax.set_xlabel("instance")
     ax.set_ylabel("mean time per run, s (log)")
     what = "the first feasible plan" if target == 1 else f"{target} plans (feasible ones; NONE: any)"
-    ax.set_title(f"time to {what}"
-                 + (f", mean of {s.runs} runs\nhatched: perception, solid: planning; bars: std over runs" if s.runs > 1
-                  else ", one run\nhatched: perception, solid: planning"),
-                 fontsize=9)
+    runs, bars = (f", mean of {s.runs} runs", "; bars: std over runs") if s.runs > 1 else (", one run", "")
+    ax.set_title(f"time to {what}{runs}\nhatched: perception, solid: planning{bars}", fontsize=9)
     ax.legend(fontsize=7, ncol=len(s.strategies), loc="upper left")
     ax.grid(axis="y", which="major", alpha=0.3)
     fig.tight_layout()
