@@ -61,9 +61,22 @@ def show(
             on = ", ".join(f"{_load(k)} on {c}" for k, c in b["on_parts"].items())
             typer.echo(f"  {b['lower']} {b['orientation']}: on the table, {_load(b['on_table'])}"
                        + (f"; on the {n} supports it stands on, {on}" if n else ""))
+    h = data["hand"]
+    typer.echo(f"\nthe hand ({h['name']}): palm {_mm(h['palm_mm'])}, fingers {_mm(h['finger_mm'])}, jaws open to "
+               f"{h['max_opening_mm']:g} mm, forearm Ø{2 * h['forearm_radius_mm']:g} mm; it reaches down a "
+               f"{h['approach_deg']:g}° line from the robot's side, from {h['standoff_mm']:g} mm back, the last "
+               f"{h['descent_mm']:g} mm straight down, at {h['speed_mm_s']:g} mm/s")
+    typer.echo("grasps (jaw centre above the support; jaws closing laterally or along the approach; opening):")
+    for g in data["grasps"]:
+        typer.echo(f"  {g['shape']} {g['orientation']}: {g['height_mm']:g} mm, "
+                   f"{'lateral' if g['yaw_deg'] == 0 else 'along the approach'}, {g['opening_mm']:g} mm")
     if image is not None:
         _picture(cat, image)
         typer.echo(f"wrote {image}", err=True)
+
+
+def _mm(xyz: list[float]) -> str:
+    return "×".join(f"{x:g}" for x in xyz) + " mm"
 
 
 def _describe(cat) -> dict:
@@ -91,7 +104,12 @@ def _describe(cat) -> dict:
                 "carries": [f"{u.name} {ru.value}" for u, ru in items
                             if stable(u, ru, lo, rl, Thresholds(stability=rel))]}
                for lo, rl in items for rel in relations]
+    from seeplan.world.hand import grasp, packaged_hand
+
+    hand = packaged_hand()
+    grasps = [grasp(hand, shape, r).to_json() for shape in cat.shapes.values() for r in Orientation]
     return {"name": cat.name, "source": str(cat.source), "content_hash": cat.content_hash, "shapes": shapes,
+            "hand": hand.to_json(), "grasps": grasps,
             "relations": [r.name for r in relations], "items": len(items), "carries": carries,
             "loads": _loads(items, physics) if physics is not None and physics.has_loads else []}
 

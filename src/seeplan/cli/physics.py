@@ -172,6 +172,66 @@ def towers(
                err=True)
 
 
+REACH_HELP = """Measure the reach relation: which neighbour blocks the hand's reach to which part.
+
+For every (neighbour shape, orientation) x (target shape, orientation) of the catalogue (24 x 24 for
+the packaged one) and every neighbouring cell that could matter (front, front_left, front_right,
+left, right, in the approach frame), --trials seeded placements of both parts (5 mm, 5 degrees
+about their cells' centres), settled; then the hand (the packaged youBot-sized gripper; `seeplan
+catalogue show` prints it and its grasps) reaches the target along its path (down a 30 degree line
+from the robot's side, the last 30 mm straight down), closes, and leaves the way it came with the
+part.  A trial touches when the hand or the part comes into contact with the neighbour; a reach is clear when at least 95 % of its trials touched nothing.  Shapes that differ only in
+colour are measured once.  Writes reach.json, reach.png and summary.txt to --out (the packaged
+catalogue's relation ships: about 15 minutes on 2 cores).
+
+\b
+Examples:
+  seeplan physics reach --quick
+  seeplan physics reach --out reach"""
+
+
+@physics_app.command("reach", help=REACH_HELP)
+def reach(
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="write reach.json, reach.png and summary.txt "
+                                                                 "here")] = None,
+    quick: Annotated[bool, typer.Option(help="one target per (shape, orientation) as the neighbour in front, "
+                                             "one trial each, no relation written: a smoke test")] = False,
+    trials: Annotated[int, typer.Option(min=1, max=1000, help="placements per reach, 1..1000")] = 10,
+    workers: WorkersOption = None,
+    catalogue: CatalogueOption = None,
+) -> None:
+    cat = _catalogue(catalogue)
+    _physics()
+    import time  # lazy: a command loads its machinery only when it runs
+
+    from rich.progress import Progress
+
+    from seeplan.files import write_text_atomic
+    from seeplan.physics import reach as rc
+    from seeplan.physics import reach_report
+    from seeplan.world.hand import packaged_hand
+
+    if out is not None:
+        _output_dir(out, "--out")
+    params = replace(rc.PARAMETERS, trials=1 if quick else trials)
+    hand = packaged_hand()
+    start = time.perf_counter()
+    with Progress(console=Console(stderr=True), transient=True) as bar:
+        job = bar.add_task(f"reach: {params.trials} trials per reach", total=None)
+        results = rc.compute(cat, hand, params, lambda k, n: bar.update(job, completed=k, total=n), workers,
+                             subset=rc.quick_configurations(cat) if quick else None)
+    text = reach_report.summary(results, params.min_share)
+    typer.echo(text)
+    if out is not None:
+        write_text_atomic(out / "summary.txt", text + "\n")
+        reach_report.matrix_png(results, out / "reach.png", cat, params.min_share)
+        if not quick:  # a relation needs every reach
+            rc.save(results, cat, out / "reach.json", hand, params)
+    typer.echo(f"measured in {time.perf_counter() - start:.1f} s"
+               + (f"; wrote {out / 'summary.txt'}, {out / 'reach.png'}" + ("" if quick else f", {out / 'reach.json'}")
+                  if out else ""), err=True)
+
+
 PLAN_LIMIT = 64 * 2**20  # a plan file of 100 000 plans is about 30 MB
 
 

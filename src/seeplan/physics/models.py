@@ -106,8 +106,9 @@ def _quat(rot: np.ndarray) -> str:
     return _fmt([w, x, y, z])
 
 
-def scene_xml(bodies: list[tuple[str, Shape, np.ndarray]], timestep: float = 0.001) -> str:
-    """A world with a table plane and free bodies (name, shape, 4×4 pose of its own frame)."""
+def scene_xml(bodies: list[tuple[str, Shape, np.ndarray]], timestep: float = 0.001, extra: str = "") -> str:
+    """A world with a table plane and free bodies (name, shape, 4×4 pose of its own frame), and
+    ``extra`` bodies (MJCF, such as the hand: :mod:`seeplan.physics.gripper`)."""
     assets, parts = [], []
     for name, shape, pose in bodies:
         a, g = geoms(shape, name)
@@ -117,12 +118,12 @@ def scene_xml(bodies: list[tuple[str, Shape, np.ndarray]], timestep: float = 0.0
     return (f'<mujoco><option timestep="{timestep}" integrator="implicitfast"/>'
             f'<asset>{"".join(assets)}</asset><worldbody>'
             f'<geom name="table" type="plane" size="2 2 0.1" friction="{FRICTION} 0.005 0.0001"/>'
-            f'{"".join(parts)}</worldbody></mujoco>')
+            f'{"".join(parts)}{extra}</worldbody></mujoco>')
 
 
-def build(bodies: list[tuple[str, Shape, np.ndarray]]):
+def build(bodies: list[tuple[str, Shape, np.ndarray]], extra: str = ""):
     """The compiled model and fresh data."""
     import mujoco  # lazy: MuJoCo is the optional physics extra
 
-    model = mujoco.MjModel.from_xml_string(scene_xml(bodies))
+    model = mujoco.MjModel.from_xml_string(scene_xml(bodies, extra=extra))
     return model, mujoco.MjData(model)

@@ -1,0 +1,185 @@
+"""The hand in MuJoCo: :class:`seeplan.world.hand.Hand` as four mocap
+bodies (palm, forearm, two fingers) that the path drives, pushing whatever
+they touch.  A reach runs along the hand's path (:mod:`seeplan.world.hand`):
+down the approach line to above the grasp pose, straight down, the jaws
+close, the part goes with the hand, and the hand leaves the way it came.
+
+Every step records what the hand, or the part it carries, touches: a
+contact with any body other than the part before it is grasped.  The part
+travels kinematically once grasped (the jaws' friction is not simulated).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from seeplan.world.hand import Grasp, Hand
+
+HAND_BODIES = ("hand_palm", "hand_forearm", "hand_finger_a", "hand_finger_b")
+CLOSE_S = 0.1
+
+
+def _fmt(v) -> str:
+    return " ".join(f"{x:.6g}" for x in np.ravel(v))
+
+
+def hand_xml(hand: Hand, grasp: Grasp) -> str:
+    """The hand's mocap bodies (MJCF), each geom centred on its body (poses: :func:`hand_poses`)."""
+    along, across, tall = (x / 2000 for x in hand.palm_mm)
+    length, width, thick = (x / 1000 for x in hand.finger_mm)
+    finger = f'<geom type="box" size="{width / 2:.6g} {thick / 2:.6g} {length / 2:.6g}" rgba="0.3 0.3 0.35 1"/>'
+    return (f'<body name="hand_palm" mocap="true"><geom type="box" size="{across:.6g} {along:.6g} {tall:.6g}" '
+            f'rgba="0.25 0.25 0.3 1"/></body>'
+            f'<body name="hand_forearm" mocap="true"><geom type="cylinder" size="{hand.forearm_radius_mm / 1000:.6g} '
+            f'{hand.forearm_length_mm / 2000:.6g}" rgba="0.9 0.5 0.1 1"/></body>'
+            f'<body name="hand_finger_a" mocap="true">{finger}</body>'
+            f'<body name="hand_finger_b" mocap="true">{finger}</body>')
+
+
+def hand_poses(hand: Hand, grasp: Grasp, jaw: np.ndarray, heading_deg: float, gap_mm: float
+               ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Each hand body's (position, quaternion w x y z) with the jaw centre at ``jaw`` (metres),
+    the approach heading ``heading_deg`` (the direction u, from the x axis) and the jaws ``gap_mm`` apart."""
+    rot = Rotation.from_euler("z", heading_deg + grasp.yaw_deg, degrees=True)
+    length, _, thick = (x / 1000 for x in hand.finger_mm)
+    tall = hand.palm_mm[2] / 1000
+    side = rot.apply([0.0, gap_mm / 2000 + thick / 2, 0.0])
+    palm = jaw + np.array([0.0, 0.0, length / 2 + tall / 2])
+    back = _back(hand, heading_deg)
+    top = jaw + np.array([0.0, 0.0, length / 2 + tall])
+    arm = top + back * hand.forearm_length_mm / 2000
+    arm_rot = _z_to(back)
+    q = _wxyz(rot)
+    return {"hand_palm": (palm, q), "hand_forearm": (arm, _wxyz(arm_rot)),
+            "hand_finger_a": (jaw + side, q), "hand_finger_b": (jaw - side, q)}
+
+
+def _back(hand: Hand, heading_deg: float) -> np.ndarray:
+    """The unit vector from the grasp pose back up the approach line, toward the robot."""
+    h, up = hand.path()
+    t = math.radians(heading_deg)
+    return np.array([h * math.cos(t), h * math.sin(t), up])
+
+
+def _z_to(w: np.ndarray) -> Rotation:
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, w)
+    s = float(np.linalg.norm(axis))
+    if s < 1e-12:
+        return Rotation.identity()
+    return Rotation.from_rotvec(axis / s * math.atan2(s, float(z @ w)))
+
+
+def _wxyz(rot: Rotation) -> np.ndarray:
+    x, y, z, w = rot.as_quat()
+    return np.array([w, x, y, z])
+
+
+def path(hand: Hand, jaw: np.ndarray, heading_deg: float, dt: float) -> list[np.ndarray]:
+    """The jaw centre at every step from the path's start to the grasp pose ``jaw``, at the hand's speed."""
+    pre = jaw + np.array([0.0, 0.0, hand.descent_mm / 1000])
+    start = pre + _back(hand, heading_deg) * hand.standoff_mm / 1000
+    step = hand.speed_mm_s / 1000 * dt
+    out: list[np.ndarray] = []
+    for a, b in ((start, pre), (pre, jaw)):
+        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / step))
+        out += [a + (b - a) * (k / n) for k in range(n)]
+    return out + [jaw]
+
+
+@dataclass
+class Touches:
+    """What a reach touched: body name -> the steps it was in contact."""
+
+    steps: dict[str, list[int]] = field(default_factory=dict)
+
+    def add(self, name: str, step: int) -> None:
+        self.steps.setdefault(name, []).append(step)
+
+    @property
+    def names(self) -> list[str]:
+        return sorted(self.steps)
+
+
+class HandDriver:
+    """Drives the hand's mocap bodies in a built model, and watches its contacts."""
+
+    def __init__(self, model, data, hand: Hand, grasp: Grasp, heading_deg: float) -> None:
+        import mujoco  # lazy: MuJoCo is the optional physics extra
+
+        self._mj, self.model, self.data = mujoco, model, data
+        self.hand, self.grasp, self.heading = hand, grasp, heading_deg
+        self.mocap = {b: int(model.body_mocapid[model.body(b).id]) for b in HAND_BODIES}
+        self.hand_ids = {model.body(b).id for b in HAND_BODIES}
+        self.names = {i: model.body(i).name for i in range(model.nbody)}
+        self.carried: int | None = None
+        self._rel: tuple[np.ndarray, np.ndarray] | None = None
+        self.touches = Touches()
+        self.step_count = 0
+        self._gap: float | None = None
+        self._offsets: dict[int, np.ndarray] = {}
+        self._body_of = np.asarray(model.geom_bodyid)
+        self._moving = np.zeros(model.nbody, dtype=bool)  # the hand's bodies, and the part once carried
+        self._moving[sorted(self.hand_ids)] = True
+
+    def pose_at(self, jaw: np.ndarray, gap_mm: float) -> None:
+        if gap_mm != self._gap:  # the bodies' offsets from the jaw centre, worked out once per gap
+            poses = hand_poses(self.hand, self.grasp, np.zeros(3), self.heading, gap_mm)
+            self._offsets = {self.mocap[b]: pos for b, (pos, _) in poses.items()}
+            for b, (_, q) in poses.items():
+                self.data.mocap_quat[self.mocap[b]] = q
+            self._gap = gap_mm
+        for i, off in self._offsets.items():
+            self.data.mocap_pos[i] = jaw + off
+        self._jaw = jaw
+
+    def run(self, jaws: Iterator[np.ndarray] | list[np.ndarray], gap_mm: float, target: int | None) -> None:
+        """Step the world with the jaw centre at each point, recording contacts
+        (``target``: the body the hand may touch without it counting)."""
+        for jaw in jaws:
+            self.pose_at(jaw, gap_mm)
+            self._carry()
+            self._mj.mj_step(self.model, self.data)
+            self._watch(target)
+            self.step_count += 1
+
+    def close(self, target: int, across_mm: float) -> None:
+        """Close the jaws on ``target`` and take it along from now on."""
+        n = max(1, int(CLOSE_S / self.model.opt.timestep))
+        for k in range(n):
+            gap = self.grasp.opening_mm + (across_mm - self.grasp.opening_mm) * (k + 1) / n
+            self.run([self._jaw], gap, target)
+        adr = int(self.model.jnt_qposadr[self.model.body_jntadr[target]])
+        q = self.data.qpos[adr:adr + 7].copy()
+        self.carried = target
+        self._moving[target] = True
+        self._rel = (q[:3] - self._jaw, q[3:])  # the part keeps its orientation: the hand only translates
+
+    def _carry(self) -> None:
+        if self.carried is None or self._rel is None:
+            return
+        body = self.carried
+        adr = int(self.model.jnt_qposadr[self.model.body_jntadr[body]])
+        vadr = int(self.model.jnt_dofadr[self.model.body_jntadr[body]])
+        offset, quat = self._rel
+        self.data.qpos[adr:adr + 3] = self._jaw + offset
+        self.data.qpos[adr + 3:adr + 7] = quat
+        self.data.qvel[vadr:vadr + 6] = 0.0
+
+    def _watch(self, target: int | None) -> None:
+        n = self.data.ncon
+        if n == 0:
+            return
+        g = self.data.contact.geom[:n]
+        b1, b2 = self._body_of[g[:, 0]], self._body_of[g[:, 1]]
+        m1, m2 = self._moving[b1], self._moving[b2]
+        if not (m1 ^ m2).any():
+            return
+        for other in np.concatenate([b2[m1 & ~m2], b1[m2 & ~m1]]).tolist():
+            if other != 0 and other != target:
+                self.touches.add(self.names[other], self.step_count)

@@ -1,0 +1,196 @@
+"""The reach relation, measured: does the hand, reaching a part, touch a
+neighbour?
+
+For every (neighbour shape, orientation) × (target shape, orientation) and
+every neighbouring cell that could matter (:data:`seeplan.world.reach.SIDES`:
+the cell in front, the front diagonals, left and right, in the approach
+frame), ``trials`` seeded placements: the target stands in its cell, the
+neighbour in the other, each placed with the stability table's error
+(±5 mm, ±5 degrees) about its cell's centre on the table, settled; then
+the hand reaches the target along its path, closes, and leaves with it
+(:mod:`seeplan.physics.gripper`).  A trial touches when the hand, or the part
+it carries, comes into contact with the neighbour (MuJoCo contacts: a
+penetration, so a force); how far the neighbour moved is recorded beside it,
+never counted (a lying round part rolls by itself).  The approach
+runs along the grid's x axis (``horiz_x`` along it).  Written as
+``reach.json`` (:mod:`seeplan.world.reach`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from itertools import product
+from pathlib import Path
+
+import numpy as np
+
+from seeplan.files import write_atomic
+from seeplan.physics.gripper import HandDriver, hand_xml, path
+from seeplan.physics.models import build
+from seeplan.physics.towers import twin_key
+from seeplan.pool import run_all
+from seeplan.scenes.placement import footprint_centre, object_pose
+from seeplan.world.catalogue import Catalogue
+from seeplan.world.geometry import blocks
+from seeplan.world.hand import Hand, grasp, packaged_hand
+from seeplan.world.reach import FORMAT, SIDES, needed
+from seeplan.world.shapes import Orientation, Shape
+
+VERSION = 1
+PITCH_M = 0.12  # the packaged grid's cell pitch
+
+
+@dataclass(frozen=True)
+class Parameters:
+    trials: int = 10
+    offset_mm: float = 5.0  # placement error of both parts about their cells' centres, per axis
+    yaw_deg: float = 5.0  # and about the vertical
+    settle_s: float = 0.3  # before the hand moves
+    timestep_s: float = 0.002
+    min_share: float = 0.95  # a reach is clear when at least this share of its trials touched nothing
+    pitch_m: float = PITCH_M
+    seed: int = 0
+
+
+PARAMETERS = Parameters()
+
+
+@dataclass(frozen=True)
+class ReachResult:
+    neighbour: str
+    neighbour_orientation: str
+    target: str
+    target_orientation: str
+    side: str
+    trials: int
+    touched: int  # trials in which the hand or the part touched the neighbour
+    max_moved_mm: float  # the neighbour's largest displacement over the trials (a trial stops at its first touch)
+    rule: bool  # the paper's rule: the neighbour, in front, stands taller than 60 mm
+
+    def clear(self, min_share: float) -> bool:
+        return self.trials - self.touched >= needed(self.trials, min_share)
+
+
+def items(catalogue: Catalogue) -> list[tuple[Shape, Orientation]]:
+    return [(catalogue.shape(s), r) for s in catalogue.names for r in Orientation]
+
+
+def configurations(catalogue: Catalogue) -> list[tuple[Shape, Orientation, Shape, Orientation, str]]:
+    """(neighbour, its orientation, target, its orientation, side): 24 × 24 × 5 for the packaged catalogue."""
+    every = items(catalogue)
+    return [(n, rn, t, rt, side) for (n, rn), (t, rt), side in product(every, every, SIDES)]
+
+
+def _offset(side: str, pitch: float) -> np.ndarray:
+    ahead, left = SIDES[side]
+    return np.array([ahead * pitch, left * pitch])
+
+
+def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, r_n: Orientation | None,
+          side: str, rng: np.random.Generator, p: Parameters = PARAMETERS) -> tuple[bool, float, list[str]]:
+    """One reach: (touched the neighbour, how far it moved in mm, the bodies touched)."""
+    import mujoco  # lazy: MuJoCo is the optional physics extra
+
+    def placed(shape: Shape, r: Orientation, xy: np.ndarray) -> np.ndarray:
+        err = rng.uniform(-1, 1, 2) * p.offset_mm / 1000
+        return object_pose(shape, r, xy + err, 0.0005, float(rng.uniform(-1, 1) * p.yaw_deg))
+
+    bodies = [("target", target, placed(target, r_t, np.zeros(2)))]
+    if neighbour is not None and r_n is not None:
+        bodies.append(("neighbour", neighbour, placed(neighbour, r_n, _offset(side, p.pitch_m))))
+    g = grasp(hand, target, r_t)
+    model, data = build(bodies, extra=hand_xml(hand, g))
+    model.opt.timestep = p.timestep_s
+    driver = HandDriver(model, data, hand, g, 0.0)
+    centre = footprint_centre(target, bodies[0][2])
+    jaw = np.array([centre[0], centre[1], g.height_mm / 1000])
+    route = path(hand, jaw, 0.0, p.timestep_s)
+    driver.pose_at(route[0], g.opening_mm)
+    mujoco.mj_forward(model, data)
+    mujoco.mj_step(model, data, nstep=int(p.settle_s / p.timestep_s))
+    tid = model.body("target").id
+    nid = model.body("neighbour").id if neighbour is not None else None
+    start = data.xipos[nid].copy() if nid is not None else None
+    moved = 0.0
+
+    def run(points: list[np.ndarray], gap: float) -> bool:
+        """Step along ``points``; False once the neighbour was touched (the trial has its answer)."""
+        nonlocal moved
+        for k in range(0, len(points), 25):
+            driver.run(points[k:k + 25], gap, tid)
+            if nid is not None and start is not None:
+                moved = max(moved, float(np.linalg.norm(data.xipos[nid] - start)) * 1000)
+            if "neighbour" in driver.touches.steps:
+                return False
+        return True
+
+    if run(route, g.opening_mm):
+        driver.close(tid, g.across_mm)
+        run(route[::-1], g.across_mm)
+    touched = "neighbour" in driver.touches.steps
+    return touched, moved, driver.touches.names
+
+
+def measure(neighbour: Shape, r_n: Orientation, target: Shape, r_t: Orientation, side: str,
+            hand: Hand, p: Parameters = PARAMETERS) -> ReachResult:
+    """One configuration over its trials, seeded by its names."""
+    rng = np.random.default_rng([p.seed, *(ord(c) for c in f"{neighbour.name}{r_n}{target.name}{r_t}{side}")])
+    touched, worst = 0, 0.0
+    for _ in range(p.trials):
+        hit, moved, _names = trial(hand, target, r_t, neighbour, r_n, side, rng, p)
+        touched += hit
+        worst = max(worst, moved)
+    rule = side == "front" and blocks(neighbour, r_n)
+    return ReachResult(neighbour.name, r_n.value, target.name, r_t.value, side, p.trials, touched,
+                       round(worst, 2), rule)
+
+
+def _job(n: Shape, rn: Orientation, t: Shape, rt: Orientation, side: str, hand: Hand, p: Parameters) -> dict:
+    return asdict(measure(n, rn, t, rt, side, hand, p))
+
+
+def compute(catalogue: Catalogue, hand: Hand | None = None, p: Parameters = PARAMETERS,
+            progress: Callable[[int, int], None] | None = None, workers: int | None = None,
+            subset: list | None = None) -> list[ReachResult]:
+    """Every configuration (or ``subset``), each physical one once (shapes that differ only in
+    colour share their trials), in a process pool; ``progress(done, total)`` after each."""
+    hand = hand or packaged_hand()
+    wanted = subset if subset is not None else configurations(catalogue)
+    twins: dict[tuple, list[tuple]] = {}
+    for c in wanted:
+        n, rn, t, rt, side = c
+        twins.setdefault((twin_key(n), rn, twin_key(t), rt, side), []).append(c)
+    jobs = [(*members[0], hand, p) for members in twins.values()]
+    measured: dict[tuple, dict] = {}
+    for k, (key, rec) in enumerate(zip(twins, run_all(_job, jobs, workers, ordered=True), strict=True)):
+        measured[key] = rec
+        if progress:
+            progress(k + 1, len(jobs))
+    out = [ReachResult(**{**measured[key], "neighbour": c[0].name, "target": c[2].name})
+           for key, members in twins.items() for c in members]
+    order = {(c[0].name, c[1].value, c[2].name, c[3].value, c[4]): i for i, c in enumerate(wanted)}
+    return sorted(out, key=lambda r: order[(r.neighbour, r.neighbour_orientation, r.target,
+                                            r.target_orientation, r.side)])
+
+
+def reach_json(results: list[ReachResult], catalogue: Catalogue, hand: Hand, p: Parameters = PARAMETERS) -> dict:
+    """The results as a ``reach.json`` (:mod:`seeplan.world.reach`), the rule's verdict beside each."""
+    return {"format": FORMAT, "catalogue": {"name": catalogue.name, "content_hash": catalogue.content_hash},
+            "hand": hand.to_json(), "parameters": {**asdict(p), "version": VERSION},
+            "reaches": [{**asdict(r), "clear": r.clear(p.min_share)} for r in results]}
+
+
+def save(results: list[ReachResult], catalogue: Catalogue, path_: Path, hand: Hand,
+         p: Parameters = PARAMETERS) -> None:
+    blob = json.dumps(reach_json(results, catalogue, hand, p), indent=0)
+    write_atomic(path_, lambda f: f.write(blob.encode()))
+
+
+def quick_configurations(catalogue: Catalogue) -> list:
+    """A smoke test's configurations: every (shape, orientation) once as the neighbour in front of a
+    target spread over the rest."""
+    every = items(catalogue)
+    return [(n, rn, *every[(i * 7) % len(every)], "front") for i, (n, rn) in enumerate(every)]
+

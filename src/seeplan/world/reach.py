@@ -1,0 +1,189 @@
+"""The reach relation: which neighbour, lying how and where, blocks the
+hand's reach to a part lying how.  Either the paper's rule (a part standing
+taller than ``reach_clearance_mm`` in the cell in front blocks any reach,
+:func:`seeplan.world.geometry.blocks`), or a table measured in MuJoCo with
+the hand (``reach.json``, written by :mod:`seeplan.physics.reach`, read
+here: this module holds no MuJoCo).
+
+``reach.json``::
+
+    {"format": 1, "catalogue": {"name": ..., "content_hash": ...},
+     "hand": {...the hand, seeplan.world.hand...},
+     "parameters": {"trials": 10, "min_share": 0.95, ...},
+     "reaches": [{"neighbour": ..., "neighbour_orientation": ..., "target": ...,
+                  "target_orientation": ..., "side": "front", "trials": 10,
+                  "touched": 0, "clear": true, ...}, ...]}
+
+A reach is clear when at least ``min_share`` of its trials touched nothing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cache, cached_property
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from seeplan.files import TooLarge, load_json, read_bounded
+from seeplan.world.catalogue import Catalogue
+from seeplan.world.shapes import Orientation
+
+FORMAT = 1
+# the neighbouring cells measured, in the approach frame: (ahead, left) in cell pitches; "ahead" is
+# along the approach, away from the robot, so the cell in front of the target is one pitch back
+SIDES: dict[str, tuple[int, int]] = {"front": (-1, 0), "front_left": (-1, 1), "front_right": (-1, -1),
+                                     "left": (0, 1), "right": (0, -1)}
+
+
+def needed(trials: int, min_share: float) -> int:
+    """The trials that must touch nothing for a reach to be clear."""
+    return math.ceil(min_share * trials - 1e-9)
+
+
+Reach = tuple[str, str, str, str, str]  # neighbour, its orientation, target, its orientation, side
+MAX_BYTES = 64 * 1024 * 1024
+
+
+class ReachError(ValueError):
+    """A reach file that cannot be used; ``str()`` is one line naming the file."""
+
+
+@dataclass(frozen=True, eq=False)
+class ReachRelation:
+    """``rule`` (the paper's 60 mm rule) or a table measured with the hand in MuJoCo."""
+
+    name: str  # rule | physics | the file's name
+    table: Mapping[Reach, tuple[int, int]] | None = field(default=None, repr=False)  # -> (touched, trials)
+    min_share: float = 0.95
+    catalogue_hash: str | None = None
+    parameters: Mapping[str, Any] = field(default_factory=dict, repr=False)
+    hand: Mapping[str, Any] = field(default_factory=dict, repr=False)
+    content_hash: str = "rule"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, ReachRelation) and other.content_hash == self.content_hash
+
+    def __hash__(self) -> int:
+        return hash(self.content_hash)
+
+    @property
+    def is_rule(self) -> bool:
+        return self.table is None
+
+    def measured(self, neighbour: str, r_n: Orientation, target: str, r_t: Orientation,
+                 side: str = "front") -> tuple[int, int]:
+        """(touched, trials); KeyError names a reach the table lacks."""
+        assert self.table is not None, "the rule measures nothing"
+        key = (neighbour, r_n.value, target, r_t.value, side)
+        if key not in self.table:
+            raise KeyError(f"the reach relation {self.name} has no reach {key}")
+        return self.table[key]
+
+    def blocks(self, neighbour: str, r_n: Orientation, target: str, r_t: Orientation, side: str = "front") -> bool:
+        """Whether ``neighbour`` lying ``r_n`` on the ``side`` cell blocks reaching ``target`` lying ``r_t``."""
+        touched, trials = self.measured(neighbour, r_n, target, r_t, side)
+        return trials - touched < needed(trials, self.min_share)
+
+    @cached_property
+    def sides(self) -> tuple[str, ...]:
+        """The sides where some neighbour blocks some reach: those that matter (the rule: the front)."""
+        if self.table is None:
+            return ("front",)
+        hit = {k[4] for k, (touched, trials) in self.table.items() if trials - touched < needed(trials, self.min_share)}
+        return tuple(s for s in SIDES if s in hit)
+
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"name": self.name}
+        return out if self.is_rule else {**out, "hash": self.content_hash}
+
+    def label(self) -> str:
+        return self.name if self.is_rule else f"{self.name} {self.content_hash}"
+
+
+RULE = ReachRelation("rule")
+
+
+def _fail(source: str, what: str) -> ReachError:
+    return ReachError(f"{source}: {what}")
+
+
+def parse_reach(text: str, source: str, catalogue: Catalogue, name: str | None = None) -> ReachRelation:
+    """A reach file's text, checked against ``catalogue``: whole JSON, made for it, every reach of
+    its (shape, orientation) pairs on every side, counts consistent with the parameters and verdicts."""
+    try:
+        data = load_json(text)
+    except ValueError:
+        raise _fail(source, "not a whole JSON reach file (truncated?)") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT or "reaches" not in data:
+        raise _fail(source, f"not a seeplan reach file (format {FORMAT})")
+    try:
+        cat, params, rows, hand = data["catalogue"], data["parameters"], data["reaches"], data["hand"]
+        trials, share = int(params["trials"]), float(params["min_share"])
+        their_hash = str(cat["content_hash"])
+    except (KeyError, TypeError, ValueError):
+        raise _fail(source, "missing catalogue, hand, parameters.trials, parameters.min_share or reaches") from None
+    if their_hash != catalogue.content_hash:
+        raise _fail(source, f"made for catalogue {cat.get('name')!r} ({their_hash}), not {catalogue.name!r} "
+                            f"({catalogue.content_hash})")
+    if trials < 1 or not 0 < share <= 1 or not isinstance(hand, dict) or not isinstance(rows, list):
+        raise _fail(source, "parameters: trials must be >= 1 and min_share in (0, 1]; hand an object, reaches a list")
+    table: dict[Reach, tuple[int, int]] = {}
+    for i, row in enumerate(rows):
+        try:
+            key = (str(row["neighbour"]), Orientation(row["neighbour_orientation"]).value, str(row["target"]),
+                   Orientation(row["target_orientation"]).value, str(row["side"]))
+            n, touched, clear = int(row["trials"]), int(row["touched"]), row["clear"]
+        except (KeyError, TypeError, ValueError):
+            raise _fail(source, f"reaches.{i}: needs neighbour, target, their orientations, side, trials, touched, "
+                                "clear") from None
+        if key[4] not in SIDES:
+            raise _fail(source, f"reaches.{i}: side {key[4]!r} is not one of {', '.join(SIDES)}")
+        if n != trials or not 0 <= touched <= n:
+            raise _fail(source, f"reaches.{i}: touched {touched} of {n} trials (the parameters say {trials})")
+        if clear is not (n - touched >= needed(n, share)):
+            raise _fail(source, f"reaches.{i}: clear is {clear}, but {touched} of {n} trials touched "
+                                f"(min_share {share:g})")
+        if key in table:
+            raise _fail(source, f"reaches.{i}: {' '.join(key)} twice")
+        table[key] = (touched, n)
+    wanted = {(a, ra.value, b, rb.value, s) for a in catalogue.names for ra in Orientation
+              for b in catalogue.names for rb in Orientation for s in SIDES}
+    missing = sorted(wanted - set(table))
+    if missing:
+        raise _fail(source, f"{len(missing)} reaches missing, the first {' '.join(missing[0])}")
+    h = hashlib.sha256(json.dumps([sorted(table.items()), trials, share], default=str).encode()).hexdigest()[:16]
+    return ReachRelation(name or Path(source).name, table, share, their_hash, dict(params), dict(hand), h)
+
+
+def load_reach(path: str | Path, catalogue: Catalogue) -> ReachRelation:
+    """A ``reach.json`` for ``catalogue`` (ReachError, one line, when it cannot be used)."""
+    p = Path(path)
+    try:
+        text = read_bounded(p, MAX_BYTES).decode("utf-8-sig")
+    except TooLarge:
+        raise _fail(str(p), f"larger than {MAX_BYTES // 2**20} MB: not a reach file") from None
+    except OSError as e:
+        raise _fail(str(p), f"cannot read ({e.strerror or type(e).__name__})") from None
+    except UnicodeDecodeError:
+        raise _fail(str(p), "not UTF-8 text: not a reach file") from None
+    return parse_reach(text, str(p), catalogue)
+
+
+PACKAGED = "robocup-reach.json"  # the packaged catalogue's reach relation, with the packaged hand
+
+
+@cache
+def packaged_reach(catalogue: Catalogue) -> ReachRelation | None:
+    """The shipped ``physics`` reach relation, when ``catalogue`` is the one it was measured for."""
+    try:
+        text = resources.files("seeplan.world").joinpath("relations", PACKAGED).read_text(encoding="utf-8")
+    except FileNotFoundError:  # a source tree before the relation was measured
+        return None
+    if load_json(text).get("catalogue", {}).get("content_hash") != catalogue.content_hash:
+        return None
+    return parse_reach(text, PACKAGED, catalogue, name="physics")

@@ -1,0 +1,65 @@
+"""The hand, its reach in MuJoCo, and the reach relation's file."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from seeplan.world.catalogue import packaged_catalogue
+from seeplan.world.hand import grasp, packaged_hand
+from seeplan.world.reach import SIDES, ReachError, load_reach, parse_reach
+from seeplan.world.shapes import Orientation
+
+V, X = Orientation.VERT, Orientation.HORIZ_X
+
+
+def test_every_grasp_fits_the_hand_and_keeps_its_fingertips_off_the_support():
+    cat, hand = packaged_catalogue(), packaged_hand()
+    for name in cat.names:
+        for r in Orientation:
+            g = grasp(hand, cat.shape(name), r)
+            assert g.across_mm + 2 * hand.opening_margin_mm <= hand.max_opening_mm, g
+            assert g.height_mm - hand.finger_mm[0] / 2 >= hand.tip_clearance_mm, g
+
+
+def test_a_standing_bolt_in_front_blocks_the_reach_to_a_nut_and_a_lying_one_does_not():
+    pytest.importorskip("mujoco")
+    from seeplan.physics.reach import Parameters, trial
+
+    cat, hand = packaged_catalogue(), packaged_hand()
+    bolt, nut = cat.shape("bolt_m20_100"), cat.shape("nut_m20")
+    rng, p = np.random.default_rng(7), Parameters(trials=1)
+    standing = [trial(hand, nut, V, bolt, V, "front", rng, p) for _ in range(2)]
+    lying = [trial(hand, nut, V, bolt, X, "front", rng, p) for _ in range(2)]
+    assert all(hit and names == ["neighbour"] for hit, _, names in standing), standing
+    assert not any(hit for hit, _, _ in lying), lying
+
+
+def _file(cat, **change) -> dict:
+    rows = [{"neighbour": a, "neighbour_orientation": ra.value, "target": b, "target_orientation": rb.value,
+             "side": s, "trials": 2, "touched": 0, "clear": True}
+            for a in cat.names for ra in Orientation for b in cat.names for rb in Orientation for s in SIDES]
+    data = {"format": 1, "catalogue": {"name": cat.name, "content_hash": cat.content_hash}, "hand": {},
+            "parameters": {"trials": 2, "min_share": 0.95}, "reaches": rows}
+    return {**data, **change}
+
+
+def test_a_whole_reach_file_reads_and_a_broken_one_is_one_line(tmp_path):
+    cat = packaged_catalogue()
+    good = parse_reach(json.dumps(_file(cat)), "reach.json", cat)
+    assert not good.blocks("bolt_m20_100", V, "nut_m20", V) and good.sides == ()
+    text = json.dumps(_file(cat))
+    bad = {"truncated": text[: len(text) // 2],
+           "mismatched": json.dumps(_file(cat, catalogue={"name": "other", "content_hash": "0" * 16})),
+           "short": json.dumps(_file(cat, reaches=_file(cat)["reaches"][:-1])),
+           "lying": json.dumps(_file(cat, reaches=[{**r, "touched": 2} for r in _file(cat)["reaches"]]))}
+    for what, body in bad.items():
+        path = tmp_path / f"{what}.json"
+        path.write_text(body)
+        with pytest.raises(ReachError) as e:
+            load_reach(path, cat)
+        assert "\n" not in str(e.value) and str(path) in str(e.value), what
+    with pytest.raises(ReachError, match="larger than"):
+        load_reach("/dev/zero", cat)
