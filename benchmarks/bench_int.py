@@ -115,7 +115,7 @@ def wrong_decisions(sp, prior) -> tuple[int, int]:
     truth = known(sp.truth.__getitem__)
     th = sp.problem.thresholds
     decided = wrong = 0
-    for b in all_bases(sp.problem.objects, towers=sp.problem.stability.has_loads):
+    for b in all_bases(sp.problem.objects, model=sp.problem.check_model):
         d = decide(b, lambda o: prior.candidates(o, sp.problem.catalogue), th)
         if d is None:
             continue

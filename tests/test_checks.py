@@ -16,7 +16,10 @@ from seeplan.world import Orientation, Thresholds
 from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import Blocks, StackCheck, decide, known, plan_checks
 from seeplan.world.stability import packaged_relation
+from conftest import toy_reach
 from test_properties import instances
+
+REACH = toy_reach()
 
 CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
 
@@ -102,15 +105,17 @@ def test_knowledge_refreshes_after_an_answer():
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(instances(), st.integers(0, 3), st.booleans())
-def test_encoding_check_atoms_equal_the_world_checks(inst, seed, towers):
-    """(towers: under the packaged physics relation, whose carry checks follow every move onto an object)"""
-    p = inst.under(packaged_relation(packaged_catalogue())).problem if towers else inst.problem
+@given(instances(), st.integers(0, 3), st.booleans(), st.booleans())
+def test_encoding_check_atoms_equal_the_world_checks(inst, seed, towers, reach):
+    """(towers: under the packaged physics relation, whose carry checks follow every move onto an
+    object; reach: under a measured reach relation, whose checks read the part in the hand on three sides)"""
+    inst = inst.under(packaged_relation(packaged_catalogue())) if towers else inst
+    p = inst.under(REACH).problem if reach else inst.problem
     planner = Planner(p, seed=seed)
     for h in range(1, 4):
         models = planner.solve_checked(h)
         for k, (plan, atoms) in enumerate(models):
-            expected = sorted(plan_checks(p.grid, p.init, plan.moves, towers=p.stability.has_loads), key=lambda tc: (tc[0], str(tc[1])))
+            expected = sorted(plan_checks(p.grid, p.init, plan.moves, model=p.check_model), key=lambda tc: (tc[0], str(tc[1])))
             assert atoms == expected, plan
             if k >= 30:
                 break

@@ -74,7 +74,7 @@ def _shortest_plans(inst, checks: bool, levers: bool = True):
     p = inst.problem
     decide = truth_decide(inst)
     planner = Planner(p, levers=levers, known=(lambda b: decide(b) is True) if checks else None)
-    failing = failing_check_atoms(decide, p.objects, towers=p.stability.has_loads) if checks else []
+    failing = failing_check_atoms(decide, p.objects, model=p.check_model) if checks else []
     planner.assign(failing)
     plans, shortest = set(), None
     for plan in enumerate_plans(planner, 10**6, p.max_steps, Deadline(None), not failing and not p.goal.orientation,

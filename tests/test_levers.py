@@ -22,7 +22,7 @@ def _planner(inst, strategy, levers):
     planner = Planner(inst.problem, levers=levers, known=(lambda b: decide(b) is True) if pre else None)
     failing = []
     if pre:
-        failing = failing_check_atoms(decide, inst.problem.objects, towers=inst.problem.stability.has_loads)
+        failing = failing_check_atoms(decide, inst.problem.objects, model=inst.problem.check_model)
         planner.assign(failing)
     return planner, (not failing and not inst.problem.goal.orientation, not failing)
 

@@ -3,6 +3,7 @@
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from bfs import bfs_shortest_length
 from seeplan.feasibility import GroundTruth, Oracle, TruthJudge, simple_prior
@@ -10,7 +11,10 @@ from seeplan.planning.planner import Status, plan_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.strategies import STRATEGIES, Options, run_strategy
 from seeplan.world.loader import load_instance
+from conftest import toy_reach
 from test_properties import instances
+
+REACH = toy_reach()
 
 VARIANTS = [(name, False) for name in STRATEGIES] + [("repl", True)]
 IDS = [f"{n}{'-restart' if r else ''}" for n, r in VARIANTS]
@@ -145,8 +149,10 @@ def test_no_plan_within_max_steps(variant):
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(instances())
-def test_strategies_agree_with_bfs(inst):
+@given(instances(), st.booleans())
+def test_strategies_agree_with_bfs(inst, reach):
+    """(reach: under a measured reach relation, whose checks read the part in the hand, on three sides)"""
+    inst = inst.under(REACH) if reach else inst
     p = inst.problem
     expected = bfs_shortest_length(p, inst.shapes)
     for name, restart in CHECKED:

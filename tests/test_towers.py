@@ -17,7 +17,7 @@ from seeplan.planning.validate import validate_plan
 from seeplan.world import Goal, Grid, Problem
 from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import CarryCheck, StackCheck, carry_checks, move_checks
-from seeplan.world.geometry import Thresholds
+from seeplan.world.geometry import CheckModel, Thresholds
 from seeplan.world.loader import load_instance
 from seeplan.world.lower_bound import unreachable_goals
 from seeplan.world.shapes import Orientation
@@ -49,10 +49,10 @@ def test_a_move_onto_a_tower_checks_the_load_of_every_object_under_it():
     assert carry_checks(s, "c") == [CarryCheck("c", Y, "b", X, 1), CarryCheck("b", X, "a", V, 2),
                                     CarryCheck("a", V, None, None, 3)]
     grid = load_instance("instance1").problem.grid
-    checks = move_checks(grid, s, Move("d", "c", V), towers=True)
+    checks = move_checks(grid, s, Move("d", "c", V), model=CheckModel(towers=True))
     assert checks[0] == StackCheck("d", V, "c", Y) and checks[1:4] == carry_checks(s, "c")
-    assert not any(isinstance(c, CarryCheck) for c in move_checks(grid, s, Move("d", "c", V), towers=False))
-    assert not any(isinstance(c, CarryCheck) for c in move_checks(grid, s, Move("c", "loc_2x0", V), towers=True))
+    assert not any(isinstance(c, CarryCheck) for c in move_checks(grid, s, Move("d", "c", V), model=CheckModel()))
+    assert not any(isinstance(c, CarryCheck) for c in move_checks(grid, s, Move("c", "loc_2x0", V), model=CheckModel(towers=True)))
 
 
 def test_a_relation_with_loads_decides_carry_checks():

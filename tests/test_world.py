@@ -3,6 +3,7 @@ import pytest
 from seeplan.world import Cell, Grid, Orientation, blocks, stable
 from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import ReachCheck, StackCheck, move_checks
+from seeplan.world.geometry import CheckModel
 from seeplan.world.loader import load_instance, load_problem
 from seeplan.world.task import Move
 
@@ -85,14 +86,14 @@ def test_footprints_follow_the_orientation():
 def test_instance1_checks_of_the_blind_move():
     inst = load_instance("instance1")
     p = inst.problem
-    checks = move_checks(p.grid, p.init, Move("obj1", "loc_2x1", Y), towers=False)
+    checks = move_checks(p.grid, p.init, Move("obj1", "loc_2x1", Y), model=CheckModel())
     assert checks == [ReachCheck("sco1", "loc_0x0", V, "obj1", "loc_0x1")]
     assert checks[0].fails(inst.shapes.__getitem__, p.thresholds)
 
 
 def test_stack_check_generated_for_object_destination():
     p = load_problem("instance3")
-    checks = move_checks(p.grid, p.init, Move("obj1", "sco1", X), towers=False)
+    checks = move_checks(p.grid, p.init, Move("obj1", "sco1", X), model=CheckModel())
     assert StackCheck("obj1", X, "sco1", V) in checks
 
 

@@ -160,7 +160,7 @@ def _look_and_replan(robot: Robot, problem: Problem, before: State, m: Move, pre
         robot.failed.add((before, m))
     if event is None and not robot.dropped:
         robot.learn_fall(before, m, belief)
-    checks = move_checks(problem.grid, before, m, towers=problem.stability.has_loads)
+    checks = move_checks(problem.grid, before, m, model=problem.check_model)
     relied = set().union(*(c.needs for c in checks))
     if not robot.dropped and any(belief.is_at[o] != predicted.is_at[o] or belief.ori_is[o] != predicted.ori_is[o]
                                  for o in relied | {m.obj}):  # the move did not end as its checks said: their shapes are asked again

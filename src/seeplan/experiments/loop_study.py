@@ -94,7 +94,7 @@ def solvable(inst: Instance) -> bool:
     machine's speed or load."""
     p = inst.problem
     planner = Planner(p, seed=0)
-    planner.assign(failing_check_atoms(truth_decide(inst), p.objects, towers=p.stability.has_loads))
+    planner.assign(failing_check_atoms(truth_decide(inst), p.objects, model=p.check_model))
     allow_idle(planner, True)
     return isinstance(planner.attempt(p.max_steps, SOLVABLE_CONFLICTS), Plan)
 

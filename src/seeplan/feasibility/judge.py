@@ -28,7 +28,7 @@ def judge_plan(p: Problem, plan: Plan, knowledge: Knowledge) -> PlanJudgement:
     """The first failing check of ``plan`` in step order: each check decided
     from what is known, else by asking fail-first for the shapes it still
     needs; stops at the first failure (so it is the validator's)."""
-    for t, c in plan_checks(p.grid, p.init, plan.moves, towers=p.stability.has_loads):
+    for t, c in plan_checks(p.grid, p.init, plan.moves, model=p.check_model):
         if knowledge.resolve(c):
             return PlanJudgement(((t, c),))
     return PlanJudgement(())
@@ -37,7 +37,7 @@ def judge_plan(p: Problem, plan: Plan, knowledge: Knowledge) -> PlanJudgement:
 def truth_failures(p: Problem, plan: Plan, shapes: Mapping[str, Shape]) -> PlanJudgement:
     """Every check of ``plan`` that fails under the true shapes."""
     return PlanJudgement(
-        tuple((t, c) for t, c in plan_checks(p.grid, p.init, plan.moves, towers=p.stability.has_loads)
+        tuple((t, c) for t, c in plan_checks(p.grid, p.init, plan.moves, model=p.check_model)
               if c.fails(shapes.__getitem__, p.thresholds))
     )
 

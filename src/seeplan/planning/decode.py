@@ -70,7 +70,9 @@ def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
     make, as (0-based step, check), sorted: ``onto(L,Rp,t)`` with the step's
     move is a stack check; ``blocker(B,Cb,t)`` with ``ori_is(B,Rb,t-1)`` is a
     reach check for each ``front(K,Cb,C,t)`` (``pick``: of the moved object,
-    ``dest``: of the destination); ``rests(X,R,Y,Ry,t)`` with ``bears(X,K,t)``
+    ``dest``: of the destination); under a measured reach relation,
+    ``near_blocker(K,S,B,Cb,t)`` with ``part(K,O,Ro,t)`` and the reached cell
+    (``pick_cell``, ``dest_cell``) is one; ``rests(X,R,Y,Ry,t)`` with ``bears(X,K,t)``
     is a carry check.  Read the model with all its atoms."""
     symbols = list(symbols)
     moves = decode_plan(symbols).moves
@@ -79,10 +81,19 @@ def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
     blockers: list[tuple[str, str, int]] = []
     rests: list[tuple[str, str, Symbol, Symbol, int]] = []
     bears: dict[tuple[str, int], int] = {}
+    near: list[tuple[str, str, str, str, int]] = []  # a measured reach's: kind, side, blocker, its cell, step
+    reached: dict[tuple[str, int], str] = {}  # (kind, step) -> the cell reached
+    parts: dict[tuple[str, int], str] = {}  # (kind, step) -> the orientation of the part in the hand
     out: list[tuple[int, Check]] = []
     for s in symbols:
         args = s.arguments
-        if s.name == "ori_is" and len(args) == 3:
+        if s.name == "near_blocker" and len(args) == 5:
+            near.append((_name(args[0]), _name(args[1]), _name(args[2]), _name(args[3]), args[4].number))
+        elif s.name in ("pick_cell", "dest_cell") and len(args) == 2:
+            reached[(s.name[:-5], args[1].number)] = _name(args[0])
+        elif s.name == "part" and len(args) == 4:
+            parts[(_name(args[0]), args[3].number)] = _name(args[2])
+        elif s.name == "ori_is" and len(args) == 3:
             ori[(_name(args[0]), args[2].number)] = _name(args[1])
         elif s.name == "front" and len(args) == 4:
             fronts[(_name(args[1]), args[3].number)].append((_name(args[0]), _name(args[2])))
@@ -101,6 +112,10 @@ def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
         m = moves[t - 1]
         for role, c in fronts[(cb, t)]:
             out.append((t - 1, ReachCheck(b, cb, rb, m.obj if role == "pick" else m.to, c)))
+    for kind, side, b, cb, t in near:
+        m = moves[t - 1]
+        out.append((t - 1, ReachCheck(b, cb, Orientation(ori[(b, t - 1)]), m.obj if kind == "pick" else m.to,
+                                      reached[(kind, t)], m.obj, Orientation(parts[(kind, t)]), side)))
     for x, r, y, ry, t in rests:
         on_table = y.type is SymbolType.Number
         out.append((t - 1, CarryCheck(x, Orientation(r), None if on_table else _name(y),

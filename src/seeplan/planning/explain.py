@@ -126,7 +126,7 @@ def explain(p: Problem, decide: Callable[[Basis], bool | None], candidates: Cand
     """A minimal reason why ``p`` has no plan, from the checks ``decide``
     says fail (their reasons from ``candidates``)."""
     items = goal_items(p)
-    checks = {basis_atom(b): b for b in all_bases(p.objects, towers=p.stability.has_loads) if decide(b) is True}
+    checks = {basis_atom(b): b for b in all_bases(p.objects, model=p.check_model) if decide(b) is True}
     search = _Search(p, [g for _, g in items], checks)
     s = search.minimal()
     goals = [item for item, g in items if g in s]

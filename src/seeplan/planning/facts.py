@@ -10,7 +10,9 @@ from functools import lru_cache
 from clingo import Function, Number, Symbol
 
 from seeplan.world.checks import Basis, Blocks, CarryCheck, StackCheck, all_bases
+from seeplan.world.geometry import CheckModel
 from seeplan.world.lower_bound import Known, least_moves
+from seeplan.world.reach import SIDES
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
@@ -55,7 +57,9 @@ def basis_args(b: Basis) -> list[Symbol]:
         under = [TABLE, TABLE] if b.support is None or b.r_support is None else [const(b.support),
                                                                                  const(b.r_support.value)]
         return [const(b.obj), const(b.r_obj.value), *under, Number(b.load)]
-    return [const(b.blocker), const(b.r_blocker.value)]
+    if b.part is None or b.r_part is None:
+        return [const(b.blocker), const(b.r_blocker.value)]
+    return [const(b.blocker), const(b.r_blocker.value), const(b.part), const(b.r_part.value), const(b.side)]
 
 
 NAMES = {StackCheck: "unstackable", CarryCheck: "overload", Blocks: "blocks"}  # each basis's external
@@ -64,17 +68,26 @@ NAMES = {StackCheck: "unstackable", CarryCheck: "overload", Blocks: "blocks"}  #
 @lru_cache(maxsize=65536)
 def basis_atom(b: Basis) -> Symbol:
     """The external that, true, makes every check on this basis fail:
-    ``unstackable(O,R,L,Rl)``, ``overload(X,R,Y,Ry,K)`` or ``blocks(B,R)`` (checks.lp)."""
+    ``unstackable(O,R,L,Rl)``, ``overload(X,R,Y,Ry,K)``, ``blocks(B,R)`` or, under a measured
+    reach relation, ``blocks(B,R,O,Ro,S)`` (checks.lp)."""
     return Function(NAMES[type(b)], basis_args(b))
 
 
 def failing_check_atoms(decide: Callable[[Basis], bool | None], objects: Iterable[str], *,
-                        towers: bool) -> list[Symbol]:
+                        model: CheckModel) -> list[Symbol]:
     """The externals of every basis over ``objects`` decided to fail.
     Assigning them true hands the checks to the planner for all time steps."""
-    return [basis_atom(b) for b in all_bases(objects, towers=towers) if decide(b) is True]
+    return [basis_atom(b) for b in all_bases(objects, model=model) if decide(b) is True]
 
 
 def tower_facts(p: Problem) -> str:
-    """``towers.`` and ``max_load/1`` when the problem's relation judges whole towers (checks.lp)."""
-    return f"towers. max_load({MAX_LOAD}).\n" if p.stability.has_loads else ""
+    """``towers.`` and ``max_load/1`` when the problem's relation judges whole towers; ``reach_parts.``,
+    ``side/1`` and ``near/3`` when a measured reach relation decides its reach checks (checks.lp)."""
+    out = f"towers. max_load({MAX_LOAD}).\n" if p.stability.has_loads else ""
+    sides = p.check_model.reach
+    if sides is None:
+        return out
+    near = [(side, b, c.name) for side in sides for c in p.grid.cells
+            if (b := (p.grid.front_name(c.name) if side == "front" else p.grid.beside(c.name, *SIDES[side])))]
+    return (out + "reach_parts.\n" + "".join(_fact("side", s) for s in sides)
+            + "".join(_fact("near", *n) for n in near) + "\n")

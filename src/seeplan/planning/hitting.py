@@ -52,7 +52,7 @@ def decision_facts(inst: Instance, prior: Prior) -> str:
     nothing = knowledge_of(inst, prior, ())
     alone = {o: knowledge_of(inst, prior, (o,)) for o in p.objects}
     lines = []
-    for b in all_bases(p.objects, towers=p.stability.has_loads):
+    for b in all_bases(p.objects, model=p.check_model):
         atom = basis_atom(b)
         if nothing.decide(b) is not None:
             lines.append(f"decided_free({atom}).")
@@ -82,7 +82,7 @@ class _Master:
         self.planner = Planner(p, extra=("bound.lp", "hitting.lp"), facts=facts)
         self.ctl = self.planner.ctl
         truth = knowledge_of(inst, prior, p.objects)
-        self.planner.assign_each((basis_atom(b), truth.decide(b) is True) for b in all_bases(p.objects, towers=p.stability.has_loads))
+        self.planner.assign_each((basis_atom(b), truth.decide(b) is True) for b in all_bases(p.objects, model=p.check_model))
         # lever 1 holds for a feasible plan of the shortest length (levers.py), and every plan proven is one
         self.planner.assign([Function("prune", [])], True)
 
@@ -143,7 +143,7 @@ class _Refuter:
             if self.kp.planner.interrupted:
                 raise _Expired
             if plan is not None:
-                bases = {c.basis for _, c in plan_checks(p.grid, p.init, plan.moves, towers=p.stability.has_loads) if self.truth.decide(c) is True}
+                bases = {c.basis for _, c in plan_checks(p.grid, p.init, plan.moves, model=p.check_model) if self.truth.decide(c) is True}
                 if not bases:
                     raise AssertionError(f"{p.name}: a plan of {h} steps passes every true check")  # pragma: no cover
                 return bases

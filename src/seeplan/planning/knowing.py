@@ -47,7 +47,7 @@ OPEN = (False, False)  # fails, passes: both externals false
 def renamed(b: Basis, names: Mapping[str, str]) -> Basis:
     """A basis in other names (a canonical basis in the problem's own)."""
     if isinstance(b, Blocks):
-        return Blocks(names[b.blocker], b.r_blocker)
+        return Blocks(names[b.blocker], b.r_blocker, None if b.part is None else names[b.part], b.r_part, b.side)
     if isinstance(b, StackCheck):
         return StackCheck(names[b.upper], b.r_upper, names[b.lower], b.r_lower)
     return CarryCheck(names[b.obj], b.r_obj, None if b.support is None else names[b.support], b.r_support, b.load)
@@ -88,13 +88,20 @@ class KnowledgePlanner:
                                known=lambda b: knowledge.fails(renamed(b, back)))
         objs = sorted(back)  # canonical names; each basis paired with its basis in the problem's names
         # the bases of two objects (stack and carry checks), decided once per pattern of what they read
-        self._paired: list[tuple[Basis, StackCheck | CarryCheck]] = [
+        self._paired: list[tuple[Basis, Basis]] = [
             (StackCheck(u, ru, lo, rl), StackCheck(back[u], ru, back[lo], rl))
             for u in objs for lo in objs if u != lo for ru in ORIENTS for rl in ORIENTS]
         if problem.stability.has_loads:
             self._paired += [(c, CarryCheck(back[c.obj], c.r_obj, back[c.support] if c.support else None,
                                             c.r_support, c.load)) for c in carry_bases(objs)]
-        self._blocks = [(Blocks(b, r), Blocks(back[b], r)) for b in objs for r in ORIENTS]
+        sides = problem.check_model.reach
+        if sides is None:  # the rule's reach: one object per basis
+            self._blocks = [(Blocks(b, r), Blocks(back[b], r)) for b in objs for r in ORIENTS]
+        else:  # a measured reach: the blocker and the part in the hand
+            self._blocks = []
+            self._paired += [(Blocks(b, r, o, ro, side), Blocks(back[b], r, back[o], ro, side))
+                             for b in objs for o in objs if b != o for r in ORIENTS for ro in ORIENTS
+                             for side in sides]
         self._state: dict[Basis, tuple[bool, ...]] = {}  # absent: OPEN
         self._known: set[str] = set()
         self._synced: set[str] | None = None  # the objects known at the last sync
@@ -149,7 +156,7 @@ class KnowledgePlanner:
 
     def open_checks(self, plan: Plan) -> list:
         return [c for _, c in plan_checks(self.problem.grid, self.problem.init, plan.moves,
-                                          towers=self.problem.stability.has_loads)
+                                          model=self.problem.check_model)
                 if self.knowledge.decide(c) is None]
 
     # --- the planner's answers, in the problem's own names ----------------------

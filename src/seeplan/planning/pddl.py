@@ -66,6 +66,7 @@ from itertools import product
 
 from seeplan.planning import rooms
 from seeplan.world.checks import Blocks, StackCheck, all_bases
+from seeplan.world.geometry import CheckModel
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Move, Plan, Problem
 
@@ -308,7 +309,7 @@ class _Model:
             for c in grid.cells:
                 f = grid.front_of(c)
                 init.append(_lit("front", f.name if f is not None else NOCELL, c.name))
-            for b in all_bases(self.objects, towers=False):  # carry checks: the rooms (planning.rooms)
+            for b in all_bases(self.objects, model=CheckModel()):  # carry checks: the rooms (planning.rooms)
                 if self.checks(b) and isinstance(b, Blocks):
                     init.append(_lit("blocks", b.blocker, b.r_blocker.value))
                 elif self.checks(b) and isinstance(b, StackCheck):

@@ -379,7 +379,7 @@ def plan_problem(
     failing = []
     if shapes is not None:
         failing = failing_check_atoms(truth(shapes.__getitem__, problem.thresholds), problem.objects,
-                                      towers=problem.stability.has_loads)
+                                      model=problem.check_model)
     steps = problem.max_steps if max_steps is None else max_steps
     plans = list(decided_plans(planner, failing, n_plans, steps, deadline))
     status = status_of(bool(plans), planner.interrupted)

@@ -21,7 +21,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         return ctx.finish(0, False)
     planner = Planner(problem, seed=options.seed, levers=options.levers,
                       known=ctx.knowledge.fails)
-    failing = failing_check_atoms(ctx.knowledge.decide, problem.objects, towers=problem.stability.has_loads)
+    failing = failing_check_atoms(ctx.knowledge.decide, problem.objects, model=problem.check_model)
     for plan in decided_plans(planner, failing, options.n_plans, options.steps(problem), ctx.deadline,
                               ctx.result.anytime):
         ctx.feasible(plan)

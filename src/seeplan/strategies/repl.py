@@ -47,7 +47,7 @@ class _Replanner:
         """Hand the planner every check that what is known decides to fail."""
         seen = set(self.assigned)
         atoms = failing_check_atoms(self.knowledge.decide, self.problem.objects,
-                                    towers=self.problem.stability.has_loads)
+                                    model=self.problem.check_model)
         new = [a for a in atoms if a not in seen]
         self.assigned += new
         if self.options.restart:

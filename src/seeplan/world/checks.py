@@ -9,7 +9,11 @@ A move ``move(o, l, r)`` in state s needs:
 * a stack check ``unstackable(o, r, l, ori_is(l))`` when l is an object;
 * a reach check for every other object b whose table cell is in front of o's
   table cell (reaching o), and for every object b ≠ o whose table cell is in
-  front of the destination's table cell (placing at l);
+  front of the destination's table cell (placing at l); under a measured
+  reach relation (:mod:`seeplan.world.reach`), on every side the relation
+  keeps (the cell in front, and those beside it that matter), each with the
+  part the hand holds there: o as it lies (reaching o), o as the move lays
+  it (placing at l);
 * under a relation that judges whole towers (``towers``: it measured what
   each stack carries, :mod:`seeplan.world.stability`), when l is an object, a
   carry check ``overloaded(x, r_x, y, r_y, k)`` for l and every object x
@@ -21,9 +25,13 @@ never generated.
 
 Every check rests on a *basis*, the proposition that decides it and that the
 planner receives as an external atom: a stack check is its own basis; a reach
-check rests on :class:`Blocks` (is the blocker, lying as it lies, taller than
-the reach clearance?), whatever is reached behind it; a carry check is its
-own basis.
+check rests on :class:`Blocks` (under the rule: is the blocker, lying as it
+lies, taller than the reach clearance?, whatever is reached behind it; under a
+measured relation: does the blocker, lying as it lies on that side, block the
+hand holding the part, lying as it lies?); a carry check is its own basis.
+
+Which checks a move needs depends on the relations only through a
+:class:`~seeplan.world.geometry.CheckModel` (``Problem.check_model``).
 """
 
 from __future__ import annotations
@@ -32,8 +40,9 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from itertools import product
 
-from seeplan.world.geometry import Thresholds, blocks, unstackable
+from seeplan.world.geometry import CheckModel, Thresholds, blocks, blocks_part, unstackable
 from seeplan.world.grid import Grid
+from seeplan.world.reach import SIDES
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.state import State
@@ -77,14 +86,19 @@ class StackCheck:
 
 @dataclass(frozen=True)
 class Blocks:
-    """blocks(blocker, r_blocker): the basis of every reach check past this blocker."""
+    """blocks(blocker, r_blocker): the basis of every reach check past this blocker (the rule);
+    blocks(blocker, r_blocker, part, r_part, side): of every reach check past it, on that side,
+    with that part in the hand (a measured reach relation)."""
 
     blocker: str
     r_blocker: Orientation
+    part: str | None = None
+    r_part: Orientation | None = None
+    side: str = "front"
 
     @property
     def needs(self) -> tuple[str, ...]:
-        return (self.blocker,)
+        return (self.blocker,) if self.part is None else (self.blocker, self.part)
 
     @property
     def basis(self) -> Blocks:
@@ -92,43 +106,53 @@ class Blocks:
 
     @property
     def pattern(self) -> tuple:
-        return (self.r_blocker,)
+        return (self.r_blocker,) if self.part is None else (self.r_blocker, self.r_part, self.side)
 
     def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
-        return blocks(shape(self.blocker), self.r_blocker, th)
+        if self.part is None or self.r_part is None:
+            return blocks(shape(self.blocker), self.r_blocker, th)
+        return blocks_part(shape(self.blocker), self.r_blocker, shape(self.part), self.r_part, self.side, th)
 
     def __str__(self) -> str:
-        return f"blocks({self.blocker},{self.r_blocker})"
+        if self.part is None:
+            return f"blocks({self.blocker},{self.r_blocker})"
+        return f"blocks({self.blocker},{self.r_blocker},{self.part},{self.r_part},{self.side})"
 
 
 @dataclass(frozen=True)
 class ReachCheck:
     """reach_blocked(blocker, c_blocker, r_blocker, target, c_target): does the
-    blocker, standing in front of the reached cell, block the reach?"""
+    blocker, standing in front of the reached cell, block the reach?  Under a
+    measured reach relation it also names the part in the hand, lying ``r_part``,
+    and the blocker's ``side`` of the reached cell."""
 
     blocker: str
     c_blocker: str
     r_blocker: Orientation
     target: str  # the object reached, or the destination location
     c_target: str
+    part: str | None = None
+    r_part: Orientation | None = None
+    side: str = "front"
 
     kind = "reach_blocked"
 
     @property
     def needs(self) -> tuple[str, ...]:
-        return (self.blocker,)
+        return self.basis.needs
 
     @property
     def basis(self) -> Blocks:
-        return Blocks(self.blocker, self.r_blocker)
+        return Blocks(self.blocker, self.r_blocker, self.part, self.r_part, self.side)
 
     def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
         return self.basis.fails(shape, th)
 
     def __str__(self) -> str:
+        held = "" if self.part is None else f",{self.part},{self.r_part},{self.side}"
         return (
             f"reach_blocked({self.blocker},{self.c_blocker},{self.r_blocker},"
-            f"{self.target},{self.c_target})"
+            f"{self.target},{self.c_target}{held})"
         )
 
 
@@ -211,19 +235,26 @@ def truth(shape: ShapeOf, th: Thresholds) -> Callable[[Check | Basis], bool]:
     return fails
 
 
-def all_bases(objects: Iterable[str], *, towers: bool) -> Iterator[Basis]:
-    """Every basis over these objects: the domain of the check externals
-    (``towers``: the carry checks' too)."""
+def all_bases(objects: Iterable[str], *, model: CheckModel) -> Iterator[Basis]:
+    """Every basis over these objects: the domain of the check externals (with
+    ``model.towers``, the carry checks' too; with a measured reach, a reach basis per
+    blocker, part and side)."""
     objs = sorted(set(objects))
-    for b in objs:
-        for r in Orientation:
-            yield Blocks(b, r)
+    if model.reach is None:
+        for b in objs:
+            for r in Orientation:
+                yield Blocks(b, r)
+    else:
+        for b, part in product(objs, objs):
+            if b != part:
+                for r, r_p, side in product(Orientation, Orientation, model.reach):
+                    yield Blocks(b, r, part, r_p, side)
     for o in objs:
         for lower in objs:
             if o != lower:
                 for r, r_l in product(Orientation, Orientation):
                     yield StackCheck(o, r, lower, r_l)
-    if towers:
+    if model.towers:
         yield from carry_bases(objs)
 
 
@@ -238,9 +269,10 @@ def carry_bases(objs: Sequence[str]) -> Iterator[CarryCheck]:
                     yield CarryCheck(x, r, y, r_y, k)
 
 
-def _blockers(grid: Grid, s: State, cell: str, exclude: str) -> list[tuple[str, str]]:
-    """(object, its table cell) for every object ≠ exclude standing in front of ``cell``."""
-    name = grid.front_name(cell)
+def _blockers(grid: Grid, s: State, cell: str, exclude: str, side: str = "front") -> list[tuple[str, str]]:
+    """(object, its table cell) for every object ≠ exclude on the ``side`` cell of ``cell``
+    (:data:`seeplan.world.reach.SIDES`; the front: the cell in front)."""
+    name = grid.front_name(cell) if side == "front" else grid.beside(cell, *SIDES[side])
     if name is None:
         return []
     return [(b, name) for b in s.in_cell(name) if b != exclude]
@@ -257,29 +289,36 @@ def carry_checks(s: State, onto: str) -> list[CarryCheck]:
     return out
 
 
-def move_checks(grid: Grid, s: State, m: Move, *, towers: bool) -> list[Check]:
+def move_checks(grid: Grid, s: State, m: Move, *, model: CheckModel) -> list[Check]:
     """The checks that decide whether ``m`` is feasible in ``s``, stack check
-    first (``towers``: the relation judges whole towers, so carry checks follow it)."""
+    first (``model.towers``: the relation judges whole towers, so carry checks follow it);
+    then the reach checks, reaching the object, then placing it, side by side."""
     checks: list[Check] = []
     if m.to in s.is_at:
         checks.append(StackCheck(m.obj, m.orientation, m.to, s.ori_is[m.to]))
-        if towers:
+        if model.towers:
             checks += carry_checks(s, m.to)
     c_o = s.table_cell(m.obj)
-    for b, c_b in _blockers(grid, s, c_o, m.obj):
-        checks.append(ReachCheck(b, c_b, s.ori_is[b], m.obj, c_o))
     c_d = s.table_cell(m.to) if m.to in s.is_at else m.to
-    for b, c_b in _blockers(grid, s, c_d, m.obj):
-        checks.append(ReachCheck(b, c_b, s.ori_is[b], m.to, c_d))
+    if model.reach is None:
+        for b, c_b in _blockers(grid, s, c_o, m.obj):
+            checks.append(ReachCheck(b, c_b, s.ori_is[b], m.obj, c_o))
+        for b, c_b in _blockers(grid, s, c_d, m.obj):
+            checks.append(ReachCheck(b, c_b, s.ori_is[b], m.to, c_d))
+        return checks
+    for target, cell, r_part in ((m.obj, c_o, s.ori_is[m.obj]), (m.to, c_d, m.orientation)):
+        for side in model.reach:
+            for b, c_b in _blockers(grid, s, cell, m.obj, side):
+                checks.append(ReachCheck(b, c_b, s.ori_is[b], target, cell, m.obj, r_part, side))
     return checks
 
 
-def plan_checks(grid: Grid, init: State, moves: Iterable[Move], *, towers: bool) -> Iterator[tuple[int, Check]]:
+def plan_checks(grid: Grid, init: State, moves: Iterable[Move], *, model: CheckModel) -> Iterator[tuple[int, Check]]:
     """(step, check) for every check of every move of a plan, simulated from
     ``init`` (later moves are checked in the state the earlier ones leave), in step order and
     as asked: a judge that stops at a plan's first failing check simulates no further."""
     s = init
     for t, m in enumerate(moves):
-        for c in move_checks(grid, s, m, towers=towers):
+        for c in move_checks(grid, s, m, model=model):
             yield t, c
         s = s.moved(m.obj, m.to, m.orientation)

@@ -10,20 +10,39 @@ import math
 from dataclasses import dataclass
 
 from seeplan.world.grid import Cell, Grid
+from seeplan.world.reach import RULE as REACH_RULE
+from seeplan.world.reach import ReachRelation
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import RULE, StabilityRelation
 
 
 @dataclass(frozen=True)
+class CheckModel:
+    """Which checks a move needs, as the relations shape them (:mod:`seeplan.world.checks`):
+    ``towers``, carry checks (the stability relation judges whole towers); ``reach``, None for the
+    rule's reach (the blocker alone decides, from the cell in front), else the sides a measured
+    reach relation keeps, where the blocker and the part reached decide together."""
+
+    towers: bool = False
+    reach: tuple[str, ...] | None = None
+
+
+@dataclass(frozen=True)
 class Thresholds:
-    """Parameters of the feasibility checks: the rule's thresholds, and the
-    stability relation that decides stack checks (the rule, or a table
-    measured in MuJoCo: :mod:`seeplan.world.stability`)."""
+    """Parameters of the feasibility checks: the rule's thresholds, the
+    stability relation that decides stack checks and the reach relation that
+    decides reach checks (each the rule, or a table measured in MuJoCo:
+    :mod:`seeplan.world.stability`, :mod:`seeplan.world.reach`)."""
 
     min_overlap: float = 0.5  # fraction of the upper footprint supported (the rule)
     min_tip_deg: float = 8.0  # tipping angle in degrees (the rule)
-    reach_clearance_mm: float = 60.0  # taller objects block a reach
+    reach_clearance_mm: float = 60.0  # taller objects block a reach (the rule)
     stability: StabilityRelation = RULE
+    reach: ReachRelation = REACH_RULE
+
+    @property
+    def model(self) -> CheckModel:
+        return CheckModel(self.stability.has_loads, None if self.reach.is_rule else self.reach.sides)
 
 
 DEFAULT_THRESHOLDS = Thresholds()
@@ -93,8 +112,15 @@ def unstackable(upper: Shape, r_u: Orientation, lower: Shape, r_l: Orientation,
 
 
 def blocks(shape: Shape, r: Orientation, th: Thresholds = DEFAULT_THRESHOLDS) -> bool:
-    """Whether an object of this shape in ``r`` is tall enough to block a reach."""
+    """Whether an object of this shape in ``r`` is tall enough to block a reach (the rule)."""
     return shape.height(r) > th.reach_clearance_mm
+
+
+def blocks_part(shape: Shape, r: Orientation, part: Shape, r_part: Orientation, side: str,
+                th: Thresholds = DEFAULT_THRESHOLDS) -> bool:
+    """Whether a neighbour of this shape lying ``r`` on the ``side`` cell blocks the hand's reach to
+    ``part`` lying ``r_part`` (a measured reach relation)."""
+    return th.reach.blocks(shape.name, r, part.name, r_part, side)
 
 
 def reach_blocked(

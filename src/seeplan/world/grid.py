@@ -147,6 +147,27 @@ class Grid:
             return None
         return front
 
+    def beside(self, name: str, ahead: int, left: int) -> str | None:
+        """The cell ``ahead`` pitches along the approach to the cell named ``name`` and ``left``
+        pitches to its left (the approach frame of the reach rule: along the straight line from
+        the shoulder; ``(-1, 0)`` is the cell in front), when that is a cell of the grid other
+        than this one; looked up once per grid, cell and offset."""
+        return self._beside(name, ahead, left)
+
+    @lru_cache(maxsize=1024)  # noqa: B019  (a grid is a frozen value: the cache keeps a few alive)
+    def _beside(self, name: str, ahead: int, left: int) -> str | None:
+        c = self.cell(name)
+        if c is None:
+            return None
+        dx, dy = c.x - self.shoulder[0], c.y - self.shoulder[1]
+        norm = math.hypot(dx, dy)
+        if norm == 0:
+            return None
+        ux, uy = dx / norm, dy / norm
+        px, py = c.x + ahead * ux - left * uy, c.y + ahead * uy + left * ux
+        near = Cell(math.floor(px + 0.5), math.floor(py + 0.5))
+        return near.name if near != c and self.contains(near) else None
+
     def in_front(self, c1: Cell, c2: Cell) -> bool:
         """in_front(c1, c2): c1 is the cell in front of c2."""
         return self.front_of(c2) == c1

@@ -52,6 +52,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from seeplan.world.checks import Basis, Blocks, CarryCheck, Check
+from seeplan.world.reach import SIDES
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
@@ -81,19 +82,29 @@ def least_moves(p: Problem, known: Known | None = None) -> dict[str, int]:
 
 def _blockers_in_the_way(p: Problem, must: set[str], known: Known) -> set[str]:
     """Rule 5: the objects known to block, as they stand at the start, a reach that some move
-    must make before they move (see the module)."""
-    init, grid = p.init, p.grid
-    reached = {(init.table_cell(o), o) for o in must}  # each moving object's first pick
+    must make before they move (see the module).  Under a measured reach relation the part in
+    the hand decides too: the mover as it lies at its first pick; at its last move, every
+    orientation its goal allows."""
+    init, grid, sides = p.init, p.grid, p.check_model.reach
+    ends = dict(p.goal.orientation)
+    reached: set[tuple[str, str, tuple[Orientation, ...]]] = {(init.table_cell(o), o, (init.ori_is[o],))
+                                                              for o in must}  # each moving object's first pick
     places = [(loc, o) for loc, o in p.goal.below if not init.is_below(loc, o)]
     places += [(loc, o) for o, loc in p.goal.at if init.is_at[o] != loc]
-    reached |= {(loc, o) for loc, o in places if grid.cell(loc) is not None}  # the last move of o
+    reached |= {(loc, o, (ends[o],) if o in ends else tuple(Orientation))
+                for loc, o in places if grid.cell(loc) is not None}  # the last move of o
     out = set()
-    for cell, mover in reached:
-        c = grid.cell(cell)
-        front = grid.front_of(c) if c is not None else None
-        if front is not None:
-            out |= {b for b in init.objects
-                    if b != mover and init.table_cell(b) == front.name and known(Blocks(b, init.ori_is[b]))}
+    for cell, mover, held in reached:
+        for side in sides or ("front",):
+            near = grid.front_name(cell) if side == "front" else grid.beside(cell, *SIDES[side])
+            if near is None:
+                continue
+            for b in init.objects:
+                if b == mover or init.table_cell(b) != near:
+                    continue
+                r_b = init.ori_is[b]
+                if known(Blocks(b, r_b)) if sides is None else all(known(Blocks(b, r_b, mover, r, side)) for r in held):
+                    out.add(b)
     return out
 
 

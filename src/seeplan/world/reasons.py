@@ -71,11 +71,29 @@ def _carry(c: CarryCheck, candidates: Candidates, th: Thresholds) -> str:
     return text
 
 
+def _reach_measured(check: ReachCheck | Blocks, candidates: Candidates, th: Thresholds) -> str:
+    assert check.part is not None and check.r_part is not None
+    bs, ps = candidates(check.blocker), candidates(check.part)
+    side = "in front" if check.side == "front" else f"on the {check.side.replace('_', ' ')} side"
+    text = (f"{_named(check.blocker, bs, check.r_blocker)} stands {side} of the reached cell, where the hand "
+            f"holds {_named(check.part, ps, check.r_part)}")
+    if bs and ps and len(bs) == 1 and len(ps) == 1 and not th.reach.is_rule:
+        touched, trials = th.reach.measured(bs[0].name, check.r_blocker, ps[0].name, check.r_part, check.side)
+        text += f": the hand touched it in {touched} of {trials} reaches in MuJoCo (reach relation {th.reach.name})"
+    else:
+        text += ": the hand touches it whatever their shapes"
+    if isinstance(check, ReachCheck):
+        text += f"; reaching {check.target} ({check.c_target}) is blocked"
+    return text
+
+
 def reason(check: Check | Blocks, candidates: Candidates, th: Thresholds) -> str:
     """The sentence for a failing check, from the shapes it was decided with
     (one each when known; several when a prior decided it)."""
     if isinstance(check, CarryCheck):
         return _carry(check, candidates, th)
+    if isinstance(check, (ReachCheck, Blocks)) and check.part is not None and check.r_part is not None:
+        return _reach_measured(check, candidates, th)
     if isinstance(check, (ReachCheck, Blocks)):
         b = check.blocker
         shapes = candidates(b)
@@ -103,10 +121,8 @@ def objects_of(check: Check | Blocks) -> list[str]:
     if isinstance(check, StackCheck):
         return [check.upper, check.lower]
     if isinstance(check, ReachCheck):
-        return [check.blocker, check.target]
-    if isinstance(check, CarryCheck):
-        return list(check.needs)
-    return [check.blocker]
+        return [check.blocker, check.target] + ([check.part] if check.part not in (None, check.target) else [])
+    return list(check.needs)
 
 
 def kind_of(check: Check | Blocks) -> str:

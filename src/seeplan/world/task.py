@@ -6,8 +6,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
-from seeplan.world.geometry import DEFAULT_THRESHOLDS, Thresholds
+from seeplan.world.geometry import DEFAULT_THRESHOLDS, CheckModel, Thresholds
 from seeplan.world.grid import Grid
+from seeplan.world.reach import ReachRelation
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import StabilityRelation
 from seeplan.world.state import State
@@ -99,8 +100,21 @@ class Problem:
         """The relation its stack checks are decided by."""
         return self.thresholds.stability
 
-    def under(self, relation: StabilityRelation) -> Problem:
-        """The same problem, its stack checks decided by ``relation``."""
+    @property
+    def reach(self) -> ReachRelation:
+        """The relation its reach checks are decided by."""
+        return self.thresholds.reach
+
+    @property
+    def check_model(self) -> CheckModel:
+        """Which checks its moves need (:mod:`seeplan.world.checks`)."""
+        return self.thresholds.model
+
+    def under(self, relation: StabilityRelation | ReachRelation) -> Problem:
+        """The same problem, its stack checks (a stability relation) or its reach checks (a reach
+        relation) decided by ``relation``."""
+        if isinstance(relation, ReachRelation):
+            return replace(self, thresholds=replace(self.thresholds, reach=relation))
         return replace(self, thresholds=replace(self.thresholds, stability=relation))
 
     def locations(self) -> tuple[str, ...]:
@@ -126,7 +140,7 @@ class Instance:
     def catalogue(self) -> Catalogue:
         return self.problem.catalogue
 
-    def under(self, relation: StabilityRelation) -> Instance:
+    def under(self, relation: StabilityRelation | ReachRelation) -> Instance:
         """The same instance, its stack checks decided by ``relation``."""
         return Instance(self.problem.under(relation), self.shapes, self.task)
 

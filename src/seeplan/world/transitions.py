@@ -36,7 +36,7 @@ def precondition_failure(p: Problem, s: State, m: Move) -> str | None:
 
 def feasibility_failure(p: Problem, s: State, m: Move, shapes: Mapping[str, Shape]) -> str | None:
     """The first failing check of ``m`` in ``s`` under these shapes, or None."""
-    for check in move_checks(p.grid, s, m, towers=p.stability.has_loads):
+    for check in move_checks(p.grid, s, m, model=p.check_model):
         if check.fails(shapes.__getitem__, p.thresholds):
             return f"infeasible: {check}"
     return None

@@ -7,12 +7,13 @@
 % Input : chosen/1: an object whose true shape is known (an external in the
 %                   prover, a choice in hitting.lp);
 %         decided_free(B): the prior alone decides basis B (B a term
-%                          unstackable(O,R,L,Rp), blocks(Bl,R) or
+%                          unstackable(O,R,L,Rp), blocks(Bl,R), blocks(Bl,R,O,Ro,S) or
 %                          overload(X,R,Y,Ry,K), named as
 %                          checks.lp's externals);
 %         decided_by(B,X): knowing X's true shape decides B;
 %         decided_by(B,X,Y): knowing both X's and Y's does (neither alone);
 %         the check atoms of checks.lp (moved/2, rot/2, onto/3; blocker/3, ori_is/3;
+%         reach_blocker/4, part/4;
 %         rests/5, bears/3).
 % Output: decided/1; in the prover, only plans whose checks are all decided.
 
@@ -26,4 +27,5 @@ decided(B) :- decided_by(B,X,Y), chosen(X), chosen(Y).
 % the plan is proven: each of its checks decided
 :- carry(O,R,t), onto(L,Rp,t), not decided(unstackable(O,R,L,Rp)).
 :- blocker(B,_,t), ori_is(B,Rb,t-1), not decided(blocks(B,Rb)).
+:- reach_blocker(K,S,B,t), ori_is(B,Rb,t-1), part(K,O,Ro,t), not decided(blocks(B,Rb,O,Ro,S)).
 :- rests(X,R,Y,Ry,t), bears(X,K,t), not decided(overload(X,R,Y,Ry,K)).

@@ -1,10 +1,13 @@
 % checks.lp -- the feasibility checks of the external predicates.
 %
-% Input : externals unstackable/4, blocks/2 and, with towers, overload/5
+% Input : externals unstackable/4, blocks/2 (the rule's reach) or, with
+%         reach_parts, blocks/5, and, with towers, overload/5
 %         (assigned by the strategy; false by default, i.e. the check passes),
 %         in_front/2, moved/2, dest/2, rot/2, tcell/3, dest_cell/2, ori_is/3,
 %         is_at/3, below/3; facts towers and max_load/1 when the stability
-%         relation judges whole towers (seeplan.planning.facts.tower_facts)
+%         relation judges whole towers; reach_parts, side/1 and near(S,Cb,C)
+%         (Cb is C's neighbour on side S) when a measured reach relation
+%         decides reach checks (seeplan.planning.facts.tower_facts)
 % Output: the checks of seeplan.world.checks.move_checks, tested equal to it
 %         (seeplan.planning.decode.decode_checks reads them off a model):
 %         onto(L,Rp,t)       the move at t goes onto object L lying Rp: with
@@ -34,6 +37,8 @@
 #program base.
 #external unstackable(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
 #external blocks(B,R) : object(B), orient(R).
+#external blocks(B,Rb,O,Ro,S) : reach_parts, object(B), object(O), B != O, orient(Rb), orient(Ro), side(S).
+#defined reach_parts/0. #defined side/1. #defined near/3.
 load(1..K) :- max_load(K).
 #external overload(X,R,Y,Ry,K) : towers, object(X), object(Y), X != Y, orient(R), orient(Ry), load(K).
 #external overload(X,R,0,0,K) : towers, object(X), orient(R), load(K).
@@ -52,7 +57,7 @@ front(dest,Cb,C,t) :- dest_cell(C,t), in_front(Cb,C).
 front_cell(Cb,t) :- front(_,Cb,_,t).
 % Every other object B whose table cell is in front of a reached cell must be
 % checked.  (B is not the moved object: one move per step, so "not moved(B,t)".)
-blocker(B,Cb,t) :- front_cell(Cb,t), tcell(B,Cb,t-1), not moved(B,t).
+blocker(B,Cb,t) :- front_cell(Cb,t), tcell(B,Cb,t-1), not moved(B,t), not reach_parts.
 
 % nonexecutable move(obj,obj',orient) if ori_is(obj')=orient'
 %     where unstackable_ext(obj,orient,obj',orient')
@@ -61,6 +66,21 @@ blocker(B,Cb,t) :- front_cell(Cb,t), tcell(B,Cb,t-1), not moved(B,t).
 % nonexecutable move(obj,loc,orient) if is_below(Cb,B) & ori_is(B)=Rb & is_below(C,obj)
 %     where reach_blocked_ext(B,Cb,Rb,obj,C,_)     (and likewise for the destination)
 :- blocker(B,_,t), ori_is(B,Rb,t-1), blocks(B,Rb).
+
+% With a measured reach relation, the part in the hand decides with the
+% blocker: picked, the moved object as it lies; placed, as the move lays it;
+% on every side the relation keeps.
+part(pick,O,R,t) :- reach_parts, moved(O,t), ori_is(O,R,t-1).
+part(dest,O,R,t) :- reach_parts, moved(O,t), rot(R,t).
+side_cell(pick,S,Cb,t) :- reach_parts, pick_cell(C,t), near(S,Cb,C).
+side_cell(dest,S,Cb,t) :- reach_parts, dest_cell(C,t), near(S,Cb,C).
+near_blocker(K,S,B,Cb,t) :- side_cell(K,S,Cb,t), tcell(B,Cb,t-1), not moved(B,t).
+reach_blocker(K,S,B,t) :- near_blocker(K,S,B,_,t).  % the cell projected out: the checks ground per blocker
+
+% nonexecutable move(obj,loc,orient) if is_below(Cb,B) & ori_is(B)=Rb & is_below(C,obj) & ori_is(obj)=Ro
+%     where reach_blocked_ext(B,Cb,Rb,obj,C,Ro)   (Cb the side S of C; and likewise placing at the
+%     destination, with the orientation the move gives obj)
+:- reach_blocker(K,S,B,t), ori_is(B,Rb,t-1), part(K,O,Ro,t), blocks(B,Rb,O,Ro,S).
 
 % A tower is judged whole (only with towers): the object placed onto L adds
 % one to the load of L and of every object under L.

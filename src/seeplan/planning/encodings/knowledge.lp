@@ -4,11 +4,12 @@
 % unstackable/4 and blocks/2).
 %
 % Input : the check atoms of checks.lp: carry/3, onto/3 (a stack check),
-%         blocker/3, ori_is/3 (a reach check's blocker), rests/5, bears/3
+%         blocker/3, ori_is/3 (a reach check's blocker), reach_blocker/4 and
+%         part/4 (with reach_parts), rests/5, bears/3
 %         (a carry check, with towers)
 %         externals, false by default, so that knowing nothing assigns
 %         (almost) nothing:
-%                   passes/4, passes_blocks/2, passes_carry/5: the basis is
+%                   passes/4, passes_blocks/2 or /5, passes_carry/5: the basis is
 %                   decided to pass
 %                   (with unstackable/4, blocks/2 of checks.lp for those
 %                   decided to fail, a basis neither fails nor passes: open);
@@ -23,6 +24,7 @@
 #program base.
 #external passes(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
 #external passes_blocks(B,R) : object(B), orient(R).
+#external passes_blocks(B,Rb,O,Ro,S) : reach_parts, object(B), object(O), B != O, orient(Rb), orient(Ro), side(S).
 #external passes_carry(X,R,Y,Ry,K) : towers, object(X), object(Y), X != Y, orient(R), orient(Ry), load(K).
 #external passes_carry(X,R,0,0,K) : towers, object(X), orient(R), load(K).
 #external known(O) : object(O).
@@ -39,6 +41,10 @@ open_stack(t) :- carry(O,R,t), onto(L,Rp,t), not passes(O,R,L,Rp).
 needs_query(O,t) :- moved(O,t), open_stack(t), not known(O).
 needs_query(L,t) :- onto(L,_,t), open_stack(t), not known(L).
 needs_query(B,t) :- blocker(B,_,t), ori_is(B,Rb,t-1), not passes_blocks(B,Rb), not known(B).
+% of a reach check under a measured relation, its blocker and the part in the hand
+open_reach(K,B,t) :- reach_blocker(K,S,B,t), ori_is(B,Rb,t-1), part(K,O,Ro,t), not passes_blocks(B,Rb,O,Ro,S).
+needs_query(B,t) :- open_reach(_,B,t), not known(B).
+needs_query(O,t) :- open_reach(K,_,t), part(K,O,_,t), not known(O).
 % of a carry check, the object that bears the load and its support
 open_carry(X,Y,t) :- rests(X,R,Y,Ry,t), bears(X,K,t), not passes_carry(X,R,Y,Ry,K).
 needs_query(X,t) :- open_carry(X,_,t), not known(X).
