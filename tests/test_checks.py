@@ -7,6 +7,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from conftest import toy_reach
 from seeplan.feasibility import CataloguePrior, GroundTruth, Knowledge, NoPrior, Oracle, simple_prior
 from seeplan.planning.bound import least_queries
 from seeplan.planning.hitting import least_queries_hitting
@@ -16,7 +17,6 @@ from seeplan.world import Orientation, Thresholds
 from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import Blocks, StackCheck, decide, known, plan_checks
 from seeplan.world.stability import packaged_relation
-from conftest import toy_reach
 from test_properties import instances
 
 REACH = toy_reach()

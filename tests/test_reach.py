@@ -63,3 +63,29 @@ def test_a_whole_reach_file_reads_and_a_broken_one_is_one_line(tmp_path):
         assert "\n" not in str(e.value) and str(path) in str(e.value), what
     with pytest.raises(ReachError, match="larger than"):
         load_reach("/dev/zero", cat)
+
+
+def _blocked(bolt: str):
+    from seeplan.world.loader import parse_instance
+
+    return parse_instance(f"""name: blocked
+grid: {{rows: 5, cols: 3}}
+objects:
+  nut: {{shape: nut_m20, at: loc_4x0, orientation: vert}}
+  bolt: {{shape: bolt_m20_100, at: loc_3x0, orientation: {bolt}}}
+goal:
+  - below: [loc_4x2, nut]
+max_steps: 2
+""")
+
+
+def test_a_plan_through_a_blocked_approach_reports_the_collision_with_the_neighbour_by_name():
+    pytest.importorskip("mujoco")
+    from seeplan.physics.replay import replay
+    from seeplan.world.task import Move, Plan
+
+    plan = Plan((Move("nut", "loc_4x2", V),))
+    hit = replay(_blocked("vert"), plan, hand=packaged_hand())
+    assert [(c["t"], c["touched"], c["phase"]) for c in hit.collisions] == [(0, "bolt", "pick")]
+    assert hit.collisions[0]["moved_mm"] > 1
+    assert replay(_blocked("horiz_x"), plan, hand=packaged_hand()).collisions == []

@@ -6,12 +6,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bfs import bfs_shortest_length
+from conftest import toy_reach
 from seeplan.feasibility import GroundTruth, Oracle, TruthJudge, simple_prior
 from seeplan.planning.planner import Status, plan_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.strategies import STRATEGIES, Options, run_strategy
 from seeplan.world.loader import load_instance
-from conftest import toy_reach
 from test_properties import instances
 
 REACH = toy_reach()

@@ -37,6 +37,8 @@ from seeplan.world.catalogue import Catalogue, CatalogueError, packaged_catalogu
 from seeplan.world.catalogue import load_catalogue as _load_catalogue
 from seeplan.world.loader import InstanceError
 from seeplan.world.loader import load_instance as _load_instance
+from seeplan.world.reach import RULE as REACH_RULE
+from seeplan.world.reach import ReachError, ReachRelation, load_reach, packaged_reach
 from seeplan.world.stability import RULE, RelationError, StabilityRelation, load_relation, packaged_relation
 from seeplan.world.task import Instance, Plan, Problem
 
@@ -57,9 +59,9 @@ _LAZY = {"Episode": "seeplan.endtoend.record", "Step": "seeplan.endtoend.record"
          "Perception": "seeplan.perception.perceive", "ScenePlanning": "seeplan.perception.scene"}
 
 __all__ = ["Catalogue", "CatalogueError", "Episode", "FaultError", "Faults", "InstanceError", "Options", "PerceptionError", "PlanResult",
-           "Query", "RelationError", "Solved", "StabilityRelation", "StabilityUnavailable", "StageError", "Status",
+           "Query", "ReachError", "ReachRelation", "RelationError", "Solved", "StabilityRelation", "StabilityUnavailable", "StageError", "Status",
            "UnknownShapes", "bottom_up", "explain_result", "load_catalogue", "load_instance", "perceive", "plan",
-           "read_frame", "run", "solve", "solve_scene", "stability_relation"]
+           "reach_relation", "read_frame", "run", "solve", "solve_scene", "stability_relation"]
 
 
 def load_catalogue(path: str | Path) -> Catalogue:
@@ -129,6 +131,32 @@ def stability_relation(stability: Stability, catalogue: Catalogue,
 
         return physics_relation(catalogue, progress)
     return load_relation(Path(stability), catalogue)
+
+
+Reach = str | Path | ReachRelation
+
+
+def reach_relation(reach: Reach, catalogue: Catalogue,
+                   progress: Callable[[int, int], None] | None = None) -> ReachRelation:
+    """``rule`` (the paper's 60 mm), ``physics`` (measured with the hand in MuJoCo: shipped for the
+    packaged catalogue; else measured once and cached) or a ``reach.json`` path, for ``catalogue``."""
+    if isinstance(reach, ReachRelation):
+        return reach
+    if str(reach) == "rule":
+        return REACH_RULE
+    if str(reach) == "physics":
+        shipped = packaged_reach(catalogue)
+        if shipped is not None:
+            return shipped
+        try:
+            import mujoco  # noqa: F401  (lazy: the optional physics extra measures a new catalogue)
+        except ImportError:
+            raise StabilityUnavailable(f"catalogue {catalogue.name!r} has no measured reach relation yet; "
+                                       "measuring it needs MuJoCo: pip install 'seeplan[physics]'") from None
+        from seeplan.physics.reach import physics_reach  # lazy: MuJoCo
+
+        return physics_reach(catalogue, progress)
+    return load_reach(Path(reach), catalogue)
 
 
 def load_instance(name_or_path: str | Path, *, catalogue: Catalogue | None = None) -> Instance:
@@ -213,14 +241,16 @@ def plan(instance: Instance | str | Path, strategy: str = "int", plans: int | No
          restart: bool | None = None, planner: str | None = None,
          progress: Callable[[StrategyResult], None] | None = None, levers: bool | None = None,
          anytime: bool | None = None, query_latency: float = 0.0, explain: bool = False,
-         catalogue: Catalogue | None = None, stability: Stability = "physics") -> PlanResult:
+         catalogue: Catalogue | None = None, stability: Stability = "physics",
+         reach: Reach | None = None) -> PlanResult:
     """Shortest plans for an instance (its true shapes answer the queries).
     ``options``: the strategy's inputs (:class:`Options`); the keywords ``plans``, ``prior``,
     ``seed``, ``timeout``, ``max_steps``, ``rejected``, ``restart``, ``planner``, ``progress``,
     ``levers`` and ``anytime`` are a convenience that builds the same ``Options`` (give one or
     the other).  ``catalogue`` reads a file or packaged name with that catalogue; an
     ``Instance`` carries its own.  ``stability``: what decides stack checks
-    (:func:`stability_relation`).  ``planner``: clingo, or a PDDL peer (fd,
+    (:func:`stability_relation`); ``reach``: what decides reach checks (:func:`reach_relation`;
+    default ``physics``, or ``rule`` with a PDDL peer, which cannot say a measured reach yet).  ``planner``: clingo, or a PDDL peer (fd,
     symk) for none and pre (and filt with symk).  ``progress(result)`` is
     called after each plan.  ``levers=False``: clingo's bare encoding, for comparison.
     ``anytime=True``: a feasible plan fast, then shorter ones until the shortest is proven or
@@ -239,7 +269,8 @@ def plan(instance: Instance | str | Path, strategy: str = "int", plans: int | No
         inst = instance
     else:
         inst = _load_instance(instance, _catalogue_arg(catalogue))
-    inst = inst.under(stability_relation(stability, inst.catalogue))
+    reach = reach if reach is not None else ("physics" if opts.planner == "clingo" else "rule")
+    inst = inst.under(stability_relation(stability, inst.catalogue)).under(reach_relation(reach, inst.catalogue))
     result = plan_instance(inst, strategy, opts, query_latency)
     problem = replace(inst.problem, max_steps=opts.steps(inst.problem))
     return PlanResult(problem, result, explain_result(problem, result) if explain else None)
@@ -312,7 +343,8 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
                 topic: str | None = None, index: int | None = None, camera: str | Path | None = None,
                 recognizer: Callable | None = None, recognizer_timeout: float | None = None,
                 db_loader: Callable[[Catalogue], models.ModelDatabase] | None = None,
-                catalogue: Catalogue | None = None, stability: Stability = "physics") -> Solved:
+                catalogue: Catalogue | None = None, stability: Stability = "physics",
+                reach: Reach = "physics") -> Solved:
     """``seeplan solve`` as a call: perceive a scene folder (or a bag's frame
     with ``camera``), plan, recognise on demand; ``on_query`` and
     ``on_perceived`` see the stages as they happen.  ``prior`` names the
@@ -326,14 +358,15 @@ def solve_scene(scene: str | Path, task: str | Path | None = None, strategy: str
                         options or Options(), db_loader or models.get, prior, on_query, on_perceived,
                         topic=topic, index=index, camera=Path(camera) if camera is not None else None,
                         recognizer=recognizer, recognizer_timeout=recognizer_timeout, catalogue=catalogue,
-                        stability=stability_relation(stability, catalogue or packaged_catalogue()))
+                        stability=stability_relation(stability, catalogue or packaged_catalogue()),
+                        reach=reach_relation(reach, catalogue or packaged_catalogue()))
 
 
 def solve(seen: ScenePlanning, strategy: str = "int", plans: int | None = None, *,
           options: Options | None = None, recognizer: Callable | None = None, prior: str | None = None,
           seed: int | None = None, timeout: float | None = None, rejected: int | None = None,
           max_steps: int | None = None, planner: str | None = None, levers: bool | None = None,
-          anytime: bool | None = None, stability: Stability = "physics") -> Solved:
+          anytime: bool | None = None, stability: Stability = "physics", reach: Reach = "physics") -> Solved:
     """Plan from a perceived scene (which carries its catalogue), recognising
     on demand (the built-in recognition, or ``recognizer(cluster, candidates)
     -> (shape, confidence)``).  ``options`` or the keywords, as for :func:`plan`
@@ -346,13 +379,15 @@ def solve(seen: ScenePlanning, strategy: str = "int", plans: int | None = None, 
     from seeplan.endtoend.solve import solve_perceived  # lazy: Open3D, recognition
     from seeplan.perception import models
 
-    seen = replace(seen, problem=seen.problem.under(stability_relation(stability, seen.problem.catalogue)))
+    cat = seen.problem.catalogue
+    seen = replace(seen, problem=seen.problem.under(stability_relation(stability, cat)).under(reach_relation(reach, cat)))
     name = prior if prior is not None else (None if options is not None else "catalogue")
     return solve_perceived(seen, _strategy(strategy), opts, models.get, name, recognizer=recognizer)
 
 
 def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = "catalogue",
-        stability: Stability = "physics", faults: str | Faults = "none", seed: int = 0, max_replans: int = 10,
+        stability: Stability = "physics", reach: Reach = "physics", faults: str | Faults = "none", seed: int = 0,
+        max_replans: int = 10,
         closed: bool = True, timeout: float = 300.0, recognizer: Callable | None = None,
         recognizer_timeout: float = 10.0, catalogue: Catalogue | None = None,
         db_loader: Callable[[Catalogue], models.ModelDatabase] | None = None,
@@ -388,7 +423,8 @@ def run(instance: Instance | str | Path, strategy: str = "int", *, prior: str = 
                             anytime=anytime,
                             plan_timeout=plan_timeout if plan_timeout is not None else (5.0 if anytime else None))
     db = (db_loader or models.get)(inst.catalogue)
-    return run_episode(inst.under(relation), settings, db, on_step, on_look)
+    return run_episode(inst.under(relation).under(reach_relation(reach, inst.catalogue)), settings, db, on_step,
+                       on_look)
 
 
 def __getattr__(name: str) -> Any:

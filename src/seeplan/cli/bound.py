@@ -12,11 +12,13 @@ from seeplan.cli.common import (
     EXIT_UNSOLVED,
     CatalogueOption,
     JsonOption,
+    ReachOption,
     StabilityOption,
     TimeoutOption,
     _catalogue,
     _fail,
     _load,
+    _reach,
     _stability,
     app,
 )
@@ -45,6 +47,7 @@ def bound(
     as_json: JsonOption = False,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
+    reach: ReachOption = "physics",
     timeout: TimeoutOption = None,
     method: Annotated[BoundMethod, typer.Option(help="hitting (a hitting set solved as one clingo optimisation, "
                                                      "any number of objects) or subsets (by increasing size, "
@@ -71,7 +74,7 @@ def bound(
     from seeplan.planning.bound import BoundTimeout, least_queries
     from seeplan.planning.hitting import least_queries_hitting
 
-    inst = _load(instance, cat).under(_stability(stability, cat))
+    inst = _load(instance, cat).under(_stability(stability, cat)).under(_reach(reach, cat))
     if inst.unknown_shapes:
         _fail(f"{instance}: shapes unknown for {', '.join(inst.unknown_shapes)}: the bound needs the truth")
     n = len(inst.problem.objects)
@@ -83,11 +86,13 @@ def bound(
     except BoundTimeout as e:
         if as_json:  # a timeout object, as plan prints one
             emit_json(json.dumps({"instance": inst.name, "prior": prior.value, "status": "timeout", "bound": None,
-                                  "error": str(e), "stability": inst.problem.stability.to_json()}))
+                                  "error": str(e), "stability": inst.problem.stability.to_json(),
+                                  "reach": inst.problem.reach.to_json()}))
         typer.echo(f"seeplan: {e}", err=True)
         raise typer.Exit(EXIT_UNSOLVED) from None
     if as_json:
-        emit_json(json.dumps({**b.to_json(), "stability": inst.problem.stability.to_json()}, indent=2))
+        emit_json(json.dumps({**b.to_json(), "stability": inst.problem.stability.to_json(),
+                                  "reach": inst.problem.reach.to_json()}, indent=2))
         return
     shortest = "no feasible plan within max_steps" if b.shortest is None else f"shortest plan {b.shortest} steps"
     cert = ", ".join(b.certificate) or "nothing"

@@ -287,6 +287,22 @@ def _stability(text: str, catalogue: Catalogue):
         _fail(f"--stability {text}: {e}")
 
 
+ReachOption = Annotated[str, typer.Option(
+    "--reach", help="what decides a reach check: physics (measured with the hand in MuJoCo: `seeplan physics "
+                    "reach`; shipped for the packaged catalogue), rule (the paper's 60 mm), or FILE (a reach.json)")]
+
+
+def _reach(text: str, catalogue: Catalogue):
+    """The reach relation of ``--reach`` for ``catalogue`` (exit 2 with one line when it cannot be had)."""
+    from seeplan.api import StabilityUnavailable, reach_relation  # lazy: the API loads clingo and Open3D
+    from seeplan.world.reach import ReachError
+
+    try:
+        return reach_relation(text, catalogue, progress=_relation_progress())
+    except (ReachError, StabilityUnavailable) as e:
+        _fail(f"--reach {text}: {e}")
+
+
 def _transient_bar(progress_cls):
     """A bar on stderr that leaves nothing behind: drawn on a terminal only (elsewhere, a log or a
     test's captured output, even a transient bar leaves a blank line)."""

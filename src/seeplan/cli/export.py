@@ -11,11 +11,13 @@ from seeplan.cli.common import (
     CatalogueOption,
     ChecksMode,
     JsonOption,
+    ReachOption,
     StabilityOption,
     _catalogue,
     _fail,
     _load,
     _output_dir,
+    _reach,
     _stability,
     app,
 )
@@ -36,6 +38,7 @@ def export(
     ] = False,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
+    reach: ReachOption = "rule",
     as_json: JsonOption = False,
 ) -> None:
     """Write the instance as PDDL: DIR/domain.pddl and DIR/problem.pddl.
@@ -54,7 +57,7 @@ def export(
     from seeplan.files import write_text_atomic
     from seeplan.planning.pddl import export as to_pddl
 
-    inst = _load(instance, cat).under(_stability(stability, cat))
+    inst = _load(instance, cat).under(_stability(stability, cat)).under(_reach(reach, cat))
     if checks is ChecksMode.all and inst.unknown_shapes:
         _fail(f"{instance}: --checks all needs every shape; unknown for {', '.join(inst.unknown_shapes)} "
               "(--checks none exports the bare domain)")
@@ -75,7 +78,8 @@ def export(
 
         emit_json(json.dumps({"domain": str(out / "domain.pddl"), "problem": str(out / "problem.pddl"),
                                "form": "optimal" if optimal else "exact", "checks": checks.value,
-                               "stability": inst.problem.stability.to_json()}))
+                               "stability": inst.problem.stability.to_json(),
+                                  "reach": inst.problem.reach.to_json()}))
         return
     typer.echo(f"wrote {out / 'domain.pddl'}, {out / 'problem.pddl'} "
                f"({'optimal' if optimal else 'exact'} form, checks {checks.value})")

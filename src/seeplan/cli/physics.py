@@ -253,8 +253,9 @@ def simulate_plan(inst, plan, as_json: bool, out: Path | None, error: tuple[floa
                   seed: int = 0) -> int:
     """Replay ``plan`` on ``inst`` (placements within ``error``); print; the exit code."""
     from seeplan.physics.replay import replay  # lazy: a command loads its machinery only when it runs
+    from seeplan.world.hand import packaged_hand
 
-    r = replay(inst, plan, error, seed)
+    r = replay(inst, plan, error, seed, hand=packaged_hand())
     if out is not None:
         from seeplan.physics.report import frames_png  # lazy: a command loads its machinery only when it runs
 
@@ -264,12 +265,15 @@ def simulate_plan(inst, plan, as_json: bool, out: Path | None, error: tuple[floa
             _fail(f"{out}: cannot write the frames: {e.strerror or e}")
     if as_json:
         emit_json(json.dumps({**r.to_json(), "stability": inst.problem.stability.to_json(),
-                               "placement_error": list(error), "seed": seed}, indent=2))
+                               "placement_error": list(error), "seed": seed, "hand": packaged_hand().name},
+                              indent=2))
     else:
         for s in r.steps:
             state = "settled" if s.settled else "still moving"
             fell = f"; fell or misplaced: {', '.join(s.fell)}" if s.fell else ""
-            typer.echo(f"{s.t}: {s.move}  {state}, moved up to {s.max_displacement_mm:.1f} mm{fell}")
+            hit = "".join(f"; the hand touched {c.touched} while {c.phase}ing (it moved {c.moved_mm:.0f} mm)"
+                          for c in s.collisions)
+            typer.echo(f"{s.t}: {s.move}  {state}, moved up to {s.max_displacement_mm:.1f} mm{fell}{hit}")
         typer.echo("matches the plan's states" if r.matches else "does NOT match the plan's states")
     return EXIT_SOLVED if r.matches else EXIT_UNSOLVED
 

@@ -95,6 +95,11 @@ def plan(
     ] = PlannerName.clingo,
     catalogue: common.CatalogueOption = None,
     stability: common.StabilityOption = "physics",
+    reach: Annotated[str | None, typer.Option(
+        "--reach", help="what decides a reach check: physics (measured with the hand in MuJoCo: `seeplan physics "
+                        "reach`; shipped for the packaged catalogue), rule (the paper's 60 mm), or FILE (a "
+                        "reach.json); default physics, or rule with --planner fd or symk (PDDL cannot say a "
+                        "measured reach yet)")] = None,
     levers: common.LeversOption = common.LeversName.default,
     anytime: common.AnytimeOption = False,
 ) -> None:
@@ -111,6 +116,7 @@ def plan(
       seeplan plan my_task.yaml --plans 5 --explain"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
+    reach_rel = common._reach(reach or ("physics" if planner is PlannerName.clingo else "rule"), cat)
     if strategy is not None and checks is not None:
         common._fail("give either --strategy or --checks, not both")
     if restart and strategy is not common.StrategyName.repl:
@@ -135,7 +141,7 @@ def plan(
         try:
             solved = solve_scene(Path(instance), task, name, options, prior=prior.value,
                                  db_loader=armed(common._model_db, timeout, "plan", as_json),
-                                 catalogue=cat, stability=rel)
+                                 catalogue=cat, stability=rel, reach=reach_rel)
         except StageError as e:
             common._fail(str(e))
         _print_result(solved.planned, solved.result, as_json, explain)
@@ -158,7 +164,7 @@ def plan(
     try:
         with _progress(name, inst.name, quiet=as_json) as tick:
             res = plan_call(inst, name, options=replace(options, prior=simple_prior(prior.value), progress=tick),
-                            query_latency=query_latency, stability=rel)
+                            query_latency=query_latency, stability=rel, reach=reach_rel)
     except UnknownShapes as e:
         common._fail(str(e))
     if res.status is Status.ERROR and not as_json:  # a planner that broke: its one line, not a summary too

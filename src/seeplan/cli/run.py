@@ -28,6 +28,7 @@ def run(
     strategy: Annotated[common.StrategyName, typer.Option(help="how perception is integrated")] = common.StrategyName.int,
     prior: Annotated[common.PriorName, typer.Option(help=common.PRIOR_HELP)] = common.PriorName.catalogue,
     stability: common.StabilityOption = "physics",
+    reach: common.ReachOption = "physics",
     recognizer: Annotated[str | None, typer.Option(
         help="package.module:callable answering (cluster, candidates) -> (shape, confidence)")] = None,
     recognizer_timeout: Annotated[float, typer.Option(min=0.01, max=1e5,
@@ -84,6 +85,7 @@ def run(
             common._fail(f"{episode_only[0]} applies to one episode (run INSTANCE), not to the study "
                          "(it takes --fault-levels and --relations)")
         raise typer.Exit(_study(episodes, quick, fault_levels, relations, tasks, strategy.value, cat, timeout, out,
+                                common._reach(reach, cat),
                                 scheduler, workers, as_json))
     study_only = [flag for flag, given in (("--fault-levels", fault_levels), ("--relations", relations),
                                            ("--tasks", tasks), ("--scheduler", scheduler), ("--workers", workers))
@@ -103,6 +105,7 @@ def run(
     if inst.unknown_shapes:
         common._fail(f"{inst.name}: the simulated world needs every true shape; unknown: {', '.join(inst.unknown_shapes)}")
     rel = common._stability(stability, inst.catalogue)
+    reach_rel = common._reach(reach, inst.catalogue)
     if out is not None:
         common._output_dir(out, "--out")
     if rerun is not None:
@@ -117,11 +120,12 @@ def run(
             common._fail(str(e))
     hard_timeout(timeout, "run", as_json)
     raise typer.Exit(_episode(inst, strategy.value, prior.value, rel, spec, seed, max_replans, not open_loop,
-                              timeout, plugin, recognizer_timeout, as_json, out, rerun, anytime, plan_timeout))
+                              timeout, plugin, recognizer_timeout, as_json, out, rerun, anytime, plan_timeout,
+                              reach_rel))
 
 
 def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeout, plugin, recognizer_timeout,
-             as_json, out, rerun, anytime=False, plan_timeout=None) -> int:
+             as_json, out, rerun, anytime=False, plan_timeout=None, reach="physics") -> int:
     from contextlib import ExitStack
 
     from seeplan.adapters.plugin import PluginError
@@ -158,7 +162,7 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
 
     with stack:
         try:
-            ep = run_episode(inst, strategy, prior=prior, stability=rel, faults=spec, seed=seed,
+            ep = run_episode(inst, strategy, prior=prior, stability=rel, reach=reach, faults=spec, seed=seed,
                              max_replans=max_replans, closed=closed, timeout=timeout, recognizer=plugin,
                              recognizer_timeout=recognizer_timeout, db_loader=common._model_db, on_step=on_step,
                              on_look=on_look, anytime=anytime, plan_timeout=plan_timeout)
@@ -187,7 +191,7 @@ def _episode(inst, strategy, prior, rel, spec, seed, max_replans, closed, timeou
     return 0 if ep.success else 1
 
 
-def _study(episodes, quick, fault_levels, relations, tasks, strategy, cat, timeout, out, scheduler, workers,
+def _study(episodes, quick, fault_levels, relations, tasks, strategy, cat, timeout, out, reach, scheduler, workers,
            as_json) -> int:
     from seeplan.endtoend.faults import FaultError, parse_faults
     from seeplan.experiments.loop_report import cells, family_cells
@@ -218,7 +222,7 @@ def _study(episodes, quick, fault_levels, relations, tasks, strategy, cat, timeo
     except FamilyError as e:
         common._fail(str(e))
     s = LoopStudySettings(episodes=episodes or QUICK_EPISODES, levels=levels, relations=rels, strategy=strategy,
-                          timeout=min(timeout, 120.0), catalogue=cat, tasks=families)
+                          timeout=min(timeout, 120.0), catalogue=cat, tasks=families, reach=reach)
 
     def work(executor, tick):
         return run_study(s, out, executor, lambda rec, done, total: tick("episodes", done, total))

@@ -13,6 +13,7 @@ from seeplan.cli.guard import armed, emit_json
 from seeplan.planning.status import Status
 from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue
+from seeplan.world.reach import ReachRelation
 from seeplan.world.stability import StabilityRelation
 
 
@@ -85,7 +86,9 @@ def _simulation(solved) -> dict | None:
     if shapes is None:
         seen, rest = solved.recognised(), RecognitionSource(solved.planning.perception, solved.db)
         shapes = {o: seen.get(o) or rest.recognise(o) for o in problem.objects}
-    return replay(Instance(problem, shapes), best.plan).to_json()
+    from seeplan.world.hand import packaged_hand
+
+    return replay(Instance(problem, shapes), best.plan, hand=packaged_hand()).to_json()
 
 
 def _write_outputs(solved, out: Path | None, rerun: Path | None) -> list[Path]:
@@ -132,7 +135,8 @@ def _print_solved(solved, sim: dict | None, explanation: dict | None, written: l
 def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_json: bool,
            out: Path | None, catalogue: Catalogue, stability: StabilityRelation, prior: str = "catalogue",
            frame: dict | None = None,
-           rerun: Path | None = None, simulate: bool = False, explain: bool = False) -> int:
+           rerun: Path | None = None, simulate: bool = False, explain: bool = False,
+           reach: ReachRelation | str = "physics") -> int:
     from seeplan.api import StageError, solve_scene  # lazy: the API loads clingo and Open3D
 
     if out is not None:
@@ -154,7 +158,7 @@ def _solve(scene: Path, task: Path | None, strategy: str, options: Options, as_j
 
     try:
         solved = solve_scene(scene, task, strategy, options, prior=prior, catalogue=catalogue, stability=stability,
-                             db_loader=armed(common._model_db, options.timeout, "solve", as_json),
+                             reach=reach, db_loader=armed(common._model_db, options.timeout, "solve", as_json),
                              on_query=None if as_json else on_query,
                              on_perceived=None if as_json else on_perceived, **(frame or {}))
     except StageError as e:
@@ -205,6 +209,7 @@ def solve(
                                                       help="seconds a recognizer may take per answer")] = 10.0,
     catalogue: common.CatalogueOption = None,
     stability: common.StabilityOption = "physics",
+    reach: common.ReachOption = "physics",
     levers: common.LeversOption = common.LeversName.default,
     anytime: common.AnytimeOption = False,
 ) -> None:
@@ -219,6 +224,7 @@ def solve(
       seeplan solve robot.bag --task task.yaml --topic /camera/depth/points"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
+    reach_rel = common._reach(reach, cat)
     common._check_anytime(anytime, strategy.value, plans)
     options = Options(n_plans=plans, timeout=timeout, seed=seed, rejected=rejected,
                       levers=levers is common.LeversName.default, anytime=anytime)
@@ -240,7 +246,7 @@ def solve(
         except PluginError as e:
             common._fail(str(e))
     raise typer.Exit(_solve(scene, task, strategy.value, options, as_json, out, cat, rel, prior.value, frame, rerun,
-                            simulate, explain))
+                            simulate, explain, reach_rel))
 
 
 @common.app.command()
@@ -250,6 +256,7 @@ def demo(
     seed: common.SeedOption = 0,
     catalogue: common.CatalogueOption = None,
     stability: common.StabilityOption = "physics",
+    reach: common.ReachOption = "physics",
     as_json: common.JsonOption = False,
 ) -> None:
     """Try it: render instance 1 as the Kinect sees it and solve it end to end.
@@ -263,6 +270,7 @@ def demo(
       seeplan demo --out demo/"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
+    reach_rel = common._reach(reach, cat)
     import tempfile  # lazy: a command loads its machinery only when it runs
 
     from seeplan.scenes.scene import render_to_folder
@@ -274,5 +282,6 @@ def demo(
     except OSError as e:
         common._fail(f"render: {folder}: {e.strerror or e}")
     typer.echo(f"rendered instance1 into {folder / 'scene'}", err=as_json)
-    code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), as_json, folder, cat, rel)
+    code = _solve(folder / "scene", None, strategy.value, Options(seed=seed), as_json, folder, cat, rel,
+                  reach=reach_rel)
     raise typer.Exit(code)

@@ -63,12 +63,14 @@ class Episode:
     instance: str
     settings: LoopSettings
     stability: dict  # the relation's name, and its hash for a measured one
+    reach: dict = field(default_factory=lambda: {"name": "rule"})  # the reach relation, likewise
     success: bool = False
     reason: str = ""
     moves: int = 0
     replans: int = 0
     queries: int = 0
     looks: int = 0
+    collisions: int = 0  # the hand's (or its part's) contacts with other parts, over every move
     wrong_recognitions: list[str] = field(default_factory=list)
     doubted: list[str] = field(default_factory=list)  # shapes asked again: with them the goal was impossible
     learned: list[str] = field(default_factory=list)  # pairs seen to fall where placed (Robot.learn_fall)
@@ -83,9 +85,10 @@ class Episode:
     def to_json(self) -> dict:
         s = self.settings
         return {"instance": self.instance, "strategy": s.strategy, "prior": s.prior, "stability": self.stability,
-                "faults": s.faults.label(), "seed": s.seed, "loop": "closed" if s.closed else "open",
+                "reach": self.reach, "faults": s.faults.label(), "seed": s.seed, "loop": "closed" if s.closed else "open",
                 "success": self.success, "reason": self.reason, "moves": self.moves, "replans": self.replans,
-                "queries": self.queries, "looks": self.looks, "first_plan": self.first_plan,
+                "queries": self.queries, "looks": self.looks, "collisions": self.collisions,
+                "first_plan": self.first_plan,
                 "wrong_recognitions": self.wrong_recognitions, "doubted": self.doubted, "learned": self.learned,
                 "time_s": {k: round(v, 4) for k, v in self.times.items()},
                 "steps": [st.to_json() for st in self.steps]}

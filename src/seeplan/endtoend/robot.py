@@ -55,7 +55,7 @@ class Robot(Planning):
         self.relation = inst.problem.stability  # the relation travels with the problem
         self.rng = np.random.default_rng([settings.seed, 0x100F])
         self.start = time.perf_counter()
-        self.ep = Episode(inst.name, settings, self.relation.to_json())
+        self.ep = Episode(inst.name, settings, self.relation.to_json(), inst.problem.reach.to_json())
         self.world = self._timed("simulation", lambda: SimWorld(inst, settings.seed))
         self.grid = inst.problem.grid
         self.camera = Camera.default(self.grid)
@@ -112,7 +112,8 @@ class Robot(Planning):
         try:
             p = self._timed("perception", lambda: perceive(cloud, task, self.inst.catalogue))
             _tolerate_spans(p)
-            problem = to_problem(p, task, self.inst.name, self.inst.catalogue).under(self.relation)
+            problem = (to_problem(p, task, self.inst.name, self.inst.catalogue).under(self.relation)
+                       .under(self.inst.problem.reach))
         except PerceptionError as e:
             raise EpisodeOver(False, f"perception: {e}") from None
         if self.on_look is not None:
@@ -276,9 +277,14 @@ class Robot(Planning):
             self._timed("simulation", lambda: self.world.drop(obj, self.rng))
             self.dropped = True
             return f"the grasp of {m.obj} failed: it fell at its source"
-        self._timed("simulation", lambda: self.world.lift_and_place(obj, to, m.orientation, self.rng,
-                                                                    self.s.faults.placement))
-        return None
+        touched = self._timed("simulation", lambda: self.world.lift_and_place(obj, to, m.orientation, self.rng,
+                                                                              self.s.faults.placement))
+        self.ep.collisions += len(touched)
+        if not touched:
+            return None
+        name = {b: o for o, b in self.body.items()}
+        return "collision: " + ", ".join(f"the hand touched {name.get(c.touched, c.touched)} while {c.phase}ing"
+                                         f" {m.obj} (it moved {c.moved_mm:.0f} mm)" for c in touched)
 
     def knock(self) -> str:
         truth = self.world.truth().state

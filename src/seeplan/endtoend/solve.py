@@ -19,6 +19,7 @@ from seeplan.perception.scene import ScenePlanning, scene_problem
 from seeplan.strategies import Options, StrategyResult
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.loader import InstanceError
+from seeplan.world.reach import ReachRelation
 from seeplan.world.shapes import Shape
 from seeplan.world.stability import StabilityRelation
 from seeplan.world.task import Problem
@@ -101,6 +102,7 @@ def solve(
     topic: str | None = None, index: int | None = None, camera: Path | None = None,
     recognizer: Callable | None = None, recognizer_timeout: float | None = None,
     catalogue: Catalogue | None = None, stability: StabilityRelation | None = None,
+    reach: ReachRelation | None = None,
 ) -> Solved:
     """Perceive ``scene`` (a scene folder, or a bag's frame with ``camera``)
     with ``catalogue``'s shapes, then plan with ``strategy`` and the recognition oracle."""
@@ -112,6 +114,8 @@ def solve(
         raise StageError("task", str(e)) from None
     except PerceptionError as e:
         raise StageError("perception", str(e)) from None
+    if reach is not None:
+        sp = replace(sp, problem=sp.problem.under(reach))
     if on_perceived is not None:
         on_perceived(sp)
     return solve_perceived(sp, strategy, options, db_loader, prior, on_query, recognizer=recognizer,

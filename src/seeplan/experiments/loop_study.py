@@ -33,6 +33,8 @@ from seeplan.planning.planner import Planner
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.families import DEEP, FAMILIES, Variant, family_instance
 from seeplan.world.random_instances import random_task_instance
+from seeplan.world.reach import RULE as REACH_RULE
+from seeplan.world.reach import ReachRelation
 from seeplan.world.stability import RULE, StabilityRelation
 from seeplan.world.task import Instance, Plan
 
@@ -57,6 +59,7 @@ class LoopStudySettings:
     timeout: float = 120.0  # per episode
     catalogue: Catalogue | None = None
     tasks: tuple[str, ...] = FAMILIES  # the families, drawn in turn
+    reach: ReachRelation = REACH_RULE  # what decides the reach checks of every episode
 
     def faults(self) -> list[Faults]:
         return [parse_faults(x) for x in self.levels]
@@ -66,7 +69,7 @@ class LoopStudySettings:
         return {"episodes": self.episodes, "levels": [f.label() for f in self.faults()],
                 "relations": [r.label() for r in self.relations], "strategy": self.strategy,
                 "objects": list(self.objects), "timeout": self.timeout, "catalogue": cat.content_hash,
-                "tasks": list(self.tasks)}
+                "tasks": list(self.tasks), "reach": self.reach.label()}
 
     def family(self, k: int) -> tuple[str, int]:
         """Episode k's family, and its index among that family's episodes."""
@@ -115,6 +118,7 @@ def study_instance(k: int, s: LoopStudySettings) -> Instance:
             variants = LOOP_VARIANTS[family]
             inst = family_instance(variants[j % len(variants)], LOOP_SEED + 1000 * j + i, s.catalogue,
                                    s.relations[0] if s.relations else RULE)
+        inst = inst.under(s.reach)
         if inst.problem.goal.holds(inst.problem.init):
             continue
         if all(solvable(inst.under(r)) for r in s.relations or (RULE,)):
@@ -128,7 +132,8 @@ def episode_job(k: int, faults: Faults, relation: StabilityRelation, closed: boo
     seed = LOOP_SEED + k
     settings = LoopSettings(strategy=s.strategy, faults=faults, seed=seed, closed=closed, timeout=s.timeout)
     base = {"instance": f"episode{k}", "task": inst.name, "family": s.family(k)[0], "faults": faults.label(),
-            "stability": relation.label(), "loop": "closed" if closed else "open", "seed": seed,
+            "stability": relation.label(), "reach": s.reach.label(), "loop": "closed" if closed else "open",
+            "seed": seed,
             "objects": len(inst.problem.objects)}
     try:
         ep = run_episode(inst, settings, _db(inst.catalogue))
@@ -159,8 +164,8 @@ def run_study(s: LoopStudySettings, out: Path, executor,
     """Every episode not yet in ``out/runs.jsonl``, appended as it ends; then the report."""
     if s.episodes < 1:
         raise LoopStudyError("--episodes must be at least 1")
-    claim_folder(out, s.to_json(), ("levels", "relations", "strategy", "objects", "timeout", "catalogue", "tasks"),
-                 LoopStudyError)
+    claim_folder(out, s.to_json(), ("levels", "relations", "strategy", "objects", "timeout", "catalogue", "tasks",
+                                    "reach"), LoopStudyError, legacy={"reach": "rule"})
     with folder_lock(out, LoopStudyError):
         jobs = planned(s)
         records = RunStore(out / "runs.jsonl", key=record_key).run_missing(

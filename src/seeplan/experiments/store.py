@@ -85,10 +85,12 @@ class RunStore:
         return [rec for key, rec in self.records.items() if key in wanted]
 
 
-def claim_folder(out: Path, settings: dict, compared: tuple[str, ...], error: type[Exception]) -> None:
+def claim_folder(out: Path, settings: dict, compared: tuple[str, ...], error: type[Exception],
+                 legacy: dict | None = None) -> None:
     """Make ``out`` a results folder for ``settings`` (written to settings.json);
     raise ``error`` (one line) when it is not a folder, or holds results made
-    with other values of the ``compared`` settings."""
+    with other values of the ``compared`` settings (``legacy``: the value a setting had in
+    folders written before it was one)."""
     try:
         check_output_dir(out)
     except OutputError as e:
@@ -101,6 +103,7 @@ def claim_folder(out: Path, settings: dict, compared: tuple[str, ...], error: ty
             theirs = None
         if not isinstance(theirs, dict):
             raise error(f"{out}: {path} is not a settings file; use another --out")
+        theirs = {**(legacy or {}), **theirs}
         differ = [k for k in compared if theirs.get(k) != settings[k]]
         if differ:
             k = differ[0]

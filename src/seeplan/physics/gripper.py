@@ -28,17 +28,21 @@ def _fmt(v) -> str:
     return " ".join(f"{x:.6g}" for x in np.ravel(v))
 
 
-def hand_xml(hand: Hand, grasp: Grasp) -> str:
-    """The hand's mocap bodies (MJCF), each geom centred on its body (poses: :func:`hand_poses`)."""
+PARK = "-3 -3 3"  # where the hand waits between moves, far from the table
+
+
+def hand_xml(hand: Hand) -> str:
+    """The hand's mocap bodies (MJCF), each geom centred on its body (poses: :func:`hand_poses`),
+    parked far from the table."""
     along, across, tall = (x / 2000 for x in hand.palm_mm)
     length, width, thick = (x / 1000 for x in hand.finger_mm)
     finger = f'<geom type="box" size="{width / 2:.6g} {thick / 2:.6g} {length / 2:.6g}" rgba="0.3 0.3 0.35 1"/>'
-    return (f'<body name="hand_palm" mocap="true"><geom type="box" size="{across:.6g} {along:.6g} {tall:.6g}" '
+    return (f'<body name="hand_palm" mocap="true" pos="{PARK}"><geom type="box" size="{across:.6g} {along:.6g} {tall:.6g}" '
             f'rgba="0.25 0.25 0.3 1"/></body>'
-            f'<body name="hand_forearm" mocap="true"><geom type="cylinder" size="{hand.forearm_radius_mm / 1000:.6g} '
+            f'<body name="hand_forearm" mocap="true" pos="{PARK}"><geom type="cylinder" size="{hand.forearm_radius_mm / 1000:.6g} '
             f'{hand.forearm_length_mm / 2000:.6g}" rgba="0.9 0.5 0.1 1"/></body>'
-            f'<body name="hand_finger_a" mocap="true">{finger}</body>'
-            f'<body name="hand_finger_b" mocap="true">{finger}</body>')
+            f'<body name="hand_finger_a" mocap="true" pos="{PARK}">{finger}</body>'
+            f'<body name="hand_finger_b" mocap="true" pos="{PARK}">{finger}</body>')
 
 
 def hand_poses(hand: Hand, grasp: Grasp, jaw: np.ndarray, heading_deg: float, gap_mm: float
@@ -84,12 +88,17 @@ def path(hand: Hand, jaw: np.ndarray, heading_deg: float, dt: float) -> list[np.
     """The jaw centre at every step from the path's start to the grasp pose ``jaw``, at the hand's speed."""
     pre = jaw + np.array([0.0, 0.0, hand.descent_mm / 1000])
     start = pre + _back(hand, heading_deg) * hand.standoff_mm / 1000
-    step = hand.speed_mm_s / 1000 * dt
+    return line([start, pre, jaw], hand.speed_mm_s, dt)
+
+
+def line(points: list[np.ndarray], speed_mm_s: float, dt: float) -> list[np.ndarray]:
+    """The points at every step along the polyline through ``points``, at ``speed_mm_s``."""
+    step = speed_mm_s / 1000 * dt
     out: list[np.ndarray] = []
-    for a, b in ((start, pre), (pre, jaw)):
+    for a, b in zip(points, points[1:], strict=False):
         n = max(1, math.ceil(float(np.linalg.norm(b - a)) / step))
         out += [a + (b - a) * (k / n) for k in range(n)]
-    return out + [jaw]
+    return out + [points[-1]]
 
 
 @dataclass
@@ -127,6 +136,20 @@ class HandDriver:
         self._moving = np.zeros(model.nbody, dtype=bool)  # the hand's bodies, and the part once carried
         self._moving[sorted(self.hand_ids)] = True
 
+    def aim(self, grasp: Grasp, heading_deg: float) -> None:
+        """The next reach's grasp and approach heading."""
+        self.grasp, self.heading, self._gap = grasp, heading_deg, None
+
+    def hold(self, body: int, offset: np.ndarray, quat: np.ndarray) -> None:
+        """Carry ``body`` from now on at ``offset`` from the jaw centre, turned ``quat`` (w x y z)."""
+        self.carried, self._rel = body, (offset, quat)
+        self._moving[body] = True
+
+    def release(self) -> None:
+        if self.carried is not None:
+            self._moving[self.carried] = False
+        self.carried, self._rel = None, None
+
     def pose_at(self, jaw: np.ndarray, gap_mm: float) -> None:
         if gap_mm != self._gap:  # the bodies' offsets from the jaw centre, worked out once per gap
             poses = hand_poses(self.hand, self.grasp, np.zeros(3), self.heading, gap_mm)
@@ -138,9 +161,10 @@ class HandDriver:
             self.data.mocap_pos[i] = jaw + off
         self._jaw = jaw
 
-    def run(self, jaws: Iterator[np.ndarray] | list[np.ndarray], gap_mm: float, target: int | None) -> None:
+    def run(self, jaws: Iterator[np.ndarray] | list[np.ndarray], gap_mm: float,
+            target: int | set[int] | None) -> None:
         """Step the world with the jaw centre at each point, recording contacts
-        (``target``: the body the hand may touch without it counting)."""
+        (``target``: the body, or bodies, the hand may touch without it counting)."""
         for jaw in jaws:
             self.pose_at(jaw, gap_mm)
             self._carry()
@@ -156,9 +180,7 @@ class HandDriver:
             self.run([self._jaw], gap, target)
         adr = int(self.model.jnt_qposadr[self.model.body_jntadr[target]])
         q = self.data.qpos[adr:adr + 7].copy()
-        self.carried = target
-        self._moving[target] = True
-        self._rel = (q[:3] - self._jaw, q[3:])  # the part keeps its orientation: the hand only translates
+        self.hold(target, q[:3] - self._jaw, q[3:])  # the part keeps its orientation: the hand only translates
 
     def _carry(self) -> None:
         if self.carried is None or self._rel is None:
@@ -171,7 +193,14 @@ class HandDriver:
         self.data.qpos[adr + 3:adr + 7] = quat
         self.data.qvel[vadr:vadr + 6] = 0.0
 
-    def _watch(self, target: int | None) -> None:
+    def touching(self, body: int) -> set[int]:
+        """The bodies in contact with ``body`` now (the table is body 0)."""
+        n = self.data.ncon
+        g = self.data.contact.geom[:n]
+        b1, b2 = self._body_of[g[:, 0]], self._body_of[g[:, 1]]
+        return set(b2[b1 == body].tolist()) | set(b1[b2 == body].tolist())
+
+    def _watch(self, target: int | set[int] | None) -> None:
         n = self.data.ncon
         if n == 0:
             return
@@ -180,6 +209,7 @@ class HandDriver:
         m1, m2 = self._moving[b1], self._moving[b2]
         if not (m1 ^ m2).any():
             return
+        ignore = target if isinstance(target, set) else {target}
         for other in np.concatenate([b2[m1 & ~m2], b1[m2 & ~m1]]).tolist():
-            if other != 0 and other != target:
+            if other != 0 and other not in ignore:
                 self.touches.add(self.names[other], self.step_count)

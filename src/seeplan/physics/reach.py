@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from seeplan.cache import cached_path, fetch
 from seeplan.files import write_atomic
 from seeplan.physics.gripper import HandDriver, hand_xml, path
 from seeplan.physics.models import build
@@ -35,7 +36,7 @@ from seeplan.scenes.placement import footprint_centre, object_pose
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.geometry import blocks
 from seeplan.world.hand import Hand, grasp, packaged_hand
-from seeplan.world.reach import FORMAT, SIDES, needed
+from seeplan.world.reach import FORMAT, SIDES, ReachRelation, needed, packaged_reach, parse_reach
 from seeplan.world.shapes import Orientation, Shape
 
 VERSION = 1
@@ -101,7 +102,7 @@ def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, 
     if neighbour is not None and r_n is not None:
         bodies.append(("neighbour", neighbour, placed(neighbour, r_n, _offset(side, p.pitch_m))))
     g = grasp(hand, target, r_t)
-    model, data = build(bodies, extra=hand_xml(hand, g))
+    model, data = build(bodies, extra=hand_xml(hand))
     model.opt.timestep = p.timestep_s
     driver = HandDriver(model, data, hand, g, 0.0)
     centre = footprint_centre(target, bodies[0][2])
@@ -194,3 +195,39 @@ def quick_configurations(catalogue: Catalogue) -> list:
     every = items(catalogue)
     return [(n, rn, *every[(i * 7) % len(every)], "front") for i, (n, rn) in enumerate(every)]
 
+
+
+def cache_path(catalogue: Catalogue, hand: Hand, p: Parameters = PARAMETERS) -> Path:
+    return cached_path("reach", ".json", v=VERSION, p=asdict(p), hand=hand.to_json(), catalogue=catalogue.content_hash)
+
+
+def physics_reach(catalogue: Catalogue, progress: Callable[[int, int], None] | None = None,
+                  hand: Hand | None = None, p: Parameters = PARAMETERS) -> ReachRelation:
+    """The measured reach relation of ``catalogue``: the packaged file, the cache, or measured now
+    (and cached)."""
+    hand = hand or packaged_hand()
+    if p == PARAMETERS and hand == packaged_hand():
+        shipped = packaged_reach(catalogue)
+        if shipped is not None:
+            return shipped
+
+    def load(path: Path) -> ReachRelation | None:
+        try:
+            return parse_reach(path.read_text(encoding="utf-8"), "physics", catalogue, name="physics")
+        except (OSError, ValueError):
+            return None
+
+    def store(_: ReachRelation, path: Path) -> None:
+        text = built or ""
+        write_atomic(path, lambda f: f.write(text.encode()))
+
+    built: str | None = None
+
+    def build_and_keep() -> ReachRelation:
+        nonlocal built
+        data = reach_json(compute(catalogue, hand, p, progress), catalogue, hand, p)
+        built = json.dumps(data, indent=0)
+        return parse_reach(built, "physics", catalogue, name="physics")
+
+    relation, _, _ = fetch(cache_path(catalogue, hand, p), load, build_and_keep, store)
+    return relation

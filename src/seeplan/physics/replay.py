@@ -13,9 +13,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from seeplan.physics.carry import Carrier, Collision
+from seeplan.physics.gripper import hand_xml
 from seeplan.physics.models import build
 from seeplan.physics.tolerance import GAP_M, rests_at
 from seeplan.scenes.placement import orientation_of, place, placed_on
+from seeplan.world.hand import Hand
 from seeplan.world.shapes import Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Move, Plan
@@ -33,10 +36,12 @@ class ReplayedMove:
     fell: list[str]
     max_displacement_mm: float
     poses: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    collisions: list[Collision] = field(default_factory=list)  # what the hand touched (with the gripper)
 
     def to_json(self) -> dict:
         return {"t": self.t, "move": self.move, "settled": self.settled, "fell": self.fell,
-                "max_displacement_mm": round(self.max_displacement_mm, 2)}
+                "max_displacement_mm": round(self.max_displacement_mm, 2),
+                "collisions": [c.to_json() for c in self.collisions]}
 
 
 @dataclass
@@ -48,8 +53,13 @@ class Replay:
     def matches(self) -> bool:
         return all(not s.fell for s in self.steps)
 
+    @property
+    def collisions(self) -> list[dict]:
+        """Every step where the hand touched anything but its part: the step, what, how far it moved."""
+        return [{"t": s.t, "move": s.move, **c.to_json()} for s in self.steps for c in s.collisions]
+
     def to_json(self) -> dict:
-        return {"steps": [s.to_json() for s in self.steps], "matches": self.matches}
+        return {"steps": [s.to_json() for s in self.steps], "matches": self.matches, "collisions": self.collisions}
 
 
 def _placements(inst: Instance, state: State) -> dict[str, np.ndarray]:
@@ -127,17 +137,22 @@ def _target(inst: Instance, state: State, m: Move, data, ids: dict[str, int], rn
                      GAP_M)
 
 
-def replay(inst: Instance, plan: Plan, error: tuple[float, float] = (0.0, 0.0), seed: int = 0) -> Replay:
+def replay(inst: Instance, plan: Plan, error: tuple[float, float] = (0.0, 0.0), seed: int = 0,
+           hand: Hand | None = None) -> Replay:
     """Simulate ``plan`` from the instance's initial state; each placement
-    lands within ``error`` (MM, DEG) of its target, seeded."""
+    lands within ``error`` (MM, DEG) of its target, seeded.  ``hand``: each move carried out by
+    the gripper along its paths (:mod:`seeplan.physics.carry`), what it touched recorded; None,
+    a kinematic lift-and-place."""
     import mujoco  # lazy: MuJoCo is the optional physics extra
 
     rng = np.random.default_rng([seed, 0x5EED])
     p = inst.problem
     start = _placements(inst, p.init)
-    model, data = build([(o, inst.shapes[o], start[o]) for o in p.objects])
+    model, data = build([(o, inst.shapes[o], start[o]) for o in p.objects],
+                        extra=hand_xml(hand) if hand is not None else "")
     model.opt.timestep = TIMESTEP_S
     ids = {o: model.body(o).id for o in p.objects}
+    carrier = Carrier(model, data, hand, p.grid, dict(inst.shapes), ids) if hand is not None else None
     mujoco.mj_forward(model, data)
     mujoco.mj_step(model, data, nstep=int(SETTLE_S / TIMESTEP_S))  # let the initial state settle
     initial = {o: pose_of(data, b) for o, b in ids.items()}
@@ -145,6 +160,7 @@ def replay(inst: Instance, plan: Plan, error: tuple[float, float] = (0.0, 0.0), 
     for t, m in enumerate(plan.moves):
         target = _target(inst, state, m, data, ids, rng, error)
         state = state.moved(m.obj, m.to, m.orientation)
+        touched = carrier.move(m.obj, target) if carrier is not None else []
         set_pose(model, data, ids[m.obj], target)
         mujoco.mj_forward(model, data)
         before = {o: pose_of(data, b) for o, b in ids.items()}
@@ -152,7 +168,8 @@ def replay(inst: Instance, plan: Plan, error: tuple[float, float] = (0.0, 0.0), 
         after = {o: pose_of(data, b) for o, b in ids.items()}
         shift = max(float(np.linalg.norm(after[o][:3, 3] - before[o][:3, 3])) for o in ids) * 1000
         speed = float(np.abs(data.qvel).max()) if model.nv else 0.0
-        steps.append(ReplayedMove(t, str(m), speed < REST_SPEED, _state_errors(inst, state, after), shift, after))
+        steps.append(ReplayedMove(t, str(m), speed < REST_SPEED, _state_errors(inst, state, after), shift, after,
+                                  touched))
     return Replay(steps, initial)
 
 

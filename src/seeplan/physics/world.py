@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from seeplan.physics.carry import Carrier, Collision
+from seeplan.physics.gripper import hand_xml
 from seeplan.physics.models import build
 from seeplan.physics.replay import SETTLE_S, TIMESTEP_S, placed_with_error, pose_of, set_pose
 from seeplan.physics.tolerance import GAP_M, REST_M, leans, rests_at
@@ -26,6 +28,7 @@ from seeplan.scenes.placement import (
     tilt_deg,
     vertical_span,
 )
+from seeplan.world.hand import Hand, packaged_hand
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance
@@ -43,7 +46,9 @@ class Truth:
 class SimWorld:
     """One episode's physical world: bodies named as the instance's objects."""
 
-    def __init__(self, inst: Instance, seed: int) -> None:
+    def __init__(self, inst: Instance, seed: int, hand: Hand | None = None) -> None:
+        """``hand``: the gripper that carries every move out along its path (default the packaged
+        one); :meth:`lift_and_place` then reports what it touched."""
         import mujoco  # lazy: MuJoCo is the optional physics extra
 
         self._mj = mujoco
@@ -51,9 +56,12 @@ class SimWorld:
         self.grid = inst.problem.grid
         self.shapes: dict[str, Shape] = dict(inst.shapes)
         start = {p.obj: p.pose for p in place(self.grid, self.shapes, inst.problem.init, seed)}
-        self.model, self.data = build([(o, self.shapes[o], start[o]) for o in inst.problem.objects])
+        hand = hand or packaged_hand()
+        self.model, self.data = build([(o, self.shapes[o], start[o]) for o in inst.problem.objects],
+                                      extra=hand_xml(hand))
         self.model.opt.timestep = TIMESTEP_S
         self.ids = {o: self.model.body(o).id for o in inst.problem.objects}
+        self.carrier = Carrier(self.model, self.data, hand, self.grid, self.shapes, self.ids)
         mujoco.mj_forward(self.model, self.data)
         self.settle()
 
@@ -100,9 +108,10 @@ class SimWorld:
         self._mj.mj_forward(self.model, self.data)
 
     def lift_and_place(self, obj: str, to: str, r: Orientation, rng: np.random.Generator,
-                       error: tuple[float, float]) -> None:
+                       error: tuple[float, float]) -> list[Collision]:
         """Put ``obj`` lying ``r`` on cell ``to`` (at its centre) or on object
-        ``to`` (centred on it as it now lies), within ``error``; release and settle."""
+        ``to`` (centred on it as it now lies), within ``error``, carried by the hand along its
+        paths; release and settle.  What the hand touched on the way."""
         if to in self.ids:
             mm, deg = error
             offset = rng.uniform(-1, 1, 2) * mm / 1000
@@ -114,8 +123,10 @@ class SimWorld:
             assert c is not None
             xy = np.array(self.grid.centre(c))
             target = placed_with_error(object_pose(self.shapes[obj], r, xy, 0.0005, 0.0), rng, error)
-        self.set_pose(obj, target)
+        touched = self.carrier.move(obj, target)
+        self.set_pose(obj, target)  # where the hand let go: the part is released there
         self.settle()
+        return touched
 
     def drop(self, obj: str, rng: np.random.Generator) -> None:
         """A failed grasp: the object slips from a little above where it stood, tipped, and falls there."""

@@ -326,7 +326,11 @@ class _Model:
                           *([] if self.first_reach else ["  (:metric minimize (total-cost))"]), ")"]) + "\n"
 
 
-class NameClash(ValueError):
+class Unsayable(ValueError):
+    """A problem PDDL cannot say (one line)."""
+
+
+class NameClash(Unsayable):
     """An object named like one of the domain's types, predicates or actions (one line)."""
 
 
@@ -343,7 +347,11 @@ def _domain_names(domain: str) -> set[str]:
 def export(p: Problem, fails: Callable | None = None, *, first_reach: bool = True) -> Export:
     """The PDDL of ``p``: no checks (``fails`` None), or checks compiled from
     ``fails(basis) -> bool`` (PRE's view: every basis decided by the true shapes).  NameClash
-    when an object is named like one of the domain's own names (PDDL has one namespace)."""
+    when an object is named like one of the domain's own names (PDDL has one namespace);
+    Unsayable when checks are compiled under a measured reach relation (not yet said in PDDL)."""
+    if fails is not None and p.check_model.reach is not None:
+        raise Unsayable(f"reach relation {p.reach.name}: a measured reach (the part in the hand decides) has no "
+                        "PDDL form yet; export or plan with a peer under --reach rule, or plan with clingo")
     m = _Model(p, fails, first_reach)
     domain = m.domain()
     clash = sorted(set(p.objects) & _domain_names(domain))

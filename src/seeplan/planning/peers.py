@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from seeplan.planning.pddl import NameClash, export, plan_from_actions
+from seeplan.planning.pddl import Unsayable, export, plan_from_actions
 from seeplan.planning.peerwatch import ENV, kill_marked
 from seeplan.planning.status import Status
 from seeplan.world.task import Plan, Problem
@@ -242,7 +242,7 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[
             return run_peer(problem, planner, n_plans, fails, timeout, own)
     try:
         ex = export(problem, fails, first_reach=(planner == "symk"))
-    except NameClash as e:  # PDDL cannot say this problem: the run is an error, said in one line
+    except Unsayable as e:  # PDDL cannot say this problem: the run is an error, said in one line
         return PeerRun(planner, Status.ERROR, message=str(e))
     server = pool.server(planner)
     wall = time.perf_counter()

@@ -89,7 +89,8 @@ class StrategyResult:
     candidate_prior: Prior | None = field(default=None, repr=False)  # what it assumed of the others
     planner: str = "clingo"
     error: str = ""  # why, when status is error
-    stability: dict = field(default_factory=lambda: {"name": "rule"})  # the relation its checks were decided by
+    stability: dict = field(default_factory=lambda: {"name": "rule"})  # the relation its stack checks were decided by
+    reach: dict = field(default_factory=lambda: {"name": "rule"})  # ... and its reach checks
     anytime: Trace | None = None  # an anytime run: each plan's length and time, the proven lower bound
 
     @property
@@ -120,7 +121,7 @@ class StrategyResult:
 
     def to_json(self) -> dict[str, Any]:
         """The result's part of ``plan --json`` and ``solve --json`` (one definition for both)."""
-        out = {"strategy": self.strategy, "prior": self.prior, "stability": self.stability,
+        out = {"strategy": self.strategy, "prior": self.prior, "stability": self.stability, "reach": self.reach,
                "status": self.status.value,
                "plans": [p.to_dict() for p in self.plans], "rejected": [p.to_dict() for p in self.rejected],
                "stats": self.stats_dict()}
@@ -142,6 +143,7 @@ class StrategyResult:
             "timed_out": self.timed_out,
             "planner": self.planner,
             "stability": self.stability,
+            "reach": self.reach,
             **({"error": self.error} if self.error else {}),
         }
 
@@ -157,7 +159,7 @@ class Run:
         self.options = options
         self.knowledge = Knowledge(oracle, problem.thresholds, options.prior, problem.catalogue)
         self.result = StrategyResult(name, prior=options.prior.name, planner=options.planner,
-                                     stability=problem.stability.to_json(),
+                                     stability=problem.stability.to_json(), reach=problem.reach.to_json(),
                                      anytime=Trace() if options.anytime else None)
 
     def feasible(self, plan: Plan) -> None:

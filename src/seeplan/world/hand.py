@@ -18,7 +18,8 @@ Frames (all in the *approach frame* of one reach):
   along ``u``, from ``standoff_mm`` back on it to ``descent_mm`` above the
   grasp pose, then straight down to it, closes,
   and leaves the way it came with the part (placing is the same path, run
-  backwards).  Behind the palm's top the forearm, a cylinder up that line
+  backwards).  Between the two it rises to ``carry_height_mm`` and crosses
+  the table there, turning the part as the move lays it.  Behind the palm's top the forearm, a cylinder up that line
   toward the robot: with the fingertips, what passes over the cell in front.
 * The approach angle is 30 degrees: the line from a youBot's shoulder, about
   0.2 m above the table at its edge, to the middle of the grid, about 0.35 m
@@ -60,6 +61,8 @@ class Hand:
     standoff_mm: float  # the path starts this far back along it
     descent_mm: float  # ... and ends straight down from this high above the grasp pose
     speed_mm_s: float
+    carry_height_mm: float  # between a pick and a place the hand carries the part this high above the table
+    carry_speed_mm_s: float  # ... at this speed
     grasp_depth_mm: float  # the jaw centre below the part's top
     tip_clearance_mm: float  # the lowest fingertip at least this far above the support
 
@@ -114,7 +117,7 @@ def parse_hand(text: str, source: str) -> Hand:
 
 
 _SCALARS = ("max_opening_mm", "opening_margin_mm", "forearm_radius_mm", "forearm_length_mm", "approach_deg",
-            "standoff_mm", "descent_mm", "speed_mm_s", "grasp_depth_mm", "tip_clearance_mm")
+            "standoff_mm", "descent_mm", "speed_mm_s", "carry_height_mm", "carry_speed_mm_s", "grasp_depth_mm", "tip_clearance_mm")
 
 
 def _triple(x: Any) -> tuple[float, float, float]:

@@ -12,5 +12,7 @@ hand:
   standoff_mm: 200
   descent_mm: 30               # the path's last stretch is straight down
   speed_mm_s: 250
+  carry_height_mm: 400           # between a pick and a place: above any stack of the grid
+  carry_speed_mm_s: 750
   grasp_depth_mm: 12
   tip_clearance_mm: 3

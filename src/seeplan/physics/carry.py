@@ -1,0 +1,129 @@
+"""A move carried out by the hand (:mod:`seeplan.physics.gripper`), as the
+robot would: reach the part along its cell's approach, close, leave with it,
+rise to the carrying height, cross the table, come down the destination's
+approach and release the part where the move puts it (within the placement
+error), then leave.  Every contact of the hand, or of the part it carries,
+with any other body is a :class:`Collision`: what was touched, in which
+phase, and how far the move pushed it.
+
+The approach to a cell comes from the robot's shoulder (``Grid.shoulder``),
+as the reach rule's "in front" does; the reach relation was measured with
+the approach along the grid's x axis (:mod:`seeplan.physics.reach`), so a
+diagonal approach is where simulation and relation can disagree.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from seeplan.physics.gripper import HandDriver, line, path
+from seeplan.scenes.placement import footprint_centre, orientation_of, vertical_span
+from seeplan.world.grid import Grid
+from seeplan.world.hand import Hand, grasp
+from seeplan.world.shapes import Orientation, Shape
+
+OPEN_S = 0.1  # the jaws open this long at a release
+
+
+@dataclass(frozen=True)
+class Collision:
+    """The hand, or the part it carried, touched ``touched`` while ``phase`` (pick, carry, place)."""
+
+    touched: str
+    phase: str
+    moved_mm: float  # how far the move pushed it (before the world settles)
+
+    def to_json(self) -> dict:
+        return {"touched": self.touched, "phase": self.phase, "moved_mm": round(self.moved_mm, 1)}
+
+
+def heading_deg(grid: Grid, xy: np.ndarray) -> float:
+    """The approach's heading to the cell nearest ``xy``: from the robot's shoulder toward its centre."""
+    c = grid.nearest(float(xy[0]), float(xy[1]))
+    cx, cy = grid.centre(c)
+    sx, sy = grid.shoulder[0] * grid.pitch, grid.shoulder[1] * grid.pitch
+    return math.degrees(math.atan2(cy - sy, cx - sx))
+
+
+def _wxyz(rot: np.ndarray) -> np.ndarray:
+    x, y, z, w = Rotation.from_matrix(rot).as_quat()
+    return np.array([w, x, y, z])
+
+
+class Carrier:
+    """The hand in one built world: ``bodies`` maps each object to its body id."""
+
+    def __init__(self, model, data, hand: Hand, grid: Grid, shapes: dict[str, Shape], bodies: dict[str, int]) -> None:
+        import mujoco  # lazy: MuJoCo is the optional physics extra
+
+        self._mj, self.model, self.data = mujoco, model, data
+        self.hand, self.grid, self.shapes, self.bodies = hand, grid, shapes, bodies
+        self.driver = HandDriver(model, data, hand, grasp(hand, next(iter(shapes.values())), Orientation.VERT), 0.0)
+
+    def _pose(self, obj: str) -> np.ndarray:
+        b = self.bodies[obj]
+        T = np.eye(4)
+        T[:3, :3] = self.data.xmat[b].reshape(3, 3)
+        T[:3, 3] = self.data.xpos[b]
+        return T
+
+    def _jaw(self, shape: Shape, pose: np.ndarray, height_mm: float) -> np.ndarray:
+        xy = footprint_centre(shape, pose)
+        return np.array([xy[0], xy[1], vertical_span(shape, pose)[0] + height_mm / 1000])
+
+    def move(self, obj: str, target: np.ndarray) -> list[Collision]:
+        """Carry ``obj`` to the pose ``target`` (its own frame, as the renderer places it) and
+        release it there; the caller lets the world settle."""
+        d, shape, dt = self.driver, self.shapes[obj], float(self.model.opt.timestep)
+        body = self.bodies[obj]
+        before = {o: self._pose(o)[:3, 3].copy() for o in self.bodies}
+        d.touches.steps.clear()
+        phases: list[tuple[int, str]] = []
+        # pick: along the approach to where the part lies, close, leave with it
+        g1 = grasp(self.hand, shape, orientation_of(self._pose(obj)))
+        jaw1 = self._jaw(shape, self._pose(obj), g1.height_mm)
+        d.aim(g1, heading_deg(self.grid, jaw1))
+        route1 = path(self.hand, jaw1, d.heading, dt)
+        phases.append((d.step_count, "pick"))
+        d.run(route1, g1.opening_mm, body)
+        d.close(body, g1.across_mm)
+        resting = d.touching(body)  # what the part lies on or against: it leaves them as it is lifted
+        lift = [q for q in route1 if abs(q[0] - jaw1[0]) < 1e-9 and abs(q[1] - jaw1[1]) < 1e-9]
+        d.run(lift[::-1], g1.across_mm, resting | {body})
+        d.run(route1[: len(route1) - len(lift)][::-1], g1.across_mm, None)
+        # carry: up, across, down to the destination's approach, the part turned as the move lays it
+        r = orientation_of(target)
+        g2 = grasp(self.hand, shape, r)
+        jaw2 = self._jaw(shape, target, g2.height_mm)
+        route2 = path(self.hand, jaw2, heading_deg(self.grid, jaw2), dt)
+        high = self.hand.carry_height_mm / 1000
+        phases.append((d.step_count, "carry"))
+        up = np.array([route1[0][0], route1[0][1], max(high, route1[0][2])])
+        over = np.array([route2[0][0], route2[0][1], max(high, route2[0][2])])
+        d.run(line([route1[0], up], self.hand.carry_speed_mm_s, dt), g1.across_mm, None)
+        d.aim(g2, heading_deg(self.grid, jaw2))
+        d.hold(body, target[:3, 3] - jaw2, _wxyz(target[:3, :3]))
+        d.run(line([up, over, route2[0]], self.hand.carry_speed_mm_s, dt), g2.across_mm, None)
+        # place: down the approach, release, open, leave
+        phases.append((d.step_count, "place"))
+        d.run(route2, g2.across_mm, None)
+        d.release()
+        n = max(1, int(OPEN_S / dt))
+        d.run([jaw2] * n, g2.opening_mm, body)
+        d.run(route2[::-1], g2.opening_mm, body)
+        d.pose_at(np.array([-3.0, -3.0, 3.0]), g2.opening_mm)  # parked
+        return self._collisions(obj, before, phases)
+
+    def _collisions(self, obj: str, before: dict[str, np.ndarray], phases: list[tuple[int, str]]) -> list[Collision]:
+        out = []
+        for name, steps in sorted(self.driver.touches.steps.items()):
+            if name == obj or name not in self.bodies:
+                continue
+            phase = [p for start, p in phases if start <= steps[0]][-1]
+            moved = float(np.linalg.norm(self._pose(name)[:3, 3] - before[name])) * 1000
+            out.append(Collision(name, phase, moved))
+        return out
