@@ -11,7 +11,7 @@ STAMP  := $(VENV)/.installed-stamp
 MYPY_CACHE := $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/seeplan/mypy
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: setup system-deps models test demo bench physics scale loop loop-shallow experiment clean
+.PHONY: reach setup system-deps models test demo bench physics scale loop loop-shallow experiment clean
 
 setup: system-deps $(STAMP)
 
@@ -94,6 +94,13 @@ physics: setup
 	$(VENV)/bin/seeplan physics towers --out docs/physics
 	$(VENV)/bin/seeplan physics study --out docs/physics
 	$(PY) benchmarks/bench_physics.py
+
+# the reach relation measured with the hand in MuJoCo (24 x 24 parts x 5 sides x 10 trials, about
+# 15 minutes on 2 cores; shipped for the packaged catalogue), then the reach against the rule on
+# the shallow and deep families: planning time, plans replayed with the hand, blind plans' collisions
+reach: setup
+	$(VENV)/bin/seeplan physics reach --out docs/reach
+	$(PY) benchmarks/bench_reach.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache

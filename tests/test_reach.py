@@ -89,3 +89,39 @@ def test_a_plan_through_a_blocked_approach_reports_the_collision_with_the_neighb
     assert [(c["t"], c["touched"], c["phase"]) for c in hit.collisions] == [(0, "bolt", "pick")]
     assert hit.collisions[0]["moved_mm"] > 1
     assert replay(_blocked("horiz_x"), plan, hand=packaged_hand()).collisions == []
+
+
+PAPER_AND_RANDOM = ["instance1", "instance2", "instance3", *(f"random{s}" for s in range(8))]
+
+
+@pytest.mark.parametrize("name", PAPER_AND_RANDOM)
+def test_no_strategy_gives_a_plan_that_collides_under_the_measured_reach(name):
+    pytest.importorskip("mujoco")
+    from seeplan.api import plan
+    from seeplan.physics.replay import replay
+    from seeplan.world.loader import load_instance
+    from seeplan.world.random_instances import random_task_instance
+    from seeplan.world.task import Instance
+
+    inst = load_instance(name) if name.startswith("instance") else random_task_instance(70 + int(name[6:]))
+    plans = {}
+    for strategy in ("pre", "int", "filt", "repl"):
+        r = plan(inst, strategy, reach="physics", timeout=60)
+        assert r.result.reach["name"] == "physics", strategy
+        if r.result.plans:
+            plans.setdefault(r.result.plans[0].plan, []).append(strategy)
+    under = r.problem  # the problem as planned (its reach relation included)
+    for p, by in plans.items():
+        hit = replay(Instance(under, inst.shapes), p, hand=packaged_hand())
+        assert hit.collisions == [], (by, str(p), hit.collisions)
+
+
+def test_the_shipped_relation_says_a_standing_bolt_in_front_blocks_a_nut_and_a_lying_one_does_not():
+    from seeplan.world.reach import packaged_reach
+
+    rel = packaged_reach(packaged_catalogue())
+    assert rel is not None and rel.name == "physics" and rel.sides == ("front",)
+    for r_nut in Orientation:
+        assert rel.blocks("bolt_m20_100", V, "nut_m20", r_nut)
+        assert not rel.blocks("bolt_m20_100", X, "nut_m20", r_nut)
+        assert not rel.blocks("bolt_m20_100", V, "nut_m20", r_nut, "left")

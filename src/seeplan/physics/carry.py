@@ -27,6 +27,7 @@ from seeplan.world.hand import Hand, grasp
 from seeplan.world.shapes import Orientation, Shape
 
 OPEN_S = 0.1  # the jaws open this long at a release
+HAND_STEP_S = 0.002  # the world's time step while the hand moves (the reach relation's): 0.5 mm a step at 250 mm/s
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,14 @@ class Carrier:
     def move(self, obj: str, target: np.ndarray) -> list[Collision]:
         """Carry ``obj`` to the pose ``target`` (its own frame, as the renderer places it) and
         release it there; the caller lets the world settle."""
+        step = float(self.model.opt.timestep)
+        self.model.opt.timestep = HAND_STEP_S
+        try:
+            return self._move(obj, target)
+        finally:
+            self.model.opt.timestep = step
+
+    def _move(self, obj: str, target: np.ndarray) -> list[Collision]:
         d, shape, dt = self.driver, self.shapes[obj], float(self.model.opt.timestep)
         body = self.bodies[obj]
         before = {o: self._pose(o)[:3, 3].copy() for o in self.bodies}
