@@ -179,7 +179,7 @@ def test_bound_json_contract():
     r = run("bound", "instance3", "--json", "--stability", "rule")
     assert r.exit_code == 0
     out = json.loads(r.stdout)
-    assert set(out) == {"instance", "prior", "bound", "certificate", "shortest", "time_s", "stability"}
+    assert set(out) == {"instance", "prior", "bound", "certificate", "shortest", "time_s", "stability", "reach"}
     assert (out["prior"], out["bound"], out["shortest"], len(out["certificate"])) == ("catalogue", 3, 4, 3)
     r = run("bound", "instance3", "--prior", "none", "--stability", "rule")
     assert r.exit_code == 0 and "bound 4" in r.stdout
@@ -191,9 +191,12 @@ def test_bound_bad_input_is_one_line():
         assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) >= 1
 
 
-@pytest.mark.parametrize("prior, queries", [("none", 1), ("catalogue", 1)])
-def test_plan_prior_option(prior, queries):
-    r = run("plan", "instance1", "--strategy", "int", "--prior", prior, "--json")
+@pytest.mark.parametrize("prior, reach, queries", [("none", "rule", 1), ("catalogue", "rule", 1),
+                                                   ("none", "physics", 2), ("catalogue", "physics", 1)])
+def test_plan_prior_option(prior, reach, queries):
+    """(With no prior a reach check under the measured relation needs the part in the hand's shape
+    too: instance1's nut, beside the standing bolt in front of it)"""
+    r = run("plan", "instance1", "--strategy", "int", "--prior", prior, "--json", "--reach", reach)
     assert r.exit_code == 0
     out = json.loads(r.stdout)
     assert out["prior"] == prior and out["stats"]["prior"] == prior

@@ -174,5 +174,8 @@ def test_rejected_plans_in_json_and_text():
     assert out["rejected"][0]["feasible"] is False and out["rejected"][0]["why"][0]["check"] == "reach_blocked"
     assert json.loads(runner.invoke(app, ["plan", "instance1", "--strategy", "filt", "--json", "--rejected", "0"]
                                     ).stdout)["rejected"] == []
-    r = runner.invoke(app, ["plan", "instance1", "--strategy", "none"])
+    r = runner.invoke(app, ["plan", "instance1", "--strategy", "none", "--reach", "rule"])
     assert "plan 1 is infeasible: step 0: sco1 (bolt_m20_100, standing), 112.5 mm high" in r.stderr
+    r = runner.invoke(app, ["plan", "instance1", "--strategy", "none"])  # the measured reach names the hand's part
+    assert ("plan 1 is infeasible: step 0: sco1 (bolt_m20_100, standing) stands in front of the reached cell, "
+            "where the hand holds obj1 (nut_m30, standing): the hand touched it in 10 of 10 reaches") in r.stderr

@@ -12,7 +12,8 @@ OUT = Path(__file__).with_name("strategies.json")
 
 
 def record(instance: str, strategy: str) -> dict:
-    r = seeplan.plan(instance, strategy=strategy, plans=20, stability="rule")  # the paper's rule, as recorded
+    r = seeplan.plan(instance, strategy=strategy, plans=20, stability="rule", reach="rule")  # the paper's rules,
+    # as recorded
     return {"status": r.status.value, "queries": r.stats.perception_queries,
             "feasible": r.stats.feasible_plans, "infeasible": r.stats.infeasible_plans,
             "plans": sorted(" ".join(str(m) for m in p.moves) for p in r.plans)}

@@ -288,8 +288,8 @@ def _stability(text: str, catalogue: Catalogue):
 
 
 ReachOption = Annotated[str, typer.Option(
-    "--reach", help="what decides a reach check: physics (measured with the hand in MuJoCo: `seeplan physics "
-                    "reach`; shipped for the packaged catalogue), rule (the paper's 60 mm), or FILE (a reach.json)")]
+    "--reach", help="what decides a reach check: physics (the hand in MuJoCo, `physics reach`), rule "
+                    "(the paper's 60 mm), or FILE (a reach.json)")]
 
 
 def _reach(text: str, catalogue: Catalogue):
@@ -298,7 +298,7 @@ def _reach(text: str, catalogue: Catalogue):
     from seeplan.world.reach import ReachError
 
     try:
-        return reach_relation(text, catalogue, progress=_relation_progress())
+        return reach_relation(text, catalogue, progress=_relation_progress("the reach relation"))
     except (ReachError, StabilityUnavailable) as e:
         _fail(f"--reach {text}: {e}")
 
@@ -310,7 +310,7 @@ def _transient_bar(progress_cls):
     return progress_cls(console=err, transient=True, disable=not err.is_terminal)
 
 
-def _relation_progress():
+def _relation_progress(what: str = "the stability relation"):
     """A progress bar for measuring a relation (only shown when one is measured)."""
     from rich.progress import Progress
 
@@ -320,7 +320,7 @@ def _relation_progress():
         if "bar" not in state:
             state["bar"] = _transient_bar(Progress)
             state["bar"].start()
-            state["job"] = state["bar"].add_task("measuring the stability relation in MuJoCo (once)", total=total)
+            state["job"] = state["bar"].add_task(f"measuring {what} in MuJoCo (once)", total=total)
         state["bar"].update(state["job"], completed=done)
         if done >= total:
             state["bar"].stop()

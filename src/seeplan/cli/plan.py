@@ -96,10 +96,8 @@ def plan(
     catalogue: common.CatalogueOption = None,
     stability: common.StabilityOption = "physics",
     reach: Annotated[str | None, typer.Option(
-        "--reach", help="what decides a reach check: physics (measured with the hand in MuJoCo: `seeplan physics "
-                        "reach`; shipped for the packaged catalogue), rule (the paper's 60 mm), or FILE (a "
-                        "reach.json); default physics, or rule with --planner fd or symk (PDDL cannot say a "
-                        "measured reach yet)")] = None,
+        "--reach", help="what decides a reach check: physics (the hand in MuJoCo, `physics reach`), rule "
+                        "(the paper's 60 mm), or FILE (a reach.json); default physics, rule with a PDDL peer")] = None,
     levers: common.LeversOption = common.LeversName.default,
     anytime: common.AnytimeOption = False,
 ) -> None:

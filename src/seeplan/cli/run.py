@@ -43,15 +43,16 @@ def run(
     out: Annotated[Path | None, typer.Option("--out", "-o", help="episode: episode.json and storyboard.png; study: the "
                                                   "results folder (resumable)")] = None,
     rerun: Annotated[Path | None, typer.Option(help="log every look for the Rerun viewer to this .rrd file")] = None,
-    episodes: Annotated[int | None, typer.Option(help="the study: episodes per fault level and relation (the --tasks families in turn)")] = None,
+    episodes: Annotated[int | None, typer.Option(help="the study: episodes per fault level and relation")] = None,
     fault_levels: Annotated[str | None, typer.Option(
-        help="the study's fault levels, separated by ';' (default: none and the two fault levels of the study)")] = None,
+        help="the study's fault levels, ';'-separated (default: none, and two)")] = None,
     relations: Annotated[str | None, typer.Option(
         help="the study's relations, comma-separated (default physics,rule; --quick: physics)")] = None,
     tasks: Annotated[str | None, typer.Option(help=(
-        "the study's task families, comma-separated, drawn in turn: shallow, towers, two-towers, crowded, "
-        f"rearrange; all; deep (default all; --quick: {','.join(QUICK_TASKS)})"))] = None,
-    quick: Annotated[bool, typer.Option(help=f"the study's smoke test: {QUICK_EPISODES} episodes, two levels")] = False,
+        "the study's families in turn: shallow, towers, two-towers, crowded, rearrange; all; deep "
+        f"(default all)"))] = None,
+    quick: Annotated[bool, typer.Option("--quick", help=f"the study's smoke test: {QUICK_EPISODES} episodes, two "
+                                                         f"levels, {','.join(QUICK_TASKS)}")] = False,
     scheduler: common.SchedulerOption = None,
     workers: common.WorkersOption = None,
     anytime: common.AnytimeOption = False,
