@@ -50,7 +50,7 @@ def run(
         help="the study's relations, comma-separated (default physics,rule; --quick: physics)")] = None,
     tasks: Annotated[str | None, typer.Option(help=(
         "the study's families in turn: shallow, towers, two-towers, crowded, rearrange; all; deep "
-        f"(default all)"))] = None,
+        "(default all)"))] = None,
     quick: Annotated[bool, typer.Option("--quick", help=f"the study's smoke test: {QUICK_EPISODES} episodes, two "
                                                          f"levels, {','.join(QUICK_TASKS)}")] = False,
     scheduler: common.SchedulerOption = None,
