@@ -27,6 +27,7 @@ from seeplan.world.hand import Hand, grasp
 from seeplan.world.shapes import Orientation, Shape
 
 OPEN_S = 0.1  # the jaws open this long at a release
+CLEAR_M = 0.02  # the crossing is not stepped when the carried part passes this far above every other part
 HAND_STEP_S = 0.002  # the world's time step while the hand moves (the reach relation's): 0.5 mm a step at 250 mm/s
 
 
@@ -98,6 +99,8 @@ class Carrier:
         d.aim(g1, heading_deg(self.grid, jaw1))
         route1 = path(self.hand, jaw1, d.heading, dt)
         phases.append((d.step_count, "pick"))
+        d.ceiling = self._top(None) + CLEAR_M  # above every part, the hand moves without stepping the world
+        d.hang_m = g1.height_mm / 1000
         d.run(route1, g1.opening_mm, body)
         d.close(body, g1.across_mm)
         resting = d.touching(body)  # what the part lies on or against: it leaves them as it is lifted
@@ -113,19 +116,34 @@ class Carrier:
         phases.append((d.step_count, "carry"))
         up = np.array([route1[0][0], route1[0][1], max(high, route1[0][2])])
         over = np.array([route2[0][0], route2[0][1], max(high, route2[0][2])])
-        d.run(line([route1[0], up], self.hand.carry_speed_mm_s, dt), g1.across_mm, None)
-        d.aim(g2, heading_deg(self.grid, jaw2))
-        d.hold(body, target[:3, 3] - jaw2, _wxyz(target[:3, :3]))
-        d.run(line([up, over, route2[0]], self.hand.carry_speed_mm_s, dt), g2.across_mm, None)
+        clear = min(route1[0][2] - g1.height_mm / 1000, route2[0][2] - g2.height_mm / 1000) > self._top(obj) + CLEAR_M
+        if clear:  # nothing stands as high as the part passes: no step of the crossing can touch anything
+            d.aim(g2, heading_deg(self.grid, jaw2))
+            d.hold(body, target[:3, 3] - jaw2, _wxyz(target[:3, :3]))
+            d.pose_at(route2[0], g2.across_mm)
+            d.place_carried()
+            self._mj.mj_forward(self.model, self.data)
+        else:
+            d.run(line([route1[0], up], self.hand.carry_speed_mm_s, dt), g1.across_mm, None)
+            d.aim(g2, heading_deg(self.grid, jaw2))
+            d.hold(body, target[:3, 3] - jaw2, _wxyz(target[:3, :3]))
+            d.run(line([up, over, route2[0]], self.hand.carry_speed_mm_s, dt), g2.across_mm, None)
         # place: down the approach, release, open, leave
         phases.append((d.step_count, "place"))
+        d.hang_m = g2.height_mm / 1000
         d.run(route2, g2.across_mm, None)
         d.release()
         n = max(1, int(OPEN_S / dt))
         d.run([jaw2] * n, g2.opening_mm, body)
         d.run(route2[::-1], g2.opening_mm, body)
         d.pose_at(np.array([-3.0, -3.0, 3.0]), g2.opening_mm)  # parked
+        d.ceiling = None
+        self._mj.mj_forward(self.model, self.data)
         return self._collisions(obj, before, phases)
+
+    def _top(self, obj: str | None) -> float:
+        """The highest point of every part but ``obj``."""
+        return max((vertical_span(self.shapes[o], self._pose(o))[1] for o in self.bodies if o != obj), default=0.0)
 
     def _collisions(self, obj: str, before: dict[str, np.ndarray], phases: list[tuple[int, str]]) -> list[Collision]:
         out = []

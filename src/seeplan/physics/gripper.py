@@ -132,6 +132,8 @@ class HandDriver:
         self.step_count = 0
         self._gap: float | None = None
         self._offsets: dict[int, np.ndarray] = {}
+        self.ceiling: float | None = None  # the highest point of any part the hand may meet (None: always step)
+        self.hang_m = 0.0  # how far the carried part reaches below the jaw centre
         self._body_of = np.asarray(model.geom_bodyid)
         self._moving = np.zeros(model.nbody, dtype=bool)  # the hand's bodies, and the part once carried
         self._moving[sorted(self.hand_ids)] = True
@@ -168,9 +170,16 @@ class HandDriver:
         for jaw in jaws:
             self.pose_at(jaw, gap_mm)
             self._carry()
+            if self.ceiling is not None and jaw[2] - self._hang() > self.ceiling:
+                continue  # the hand and its part pass above every part: no step can touch anything
             self._mj.mj_step(self.model, self.data)
             self._watch(target)
             self.step_count += 1
+
+    def _hang(self) -> float:
+        """How far below the jaw centre the hand, or the part it carries, reaches."""
+        fingers = self.hand.finger_mm[0] / 2000
+        return max(fingers, self.hang_m) if self.carried is not None else fingers
 
     def close(self, target: int, across_mm: float) -> None:
         """Close the jaws on ``target`` and take it along from now on."""
@@ -181,6 +190,10 @@ class HandDriver:
         adr = int(self.model.jnt_qposadr[self.model.body_jntadr[target]])
         q = self.data.qpos[adr:adr + 7].copy()
         self.hold(target, q[:3] - self._jaw, q[3:])  # the part keeps its orientation: the hand only translates
+
+    def place_carried(self) -> None:
+        """Put the carried part where the hand holds it now (no step of the world)."""
+        self._carry()
 
     def _carry(self) -> None:
         if self.carried is None or self._rel is None:
