@@ -47,6 +47,11 @@ def _files(t: Path) -> dict[str, str]:
     listed["plans"][0]["steps"][0]["object"] = ["obj3"]
     (t / "listed.json").write_text(json.dumps(listed))
     os.mkfifo(t / "fifo.json")
+    from seeplan.world.reach import PACKAGED
+
+    shipped = (Path(__file__).resolve().parents[1] / "src/seeplan/world/relations" / PACKAGED).read_text()
+    (t / "reach-cut.json").write_text(shipped[: len(shipped) // 2])
+    (t / "reach-other.json").write_text(shipped.replace('"content_hash": "', '"content_hash": "0', 1))
     return {p.name: str(p) for p in t.iterdir()}
 
 
@@ -75,6 +80,11 @@ TRACEBACKS_AND_HANGS = [  # (what, args with {file} names, a word the line must 
     ("25 names PDDL defines, with fd", ["plan", "{pick.yaml}", "--planner", "fd"], "PDDL"),
     ("25 names PDDL defines, exported", ["export", "{pick.yaml}", "--out", "{out}"], "PDDL"),
     ("27 --camera with a scene folder", ["solve", "{scene}", "--camera", "/dev/zero"], "--camera"),
+    ("28 a truncated reach.json", ["plan", "instance1", "--reach", "{reach-cut.json}"], "truncated"),
+    ("28 a reach.json of another catalogue", ["run", "instance1", "--reach", "{reach-other.json}"], "catalogue"),
+    ("28 /dev/zero as --reach", ["bound", "instance1", "--reach", "/dev/zero"], "larger than"),
+    ("28 a measured reach with a PDDL peer", ["plan", "instance1", "--planner", "fd", "--reach", "physics"],
+     "PDDL"),
 ]
 
 
