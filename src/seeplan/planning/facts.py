@@ -89,5 +89,7 @@ def tower_facts(p: Problem) -> str:
         return out
     near = [(side, b, c.name) for side in sides for c in p.grid.cells
             if (b := (p.grid.front_name(c.name) if side == "front" else p.grid.beside(c.name, *SIDES[side])))]
+    may = sorted({(rb, rp, side) for (_, rb, _, rp, side), (touched, n) in (p.reach.table or {}).items()
+                  if side in sides and p.reach.blocks_counts(touched, n)})
     return (out + "reach_parts.\n" + "".join(_fact("side", s) for s in sides)
-            + "".join(_fact("near", *n) for n in near) + "\n")
+            + "".join(_fact("near", *n) for n in near) + "".join(_fact("may_block", *m) for m in may) + "\n")

@@ -86,7 +86,10 @@ class ReachRelation:
 
     def blocks(self, neighbour: str, r_n: Orientation, target: str, r_t: Orientation, side: str = "front") -> bool:
         """Whether ``neighbour`` lying ``r_n`` on the ``side`` cell blocks reaching ``target`` lying ``r_t``."""
-        touched, trials = self.measured(neighbour, r_n, target, r_t, side)
+        return self.blocks_counts(*self.measured(neighbour, r_n, target, r_t, side))
+
+    def blocks_counts(self, touched: int, trials: int) -> bool:
+        """Whether a reach that touched in ``touched`` of ``trials`` is blocked."""
         return trials - touched < needed(trials, self.min_share)
 
     @cached_property

@@ -27,5 +27,5 @@ decided(B) :- decided_by(B,X,Y), chosen(X), chosen(Y).
 % the plan is proven: each of its checks decided
 :- carry(O,R,t), onto(L,Rp,t), not decided(unstackable(O,R,L,Rp)).
 :- blocker(B,_,t), ori_is(B,Rb,t-1), not decided(blocks(B,Rb)).
-:- reach_blocker(K,S,B,t), ori_is(B,Rb,t-1), part(K,O,Ro,t), not decided(blocks(B,Rb,O,Ro,S)).
+:- reach_blocker(K,S,B,t), ori_is(B,Rb,t-1), part(K,O,Ro,t), may_block(Rb,Ro,S), not decided(blocks(B,Rb,O,Ro,S)).
 :- rests(X,R,Y,Ry,t), bears(X,K,t), not decided(overload(X,R,Y,Ry,K)).

@@ -7,7 +7,10 @@
 %         is_at/3, below/3; facts towers and max_load/1 when the stability
 %         relation judges whole towers; reach_parts, side/1 and near(S,Cb,C)
 %         (Cb is C's neighbour on side S) when a measured reach relation
-%         decides reach checks (seeplan.planning.facts.tower_facts)
+%         decides reach checks, with may_block(Rb,Ro,S): some part lying Rb on
+%         side S blocks some part lying Ro in the hand (a reach of any other
+%         pattern passes whatever the shapes, and has no external)
+%         (seeplan.planning.facts.tower_facts)
 % Output: the checks of seeplan.world.checks.move_checks, tested equal to it
 %         (seeplan.planning.decode.decode_checks reads them off a model):
 %         onto(L,Rp,t)       the move at t goes onto object L lying Rp: with
@@ -37,8 +40,8 @@
 #program base.
 #external unstackable(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
 #external blocks(B,R) : object(B), orient(R).
-#external blocks(B,Rb,O,Ro,S) : reach_parts, object(B), object(O), B != O, orient(Rb), orient(Ro), side(S).
-#defined reach_parts/0. #defined side/1. #defined near/3.
+#external blocks(B,Rb,O,Ro,S) : reach_parts, object(B), object(O), B != O, may_block(Rb,Ro,S).
+#defined reach_parts/0. #defined side/1. #defined near/3. #defined may_block/3.
 load(1..K) :- max_load(K).
 #external overload(X,R,Y,Ry,K) : towers, object(X), object(Y), X != Y, orient(R), orient(Ry), load(K).
 #external overload(X,R,0,0,K) : towers, object(X), orient(R), load(K).
@@ -80,7 +83,7 @@ reach_blocker(K,S,B,t) :- near_blocker(K,S,B,_,t).  % the cell projected out: th
 % nonexecutable move(obj,loc,orient) if is_below(Cb,B) & ori_is(B)=Rb & is_below(C,obj) & ori_is(obj)=Ro
 %     where reach_blocked_ext(B,Cb,Rb,obj,C,Ro)   (Cb the side S of C; and likewise placing at the
 %     destination, with the orientation the move gives obj)
-:- reach_blocker(K,S,B,t), ori_is(B,Rb,t-1), part(K,O,Ro,t), blocks(B,Rb,O,Ro,S).
+:- reach_blocker(K,S,B,t), ori_is(B,Rb,t-1), part(K,O,Ro,t), may_block(Rb,Ro,S), blocks(B,Rb,O,Ro,S).
 
 % A tower is judged whole (only with towers): the object placed onto L adds
 % one to the load of L and of every object under L.

@@ -24,7 +24,7 @@
 #program base.
 #external passes(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
 #external passes_blocks(B,R) : object(B), orient(R).
-#external passes_blocks(B,Rb,O,Ro,S) : reach_parts, object(B), object(O), B != O, orient(Rb), orient(Ro), side(S).
+#external passes_blocks(B,Rb,O,Ro,S) : reach_parts, object(B), object(O), B != O, may_block(Rb,Ro,S).
 #external passes_carry(X,R,Y,Ry,K) : towers, object(X), object(Y), X != Y, orient(R), orient(Ry), load(K).
 #external passes_carry(X,R,0,0,K) : towers, object(X), orient(R), load(K).
 #external known(O) : object(O).
@@ -42,7 +42,8 @@ needs_query(O,t) :- moved(O,t), open_stack(t), not known(O).
 needs_query(L,t) :- onto(L,_,t), open_stack(t), not known(L).
 needs_query(B,t) :- blocker(B,_,t), ori_is(B,Rb,t-1), not passes_blocks(B,Rb), not known(B).
 % of a reach check under a measured relation, its blocker and the part in the hand
-open_reach(K,B,t) :- reach_blocker(K,S,B,t), ori_is(B,Rb,t-1), part(K,O,Ro,t), not passes_blocks(B,Rb,O,Ro,S).
+open_reach(K,B,t) :- reach_blocker(K,S,B,t), ori_is(B,Rb,t-1), part(K,O,Ro,t), may_block(Rb,Ro,S),
+                     not passes_blocks(B,Rb,O,Ro,S).
 needs_query(B,t) :- open_reach(_,B,t), not known(B).
 needs_query(O,t) :- open_reach(K,_,t), part(K,O,_,t), not known(O).
 % of a carry check, the object that bears the load and its support
