@@ -129,6 +129,21 @@ def read_bounded(path: Path, limit: int) -> bytes:
     return data
 
 
+def read_text_file(path: Path, limit: int, what: str) -> str:
+    """A text file of at most ``limit`` bytes (UTF-8, a byte-order mark allowed), or ValueError with
+    the one line that says why not (``what``: the kind of file, as the line names it)."""
+    try:
+        if path.is_file() and path.stat().st_size > limit:
+            raise TooLarge
+        return read_bounded(path, limit).decode("utf-8-sig")
+    except TooLarge:
+        raise ValueError(f"larger than {limit // 2**20} MB: not {what}") from None
+    except OSError as e:
+        raise ValueError(f"cannot read ({e.strerror or type(e).__name__})") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"not UTF-8 text: not {what}") from None
+
+
 class NestedTooDeep(ValueError):
     """A JSON or YAML document nested deeper than any file format of the tool."""
 

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cache, cached_property
@@ -29,9 +28,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from seeplan.files import TooLarge, load_json, read_bounded
+from seeplan.files import load_json, read_text_file
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.shapes import Orientation
+from seeplan.world.stability import Labelled
+from seeplan.world.stability import needed as stands_needed
 
 FORMAT = 1
 # the neighbouring cells measured, in the approach frame: (ahead, left) in cell pitches; "ahead" is
@@ -41,8 +42,8 @@ SIDES: dict[str, tuple[int, int]] = {"front": (-1, 0), "front_left": (-1, 1), "f
 
 
 def needed(trials: int, min_share: float) -> int:
-    """The trials that must touch nothing for a reach to be clear."""
-    return math.ceil(min_share * trials - 1e-9)
+    """The trials that must touch nothing for a reach to be clear (as many as must stand for a stack)."""
+    return stands_needed(trials, min_share)
 
 
 Reach = tuple[str, str, str, str, str]  # neighbour, its orientation, target, its orientation, side
@@ -54,7 +55,7 @@ class ReachError(ValueError):
 
 
 @dataclass(frozen=True, eq=False)
-class ReachRelation:
+class ReachRelation(Labelled):
     """``rule`` (the paper's 60 mm rule) or a table measured with the hand in MuJoCo."""
 
     name: str  # rule | physics | the file's name
@@ -64,16 +65,6 @@ class ReachRelation:
     parameters: Mapping[str, Any] = field(default_factory=dict, repr=False)
     hand: Mapping[str, Any] = field(default_factory=dict, repr=False)
     content_hash: str = "rule"
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, ReachRelation) and other.content_hash == self.content_hash
-
-    def __hash__(self) -> int:
-        return hash(self.content_hash)
-
-    @property
-    def is_rule(self) -> bool:
-        return self.table is None
 
     def measured(self, neighbour: str, r_n: Orientation, target: str, r_t: Orientation,
                  side: str = "front") -> tuple[int, int]:
@@ -100,12 +91,6 @@ class ReachRelation:
         hit = {k[4] for k, (touched, trials) in self.table.items() if trials - touched < needed(trials, self.min_share)}
         return tuple(s for s in SIDES if s in hit)
 
-    def to_json(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"name": self.name}
-        return out if self.is_rule else {**out, "hash": self.content_hash}
-
-    def label(self) -> str:
-        return self.name if self.is_rule else f"{self.name} {self.content_hash}"
 
 
 RULE = ReachRelation("rule")
@@ -167,13 +152,9 @@ def load_reach(path: str | Path, catalogue: Catalogue) -> ReachRelation:
     """A ``reach.json`` for ``catalogue`` (ReachError, one line, when it cannot be used)."""
     p = Path(path)
     try:
-        text = read_bounded(p, MAX_BYTES).decode("utf-8-sig")
-    except TooLarge:
-        raise _fail(str(p), f"larger than {MAX_BYTES // 2**20} MB: not a reach file") from None
-    except OSError as e:
-        raise _fail(str(p), f"cannot read ({e.strerror or type(e).__name__})") from None
-    except UnicodeDecodeError:
-        raise _fail(str(p), "not UTF-8 text: not a reach file") from None
+        text = read_text_file(p, MAX_BYTES, "a reach file")
+    except ValueError as e:
+        raise _fail(str(p), str(e)) from None
     return parse_reach(text, str(p), catalogue)
 
 

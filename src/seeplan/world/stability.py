@@ -41,7 +41,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from seeplan.files import TooLarge, load_json, read_bounded
+from seeplan.files import load_json, read_text_file
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.shapes import Orientation
 
@@ -57,8 +57,34 @@ class RelationError(ValueError):
     """A relation file that cannot be used; ``str()`` is one line naming the file."""
 
 
+class Labelled:
+    """A relation as a value: the rule (no ``table``), or a measured table, equal to another of its
+    kind with the same content; named in results by its name (and a table by its content hash)."""
+
+    name: str
+    content_hash: str
+    table: Any
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and getattr(other, "content_hash", None) == self.content_hash
+
+    def __hash__(self) -> int:
+        return hash(self.content_hash)
+
+    @property
+    def is_rule(self) -> bool:
+        return self.table is None
+
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"name": self.name}
+        return out if self.is_rule else {**out, "hash": self.content_hash}
+
+    def label(self) -> str:
+        return self.name if self.is_rule else f"{self.name} {self.content_hash}"
+
+
 @dataclass(frozen=True, eq=False)
-class StabilityRelation:
+class StabilityRelation(Labelled):
     """``rule`` (the paper's formula) or a measured table (``standing`` pairs)."""
 
     name: str  # rule | physics | the file's name
@@ -70,16 +96,6 @@ class StabilityRelation:
     capacity: Mapping[Stack, int] | None = field(default=None, repr=False)  # None: carries any load
     falls: frozenset[Pair] = frozenset()  # pairs a robot placed and saw fall (:meth:`fallen`): they never stand
     gave_way: Mapping[Stack, int] = field(default_factory=dict, repr=False)  # stacks seen to give way: the most they bear
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, StabilityRelation) and other.content_hash == self.content_hash
-
-    def __hash__(self) -> int:
-        return hash(self.content_hash)
-
-    @property
-    def is_rule(self) -> bool:
-        return self.table is None
 
     def measured(self, upper: str, r_u: Orientation, lower: str, r_l: Orientation) -> tuple[int, int]:
         """(stood, trials) of the pair; KeyError names a pair the table lacks."""
@@ -146,13 +162,6 @@ class StabilityRelation:
         h = hashlib.sha256(json.dumps(learned).encode()).hexdigest()[:16]
         return replace(self, falls=falls, gave_way=gave_way, content_hash=h)
 
-    def to_json(self) -> dict[str, Any]:
-        """What a result or a run record says of the relation."""
-        out: dict[str, Any] = {"name": self.name}
-        return out if self.is_rule else {**out, "hash": self.content_hash}
-
-    def label(self) -> str:
-        return self.name if self.is_rule else f"{self.name} {self.content_hash}"
 
 
 RULE = StabilityRelation("rule")
@@ -270,15 +279,9 @@ def load_relation(path: str | Path, catalogue: Catalogue) -> StabilityRelation:
     """A ``relation.json`` for ``catalogue`` (RelationError, one line, when it cannot be used)."""
     p = Path(path)
     try:
-        if p.is_file() and p.stat().st_size > MAX_BYTES:
-            raise _fail(str(p), f"larger than {MAX_BYTES // 2**20} MB: not a relation file")
-        text = read_bounded(p, MAX_BYTES).decode("utf-8-sig")  # a byte-order mark is allowed
-    except TooLarge:
-        raise _fail(str(p), f"larger than {MAX_BYTES // 2**20} MB: not a relation file") from None
-    except OSError as e:
-        raise _fail(str(p), f"cannot read ({e.strerror or type(e).__name__})") from None
-    except UnicodeDecodeError:
-        raise _fail(str(p), "not UTF-8 text: not a relation file") from None
+        text = read_text_file(p, MAX_BYTES, "a relation file")
+    except ValueError as e:
+        raise _fail(str(p), str(e)) from None
     return parse_relation(text, str(p), catalogue)
 
 
