@@ -141,7 +141,8 @@ def episode_job(k: int, faults: Faults, relation: StabilityRelation, closed: boo
         return {**base, "success": False, "reason": f"error: {type(e).__name__}: {e}", "error": True}
     j = ep.to_json()
     replans = [st["plan_s"] for st in j["steps"][1:] if st.get("replanned") and st.get("plan_s") is not None]
-    return {**base, **{k: j[k] for k in ("success", "reason", "moves", "replans", "queries", "looks", "first_plan")},
+    return {**base, **{k: j[k] for k in ("success", "reason", "moves", "replans", "queries", "looks", "first_plan",
+                                          "collisions")},
             "replan_s": [round(x, 3) for x in replans],
             "wrong_recognitions": len(j["wrong_recognitions"]), "time_s": round(sum(j["time_s"].values()), 3),
             **{f"t_{k}": v for k, v in j["time_s"].items()}}
