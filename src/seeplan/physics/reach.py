@@ -211,23 +211,17 @@ def physics_reach(catalogue: Catalogue, progress: Callable[[int, int], None] | N
         if shipped is not None:
             return shipped
 
-    def load(path: Path) -> ReachRelation | None:
+    def cached(path: Path) -> str | None:  # a whole reach file of this catalogue, else measure again
         try:
-            return parse_reach(path.read_text(encoding="utf-8"), "physics", catalogue, name="physics")
+            text = path.read_text(encoding="utf-8")
+            parse_reach(text, str(path), catalogue)
+            return text
         except (OSError, ValueError):
             return None
 
-    def store(_: ReachRelation, path: Path) -> None:
-        text = built or ""
-        write_atomic(path, lambda f: f.write(text.encode()))
+    def measured() -> str:
+        return json.dumps(reach_json(compute(catalogue, hand, p, progress), catalogue, hand, p), indent=0)
 
-    built: str | None = None
-
-    def build_and_keep() -> ReachRelation:
-        nonlocal built
-        data = reach_json(compute(catalogue, hand, p, progress), catalogue, hand, p)
-        built = json.dumps(data, indent=0)
-        return parse_reach(built, "physics", catalogue, name="physics")
-
-    relation, _, _ = fetch(cache_path(catalogue, hand, p), load, build_and_keep, store)
-    return relation
+    text, _, _ = fetch(cache_path(catalogue, hand, p), cached, measured,
+                       lambda text, path: write_atomic(path, lambda f: f.write(text.encode())))
+    return parse_reach(text, "physics", catalogue, name="physics")
