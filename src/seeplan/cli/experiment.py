@@ -46,6 +46,8 @@ def experiment(
     catalogue: common.CatalogueOption = None,
     stability: Annotated[str, typer.Option(help="what decides a stack check: rule (the paper's, the default "
                                                 "here), physics, or a relation.json FILE")] = "rule",
+    reach: Annotated[str, typer.Option(help="what decides a reach check: rule (the paper's 60 mm, the default "
+                                            "here), physics, or a reach.json FILE")] = "rule",
     as_json: common.JsonOption = False,
 ) -> None:
     """Reproduce the paper's Table 1 and timing figures (resumable).
@@ -59,6 +61,7 @@ def experiment(
       seeplan experiment --out results/full"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
+    reach_rel = common._reach(reach, cat)
     import time  # lazy: a command loads its machinery only when it runs
 
     from seeplan.experiments.config import (  # lazy: a command loads its machinery only when it runs
@@ -81,6 +84,7 @@ def experiment(
             prior=prior.value,
             catalogue=cat,
             stability=rel,
+            reach=reach_rel,
         )
     except SettingsError as e:
         common._fail(str(e))

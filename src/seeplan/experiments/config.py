@@ -9,6 +9,8 @@ from seeplan.feasibility.priors import PRIORS
 from seeplan.strategies import STRATEGIES
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.loader import packaged_instances
+from seeplan.world.reach import RULE as REACH_RULE
+from seeplan.world.reach import ReachRelation
 from seeplan.world.stability import RULE, StabilityRelation
 
 PERCEPTION_MODES = ("scene", "oracle")
@@ -30,6 +32,7 @@ class Settings:
     prior: str = "catalogue"
     catalogue: Catalogue = field(default_factory=packaged_catalogue)  # travels to the workers by value
     stability: StabilityRelation = RULE  # the paper's rule: the experiment reproduces the paper
+    reach: ReachRelation = REACH_RULE  # ... and its reach rule
 
     def __post_init__(self) -> None:
         unknown = [s for s in self.strategies if s not in STRATEGIES]
@@ -66,10 +69,10 @@ class Settings:
         return Settings(**{"runs": 1, "timeout": 60.0, "targets": (1, 10), **over})
 
     def to_json(self) -> dict:
-        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("catalogue", "stability")}
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("catalogue", "stability", "reach")}
         return {**{k: list(v) if isinstance(v, tuple) else v for k, v in d.items()},
                 "catalogue": f"{self.catalogue.name} {self.catalogue.content_hash}",
-                "stability": self.stability.label()}
+                "stability": self.stability.label(), "reach": self.reach.label()}
 
 
 @dataclass(frozen=True, order=True)

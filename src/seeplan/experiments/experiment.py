@@ -19,7 +19,8 @@ from seeplan.world.task import Instance
 
 def prepare(s: Settings, out: Path) -> None:
     """Create ``out``; refuse to mix results of different settings."""
-    claim_folder(out, s.to_json(), ("timeout", "perception", "query_latency", "prior", "catalogue", "stability"), SettingsError)
+    claim_folder(out, s.to_json(), ("timeout", "perception", "query_latency", "prior", "catalogue", "stability",
+                                    "reach"), SettingsError, legacy={"reach": "rule"})
 
 
 def render_scenes(s: Settings, out: Path) -> dict[str, str]:
@@ -51,10 +52,11 @@ def instance_bounds(s: Settings, scenes: dict[str, str]) -> dict[str, int]:
             sp = scene_problem(Path(scenes[inst]), catalogue=s.catalogue)
             if sp.truth is None:
                 continue
-            truth = Instance(sp.problem.under(s.stability), sp.truth)
+            truth = Instance(sp.problem.under(s.stability).under(s.reach), sp.truth)
             out[inst] = least_queries_hitting(truth, scene_prior(s.prior, sp.perception, sp.problem.catalogue)).bound
         else:
-            out[inst] = least_queries_hitting(load_instance(inst, s.catalogue).under(s.stability), simple_prior(s.prior)).bound
+            out[inst] = least_queries_hitting(load_instance(inst, s.catalogue).under(s.stability).under(s.reach),
+                                              simple_prior(s.prior)).bound
     return out
 
 

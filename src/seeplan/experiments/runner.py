@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 import traceback
+from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -57,6 +58,7 @@ def execute(spec: RunSpec, settings: Settings, scene_dir: str | None) -> dict:
             from seeplan.endtoend.solve import solve_perceived
 
             sp, bottom_up = _scene(str(scene_dir), settings.catalogue, settings.stability)
+            sp = replace(sp, problem=sp.problem.under(settings.reach))
             options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed)
             solved = solve_perceived(sp, spec.strategy, options, _db, settings.prior)
             result = solved.result
@@ -65,7 +67,7 @@ def execute(spec: RunSpec, settings: Settings, scene_dir: str | None) -> dict:
         else:
             options = Options(n_plans=spec.target, timeout=settings.timeout, seed=spec.seed,
                               prior=simple_prior(settings.prior))
-            inst = load_instance(spec.instance, settings.catalogue).under(settings.stability)
+            inst = load_instance(spec.instance, settings.catalogue).under(settings.stability).under(settings.reach)
             result = plan_instance(inst, spec.strategy, options, settings.query_latency)
         rec["status"] = result.status.value
         rec["stats"] = result.stats_dict()
