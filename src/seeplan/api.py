@@ -21,7 +21,7 @@ import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from seeplan.endtoend.faults import FaultError, Faults, parse_faults
 from seeplan.endtoend.instance import UnknownShapes, plan_instance
@@ -119,18 +119,27 @@ def stability_relation(stability: Stability, catalogue: Catalogue,
     if str(stability) == "rule":
         return RULE
     if str(stability) == "physics":
-        shipped = packaged_relation(catalogue)
-        if shipped is not None:
-            return shipped
-        try:
-            import mujoco  # noqa: F401  (lazy: the optional physics extra measures a new catalogue)
-        except ImportError:
-            raise StabilityUnavailable(f"catalogue {catalogue.name!r} has no measured relation yet; measuring "
-                                       "it needs MuJoCo: pip install 'seeplan[physics]'") from None
-        from seeplan.physics.table import physics_relation  # lazy: MuJoCo
-
-        return physics_relation(catalogue, progress)
+        return _physics(catalogue, packaged_relation, "physics.table", "physics_relation", "relation", progress)
     return load_relation(Path(stability), catalogue)
+
+
+_R = TypeVar("_R", StabilityRelation, ReachRelation)
+
+
+def _physics(catalogue: Catalogue, shipped: Callable[[Catalogue], _R | None], module: str, measure: str, what: str,
+             progress: Callable[[int, int], None] | None) -> _R:
+    """A relation measured in MuJoCo: the one shipped for ``catalogue``, else ``seeplan.<module>.<measure>``
+    (measured once and cached), which needs MuJoCo."""
+    found = shipped(catalogue)
+    if found is not None:
+        return found
+    try:
+        import mujoco  # noqa: F401  (lazy: the optional physics extra measures a new catalogue)
+    except ImportError:
+        raise StabilityUnavailable(f"catalogue {catalogue.name!r} has no measured {what} yet; measuring "
+                                   "it needs MuJoCo: pip install 'seeplan[physics]'") from None
+    measured: _R = getattr(importlib.import_module(f"seeplan.{module}"), measure)(catalogue, progress)
+    return measured
 
 
 Reach = str | Path | ReachRelation
@@ -145,17 +154,7 @@ def reach_relation(reach: Reach, catalogue: Catalogue,
     if str(reach) == "rule":
         return REACH_RULE
     if str(reach) == "physics":
-        shipped = packaged_reach(catalogue)
-        if shipped is not None:
-            return shipped
-        try:
-            import mujoco  # noqa: F401  (lazy: the optional physics extra measures a new catalogue)
-        except ImportError:
-            raise StabilityUnavailable(f"catalogue {catalogue.name!r} has no measured reach relation yet; "
-                                       "measuring it needs MuJoCo: pip install 'seeplan[physics]'") from None
-        from seeplan.physics.reach import physics_reach  # lazy: MuJoCo
-
-        return physics_reach(catalogue, progress)
+        return _physics(catalogue, packaged_reach, "physics.reach", "physics_reach", "reach relation", progress)
     return load_reach(Path(reach), catalogue)
 
 
