@@ -75,9 +75,9 @@ def pytest_collection_modifyitems(config, items):
 
 def toy_reach(catalogue=None):
     """A measured reach relation made up for tests, whose verdicts read the part in the hand and
-    three sides: in front, a part taller than 60 mm blocks a reach to a part lower than it; on the
-    front left, a standing bolt blocks a lying part; on the right, a standing profile blocks a
-    standing bolt."""
+    four sides: in front (axial or diagonal), a part taller than 60 mm blocks a reach to a part
+    lower than it; on the front left, a standing bolt blocks a lying part; on the right and the
+    diagonal front right, a standing profile blocks a standing bolt."""
     import json
 
     from seeplan.world.catalogue import packaged_catalogue
@@ -87,11 +87,11 @@ def toy_reach(catalogue=None):
     cat = catalogue or packaged_catalogue()
 
     def blocked(n, rn, t, rt, side):
-        if side == "front":
+        if side in ("front", "diagonal_front"):
             return n.height(rn) > 60 and t.height(rt) < n.height(rn)
         if side == "front_left":
             return n.body.kind == "bolt" and rn is Orientation.VERT and rt.lying
-        if side == "right":
+        if side in ("right", "diagonal_front_right"):
             return n.name.startswith("aluprofil") and rn is Orientation.VERT and t.body.kind == "bolt" and not rt.lying
         return False
 
@@ -99,6 +99,6 @@ def toy_reach(catalogue=None):
              "side": s, "trials": 2, "touched": 2 * (hit := blocked(cat.shape(a), ra, cat.shape(b), rb, s)),
              "clear": not hit}
             for a in cat.names for ra in Orientation for b in cat.names for rb in Orientation for s in SIDES]
-    data = {"format": 1, "catalogue": {"name": cat.name, "content_hash": cat.content_hash}, "hand": {},
+    data = {"format": 2, "catalogue": {"name": cat.name, "content_hash": cat.content_hash}, "hand": {},
             "parameters": {"trials": 2, "min_share": 0.95}, "reaches": rows}
     return parse_reach(json.dumps(data), "toy-reach.json", cat, name="toy")

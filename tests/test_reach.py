@@ -9,10 +9,10 @@ import pytest
 
 from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.hand import grasp, packaged_hand
-from seeplan.world.reach import SIDES, ReachError, load_reach, parse_reach
+from seeplan.world.reach import SIDES, ReachError, load_reach, parse_reach, swap
 from seeplan.world.shapes import Orientation
 
-V, X = Orientation.VERT, Orientation.HORIZ_X
+V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
 
 
 def test_every_grasp_fits_the_hand_and_keeps_its_fingertips_off_the_support():
@@ -41,7 +41,7 @@ def _file(cat, **change) -> dict:
     rows = [{"neighbour": a, "neighbour_orientation": ra.value, "target": b, "target_orientation": rb.value,
              "side": s, "trials": 2, "touched": 0, "clear": True}
             for a in cat.names for ra in Orientation for b in cat.names for rb in Orientation for s in SIDES]
-    data = {"format": 1, "catalogue": {"name": cat.name, "content_hash": cat.content_hash}, "hand": {},
+    data = {"format": 2, "catalogue": {"name": cat.name, "content_hash": cat.content_hash}, "hand": {},
             "parameters": {"trials": 2, "min_share": 0.95}, "reaches": rows}
     return {**data, **change}
 
@@ -54,7 +54,8 @@ def test_a_whole_reach_file_reads_and_a_broken_one_is_one_line(tmp_path):
     bad = {"truncated": text[: len(text) // 2],
            "mismatched": json.dumps(_file(cat, catalogue={"name": "other", "content_hash": "0" * 16})),
            "short": json.dumps(_file(cat, reaches=_file(cat)["reaches"][:-1])),
-           "lying": json.dumps(_file(cat, reaches=[{**r, "touched": 2} for r in _file(cat)["reaches"]]))}
+           "lying": json.dumps(_file(cat, reaches=[{**r, "touched": 2} for r in _file(cat)["reaches"]])),
+           "format 1": json.dumps(_file(cat, format=1))}
     for what, body in bad.items():
         path = tmp_path / f"{what}.json"
         path.write_text(body)
@@ -65,30 +66,39 @@ def test_a_whole_reach_file_reads_and_a_broken_one_is_one_line(tmp_path):
         load_reach("/dev/zero", cat)
 
 
-def _blocked(bolt: str):
+def _blocked(bolt: str, nut_at: str = "loc_4x0", bolt_at: str = "loc_3x0"):
     from seeplan.world.loader import parse_instance
 
     return parse_instance(f"""name: blocked
 grid: {{rows: 5, cols: 3}}
 objects:
-  nut: {{shape: nut_m20, at: loc_4x0, orientation: vert}}
-  bolt: {{shape: bolt_m20_100, at: loc_3x0, orientation: {bolt}}}
+  nut: {{shape: nut_m20, at: {nut_at}, orientation: vert}}
+  bolt: {{shape: bolt_m20_100, at: {bolt_at}, orientation: {bolt}}}
 goal:
   - below: [loc_4x2, nut]
 max_steps: 2
 """)
 
 
-def test_a_plan_through_a_blocked_approach_reports_the_collision_with_the_neighbour_by_name():
+@pytest.mark.parametrize(("nut_at", "bolt_at"), [
+    ("loc_4x0", "loc_3x0"),  # the approach along the rows
+    ("loc_0x1", "loc_0x0"),  # along the front row from the shoulder's side (the paper's instance 1)
+    ("loc_1x1", "loc_0x0"),  # diagonal
+])
+def test_a_plan_through_a_blocked_approach_reports_the_collision_with_the_neighbour_by_name(nut_at, bolt_at):
     pytest.importorskip("mujoco")
     from seeplan.physics.replay import replay
+    from seeplan.world.reach import near_cell, packaged_reach
     from seeplan.world.task import Move, Plan
 
+    inst = _blocked("vert", nut_at, bolt_at)
+    side = next(s for s in packaged_reach(packaged_catalogue()).sides if near_cell(inst.problem.grid, nut_at, s))
+    assert near_cell(inst.problem.grid, nut_at, side) == bolt_at and side.split("_turned")[0].endswith("front")
     plan = Plan((Move("nut", "loc_4x2", V),))
-    hit = replay(_blocked("vert"), plan, hand=packaged_hand())
+    hit = replay(inst, plan, hand=packaged_hand())
     assert [(c["t"], c["touched"], c["phase"]) for c in hit.collisions] == [(0, "bolt", "pick")]
-    assert hit.collisions[0]["moved_mm"] > 1
-    assert replay(_blocked("horiz_x"), plan, hand=packaged_hand()).collisions == []
+    assert hit.collisions[0]["moved_mm"] > (1 if nut_at == "loc_4x0" else 0)  # diagonally, a graze
+    assert replay(_blocked("horiz_x", nut_at, bolt_at), plan, hand=packaged_hand()).collisions == []
 
 
 PAPER_AND_RANDOM = ["instance1", "instance2", "instance3", *(f"random{s}" for s in range(8))]
@@ -120,8 +130,27 @@ def test_the_shipped_relation_says_a_standing_bolt_in_front_blocks_a_nut_and_a_l
     from seeplan.world.reach import packaged_reach
 
     rel = packaged_reach(packaged_catalogue())
-    assert rel is not None and rel.name == "physics" and rel.sides == ("front",)
+    assert rel is not None and rel.name == "physics" and "front" in rel.sides and "front_turned" in rel.sides
     for r_nut in Orientation:
         assert rel.blocks("bolt_m20_100", V, "nut_m20", r_nut)
         assert not rel.blocks("bolt_m20_100", X, "nut_m20", r_nut)
         assert not rel.blocks("bolt_m20_100", V, "nut_m20", r_nut, "left")
+        assert rel.blocks("bolt_m20_100", V, "nut_m20", r_nut, "diagonal_front")
+    for side in rel.sides:  # a quarter turn swaps the lying orientations: the relation as measured
+        base = side.removesuffix("_turned")
+        for r_n, r_t in [(X, Y), (Y, X), (X, V), (V, Y)]:
+            assert rel.blocks("aluprofil_s40_100_gray", r_n, "bolt_m20_100", r_t, base + "_turned") == \
+                rel.blocks("aluprofil_s40_100_gray", swap(r_n), "bolt_m20_100", swap(r_t), base)
+
+
+@pytest.mark.parametrize(("cell", "side", "near"), [
+    ("loc_3x1", "front", "loc_2x1"), ("loc_3x1", "left", "loc_3x2"), ("loc_3x1", "front_right", "loc_2x0"),
+    ("loc_0x1", "front_turned", "loc_0x0"), ("loc_0x1", "front", None), ("loc_0x1", "right_turned", "loc_1x1"),
+    ("loc_1x1", "diagonal_front", "loc_0x0"), ("loc_1x1", "diagonal_front_left", "loc_0x1"),
+    ("loc_1x1", "front", None), ("loc_0x0", "diagonal_front", None), ("loc_2x1", None, "loc_1x0"),
+])
+def test_the_neighbours_a_reach_meets_are_those_of_its_approach_from_the_shoulder(cell, side, near):
+    from seeplan.world.grid import Grid
+    from seeplan.world.reach import near_cell
+
+    assert near_cell(Grid(), cell, side) == near

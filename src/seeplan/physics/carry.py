@@ -6,15 +6,14 @@ error), then leave.  Every contact of the hand, or of the part it carries,
 with any other body is a :class:`Collision`: what was touched, in which
 phase, and how far the move pushed it.
 
-The approach to a cell comes from the robot's shoulder (``Grid.shoulder``),
-as the reach rule's "in front" does; the reach relation was measured with
-the approach along the grid's x axis (:mod:`seeplan.physics.reach`), so a
-diagonal approach is where simulation and relation can disagree.
+The approach to a cell comes over the cell in front of it, toward the
+robot's shoulder (:meth:`seeplan.world.grid.Grid.approach`: along a grid axis
+or a diagonal), as the reach relation was measured (:mod:`seeplan.physics.reach`):
+the neighbours it meets are those :func:`seeplan.world.reach.near_cell` names.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +23,7 @@ from seeplan.physics.gripper import HandDriver, line, path
 from seeplan.scenes.placement import footprint_centre, orientation_of, vertical_span
 from seeplan.world.grid import Grid
 from seeplan.world.hand import Hand, grasp
+from seeplan.world.reach import heading_deg
 from seeplan.world.shapes import Orientation, Shape
 
 OPEN_S = 0.1  # the jaws open this long at a release
@@ -41,14 +41,6 @@ class Collision:
 
     def to_json(self) -> dict:
         return {"touched": self.touched, "phase": self.phase, "moved_mm": round(self.moved_mm, 1)}
-
-
-def heading_deg(grid: Grid, xy: np.ndarray) -> float:
-    """The approach's heading to the cell nearest ``xy``: from the robot's shoulder toward its centre."""
-    c = grid.nearest(float(xy[0]), float(xy[1]))
-    cx, cy = grid.centre(c)
-    sx, sy = grid.shoulder[0] * grid.pitch, grid.shoulder[1] * grid.pitch
-    return math.degrees(math.atan2(cy - sy, cx - sx))
 
 
 def _wxyz(rot: np.ndarray) -> np.ndarray:
@@ -96,7 +88,7 @@ class Carrier:
         # pick: along the approach to where the part lies, close, leave with it
         g1 = grasp(self.hand, shape, orientation_of(self._pose(obj)))
         jaw1 = self._jaw(shape, self._pose(obj), g1.height_mm)
-        d.aim(g1, heading_deg(self.grid, jaw1))
+        d.aim(g1, self._heading(jaw1))
         route1 = path(self.hand, jaw1, d.heading, dt)
         phases.append((d.step_count, "pick"))
         d.ceiling = self._top(None) + CLEAR_M  # above every part, the hand moves without stepping the world
@@ -111,21 +103,21 @@ class Carrier:
         r = orientation_of(target)
         g2 = grasp(self.hand, shape, r)
         jaw2 = self._jaw(shape, target, g2.height_mm)
-        route2 = path(self.hand, jaw2, heading_deg(self.grid, jaw2), dt)
+        route2 = path(self.hand, jaw2, self._heading(jaw2), dt)
         high = self.hand.carry_height_mm / 1000
         phases.append((d.step_count, "carry"))
         up = np.array([route1[0][0], route1[0][1], max(high, route1[0][2])])
         over = np.array([route2[0][0], route2[0][1], max(high, route2[0][2])])
         clear = min(route1[0][2] - g1.height_mm / 1000, route2[0][2] - g2.height_mm / 1000) > self._top(obj) + CLEAR_M
         if clear:  # nothing stands as high as the part passes: no step of the crossing can touch anything
-            d.aim(g2, heading_deg(self.grid, jaw2))
+            d.aim(g2, self._heading(jaw2))
             d.hold(body, target[:3, 3] - jaw2, _wxyz(target[:3, :3]))
             d.pose_at(route2[0], g2.across_mm)
             d.place_carried()
             self._mj.mj_forward(self.model, self.data)
         else:
             d.run(line([route1[0], up], self.hand.carry_speed_mm_s, dt), g1.across_mm, None)
-            d.aim(g2, heading_deg(self.grid, jaw2))
+            d.aim(g2, self._heading(jaw2))
             d.hold(body, target[:3, 3] - jaw2, _wxyz(target[:3, :3]))
             d.run(line([up, over, route2[0]], self.hand.carry_speed_mm_s, dt), g2.across_mm, None)
         # place: down the approach, release, open, leave
@@ -140,6 +132,10 @@ class Carrier:
         d.ceiling = None
         self._mj.mj_forward(self.model, self.data)
         return self._collisions(obj, before, phases)
+
+    def _heading(self, xy: np.ndarray) -> float:
+        """The approach's heading to the cell nearest ``xy`` (:func:`seeplan.world.reach.heading_deg`)."""
+        return heading_deg(self.grid, self.grid.nearest(float(xy[0]), float(xy[1])).name)
 
     def _top(self, obj: str | None) -> float:
         """The highest point of every part but ``obj``."""

@@ -49,7 +49,7 @@ def hand_poses(hand: Hand, grasp: Grasp, jaw: np.ndarray, heading_deg: float, ga
                ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Each hand body's (position, quaternion w x y z) with the jaw centre at ``jaw`` (metres),
     the approach heading ``heading_deg`` (the direction u, from the x axis) and the jaws ``gap_mm`` apart."""
-    rot = Rotation.from_euler("z", heading_deg + grasp.yaw_deg, degrees=True)
+    rot = Rotation.from_euler("z", grasp.yaw_deg, degrees=True)  # the jaws in the grid's frame: the wrist turns
     length, _, thick = (x / 1000 for x in hand.finger_mm)
     tall = hand.palm_mm[2] / 1000
     side = rot.apply([0.0, gap_mm / 2000 + thick / 2, 0.0])

@@ -28,18 +28,20 @@ import numpy as np
 
 from seeplan.cache import cached_path, fetch
 from seeplan.files import write_atomic
+from seeplan.physics.carry import CLEAR_M
 from seeplan.physics.gripper import HandDriver, hand_xml, path
 from seeplan.physics.models import build
 from seeplan.physics.towers import twin_key
 from seeplan.pool import run_all
-from seeplan.scenes.placement import footprint_centre, object_pose
+from seeplan.scenes.placement import footprint_centre, object_pose, vertical_span
 from seeplan.world.catalogue import Catalogue
 from seeplan.world.geometry import blocks
+from seeplan.world.grid import COMPASS
 from seeplan.world.hand import Hand, grasp, packaged_hand
-from seeplan.world.reach import FORMAT, SIDES, ReachRelation, needed, packaged_reach, parse_reach
+from seeplan.world.reach import FORMAT, FRONTS, SIDES, ReachRelation, needed, packaged_reach, parse_reach
 from seeplan.world.shapes import Orientation, Shape
 
-VERSION = 1
+VERSION = 2  # 2: the diagonal approaches measured
 PITCH_M = 0.12  # the packaged grid's cell pitch
 
 
@@ -84,9 +86,15 @@ def configurations(catalogue: Catalogue) -> list[tuple[Shape, Orientation, Shape
     return [(n, rn, t, rt, side) for (n, rn), (t, rt), side in product(every, every, SIDES)]
 
 
+def _approach(side: str) -> int:
+    """The measured approach's direction (:data:`seeplan.world.grid.COMPASS`): along the x axis,
+    or the diagonal between x and y."""
+    return 1 if SIDES[side][0] else 0
+
+
 def _offset(side: str, pitch: float) -> np.ndarray:
-    ahead, left = SIDES[side]
-    return np.array([ahead * pitch, left * pitch])
+    dx, dy = COMPASS[(_approach(side) + 4 + SIDES[side][1]) % 8]
+    return np.array([dx * pitch, dy * pitch])
 
 
 def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, r_n: Orientation | None,
@@ -104,13 +112,16 @@ def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, 
     g = grasp(hand, target, r_t)
     model, data = build(bodies, extra=hand_xml(hand))
     model.opt.timestep = p.timestep_s
-    driver = HandDriver(model, data, hand, g, 0.0)
+    heading = 45.0 * _approach(side)
+    driver = HandDriver(model, data, hand, g, heading)
     centre = footprint_centre(target, bodies[0][2])
     jaw = np.array([centre[0], centre[1], g.height_mm / 1000])
-    route = path(hand, jaw, 0.0, p.timestep_s)
+    route = path(hand, jaw, heading, p.timestep_s)
     driver.pose_at(route[0], g.opening_mm)
     mujoco.mj_forward(model, data)
     mujoco.mj_step(model, data, nstep=int(p.settle_s / p.timestep_s))
+    driver.ceiling = max(vertical_span(shape, pose)[1] for _, shape, pose in bodies) + CLEAR_M
+    driver.hang_m = g.height_mm / 1000  # above every part, the hand moves without stepping the world
     tid = model.body("target").id
     nid = model.body("neighbour").id if neighbour is not None else None
     start = data.xipos[nid].copy() if nid is not None else None
@@ -143,7 +154,7 @@ def measure(neighbour: Shape, r_n: Orientation, target: Shape, r_t: Orientation,
         hit, moved, _names = trial(hand, target, r_t, neighbour, r_n, side, rng, p)
         touched += hit
         worst = max(worst, moved)
-    rule = side == "front" and blocks(neighbour, r_n)
+    rule = side in FRONTS and blocks(neighbour, r_n)
     return ReachResult(neighbour.name, r_n.value, target.name, r_t.value, side, p.trials, touched,
                        round(worst, 2), rule)
 

@@ -15,7 +15,7 @@ from seeplan.files import save_figure  # noqa: E402
 from seeplan.physics.reach import ReachResult, items  # noqa: E402
 from seeplan.physics.report import label  # noqa: E402
 from seeplan.world.catalogue import Catalogue  # noqa: E402
-from seeplan.world.reach import SIDES  # noqa: E402
+from seeplan.world.reach import FRONTS, SIDES  # noqa: E402
 
 
 def summary(results: list[ReachResult], min_share: float) -> str:
@@ -28,7 +28,7 @@ def summary(results: list[ReachResult], min_share: float) -> str:
         blocked = [r for r in rows if not r.clear(min_share)]
         lines.append(f"{side}: {len(blocked)} of {len(rows)} reaches blocked"
                      + ("" if blocked else " (this side never matters)"))
-        if side == "front":
+        if side in FRONTS:
             agree = sum(r.rule == (not r.clear(min_share)) for r in rows)
             only_rule = sum(r.rule and r.clear(min_share) for r in rows)
             only_physics = sum(not r.rule and not r.clear(min_share) for r in rows)

@@ -12,7 +12,7 @@ from clingo import Function, Number, Symbol
 from seeplan.world.checks import Basis, Blocks, CarryCheck, StackCheck, all_bases
 from seeplan.world.geometry import CheckModel
 from seeplan.world.lower_bound import Known, least_moves
-from seeplan.world.reach import SIDES
+from seeplan.world.reach import near_cell
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
@@ -88,8 +88,7 @@ def tower_facts(p: Problem) -> str:
     if sides is None:
         return out
     near = [(side, b, c.name) for side in sides for c in p.grid.cells
-            if (b := (p.grid.front_name(c.name) if side == "front" else p.grid.beside(c.name, *SIDES[side])))]
-    may = sorted({(rb, rp, side) for (_, rb, _, rp, side), (touched, n) in (p.reach.table or {}).items()
-                  if side in sides and p.reach.blocks_counts(touched, n)})
+            if (b := near_cell(p.grid, c.name, side))]
+    may = sorted(m for m in p.reach.patterns() if m[2] in sides)
     return (out + "reach_parts.\n" + "".join(_fact("side", s) for s in sides)
             + "".join(_fact("near", *n) for n in near) + "".join(_fact("may_block", *m) for m in may) + "\n")

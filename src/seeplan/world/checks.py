@@ -42,7 +42,7 @@ from itertools import product
 
 from seeplan.world.geometry import CheckModel, Thresholds, blocks, blocks_part, unstackable
 from seeplan.world.grid import Grid
-from seeplan.world.reach import SIDES
+from seeplan.world.reach import near_cell
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.state import State
@@ -269,10 +269,10 @@ def carry_bases(objs: Sequence[str]) -> Iterator[CarryCheck]:
                     yield CarryCheck(x, r, y, r_y, k)
 
 
-def _blockers(grid: Grid, s: State, cell: str, exclude: str, side: str = "front") -> list[tuple[str, str]]:
-    """(object, its table cell) for every object ≠ exclude on the ``side`` cell of ``cell``
-    (:data:`seeplan.world.reach.SIDES`; the front: the cell in front)."""
-    name = grid.front_name(cell) if side == "front" else grid.beside(cell, *SIDES[side])
+def _blockers(grid: Grid, s: State, cell: str, exclude: str, side: str | None = None) -> list[tuple[str, str]]:
+    """(object, its table cell) for every object ≠ exclude on the cell that can block a reach to
+    ``cell`` (:func:`seeplan.world.reach.near_cell`: the rule's cell in front, or ``side``'s)."""
+    name = near_cell(grid, cell, side)
     if name is None:
         return []
     return [(b, name) for b in s.in_cell(name) if b != exclude]

@@ -14,6 +14,8 @@ from functools import cached_property, lru_cache
 from typing import Any
 
 _CELL_RE = re.compile(r"^loc_(\d+)x(\d+)$")
+# the eight directions to a neighbouring cell, counter-clockwise from the x axis (toward the back row)
+COMPASS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
 
 
 @dataclass(frozen=True, order=True)
@@ -147,26 +149,33 @@ class Grid:
             return None
         return front
 
-    def beside(self, name: str, ahead: int, left: int) -> str | None:
-        """The cell ``ahead`` pitches along the approach to the cell named ``name`` and ``left``
-        pitches to its left (the approach frame of the reach rule: along the straight line from
-        the shoulder; ``(-1, 0)`` is the cell in front), when that is a cell of the grid other
-        than this one; looked up once per grid, cell and offset."""
-        return self._beside(name, ahead, left)
+    def approach(self, name: str) -> int | None:
+        """The direction the hand travels over the last pitch to the cell named ``name``, in
+        eighths of a turn from the x axis (:data:`COMPASS`): from the cell in front toward it
+        (the reach rule's in front, toward the shoulder), or, for a cell with none in front,
+        the shoulder's direction to the nearest eighth; None: not a cell of this grid."""
+        return self._approach(name)
 
     @lru_cache(maxsize=1024)  # noqa: B019  (a grid is a frozen value: the cache keeps a few alive)
-    def _beside(self, name: str, ahead: int, left: int) -> str | None:
+    def _approach(self, name: str) -> int | None:
         c = self.cell(name)
         if c is None:
             return None
-        dx, dy = c.x - self.shoulder[0], c.y - self.shoulder[1]
-        norm = math.hypot(dx, dy)
-        if norm == 0:
+        f = self.front_of(c)
+        if f is not None:
+            return COMPASS.index((c.x - f.x, c.y - f.y))
+        turn = math.atan2(c.y - self.shoulder[1], c.x - self.shoulder[0]) / (math.pi / 4)
+        return round(turn) % 8
+
+    def step(self, name: str, direction: int) -> str | None:
+        """The neighbour of the cell named ``name`` one step toward ``direction`` (:data:`COMPASS`),
+        when it is a cell of the grid."""
+        c = self.cell(name)
+        if c is None:
             return None
-        ux, uy = dx / norm, dy / norm
-        px, py = c.x + ahead * ux - left * uy, c.y + ahead * uy + left * ux
-        near = Cell(math.floor(px + 0.5), math.floor(py + 0.5))
-        return near.name if near != c and self.contains(near) else None
+        dx, dy = COMPASS[direction % 8]
+        near = Cell(c.x + dx, c.y + dy)
+        return near.name if self.contains(near) else None
 
     def in_front(self, c1: Cell, c2: Cell) -> bool:
         """in_front(c1, c2): c1 is the cell in front of c2."""

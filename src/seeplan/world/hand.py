@@ -5,12 +5,15 @@ orientation.  Data, not code: the packaged hand is ``hands/youbot.yaml``;
 
 Frames (all in the *approach frame* of one reach):
 
-* ``u``, horizontal, from the robot's shoulder toward the reached cell (the
-  paper's reach rule: the hand comes from the robot's side of the table);
+* ``u``, horizontal, the direction the hand travels: over the cell in front
+  of the reached one, away from the robot's shoulder, along a grid axis or a
+  diagonal (:meth:`seeplan.world.grid.Grid.approach`; the paper's reach rule:
+  the hand comes from the robot's side of the table);
   ``v = z × u`` is lateral, ``z`` up.
 * The hand grasps from above: palm above the fingers, the jaws closing
-  horizontally across the part's narrower horizontal extent (``yaw`` 0: the
-  jaws close along ``v``; 90: along ``u``).  The jaw centre is
+  horizontally across the part's narrower horizontal extent, in the grid's
+  frame (``yaw`` 0: the jaws close along the grid's y axis; 90: along x),
+  whatever the heading: the wrist turns.  The jaw centre is
   ``grasp_depth_mm`` below the part's top, never so low that a fingertip
   comes within ``tip_clearance_mm`` of the support.
 * The arm reaches down toward the part from the robot's side: the hand moves
@@ -26,8 +29,7 @@ Frames (all in the *approach frame* of one reach):
   away.  It is chosen from the robot's geometry, not from the 60 mm rule.
 
 A horizontal orientation is named in the grid's frame (``horiz_x`` along the
-rows, toward the robot); the reach relation is measured with the approach
-along the grid's x axis, so ``horiz_x`` lies along ``u``.
+rows, toward the robot).
 """
 
 from __future__ import annotations
@@ -83,7 +85,7 @@ class Grasp:
     shape: str
     orientation: str
     height_mm: float
-    yaw_deg: int  # 0: the jaws close along v (laterally); 90: along u
+    yaw_deg: int  # 0: the jaws close along the grid's y axis; 90: along x
     opening_mm: float
     across_mm: float  # the part's extent between the jaws
 

@@ -52,7 +52,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from seeplan.world.checks import Basis, Blocks, CarryCheck, Check
-from seeplan.world.reach import SIDES
+from seeplan.world.reach import near_cell
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
@@ -95,15 +95,15 @@ def _blockers_in_the_way(p: Problem, must: set[str], known: Known) -> set[str]:
                 for loc, o in places if grid.cell(loc) is not None}  # the last move of o
     out = set()
     for cell, mover, held in reached:
-        for side in sides or ("front",):
-            near = grid.front_name(cell) if side == "front" else grid.beside(cell, *SIDES[side])
+        for side in sides or (None,):
+            near = near_cell(grid, cell, side)
             if near is None:
                 continue
             for b in init.objects:
                 if b == mover or init.table_cell(b) != near:
                     continue
                 r_b = init.ori_is[b]
-                if known(Blocks(b, r_b)) if sides is None else all(known(Blocks(b, r_b, mover, r, side)) for r in held):
+                if known(Blocks(b, r_b)) if side is None else all(known(Blocks(b, r_b, mover, r, side)) for r in held):
                     out.add(b)
     return out
 

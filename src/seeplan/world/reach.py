@@ -30,15 +30,53 @@ from typing import Any
 
 from seeplan.files import load_json, read_text_file
 from seeplan.world.catalogue import Catalogue
+from seeplan.world.grid import Grid
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import Labelled
 from seeplan.world.stability import needed as stands_needed
 
-FORMAT = 1
-# the neighbouring cells measured, in the approach frame: (ahead, left) in cell pitches; "ahead" is
-# along the approach, away from the robot, so the cell in front of the target is one pitch back
-SIDES: dict[str, tuple[int, int]] = {"front": (-1, 0), "front_left": (-1, 1), "front_right": (-1, -1),
-                                     "left": (0, 1), "right": (0, -1)}
+FORMAT = 2  # 1: before the diagonal approaches were measured
+# The neighbouring cells measured, in the approach frame: (diagonal, turn).  The hand travels along
+# a grid axis (an "axial" approach, measured heading along the x axis) or a diagonal (measured
+# heading 45 degrees); ``turn`` is the neighbour's direction from the cell in front, in eighths of
+# a turn, positive to the right (front_left: between the front and the left).
+SIDES: dict[str, tuple[bool, int]] = {
+    "front": (False, 0), "front_left": (False, -1), "front_right": (False, 1), "left": (False, -2),
+    "right": (False, 2), "diagonal_front": (True, 0), "diagonal_front_left": (True, -1),
+    "diagonal_front_right": (True, 1), "diagonal_left": (True, -2), "diagonal_right": (True, 2)}
+FRONTS = ("front", "diagonal_front")  # the sides the paper's rule means by "in front"
+TURNED = "_turned"  # a side's name with this suffix: an approach a quarter turn from the one measured
+
+
+def turned(side: str) -> tuple[str, bool]:
+    """(the side measured, whether the approach is a quarter turn from the measured one: the
+    parts' horizontal orientations swap, horiz_x for horiz_y)."""
+    return (side[:-len(TURNED)], True) if side.endswith(TURNED) else (side, False)
+
+
+def swap(r: Orientation) -> Orientation:
+    """An orientation as a quarter turn about the vertical sees it."""
+    return {Orientation.HORIZ_X: Orientation.HORIZ_Y, Orientation.HORIZ_Y: Orientation.HORIZ_X}.get(r, r)
+
+
+def near_cell(grid: Grid, cell: str, side: str | None) -> str | None:
+    """The cell whose objects can block a reach to ``cell``: under the rule (``side`` None) the
+    cell in front, toward the shoulder (the paper's ``in_front``); under a measured relation the
+    cell on ``side`` of the hand's approach to ``cell`` (:meth:`Grid.approach`), when that
+    approach is the side's (axial or diagonal, turned or not)."""
+    if side is None:
+        return grid.front_name(cell)
+    h = grid.approach(cell)
+    base, quarter = turned(side)
+    diagonal, turn = SIDES[base]
+    if h is None or (h % 2 == 1) != diagonal or ((h // 2) % 2 == 1) != quarter:
+        return None
+    return grid.step(cell, h + 4 + turn)
+
+
+def heading_deg(grid: Grid, cell: str) -> float:
+    """The hand's heading as it reaches ``cell``, from the grid's x axis (:meth:`Grid.approach`)."""
+    return 45.0 * (grid.approach(cell) or 0)
 
 
 def needed(trials: int, min_share: float) -> int:
@@ -68,9 +106,13 @@ class ReachRelation(Labelled):
 
     def measured(self, neighbour: str, r_n: Orientation, target: str, r_t: Orientation,
                  side: str = "front") -> tuple[int, int]:
-        """(touched, trials); KeyError names a reach the table lacks."""
+        """(touched, trials), for a turned side as measured with the orientations swapped; KeyError
+        names a reach the table lacks."""
         assert self.table is not None, "the rule measures nothing"
-        key = (neighbour, r_n.value, target, r_t.value, side)
+        base, quarter = turned(side)
+        if quarter:
+            r_n, r_t = swap(r_n), swap(r_t)
+        key = (neighbour, r_n.value, target, r_t.value, base)
         if key not in self.table:
             raise KeyError(f"the reach relation {self.name} has no reach {key}")
         return self.table[key]
@@ -85,11 +127,22 @@ class ReachRelation(Labelled):
 
     @cached_property
     def sides(self) -> tuple[str, ...]:
-        """The sides where some neighbour blocks some reach: those that matter (the rule: the front)."""
+        """The sides where some neighbour blocks some reach, each also turned: those that matter
+        (the rule: the front)."""
         if self.table is None:
             return ("front",)
         hit = {k[4] for k, (touched, trials) in self.table.items() if trials - touched < needed(trials, self.min_share)}
-        return tuple(s for s in SIDES if s in hit)
+        return tuple(s + t for s in SIDES if s in hit for t in ("", TURNED))
+
+    def patterns(self) -> set[tuple[str, str, str]]:
+        """(neighbour's orientation, part's orientation, side) for every side that matters and
+        every pair of orientations under which some neighbour blocks some part there."""
+        out = set()
+        for (_, r_n, _, r_t, side), counts in (self.table or {}).items():
+            if self.blocks_counts(*counts):
+                out.add((r_n, r_t, side))
+                out.add((swap(Orientation(r_n)).value, swap(Orientation(r_t)).value, side + TURNED))
+        return out
 
 
 
@@ -108,6 +161,9 @@ def parse_reach(text: str, source: str, catalogue: Catalogue, name: str | None =
     except ValueError:
         raise _fail(source, "not a whole JSON reach file (truncated?)") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT or "reaches" not in data:
+        if isinstance(data, dict) and data.get("format") == 1:
+            raise _fail(source, "format 1, measured before the diagonal approaches: measure it again "
+                                "(seeplan physics reach)")
         raise _fail(source, f"not a seeplan reach file (format {FORMAT})")
     try:
         cat, params, rows, hand = data["catalogue"], data["parameters"], data["reaches"], data["hand"]

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 
 from seeplan.world.checks import Blocks, Candidates, CarryCheck, Check, ReachCheck, StackCheck
 from seeplan.world.geometry import Thresholds, stack_verdict
+from seeplan.world.reach import turned
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import needed
 
@@ -74,7 +75,8 @@ def _carry(c: CarryCheck, candidates: Candidates, th: Thresholds) -> str:
 def _reach_measured(check: ReachCheck | Blocks, candidates: Candidates, th: Thresholds) -> str:
     assert check.part is not None and check.r_part is not None
     bs, ps = candidates(check.blocker), candidates(check.part)
-    side = "in front" if check.side == "front" else f"on the {check.side.replace('_', ' ')} side"
+    base = turned(check.side)[0].removeprefix("diagonal_")
+    side = "in front" if base == "front" else f"on the {base.replace('_', ' ')} side"
     text = (f"{_named(check.blocker, bs, check.r_blocker)} stands {side} of the reached cell, where the hand "
             f"holds {_named(check.part, ps, check.r_part)}")
     if bs and ps and len(bs) == 1 and len(ps) == 1 and not th.reach.is_rule:
