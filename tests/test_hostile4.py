@@ -52,6 +52,7 @@ def _files(t: Path) -> dict[str, str]:
     shipped = (Path(__file__).resolve().parents[1] / "src/seeplan/world/relations" / PACKAGED).read_text()
     (t / "reach-cut.json").write_text(shipped[: len(shipped) // 2])
     (t / "reach-other.json").write_text(shipped.replace('"content_hash": "', '"content_hash": "0', 1))
+    (t / "reach-v1.json").write_text(shipped.replace('"format": 2', '"format": 1', 1))
     return {p.name: str(p) for p in t.iterdir()}
 
 
@@ -83,8 +84,8 @@ TRACEBACKS_AND_HANGS = [  # (what, args with {file} names, a word the line must 
     ("28 a truncated reach.json", ["plan", "instance1", "--reach", "{reach-cut.json}"], "truncated"),
     ("28 a reach.json of another catalogue", ["run", "instance1", "--reach", "{reach-other.json}"], "catalogue"),
     ("28 /dev/zero as --reach", ["bound", "instance1", "--reach", "/dev/zero"], "larger than"),
-    ("28 a measured reach with a PDDL peer", ["plan", "instance1", "--planner", "fd", "--reach", "physics"],
-     "PDDL"),
+    ("28 a reach.json of format 1 (before the diagonal approach)", ["plan", "instance1", "--planner", "fd",
+                                                                     "--reach", "{reach-v1.json}"], "format 1"),
 ]
 
 

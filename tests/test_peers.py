@@ -69,6 +69,25 @@ def test_fd_finds_the_reference_shortest_length_and_its_plans_validate():
         assert validate_plan(inst.problem, r.plans[0], inst.shapes if checks else None), name
 
 
+def test_fd_plans_under_a_measured_reach_as_clingo_does():
+    """The reach checks as pddl_reach's variants of pick and place, STRIPS still: Fast Downward's
+    shortest plans are clingo's length and valid under the relation (one warm child)."""
+    needs("up_fast_downward")
+    from conftest import toy_reach
+    from seeplan.planning.peers import PeerPool, run_peer
+
+    reach = toy_reach()
+    insts = [load_instance(n).under(reach) for n in ("instance1", "instance2")]
+    ex = export(insts[0].problem, truth_decide(insts[0]), first_reach=False)
+    assert "(lies" in ex.problem and "forall" not in ex.domain and ex.parts
+    with PeerPool() as pool:
+        runs = [(inst, run_peer(inst.problem, "fd", 1, truth_decide(inst), 120, pool)) for inst in insts]
+    for inst, r in runs:
+        want = _shortest(inst, True)
+        assert r.status == "solved" and len(r.plans[0]) == want, (inst.problem.name, r)
+        assert validate_plan(inst.problem, r.plans[0], inst.shapes), inst.problem.name
+
+
 def test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length():
     needs("up_symk")
     r = runner.invoke(app, ["plan", "instance1", "--planner", "symk", "--checks", "none", "--plans", "40",
@@ -103,8 +122,10 @@ def test_export_cli_writes_both_files(tmp_path):
     r = runner.invoke(app, ["export", "instance3", "--out", str(tmp_path / "p"), "--checks", "all"])
     assert r.exit_code == 0, r.output
     dom, prob = (tmp_path / "p" / "domain.pddl").read_text(), (tmp_path / "p" / "problem.pddl").read_text()
-    assert "(unstackable" in prob and "(blocks" in prob and "(:goal (and (handempty)" in prob
-    assert "(:action release" in dom
+    assert "(unstackable" in prob and "(lies" in prob and "(:goal (and (handempty)" in prob  # --reach physics
+    assert "(:action release" in dom and "(:action place-cell-obj1-vert" in dom
+    r = runner.invoke(app, ["export", "instance3", "--out", str(tmp_path / "r"), "--reach", "rule"])
+    assert r.exit_code == 0 and "(blocks" in (tmp_path / "r" / "problem.pddl").read_text()
     r = runner.invoke(app, ["export", "instance1", "--out", str(tmp_path / "q"), "--optimal"])
     assert r.exit_code == 0 and "(:action release" not in (tmp_path / "q" / "domain.pddl").read_text()
     (tmp_path / "file").write_text("x")

@@ -249,7 +249,7 @@ def plan(instance: Instance | str | Path, strategy: str = "int", plans: int | No
     the other).  ``catalogue`` reads a file or packaged name with that catalogue; an
     ``Instance`` carries its own.  ``stability``: what decides stack checks
     (:func:`stability_relation`); ``reach``: what decides reach checks (:func:`reach_relation`;
-    default ``physics``, or ``rule`` with a PDDL peer, which cannot say a measured reach yet).  ``planner``: clingo, or a PDDL peer (fd,
+    default ``physics``).  ``planner``: clingo, or a PDDL peer (fd,
     symk) for none and pre (and filt with symk).  ``progress(result)`` is
     called after each plan.  ``levers=False``: clingo's bare encoding, for comparison.
     ``anytime=True``: a feasible plan fast, then shorter ones until the shortest is proven or
@@ -268,7 +268,7 @@ def plan(instance: Instance | str | Path, strategy: str = "int", plans: int | No
         inst = instance
     else:
         inst = _load_instance(instance, _catalogue_arg(catalogue))
-    reach = reach if reach is not None else ("physics" if opts.planner == "clingo" else "rule")
+    reach = reach if reach is not None else "physics"
     inst = inst.under(stability_relation(stability, inst.catalogue)).under(reach_relation(reach, inst.catalogue))
     result = plan_instance(inst, strategy, opts, query_latency)
     problem = replace(inst.problem, max_steps=opts.steps(inst.problem))

@@ -38,13 +38,15 @@ def export(
     ] = False,
     catalogue: CatalogueOption = None,
     stability: StabilityOption = "physics",
-    reach: ReachOption = "rule",
+    reach: ReachOption = "physics",
     as_json: JsonOption = False,
 ) -> None:
     """Write the instance as PDDL: DIR/domain.pddl and DIR/problem.pddl.
 
     The domain the ASP encodes (STRIPS, typing, negative preconditions, equality, action
-    costs; the header comment says which), a move as pick/place(/release).
+    costs; the header comment says which), a move as pick/place(/release).  Under a measured
+    reach relation (the default) a reach check is one universal precondition: SymK takes it,
+    Fast Downward's optimal search does not (--reach rule for it).
 
     \b
     Examples:

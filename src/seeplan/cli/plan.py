@@ -97,7 +97,7 @@ def plan(
     stability: common.StabilityOption = "physics",
     reach: Annotated[str | None, typer.Option(
         "--reach", help="what decides a reach check: physics (the hand in MuJoCo, `physics reach`), rule "
-                        "(the paper's 60 mm), or FILE (a reach.json); default physics, rule with a PDDL peer")] = None,
+                        "(the paper's 60 mm), or FILE (a reach.json); default physics")] = None,
     levers: common.LeversOption = common.LeversName.default,
     anytime: common.AnytimeOption = False,
 ) -> None:

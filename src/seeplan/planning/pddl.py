@@ -61,10 +61,11 @@ The model, rule by rule (the ASP's C+ laws):
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from itertools import product
 
 from seeplan.planning import rooms
+from seeplan.planning.pddl_reach import PREDICATES, Part, ReachExport
 from seeplan.world.checks import Blocks, StackCheck, all_bases
 from seeplan.world.geometry import CheckModel
 from seeplan.world.shapes import Orientation
@@ -92,6 +93,7 @@ class Export:
     problem: str
     first_reach: bool
     checks: bool
+    parts: dict[str, tuple[str, str]] = field(default_factory=dict)  # a variant's action -> (object, orientation)
 
 
 def _lit(pred: str, *args: str, neg: bool = False) -> str:
@@ -124,22 +126,35 @@ class _Model:
         self.tcell = self.checks is not None or any(g[0] == "tcell" for g in self.goal)
         self.towers = self.checks is not None and self.p.stability.has_loads
         self.rooms = list(rooms.LEVELS) if self.towers else []
+        self.measured = self.checks is not None and self.p.check_model.reach is not None  # pddl_reach's
+        self.reach = (ReachExport(self.p, self.objects, self.checks, NOCELL)
+                      if self.measured and self.checks is not None else None)
+        self.front = self.checks is not None and not self.measured  # the rule's cell in front, tall-at
 
     # -- actions -----------------------------------------------------------
     def actions(self) -> Iterator[tuple[str, str, list[str], list[str], list[str], int]]:
         """(name, params, preconditions, deletes, adds, cost) of every action variant."""
-        talls = (True, False) if self.checks is not None else (None,)
+        talls = (True, False) if self.front else (None,)
+        parts: list = self.reach.parts() if self.reach is not None else [None]
         if self.first_reach:
-            for (k, not_yet), tall, held in product(enumerate(self._not_yet()), talls, self._held_cases()):
-                yield self._guarded_pick(not_yet, k, tall, held)
+            for (k, not_yet), tall, held, part in product(enumerate(self._not_yet()), talls, self._held_cases(),
+                                                          parts):
+                yield self._reaching(self._guarded_pick(not_yet, k, tall, held), part, "?rold", "?co")
         else:
-            yield self._pick()
-        for to_cell, tall in product((True, False), talls):
+            for part in parts:
+                yield self._reaching(self._pick(), part, "?rold", "?co")
+        for to_cell, tall, part in product((True, False), talls, parts):
             for cases in (self._anchor_cases() if not to_cell else [()]):
-                yield self._place(to_cell, tall, cases)
+                yield self._reaching(self._place(to_cell, tall, cases), part, "?r", "?to" if to_cell else "?cd")
         if self.first_reach:
             yield ("release", "?from - loc", ["(placed)", "(picked-from ?from)"], ["(placed)", "(picked-from ?from)"],
                    ["(handempty)"], 0)
+
+    def _reaching(self, action: Action, part: Part | None, r: str, cell: str) -> Action:
+        """``action`` as the variant for ``part`` under a measured reach (:mod:`pddl_reach`)."""
+        if part is None or self.reach is None:
+            return action
+        return self.reach.variant(action, part, r, cell)
 
     def _held_cases(self) -> list[tuple[tuple[str, bool], ...]]:
         """For a pick: per goal anchor P, whether P is under the object (so the
@@ -166,7 +181,11 @@ class _Model:
         pre = ["(handempty)", "(at ?o ?from)", "(clear ?o)"]
         dele = ["(handempty)", "(at ?o ?from)"]
         add = ["(holding ?o)", "(picked-from ?from)", "(clear ?from)"]
-        if self.checks is not None:
+        if self.measured:
+            params += ["?co - cell", "?rold - orient"]
+            pre += ["(tcell ?o ?co)", "(ori ?o ?rold)", "(lies ?o ?rold ?co)"]
+            dele.append("(lies ?o ?rold ?co)")  # a held object lies nowhere
+        elif self.checks is not None:
             params += ["?co - cell", "?cf - cell"]
             pre += ["(tcell ?o ?co)", "(front ?cf ?co)"]
             pre += [f"(not (tall-at {b} ?cf))" for b in self.objects]  # the object itself is not in front
@@ -198,7 +217,10 @@ class _Model:
             pre.append(_lit("above", "?o", a, neg=not on))
             if on:
                 dele.append(f"(above ?o {a})")
-        if self.checks is not None:
+        if self.measured:
+            pre.append("(lies ?o ?rold ?co)")
+            dele.append("(lies ?o ?rold ?co)")  # a held object lies nowhere
+        elif self.checks is not None:
             params.append("?cf - cell")
             pre.append("(front ?cf ?co)")
             pre += [f"(not (tall-at {b} ?cf))" for b in self.objects]  # the object itself is not in front
@@ -238,13 +260,16 @@ class _Model:
         for a, kind in cases:
             pre.append({"eq": f"(= ?to {a})", "above": f"(above ?to {a})",
                         "no": f"(not (= ?to {a})) (not (above ?to {a}))"}[kind])
-        if self.checks is not None:
+        if self.measured:
+            add.append(f"(lies ?o ?r {dest})")
+        elif self.checks is not None:
             params.append("?cg - cell")
             pre.append(f"(front ?cg {dest})")
             pre += [f"(not (tall-at {b} ?cg))" for b in self.objects]  # the held object is at no cell
             pre.append("(blocks ?o ?r)" if tall else "(not (blocks ?o ?r))")
             if tall:
                 add.append(f"(tall-at ?o {dest})")
+        if self.checks is not None:
             if not to_cell:
                 params.append("?rt - orient")
                 pre += ["(ori ?to ?rt)", "(not (unstackable ?o ?r ?to ?rt))"]
@@ -261,20 +286,24 @@ class _Model:
             preds.append("(tcell ?o - obj ?c - cell)")
         if self.anchors:
             preds.append("(above ?o - obj ?p - obj)")
+        if self.front:
+            preds += ["(front ?f - cell ?c - cell)", "(tall-at ?o - obj ?c - cell)", "(blocks ?o - obj ?r - orient)"]
+        if self.measured:
+            preds += PREDICATES
         if self.checks is not None:
-            preds += ["(front ?f - cell ?c - cell)", "(tall-at ?o - obj ?c - cell)",
-                      "(blocks ?o - obj ?r - orient)",
-                      "(unstackable ?o - obj ?r - orient ?p - obj ?rp - orient)"]
+            preds.append("(unstackable ?o - obj ?r - orient ?p - obj ?rp - orient)")
         if self.towers:
             preds += rooms.PREDICATES
         consts = [f"  {' '.join(self.cells)}{' ' + NOCELL if self.checks is not None else ''} - cell",
                   f"  {' '.join(self.objects)} - obj", f"  {' '.join(r.value for r in Orientation)} - orient",
-                  *([f"  {' '.join(self.rooms)} - rlevel"] if self.towers else [])]
+                  *([f"  {' '.join(self.rooms)} - rlevel"] if self.towers else []),
+                  *([f"  {' '.join(self.reach.sides)} - side"] if self.reach is not None else [])]
         costs = not self.first_reach  # the optimal form: pick costs 0, place 1
         req = REQUIREMENTS[:-1] + (" :action-costs)" if costs else ")")
         lines = [f";; seeplan domain for {_comment(self.p.name)}: {self._header()}",
                  f"(define (domain seeplan-{pddl_name(self.p.name)})", f"  {req}",
-                 f"  (:types cell obj - loc orient{' rlevel' if self.towers else ''})", "  (:constants", *consts,
+                 f"  (:types cell obj - loc orient{' rlevel' if self.towers else ''}{' side' if self.measured else ''})",
+                 "  (:constants", *consts,
                  "  )",
                  "  (:predicates " + " ".join(preds) + ")"]
         if costs:
@@ -306,16 +335,17 @@ class _Model:
         init += [_lit("above", o, a) for o in self.objects for a in self.anchors if s.is_below(a, o)]
         if self.checks is not None:
             grid = self.p.grid
-            for c in grid.cells:
+            for c in grid.cells if self.front else ():
                 f = grid.front_of(c)
                 init.append(_lit("front", f.name if f is not None else NOCELL, c.name))
+            init += self.reach.init_facts() if self.reach is not None else []
             for b in all_bases(self.objects, model=CheckModel()):  # carry checks: the rooms (planning.rooms)
-                if self.checks(b) and isinstance(b, Blocks):
+                if self.checks(b) and isinstance(b, Blocks) and self.front:
                     init.append(_lit("blocks", b.blocker, b.r_blocker.value))
                 elif self.checks(b) and isinstance(b, StackCheck):
                     init.append(_lit("unstackable", b.upper, b.r_upper.value, b.lower, b.r_lower.value))
             init += [_lit("tall-at", o, s.table_cell(o)) for o in self.objects
-                     if self.checks(Blocks(o, s.ori_is[o]))]
+                     if self.front and self.checks(Blocks(o, s.ori_is[o]))]
             init += rooms.init_facts(self.objects, s, self.checks) if self.towers else []
         goal = " ".join(["(handempty)", *(_lit(*g) for g in self.goal)])
         name = pddl_name(self.p.name)
@@ -341,28 +371,33 @@ def _domain_names(domain: str) -> set[str]:
     names = set(re.findall(r"\(:action ([a-z][a-z0-9_-]*)", domain))
     names |= set(re.findall(r"\((?!:)([a-z][a-z0-9_-]*)[ )]", domain.split("(:action")[0]))
     return names | {"cell", "obj", "loc", "orient", "object", "number", "either", "total-cost", "rlevel",
-                    *rooms.LEVELS}
+                    "side", *rooms.LEVELS}
 
 
 def export(p: Problem, fails: Callable | None = None, *, first_reach: bool = True) -> Export:
     """The PDDL of ``p``: no checks (``fails`` None), or checks compiled from
     ``fails(basis) -> bool`` (PRE's view: every basis decided by the true shapes).  NameClash
     when an object is named like one of the domain's own names (PDDL has one namespace);
-    Unsayable when checks are compiled under a measured reach relation (not yet said in PDDL)."""
-    if fails is not None and p.check_model.reach is not None:
-        raise Unsayable(f"reach relation {p.reach.name}: a measured reach (the part in the hand decides) has no "
-                        "PDDL form yet; export or plan with a peer under --reach rule, or plan with clingo")
+    Under a measured reach relation the reach checks are :mod:`seeplan.planning.pddl_reach`'s
+    (a variant of pick and place per part and orientation)."""
     m = _Model(p, fails, first_reach)
     domain = m.domain()
     clash = sorted(set(p.objects) & _domain_names(domain))
     if clash:
         raise NameClash(f"object name{'s' * (len(clash) > 1)} {', '.join(clash)}: also a name of the PDDL "
                         "domain (a type, predicate or action); rename, or plan with --planner clingo")
-    return Export(domain, m.problem(), first_reach, fails is not None)
+    parts = {n.lower(): (o, r.value) for n, (o, r) in m.reach.names.items()} if m.reach is not None else {}
+    return Export(domain, m.problem(), first_reach, fails is not None, parts)
 
 
-def plan_from_actions(actions: list[tuple[str, list[str]]]) -> Plan:
+def plan_from_actions(actions: list[tuple[str, list[str]]], parts: dict[str, tuple[str, str]] | None = None) -> Plan:
     """A seeplan plan from the PDDL plan's actions (name, [args]): each
-    ``place(o, to, r, ...)`` is ``move(o, to, r)``; the picks carry nothing more."""
-    return Plan(tuple(Move(args[0], args[1], Orientation(args[2]))
-                      for name, args in actions if name.lower().startswith("place")))
+    ``place(o, to, r, ...)`` is ``move(o, to, r)``, a measured reach's ``place-…-O-R(to, ...)``
+    (``parts``: :attr:`Export.parts`) ``move(O, to, R)``; the picks carry nothing more."""
+    moves = []
+    for name, args in actions:
+        if name.lower().startswith("place"):
+            part = (parts or {}).get(name.lower())
+            moves.append(Move(part[0], args[0], Orientation(part[1])) if part else
+                         Move(args[0], args[1], Orientation(args[2])))
+    return Plan(tuple(moves))

@@ -265,7 +265,7 @@ def run_peer(problem: Problem, planner: str, n_plans: int = 1, fails: Callable[[
             elif msg[0] == "read":
                 reading = False
             elif msg[0] == "plan":
-                plan = plan_from_actions(msg[1])
+                plan = plan_from_actions(msg[1], ex.parts)
                 if plan not in seen and (problem.max_steps is None or len(plan) <= problem.max_steps):
                     seen.add(plan)
                     run.plans.append(plan)
