@@ -92,14 +92,16 @@ bench: setup
 physics: setup
 	$(VENV)/bin/seeplan physics table --force --out docs/physics
 	$(VENV)/bin/seeplan physics towers --out docs/physics
-	$(VENV)/bin/seeplan physics study --out docs/physics
+	$(VENV)/bin/seeplan physics study --side stability --out docs/physics
 	$(PY) benchmarks/bench_physics.py
 
-# the reach relation measured with the hand in MuJoCo (24 x 24 parts x 5 sides x 10 trials, about
-# 15 minutes on 2 cores; shipped for the packaged catalogue), then the reach against the rule on
-# the shallow and deep families: planning time, plans replayed with the hand, blind plans' collisions
+# the reach relation measured with the hand in MuJoCo (24 x 24 parts x 10 sides, axial and diagonal
+# approaches, x 10 trials, about 13 minutes on 2 cores; shipped for the packaged catalogue), then the
+# physics study's reach side (the relation against the rule; plans carried out by the hand on the
+# paper's instances and the shallow and deep families) and the benchmark (planning time physics/rule)
 reach: setup
 	$(VENV)/bin/seeplan physics reach --out docs/reach
+	$(VENV)/bin/seeplan physics study --side reach --out docs/reach
 	$(PY) benchmarks/bench_reach.py
 
 clean:

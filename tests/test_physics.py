@@ -124,3 +124,10 @@ def test_physics_study_quick_writes_its_outputs(tmp_path):
     md = (tmp_path / "study.md").read_text()
     assert "| physics |" in md and "What the rule costs" in md
     assert (tmp_path / "fig_replay.png").stat().st_size > 5000
+    reach = json.loads((tmp_path / "reach_study.json").read_text())  # the reach side: a shallow and a deep task
+    assert [x["family"] for x in reach["records"]] == ["shallow", "crowded"]
+    assert not [x for x in reach["records"] if "message" in x], reach["records"]
+    assert all(x["physics"]["length"] is not None and "clean" in x["physics"] for x in reach["records"])
+    assert set(reach["agreement"]) >= {"front", "diagonal_front"} and reach["summary"]["all"]["instances"] == 2
+    assert "| crowded |" in (tmp_path / "reach_study.md").read_text()
+    assert (tmp_path / "fig_reach.png").stat().st_size > 5000

@@ -25,6 +25,7 @@ from seeplan.cli.common import (
     _load,
     _output_dir,
     _placement_error,
+    _reach,
     _stability,
     app,
 )
@@ -346,18 +347,26 @@ def study(
     out: Annotated[Path, typer.Option("--out", "-o", help="write study.json, study.md and fig_replay.png here")],
     quick: Annotated[bool, typer.Option(help="15 instances instead of 323: the smoke test")] = False,
     placement_error: Annotated[str, typer.Option(help=PLACEMENT_HELP)] = "5,5",
+    side: Annotated[str, typer.Option(
+        "--side", help="both; stability (study.md, .json, fig_replay.png); or reach: the measured reach "
+                       "against the rule, plans carried out by the hand on the shallow and deep families "
+                       "(reach_study.md, .json, fig_reach.png)")] = "both",
     workers: WorkersOption = None,
     catalogue: CatalogueOption = None,
 ) -> None:
     """Shortest plans under the rule and under the relation, replayed in MuJoCo.
 
-    The paper's instances, random ones and towers of three or four, planned under the rule and
-    under the measured relation and replayed with the placement error; what the rule costs;
-    INT's queries.
+    The stability side: the paper's instances, random ones and towers of three or four, planned
+    under the rule and under the measured relation and replayed with the placement error; what
+    the rule costs; INT's queries.  The reach side: the reach relation
+    against the rule over every pair it measured, and on the paper's instances and the task
+    families the shortest plans under each and the blind plans it rejects, carried out by the hand.
 
     \b
     Examples:
       seeplan physics study --quick --out physics"""
+    if side not in ("both", "stability", "reach"):
+        _fail(f"--side {side!r}: choose both, stability or reach")
     cat = _catalogue(catalogue)
     error = _placement_error(placement_error)
     _physics()
@@ -369,14 +378,31 @@ def study(
     _output_dir(out, "--out")
     settings = replace(StudySettings.quick() if quick else StudySettings(), error=error)
     relations = [RULE, _stability("physics", cat)]
-    with Progress(console=Console(stderr=True), transient=True) as bar:
-        job = bar.add_task("plan and replay under each relation", total=None)
-        records = run_study(settings, relations, out, workers,
-                            lambda k, n: bar.update(job, completed=k, total=n))
-    f = summary(records, [r.name for r in relations])
-    for n in ("rule", "physics"):
-        x = f[n]
-        typer.echo(f"{n}: {x['replayed']} of {x['plans']} plans replay as predicted ({x['share']:.1%}); "
-                   f"towers {x['towers_replayed']} of {x['towers']}; INT queries {x['int_queries_mean']:.2f}")
-    for name in ("study.md", "study.json", "fig_replay.png"):
+    names = []
+    if side != "reach":
+        with Progress(console=Console(stderr=True), transient=True) as bar:
+            job = bar.add_task("plan and replay under each relation", total=None)
+            records = run_study(settings, relations, out, workers,
+                                lambda k, n: bar.update(job, completed=k, total=n))
+        f = summary(records, [r.name for r in relations])
+        for n in ("rule", "physics"):
+            x = f[n]
+            typer.echo(f"{n}: {x['replayed']} of {x['plans']} plans replay as predicted ({x['share']:.1%}); "
+                       f"towers {x['towers_replayed']} of {x['towers']}; INT queries {x['int_queries_mean']:.2f}")
+        names += ["study.md", "study.json", "fig_replay.png"]
+    if side != "stability":
+        from seeplan.experiments.reach_study import ReachSettings, run_reach_study
+
+        sets = replace(ReachSettings.quick() if quick else ReachSettings(), error=error)
+        with Progress(console=Console(stderr=True), transient=True) as bar:
+            job = bar.add_task("plan and carry out with the hand", total=None)
+            f = run_reach_study(sets, _reach("physics", cat), cat, relations[1], out, workers,
+                                lambda k, n: bar.update(job, completed=k, total=n))
+        for key, what in (("physics_clean", "shortest plans under physics touch nothing"),
+                          ("rule_clean", "shortest plans under the rule touch nothing"),
+                          ("blind_collide", "blind plans rejected for reach really collide")):
+            yes, of = f["all"][key]
+            typer.echo(f"reach: {what}: {yes} of {of}")
+        names += ["reach_study.md", "reach_study.json", "fig_reach.png"]
+    for name in names:
         typer.echo(str(out / name))

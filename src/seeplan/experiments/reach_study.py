@@ -1,0 +1,238 @@
+"""The physics study's reach side (issue #37): the measured reach relation
+against the paper's rule, in the relation and in the world.
+
+* **Agreement**, over every (neighbour, orientation) × (target, orientation) ×
+  side the relation measured, axial and diagonal approaches: the rule's verdict
+  (a neighbour standing taller than 60 mm in the cell in front blocks; nothing
+  beside it does) against the relation's.
+* On the paper's three instances and the shallow and deep task families, each
+  reported on its own, under the measured stability relation:
+
+  - the shortest plan under ``--reach physics`` and under ``--reach rule``
+    (PRE's, true shapes), each carried out by the hand in MuJoCo
+    (:mod:`seeplan.physics.carry`): does it touch nothing, and do its states
+    come out as predicted?
+  - the blind plan (NONE's first) that the relation rejects for a reach check,
+    carried out by the hand: does it really collide at the move rejected?
+
+Written as ``reach_study.json`` (a record per instance), ``reach_study.md``
+and ``fig_reach.png`` beside the stability side's files.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from seeplan.endtoend.instance import plan_instance
+from seeplan.feasibility.judge import truth_decide
+from seeplan.files import save_figure, write_text_atomic
+from seeplan.physics.replay import replay
+from seeplan.planning.planner import plan_problem
+from seeplan.pool import run_all
+from seeplan.strategies import Options
+from seeplan.world.catalogue import Catalogue
+from seeplan.world.checks import ReachCheck, plan_checks
+from seeplan.world.families import DEEP, Variant, family_instance
+from seeplan.world.geometry import blocks
+from seeplan.world.hand import packaged_hand
+from seeplan.world.loader import load_instance
+from seeplan.world.reach import FRONTS, RULE, SIDES, ReachRelation
+from seeplan.world.shapes import Orientation
+from seeplan.world.stability import StabilityRelation
+from seeplan.world.task import Instance
+
+CLEAN, REAL = 0.99, 0.90  # the targets: shortest plans touching nothing, rejections that really collide
+SHALLOW = (Variant("shallow", 5, 3, 12), Variant("shallow", 8, 6, 16))
+REPLAY_SEED = 910_000
+
+
+@dataclass(frozen=True)
+class ReachSettings:
+    runs: int = 4  # instances per variant of each family
+    families: tuple[str, ...] = ("shallow", *DEEP)
+    variants: int | None = None  # the first this many variants of each family (None: all)
+    paper: bool = True  # the paper's three instances too
+    error: tuple[float, float] = (5.0, 5.0)  # placement error, MM and DEG (the stability side's)
+    timeout: float = 60.0
+
+    @staticmethod
+    def quick() -> ReachSettings:
+        return ReachSettings(runs=1, families=("shallow", "crowded"), variants=1, paper=False)
+
+
+def reach_instances(s: ReachSettings, catalogue: Catalogue | None,
+                    stability: StabilityRelation) -> list[tuple[str, Instance]]:
+    """(family, instance): the paper's three ("paper"), then ``runs`` of each variant of each family
+    (the shallow family's seeds apart from the deep ones')."""
+    out = [("paper", load_instance(f"instance{i}")) for i in (1, 2, 3)] if s.paper else []
+    for fam in s.families:
+        for v in (SHALLOW if fam == "shallow" else DEEP[fam])[: s.variants]:
+            out += [(fam, family_instance(v, REPLAY_SEED + (1000 * v.objects if not v.deep else 0) + k,
+                                          catalogue, stability)) for k in range(s.runs)]
+    return out
+
+
+def agreement(relation: ReachRelation, catalogue: Catalogue) -> dict[str, dict[str, int]]:
+    """Per side the relation measured: its pairs, how many the rule judges alike, and the two
+    ways they differ."""
+    out: dict[str, dict[str, int]] = {}
+    for (n, r_n, _, _, side), (touched, trials) in sorted((relation.table or {}).items()):
+        physics = relation.blocks_counts(touched, trials)
+        rule = side in FRONTS and blocks(catalogue.shape(n), Orientation(r_n))
+        row = out.setdefault(side, {"pairs": 0, "agree": 0, "rule_only": 0, "physics_only": 0})
+        row["pairs"] += 1
+        row["agree"] += rule == physics
+        row["rule_only"] += rule and not physics
+        row["physics_only"] += physics and not rule
+    return {s: out[s] for s in SIDES if s in out}
+
+
+def _carried(inst: Instance, error: tuple[float, float], timeout: float, seed: int) -> dict:
+    """PRE's shortest plan of ``inst`` (true shapes), carried out by the hand."""
+    start = time.perf_counter()
+    found = plan_problem(inst.problem, inst.shapes, timeout=timeout)
+    rec: dict = {"status": found.status.value, "plan_s": round(time.perf_counter() - start, 4), "length": None}
+    if found.plans:
+        r = replay(inst, found.plans[0], error, seed, packaged_hand())
+        rec.update(length=len(found.plans[0]), collisions=r.collisions, matches=r.matches,
+                   clean=not r.collisions and r.matches)
+    return rec
+
+
+def _blind(inst: Instance, error: tuple[float, float], timeout: float, seed: int) -> dict | None:
+    """NONE's first plan, when the relation rejects it first for a reach check: that check, and
+    whether the hand really collided at its move."""
+    r = plan_instance(inst, "none", Options(timeout=timeout))
+    if not r.plans:
+        return None
+    plan, p, fails = r.plans[0].plan, inst.problem, truth_decide(inst)
+    first = next(((t, c) for t, c in plan_checks(p.grid, p.init, plan.moves, model=p.check_model)
+                  if fails(c.basis) is True), None)
+    if first is None or not isinstance(first[1], ReachCheck):
+        return None
+    hit = replay(inst, plan, error, seed, packaged_hand())
+    return {"step": first[0], "check": str(first[1]), "collided": any(c["t"] == first[0] for c in hit.collisions),
+            "collisions": hit.collisions}
+
+
+def measure(family: str, inst: Instance, reach: ReachRelation, error: tuple[float, float], timeout: float,
+            seed: int) -> dict:
+    """One instance (in a worker; never raises)."""
+    rec: dict = {"instance": inst.name, "family": family}
+    try:
+        rec["physics"] = _carried(inst.under(reach), error, timeout, seed)
+        rec["rule"] = _carried(inst.under(RULE), error, timeout, seed)
+        rec["blind"] = _blind(inst.under(reach), error, timeout, seed)
+    except Exception as e:  # recorded, never lost
+        rec["message"] = f"{type(e).__name__}: {e}"
+    return rec
+
+
+def run_reach_study(s: ReachSettings, reach: ReachRelation, catalogue: Catalogue, stability: StabilityRelation,
+                    out: Path, workers: int | None = None,
+                    progress: Callable[[int, int], None] | None = None) -> dict:
+    """Every instance measured, then the files written; the summary returned."""
+    insts = reach_instances(s, catalogue, stability)
+    jobs = [(fam, inst, reach, s.error, s.timeout, REPLAY_SEED + k) for k, (fam, inst) in enumerate(insts)]
+    records = []
+    for i, rec in enumerate(run_all(measure, jobs, workers)):
+        records.append(rec)
+        if progress:
+            progress(i + 1, len(jobs))
+    order = {inst.name: k for k, (_, inst) in enumerate(insts)}
+    records.sort(key=lambda r: order[r["instance"]])
+    agree = agreement(reach, catalogue)
+    f = reach_summary(records)
+    write_text_atomic(out / "reach_study.json", json.dumps(
+        {"settings": asdict(s), "reach": reach.to_json(), "agreement": agree, "summary": f, "records": records},
+        indent=1))
+    write_text_atomic(out / "reach_study.md", reach_report(f, agree))
+    reach_figure(f, out / "fig_reach.png")
+    return f
+
+
+def _count(recs: list[dict], key: Callable[[dict], bool | None]) -> list[int]:
+    seen = [v for r in recs if (v := key(r)) is not None]
+    return [sum(seen), len(seen)]
+
+
+def reach_summary(records: list[dict]) -> dict:
+    """Per family and over all: [yes, of] for each figure."""
+    fams = list(dict.fromkeys(r["family"] for r in records))
+    out = {}
+    for fam, recs in [*((f, [r for r in records if r["family"] == f]) for f in fams), ("all", records)]:
+        out[fam] = {
+            "instances": len(recs),
+            "physics_clean": _count(recs, lambda r: r.get("physics", {}).get("clean")),
+            "rule_clean": _count(recs, lambda r: r.get("rule", {}).get("clean")),
+            "blind_collide": _count(recs, lambda r: r["blind"]["collided"] if r.get("blind") else None),
+            "errors": sum("message" in r for r in recs),
+        }
+    return out
+
+
+def _share(c: list[int]) -> str:
+    return f"{c[0]} of {c[1]} ({c[0] / c[1]:.1%})" if c[1] else "–"
+
+
+def reach_report(f: dict, agree: dict[str, dict[str, int]]) -> str:
+    lines = ["# The reach relation against the paper's rule", "", "## In the relation", "",
+             "| side | pairs | the rule agrees | rule blocks, the hand reaches | the hand touches, rule allows |",
+             "|---|---|---|---|---|"]
+    for side, a in agree.items():
+        lines.append(f"| {side} | {a['pairs']} | {a['agree']} ({a['agree'] / a['pairs']:.1%}) | "
+                     f"{a['rule_only']} | {a['physics_only']} |")
+    pairs, same = sum(a["pairs"] for a in agree.values()), sum(a["agree"] for a in agree.values())
+    lines += ["", f"Over all pairs: {same} of {pairs} ({same / max(1, pairs):.1%}).", "",
+              "## In the world: plans carried out by the hand", "",
+              "| family | instances | shortest under physics touching nothing, as predicted "
+              "| shortest under the rule, the same | blind rejections that really collide |",
+              "|---|---|---|---|---|"]
+    for fam, x in f.items():
+        lines.append(f"| {fam} | {x['instances']} | {_share(x['physics_clean'])} | {_share(x['rule_clean'])} | "
+                     f"{_share(x['blind_collide'])} |")
+    a = f["all"]
+    clean = a["physics_clean"][0] / a["physics_clean"][1] if a["physics_clean"][1] else float("nan")
+    real = a["blind_collide"][0] / a["blind_collide"][1] if a["blind_collide"][1] else float("nan")
+    lines += ["", f"- Target: ≥ {CLEAN:.0%} of the shortest plans under physics touch nothing and replay as "
+              f"predicted: {clean:.1%} ({'met' if clean >= CLEAN else 'missed'}).",
+              f"- Target: ≥ {REAL:.0%} of the blind plans the relation rejects for reach really collide: "
+              f"{real:.1%} ({'met' if real >= REAL else 'missed'})."]
+    if a["errors"]:
+        lines.append(f"- {a['errors']} instances raised (their message is in reach_study.json).")
+    return "\n".join(lines) + "\n"
+
+
+def reach_figure(f: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fams = [k for k in f if k != "all"] + ["all"]
+    bars = [("physics_clean", "shortest under physics: touch nothing"),
+            ("rule_clean", "shortest under the rule: touch nothing"),
+            ("blind_collide", "blind, rejected for reach: really collide")]
+    fig, ax = plt.subplots(figsize=(8, 4), dpi=110)
+    width = 0.8 / len(bars)
+    for k, (key, name) in enumerate(bars):
+        xs = [i + (k - 1) * width for i in range(len(fams))]
+        ys = [100 * f[fam][key][0] / f[fam][key][1] if f[fam][key][1] else 0 for fam in fams]
+        drawn = ax.bar(xs, ys, width, label=name)
+        for b, fam in zip(drawn, fams, strict=True):
+            ax.text(b.get_x() + b.get_width() / 2, b.get_height() + 1, "{}/{}".format(*f[fam][key]),
+                    ha="center", fontsize=6)
+    ax.axhline(100 * CLEAN, color="black", lw=0.8, ls="--", label=f"target {100 * CLEAN:g} %")
+    ax.set_xticks(range(len(fams)), fams)
+    ax.set_ylim(0, 118)
+    ax.set_yticks(range(0, 101, 20))
+    ax.set_ylabel("plans (%)")
+    ax.set_title("Plans carried out by the hand in MuJoCo, per task family", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    fig.tight_layout()
+    save_figure(fig, path)
+    plt.close(fig)
