@@ -50,14 +50,20 @@ def _peer_instances(random: bool = True):
 
 
 def test_fd_finds_the_reference_shortest_length_and_its_plans_validate():
-    """Without checks (the paper's instances) and with every check (and 3 random ones), in one
-    warm child."""
+    """Without checks (the paper's instances), with every check (and 3 random ones), and with
+    every check under a measured reach (pddl_reach's variants of pick and place, STRIPS still:
+    instance1 and instance2 under a toy relation), in one warm child."""
     needs("up_fast_downward")
+    from conftest import toy_reach
     from seeplan.planning.peers import PeerPool, run_peer
 
+    measured = [load_instance(n).under(toy_reach()) for n in ("instance1", "instance2")]
+    ex = export(measured[0].problem, truth_decide(measured[0]), first_reach=False)
+    assert "(lies" in ex.problem and "forall" not in ex.domain and ex.parts
     with PeerPool() as pool:  # one warm child for every instance
         runs = [(inst, checks, run_peer(inst.problem, "fd", 1, truth_decide(inst) if checks else None, 120, pool))
-                for checks in (False, True) for inst in _peer_instances(random=checks)]
+                for checks, insts in ((False, _peer_instances(False)), (True, _peer_instances(True) + measured))
+                for inst in insts]
     for inst, checks, r in runs:
         name = (inst.problem.name, checks)
         want = _shortest(inst, checks)
@@ -67,25 +73,6 @@ def test_fd_finds_the_reference_shortest_length_and_its_plans_validate():
         assert r.status == "solved" and len(r.plans) == 1, (name, r)
         assert len(r.plans[0]) == want, name
         assert validate_plan(inst.problem, r.plans[0], inst.shapes if checks else None), name
-
-
-def test_fd_plans_under_a_measured_reach_as_clingo_does():
-    """The reach checks as pddl_reach's variants of pick and place, STRIPS still: Fast Downward's
-    shortest plans are clingo's length and valid under the relation (one warm child)."""
-    needs("up_fast_downward")
-    from conftest import toy_reach
-    from seeplan.planning.peers import PeerPool, run_peer
-
-    reach = toy_reach()
-    insts = [load_instance(n).under(reach) for n in ("instance1", "instance2")]
-    ex = export(insts[0].problem, truth_decide(insts[0]), first_reach=False)
-    assert "(lies" in ex.problem and "forall" not in ex.domain and ex.parts
-    with PeerPool() as pool:
-        runs = [(inst, run_peer(inst.problem, "fd", 1, truth_decide(inst), 120, pool)) for inst in insts]
-    for inst, r in runs:
-        want = _shortest(inst, True)
-        assert r.status == "solved" and len(r.plans[0]) == want, (inst.problem.name, r)
-        assert validate_plan(inst.problem, r.plans[0], inst.shapes), inst.problem.name
 
 
 def test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length():
