@@ -238,7 +238,7 @@ def truth(shape: ShapeOf, th: Thresholds) -> Callable[[Check | Basis], bool]:
 def all_bases(objects: Iterable[str], *, model: CheckModel) -> Iterator[Basis]:
     """Every basis over these objects: the domain of the check externals (with
     ``model.towers``, the carry checks' too; with a measured reach, a reach basis per
-    blocker, part and side)."""
+    blocker, part and side whose orientations can block there)."""
     objs = sorted(set(objects))
     if model.reach is None:
         for b in objs:
@@ -248,7 +248,8 @@ def all_bases(objects: Iterable[str], *, model: CheckModel) -> Iterator[Basis]:
         for b, part in product(objs, objs):
             if b != part:
                 for r, r_p, side in product(Orientation, Orientation, model.reach):
-                    yield Blocks(b, r, part, r_p, side)
+                    if model.may_block(r.value, r_p.value, side):  # no other can fail: none is asked
+                        yield Blocks(b, r, part, r_p, side)
     for o in objs:
         for lower in objs:
             if o != lower:

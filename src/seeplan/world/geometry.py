@@ -25,6 +25,11 @@ class CheckModel:
 
     towers: bool = False
     reach: tuple[str, ...] | None = None
+    blocking: frozenset[tuple[str, str, str]] | None = None  # (Rb, Rpart, side) under which some part blocks some
+
+    def may_block(self, r_b: str, r_part: str, side: str) -> bool:
+        """Whether a reach basis of this pattern can fail at all (None: every pattern can)."""
+        return self.blocking is None or (r_b, r_part, side) in self.blocking
 
 
 @dataclass(frozen=True)
@@ -42,7 +47,9 @@ class Thresholds:
 
     @property
     def model(self) -> CheckModel:
-        return CheckModel(self.stability.has_loads, None if self.reach.is_rule else self.reach.sides)
+        if self.reach.is_rule:
+            return CheckModel(self.stability.has_loads)
+        return CheckModel(self.stability.has_loads, self.reach.sides, self.reach.patterns())
 
 
 DEFAULT_THRESHOLDS = Thresholds()
