@@ -11,7 +11,7 @@ STAMP  := $(VENV)/.installed-stamp
 MYPY_CACHE := $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/seeplan/mypy
 SUDO   := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: reach setup system-deps models test demo bench physics scale loop loop-shallow experiment clean
+.PHONY: reach setup system-deps models test demo bench physics scale loop loop-shallow loop-reach experiment clean
 
 setup: system-deps $(STAMP)
 
@@ -66,9 +66,15 @@ scale: setup
 # the robot's loop under faults on every task family (shallow, towers, two towers, a crowded
 # tower, rearrangements) drawn in turn: 200 episodes per fault level, closed and open loop, in
 # MuJoCo with rendered looks (about 2 hours on 2 cores; resumes docs/loop-families/);
-# loop-shallow: the shallow tasks only, under both relations (about an hour; docs/loop/)
+# loop-shallow: the shallow tasks only, under both relations (about an hour; docs/loop/);
+# loop-reach: every move carried out by the hand under the measured reach, no faults and the middle
+# level, 30 episodes per cell (about 10 minutes; docs/loop-reach/)
 loop: models
-	$(VENV)/bin/seeplan run --episodes 200 --relations physics --out docs/loop-families
+	$(VENV)/bin/seeplan run --episodes 200 --relations physics --reach rule --out docs/loop-families
+
+loop-reach: models
+	$(VENV)/bin/seeplan run --episodes 30 --fault-levels "none;recognition=0.05,placement=5,knock=1" \
+		--relations physics --reach physics --out docs/loop-reach
 
 loop-shallow: models
 	$(VENV)/bin/seeplan run --episodes 200 --tasks shallow --out docs/loop
