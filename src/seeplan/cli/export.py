@@ -44,9 +44,8 @@ def export(
     """Write the instance as PDDL: DIR/domain.pddl and DIR/problem.pddl.
 
     The domain the ASP encodes (STRIPS, typing, negative preconditions, equality, action
-    costs; the header comment says which), a move as pick/place(/release).  Under a measured
-    reach relation (the default) a reach check is one universal precondition: SymK takes it,
-    Fast Downward's optimal search does not (--reach rule for it).
+    costs; the header comment says which), a move as pick/place(/release); under a measured
+    reach relation (the default) one variant of each per part and orientation.
 
     \b
     Examples:

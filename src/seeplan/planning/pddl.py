@@ -46,6 +46,10 @@ The model, rule by rule (the ASP's C+ laws):
   ``(front ?f ?c)``, ``nocell`` (never clear, never holding anything) when
   none is in front; ``pick`` needs no blocker in front of the object's
   cell, ``place`` none in front of the destination's.
+* Under a measured reach relation the reach checks are
+  :mod:`seeplan.planning.pddl_reach`'s instead of ``front``, ``tall-at`` and
+  ``blocks``: a variant of pick and place per part and orientation, whose
+  blockers may not ``lies`` on the cells ``near`` the reached one.
 * Whole towers (``--checks all`` under a relation that measured what each
   stack carries): ``(room ?o ?h)``, how many more objects the column topped
   by ``?o`` takes, set by ``place`` (:mod:`seeplan.planning.rooms`).
