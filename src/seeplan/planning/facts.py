@@ -89,6 +89,6 @@ def tower_facts(p: Problem) -> str:
         return out
     near = [(side, b, c.name) for side in sides for c in p.grid.cells
             if (b := near_cell(p.grid, c.name, side))]
-    may = sorted(m for m in p.reach.patterns() if m[2] in sides)  # the externals of every basis all_bases names
+    may = sorted(m for m in p.reach.patterns if m[2] in sides)  # the externals of every basis all_bases names
     return (out + "reach_parts.\n" + "".join(_fact("side", s) for s in sides)
             + "".join(_fact("near", *n) for n in near) + "".join(_fact("may_block", *m) for m in may) + "\n")

@@ -49,7 +49,7 @@ class Thresholds:
     def model(self) -> CheckModel:
         if self.reach.is_rule:
             return CheckModel(self.stability.has_loads)
-        return CheckModel(self.stability.has_loads, self.reach.sides, self.reach.patterns())
+        return CheckModel(self.stability.has_loads, self.reach.sides, self.reach.patterns)
 
 
 DEFAULT_THRESHOLDS = Thresholds()

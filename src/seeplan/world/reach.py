@@ -134,14 +134,10 @@ class ReachRelation(Labelled):
         hit = {k[4] for k, (touched, trials) in self.table.items() if trials - touched < needed(trials, self.min_share)}
         return tuple(s + t for s in SIDES if s in hit for t in ("", TURNED))
 
+    @cached_property
     def patterns(self) -> frozenset[tuple[str, str, str]]:
         """(neighbour's orientation, part's orientation, side) for every side that matters and
-        every pair of orientations under which some neighbour blocks some part there (worked
-        out once)."""
-        return self._patterns
-
-    @cached_property
-    def _patterns(self) -> frozenset[tuple[str, str, str]]:
+        every pair of orientations under which some neighbour blocks some part there."""
         out = set()
         for (_, r_n, _, r_t, side), counts in (self.table or {}).items():
             if self.blocks_counts(*counts):
