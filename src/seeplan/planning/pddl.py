@@ -130,10 +130,9 @@ class _Model:
         self.tcell = self.checks is not None or any(g[0] == "tcell" for g in self.goal)
         self.towers = self.checks is not None and self.p.stability.has_loads
         self.rooms = list(rooms.LEVELS) if self.towers else []
-        self.measured = self.checks is not None and self.p.check_model.reach is not None  # pddl_reach's
-        self.reach = (ReachExport(self.p, self.objects, self.checks, NOCELL)
-                      if self.measured and self.checks is not None else None)
-        self.front = self.checks is not None and not self.measured  # the rule's cell in front, tall-at
+        self.reach = (ReachExport(self.p, self.objects, self.checks, NOCELL)  # a measured reach: pddl_reach's
+                      if self.checks is not None and self.p.check_model.reach is not None else None)
+        self.front = self.checks is not None and self.reach is None  # the rule's cell in front, tall-at
 
     # -- actions -----------------------------------------------------------
     def actions(self) -> Iterator[tuple[str, str, list[str], list[str], list[str], int]]:
@@ -185,7 +184,7 @@ class _Model:
         pre = ["(handempty)", "(at ?o ?from)", "(clear ?o)"]
         dele = ["(handempty)", "(at ?o ?from)"]
         add = ["(holding ?o)", "(picked-from ?from)", "(clear ?from)"]
-        if self.measured:
+        if self.reach is not None:
             params += ["?co - cell", "?rold - orient"]
             pre += ["(tcell ?o ?co)", "(ori ?o ?rold)", "(lies ?o ?rold ?co)"]
             dele.append("(lies ?o ?rold ?co)")  # a held object lies nowhere
@@ -221,7 +220,7 @@ class _Model:
             pre.append(_lit("above", "?o", a, neg=not on))
             if on:
                 dele.append(f"(above ?o {a})")
-        if self.measured:
+        if self.reach is not None:
             pre.append("(lies ?o ?rold ?co)")
             dele.append("(lies ?o ?rold ?co)")  # a held object lies nowhere
         elif self.checks is not None:
@@ -264,7 +263,7 @@ class _Model:
         for a, kind in cases:
             pre.append({"eq": f"(= ?to {a})", "above": f"(above ?to {a})",
                         "no": f"(not (= ?to {a})) (not (above ?to {a}))"}[kind])
-        if self.measured:
+        if self.reach is not None:
             add.append(f"(lies ?o ?r {dest})")
         elif self.checks is not None:
             params.append("?cg - cell")
@@ -292,7 +291,7 @@ class _Model:
             preds.append("(above ?o - obj ?p - obj)")
         if self.front:
             preds += ["(front ?f - cell ?c - cell)", "(tall-at ?o - obj ?c - cell)", "(blocks ?o - obj ?r - orient)"]
-        if self.measured:
+        if self.reach is not None:
             preds += PREDICATES
         if self.checks is not None:
             preds.append("(unstackable ?o - obj ?r - orient ?p - obj ?rp - orient)")
@@ -306,7 +305,7 @@ class _Model:
         req = REQUIREMENTS[:-1] + (" :action-costs)" if costs else ")")
         lines = [f";; seeplan domain for {_comment(self.p.name)}: {self._header()}",
                  f"(define (domain seeplan-{pddl_name(self.p.name)})", f"  {req}",
-                 f"  (:types cell obj - loc orient{' rlevel' if self.towers else ''}{' side' if self.measured else ''})",
+                 f"  (:types cell obj - loc orient{' rlevel' if self.towers else ''}{' side' if self.reach is not None else ''})",
                  "  (:constants", *consts,
                  "  )",
                  "  (:predicates " + " ".join(preds) + ")"]
