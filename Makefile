@@ -61,7 +61,7 @@ experiment: models
 # the full scale study: clingo against Fast Downward and SymK, shallow and deep task families
 # (2 workers, about 1-2 hours)
 scale: setup
-	$(VENV)/bin/seeplan scale --out docs/scale --workers 2
+	$(VENV)/bin/seeplan scale --reach rule --out docs/scale --workers 2
 
 # the robot's loop under faults on every task family (shallow, towers, two towers, a crowded
 # tower, rearrangements) drawn in turn: 200 episodes per fault level, closed and open loop, in
@@ -102,7 +102,7 @@ physics: setup
 	$(PY) benchmarks/bench_physics.py
 
 # the reach relation measured with the hand in MuJoCo (24 x 24 parts x 10 sides, axial and diagonal
-# approaches, x 10 trials, about 17 minutes on 2 cores; shipped for the packaged catalogue), then the
+# approaches, x 10 trials, about 5 minutes on 2 cores; shipped for the packaged catalogue), then the
 # physics study's reach side (the relation against the rule; plans carried out by the hand on the
 # paper's instances and the shallow and deep families) and the benchmark (planning time physics/rule)
 reach: setup

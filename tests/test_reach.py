@@ -154,3 +154,24 @@ def test_the_neighbours_a_reach_meets_are_those_of_its_approach_from_the_shoulde
     from seeplan.world.reach import near_cell
 
     assert near_cell(Grid(), cell, side) == near
+
+
+def test_a_neighbour_beside_all_the_hand_sweeps_is_clear_unsimulated_and_simulated_it_is_untouched():
+    pytest.importorskip("mujoco")
+    from seeplan.physics.reach import PARAMETERS, Parameters, _approach, _offset, measure, trial
+    from seeplan.physics.sweep import lateral_gap_mm
+
+    cat, hand, p = packaged_catalogue(), packaged_hand(), PARAMETERS
+    bolt, nut = cat.shape("bolt_m20_100"), cat.shape("nut_m20")
+
+    def gap(n, rn, t, rt, side):
+        return lateral_gap_mm(hand, t, rt, n, rn, _offset(side, p.pitch_m), 45.0 * _approach(side),
+                              p.offset_mm, p.yaw_deg)
+
+    # the nearest the packaged catalogue comes to the margin: a lying bolt on the right of a nut
+    assert p.skip_gap_mm < gap(bolt, Y, nut, X, "right") < p.skip_gap_mm + 5
+    skipped = measure(bolt, Y, nut, X, "right", hand)
+    assert not skipped.simulated and skipped.touched == 0 and skipped.max_moved_mm is None
+    rng = np.random.default_rng(3)
+    assert not any(trial(hand, nut, X, bolt, Y, "right", rng, Parameters(trials=1))[0] for _ in range(2))
+    assert gap(bolt, V, nut, V, "front") < 0  # in front, the hand passes over it: simulated

@@ -35,7 +35,8 @@ def test_scale_instances_are_seeded_and_their_walk_bounds_the_shortest_length():
 
 def test_scale_quick_writes_all_four_outputs(tmp_path):
     needs("up_symk")
-    r = runner.invoke(app, ["scale", "--quick", "--workers", "1", "--out", str(tmp_path / "s")])  # in this process
+    # in this process, under the reach make scale states (the peers under a measured one: tests/test_peers.py)
+    r = runner.invoke(app, ["scale", "--quick", "--reach", "rule", "--workers", "1", "--out", str(tmp_path / "s")])
     assert r.exit_code == 0, r.output
     d = tmp_path / "s"
     rows = list(csv.DictReader((d / "scale.csv").open()))
@@ -88,6 +89,8 @@ def test_a_killed_scale_study_resumes(tmp_path):
     assert len(keys) == len(set(keys))  # nothing run twice
     assert after[: len(before)] == before  # nothing lost or redone
     assert len(after) == 4 * 6  # 4 instances × (clingo none/pre × first/100, repl, int)
+    assert {x["reach"]["name"] for x in after} == {"physics"}  # the default: the measured reach
+    assert json.loads((out / "settings.json").read_text())["reach"].startswith("physics ")
     assert (out / "scale.csv").exists()
 
 

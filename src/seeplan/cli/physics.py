@@ -177,13 +177,14 @@ REACH_HELP = """Measure the reach relation: which neighbour blocks the hand's re
 
 For every (neighbour shape, orientation) x (target shape, orientation) of the catalogue (24 x 24 for
 the packaged one) and every neighbouring cell that could matter (front, front_left, front_right,
-left, right, in the approach frame), --trials seeded placements of both parts (5 mm, 5 degrees
+left, right, in the approach frame, each for the axial and the diagonal approach), --trials seeded placements of both parts (5 mm, 5 degrees
 about their cells' centres), settled; then the hand (the packaged youBot-sized gripper; `seeplan
 catalogue show` prints it and its grasps) reaches the target along its path (down a 30 degree line
 from the robot's side, the last 30 mm straight down), closes, and leaves the way it came with the
 part.  A trial touches when the hand or the part comes into contact with the neighbour; a reach is clear when at least 95 % of its trials touched nothing.  Shapes that differ only in
-colour are measured once.  Writes reach.json, reach.png and summary.txt to --out (the packaged
-catalogue's relation ships: about 15 minutes on 2 cores).
+colour are measured once, and a neighbour lying more than 20 mm beside all the hand sweeps is
+recorded clear without a trial (about half the reaches).  Writes reach.json, reach.png and summary.txt to --out (the packaged
+catalogue's relation ships: about 5 minutes on 2 cores).
 
 \b
 Examples:

@@ -56,6 +56,7 @@ def scale(
     out: Annotated[Path | None, typer.Option("--out", "-o", help="results folder")] = None,
     catalogue: common.CatalogueOption = None,
     stability: common.StabilityOption = "physics",
+    reach: common.ReachOption = "physics",
     as_json: common.JsonOption = False,
 ) -> None:
     """The scale study: clingo against Fast Downward and SymK, shallow and deep tasks.
@@ -71,6 +72,7 @@ def scale(
       seeplan scale --objects 4..12 --tasks towers,two-towers --out scale"""
     cat = common._catalogue(catalogue)
     rel = common._stability(stability, cat)
+    reach_rel = common._reach(reach, cat)
     from seeplan.experiments.scale import (  # lazy: a command loads its machinery only when it runs
         ROWS,
         ScaleError,
@@ -95,7 +97,7 @@ def scale(
                           grids=tuple(dict.fromkeys(g.strip() for g in grids.split(",") if g.strip()))
                           if grids is not None else base.grids,
                           runs=runs or base.runs, timeout=timeout or base.timeout, planners=chosen, catalogue=cat,
-                          stability=rel, tasks=families, deep=base.deep)
+                          stability=rel, reach=reach_rel, tasks=families, deep=base.deep)
         if not s.grids:
             raise ScaleError(f"--grids {grids!r}: give ROWSxCOLS, comma-separated (like 5x3,8x6)")
         s.instances()  # checks the grids

@@ -37,6 +37,8 @@ from seeplan.strategies import Options
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.families import DEEP, FAMILIES, FamilyError, Variant, family_instance
 from seeplan.world.lower_bound import lower_bound
+from seeplan.world.reach import RULE as REACH_RULE
+from seeplan.world.reach import ReachRelation
 from seeplan.world.stability import RULE, StabilityRelation
 from seeplan.world.task import Instance
 
@@ -67,6 +69,7 @@ class ScaleSettings:
     max_steps: int = 10
     catalogue: Catalogue = field(default_factory=packaged_catalogue)  # travels to the workers by value
     stability: StabilityRelation = RULE  # what decides the instances' stack checks
+    reach: ReachRelation = REACH_RULE  # ... and their reach checks
     tasks: tuple[str, ...] = FAMILIES  # the task families measured
     deep: tuple[Variant, ...] | None = None  # the deep families' sizes (None: seeplan.world.families.DEEP)
 
@@ -92,10 +95,10 @@ class ScaleSettings:
         return [r for r in rows if r[0] in self.planners or (r[0] == "clingo" and "clingo" in self.planners)]
 
     def to_json(self) -> dict:
-        skip = ("catalogue", "stability", "deep")
+        skip = ("catalogue", "stability", "reach", "deep")
         d = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in skip}
         return {**d, "catalogue": f"{self.catalogue.name} {self.catalogue.content_hash}",
-                "stability": self.stability.label(),
+                "stability": self.stability.label(), "reach": self.reach.label(),
                 "deep": [v.label for v in self.deep] if self.deep is not None else "all"}
 
 
@@ -112,8 +115,8 @@ def _grid(text: str) -> tuple[int, int]:
 
 
 def make_instance(variant: Variant, seed: int, max_steps: int, catalogue: Catalogue,
-                  stability: StabilityRelation = RULE) -> Instance:
-    return family_instance(variant, seed, catalogue, stability, max_steps)
+                  stability: StabilityRelation = RULE, reach: ReachRelation = REACH_RULE) -> Instance:
+    return family_instance(variant, seed, catalogue, stability, max_steps).under(reach)
 
 
 def record_key(rec: dict) -> tuple | None:
@@ -124,16 +127,17 @@ def record_key(rec: dict) -> tuple | None:
 
 
 def execute(variant: Variant, seed: int, row: tuple[str, str, str], timeout: float, max_steps: int,
-            catalogue: Catalogue, stability: StabilityRelation = RULE, peers: PeerPool | None = None) -> dict:
+            catalogue: Catalogue, stability: StabilityRelation = RULE, peers: PeerPool | None = None,
+            reach: ReachRelation = REACH_RULE) -> dict:
     """One row of one instance; never raises (a failure is an ``error`` record).  ``peers``:
     warm peer children to use (None: this worker process's own, :func:`worker_peers`)."""
     planner, strategy, target = row
     rec = {"instance": None, "family": variant.family, "variant": variant.label, "objects": variant.objects,
            "grid": f"{variant.rows}x{variant.cols}", "seed": seed, "planner": planner, "strategy": strategy,
            "target": target, "status": "error", "time_s": None, "length": None, "queries": None, "plans": 0,
-           "stability": stability.to_json()}
+           "stability": stability.to_json(), "reach": reach.to_json()}
     try:
-        inst = make_instance(variant, seed, max_steps, catalogue, stability)
+        inst = make_instance(variant, seed, max_steps, catalogue, stability, reach)
         rec["instance"] = inst.problem.name
         rec["lower_bound"] = lower_bound(inst.problem)
         if planner == "anytime":
@@ -225,7 +229,8 @@ def planned_runs(s: ScaleSettings) -> list[tuple]:
 
 def prepare(s: ScaleSettings, out: Path) -> None:
     """Create ``out``; refuse to mix results of another timeout or step bound."""
-    claim_folder(out, s.to_json(), ("timeout", "max_steps", "catalogue", "stability"), ScaleError)
+    claim_folder(out, s.to_json(), ("timeout", "max_steps", "catalogue", "stability", "reach"), ScaleError,
+                 legacy={"reach": "rule"})
 
 
 def run_study(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, int], None] | None = None
@@ -240,7 +245,7 @@ def _run(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, 
     store = RunStore(out / "runs.jsonl", key=record_key)
     runs = planned_runs(s)
     try:
-        names = {(v, seed): make_instance(v, seed, s.max_steps, s.catalogue, s.stability).problem.name
+        names = {(v, seed): make_instance(v, seed, s.max_steps, s.catalogue, s.stability, s.reach).problem.name
                  for v, seed in s.instances()}
     except FamilyError as e:
         raise ScaleError(str(e)) from None
@@ -248,6 +253,6 @@ def _run(s: ScaleSettings, out: Path, executor, on_result: Callable[[dict, int, 
     with PeerPool() as pool:  # warm peer children for the runs of this process (a worker's are its own)
         shared = pool if getattr(executor, "in_process", False) else None
         records = store.run_missing(executor, execute, runs, keys,
-                                    (s.timeout, s.max_steps, s.catalogue, s.stability, shared), on_result)
+                                    (s.timeout, s.max_steps, s.catalogue, s.stability, shared, s.reach), on_result)
     write_report(s, records, out)
     return records

@@ -12,8 +12,11 @@ the hand reaches the target along its path, closes, and leaves with it
 it carries, comes into contact with the neighbour (MuJoCo contacts: a
 penetration, so a force); how far the neighbour moved is recorded beside it,
 never counted (a lying round part rolls by itself).  The approach
-runs along the grid's x axis (``horiz_x`` along it).  Written as
-``reach.json`` (:mod:`seeplan.world.reach`).
+runs along the grid's x axis (``horiz_x`` along it), or along the diagonal
+between x and y for the diagonal sides.  A configuration whose neighbour
+lies beside all that the hand sweeps, by more than ``skip_gap_mm``, is
+recorded clear without a trial (:mod:`seeplan.physics.sweep`): about half of
+them.  Written as ``reach.json`` (:mod:`seeplan.world.reach`).
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ from seeplan.files import write_atomic
 from seeplan.physics.carry import CLEAR_M
 from seeplan.physics.gripper import HandDriver, hand_xml, path
 from seeplan.physics.models import build
+from seeplan.physics.sweep import lateral_gap_mm
 from seeplan.physics.towers import twin_key
 from seeplan.pool import run_all
 from seeplan.scenes.placement import footprint_centre, object_pose, vertical_span
@@ -41,7 +45,7 @@ from seeplan.world.hand import Hand, grasp, packaged_hand
 from seeplan.world.reach import FORMAT, FRONTS, SIDES, ReachRelation, needed, packaged_reach, parse_reach
 from seeplan.world.shapes import Orientation, Shape
 
-VERSION = 2  # 2: the diagonal approaches measured
+VERSION = 2  # 2: the diagonal approaches measured (the verdicts unchanged since by the unsimulated reaches)
 PITCH_M = 0.12  # the packaged grid's cell pitch
 
 
@@ -55,6 +59,7 @@ class Parameters:
     min_share: float = 0.95  # a reach is clear when at least this share of its trials touched nothing
     pitch_m: float = PITCH_M
     seed: int = 0
+    skip_gap_mm: float = 20.0  # a neighbour this far beside all the hand sweeps is clear unsimulated (physics.sweep)
 
 
 PARAMETERS = Parameters()
@@ -69,8 +74,10 @@ class ReachResult:
     side: str
     trials: int
     touched: int  # trials in which the hand or the part touched the neighbour
-    max_moved_mm: float  # the neighbour's largest displacement over the trials (a trial stops at its first touch)
+    max_moved_mm: float | None  # the neighbour's largest displacement over the trials (a trial stops at its
+    # first touch); None when not simulated
     rule: bool  # the paper's rule: the neighbour, in front, stands taller than 60 mm
+    simulated: bool = True  # False: the neighbour lies beside all the hand sweeps, so no trial can touch it
 
     def clear(self, min_share: float) -> bool:
         return self.trials - self.touched >= needed(self.trials, min_share)
@@ -147,14 +154,19 @@ def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, 
 
 def measure(neighbour: Shape, r_n: Orientation, target: Shape, r_t: Orientation, side: str,
             hand: Hand, p: Parameters = PARAMETERS) -> ReachResult:
-    """One configuration over its trials, seeded by its names."""
+    """One configuration over its trials, seeded by its names; none simulated when the neighbour
+    lies farther than ``p.skip_gap_mm`` beside all the hand sweeps (:mod:`seeplan.physics.sweep`)."""
+    rule = side in FRONTS and blocks(neighbour, r_n)
+    gap = lateral_gap_mm(hand, target, r_t, neighbour, r_n, _offset(side, p.pitch_m), 45.0 * _approach(side),
+                         p.offset_mm, p.yaw_deg)
+    if gap > p.skip_gap_mm:
+        return ReachResult(neighbour.name, r_n.value, target.name, r_t.value, side, p.trials, 0, None, rule, False)
     rng = np.random.default_rng([p.seed, *(ord(c) for c in f"{neighbour.name}{r_n}{target.name}{r_t}{side}")])
     touched, worst = 0, 0.0
     for _ in range(p.trials):
         hit, moved, _names = trial(hand, target, r_t, neighbour, r_n, side, rng, p)
         touched += hit
         worst = max(worst, moved)
-    rule = side in FRONTS and blocks(neighbour, r_n)
     return ReachResult(neighbour.name, r_n.value, target.name, r_t.value, side, p.trials, touched,
                        round(worst, 2), rule)
 

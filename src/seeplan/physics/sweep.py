@@ -1,0 +1,88 @@
+"""How far beside the hand's path a neighbour lies: the reaches that need no
+simulation.
+
+A reach's path lies in one vertical plane (:func:`seeplan.physics.gripper.path`:
+along the approach ``u`` and up), so everything it moves — the palm, the
+fingers, the forearm up the approach line and, leaving, the part in the
+hand — stays within a band of the lateral axis ``v = z × u``.  A neighbour
+whose mesh, under every placement error of the trials (offset and yaw), stays
+farther than ``margin`` outside that band cannot be touched in any trial:
+the measurement records it as clear without stepping the world
+(:func:`seeplan.physics.reach.measure`).
+
+The margin covers what the bands leave out: a part that moves by itself
+(a lying tube rolls about 6 mm in a trial; no other part moves at all, as
+the full measurement of the packaged catalogue shows) and a part shifted in
+the jaws as they close.  The full measurement of the packaged catalogue,
+every trial simulated, has no touch on any configuration this module lets
+pass (tested on the shipped relation).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from seeplan.physics.gripper import hand_poses
+from seeplan.scenes.meshes import shape_vertices
+from seeplan.scenes.placement import footprint_centre, object_pose
+from seeplan.world.hand import Hand, grasp
+from seeplan.world.shapes import Orientation, Shape
+
+YAW_SAMPLES = 21  # the yaw error's range, sampled (its extremes included) for a mesh's lateral extent
+
+
+def lateral_axis(heading_deg: float) -> np.ndarray:
+    """``v``, the horizontal unit vector to the left of an approach heading ``heading_deg``."""
+    t = math.radians(heading_deg)
+    return np.array([-math.sin(t), math.cos(t)])
+
+
+@cache
+def part_band(shape: Shape, r: Orientation, heading_deg: float, yaw_deg: float) -> tuple[float, float]:
+    """(lowest, highest) lateral coordinate, metres, of the part's mesh about its footprint's
+    centre, over every yaw within ``yaw_deg`` of its cell's."""
+    v, verts = lateral_axis(heading_deg), shape_vertices(shape)
+    lo, hi = math.inf, -math.inf
+    for yaw in np.linspace(-yaw_deg, yaw_deg, YAW_SAMPLES):
+        pose = object_pose(shape, r, np.zeros(2), 0.0, float(yaw))
+        lateral = ((verts @ pose[:3, :3].T)[:, :2] + pose[:2, 3] - footprint_centre(shape, pose)) @ v
+        lo, hi = min(lo, float(lateral.min())), max(hi, float(lateral.max()))
+    return lo, hi
+
+
+def hand_band(hand: Hand, target: Shape, r: Orientation, heading_deg: float) -> tuple[float, float]:
+    """(lowest, highest) lateral coordinate, metres, of the hand about the jaw centre as it
+    reaches ``target`` lying ``r``: palm and fingers at the grasp's widest gap, the forearm."""
+    g = grasp(hand, target, r)
+    v = lateral_axis(heading_deg)
+    radius = hand.forearm_radius_mm / 1000  # the forearm's axis runs up the approach line: no lateral part
+    lo, hi = -radius, radius
+    palm = np.array([hand.palm_mm[1], hand.palm_mm[0], hand.palm_mm[2]]) / 2000
+    finger = np.array([hand.finger_mm[1], hand.finger_mm[2], hand.finger_mm[0]]) / 2000
+    poses = hand_poses(hand, g, np.zeros(3), heading_deg, max(g.opening_mm, g.across_mm))
+    for body, half in (("hand_palm", palm), ("hand_finger_a", finger), ("hand_finger_b", finger)):
+        pos, (w, x, y, z) = poses[body]
+        rot = Rotation.from_quat([x, y, z, w]).as_matrix()
+        reach = float(np.abs(v @ rot[:2, :]) @ half)  # the box's half extent along v
+        lo, hi = min(lo, float(pos[:2] @ v) - reach), max(hi, float(pos[:2] @ v) + reach)
+    return lo, hi
+
+
+def lateral_gap_mm(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape, r_n: Orientation,
+                   offset_m: np.ndarray, heading_deg: float, offset_err_mm: float, yaw_deg: float) -> float:
+    """The least lateral distance, mm, between the band the hand and the part it carries sweep and
+    the neighbour's mesh, its cell's centre at ``offset_m`` from the target's, each part off its
+    cell's centre by up to ``offset_err_mm`` per axis and ``yaw_deg``; negative when they overlap."""
+    v = lateral_axis(heading_deg)
+    err = offset_err_mm / 1000 * float(np.abs(v).sum())
+    h_lo, h_hi = hand_band(hand, target, r_t, heading_deg)
+    p_lo, p_hi = part_band(target, r_t, heading_deg, yaw_deg)
+    s_lo, s_hi = min(h_lo, p_lo) - err, max(h_hi, p_hi) + err
+    n_lo, n_hi = part_band(neighbour, r_n, heading_deg, yaw_deg)
+    centre = float(np.asarray(offset_m) @ v)
+    n_lo, n_hi = centre + n_lo - err, centre + n_hi + err
+    return 1000 * max(n_lo - s_hi, s_lo - n_hi)
