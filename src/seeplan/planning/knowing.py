@@ -33,7 +33,7 @@ from seeplan.feasibility.knowledge import Knowledge
 from seeplan.planning.facts import basis_args, basis_atom, const
 from seeplan.planning.planner import Deadline, Planner
 from seeplan.world.canonical import canonical
-from seeplan.world.checks import Basis, Blocks, CarryCheck, StackCheck, carry_bases, plan_checks
+from seeplan.world.checks import Basis, Blocks, CarryCheck, StackCheck, all_bases, plan_checks
 from seeplan.world.geometry import stable
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Plan, Problem
@@ -86,22 +86,16 @@ class KnowledgePlanner:
         self.planner = Planner(self.names.problem(problem), seed=seed, extra=("knowledge.lp",), levers=levers,
                                facts=stack_odds(problem, knowledge),
                                known=lambda b: knowledge.fails(renamed(b, back)))
-        objs = sorted(back)  # canonical names; each basis paired with its basis in the problem's names
-        # the bases of two objects (stack and carry checks), decided once per pattern of what they read
-        self._paired: list[tuple[Basis, Basis]] = [
-            (StackCheck(u, ru, lo, rl), StackCheck(back[u], ru, back[lo], rl))
-            for u in objs for lo in objs if u != lo for ru in ORIENTS for rl in ORIENTS]
-        if problem.stability.has_loads:
-            self._paired += [(c, CarryCheck(back[c.obj], c.r_obj, back[c.support] if c.support else None,
-                                            c.r_support, c.load)) for c in carry_bases(objs)]
-        sides = problem.check_model.reach
-        if sides is None:  # the rule's reach: one object per basis
-            self._blocks = [(Blocks(b, r), Blocks(back[b], r)) for b in objs for r in ORIENTS]
-        else:  # a measured reach: the blocker and the part in the hand
-            self._blocks = []
-            self._paired += [(Blocks(b, r, o, ro, side), Blocks(back[b], r, back[o], ro, side))
-                             for b in objs for o in objs if b != o for r in ORIENTS for ro in ORIENTS
-                             for side in sides]
+        # every basis the externals name (seeplan.world.checks.all_bases), in canonical names, paired with
+        # itself in the problem's; those of two objects decided once per pattern of what they read, the
+        # rule's reach bases (one object) on their own
+        self._paired: list[tuple[Basis, Basis]] = []
+        self._blocks: list[tuple[Blocks, Blocks]] = []
+        for b in all_bases(sorted(back), model=problem.check_model):
+            if isinstance(b, Blocks) and b.part is None:
+                self._blocks.append((b, Blocks(back[b.blocker], b.r_blocker)))
+            else:
+                self._paired.append((b, renamed(b, back)))
         self._state: dict[Basis, tuple[bool, ...]] = {}  # absent: OPEN
         self._known: set[str] = set()
         self._synced: set[str] | None = None  # the objects known at the last sync
