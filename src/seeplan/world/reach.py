@@ -7,14 +7,16 @@ here: this module holds no MuJoCo).
 
 ``reach.json``::
 
-    {"format": 1, "catalogue": {"name": ..., "content_hash": ...},
+    {"format": 2, "catalogue": {"name": ..., "content_hash": ...},
      "hand": {...the hand, seeplan.world.hand...},
      "parameters": {"trials": 10, "min_share": 0.95, ...},
      "reaches": [{"neighbour": ..., "neighbour_orientation": ..., "target": ...,
                   "target_orientation": ..., "side": "front", "trials": 10,
-                  "touched": 0, "clear": true, ...}, ...]}
+                  "touched": 0, "clear": true, "simulated": true, ...}, ...]}
 
 A reach is clear when at least ``min_share`` of its trials touched nothing.
+A reach with ``"simulated": false`` was recorded clear without a trial: its
+neighbour lies beside all the hand sweeps (:mod:`seeplan.physics.sweep`).
 """
 
 from __future__ import annotations
