@@ -114,9 +114,12 @@ def _blind(inst: Instance, error: tuple[float, float], timeout: float, seed: int
                   if fails(c.basis) is True), None)
     if first is None or not isinstance(first[1], ReachCheck):
         return None
+    c, shape = first[1], inst.shapes.__getitem__
+    assert c.part is not None and c.r_part is not None  # a measured reach names the part in the hand
+    touched, trials = p.reach.measured(shape(c.blocker).name, c.r_blocker, shape(c.part).name, c.r_part, c.side)
     hit = replay(inst, plan, error, seed, packaged_hand())
-    return {"step": first[0], "check": str(first[1]), "collided": any(c["t"] == first[0] for c in hit.collisions),
-            "collisions": hit.collisions}
+    return {"step": first[0], "check": str(c), "measured": [touched, trials],
+            "collided": any(x["t"] == first[0] for x in hit.collisions), "collisions": hit.collisions}
 
 
 def measure(family: str, inst: Instance, reach: ReachRelation, error: tuple[float, float], timeout: float,
@@ -160,6 +163,13 @@ def _count(recs: list[dict], key: Callable[[dict], bool | None]) -> list[int]:
     return [sum(seen), len(seen)]
 
 
+def _mostly(r: dict) -> bool | None:
+    """Whether the reach that rejected the blind plan touched in most of its measured trials (None: no
+    rejection)."""
+    b = r.get("blind")
+    return None if not b else 2 * b["measured"][0] > b["measured"][1]
+
+
 def reach_summary(records: list[dict]) -> dict:
     """Per family and over all: [yes, of] for each figure."""
     fams = list(dict.fromkeys(r["family"] for r in records))
@@ -170,6 +180,8 @@ def reach_summary(records: list[dict]) -> dict:
             "physics_clean": _count(recs, lambda r: r.get("physics", {}).get("clean")),
             "rule_clean": _count(recs, lambda r: r.get("rule", {}).get("clean")),
             "blind_collide": _count(recs, lambda r: r["blind"]["collided"] if r.get("blind") else None),
+            "blind_collide_mostly": _count(recs, lambda r: r["blind"]["collided"] if _mostly(r) is True else None),
+            "blind_collide_seldom": _count(recs, lambda r: r["blind"]["collided"] if _mostly(r) is False else None),
             "errors": sum("message" in r for r in recs),
         }
     return out
@@ -202,6 +214,10 @@ def reach_report(f: dict, agree: dict[str, dict[str, int]]) -> str:
               f"predicted: {clean:.1%} ({'met' if clean >= CLEAN else 'missed'}).",
               f"- Target: ≥ {REAL:.0%} of the blind plans the relation rejects for reach really collide: "
               f"{real:.1%} ({'met' if real >= REAL else 'missed'})."]
+    lines += [f"- The blind rejections by the reach that rejected them: of those that touched in most of "
+              f"their measured trials, {_share(a['blind_collide_mostly'])} collide; of those that touched in "
+              f"half or fewer (blocked all the same: a reach is clear only when nearly all its trials touch "
+              f"nothing, min_share), {_share(a['blind_collide_seldom'])}."]
     if a["errors"]:
         lines.append(f"- {a['errors']} instances raised (their message is in reach_study.json).")
     return "\n".join(lines) + "\n"
