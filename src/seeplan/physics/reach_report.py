@@ -26,8 +26,11 @@ def summary(results: list[ReachResult], min_share: float) -> str:
         if not rows:
             continue
         blocked = [r for r in rows if not r.clear(min_share)]
+        unsimulated = sum(not r.simulated for r in rows)
         lines.append(f"{side}: {len(blocked)} of {len(rows)} reaches blocked"
-                     + ("" if blocked else " (this side never matters)"))
+                     + ("" if blocked else " (this side never matters)")
+                     + (f"; {unsimulated} clear unsimulated (the neighbour beside all the hand sweeps)"
+                        if unsimulated else ""))
         if side in FRONTS:
             agree = sum(r.rule == (not r.clear(min_share)) for r in rows)
             only_rule = sum(r.rule and r.clear(min_share) for r in rows)
