@@ -55,7 +55,9 @@ def test_a_whole_reach_file_reads_and_a_broken_one_is_one_line(tmp_path):
            "mismatched": json.dumps(_file(cat, catalogue={"name": "other", "content_hash": "0" * 16})),
            "short": json.dumps(_file(cat, reaches=_file(cat)["reaches"][:-1])),
            "lying": json.dumps(_file(cat, reaches=[{**r, "touched": 2} for r in _file(cat)["reaches"]])),
-           "format 1": json.dumps(_file(cat, format=1))}
+           "format 1": json.dumps(_file(cat, format=1)),
+           "unsimulated touch": json.dumps(_file(cat, reaches=[{**r, "touched": 1, "clear": False, "simulated": False}
+                                                               for r in _file(cat)["reaches"]]))}
     for what, body in bad.items():
         path = tmp_path / f"{what}.json"
         path.write_text(body)

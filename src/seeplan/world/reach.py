@@ -195,6 +195,8 @@ def parse_reach(text: str, source: str, catalogue: Catalogue, name: str | None =
         if clear is not (n - touched >= needed(n, share)):
             raise _fail(source, f"reaches.{i}: clear is {clear}, but {touched} of {n} trials touched "
                                 f"(min_share {share:g})")
+        if row.get("simulated", True) is False and touched:
+            raise _fail(source, f"reaches.{i}: touched {touched} of {n} trials, but not simulated")
         if key in table:
             raise _fail(source, f"reaches.{i}: {' '.join(key)} twice")
         table[key] = (touched, n)
