@@ -241,10 +241,10 @@ def reach_figure(f: dict, path: Path) -> None:
         drawn = ax.bar(xs, ys, width, label=name)
         for b, fam in zip(drawn, fams, strict=True):
             ax.text(b.get_x() + b.get_width() / 2, b.get_height() + 1, "{}/{}".format(*f[fam][key]),
-                    ha="center", fontsize=6)
+                    ha="center", va="bottom", fontsize=6, rotation=90)
     ax.axhline(100 * CLEAN, color="black", lw=0.8, ls="--", label=f"target {100 * CLEAN:g} %")
     ax.set_xticks(range(len(fams)), fams)
-    ax.set_ylim(0, 118)
+    ax.set_ylim(0, 125)
     ax.set_yticks(range(0, 101, 20))
     ax.set_ylabel("plans (%)")
     ax.set_title("Plans carried out by the hand in MuJoCo, per task family", fontsize=9)
