@@ -45,7 +45,7 @@ from seeplan.world.hand import Hand, grasp, packaged_hand
 from seeplan.world.reach import FORMAT, FRONTS, SIDES, ReachRelation, needed, packaged_reach, parse_reach
 from seeplan.world.shapes import Orientation, Shape
 
-VERSION = 2  # 2: the diagonal approaches measured (the verdicts unchanged since by the unsimulated reaches)
+VERSION = 2  # 2: the diagonal approaches measured (and since, reaches beside the hand's sweep unsimulated: same counts)
 PITCH_M = 0.12  # the packaged grid's cell pitch
 
 

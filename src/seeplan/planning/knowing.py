@@ -90,12 +90,10 @@ class KnowledgePlanner:
         # itself in the problem's; those of two objects decided once per pattern of what they read, the
         # rule's reach bases (one object) on their own
         self._paired: list[tuple[Basis, Basis]] = []
-        self._blocks: list[tuple[Blocks, Blocks]] = []
+        self._blocks: list[tuple[Basis, Basis]] = []
         for b in all_bases(sorted(back), model=problem.check_model):
-            if isinstance(b, Blocks) and b.part is None:
-                self._blocks.append((b, Blocks(back[b.blocker], b.r_blocker)))
-            else:
-                self._paired.append((b, renamed(b, back)))
+            rule_reach = isinstance(b, Blocks) and b.part is None
+            (self._blocks if rule_reach else self._paired).append((b, renamed(b, back)))
         self._state: dict[Basis, tuple[bool, ...]] = {}  # absent: OPEN
         self._known: set[str] = set()
         self._synced: set[str] | None = None  # the objects known at the last sync
@@ -128,7 +126,7 @@ class KnowledgePlanner:
                 value = patterns[key] = (d is True, d is False)
             self._set(b, value, values)
         for c, orig_c in self._blocks:
-            if new is None or orig_c.blocker in new:
+            if new is None or new.intersection(orig_c.needs):
                 d = kn.decide(orig_c)
                 self._set(c, (d is True, d is False), values)
         for o, k in self.names.forward.items():
