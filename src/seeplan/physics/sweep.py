@@ -6,16 +6,18 @@ along the approach ``u`` and up), so everything it moves — the palm, the
 fingers, the forearm up the approach line and, leaving, the part in the
 hand — stays within a band of the lateral axis ``v = z × u``.  A neighbour
 whose mesh, under every placement error of the trials (offset and yaw), stays
-farther than ``margin`` outside that band cannot be touched in any trial:
-the measurement records it as clear without stepping the world
+farther than a margin (``skip_gap_mm``) outside that band cannot be touched
+in any trial: the measurement records it as clear without stepping the world
 (:func:`seeplan.physics.reach.measure`).
 
-The margin covers what the bands leave out: a part that moves by itself
-(a lying tube rolls about 6 mm in a trial; no other part moves at all, as
-the full measurement of the packaged catalogue shows) and a part shifted in
-the jaws as they close.  The full measurement of the packaged catalogue,
-every trial simulated, has no touch on any configuration this module lets
-pass (tested on the shipped relation).
+The margin, 20 mm, covers what the bands leave out: a part that moves by
+itself (a lying tube rolls about 6 mm in a trial; no other part moves at all
+in the full measurement of the packaged catalogue) and a part shifted in the
+jaws as they close.  Checked against that full measurement, every trial
+simulated, when this module landed: none of the 3 036 configurations it lets
+pass touched in any of its 10 trials, and the nearest that touched overlaps
+the band by 8.7 mm.  ``tests/test_reach.py`` simulates the configuration
+nearest the margin.
 """
 
 from __future__ import annotations
