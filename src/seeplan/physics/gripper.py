@@ -31,13 +31,20 @@ def _fmt(v) -> str:
 PARK = "-3 -3 3"  # where the hand waits between moves, far from the table
 
 
+def box_half_sizes(hand: Hand) -> dict[str, np.ndarray]:
+    """The half sizes (metres, in each body's frame) of the palm's and each finger's box."""
+    along, across, tall = (x / 2000 for x in hand.palm_mm)
+    length, width, thick = (x / 2000 for x in hand.finger_mm)
+    finger = np.array([width, thick, length])
+    return {"hand_palm": np.array([across, along, tall]), "hand_finger_a": finger, "hand_finger_b": finger}
+
+
 def hand_xml(hand: Hand) -> str:
     """The hand's mocap bodies (MJCF), each geom centred on its body (poses: :func:`hand_poses`),
     parked far from the table."""
-    along, across, tall = (x / 2000 for x in hand.palm_mm)
-    length, width, thick = (x / 1000 for x in hand.finger_mm)
-    finger = f'<geom type="box" size="{width / 2:.6g} {thick / 2:.6g} {length / 2:.6g}" rgba="0.3 0.3 0.35 1"/>'
-    return (f'<body name="hand_palm" mocap="true" pos="{PARK}"><geom type="box" size="{across:.6g} {along:.6g} {tall:.6g}" '
+    half = box_half_sizes(hand)
+    finger = f'<geom type="box" size="{_fmt(half["hand_finger_a"])}" rgba="0.3 0.3 0.35 1"/>'
+    return (f'<body name="hand_palm" mocap="true" pos="{PARK}"><geom type="box" size="{_fmt(half["hand_palm"])}" '
             f'rgba="0.25 0.25 0.3 1"/></body>'
             f'<body name="hand_forearm" mocap="true" pos="{PARK}"><geom type="cylinder" size="{hand.forearm_radius_mm / 1000:.6g} '
             f'{hand.forearm_length_mm / 2000:.6g}" rgba="0.9 0.5 0.1 1"/></body>'

@@ -28,7 +28,7 @@ from functools import cache
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from seeplan.physics.gripper import hand_poses
+from seeplan.physics.gripper import box_half_sizes, hand_poses
 from seeplan.scenes.meshes import shape_vertices
 from seeplan.scenes.placement import footprint_centre, object_pose
 from seeplan.world.hand import Hand, grasp
@@ -63,10 +63,8 @@ def hand_band(hand: Hand, target: Shape, r: Orientation, heading_deg: float) -> 
     v = lateral_axis(heading_deg)
     radius = hand.forearm_radius_mm / 1000  # the forearm's axis runs up the approach line: no lateral part
     lo, hi = -radius, radius
-    palm = np.array([hand.palm_mm[1], hand.palm_mm[0], hand.palm_mm[2]]) / 2000
-    finger = np.array([hand.finger_mm[1], hand.finger_mm[2], hand.finger_mm[0]]) / 2000
     poses = hand_poses(hand, g, np.zeros(3), heading_deg, max(g.opening_mm, g.across_mm))
-    for body, half in (("hand_palm", palm), ("hand_finger_a", finger), ("hand_finger_b", finger)):
+    for body, half in box_half_sizes(hand).items():
         pos, (w, x, y, z) = poses[body]
         rot = Rotation.from_quat([x, y, z, w]).as_matrix()
         reach = float(np.abs(v @ rot[:2, :]) @ half)  # the box's half extent along v
