@@ -6,7 +6,7 @@ A model names step t's action ``move(O,L,R)`` by three atoms, ``moved(O,t)``,
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 from clingo import Symbol, SymbolType
@@ -71,53 +71,41 @@ def decode_checks(symbols: Iterable[Symbol]) -> list[tuple[int, Check]]:
     move is a stack check; ``blocker(B,Cb,t)`` with ``ori_is(B,Rb,t-1)`` is a
     reach check for each ``front(K,Cb,C,t)`` (``pick``: of the moved object,
     ``dest``: of the destination); under a measured reach relation,
-    ``near_blocker(K,S,B,Cb,t)`` with ``part(K,O,Ro,t)`` and the reached cell
-    (``pick_cell``, ``dest_cell``) is one; ``rests(X,R,Y,Ry,t)`` with ``bears(X,K,t)``
-    is a carry check.  Read the model with all its atoms."""
+    ``reach_blocker(K,S,B,t)`` with ``part(K,O,Ro,t)``, the blocker's table cell
+    (``tcell(B,Cb,t-1)``) and the reached cell (``pick_cell``, ``dest_cell``) is
+    one; ``rests(X,R,Y,Ry,t)`` with ``bears(X,K,t)`` is a carry check.  Read the
+    model with all its atoms."""
     symbols = list(symbols)
     moves = decode_plan(symbols).moves
-    ori: dict[tuple[str, int], str] = {}
-    fronts: dict[tuple[str, int], list[tuple[str, str]]] = defaultdict(list)
-    blockers: list[tuple[str, str, int]] = []
-    rests: list[tuple[str, str, Symbol, Symbol, int]] = []
-    bears: dict[tuple[str, int], int] = {}
-    near: list[tuple[str, str, str, str, int]] = []  # a measured reach's: kind, side, blocker, its cell, step
-    reached: dict[tuple[str, int], str] = {}  # (kind, step) -> the cell reached
-    parts: dict[tuple[str, int], str] = {}  # (kind, step) -> the orientation of the part in the hand
-    out: list[tuple[int, Check]] = []
+    atoms: dict[tuple[str, int], list[Sequence[Symbol]]] = defaultdict(list)
     for s in symbols:
-        args = s.arguments
-        if s.name == "near_blocker" and len(args) == 5:
-            near.append((_name(args[0]), _name(args[1]), _name(args[2]), _name(args[3]), args[4].number))
-        elif s.name in ("pick_cell", "dest_cell") and len(args) == 2:
-            reached[(s.name[:-5], args[1].number)] = _name(args[0])
-        elif s.name == "part" and len(args) == 4:
-            parts[(_name(args[0]), args[3].number)] = _name(args[2])
-        elif s.name == "ori_is" and len(args) == 3:
-            ori[(_name(args[0]), args[2].number)] = _name(args[1])
-        elif s.name == "front" and len(args) == 4:
-            fronts[(_name(args[1]), args[3].number)].append((_name(args[0]), _name(args[2])))
-        elif s.name == "blocker" and len(args) == 3:
-            blockers.append((_name(args[0]), _name(args[1]), args[2].number))
-        elif s.name == "rests" and len(args) == 5:
-            rests.append((_name(args[0]), _name(args[1]), args[2], args[3], args[4].number))
-        elif s.name == "bears" and len(args) == 3:
-            bears[(_name(args[0]), args[2].number)] = args[1].number
-        elif s.name == "onto" and len(args) == 3:
-            t = args[2].number
-            m = moves[t - 1]
-            out.append((t - 1, StackCheck(m.obj, m.orientation, _name(args[0]), Orientation(_name(args[1])))))
-    for b, cb, t in blockers:
-        rb = Orientation(ori[(b, t - 1)])
-        m = moves[t - 1]
-        for role, c in fronts[(cb, t)]:
-            out.append((t - 1, ReachCheck(b, cb, rb, m.obj if role == "pick" else m.to, c)))
-    for kind, side, b, cb, t in near:
-        m = moves[t - 1]
-        out.append((t - 1, ReachCheck(b, cb, Orientation(ori[(b, t - 1)]), m.obj if kind == "pick" else m.to,
-                                      reached[(kind, t)], m.obj, Orientation(parts[(kind, t)]), side)))
-    for x, r, y, ry, t in rests:
+        atoms[(s.name, len(s.arguments))].append(s.arguments)
+    ori = {(_name(o), t.number): _name(r) for o, r, t in atoms[("ori_is", 3)]}
+    cells = {(_name(o), t.number): _name(c) for o, c, t in atoms[("tcell", 3)]}
+    reached = {(kind, t.number): _name(c) for kind in ("pick", "dest") for c, t in atoms[(f"{kind}_cell", 2)]}
+    parts = {(_name(k), t.number): _name(r) for k, _, r, t in atoms[("part", 4)]}  # the part in the hand
+    bears = {(_name(x), t.number): k.number for x, k, t in atoms[("bears", 3)]}
+    fronts: dict[tuple[str, int], list[tuple[str, str]]] = defaultdict(list)
+    for k, cb, c, t in atoms[("front", 4)]:
+        fronts[(_name(cb), t.number)].append((_name(k), _name(c)))
+    out: list[tuple[int, Check]] = []
+    for lower, r_l, t in atoms[("onto", 3)]:
+        m = moves[t.number - 1]
+        out.append((t.number - 1, StackCheck(m.obj, m.orientation, _name(lower), Orientation(_name(r_l)))))
+    for b, cb, t in atoms[("blocker", 3)]:
+        m, rb = moves[t.number - 1], Orientation(ori[(_name(b), t.number - 1)])
+        for role, reached_cell in fronts[(_name(cb), t.number)]:
+            out.append((t.number - 1, ReachCheck(_name(b), _name(cb), rb, m.obj if role == "pick" else m.to,
+                                                 reached_cell)))
+    for k, side, b, t in atoms[("reach_blocker", 4)]:
+        kind, blocker, n = _name(k), _name(b), t.number
+        m = moves[n - 1]
+        out.append((n - 1, ReachCheck(blocker, cells[(blocker, n - 1)], Orientation(ori[(blocker, n - 1)]),
+                                      m.obj if kind == "pick" else m.to, reached[(kind, n)], m.obj,
+                                      Orientation(parts[(kind, n)]), _name(side))))
+    for x, r, y, ry, t in atoms[("rests", 5)]:
         on_table = y.type is SymbolType.Number
-        out.append((t - 1, CarryCheck(x, Orientation(r), None if on_table else _name(y),
-                                      None if on_table else Orientation(_name(ry)), bears[(x, t)])))
+        out.append((t.number - 1, CarryCheck(_name(x), Orientation(_name(r)), None if on_table else _name(y),
+                                             None if on_table else Orientation(_name(ry)),
+                                             bears[(_name(x), t.number)])))
     return sorted(out, key=lambda tc: (tc[0], str(tc[1])))

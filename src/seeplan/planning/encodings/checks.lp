@@ -23,6 +23,11 @@
 %                            reached cell: with ori_is(B,Rb,t-1), the move needs
 %                            reach_blocked_ext(B,Cb,Rb,X,C,_) for each such front
 %                            (X the moved object or the destination)
+%         reach_blocker(K,S,B,t)  with reach_parts: object B, not moved, lies
+%                            on side S of the cell the move at t reaches (K as
+%                            for front); with ori_is(B,Rb,t-1), tcell(B,Cb,t-1)
+%                            and part(K,O,Ro,t), the move needs
+%                            reach_blocked_ext(B,Cb,Rb,X,C,Ro)
 %         rests(X,R,Y,Ry,t)  with towers: the move at t puts one more object
 %                            on X's column; X lies R on Y lying Ry (Y, Ry
 %                            both 0: on the table)
@@ -77,8 +82,9 @@ part(pick,O,R,t) :- reach_parts, moved(O,t), ori_is(O,R,t-1).
 part(dest,O,R,t) :- reach_parts, moved(O,t), rot(R,t).
 side_cell(pick,S,Cb,t) :- reach_parts, pick_cell(C,t), near(S,Cb,C).
 side_cell(dest,S,Cb,t) :- reach_parts, dest_cell(C,t), near(S,Cb,C).
-near_blocker(K,S,B,Cb,t) :- side_cell(K,S,Cb,t), tcell(B,Cb,t-1), not moved(B,t).
-reach_blocker(K,S,B,t) :- near_blocker(K,S,B,_,t).  % the cell projected out: the checks ground per blocker
+% (B's cell is not kept: one atom per blocker, side and step; one per cell too made the ground
+% program a third larger, 179 000 atoms against 133 000 on rearrange-k8; decode reads the cell off tcell)
+reach_blocker(K,S,B,t) :- side_cell(K,S,Cb,t), tcell(B,Cb,t-1), not moved(B,t).
 
 % nonexecutable move(obj,loc,orient) if is_below(Cb,B) & ori_is(B)=Rb & is_below(C,obj) & ori_is(obj)=Ro
 %     where reach_blocked_ext(B,Cb,Rb,obj,C,Ro)   (Cb the side S of C; and likewise placing at the
