@@ -75,7 +75,7 @@ def test_the_anytime_driver_stops_when_time_is_up():
 def _deep():
     cat = packaged_catalogue()
     rel = packaged_relation(cat)
-    out = [deep_instance(DEEP["towers"][3], s, cat, rel) for s in range(2)]  # towers of 6
+    out = [deep_instance(DEEP["towers"][3], s, cat, rel) for s in range(3)]  # towers of 6 (PRE's first plan is longer on the third)
     return out + [load_instance("instance3").under(rel), deep_instance(DEEP["crowded"][0], 0, cat, rel)]
 
 

@@ -2,10 +2,15 @@
 
 import pytest
 
-from seeplan.planning.planner import Status, plan_problem
+from conftest import toy_reach
+from seeplan.planning.facts import failing_check_atoms
+from seeplan.planning.planner import Deadline, Planner, Status, plan_problem
 from seeplan.planning.validate import validate_plan
 from seeplan.world import Orientation
+from seeplan.world.checks import truth
 from seeplan.world.loader import load_instance, parse_instance
+from seeplan.world.random_instances import random_task_instance
+from seeplan.world.stability import packaged_relation
 from seeplan.world.task import Move, Plan
 
 V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
@@ -118,3 +123,28 @@ def test_seed_gives_reproducible_plans():
     a = plan_problem(inst.problem, inst.shapes, n_plans=5, seed=3).plans
     b = plan_problem(inst.problem, inst.shapes, n_plans=5, seed=3).plans
     assert a == b
+
+
+@pytest.mark.parametrize("name", ["instance1", "instance3", "random2", "random5"])
+def test_a_settled_planner_finds_the_plans_of_assigned_externals_and_declares_none(name):
+    """Checks decided before grounding as facts (NONE, PRE, FILT) plan exactly as the same
+    verdicts assigned to externals: every plan of every horizon up to the shortest, under the
+    physics stability relation and a measured reach; and no check external is declared."""
+    base = load_instance(name) if name.startswith("instance") else random_task_instance(int(name[-1]))
+    inst = base.under(packaged_relation(base.catalogue)).under(toy_reach())
+    p = inst.problem
+    failing = failing_check_atoms(truth(inst.shapes.__getitem__, p.thresholds), p.objects, model=p.check_model)
+    assert failing  # something fails, so the facts matter
+    assigned, settled = Planner(p, levers=False), Planner(p, levers=False, settled=failing)
+    assigned.assign(failing)
+    plans: set = set()
+    for h in range(p.max_steps + 1):
+        plans = set(assigned.solve(h, Deadline(60)))
+        assert set(settled.solve(h, Deadline(60))) == plans, h
+        assert not assigned.interrupted and not settled.interrupted
+        if plans:
+            break
+    assert plans  # the shortest horizon was reached
+    checks = {"unstackable", "blocks", "overload"}
+    assert not [s for s in settled.ctl.symbolic_atoms if s.is_external and s.symbol.name in checks]
+    assert [s for s in assigned.ctl.symbolic_atoms if s.is_external and s.symbol.name in checks]

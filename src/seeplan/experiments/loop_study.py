@@ -96,8 +96,7 @@ def solvable(inst: Instance) -> bool:
     conflict budget: a count, not a time, so the instances a study draws never depend on the
     machine's speed or load."""
     p = inst.problem
-    planner = Planner(p, seed=0)
-    planner.assign(failing_check_atoms(truth_decide(inst), p.objects, model=p.check_model))
+    planner = Planner(p, seed=0, settled=failing_check_atoms(truth_decide(inst), p.objects, model=p.check_model))
     allow_idle(planner, True)
     return isinstance(planner.attempt(p.max_steps, SOLVABLE_CONFLICTS), Plan)
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Generator, Iterable, Iterator, Mapping
+from collections.abc import Generator, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
@@ -92,13 +92,20 @@ class Planner:
         levers: bool = True,
         facts: str = "",
         known: Known | None = None,
+        settled: Sequence[Symbol] | None = None,
     ) -> None:
         """``extra``: encoding files beside the domain's; ``facts``: more
         ASP text for the base program (grounded with it, once);
         ``known``: the check bases known to fail, for the lower bound (its
-        rules 5 and 6: only for a search that respects the checks)."""
+        rules 5 and 6: only for a search that respects the checks);
+        ``settled``: every check decided before the search, these the externals of the bases that
+        fail (none: the checks ignored). They become facts and no check external is declared, so a
+        check that passes grounds nothing (NONE, PRE, FILT; the same plans as assigning them)."""
         self.problem = problem
         self.levers = levers
+        self.settled = None if settled is None else tuple(settled)
+        if self.settled is not None:
+            facts = "settled.\n" + "".join(f"{a}.\n" for a in self.settled) + facts
         if levers:
             extra = (*extra, "levers.lp")
         # no plan is shorter (seeplan.world.lower_bound): with levers, no shorter horizon is searched
@@ -332,15 +339,15 @@ class SearchResult:
     time_s: float = 0.0
 
 
-def decided_plans(planner: Planner, failing: list[Symbol], n_plans: int, max_steps: int, deadline: Deadline,
+def decided_plans(planner: Planner, n_plans: int, max_steps: int, deadline: Deadline,
                   anytime: Any = None) -> Iterator[Plan]:
-    """The plans of a problem whose checks are all decided, ``failing`` the
-    externals of those that fail (none: the checks ignored): NONE's, PRE's and
-    :func:`plan_problem`'s one search.  Shortest first, up to ``n_plans``;
+    """The plans of a problem whose checks are all decided (a ``settled`` planner): NONE's,
+    PRE's and :func:`plan_problem`'s one search.  Shortest first, up to ``n_plans``;
     with an ``anytime`` trace (:class:`seeplan.planning.anytime.Trace`), each
     plan shorter than the last.  Levers 2 and 3 apply when no check fails
     (and, lever 2, no goal names an orientation)."""
-    planner.assign(failing)
+    assert planner.settled is not None, "decided_plans needs a planner whose checks are settled"
+    failing = planner.settled
     orient_free = not failing and not planner.problem.goal.orientation
     if anytime is not None:
         return anytime_lever_plans(planner, max_steps, deadline, orient_free, not failing, anytime)
@@ -375,12 +382,12 @@ def plan_problem(
     (every object's), or ignored when ``shapes`` is None."""
     start = time.monotonic()
     deadline = Deadline(timeout)
-    planner = Planner(problem, seed=seed)
     failing = []
     if shapes is not None:
         failing = failing_check_atoms(truth(shapes.__getitem__, problem.thresholds), problem.objects,
                                       model=problem.check_model)
+    planner = Planner(problem, seed=seed, settled=failing)
     steps = problem.max_steps if max_steps is None else max_steps
-    plans = list(decided_plans(planner, failing, n_plans, steps, deadline))
+    plans = list(decided_plans(planner, n_plans, steps, deadline))
     status = status_of(bool(plans), planner.interrupted)
     return SearchResult(status, plans, planner.solver_calls, time.monotonic() - start)

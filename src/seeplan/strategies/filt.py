@@ -19,7 +19,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("filt", problem, oracle, options)
     if options.planner == "symk":
         return run_top_k(ctx, problem)
-    planner = Planner(problem, seed=options.seed, levers=options.levers)
+    planner = Planner(problem, seed=options.seed, levers=options.levers, settled=())  # blind
     for h in range(planner.first_horizon, options.steps(problem) + 1):
         for plan in planner.solve(h, ctx.deadline):
             if ctx.judge(problem, plan):

@@ -17,8 +17,8 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("none", problem, oracle, options)
     if options.planner != "clingo":
         return peer.run(ctx, problem, None, judged=False)
-    planner = Planner(problem, seed=options.seed, levers=options.levers)
-    for plan in decided_plans(planner, [], options.n_plans, options.steps(problem), ctx.deadline, ctx.result.anytime):
+    planner = Planner(problem, seed=options.seed, levers=options.levers, settled=())
+    for plan in decided_plans(planner, options.n_plans, options.steps(problem), ctx.deadline, ctx.result.anytime):
         ctx.unjudged(plan)
     # NONE never asks for more than it was told: "solved" means the planner
     # produced a plan, feasible or not.

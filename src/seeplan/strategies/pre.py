@@ -19,10 +19,10 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         return peer.run(ctx, problem, lambda b: bool(ctx.knowledge.decide(b)), judged=True)
     if unreachable_goals(problem, ctx.knowledge.decide):  # a goal part cannot bear the goal above it: no plan, however long
         return ctx.finish(0, False)
-    planner = Planner(problem, seed=options.seed, levers=options.levers,
-                      known=ctx.knowledge.fails)
     failing = failing_check_atoms(ctx.knowledge.decide, problem.objects, model=problem.check_model)
-    for plan in decided_plans(planner, failing, options.n_plans, options.steps(problem), ctx.deadline,
+    planner = Planner(problem, seed=options.seed, levers=options.levers, known=ctx.knowledge.fails,
+                      settled=failing)
+    for plan in decided_plans(planner, options.n_plans, options.steps(problem), ctx.deadline,
                               ctx.result.anytime):
         ctx.feasible(plan)
     return ctx.finish(planner.solver_calls, planner.interrupted, planner)

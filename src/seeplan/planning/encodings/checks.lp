@@ -3,6 +3,7 @@
 % Input : externals unstackable/4, blocks/2 (the rule's reach) or, with
 %         reach_parts, blocks/5, and, with towers, overload/5
 %         (assigned by the strategy; false by default, i.e. the check passes),
+%         or, with the fact settled, those that fail as facts,
 %         in_front/2, moved/2, dest/2, rot/2, tcell/3, dest_cell/2, ori_is/3,
 %         is_at/3, below/3; facts towers and max_load/1 when the stability
 %         relation judges whole towers; reach_parts, side/1 and near(S,Cb,C)
@@ -43,13 +44,18 @@
 % INT's knowledge.lp and the bound's bound.lp read the same atoms.
 
 #program base.
-#external unstackable(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp).
-#external blocks(B,R) : object(B), orient(R).
-#external blocks(B,Rb,O,Ro,S) : reach_parts, object(B), object(O), B != O, may_block(Rb,Ro,S).
+% With the fact settled, every check was decided before grounding: the bases that fail are facts
+% beside it and no check external is declared, so a check that passes grounds no constraint
+% (seeplan.planning.planner.Planner's settled).
+#defined settled/0.
+#external unstackable(O,R,P,Rp) : object(O), object(P), O != P, orient(R), orient(Rp), not settled.
+#external blocks(B,R) : object(B), orient(R), not settled.
+#external blocks(B,Rb,O,Ro,S) : reach_parts, object(B), object(O), B != O, may_block(Rb,Ro,S), not settled.
 #defined reach_parts/0. #defined side/1. #defined near/3. #defined may_block/3.
+#defined unstackable/4. #defined blocks/2. #defined blocks/5. #defined overload/5.
 load(1..K) :- max_load(K).
-#external overload(X,R,Y,Ry,K) : towers, object(X), object(Y), X != Y, orient(R), orient(Ry), load(K).
-#external overload(X,R,0,0,K) : towers, object(X), orient(R), load(K).
+#external overload(X,R,Y,Ry,K) : towers, object(X), object(Y), X != Y, orient(R), orient(Ry), load(K), not settled.
+#external overload(X,R,0,0,K) : towers, object(X), orient(R), load(K), not settled.
 
 #program step(t).
 
