@@ -68,15 +68,15 @@ scale: setup
 # MuJoCo with rendered looks (about 2 hours on 2 cores; resumes docs/loop-families/);
 # loop-shallow: the shallow tasks only, under both relations (about an hour; docs/loop/);
 # loop-reach: every move carried out by the hand under the measured reach, no faults and the middle
-# level, 30 episodes per cell (about 10 minutes; docs/loop-reach/), then the heavy level
-# (about 10 minutes; docs/loop-reach-heavy/)
+# level, 30 episodes per cell (about 10 minutes; docs/loop-reach/), then the heavy level, 200
+# episodes (about an hour; docs/loop-reach-heavy/)
 loop: models
 	$(VENV)/bin/seeplan run --episodes 200 --relations physics --reach rule --out docs/loop-families
 
 loop-reach: models
 	$(VENV)/bin/seeplan run --episodes 30 --fault-levels "none;recognition=0.05,placement=5,knock=1" \
 		--relations physics --reach physics --out docs/loop-reach
-	$(VENV)/bin/seeplan run --episodes 30 --fault-levels "recognition=0.2,placement=8,knock=2,drop=0.1" \
+	$(VENV)/bin/seeplan run --episodes 200 --fault-levels "recognition=0.2,placement=8,knock=2,drop=0.1" \
 		--relations physics --reach physics --out docs/loop-reach-heavy
 
 loop-shallow: models
