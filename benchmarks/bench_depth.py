@@ -10,7 +10,10 @@ INT/PRE is the ratio of the two on the same instance, PRE the baseline.
 shortest was found (its length equals the exact run's) within the limit.
 Each target of issue #33 is printed with its measured figure, met or not.
 
-    python benchmarks/bench_depth.py [--runs 3] [--reps 3] [--timeout 60] [--anytime] [--quick]
+``--reach physics`` (the default, as of every command that plans) decides the reach checks by
+the measured relation; ``--reach rule`` by the paper's rule (the figures before 2026-12-24).
+
+    python benchmarks/bench_depth.py [--runs 3] [--reps 3] [--timeout 60] [--anytime] [--reach physics|rule] [--quick]
 """
 
 from __future__ import annotations
@@ -26,9 +29,11 @@ from rich.progress import track
 from rich.table import Table
 
 from seeplan.endtoend.instance import plan_instance
+from seeplan.physics.reach import physics_reach
 from seeplan.strategies import Options
 from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.families import DEEP, Variant, family_instance
+from seeplan.world.reach import RULE
 from seeplan.world.stability import packaged_relation
 
 SHALLOW = (Variant("shallow", 5, 3, 12), Variant("shallow", 8, 6, 16), Variant("shallow", 8, 6, 20))
@@ -120,14 +125,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--anytime", action="store_true", help="also the anytime runs")
     ap.add_argument("--anytime-timeout", type=float, default=5.0)
+    ap.add_argument("--reach", choices=("physics", "rule"), default="physics", help="what decides the reach checks")
     ap.add_argument("--quick", action="store_true", help="one instance of four variants, one rep: the smoke test")
     a = ap.parse_args(argv)
     cat = packaged_catalogue()
     rel = packaged_relation(cat)
+    reach = physics_reach(cat) if a.reach == "physics" else RULE
     variants = QUICK if a.quick else {"shallow": SHALLOW, **DEEP}
     runs, reps = (1, 1) if a.quick else (a.runs, a.reps)
-    insts = [(fam, family_instance(v, 1000 * v.objects + s if not v.deep else s, cat, rel))
+    insts = [(fam, family_instance(v, 1000 * v.objects + s if not v.deep else s, cat, rel).under(reach))
              for fam, vs in variants.items() for v in vs for s in range(runs)]
+    print(f"reach: {reach.label()}")
     families: dict[str, list[dict]] = defaultdict(list)
     rows = []
     for fam, inst in track(insts, description="instances", console=Console(stderr=True)):
