@@ -5,6 +5,7 @@ import pytest
 
 from bfs import bfs_shortest_plans
 from seeplan.feasibility.judge import truth_decide
+from seeplan.physics.reach import physics_reach
 from seeplan.planning.facts import failing_check_atoms
 from seeplan.planning.planner import Deadline, Planner, enumerate_plans
 from seeplan.world.catalogue import packaged_catalogue
@@ -15,12 +16,17 @@ from seeplan.world.shapes import Orientation
 from seeplan.world.stability import RULE, packaged_relation
 
 PHYSICS = packaged_relation(packaged_catalogue())
+REACH = physics_reach(packaged_catalogue())
 SMALL = [Variant("towers", 2, 3, 4, (3,)), Variant("towers", 3, 3, 5, (3,)), Variant("two-towers", 2, 4, 5, (2, 2)),
          Variant("crowded", 2, 3, 5, (2,)), Variant("rearrange", 2, 3, 4, (2,)), Variant("rearrange", 2, 3, 5, (3,))]
 
 
 def _small(n_seeds: int = 5):
-    return [deep_instance(v, s, stability=PHYSICS if s % 2 else RULE) for v in SMALL for s in range(n_seeds)]
+    """Under the rule's stability and reach, the measured stability (odd seeds), and the measured
+    reach too (seeds 3, 7, ...: the bound's rule 7 then applies)."""
+    return [(inst.under(REACH) if s % 4 == 3 else inst)
+            for v in SMALL for s in range(n_seeds)
+            for inst in (deep_instance(v, s, stability=PHYSICS if s % 2 else RULE),)]
 
 
 def _chains(goal):

@@ -11,6 +11,7 @@ from seeplan.planning.planner import Deadline, Planner, enumerate_plans
 from seeplan.strategies import Options, run_strategy
 from seeplan.world.loader import load_instance
 from seeplan.world.random_instances import random_task_instance
+from seeplan.world.reach import RULE as RULE_REACH
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Goal, Instance
 
@@ -223,6 +224,50 @@ def test_a_goal_column_too_weak_for_the_tower_has_its_top_moved():
     assert lower_bound(p, known) == 5 == _first_length(inst, "pre", False) == _first_length(inst, "pre", True)
     decide_pairs = truth(pairs.shapes.__getitem__, pairs.problem.thresholds)
     assert set(least_moves(pairs.problem, lambda b: decide_pairs(b) is True)) == {"a", "b", "c", "d"}
+
+
+BESIDE_THE_TOWER = """
+name: beside_the_tower
+grid: {rows: 5, cols: 3}
+objects:
+  bolt: {shape: bolt_m20_100, at: loc_0x0, orientation: vert}
+  a: {shape: aluprofil_f20_100_gray, at: loc_0x2, orientation: horiz_x}
+  b: {shape: aluprofil_f20_100_black, at: loc_2x0, orientation: horiz_x}
+  c: {shape: aluprofil_f20_100_gray, at: loc_2x2, orientation: horiz_y}
+  wall: {shape: aluprofil_s40_100_black, at: loc_3x1, orientation: WALL}
+goal:
+  - below: [loc_4x2, bolt]
+  - below: [bolt, a]
+  - below: [a, b]
+  - below: [b, c]
+max_steps: 6
+"""
+
+
+@pytest.mark.parametrize(("wall", "moves"), [("vert", 5), ("horiz_x", 4)])
+def test_a_part_beside_a_goal_tower_that_leaves_a_tower_part_no_way_to_bear_it_moves(wall, moves):
+    """Rule 7 of the bound, under the measured relations: a tower of a bolt and three profiles
+    to stand at loc_4x2, with a profile on loc_3x1, diagonally in front of it.  Standing, it
+    blocks the hand placing a lying profile there, and the first profile, standing, cannot bear
+    the two above it on any support but the table and that wall: so the wall moves, 5 moves.
+    Lying, it blocks nothing: 4.  Rule 5 alone counts neither, and the bound equals the length of
+    PRE without the bound or levers."""
+    from seeplan.physics.reach import physics_reach
+    from seeplan.world.checks import truth
+    from seeplan.world.loader import parse_instance
+    from seeplan.world.lower_bound import least_moves, lower_bound
+    from seeplan.world.stability import packaged_relation
+
+    pairs = parse_instance(BESIDE_THE_TOWER.replace("WALL", wall))
+    inst = pairs.under(packaged_relation(pairs.catalogue)).under(physics_reach(pairs.catalogue))
+    p = inst.problem
+    decide = truth(inst.shapes.__getitem__, p.thresholds)
+    known = lambda b: decide(b) is True  # noqa: E731
+    assert ("wall" in least_moves(p, known)) is (moves == 5)
+    assert lower_bound(p, known) == moves == _first_length(inst, "pre", False) == _first_length(inst, "pre", True)
+    rule = inst.under(RULE_REACH)  # the rule's reach blocks whatever the part: rule 5 decides, rule 7 adds nothing
+    decide_rule = truth(rule.shapes.__getitem__, rule.problem.thresholds)
+    assert lower_bound(rule.problem, lambda b: decide_rule(b) is True) <= _first_length(rule, "pre", False)
 
 
 def test_int_raises_its_bound_when_an_answer_shows_a_blocker():

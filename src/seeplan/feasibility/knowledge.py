@@ -50,7 +50,7 @@ class Knowledge:
         return self._names[key]
 
     def fails(self, check: Check | Basis) -> bool:
-        """``check`` is known to fail (the lower bound's rules 5 and 6)."""
+        """``check`` is known to fail (the lower bound's rules 5 to 7)."""
         return self.decide(check) is True
 
     def decide(self, check: Check | Basis) -> bool | None:

@@ -31,7 +31,7 @@ def _fact(pred: str, *args: str) -> str:
 
 def problem_facts(p: Problem, known: Known | None = None) -> str:
     """All facts of the problem as ASP text: sorts, geometry, state, goal; and the moves every
-    plan makes (``known``: what is known of the checks, rules 5 and 6 of the lower bound)."""
+    plan makes (``known``: what is known of the checks, rules 5 to 7 of the lower bound)."""
     lines = [_fact("object", o) for o in p.objects]
     lines += [_fact("cell", c.name) for c in p.grid.cells]
     lines += [_fact("orient", r.value) for r in ORIENTS]

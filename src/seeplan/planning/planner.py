@@ -97,7 +97,7 @@ class Planner:
         """``extra``: encoding files beside the domain's; ``facts``: more
         ASP text for the base program (grounded with it, once);
         ``known``: the check bases known to fail, for the lower bound (its
-        rules 5 and 6: only for a search that respects the checks);
+        rules 5 to 7: only for a search that respects the checks);
         ``settled``: every check decided before the search, these the externals of the bases that
         fail (none: the checks ignored). They become facts and no check external is declared, so a
         check that passes grounds nothing (NONE, PRE, FILT; the same plans as assigning them)."""

@@ -113,7 +113,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
         if unreachable_goals(problem, ctx.knowledge.decide):  # an answer made a goal impossible
             break
         now = _bound_now(problem, ctx) if options.levers else 0
-        if now > built:  # an answer showed a blocker that every plan must move (the bound's rule 5)
+        if now > built:  # an answer showed a blocker that every plan must move (the bound's rules 5 and 7)
             kp, built = _rebuilt(kp, problem, ctx, options), now
             planner = kp.planner
             h = max(h, now)
@@ -134,7 +134,7 @@ def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
 
 
 def _bound_now(problem: Problem, ctx: Run) -> int:
-    """The lower bound under what is known now (its rules 5 and 6: the checks known to fail so far)."""
+    """The lower bound under what is known now (its rules 5 to 7: the checks known to fail so far)."""
     return lower_bound(problem, ctx.knowledge.fails)
 
 

@@ -1,5 +1,5 @@
 """An admissible lower bound on the length of any plan: the moves that every
-plan must make, read off the initial state and the goal (and, for rules 5 and 6
+plan must make, read off the initial state and the goal (and, for rules 5 to 7
 only, what is already known of the checks: no new perception query).
 
 Each rule says an object moves at least once (or twice) in *every* plan:
@@ -34,6 +34,16 @@ Each rule says an object moves at least once (or twice) in *every* plan:
    one of its objects fails with that load or more; they all end above ``T``
    unless ``T`` moves): ``T`` moves.
 
+7. (given what is known of the checks, under a relation that judges whole towers and a measured
+   reach: only for plans that respect them) an object ``B`` standing at the start in a cell
+   beside a goal cell ``C`` (on a side the reach relation keeps), and an object ``X`` that moves
+   and whose goals put it on ``C`` (its goal cell, rule 5) under ``k >= 1`` goal objects: if
+   ``B`` never moved, ``X``'s last move would reach ``C`` holding ``X`` in an orientation ``B``
+   is not known to block, and ``X`` keeps it to the end; the last of the ``k`` to be placed
+   then loads ``X`` with ``k`` parts or more, on its support for good (an object other than
+   ``B``, or, unless its goals put it on an object, the table).  When every such carry check is
+   known to fail, ``B`` moves.
+
 And one move more for each cycle of ``at`` goals (:func:`at_cycles`):
 objects x1, ..., xk, each to go directly where the next one stands now (xk
 where x1 stands).  Take the one whose last move comes first, xi: the place
@@ -61,18 +71,20 @@ Known = Callable[[Basis], bool]  # True: the check basis is known to fail (an ob
 
 
 def least_moves(p: Problem, known: Known | None = None) -> dict[str, int]:
-    """Each object that every plan moves, and how many times at least (``known``: rules 5 and 6 too)."""
+    """Each object that every plan moves, and how many times at least (``known``: rules 5 to 7 too)."""
     init, goal = p.init, p.goal
     must = {o for loc, o in goal.below if not init.is_below(loc, o)}
     must |= {o for o, loc in goal.at if init.is_at[o] != loc}
     must |= {o for o, r in goal.orientation if init.ori_is[o] != r}
     must |= {y for x, loc in goal.at if (y := init.on(loc)) is not None and y != x}
     changed = True
-    # rule 3: the objects above a moving one; 5: the blockers of a reach that must be made; 6: weak goal columns' tops
+    # rule 3: the objects above a moving one; 5: the blockers of a reach that must be made; 6: weak goal columns' tops;
+    # 7: the blockers that leave a goal tower's part no way to bear the parts above it
     while changed:
         more = {y for x in must if (y := init.on(x)) is not None}
         if known is not None:
             more |= _blockers_in_the_way(p, must, known) | _overloaded_tops(p, known)
+            more |= _blockers_of_goal_loads(p, must, known)
         changed = not more <= must
         must |= more
     stays = {o for o, loc in goal.at if init.is_at[o] == loc}
@@ -86,13 +98,11 @@ def _blockers_in_the_way(p: Problem, must: set[str], known: Known) -> set[str]:
     the hand decides too: the mover as it lies at its first pick; at its last move, every
     orientation its goal allows."""
     init, grid, sides = p.init, p.grid, p.check_model.reach
-    ends = dict(p.goal.orientation)
     reached: set[tuple[str, str, tuple[Orientation, ...]]] = {(init.table_cell(o), o, (init.ori_is[o],))
                                                               for o in must}  # each moving object's first pick
     places = [(loc, o) for loc, o in p.goal.below if not init.is_below(loc, o)]
     places += [(loc, o) for o, loc in p.goal.at if init.is_at[o] != loc]
-    reached |= {(loc, o, (ends[o],) if o in ends else tuple(Orientation))
-                for loc, o in places if grid.cell(loc) is not None}  # the last move of o
+    reached |= {(loc, o, _laid(p, o)) for loc, o in places if grid.cell(loc) is not None}  # the last move of o
     out = set()
     for cell, mover, held in reached:
         for side in sides or (None,):
@@ -105,6 +115,57 @@ def _blockers_in_the_way(p: Problem, must: set[str], known: Known) -> set[str]:
                 r_b = init.ori_is[b]
                 if known(Blocks(b, r_b)) if side is None else all(known(Blocks(b, r_b, mover, r, side)) for r in held):
                     out.add(b)
+    return out
+
+
+def _laid(p: Problem, o: str) -> tuple[Orientation, ...]:
+    """The orientations ``o`` may end in: its goal's, or any."""
+    ends = dict(p.goal.orientation)
+    return (ends[o],) if o in ends else tuple(Orientation)
+
+
+def _blockers_of_goal_loads(p: Problem, must: set[str], known: Known) -> set[str]:
+    """Rule 7: the objects beside a goal cell that, unmoved, would leave a goal object of that
+    cell's tower no orientation in which it can bear the goal's parts above it (see the module)."""
+    if not p.stability.has_loads or p.check_model.reach is None:
+        return set()  # the rule's reach blocks whatever the part: rule 5 counts such a blocker
+    init, grid, loads = p.init, p.grid, range(1, MAX_LOAD + 1)
+    cells, above = _goal_cells(p), _goal_above(p)
+    on_object = {o for loc, o in p.goal.below if grid.cell(loc) is None} | {o for o, loc in p.goal.at
+                                                                            if grid.cell(loc) is None}
+    out: set[str] = set()
+    for x in sorted(must):
+        k = len(above.get(x, ()))
+        if k == 0 or x not in cells:
+            continue
+        for b in init.objects:
+            sides = [s for s in p.check_model.reach if near_cell(grid, cells[x], s) == init.table_cell(b)]
+            if b == x or b in out or not sides:
+                continue
+            held = [r for r in _laid(p, x) if not any(known(Blocks(b, init.ori_is[b], x, r, s)) for s in sides)]
+            supports: list[tuple[str | None, Orientation | None]] = [
+                (y, r_y) for y in init.objects if y not in (x, b) for r_y in Orientation]
+            supports += [] if x in on_object else [(None, None)]
+            if all(known(CarryCheck(x, r, y, r_y, n)) for r in held for y, r_y in supports
+                   for n in loads[min(k, MAX_LOAD) - 1:]):
+                out.add(b)
+    return out
+
+
+def _goal_cells(p: Problem) -> dict[str, str]:
+    """Each object whose goals put it on a cell, directly or through other objects (``below`` or
+    ``at`` goals), with that cell: from its last move on, its column is that cell's (nothing
+    under it moves while it lies there)."""
+    parent = {o: loc for loc, o in p.goal.below} | {o: loc for o, loc in p.goal.at}
+    out: dict[str, str] = {}
+    for o in sorted(parent):
+        chain, x = [], o
+        while x in parent and x not in out and x not in chain:
+            chain.append(x)
+            x = parent[x]
+        cell = out.get(x, x if p.grid.cell(x) is not None else None)
+        if cell is not None:
+            out.update(dict.fromkeys(chain, cell))
     return out
 
 
@@ -185,7 +246,7 @@ def _goal_above(p: Problem) -> dict[str, set[str]]:
 
 def lower_bound(p: Problem, known: Known | None = None) -> int:
     """No plan of ``p`` is shorter than this (admissible: tested against breadth-first search);
-    ``known`` (what is known of the checks, rules 5 and 6): no plan that respects them."""
+    ``known`` (what is known of the checks, rules 5 to 7): no plan that respects them."""
     return sum(least_moves(p, known).values()) + len(at_cycles(p))
 
 
