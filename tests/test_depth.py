@@ -24,9 +24,12 @@ SMALL = [Variant("towers", 2, 3, 4, (3,)), Variant("towers", 3, 3, 5, (3,)), Var
 def _small(n_seeds: int = 5):
     """Under the rule's stability and reach, the measured stability (odd seeds), and the measured
     reach too (seeds 3, 7, ...: the bound's rule 7 then applies)."""
-    return [(inst.under(REACH) if s % 4 == 3 else inst)
-            for v in SMALL for s in range(n_seeds)
-            for inst in (deep_instance(v, s, stability=PHYSICS if s % 2 else RULE),)]
+    return [_small_instance(v, s) for v in SMALL for s in range(n_seeds)]
+
+
+def _small_instance(v: Variant, s: int):
+    inst = deep_instance(v, s, stability=PHYSICS if s % 2 else RULE)
+    return inst.under(REACH) if s % 4 == 3 else inst
 
 
 def _chains(goal):

@@ -129,7 +129,7 @@ def _blockers_of_goal_loads(p: Problem, must: set[str], known: Known) -> set[str
     cell's tower no orientation in which it can bear the goal's parts above it (see the module)."""
     if not p.stability.has_loads or p.check_model.reach is None:
         return set()  # the rule's reach blocks whatever the part: rule 5 counts such a blocker
-    init, grid, loads = p.init, p.grid, range(1, MAX_LOAD + 1)
+    init, grid = p.init, p.grid
     cells, above = _goal_cells(p), _goal_above(p)
     on_object = {o for loc, o in p.goal.below if grid.cell(loc) is None} | {o for o, loc in p.goal.at
                                                                             if grid.cell(loc) is None}
@@ -147,7 +147,7 @@ def _blockers_of_goal_loads(p: Problem, must: set[str], known: Known) -> set[str
                 (y, r_y) for y in init.objects if y not in (x, b) for r_y in Orientation]
             supports += [] if x in on_object else [(None, None)]
             if all(known(CarryCheck(x, r, y, r_y, n)) for r in held for y, r_y in supports
-                   for n in loads[min(k, MAX_LOAD) - 1:]):
+                   for n in range(min(k, MAX_LOAD), MAX_LOAD + 1)):
                 out.add(b)
     return out
 
