@@ -73,20 +73,25 @@ def pytest_collection_modifyitems(config, items):
     items[:] = out + rest
 
 
-def toy_reach(catalogue=None):
+def toy_reach(catalogue=None, levels=False):
     """A measured reach relation made up for tests, whose verdicts read the part in the hand and
     four sides: in front (axial or diagonal), a part taller than 60 mm blocks a reach to a part
     lower than it; on the front left, a standing bolt blocks a lying part; on the right and the
-    diagonal front right, a standing profile blocks a standing bolt."""
+    diagonal front right, a standing profile blocks a standing bolt.  With ``levels`` (format 3),
+    raised neighbours too: in front, any lying part raised blocks; on the left, a lying bolt on
+    a standing part blocks (a side that matters only raised)."""
     import json
 
     from seeplan.world.catalogue import packaged_catalogue
-    from seeplan.world.reach import SIDES, parse_reach
+    from seeplan.world.reach import LEVELS, SIDES, parse_reach
     from seeplan.world.shapes import Orientation
 
     cat = catalogue or packaged_catalogue()
 
-    def blocked(n, rn, t, rt, side):
+    def blocked(n, rn, t, rt, side, level=0):
+        if level:
+            return ((side in ("front", "diagonal_front") and rn.lying)
+                    or (side == "left" and level == 2 and n.body.kind == "bolt" and rn.lying))
         if side in ("front", "diagonal_front"):
             return n.height(rn) > 60 and t.height(rt) < n.height(rn)
         if side == "front_left":
@@ -96,9 +101,33 @@ def toy_reach(catalogue=None):
         return False
 
     rows = [{"neighbour": a, "neighbour_orientation": ra.value, "target": b, "target_orientation": rb.value,
-             "side": s, "trials": 2, "touched": 2 * (hit := blocked(cat.shape(a), ra, cat.shape(b), rb, s)),
-             "clear": not hit}
+             "side": s, "level": k, "trials": 2,
+             "touched": 2 * (hit := blocked(cat.shape(a), ra, cat.shape(b), rb, s, k)), "clear": not hit}
+            for k in range(len(LEVELS) if levels else 1)
             for a in cat.names for ra in Orientation for b in cat.names for rb in Orientation for s in SIDES]
-    data = {"format": 2, "catalogue": {"name": cat.name, "content_hash": cat.content_hash}, "hand": {},
-            "parameters": {"trials": 2, "min_share": 0.95}, "reaches": rows}
+    data = {"format": 3 if levels else 2, "catalogue": {"name": cat.name, "content_hash": cat.content_hash},
+            "hand": {}, "parameters": {"trials": 2, "min_share": 0.95}, "reaches": rows}
     return parse_reach(json.dumps(data), "toy-reach.json", cat, name="toy")
+
+
+RAISED = """
+name: raised_in_front
+grid: {rows: 5, cols: 3}
+objects:
+  nut: {shape: nut_m20, at: loc_3x1, orientation: vert}
+  tube: {shape: tube_r20, at: TUBE, orientation: vert}
+  bolt: {shape: bolt_m20_100, at: BOLT, orientation: horiz_x}
+goal:
+  - at: [nut, loc_0x0]
+max_steps: 4
+"""
+
+
+def raised_instance(raised: bool):
+    """A nut to move from loc_3x1, with a lying bolt on loc_2x1 in front of it: on a standing
+    tube (level 2, ``raised``) or on the table, the tube aside.  Under ``toy_reach(levels=True)``
+    the raised bolt blocks the nut's reach (2 moves), the bolt on the table does not (1)."""
+    from seeplan.world.loader import parse_instance
+
+    text = RAISED.replace("TUBE", "loc_2x1" if raised else "loc_0x2").replace("BOLT", "tube" if raised else "loc_2x1")
+    return parse_instance(text).under(toy_reach(levels=True))

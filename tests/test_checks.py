@@ -19,7 +19,7 @@ from seeplan.world.checks import Blocks, StackCheck, decide, known, plan_checks
 from seeplan.world.stability import packaged_relation
 from test_properties import instances
 
-REACH = toy_reach()
+REACH = toy_reach(levels=True)  # format 3: raised neighbours checked at their levels
 
 CATALOGUE = packaged_catalogue().shapes  # the packaged shapes, by name
 
@@ -108,7 +108,8 @@ def test_knowledge_refreshes_after_an_answer():
 @given(instances(), st.integers(0, 3), st.booleans(), st.booleans())
 def test_encoding_check_atoms_equal_the_world_checks(inst, seed, towers, reach):
     """(towers: under the packaged physics relation, whose carry checks follow every move onto an
-    object; reach: under a measured reach relation, whose checks read the part in the hand on three sides)"""
+    object; reach: under a measured reach relation, whose checks read the part in the hand on three sides, and
+    a raised neighbour's level)"""
     inst = inst.under(packaged_relation(packaged_catalogue())) if towers else inst
     p = inst.under(REACH).problem if reach else inst.problem
     planner = Planner(p, seed=seed)

@@ -52,7 +52,7 @@ def _files(t: Path) -> dict[str, str]:
     shipped = (Path(__file__).resolve().parents[1] / "src/seeplan/world/relations" / PACKAGED).read_text()
     (t / "reach-cut.json").write_text(shipped[: len(shipped) // 2])
     (t / "reach-other.json").write_text(shipped.replace('"content_hash": "', '"content_hash": "0', 1))
-    (t / "reach-v1.json").write_text(shipped.replace('"format": 2', '"format": 1', 1))
+    (t / "reach-v1.json").write_text(shipped.replace('"format": 3', '"format": 1', 1))
     return {p.name: str(p) for p in t.iterdir()}
 
 

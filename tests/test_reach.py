@@ -9,7 +9,17 @@ import pytest
 
 from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.hand import grasp, packaged_hand
-from seeplan.world.reach import SIDES, ReachError, load_reach, parse_reach, swap
+from seeplan.world.reach import (
+    LEVELS,
+    SIDES,
+    ReachError,
+    level_of,
+    leveled,
+    load_reach,
+    parse_reach,
+    side_name,
+    swap,
+)
 from seeplan.world.shapes import Orientation
 
 V, X, Y = Orientation.VERT, Orientation.HORIZ_X, Orientation.HORIZ_Y
@@ -35,6 +45,42 @@ def test_a_standing_bolt_in_front_blocks_the_reach_to_a_nut_and_a_lying_one_does
     lying = [trial(hand, nut, V, bolt, X, "front", rng, p) for _ in range(2)]
     assert all(hit and names == ["neighbour"] for hit, _, names in standing), standing
     assert not any(hit for hit, _, _ in lying), lying
+    raised = [trial(hand, nut, V, bolt, X, "front", rng, p, (100.0, 100.0)) for _ in range(2)]  # on a standing part
+    assert all(hit and names == ["neighbour"] for hit, _, names in raised), raised
+
+
+@pytest.mark.parametrize(("under", "level"), [
+    ((), 0), (((V,),), 2), (((X,),), 1), (((X,), (Y,)), 3), (((V,), (X,)), 4), (((X,), (X,), (X,)), 4)])
+def test_a_parts_level_comes_from_the_orientations_under_it(under, level):
+    """(the parts under the top one, from the bottom up, by orientation)"""
+    names = [f"p{k}" for k in range(len(under) + 1)]
+    is_at = {n: (names[k - 1] if k else "loc_0x0") for k, n in enumerate(names)}
+    ori_is = {n: (under[k][0] if k < len(under) else V) for k, n in enumerate(names)}
+    assert level_of(is_at, ori_is, names[-1]) == level and LEVELS[level]
+
+
+def test_a_raised_lying_part_in_front_blocks_a_reach_that_one_on_the_table_does_not():
+    """Under a relation that measured levels, a neighbour is checked at its level alone, in the
+    world's checks, the planner's (every strategy, PDDL's in test_peers) and the bound's."""
+    from conftest import raised_instance
+    from seeplan.endtoend.instance import plan_instance
+    from seeplan.planning.validate import validate_plan
+    from seeplan.strategies import Options
+    from seeplan.world.checks import move_checks, truth
+    from seeplan.world.lower_bound import lower_bound
+    from seeplan.world.task import Move
+
+    for raised, moves in ((True, 2), (False, 1)):
+        inst = raised_instance(raised)
+        p = inst.problem
+        fails = truth(inst.shapes.__getitem__, p.thresholds)
+        checks = [c for c in move_checks(p.grid, p.init, Move("nut", "loc_0x0", V), model=p.check_model)
+                  if c.blocker == "bolt"]
+        assert [(c.side, fails(c.basis)) for c in checks] == [("front_l2", True) if raised else ("front", False)]
+        assert lower_bound(p, lambda b, f=fails: f(b) is True) == moves
+        for name in ("pre", "int", "filt", "repl"):
+            r = plan_instance(inst, name, Options())
+            assert len(r.plans[0].plan) == moves and validate_plan(p, r.plans[0].plan, inst.shapes), name
 
 
 def _file(cat, **change) -> dict:
@@ -56,6 +102,8 @@ def test_a_whole_reach_file_reads_and_a_broken_one_is_one_line(tmp_path):
            "short": json.dumps(_file(cat, reaches=_file(cat)["reaches"][:-1])),
            "lying": json.dumps(_file(cat, reaches=[{**r, "touched": 2} for r in _file(cat)["reaches"]])),
            "format 1": json.dumps(_file(cat, format=1)),
+           "level beyond": json.dumps(_file(cat, format=3, reaches=[*_file(cat)["reaches"], {**_file(cat)["reaches"][0],
+                                                                                          "level": len(LEVELS)}])),
            "unsimulated touch": json.dumps(_file(cat, reaches=[{**r, "touched": 1, "clear": False, "simulated": False}
                                                                for r in _file(cat)["reaches"]]))}
     for what, body in bad.items():
@@ -138,11 +186,15 @@ def test_the_shipped_relation_says_a_standing_bolt_in_front_blocks_a_nut_and_a_l
         assert not rel.blocks("bolt_m20_100", X, "nut_m20", r_nut)
         assert not rel.blocks("bolt_m20_100", V, "nut_m20", r_nut, "left")
         assert rel.blocks("bolt_m20_100", V, "nut_m20", r_nut, "diagonal_front")
+    assert rel.levels == len(LEVELS)  # raised neighbours: a lying bolt on a standing part in front blocks too
+    assert rel.blocks("bolt_m20_100", X, "nut_m20", V, "front_l2") and not rel.blocks("bolt_m20_100", X, "nut_m20", V)
+    assert not rel.blocks("bolt_m20_100", X, "nut_m20", V, "left_l2")
     for side in rel.sides:  # a quarter turn swaps the lying orientations: the relation as measured
-        base = side.removesuffix("_turned")
+        base, level = leveled(side)
+        base = base.removesuffix("_turned")
         for r_n, r_t in [(X, Y), (Y, X), (X, V), (V, Y)]:
-            assert rel.blocks("aluprofil_s40_100_gray", r_n, "bolt_m20_100", r_t, base + "_turned") == \
-                rel.blocks("aluprofil_s40_100_gray", swap(r_n), "bolt_m20_100", swap(r_t), base)
+            assert rel.blocks("aluprofil_s40_100_gray", r_n, "bolt_m20_100", r_t, side_name(base + "_turned", level)) == \
+                rel.blocks("aluprofil_s40_100_gray", swap(r_n), "bolt_m20_100", swap(r_t), side_name(base, level))
 
 
 @pytest.mark.parametrize(("cell", "side", "near"), [

@@ -164,7 +164,8 @@ def test_a_goal_part_that_cannot_bear_the_goal_above_it_has_no_plan_and_is_named
     column: at the last one's placement the bolt bears three parts or more, which it cannot, on
     any support.  INT ends with no plan at its first horizon (it searched to horizon 9 before),
     and the loop names the bolt's shape as the one to ask again.  On a lying 40 mm profile,
-    the tower is built."""
+    the tower is built.  (Under the rule's reach: under the measured one, raised neighbours refute
+    the first horizon before any answer, so INT learns the bolt's shape one horizon later.)"""
     from seeplan.endtoend.asking import doubted_shapes
 
     wrong, right = _tower_on("bolt_m20_100"), _tower_on("aluprofil_s40_100_black")
@@ -172,6 +173,7 @@ def test_a_goal_part_that_cannot_bear_the_goal_above_it_has_no_plan_and_is_named
     assert unreachable == [CarryCheck("a", X, None, None, 3)]
     assert unreachable_goals(right.problem, truth_decide(right)) == []
     assert doubted_shapes(wrong.problem, wrong.shapes) == ["a"] and doubted_shapes(right.problem, right.shapes) == []
-    r = seeplan.plan(wrong, strategy="int", stability=PHYSICS).result
+    r = seeplan.plan(wrong, strategy="int", stability=PHYSICS, reach="rule").result
     assert r.status.value == "no_plan" and r.horizon == r.from_horizon
-    assert seeplan.plan(right, strategy="int", stability=PHYSICS).plans
+    assert seeplan.plan(right, strategy="int", stability=PHYSICS, reach="rule").plans
+    assert seeplan.plan(wrong, strategy="int", stability=PHYSICS).result.status.value == "no_plan"

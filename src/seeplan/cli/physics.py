@@ -181,10 +181,13 @@ left, right, in the approach frame, each for the axial and the diagonal approach
 about their cells' centres), settled; then the hand (the packaged youBot-sized gripper; `seeplan
 catalogue show` prints it and its grasps) reaches the target along its path (down a 30 degree line
 from the robot's side, the last 30 mm straight down), closes, and leaves the way it came with the
-part.  A trial touches when the hand or the part comes into contact with the neighbour; a reach is clear when at least 95 % of its trials touched nothing.  Shapes that differ only in
+part.  A trial touches when the hand or the part comes into contact with the neighbour; a reach is clear when at least 95 % of its trials touched nothing.  Each reach is measured with the
+neighbour on the table and raised to each level (on a lying part, a standing one, two lying, higher:
+on a pedestal, to a height drawn over the level's range in each trial).  Shapes that differ only in
 colour are measured once, and a neighbour lying more than 20 mm beside all the hand sweeps is
-recorded clear without a trial (about half the reaches).  Writes reach.json, reach.png and summary.txt to --out (the packaged
-catalogue's relation ships: about 5 minutes on 2 cores).
+recorded clear without a trial (about half the reaches).  Writes reach.json, reach.png (the table),
+reach-levels.png and summary.txt to --out (the packaged catalogue's relation ships: about 28
+minutes on 2 cores, 5 of them on the table).
 
 \b
 Examples:
@@ -194,8 +197,8 @@ Examples:
 
 @physics_app.command("reach", help=REACH_HELP)
 def reach(
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="write reach.json, reach.png and summary.txt "
-                                                                 "here")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="write reach.json, reach.png, "
+                                                                 "reach-levels.png and summary.txt here")] = None,
     quick: Annotated[bool, typer.Option(help="one target per (shape, orientation) as the neighbour in front, "
                                              "one trial each, no relation written: a smoke test")] = False,
     trials: Annotated[int, typer.Option(min=1, max=1000, help="placements per reach, 1..1000")] = 10,
@@ -227,6 +230,7 @@ def reach(
     if out is not None:
         write_text_atomic(out / "summary.txt", text + "\n")
         reach_report.matrix_png(results, out / "reach.png", cat, params.min_share)
+        reach_report.levels_png(results, out / "reach-levels.png", params.min_share)
         if not quick:  # a relation needs every reach
             rc.save(results, cat, out / "reach.json", hand, params)
     typer.echo(f"measured in {time.perf_counter() - start:.1f} s"

@@ -77,10 +77,12 @@ def reach_instances(s: ReachSettings, catalogue: Catalogue | None,
 
 
 def agreement(relation: ReachRelation, catalogue: Catalogue) -> dict[str, dict[str, int]]:
-    """Per side the relation measured: its pairs, how many the rule judges alike, and the two
-    ways they differ."""
+    """Per side the relation measured, the neighbour on the table (the rule's case): its pairs, how
+    many the rule judges alike, and the two ways they differ."""
     out: dict[str, dict[str, int]] = {}
-    for (n, r_n, _, _, side), (touched, trials) in sorted((relation.table or {}).items()):
+    for (n, r_n, _, _, side, level), (touched, trials) in sorted((relation.table or {}).items()):
+        if level:
+            continue
         physics = relation.blocks_counts(touched, trials)
         rule = side in FRONTS and blocks(catalogue.shape(n), Orientation(r_n))
         row = out.setdefault(side, {"pairs": 0, "agree": 0, "rule_only": 0, "physics_only": 0})

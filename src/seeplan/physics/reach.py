@@ -16,7 +16,14 @@ runs along the grid's x axis (``horiz_x`` along it), or along the diagonal
 between x and y for the diagonal sides.  A configuration whose neighbour
 lies beside all that the hand sweeps, by more than ``skip_gap_mm``, is
 recorded clear without a trial (:mod:`seeplan.physics.sweep`): about half of
-them.  Written as ``reach.json`` (:mod:`seeplan.world.reach`).
+them.  Every configuration is measured with the neighbour on the table and
+raised on a pedestal (a box of its footprint, part of the table, so the hand
+touching it is not counted) to each level of :data:`seeplan.world.reach.LEVELS`,
+in each trial to a height drawn over the level's range for the catalogue
+(:func:`level_ranges_mm`): the pedestal stands in for the parts under the
+neighbour, whose own reaches are measured at their levels.  Blocking is not
+monotone in height (a part raised far enough passes above the hand's path),
+so a level is measured over its whole range, never at one end of it.  Written as ``reach.json`` (:mod:`seeplan.world.reach`).
 """
 
 from __future__ import annotations
@@ -42,10 +49,20 @@ from seeplan.world.catalogue import Catalogue
 from seeplan.world.geometry import blocks
 from seeplan.world.grid import COMPASS
 from seeplan.world.hand import Hand, grasp, packaged_hand
-from seeplan.world.reach import FORMAT, FRONTS, SIDES, ReachRelation, needed, packaged_reach, parse_reach
+from seeplan.world.reach import (
+    FORMAT,
+    FRONTS,
+    LEVELS,
+    SIDES,
+    ReachRelation,
+    needed,
+    packaged_reach,
+    parse_reach,
+)
 from seeplan.world.shapes import Orientation, Shape
 
-VERSION = 2  # 2: the diagonal approaches measured (and since, reaches beside the hand's sweep unsimulated: same counts)
+VERSION = 3  # 2: the diagonal approaches measured (and since, reaches beside the hand's sweep unsimulated: same
+# counts); 3: raised neighbours (the table's reaches as before, trial for trial)
 PITCH_M = 0.12  # the packaged grid's cell pitch
 
 
@@ -78,6 +95,7 @@ class ReachResult:
     # first touch); None when not simulated
     rule: bool  # the paper's rule: the neighbour, in front, stands taller than 60 mm
     simulated: bool = True  # False: the neighbour lies beside all the hand sweeps, so no trial can touch it
+    level: int = 0  # the neighbour's height, an index into Parameters.levels_mm
 
     def clear(self, min_share: float) -> bool:
         return self.trials - self.touched >= needed(self.trials, min_share)
@@ -87,10 +105,29 @@ def items(catalogue: Catalogue) -> list[tuple[Shape, Orientation]]:
     return [(catalogue.shape(s), r) for s in catalogue.names for r in Orientation]
 
 
-def configurations(catalogue: Catalogue) -> list[tuple[Shape, Orientation, Shape, Orientation, str]]:
-    """(neighbour, its orientation, target, its orientation, side): 24 × 24 × 5 for the packaged catalogue."""
+Configuration = tuple[Shape, Orientation, Shape, Orientation, str, int]
+
+
+def configurations(catalogue: Catalogue) -> list[Configuration]:
+    """(neighbour, its orientation, target, its orientation, side, level): 24 × 24 × 10 × 5 for the
+    packaged catalogue."""
     every = items(catalogue)
-    return [(n, rn, t, rt, side) for (n, rn), (t, rt), side in product(every, every, SIDES)]
+    return [(n, rn, t, rt, side, k) for k in range(len(LEVELS)) for (n, rn), (t, rt), side in
+            product(every, every, SIDES)]
+
+
+MAX_BELOW = 4  # the parts a neighbour at the top level may rest on, at most (a tower of five)
+
+
+def level_ranges_mm(catalogue: Catalogue) -> list[tuple[float, float]]:
+    """The heights a part at each level (:data:`seeplan.world.reach.LEVELS`) may rest at, from the
+    catalogue's heights lying and standing: the table; one lying part; one standing; two lying; two
+    parts up to :data:`MAX_BELOW` of any."""
+    lying = [catalogue.shape(s).height(r) for s in catalogue.names for r in Orientation if r is not Orientation.VERT]
+    standing = [catalogue.shape(s).height(Orientation.VERT) for s in catalogue.names]
+    low, high = min(lying + standing), max(lying + standing)
+    return [(0.0, 0.0), (min(lying), max(lying)), (min(standing), max(standing)),
+            (2 * min(lying), 2 * max(lying)), (2 * low, MAX_BELOW * high)]
 
 
 def _approach(side: str) -> int:
@@ -104,20 +141,34 @@ def _offset(side: str, pitch: float) -> np.ndarray:
     return np.array([dx * pitch, dy * pitch])
 
 
+def _pedestal(shape: Shape, r: Orientation, xy: np.ndarray, height_m: float) -> str:
+    """A box of the neighbour's footprint from the table up to ``height_m``, part of the table."""
+    fx, fy = shape.footprint(r)
+    return (f'<geom name="pedestal" type="box" pos="{xy[0]:.5f} {xy[1]:.5f} {height_m / 2:.5f}" '
+            f'size="{fx / 2000:.5f} {fy / 2000:.5f} {height_m / 2:.5f}"/>')
+
+
 def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, r_n: Orientation | None,
-          side: str, rng: np.random.Generator, p: Parameters = PARAMETERS) -> tuple[bool, float, list[str]]:
-    """One reach: (touched the neighbour, how far it moved in mm, the bodies touched)."""
+          side: str, rng: np.random.Generator, p: Parameters = PARAMETERS,
+          raised_mm: tuple[float, float] = (0.0, 0.0)) -> tuple[bool, float, list[str]]:
+    """One reach: (touched the neighbour, how far it moved in mm, the bodies touched); the
+    neighbour raised to a height drawn over ``raised_mm``."""
     import mujoco  # lazy: MuJoCo is the optional physics extra
 
-    def placed(shape: Shape, r: Orientation, xy: np.ndarray) -> np.ndarray:
+    def placed(shape: Shape, r: Orientation, xy: np.ndarray, base: float = 0.0) -> np.ndarray:
         err = rng.uniform(-1, 1, 2) * p.offset_mm / 1000
-        return object_pose(shape, r, xy + err, 0.0005, float(rng.uniform(-1, 1) * p.yaw_deg))
+        return object_pose(shape, r, xy + err, base + 0.0005, float(rng.uniform(-1, 1) * p.yaw_deg))
 
     bodies = [("target", target, placed(target, r_t, np.zeros(2)))]
+    extra = hand_xml(hand)
     if neighbour is not None and r_n is not None:
-        bodies.append(("neighbour", neighbour, placed(neighbour, r_n, _offset(side, p.pitch_m))))
+        raised = (raised_mm[0] + (raised_mm[1] - raised_mm[0]) * float(rng.random())) / 1000 if raised_mm[1] else 0.0
+        bodies.append(("neighbour", neighbour, placed(neighbour, r_n, _offset(side, p.pitch_m), raised)))
+        if raised > 0:
+            centre = footprint_centre(neighbour, bodies[-1][2])
+            extra = _pedestal(neighbour, r_n, centre, raised) + extra
     g = grasp(hand, target, r_t)
-    model, data = build(bodies, extra=hand_xml(hand))
+    model, data = build(bodies, extra=extra)
     model.opt.timestep = p.timestep_s
     heading = 45.0 * _approach(side)
     driver = HandDriver(model, data, hand, g, heading)
@@ -153,26 +204,31 @@ def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, 
 
 
 def measure(neighbour: Shape, r_n: Orientation, target: Shape, r_t: Orientation, side: str,
-            hand: Hand, p: Parameters = PARAMETERS) -> ReachResult:
-    """One configuration over its trials, seeded by its names; none simulated when the neighbour
-    lies farther than ``p.skip_gap_mm`` beside all the hand sweeps (:mod:`seeplan.physics.sweep`)."""
-    rule = side in FRONTS and blocks(neighbour, r_n)
+            hand: Hand, p: Parameters = PARAMETERS, level: int = 0,
+            raised_mm: tuple[float, float] = (0.0, 0.0)) -> ReachResult:
+    """One configuration over its trials, seeded by its names (and a raised one by its level); none
+    simulated when the neighbour lies farther than ``p.skip_gap_mm`` beside all the hand sweeps
+    (:mod:`seeplan.physics.sweep`: the band holds at any height)."""
+    rule = side in FRONTS and level == 0 and blocks(neighbour, r_n)
     gap = lateral_gap_mm(hand, target, r_t, neighbour, r_n, _offset(side, p.pitch_m), 45.0 * _approach(side),
                          p.offset_mm, p.yaw_deg)
     if gap > p.skip_gap_mm:
-        return ReachResult(neighbour.name, r_n.value, target.name, r_t.value, side, p.trials, 0, None, rule, False)
-    rng = np.random.default_rng([p.seed, *(ord(c) for c in f"{neighbour.name}{r_n}{target.name}{r_t}{side}")])
+        return ReachResult(neighbour.name, r_n.value, target.name, r_t.value, side, p.trials, 0, None, rule, False,
+                           level)
+    tag = f"{neighbour.name}{r_n}{target.name}{r_t}{side}" + (f"@{level}" if level else "")
+    rng = np.random.default_rng([p.seed, *(ord(c) for c in tag)])
     touched, worst = 0, 0.0
     for _ in range(p.trials):
-        hit, moved, _names = trial(hand, target, r_t, neighbour, r_n, side, rng, p)
+        hit, moved, _names = trial(hand, target, r_t, neighbour, r_n, side, rng, p, raised_mm)
         touched += hit
         worst = max(worst, moved)
     return ReachResult(neighbour.name, r_n.value, target.name, r_t.value, side, p.trials, touched,
-                       round(worst, 2), rule)
+                       round(worst, 2), rule, True, level)
 
 
-def _job(n: Shape, rn: Orientation, t: Shape, rt: Orientation, side: str, hand: Hand, p: Parameters) -> dict:
-    return asdict(measure(n, rn, t, rt, side, hand, p))
+def _job(n: Shape, rn: Orientation, t: Shape, rt: Orientation, side: str, level: int, hand: Hand,
+         p: Parameters, ranges: list[tuple[float, float]]) -> dict:
+    return asdict(measure(n, rn, t, rt, side, hand, p, level, ranges[level]))
 
 
 def compute(catalogue: Catalogue, hand: Hand | None = None, p: Parameters = PARAMETERS,
@@ -182,11 +238,12 @@ def compute(catalogue: Catalogue, hand: Hand | None = None, p: Parameters = PARA
     colour share their trials), in a process pool; ``progress(done, total)`` after each."""
     hand = hand or packaged_hand()
     wanted = subset if subset is not None else configurations(catalogue)
+    ranges = level_ranges_mm(catalogue)
     twins: dict[tuple, list[tuple]] = {}
     for c in wanted:
-        n, rn, t, rt, side = c
-        twins.setdefault((twin_key(n), rn, twin_key(t), rt, side), []).append(c)
-    jobs = [(*members[0], hand, p) for members in twins.values()]
+        n, rn, t, rt, side, level = c
+        twins.setdefault((twin_key(n), rn, twin_key(t), rt, side, level), []).append(c)
+    jobs = [(*members[0], hand, p, ranges) for members in twins.values()]
     measured: dict[tuple, dict] = {}
     for k, (key, rec) in enumerate(zip(twins, run_all(_job, jobs, workers, ordered=True), strict=True)):
         measured[key] = rec
@@ -194,15 +251,16 @@ def compute(catalogue: Catalogue, hand: Hand | None = None, p: Parameters = PARA
             progress(k + 1, len(jobs))
     out = [ReachResult(**{**measured[key], "neighbour": c[0].name, "target": c[2].name})
            for key, members in twins.items() for c in members]
-    order = {(c[0].name, c[1].value, c[2].name, c[3].value, c[4]): i for i, c in enumerate(wanted)}
+    order = {(c[0].name, c[1].value, c[2].name, c[3].value, c[4], c[5]): i for i, c in enumerate(wanted)}
     return sorted(out, key=lambda r: order[(r.neighbour, r.neighbour_orientation, r.target,
-                                            r.target_orientation, r.side)])
+                                            r.target_orientation, r.side, r.level)])
 
 
 def reach_json(results: list[ReachResult], catalogue: Catalogue, hand: Hand, p: Parameters = PARAMETERS) -> dict:
     """The results as a ``reach.json`` (:mod:`seeplan.world.reach`), the rule's verdict beside each."""
     return {"format": FORMAT, "catalogue": {"name": catalogue.name, "content_hash": catalogue.content_hash},
-            "hand": hand.to_json(), "parameters": {**asdict(p), "version": VERSION},
+            "hand": hand.to_json(), "parameters": {**asdict(p), "levels_mm": [list(x) for x in level_ranges_mm(catalogue)],
+                                                       "version": VERSION},
             "reaches": [{**asdict(r), "clear": r.clear(p.min_share)} for r in results]}
 
 
@@ -216,7 +274,7 @@ def quick_configurations(catalogue: Catalogue) -> list:
     """A smoke test's configurations: every (shape, orientation) once as the neighbour in front of a
     target spread over the rest."""
     every = items(catalogue)
-    return [(n, rn, *every[(i * 7) % len(every)], "front") for i, (n, rn) in enumerate(every)]
+    return [(n, rn, *every[(i * 7) % len(every)], "front", 0) for i, (n, rn) in enumerate(every)]
 
 
 

@@ -15,15 +15,18 @@ from seeplan.files import save_figure  # noqa: E402
 from seeplan.physics.reach import ReachResult, items  # noqa: E402
 from seeplan.physics.report import label  # noqa: E402
 from seeplan.world.catalogue import Catalogue  # noqa: E402
-from seeplan.world.reach import FRONTS, SIDES  # noqa: E402
+from seeplan.world.reach import FRONTS, LEVELS, SIDES  # noqa: E402
 
 
 def summary(results: list[ReachResult], min_share: float) -> str:
-    """Per side: how many reaches the neighbour blocks, and, in front, against the rule."""
+    """Per level and side: how many reaches the neighbour blocks, and, in front on the table,
+    against the rule."""
     lines = []
-    for side in SIDES:
-        rows = [r for r in results if r.side == side]
-        if not rows:
+    for (level, side), rows in _by_level(results).items():
+        if level:
+            blocked = [r for r in rows if not r.clear(min_share)]
+            lines.append(f"{side}, the neighbour {LEVELS[level].replace('_', ' ')} (level {level}): "
+                         f"{len(blocked)} of {len(rows)} reaches blocked")
             continue
         blocked = [r for r in rows if not r.clear(min_share)]
         unsimulated = sum(not r.simulated for r in rows)
@@ -31,7 +34,7 @@ def summary(results: list[ReachResult], min_share: float) -> str:
                      + ("" if blocked else " (this side never matters)")
                      + (f"; {unsimulated} clear unsimulated (the neighbour beside all the hand sweeps)"
                         if unsimulated else ""))
-        if side in FRONTS:
+        if side in FRONTS:  # the rule judges a neighbour on the table
             agree = sum(r.rule == (not r.clear(min_share)) for r in rows)
             only_rule = sum(r.rule and r.clear(min_share) for r in rows)
             only_physics = sum(not r.rule and not r.clear(min_share) for r in rows)
@@ -46,10 +49,18 @@ def summary(results: list[ReachResult], min_share: float) -> str:
     return "\n".join(lines)
 
 
+def _by_level(results: list[ReachResult]) -> dict[tuple[int, str], list[ReachResult]]:
+    out: dict[tuple[int, str], list[ReachResult]] = {}
+    for r in results:
+        out.setdefault((r.level, r.side), []).append(r)
+    return {k: out[k] for k in sorted(out, key=lambda k: (k[0], list(SIDES).index(k[1])))}
+
+
 def matrix_png(results: list[ReachResult], path: Path, catalogue: Catalogue, min_share: float) -> None:
-    """One panel per side that matters: rows the neighbour, columns the target.  Red: blocked
-    (the rule agrees in front); orange: blocked, the rule allows it; blue: clear, the rule
-    blocks it; light: clear."""
+    """One panel per side that matters, the neighbour on the table: rows the neighbour, columns
+    the target.  Red: blocked (the rule agrees in front); orange: blocked, the rule allows it;
+    blue: clear, the rule blocks it; light: clear."""
+    results = [r for r in results if r.level == 0]
     keys = [(s.name, r.value) for s, r in items(catalogue)]
     index = {k: i for i, k in enumerate(keys)}
     sides = [s for s in SIDES if any(r.side == s and not r.clear(min_share) for r in results)] or ["front"]
@@ -71,6 +82,29 @@ def matrix_png(results: list[ReachResult], path: Path, catalogue: Catalogue, min
         ax.set_ylabel(f"neighbour, {side} (shape, orientation)")
         ax.set_title(f"{side}: red blocked · orange blocked, rule allows · blue clear, rule blocks", fontsize=8)
     fig.suptitle("the hand's reach in MuJoCo: which neighbour blocks which target", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, path)
+    plt.close(fig)
+
+
+def levels_png(results: list[ReachResult], path: Path, min_share: float) -> None:
+    """Reaches blocked, by side (rows) and the neighbour's level (columns), of all measured there."""
+    levels = sorted({r.level for r in results})
+    grid = np.zeros((len(SIDES), len(levels)))
+    total = np.zeros_like(grid)
+    for r in results:
+        i, j = list(SIDES).index(r.side), levels.index(r.level)
+        total[i, j] += 1
+        grid[i, j] += not r.clear(min_share)
+    fig, ax = plt.subplots(figsize=(1.6 * len(levels) + 3, 5), dpi=100)
+    ax.imshow(grid, cmap="Reds", aspect="auto", vmin=0, vmax=max(1.0, float(grid.max())))
+    for i in range(len(SIDES)):
+        for j in range(len(levels)):
+            ax.text(j, i, f"{int(grid[i, j])}/{int(total[i, j])}", ha="center", va="center", fontsize=7)
+    ax.set_xticks(range(len(levels)), [f"{k}: {LEVELS[k].replace('_', ' ')}" for k in levels], fontsize=7)
+    ax.set_yticks(range(len(SIDES)), list(SIDES), fontsize=7)
+    ax.set_xlabel("the neighbour's level (what it rests on)")
+    ax.set_title("reaches the neighbour blocks, by side and level (blocked / measured)", fontsize=9)
     fig.tight_layout()
     save_figure(fig, path)
     plt.close(fig)

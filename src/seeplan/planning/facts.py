@@ -9,10 +9,10 @@ from functools import lru_cache
 
 from clingo import Function, Number, Symbol
 
-from seeplan.world.checks import Basis, Blocks, CarryCheck, StackCheck, all_bases
+from seeplan.world.checks import Basis, Blocks, CarryCheck, Raised, StackCheck, all_bases
 from seeplan.world.geometry import CheckModel
 from seeplan.world.lower_bound import Known, least_moves
-from seeplan.world.reach import near_cell
+from seeplan.world.reach import LEVELS, leveled, near_cell, next_level
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.task import Problem
@@ -57,19 +57,21 @@ def basis_args(b: Basis) -> list[Symbol]:
         under = [TABLE, TABLE] if b.support is None or b.r_support is None else [const(b.support),
                                                                                  const(b.r_support.value)]
         return [const(b.obj), const(b.r_obj.value), *under, Number(b.load)]
+    if isinstance(b, Raised):
+        return [const(b.r_blocker.value), const(b.r_part.value), const(b.side)]
     if b.part is None or b.r_part is None:
         return [const(b.blocker), const(b.r_blocker.value)]
     return [const(b.blocker), const(b.r_blocker.value), const(b.part), const(b.r_part.value), const(b.side)]
 
 
-NAMES = {StackCheck: "unstackable", CarryCheck: "overload", Blocks: "blocks"}  # each basis's external
+NAMES = {StackCheck: "unstackable", CarryCheck: "overload", Blocks: "blocks", Raised: "blocks_raised"}  # externals
 
 
 @lru_cache(maxsize=65536)
 def basis_atom(b: Basis) -> Symbol:
     """The external that, true, makes every check on this basis fail:
     ``unstackable(O,R,L,Rl)``, ``overload(X,R,Y,Ry,K)``, ``blocks(B,R)`` or, under a measured
-    reach relation, ``blocks(B,R,O,Ro,S)`` (checks.lp)."""
+    reach relation, ``blocks(B,R,O,Ro,S)`` (checks.lp), raised ``blocks_raised(Rb,Ro,S)`` (levels.lp)."""
     return Function(NAMES[type(b)], basis_args(b))
 
 
@@ -82,7 +84,9 @@ def failing_check_atoms(decide: Callable[[Basis], bool | None], objects: Iterabl
 
 def tower_facts(p: Problem) -> str:
     """``towers.`` and ``max_load/1`` when the problem's relation judges whole towers; ``reach_parts.``,
-    ``side/1`` and ``near/3`` when a measured reach relation decides its reach checks (checks.lp)."""
+    ``side/1`` and ``near/3`` when a measured reach relation decides its reach checks, and
+    with ``near_at/3`` for ``near/3``, ``side_level/2``, ``next_level/3`` and ``always/3`` when it
+    measured raised neighbours (checks.lp, levels.lp)."""
     out = f"towers. max_load({MAX_LOAD}).\n" if p.stability.has_loads else ""
     sides = p.check_model.reach
     if sides is None:
@@ -90,5 +94,13 @@ def tower_facts(p: Problem) -> str:
     near = [(side, b, c.name) for side in sides for c in p.grid.cells
             if (b := near_cell(p.grid, c.name, side))]
     may = sorted(m for m in p.reach.patterns if m[2] in sides)  # the externals of every basis all_bases names
-    return (out + "reach_parts.\n" + "".join(_fact("side", s) for s in sides)
-            + "".join(_fact("near", *n) for n in near) + "".join(_fact("may_block", *m) for m in may) + "\n")
+    levels = p.check_model.levels  # levels.lp reads near_at/3 instead of near/3
+    out += ("reach_parts.\n" + "".join(_fact("side", s) for s in sides)
+            + "".join(_fact("near_at" if levels else "near", *n) for n in near)
+            + "".join(_fact("may_block", *m) for m in may) + "\n")
+    if not levels:
+        return out
+    steps = [(str(k), r.value, str(next_level(k, r))) for k in range(len(LEVELS)) for r in Orientation]
+    always = sorted(m for m in p.check_model.always if m[2] in sides)  # the externals of the raised bases
+    return (out + "".join(_fact("side_level", s, str(leveled(s)[1])) for s in sides)
+            + "".join(_fact("next_level", *x) for x in steps) + "".join(_fact("always", *m) for m in always) + "\n")

@@ -33,19 +33,22 @@ from seeplan.feasibility.knowledge import Knowledge
 from seeplan.planning.facts import basis_args, basis_atom, const
 from seeplan.planning.planner import Deadline, Planner
 from seeplan.world.canonical import canonical
-from seeplan.world.checks import Basis, Blocks, CarryCheck, StackCheck, all_bases, plan_checks
+from seeplan.world.checks import Basis, Blocks, CarryCheck, Raised, StackCheck, all_bases, plan_checks
 from seeplan.world.geometry import stable
 from seeplan.world.shapes import Orientation
 from seeplan.world.task import Plan, Problem
 
 DECIDED_ONLY: Symbol = Function("decided_only", [])
-PASSES = {StackCheck: "passes", Blocks: "passes_blocks", CarryCheck: "passes_carry"}  # knowledge.lp
+PASSES = {StackCheck: "passes", Blocks: "passes_blocks", CarryCheck: "passes_carry",
+          Raised: "passes_raised"}  # knowledge.lp (levels.lp)
 ORIENTS = tuple(Orientation)
 OPEN = (False, False)  # fails, passes: both externals false
 
 
 def renamed(b: Basis, names: Mapping[str, str]) -> Basis:
     """A basis in other names (a canonical basis in the problem's own)."""
+    if isinstance(b, Raised):
+        return b
     if isinstance(b, Blocks):
         return Blocks(names[b.blocker], b.r_blocker, None if b.part is None else names[b.part], b.r_part, b.side)
     if isinstance(b, StackCheck):

@@ -69,7 +69,7 @@ from dataclasses import dataclass, field
 from itertools import product
 
 from seeplan.planning import rooms
-from seeplan.planning.pddl_reach import PREDICATES, Part, ReachExport
+from seeplan.planning.pddl_reach import Part, ReachExport
 from seeplan.world.checks import Blocks, StackCheck, all_bases
 from seeplan.world.geometry import CheckModel
 from seeplan.world.shapes import Orientation
@@ -185,9 +185,10 @@ class _Model:
         dele = ["(handempty)", "(at ?o ?from)"]
         add = ["(holding ?o)", "(picked-from ?from)", "(clear ?from)"]
         if self.reach is not None:
-            params += ["?co - cell", "?rold - orient"]
-            pre += ["(tcell ?o ?co)", "(ori ?o ?rold)", "(lies ?o ?rold ?co)"]
-            dele.append("(lies ?o ?rold ?co)")  # a held object lies nowhere
+            more, lies = self.reach.picked()
+            params += ["?co - cell", "?rold - orient", *more]
+            pre += ["(tcell ?o ?co)", "(ori ?o ?rold)", *lies]
+            dele += lies  # a held object lies nowhere
         elif self.checks is not None:
             params += ["?co - cell", "?cf - cell"]
             pre += ["(tcell ?o ?co)", "(front ?cf ?co)"]
@@ -221,8 +222,10 @@ class _Model:
             if on:
                 dele.append(f"(above ?o {a})")
         if self.reach is not None:
-            pre.append("(lies ?o ?rold ?co)")
-            dele.append("(lies ?o ?rold ?co)")  # a held object lies nowhere
+            more, lies = self.reach.picked()
+            params += more
+            pre += lies
+            dele += lies  # a held object lies nowhere
         elif self.checks is not None:
             params.append("?cf - cell")
             pre.append("(front ?cf ?co)")
@@ -264,7 +267,10 @@ class _Model:
             pre.append({"eq": f"(= ?to {a})", "above": f"(above ?to {a})",
                         "no": f"(not (= ?to {a})) (not (above ?to {a}))"}[kind])
         if self.reach is not None:
-            add.append(f"(lies ?o ?r {dest})")
+            extra, needs, lies = self.reach.placed(to_cell, dest)
+            params += extra
+            pre += needs
+            add += lies
         elif self.checks is not None:
             params.append("?cg - cell")
             pre.append(f"(front ?cg {dest})")
@@ -292,7 +298,7 @@ class _Model:
         if self.front:
             preds += ["(front ?f - cell ?c - cell)", "(tall-at ?o - obj ?c - cell)", "(blocks ?o - obj ?r - orient)"]
         if self.reach is not None:
-            preds += PREDICATES
+            preds += self.reach.predicates()
         if self.checks is not None:
             preds.append("(unstackable ?o - obj ?r - orient ?p - obj ?rp - orient)")
         if self.towers:
@@ -300,12 +306,12 @@ class _Model:
         consts = [f"  {' '.join(self.cells)}{' ' + NOCELL if self.checks is not None else ''} - cell",
                   f"  {' '.join(self.objects)} - obj", f"  {' '.join(r.value for r in Orientation)} - orient",
                   *([f"  {' '.join(self.rooms)} - rlevel"] if self.towers else []),
-                  *([f"  {' '.join(self.reach.sides)} - side"] if self.reach is not None else [])]
+                  *(self.reach.constants() if self.reach is not None else [])]
         costs = not self.first_reach  # the optimal form: pick costs 0, place 1
         req = REQUIREMENTS[:-1] + (" :action-costs)" if costs else ")")
         lines = [f";; seeplan domain for {_comment(self.p.name)}: {self._header()}",
                  f"(define (domain seeplan-{pddl_name(self.p.name)})", f"  {req}",
-                 f"  (:types cell obj - loc orient{' rlevel' if self.towers else ''}{' side' if self.reach is not None else ''})",
+                 f"  (:types cell obj - loc orient{' rlevel' if self.towers else ''}{self.reach.types() if self.reach is not None else ''})",
                  "  (:constants", *consts,
                  "  )",
                  "  (:predicates " + " ".join(preds) + ")"]

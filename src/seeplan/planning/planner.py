@@ -106,6 +106,8 @@ class Planner:
         self.settled = None if settled is None else tuple(settled)
         if self.settled is not None:
             facts = "settled.\n" + "".join(f"{a}.\n" for a in self.settled) + facts
+        if problem.check_model.levels:  # raised neighbours measured: each part's level (levels.lp)
+            extra = (*extra, "levels.lp")
         if levers:
             extra = (*extra, "levers.lp")
         # no plan is shorter (seeplan.world.lower_bound): with levers, no shorter horizon is searched

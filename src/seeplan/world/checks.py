@@ -42,7 +42,7 @@ from itertools import product
 
 from seeplan.world.geometry import CheckModel, Thresholds, blocks, blocks_part, unstackable
 from seeplan.world.grid import Grid
-from seeplan.world.reach import near_cell
+from seeplan.world.reach import level_of, leveled, near_cell
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import MAX_LOAD
 from seeplan.world.state import State
@@ -120,6 +120,34 @@ class Blocks:
 
 
 @dataclass(frozen=True)
+class Raised:
+    """blocks_raised(r_blocker, r_part, side): of every reach check past a raised neighbour lying
+    ``r_blocker`` on ``side`` (a side with a level) with a part lying ``r_part`` in the hand:
+    decided by the orientations alone (:attr:`seeplan.world.reach.ReachRelation.always`), so it
+    needs no shape."""
+
+    r_blocker: Orientation
+    r_part: Orientation
+    side: str
+
+    needs: tuple[str, ...] = ()
+
+    @property
+    def basis(self) -> Raised:
+        return self
+
+    @property
+    def pattern(self) -> tuple:
+        return (self.r_blocker, self.r_part, self.side)
+
+    def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
+        return (self.r_blocker.value, self.r_part.value, self.side) in th.reach.always
+
+    def __str__(self) -> str:
+        return f"blocks_raised({self.r_blocker},{self.r_part},{self.side})"
+
+
+@dataclass(frozen=True)
 class ReachCheck:
     """reach_blocked(blocker, c_blocker, r_blocker, target, c_target): does the
     blocker, standing in front of the reached cell, block the reach?  Under a
@@ -142,7 +170,9 @@ class ReachCheck:
         return self.basis.needs
 
     @property
-    def basis(self) -> Blocks:
+    def basis(self) -> Blocks | Raised:
+        if self.part is not None and self.r_part is not None and leveled(self.side)[1]:
+            return Raised(self.r_blocker, self.r_part, self.side)
         return Blocks(self.blocker, self.r_blocker, self.part, self.r_part, self.side)
 
     def fails(self, shape: ShapeOf, th: Thresholds) -> bool:
@@ -192,7 +222,7 @@ class CarryCheck:
 
 
 Check = StackCheck | ReachCheck | CarryCheck
-Basis = StackCheck | Blocks | CarryCheck
+Basis = StackCheck | Blocks | CarryCheck | Raised
 
 
 def decide(check: Check | Basis, candidates: Candidates, th: Thresholds) -> bool | None:
@@ -248,8 +278,11 @@ def all_bases(objects: Iterable[str], *, model: CheckModel) -> Iterator[Basis]:
         for b, part in product(objs, objs):
             if b != part:
                 for r, r_p, side in product(Orientation, Orientation, model.reach):
-                    if model.may_block(r.value, r_p.value, side):  # no other can fail: none is asked
+                    if not leveled(side)[1] and model.may_block(r.value, r_p.value, side):  # no other can fail
                         yield Blocks(b, r, part, r_p, side)
+        for r, r_p, side in product(Orientation, Orientation, model.reach):
+            if (r.value, r_p.value, side) in model.always:  # raised: by the orientations alone
+                yield Raised(r, r_p, side)
     for o in objs:
         for lower in objs:
             if o != lower:
@@ -270,13 +303,21 @@ def carry_bases(objs: Sequence[str]) -> Iterator[CarryCheck]:
                     yield CarryCheck(x, r, y, r_y, k)
 
 
-def _blockers(grid: Grid, s: State, cell: str, exclude: str, side: str | None = None) -> list[tuple[str, str]]:
+def _blockers(grid: Grid, s: State, cell: str, exclude: str, side: str | None = None,
+              levels: bool = False) -> list[tuple[str, str]]:
     """(object, its table cell) for every object ≠ exclude on the cell that can block a reach to
-    ``cell`` (:func:`seeplan.world.reach.near_cell`: the rule's cell in front, or ``side``'s)."""
+    ``cell`` (:func:`seeplan.world.reach.near_cell`: the rule's cell in front, or ``side``'s);
+    with ``levels``, those at the side's level alone (:func:`seeplan.world.reach.level_of`)."""
     name = near_cell(grid, cell, side)
     if name is None:
         return []
-    return [(b, name) for b in s.in_cell(name) if b != exclude]
+    return [(b, name) for b in s.in_cell(name) if b != exclude and (side is None or on_side(s, b, side, levels))]
+
+
+def on_side(s: State, b: str, side: str, levels: bool) -> bool:
+    """Whether ``b`` is checked on ``side`` as far as its level goes: always, unless the relation
+    measured levels, then when ``b`` is at the side's."""
+    return not levels or level_of(s.is_at, s.ori_is, b) == leveled(side)[1]
 
 
 def carry_checks(s: State, onto: str) -> list[CarryCheck]:
@@ -309,7 +350,7 @@ def move_checks(grid: Grid, s: State, m: Move, *, model: CheckModel) -> list[Che
         return checks
     for target, cell, r_part in ((m.obj, c_o, s.ori_is[m.obj]), (m.to, c_d, m.orientation)):
         for side in model.reach:
-            for b, c_b in _blockers(grid, s, cell, m.obj, side):
+            for b, c_b in _blockers(grid, s, cell, m.obj, side, model.levels):
                 checks.append(ReachCheck(b, c_b, s.ori_is[b], target, cell, m.obj, r_part, side))
     return checks
 

@@ -26,6 +26,8 @@ class CheckModel:
     towers: bool = False
     reach: tuple[str, ...] | None = None
     blocking: frozenset[tuple[str, str, str]] | None = None  # (Rb, Rpart, side) under which some part blocks some
+    levels: bool = False  # the reach relation measured raised neighbours: a side checks those at its level alone
+    always: frozenset[tuple[str, str, str]] = frozenset()  # (Rb, Rpart, side with a level): blocks, whatever the shapes
 
     def may_block(self, r_b: str, r_part: str, side: str) -> bool:
         """Whether a reach basis of this pattern can fail at all (None: every pattern can)."""
@@ -49,7 +51,8 @@ class Thresholds:
     def model(self) -> CheckModel:
         if self.reach.is_rule:
             return CheckModel(self.stability.has_loads)
-        return CheckModel(self.stability.has_loads, self.reach.sides, self.reach.patterns)
+        return CheckModel(self.stability.has_loads, self.reach.sides, self.reach.patterns, self.reach.levels > 1,
+                          self.reach.always)
 
 
 DEFAULT_THRESHOLDS = Thresholds()

@@ -61,7 +61,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from seeplan.world.checks import Basis, Blocks, CarryCheck, Check
+from seeplan.world.checks import Basis, Blocks, CarryCheck, Check, on_side
 from seeplan.world.reach import near_cell
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
@@ -97,7 +97,7 @@ def _blockers_in_the_way(p: Problem, must: set[str], known: Known) -> set[str]:
     must make before they move (see the module).  Under a measured reach relation the part in
     the hand decides too: the mover as it lies at its first pick; at its last move, every
     orientation its goal allows."""
-    init, grid, sides = p.init, p.grid, p.check_model.reach
+    init, grid, sides, levels = p.init, p.grid, p.check_model.reach, p.check_model.levels
     reached: set[tuple[str, str, tuple[Orientation, ...]]] = {(init.table_cell(o), o, (init.ori_is[o],))
                                                               for o in must}  # each moving object's first pick
     places = [(loc, o) for loc, o in p.goal.below if not init.is_below(loc, o)]
@@ -110,7 +110,7 @@ def _blockers_in_the_way(p: Problem, must: set[str], known: Known) -> set[str]:
             if near is None:
                 continue
             for b in init.objects:
-                if b == mover or init.table_cell(b) != near:
+                if b == mover or init.table_cell(b) != near or (side and not on_side(init, b, side, levels)):
                     continue
                 r_b = init.ori_is[b]
                 if known(Blocks(b, r_b)) if side is None else all(known(Blocks(b, r_b, mover, r, side)) for r in held):
@@ -139,7 +139,8 @@ def _blockers_of_goal_loads(p: Problem, must: set[str], known: Known) -> set[str
         if k == 0 or x not in cells:
             continue
         for b in init.objects:
-            sides = [s for s in p.check_model.reach if near_cell(grid, cells[x], s) == init.table_cell(b)]
+            sides = [s for s in p.check_model.reach if near_cell(grid, cells[x], s) == init.table_cell(b)
+                     and on_side(init, b, s, p.check_model.levels)]  # unmoved, b keeps its level
             if b == x or b in out or not sides:
                 continue
             held = [r for r in _laid(p, x) if not any(known(Blocks(b, init.ori_is[b], x, r, s)) for s in sides)]

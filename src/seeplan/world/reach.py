@@ -7,23 +7,43 @@ here: this module holds no MuJoCo).
 
 ``reach.json``::
 
-    {"format": 2, "catalogue": {"name": ..., "content_hash": ...},
+    {"format": 3, "catalogue": {"name": ..., "content_hash": ...},
      "hand": {...the hand, seeplan.world.hand...},
-     "parameters": {"trials": 10, "min_share": 0.95, ...},
+     "parameters": {"trials": 10, "min_share": 0.95,
+                    "levels_mm": [[0, 0], [20, 46], [18, 112.5], [40, 92], [36, 450]], ...},
      "reaches": [{"neighbour": ..., "neighbour_orientation": ..., "target": ...,
-                  "target_orientation": ..., "side": "front", "trials": 10,
+                  "target_orientation": ..., "side": "front", "level": 0, "trials": 10,
                   "touched": 0, "clear": true, "simulated": true, ...}, ...]}
 
 A reach is clear when at least ``min_share`` of its trials touched nothing.
 A reach with ``"simulated": false`` was recorded clear without a trial: its
 neighbour lies beside all the hand sweeps (:mod:`seeplan.physics.sweep`).
+
+**Raised neighbours** (format 3).  A part's *level* in a state is decided
+from the orientations of the parts under it alone, never their shapes (which
+a planner may not know yet), by :func:`next_level`: 0 on a cell
+(``table``), 1 on a lying part at level 0 (``on_lying``), 2 on a standing
+one (``on_standing``), 3 on a lying part at level 1 (``on_two_lying``), 4
+anything higher (``higher``).  Each reach is measured at every level, the
+neighbour raised on a pedestal, in each trial to a height drawn over the
+level's range for the catalogue (``parameters.levels_mm``: from the lowest to
+the highest that parts of the catalogue lying so raise it), as the placement
+error is drawn.  A side that matters at level ``L`` ≥ 1 is named ``SIDE_lL``
+(``front_l2``), and only a neighbour at that level is checked on it.  A
+raised neighbour is judged by the orientations alone: it blocks when, at its
+level and side, some part lying as it does blocks some part lying as the one
+in the hand (:attr:`ReachRelation.always`), so no raised check waits on a
+shape (in the packaged relation a raised neighbour in front blocks 412 to all
+576 of the pairs, by level), and the planner grounds raised checks per side,
+not per pair of objects.  A format 2 file measured the table only: its
+relation judges every neighbour as if on the table.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import cache, cached_property
 from importlib import resources
@@ -37,7 +57,24 @@ from seeplan.world.shapes import Orientation
 from seeplan.world.stability import Labelled
 from seeplan.world.stability import needed as stands_needed
 
-FORMAT = 2  # 1: before the diagonal approaches were measured
+FORMAT = 3  # 1: before the diagonal approaches were measured; 2: before raised neighbours were
+READS = (2, 3)
+LEVELS = ("table", "on_lying", "on_standing", "on_two_lying", "higher")  # a format 3 file's levels
+
+
+def next_level(level: int, r: Orientation) -> int:
+    """The level of a part resting on a part at ``level`` lying ``r`` (:data:`LEVELS`)."""
+    lying = r is not Orientation.VERT
+    if level == 0:
+        return 1 if lying else 2
+    return 3 if level == 1 and lying else 4
+
+
+def level_of(is_at: Mapping[str, str], ori_is: Mapping[str, Orientation], obj: str) -> int:
+    """``obj``'s level in a state (``is_at``, ``ori_is``): 0 on a cell, else one up from the part it
+    rests on, by that part's orientation (:func:`next_level`)."""
+    under = is_at[obj]
+    return 0 if under not in is_at else next_level(level_of(is_at, ori_is, under), ori_is[under])
 # The neighbouring cells measured, in the approach frame: (diagonal, turn).  The hand travels along
 # a grid axis (an "axial" approach, measured heading along the x axis) or a diagonal (measured
 # heading 45 degrees); ``turn`` is the neighbour's direction from the cell in front, in eighths of
@@ -50,10 +87,24 @@ FRONTS = ("front", "diagonal_front")  # the sides the paper's rule means by "in 
 TURNED = "_turned"  # a side's name with this suffix: an approach a quarter turn from the one measured
 
 
+LEVEL = "_l"  # a side's name with this suffix and a number: the neighbour raised to that level
+
+
+def leveled(side: str) -> tuple[str, int]:
+    """(the side without its level, the level: 0 when it names none)."""
+    head, _, k = side.rpartition(LEVEL)
+    return (head, int(k)) if head and k.isdigit() else (side, 0)
+
+
 def turned(side: str) -> tuple[str, bool]:
     """(the side measured, whether the approach is a quarter turn from the measured one: the
-    parts' horizontal orientations swap, horiz_x for horiz_y)."""
+    parts' horizontal orientations swap, horiz_x for horiz_y); any level is dropped."""
+    side = leveled(side)[0]
     return (side[:-len(TURNED)], True) if side.endswith(TURNED) else (side, False)
+
+
+def side_name(side: str, level: int) -> str:
+    return side if level == 0 else f"{side}{LEVEL}{level}"
 
 
 def swap(r: Orientation) -> Orientation:
@@ -86,7 +137,7 @@ def needed(trials: int, min_share: float) -> int:
     return stands_needed(trials, min_share)
 
 
-Reach = tuple[str, str, str, str, str]  # neighbour, its orientation, target, its orientation, side
+Reach = tuple[str, str, str, str, str, int]  # neighbour, its orientation, target, its orientation, side, level
 MAX_BYTES = 64 * 1024 * 1024
 
 
@@ -105,22 +156,27 @@ class ReachRelation(Labelled):
     parameters: Mapping[str, Any] = field(default_factory=dict, repr=False)
     hand: Mapping[str, Any] = field(default_factory=dict, repr=False)
     content_hash: str = "rule"
+    levels: int = 1  # the levels measured (LEVELS): 1, the table alone (format 2), or all of them
 
     def measured(self, neighbour: str, r_n: Orientation, target: str, r_t: Orientation,
                  side: str = "front") -> tuple[int, int]:
-        """(touched, trials), for a turned side as measured with the orientations swapped; KeyError
-        names a reach the table lacks."""
+        """(touched, trials), for a turned side as measured with the orientations swapped, at the
+        side's level; KeyError names a reach the table lacks."""
         assert self.table is not None, "the rule measures nothing"
+        level = leveled(side)[1]
         base, quarter = turned(side)
         if quarter:
             r_n, r_t = swap(r_n), swap(r_t)
-        key = (neighbour, r_n.value, target, r_t.value, base)
+        key = (neighbour, r_n.value, target, r_t.value, base, level)
         if key not in self.table:
             raise KeyError(f"the reach relation {self.name} has no reach {key}")
         return self.table[key]
 
     def blocks(self, neighbour: str, r_n: Orientation, target: str, r_t: Orientation, side: str = "front") -> bool:
-        """Whether ``neighbour`` lying ``r_n`` on the ``side`` cell blocks reaching ``target`` lying ``r_t``."""
+        """Whether ``neighbour`` lying ``r_n`` on the ``side`` cell blocks reaching ``target`` lying ``r_t``;
+        raised (a side with a level), by the orientations alone (:attr:`always`)."""
+        if leveled(side)[1]:
+            return (r_n.value, r_t.value, side) in self.always
         return self.blocks_counts(*self.measured(neighbour, r_n, target, r_t, side))
 
     def blocks_counts(self, touched: int, trials: int) -> bool:
@@ -129,22 +185,35 @@ class ReachRelation(Labelled):
 
     @cached_property
     def sides(self) -> tuple[str, ...]:
-        """The sides where some neighbour blocks some reach, each also turned: those that matter
-        (the rule: the front)."""
+        """The sides where some neighbour blocks some reach, each also turned, by level: those that
+        matter (the rule: the front)."""
         if self.table is None:
             return ("front",)
-        hit = {k[4] for k, (touched, trials) in self.table.items() if trials - touched < needed(trials, self.min_share)}
-        return tuple(s + t for s in SIDES if s in hit for t in ("", TURNED))
+        hit = {(k[4], k[5]) for k, counts in self.table.items() if self.blocks_counts(*counts)}
+        return tuple(side_name(s + t, k) for k in range(self.levels) for s in SIDES if (s, k) in hit
+                     for t in ("", TURNED))
 
     @cached_property
     def patterns(self) -> frozenset[tuple[str, str, str]]:
-        """(neighbour's orientation, part's orientation, side) for every side that matters and
-        every pair of orientations under which some neighbour blocks some part there."""
+        """(neighbour's orientation, part's orientation, side) for every side that matters on the
+        table and every pair of orientations under which some neighbour blocks some part there:
+        the shapes decide."""
+        return self._blocking(lambda k: k == 0)
+
+    @cached_property
+    def always(self) -> frozenset[tuple[str, str, str]]:
+        """The same for the sides with a level: a raised neighbour lying so blocks any part lying
+        so there, whatever their shapes (a level is judged by the orientations alone: the parts
+        under a neighbour, and so its height, are not known by shape; over the catalogue's pairs
+        a raised neighbour in front blocks most: see docs/reach)."""
+        return self._blocking(lambda k: k > 0)
+
+    def _blocking(self, at: Callable[[int], bool]) -> frozenset[tuple[str, str, str]]:
         out = set()
-        for (_, r_n, _, r_t, side), counts in (self.table or {}).items():
-            if self.blocks_counts(*counts):
-                out.add((r_n, r_t, side))
-                out.add((swap(Orientation(r_n)).value, swap(Orientation(r_t)).value, side + TURNED))
+        for (_, r_n, _, r_t, side, k), counts in (self.table or {}).items():
+            if at(k) and self.blocks_counts(*counts):
+                out.add((r_n, r_t, side_name(side, k)))
+                out.add((swap(Orientation(r_n)).value, swap(Orientation(r_t)).value, side_name(side + TURNED, k)))
         return frozenset(out)
 
 
@@ -163,7 +232,7 @@ def parse_reach(text: str, source: str, catalogue: Catalogue, name: str | None =
         data = load_json(text)
     except ValueError:
         raise _fail(source, "not a whole JSON reach file (truncated?)") from None
-    if not isinstance(data, dict) or data.get("format") != FORMAT or "reaches" not in data:
+    if not isinstance(data, dict) or data.get("format") not in READS or "reaches" not in data:
         if isinstance(data, dict) and data.get("format") == 1:
             raise _fail(source, "format 1, measured before the diagonal approaches: measure it again "
                                 "(seeplan physics reach)")
@@ -172,41 +241,51 @@ def parse_reach(text: str, source: str, catalogue: Catalogue, name: str | None =
         cat, params, rows, hand = data["catalogue"], data["parameters"], data["reaches"], data["hand"]
         trials, share = int(params["trials"]), float(params["min_share"])
         their_hash = str(cat["content_hash"])
-    except (KeyError, TypeError, ValueError):
+    except (KeyError, TypeError, ValueError, AttributeError):
         raise _fail(source, "missing catalogue, hand, parameters.trials, parameters.min_share or reaches") from None
     if their_hash != catalogue.content_hash:
         raise _fail(source, f"made for catalogue {cat.get('name')!r} ({their_hash}), not {catalogue.name!r} "
                             f"({catalogue.content_hash})")
     if trials < 1 or not 0 < share <= 1 or not isinstance(hand, dict) or not isinstance(rows, list):
         raise _fail(source, "parameters: trials must be >= 1 and min_share in (0, 1]; hand an object, reaches a list")
+    levels = 1 if data["format"] == 2 else len(LEVELS)
     table: dict[Reach, tuple[int, int]] = {}
     for i, row in enumerate(rows):
-        try:
-            key = (str(row["neighbour"]), Orientation(row["neighbour_orientation"]).value, str(row["target"]),
-                   Orientation(row["target_orientation"]).value, str(row["side"]))
-            n, touched, clear = int(row["trials"]), int(row["touched"]), row["clear"]
-        except (KeyError, TypeError, ValueError):
-            raise _fail(source, f"reaches.{i}: needs neighbour, target, their orientations, side, trials, touched, "
-                                "clear") from None
-        if key[4] not in SIDES:
-            raise _fail(source, f"reaches.{i}: side {key[4]!r} is not one of {', '.join(SIDES)}")
-        if n != trials or not 0 <= touched <= n:
-            raise _fail(source, f"reaches.{i}: touched {touched} of {n} trials (the parameters say {trials})")
-        if clear is not (n - touched >= needed(n, share)):
-            raise _fail(source, f"reaches.{i}: clear is {clear}, but {touched} of {n} trials touched "
-                                f"(min_share {share:g})")
-        if row.get("simulated", True) is False and touched:
-            raise _fail(source, f"reaches.{i}: touched {touched} of {n} trials, but not simulated")
+        key, counts = _row(i, row, source, trials, share, levels)
         if key in table:
-            raise _fail(source, f"reaches.{i}: {' '.join(key)} twice")
-        table[key] = (touched, n)
-    wanted = {(a, ra.value, b, rb.value, s) for a in catalogue.names for ra in Orientation
-              for b in catalogue.names for rb in Orientation for s in SIDES}
+            raise _fail(source, f"reaches.{i}: {' '.join(map(str, key))} twice")
+        table[key] = counts
+    wanted = {(a, ra.value, b, rb.value, s, k) for a in catalogue.names for ra in Orientation
+              for b in catalogue.names for rb in Orientation for s in SIDES for k in range(levels)}
     missing = sorted(wanted - set(table))
     if missing:
-        raise _fail(source, f"{len(missing)} reaches missing, the first {' '.join(missing[0])}")
-    h = hashlib.sha256(json.dumps([sorted(table.items()), trials, share], default=str).encode()).hexdigest()[:16]
-    return ReachRelation(name or Path(source).name, table, share, their_hash, dict(params), dict(hand), h)
+        raise _fail(source, f"{len(missing)} reaches missing, the first {' '.join(map(str, missing[0]))}")
+    keyed = sorted(table.items()) if levels > 1 else sorted((k[:5], v) for k, v in table.items())  # format 2's hash
+    h = hashlib.sha256(json.dumps([keyed, trials, share], default=str).encode()).hexdigest()[:16]
+    return ReachRelation(name or Path(source).name, table, share, their_hash, dict(params), dict(hand), h, levels)
+
+
+def _row(i: int, row: Any, source: str, trials: int, share: float, levels: int) -> tuple[Reach, tuple[int, int]]:
+    """One row of ``reaches``, checked: its key and (touched, trials)."""
+    try:
+        key = (str(row["neighbour"]), Orientation(row["neighbour_orientation"]).value, str(row["target"]),
+               Orientation(row["target_orientation"]).value, str(row["side"]), int(row.get("level", 0)))
+        n, touched, clear = int(row["trials"]), int(row["touched"]), row["clear"]
+    except (KeyError, TypeError, ValueError, AttributeError):
+        raise _fail(source, f"reaches.{i}: needs neighbour, target, their orientations, side, trials, touched, "
+                            "clear") from None
+    if key[4] not in SIDES:
+        raise _fail(source, f"reaches.{i}: side {key[4]!r} is not one of {', '.join(SIDES)}")
+    if not 0 <= key[5] < levels:
+        raise _fail(source, f"reaches.{i}: level {key[5]} is not one of the {levels} measured")
+    if n != trials or not 0 <= touched <= n:
+        raise _fail(source, f"reaches.{i}: touched {touched} of {n} trials (the parameters say {trials})")
+    if clear is not (n - touched >= needed(n, share)):
+        raise _fail(source, f"reaches.{i}: clear is {clear}, but {touched} of {n} trials touched "
+                            f"(min_share {share:g})")
+    if row.get("simulated", True) is False and touched:
+        raise _fail(source, f"reaches.{i}: touched {touched} of {n} trials, but not simulated")
+    return key, (touched, n)
 
 
 def load_reach(path: str | Path, catalogue: Catalogue) -> ReachRelation:

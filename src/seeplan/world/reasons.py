@@ -14,9 +14,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from seeplan.world.checks import Blocks, Candidates, CarryCheck, Check, ReachCheck, StackCheck
+from seeplan.world.checks import Blocks, Candidates, CarryCheck, Check, Raised, ReachCheck, StackCheck
 from seeplan.world.geometry import Thresholds, stack_verdict
-from seeplan.world.reach import turned
+from seeplan.world.reach import LEVELS, leveled, turned
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import needed
 
@@ -77,9 +77,14 @@ def _reach_measured(check: ReachCheck | Blocks, candidates: Candidates, th: Thre
     bs, ps = candidates(check.blocker), candidates(check.part)
     base = turned(check.side)[0].removeprefix("diagonal_")
     side = "in front" if base == "front" else f"on the {base.replace('_', ' ')} side"
+    level = leveled(check.side)[1]
+    side += f", raised ({LEVELS[level].replace('_', ' ')})" if level else ""
     text = (f"{_named(check.blocker, bs, check.r_blocker)} stands {side} of the reached cell, where the hand "
             f"holds {_named(check.part, ps, check.r_part)}")
-    if bs and ps and len(bs) == 1 and len(ps) == 1 and not th.reach.is_rule:
+    if level:
+        text += (f": raised, it is judged by the orientations alone (in MuJoCo a part lying {check.r_blocker.value} "
+                 f"there blocks some part lying {check.r_part.value}; reach relation {th.reach.name})")
+    elif bs and ps and len(bs) == 1 and len(ps) == 1 and not th.reach.is_rule:
         touched, trials = th.reach.measured(bs[0].name, check.r_blocker, ps[0].name, check.r_part, check.side)
         text += f": the hand touched it in {touched} of {trials} reaches in MuJoCo (reach relation {th.reach.name})"
     else:
@@ -89,11 +94,15 @@ def _reach_measured(check: ReachCheck | Blocks, candidates: Candidates, th: Thre
     return text
 
 
-def reason(check: Check | Blocks, candidates: Candidates, th: Thresholds) -> str:
+def reason(check: Check | Blocks | Raised, candidates: Candidates, th: Thresholds) -> str:
     """The sentence for a failing check, from the shapes it was decided with
     (one each when known; several when a prior decided it)."""
     if isinstance(check, CarryCheck):
         return _carry(check, candidates, th)
+    if isinstance(check, Raised):
+        base = turned(check.side)[0].removeprefix("diagonal_").replace("_", " ")
+        return (f"a part lying {check.r_blocker.value} raised ({LEVELS[leveled(check.side)[1]].replace('_', ' ')}) "
+                f"on the {base} side blocks the hand holding a part lying {check.r_part.value}, whatever their shapes")
     if isinstance(check, (ReachCheck, Blocks)) and check.part is not None and check.r_part is not None:
         return _reach_measured(check, candidates, th)
     if isinstance(check, (ReachCheck, Blocks)):
@@ -119,7 +128,7 @@ def reason(check: Check | Blocks, candidates: Candidates, th: Thresholds) -> str
             f"{_named(check.upper, u, check.r_upper)} on {_named(check.lower, lo, check.r_lower)}")
 
 
-def objects_of(check: Check | Blocks) -> list[str]:
+def objects_of(check: Check | Blocks | Raised) -> list[str]:
     if isinstance(check, StackCheck):
         return [check.upper, check.lower]
     if isinstance(check, ReachCheck):
@@ -127,13 +136,13 @@ def objects_of(check: Check | Blocks) -> list[str]:
     return list(check.needs)
 
 
-def kind_of(check: Check | Blocks) -> str:
+def kind_of(check: Check | Blocks | Raised) -> str:
     if isinstance(check, CarryCheck):
         return check.kind
     return "unstackable" if isinstance(check, StackCheck) else "reach_blocked"
 
 
-def why_entry(step: int | None, check: Check | Blocks, candidates: Candidates, th: Thresholds) -> dict:
+def why_entry(step: int | None, check: Check | Blocks | Raised, candidates: Candidates, th: Thresholds) -> dict:
     """``{step, check, objects, reason}`` (no ``step`` for a lifted check)."""
     out = {"check": kind_of(check), "objects": objects_of(check), "reason": reason(check, candidates, th)}
     return {"step": step, **out} if step is not None else out
