@@ -229,3 +229,15 @@ def test_a_neighbour_beside_all_the_hand_sweeps_is_clear_unsimulated_and_simulat
     rng = np.random.default_rng(3)
     assert not any(trial(hand, nut, X, bolt, Y, "right", rng, Parameters(trials=1))[0] for _ in range(2))
     assert gap(bolt, V, nut, V, "front") < 0  # in front, the hand passes over it: simulated
+
+
+def test_the_quick_measurement_writes_its_pictures_and_no_relation(tmp_path):
+    pytest.importorskip("mujoco")
+    from typer.testing import CliRunner
+
+    from seeplan.cli import app
+
+    r = CliRunner().invoke(app, ["physics", "reach", "--quick", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "reach.png").stat().st_size > 5000 and (tmp_path / "reach-levels.png").stat().st_size > 5000
+    assert "front:" in (tmp_path / "summary.txt").read_text() and not (tmp_path / "reach.json").exists()

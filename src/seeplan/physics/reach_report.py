@@ -15,7 +15,7 @@ from seeplan.files import save_figure  # noqa: E402
 from seeplan.physics.reach import ReachResult, items  # noqa: E402
 from seeplan.physics.report import label  # noqa: E402
 from seeplan.world.catalogue import Catalogue  # noqa: E402
-from seeplan.world.reach import FRONTS, LEVELS, SIDES  # noqa: E402
+from seeplan.world.reach import FRONTS, LEVEL_WORDS, SIDES  # noqa: E402
 
 
 def summary(results: list[ReachResult], min_share: float) -> str:
@@ -25,7 +25,7 @@ def summary(results: list[ReachResult], min_share: float) -> str:
     for (level, side), rows in _by_level(results).items():
         if level:
             blocked = [r for r in rows if not r.clear(min_share)]
-            lines.append(f"{side}, the neighbour {LEVELS[level].replace('_', ' ')} (level {level}): "
+            lines.append(f"{side}, the neighbour {LEVEL_WORDS[level]} (level {level}): "
                          f"{len(blocked)} of {len(rows)} reaches blocked")
             continue
         blocked = [r for r in rows if not r.clear(min_share)]
@@ -100,8 +100,10 @@ def levels_png(results: list[ReachResult], path: Path, min_share: float) -> None
     ax.imshow(grid, cmap="Reds", aspect="auto", vmin=0, vmax=max(1.0, float(grid.max())))
     for i in range(len(SIDES)):
         for j in range(len(levels)):
-            ax.text(j, i, f"{int(grid[i, j])}/{int(total[i, j])}", ha="center", va="center", fontsize=7)
-    ax.set_xticks(range(len(levels)), [f"{k}: {LEVELS[k].replace('_', ' ')}" for k in levels], fontsize=7)
+            dark = grid[i, j] > 0.5 * max(1.0, float(grid.max()))
+            ax.text(j, i, f"{int(grid[i, j])}/{int(total[i, j])}", ha="center", va="center", fontsize=7,
+                    color="white" if dark else "black")
+    ax.set_xticks(range(len(levels)), [f"{k}: {LEVEL_WORDS[k]}" for k in levels], fontsize=7)
     ax.set_yticks(range(len(SIDES)), list(SIDES), fontsize=7)
     ax.set_xlabel("the neighbour's level (what it rests on)")
     ax.set_title("reaches the neighbour blocks, by side and level (blocked / measured)", fontsize=9)

@@ -94,12 +94,15 @@ def tower_facts(p: Problem) -> str:
     near = [(side, b, c.name) for side in sides for c in p.grid.cells
             if (b := near_cell(p.grid, c.name, side))]
     may = sorted(m for m in p.reach.patterns if m[2] in sides)  # the externals of every basis all_bases names
-    levels = p.check_model.levels  # levels.lp reads near_at/3 instead of near/3
+    levels = p.check_model.levels  # levels.lp reads near_at/3 (once per side on the table) instead of near/3
+    if levels:
+        near = sorted({(leveled(s)[0], b, c) for s, b, c in near})
     out += ("reach_parts.\n" + "".join(_fact("side", s) for s in sides)
             + "".join(_fact("near_at" if levels else "near", *n) for n in near)
             + "".join(_fact("may_block", *m) for m in may) + "\n")
     if not levels:
         return out
+    out += "".join(_fact("on_side", leveled(s)[0], str(leveled(s)[1]), s) for s in sides)
     steps = [(str(k), r.value, str(next_level(k, r))) for k in range(len(LEVELS)) for r in Orientation]
     always = sorted(m for m in p.check_model.always if m[2] in sides)  # the externals of the raised bases
     return (out + "".join(_fact("side_level", s, str(leveled(s)[1])) for s in sides)

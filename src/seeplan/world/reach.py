@@ -60,6 +60,7 @@ from seeplan.world.stability import needed as stands_needed
 FORMAT = 3  # 1: before the diagonal approaches were measured; 2: before raised neighbours were
 READS = (2, 3)
 LEVELS = ("table", "on_lying", "on_standing", "on_two_lying", "higher")  # a format 3 file's levels
+LEVEL_WORDS = ("on the table", "on a lying part", "on a standing part", "on two lying parts", "higher")
 
 
 def next_level(level: int, r: Orientation) -> int:

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 from seeplan.world.checks import Blocks, Candidates, CarryCheck, Check, Raised, ReachCheck, StackCheck
 from seeplan.world.geometry import Thresholds, stack_verdict
-from seeplan.world.reach import LEVELS, leveled, turned
+from seeplan.world.reach import LEVEL_WORDS, leveled, turned
 from seeplan.world.shapes import Orientation, Shape
 from seeplan.world.stability import needed
 
@@ -78,7 +78,7 @@ def _reach_measured(check: ReachCheck | Blocks, candidates: Candidates, th: Thre
     base = turned(check.side)[0].removeprefix("diagonal_")
     side = "in front" if base == "front" else f"on the {base.replace('_', ' ')} side"
     level = leveled(check.side)[1]
-    side += f", raised ({LEVELS[level].replace('_', ' ')})" if level else ""
+    side += f", raised ({LEVEL_WORDS[level]})" if level else ""
     text = (f"{_named(check.blocker, bs, check.r_blocker)} stands {side} of the reached cell, where the hand "
             f"holds {_named(check.part, ps, check.r_part)}")
     if level:
@@ -101,7 +101,7 @@ def reason(check: Check | Blocks | Raised, candidates: Candidates, th: Threshold
         return _carry(check, candidates, th)
     if isinstance(check, Raised):
         base = turned(check.side)[0].removeprefix("diagonal_").replace("_", " ")
-        return (f"a part lying {check.r_blocker.value} raised ({LEVELS[leveled(check.side)[1]].replace('_', ' ')}) "
+        return (f"a part lying {check.r_blocker.value} raised ({LEVEL_WORDS[leveled(check.side)[1]]}) "
                 f"on the {base} side blocks the hand holding a part lying {check.r_part.value}, whatever their shapes")
     if isinstance(check, (ReachCheck, Blocks)) and check.part is not None and check.r_part is not None:
         return _reach_measured(check, candidates, th)

@@ -2,8 +2,9 @@
 % the reach checks of a neighbour at its level alone (loaded with checks.lp instead of its
 % reach_blocker rule, when seeplan.world.geometry.CheckModel.levels).
 %
-% Input : reach_parts, near_at(S,Cb,C) (Cb is C's neighbour on side S: checks.lp's near/3, which
-%         is then not given), side_level(S,L) (side S checks neighbours at level L),
+% Input : reach_parts, near_at(S0,Cb,C) (Cb is C's neighbour on side S0, the side's name on the
+%         table: checks.lp's near/3, which is then not given), on_side(S0,L,S) (side S0 at level
+%         L is the side S that matters), side_level(S,L) (side S checks neighbours at level L),
 %         next_level(L,R,L2) (a part on a part at level L lying R is at level L2:
 %         seeplan.world.reach.next_level), always(Rb,Ro,S) (a raised part lying Rb on side S
 %         may block a part lying Ro in the hand, whatever the shapes), with the external
@@ -17,7 +18,7 @@
 %         (tested equal to seeplan.world.checks.move_checks with the rest of checks.lp)
 
 #program base.
-#defined near_at/3. #defined side_level/2. #defined next_level/3. #defined always/3.
+#defined near_at/3. #defined on_side/3. #defined side_level/2. #defined next_level/3. #defined always/3.
 #defined blocks_raised/3.
 #external blocks_raised(Rb,Ro,S) : always(Rb,Ro,S), not settled.
 #external passes_raised(Rb,Ro,S) : always(Rb,Ro,S).  % INT's knowledge: never read, a raised basis is never open
@@ -33,10 +34,12 @@ dest_level(L2,t) :- dest(P,t), object(P), level(P,L,t-1), ori_is(P,R,t-1), next_
 level(O,L,t) :- level(O,L,t-1), not moved(O,t).
 level(O,L,t) :- moved(O,t), dest_level(L,t).
 
-side_cell_at(pick,S,Cb,t) :- reach_parts, pick_cell(C,t), near_at(S,Cb,C).
-side_cell_at(dest,S,Cb,t) :- reach_parts, dest_cell(C,t), near_at(S,Cb,C).
-reach_blocker(K,S,B,t) :- side_cell_at(K,S,Cb,t), tcell(B,Cb,t-1), not moved(B,t), side_level(S,L),
-                          level(B,L,t-1).
+% The cells once per side whatever the level (near_at names the side on the table, S0), then
+% each blocker at the side of its level (on_side(S0,L,S): S0 at level L is S, when S matters).
+side_cell_at(pick,S0,Cb,t) :- reach_parts, pick_cell(C,t), near_at(S0,Cb,C).
+side_cell_at(dest,S0,Cb,t) :- reach_parts, dest_cell(C,t), near_at(S0,Cb,C).
+near_blocker(K,S0,B,t) :- side_cell_at(K,S0,Cb,t), tcell(B,Cb,t-1), not moved(B,t).
+reach_blocker(K,S,B,t) :- near_blocker(K,S0,B,t), level(B,L,t-1), on_side(S0,L,S).
 
 % nonexecutable move(obj,loc,orient) if is_below(Cb,B) & ori_is(B)=Rb & is_below(C,obj) & ori_is(obj)=Ro
 %     where reach_blocked_ext(B,Cb,Rb,obj,C,Ro), B raised (a side with a level): decided by the
