@@ -130,7 +130,9 @@ class Raised:
     r_part: Orientation
     side: str
 
-    needs: tuple[str, ...] = ()
+    @property
+    def needs(self) -> tuple[str, ...]:
+        return ()
 
     @property
     def basis(self) -> Raised:
