@@ -9,8 +9,9 @@ and the step bound is the horizons searched (``max_steps``, or
 horizon up to its bound is unsatisfiable under its assumptions; clingo's
 unsatisfiable cores of those calls, united, give a smaller unsolvable set.
 Shrinking is deletion-based: the bound, then each goal conjunct, with every
-check present; then the checks, with core refinement (drop one; if the rest
-is still unsolvable, keep only the checks its cores name).  The result is
+check present; then the checks, with core refinement (drop a run of them; if
+the rest is still unsolvable, keep only the checks its cores name; else halve
+the run).  The result is
 minimal: dropping any one element listed makes the instance solvable.
 (clingexplaid shrinks the core of one solve call; ours spans several
 horizons, so the loop is written here.)
@@ -105,11 +106,18 @@ class _Search:
         core = self.core(s)
         assert core is not None  # s kept no plan possible at every step above
         s = core | (s - set(self.checks))
-        for e in list(self.checks):
-            if e in s:
-                rest = self.core(s - {e})
-                if rest is not None:
-                    s = rest | (s - {e} - set(self.checks))
+        # dropped a run at a time, halved when the rest leaves a plan: most candidate checks play no
+        # part, and one that is needed stays needed as others go (fewer failing checks leave more plans)
+        runs = [[e for e in self.checks if e in s]]
+        while runs:
+            run = [e for e in runs.pop() if e in s]
+            if not run:
+                continue
+            rest = self.core(s - set(run))
+            if rest is not None:
+                s = rest | (s - set(run) - set(self.checks))
+            elif len(run) > 1:
+                runs += [run[len(run) // 2:], run[:len(run) // 2]]
         return s
 
     def shortest_beyond(self) -> int | None:
