@@ -105,7 +105,7 @@ physics: setup
 	$(PY) benchmarks/bench_physics.py
 
 # the reach relation measured with the hand in MuJoCo (24 x 24 parts x 10 sides x 5 levels, axial and diagonal
-# approaches, x 10 trials, about 28 minutes on 2 cores; shipped for the packaged catalogue), then the
+# approaches, x 10 trials, about 13 minutes on 2 cores; shipped for the packaged catalogue), then the
 # physics study's reach side (the relation against the rule; plans carried out by the hand on the
 # paper's instances and the shallow and deep families) and the benchmark (planning time physics/rule)
 reach: setup

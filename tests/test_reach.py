@@ -210,7 +210,14 @@ def test_the_neighbours_a_reach_meets_are_those_of_its_approach_from_the_shoulde
     assert near_cell(Grid(), cell, side) == near
 
 
-def test_a_neighbour_beside_all_the_hand_sweeps_is_clear_unsimulated_and_simulated_it_is_untouched():
+def _every_step(monkeypatch) -> None:
+    """Trials step the world all along the path (no box clears the neighbour, the hand is near a part)."""
+    import seeplan.physics.reach as rc
+
+    monkeypatch.setattr(rc, "near_route", lambda boxes, route, parts, margin: np.ones(len(route), dtype=bool))
+
+
+def test_a_neighbour_beside_all_the_hand_sweeps_is_clear_unsimulated_and_simulated_it_is_untouched(monkeypatch):
     pytest.importorskip("mujoco")
     from seeplan.physics.reach import PARAMETERS, Parameters, _approach, _offset, measure, trial
     from seeplan.physics.sweep import lateral_gap_mm
@@ -227,8 +234,30 @@ def test_a_neighbour_beside_all_the_hand_sweeps_is_clear_unsimulated_and_simulat
     skipped = measure(bolt, Y, nut, X, "right", hand)
     assert not skipped.simulated and skipped.touched == 0 and skipped.max_moved_mm is None
     rng = np.random.default_rng(3)
+    _every_step(monkeypatch)
     assert not any(trial(hand, nut, X, bolt, Y, "right", rng, Parameters(trials=1))[0] for _ in range(2))
     assert gap(bolt, V, nut, V, "front") < 0  # in front, the hand passes over it: simulated
+
+
+def test_a_trial_no_box_of_the_hand_comes_near_touches_nothing_when_stepped(monkeypatch):
+    """A lying tube raised in front of a standing profile: the trials whose tube stands clear of the
+    boxes along the path (passed above) touch nothing when the world is stepped all along it, and
+    the others are the trials stepped all along it."""
+    pytest.importorskip("mujoco")
+    from seeplan.physics.reach import PARAMETERS, level_ranges_mm, trial
+
+    cat, hand = packaged_catalogue(), packaged_hand()
+    tube, profile = cat.shape("tube_r20"), cat.shape("aluprofil_s40_100_gray")
+    high = level_ranges_mm(cat)[4]
+    boxed = [trial(hand, profile, V, tube, Y, "front", rng, PARAMETERS, high)
+             for rng in [np.random.default_rng(11)] for _ in range(8)]
+    _every_step(monkeypatch)
+    stepped = [trial(hand, profile, V, tube, Y, "front", rng, PARAMETERS, high)
+               for rng in [np.random.default_rng(11)] for _ in range(8)]
+    cleared = [k for k, (hit, moved, names) in enumerate(boxed) if not hit and moved == 0.0 and names == []]
+    assert cleared and len(cleared) < 8  # some trials pass above the boxes, some do not
+    assert not any(stepped[k][0] for k in cleared)
+    assert [b[0] for b in boxed] == [s[0] for s in stepped]
 
 
 def test_the_quick_measurement_writes_its_pictures_and_no_relation(tmp_path):

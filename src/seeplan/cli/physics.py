@@ -185,9 +185,9 @@ part.  A trial touches when the hand or the part comes into contact with the nei
 neighbour on the table and raised to each level (on a lying part, a standing one, two lying, higher:
 on a pedestal, to a height drawn over the level's range in each trial).  Shapes that differ only in
 colour are measured once, and a neighbour lying more than 20 mm beside all the hand sweeps is
-recorded clear without a trial (about half the reaches).  Writes reach.json, reach.png (the table),
-reach-levels.png and summary.txt to --out (the packaged catalogue's relation ships: about 28
-minutes on 2 cores, 5 of them on the table).
+recorded clear without a trial (about half the reaches), as is a trial whose neighbour is clear of
+every box the hand passes through.  Writes reach.json, reach.png (the table), reach-levels.png and
+summary.txt to --out (the packaged catalogue's relation ships: about 13 minutes on 2 cores).
 
 \b
 Examples:

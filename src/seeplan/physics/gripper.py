@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -68,6 +69,19 @@ def hand_poses(hand: Hand, grasp: Grasp, jaw: np.ndarray, heading_deg: float, ga
     q = _wxyz(rot)
     return {"hand_palm": (palm, q), "hand_forearm": (arm, _wxyz(arm_rot)),
             "hand_finger_a": (jaw + side, q), "hand_finger_b": (jaw - side, q)}
+
+
+@lru_cache(maxsize=4096)
+def _relative_poses(hand: Hand, grasp: Grasp, heading_deg: float, gap_mm: float) -> tuple[np.ndarray, np.ndarray]:
+    """The bodies' (:data:`HAND_BODIES`) offsets from the jaw centre and their quaternions, rows in
+    that order: the same for every trial of a reach (the jaws close through the same gaps), so
+    worked out once."""
+    poses = hand_poses(hand, grasp, np.zeros(3), heading_deg, gap_mm)
+    offsets = np.array([poses[b][0] for b in HAND_BODIES])
+    quats = np.array([poses[b][1] for b in HAND_BODIES])
+    offsets.setflags(write=False)
+    quats.setflags(write=False)
+    return offsets, quats
 
 
 def _back(hand: Hand, heading_deg: float) -> np.ndarray:
@@ -131,6 +145,7 @@ class HandDriver:
         self._mj, self.model, self.data = mujoco, model, data
         self.hand, self.grasp, self.heading = hand, grasp, heading_deg
         self.mocap = {b: int(model.body_mocapid[model.body(b).id]) for b in HAND_BODIES}
+        self._mocap_ids = np.array([self.mocap[b] for b in HAND_BODIES])
         self.hand_ids = {model.body(b).id for b in HAND_BODIES}
         self.names = {i: model.body(i).name for i in range(model.nbody)}
         self.carried: int | None = None
@@ -138,7 +153,7 @@ class HandDriver:
         self.touches = Touches()
         self.step_count = 0
         self._gap: float | None = None
-        self._offsets: dict[int, np.ndarray] = {}
+        self._offsets = np.zeros((len(HAND_BODIES), 3))
         self.ceiling: float | None = None  # the highest point of any part the hand may meet (None: always step)
         self.hang_m = 0.0  # how far the carried part reaches below the jaw centre
         self._body_of = np.asarray(model.geom_bodyid)
@@ -161,13 +176,11 @@ class HandDriver:
 
     def pose_at(self, jaw: np.ndarray, gap_mm: float) -> None:
         if gap_mm != self._gap:  # the bodies' offsets from the jaw centre, worked out once per gap
-            poses = hand_poses(self.hand, self.grasp, np.zeros(3), self.heading, gap_mm)
-            self._offsets = {self.mocap[b]: pos for b, (pos, _) in poses.items()}
-            for b, (_, q) in poses.items():
-                self.data.mocap_quat[self.mocap[b]] = q
+            offsets, quats = _relative_poses(self.hand, self.grasp, self.heading, gap_mm)
+            self._offsets = offsets
+            self.data.mocap_quat[self._mocap_ids] = quats
             self._gap = gap_mm
-        for i, off in self._offsets.items():
-            self.data.mocap_pos[i] = jaw + off
+        self.data.mocap_pos[self._mocap_ids] = jaw + self._offsets
         self._jaw = jaw
 
     def run(self, jaws: Iterator[np.ndarray] | list[np.ndarray], gap_mm: float,

@@ -16,7 +16,16 @@ runs along the grid's x axis (``horiz_x`` along it), or along the diagonal
 between x and y for the diagonal sides.  A configuration whose neighbour
 lies beside all that the hand sweeps, by more than ``skip_gap_mm``, is
 recorded clear without a trial (:mod:`seeplan.physics.sweep`): about half of
-them.  Every configuration is measured with the neighbour on the table and
+them.  Within a trial, boxes that hold the hand and the part it carries are
+laid along the path (:func:`seeplan.physics.sweep.hand_boxes`): a trial whose
+neighbour, as placed, keeps farther than ``skip_gap_mm`` from all of them
+touches nothing without a step, and where the hand is that far from every
+part it moves without stepping the world (the world is at rest; a part that
+rolls by itself rolls less, which the margin holds).  The full measurement
+with these steps differs from the one without them in the touched count of
+10 of its 28 800 reaches and in the verdict of 1 physical reach (a lying tube
+raised diagonally, 1 of 10 to 0 of 10), and in none on the table, and takes
+13 minutes on 2 cores instead of 28.  Every configuration is measured with the neighbour on the table and
 raised on a pedestal (a box of its footprint, part of the table, so the hand
 touching it is not counted) to each level of :data:`seeplan.world.reach.LEVELS`,
 in each trial to a height drawn over the level's range for the catalogue
@@ -41,7 +50,7 @@ from seeplan.files import write_atomic
 from seeplan.physics.carry import CLEAR_M
 from seeplan.physics.gripper import HandDriver, hand_xml, path
 from seeplan.physics.models import build
-from seeplan.physics.sweep import lateral_gap_mm
+from seeplan.physics.sweep import hand_boxes, lateral_gap_mm, mesh_box, near_route
 from seeplan.physics.towers import twin_key
 from seeplan.pool import run_all
 from seeplan.scenes.placement import footprint_centre, object_pose, vertical_span
@@ -61,8 +70,9 @@ from seeplan.world.reach import (
 )
 from seeplan.world.shapes import Orientation, Shape
 
-VERSION = 3  # 2: the diagonal approaches measured (and since, reaches beside the hand's sweep unsimulated: same
-# counts); 3: raised neighbours (the table's reaches as before, trial for trial)
+VERSION = 4  # 2: the diagonal approaches measured (and since, reaches beside the hand's sweep unsimulated: same
+# counts); 3: raised neighbours (the table's reaches as before, trial for trial); 4: a trial whose neighbour is
+# clear of every box the hand passes through needs no step, and far from every part the hand moves without stepping
 PITCH_M = 0.12  # the packaged grid's cell pitch
 
 
@@ -152,7 +162,8 @@ def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, 
           side: str, rng: np.random.Generator, p: Parameters = PARAMETERS,
           raised_mm: tuple[float, float] = (0.0, 0.0)) -> tuple[bool, float, list[str]]:
     """One reach: (touched the neighbour, how far it moved in mm, the bodies touched); the
-    neighbour raised to a height drawn over ``raised_mm``."""
+    neighbour raised to a height drawn over ``raised_mm``.  A neighbour clear of every box the
+    hand passes through (:func:`seeplan.physics.sweep.near_route`) is not touched, with no step."""
     import mujoco  # lazy: MuJoCo is the optional physics extra
 
     def placed(shape: Shape, r: Orientation, xy: np.ndarray, base: float = 0.0) -> np.ndarray:
@@ -168,13 +179,21 @@ def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, 
             centre = footprint_centre(neighbour, bodies[-1][2])
             extra = _pedestal(neighbour, r_n, centre, raised) + extra
     g = grasp(hand, target, r_t)
-    model, data = build(bodies, extra=extra)
-    model.opt.timestep = p.timestep_s
     heading = 45.0 * _approach(side)
-    driver = HandDriver(model, data, hand, g, heading)
     centre = footprint_centre(target, bodies[0][2])
     jaw = np.array([centre[0], centre[1], g.height_mm / 1000])
     route = path(hand, jaw, heading, p.timestep_s)
+    part = mesh_box(target, bodies[0][2])
+    boxes = hand_boxes(hand, target, r_t, heading, (part[0] - jaw, part[1] - jaw))
+    near = near_route(boxes, route, [part], p.skip_gap_mm / 1000)
+    for _, shape, pose in bodies[1:]:
+        reaching = near_route(boxes, route, [mesh_box(shape, pose)], p.skip_gap_mm / 1000)
+        if not reaching.any():  # the neighbour is clear of every box the hand and its part pass through
+            return False, 0.0, []
+        near |= reaching
+    model, data = build(bodies, extra=extra)
+    model.opt.timestep = p.timestep_s
+    driver = HandDriver(model, data, hand, g, heading)
     driver.pose_at(route[0], g.opening_mm)
     mujoco.mj_forward(model, data)
     mujoco.mj_step(model, data, nstep=int(p.settle_s / p.timestep_s))
@@ -196,9 +215,10 @@ def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, 
                 return False
         return True
 
-    if run(route, g.opening_mm):
+    inbound = [x for x, n in zip(route, near, strict=True) if n]
+    if run(inbound, g.opening_mm):
         driver.close(tid, g.across_mm)
-        run(route[::-1], g.across_mm)
+        run(inbound[::-1], g.across_mm)
     touched = "neighbour" in driver.touches.steps
     return touched, moved, driver.touches.names
 

@@ -18,6 +18,14 @@ simulated, when this module landed: none of the 3 036 configurations it lets
 pass touched in any of its 10 trials, and the nearest that touched overlaps
 the band by 8.7 mm.  ``tests/test_reach.py`` simulates the configuration
 nearest the margin.
+
+Per trial, with the parts where the trial placed them, the same margin
+separates the neighbour from boxes laid along the path that together hold
+the hand (palm and fingers at both gaps of the jaws, the forearm as balls
+along its axis, each ball holding its slice of the cylinder) and the part it
+carries (:func:`hand_boxes`, :func:`near_route`): a neighbour that no box
+comes near cannot be touched in that trial, and the hand far from every part
+needs no step of the world.
 """
 
 from __future__ import annotations
@@ -86,3 +94,51 @@ def lateral_gap_mm(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape
     centre = float(np.asarray(offset_m) @ v)
     n_lo, n_hi = centre + n_lo - err, centre + n_hi + err
     return 1000 * max(n_lo - s_hi, s_lo - n_hi)
+
+
+FOREARM_STEP_M = 0.01  # the forearm's axis, sampled: a ball about each sample holds its slice of the cylinder
+
+
+def mesh_box(shape: Shape, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(lowest, highest) corner, metres, of the box about the part's mesh at ``pose``."""
+    v = shape_vertices(shape) @ pose[:3, :3].T + pose[:3, 3]
+    return v.min(axis=0), v.max(axis=0)
+
+
+def hand_boxes(hand: Hand, target: Shape, r: Orientation, heading_deg: float, part: tuple[np.ndarray, np.ndarray]
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Boxes (lowest and highest corners, (K, 3), metres, about the jaw centre at the grasp pose)
+    that together hold the hand at both of its gaps (the grasp's opening and the part's width) and
+    the part it carries (``part``: the box about the target's mesh, relative to that jaw centre)."""
+    g = grasp(hand, target, r)
+    lo, hi = [part[0]], [part[1]]
+    for gap in (g.opening_mm, g.across_mm):
+        poses = hand_poses(hand, g, np.zeros(3), heading_deg, gap)
+        for body, half in box_half_sizes(hand).items():
+            pos, (w, x, y, z) = poses[body]
+            ext = np.abs(Rotation.from_quat([x, y, z, w]).as_matrix()) @ half
+            lo.append(pos - ext)
+            hi.append(pos + ext)
+    pos, (w, x, y, z) = poses["hand_forearm"]
+    axis = Rotation.from_quat([x, y, z, w]).as_matrix()[:, 2]
+    length, radius = hand.forearm_length_mm / 1000, hand.forearm_radius_mm / 1000
+    k = max(1, math.ceil(length / FOREARM_STEP_M))
+    ball = math.hypot(radius, length / k / 2)
+    for t in np.linspace(-length / 2 + length / k / 2, length / 2 - length / k / 2, k):
+        lo.append(pos + axis * t - ball)
+        hi.append(pos + axis * t + ball)
+    return np.array(lo), np.array(hi)
+
+
+def near_route(boxes: tuple[np.ndarray, np.ndarray], route: list[np.ndarray],
+               parts: list[tuple[np.ndarray, np.ndarray]], margin_m: float) -> np.ndarray:
+    """For each point of ``route`` (the jaw centre's), whether any of the hand's boxes
+    (:func:`hand_boxes`, about the jaw centre) comes within ``margin_m`` of any of the parts' boxes
+    (:func:`mesh_box`)."""
+    points = np.asarray(route)
+    lo = points[:, None, :] + boxes[0][None]
+    hi = points[:, None, :] + boxes[1][None]
+    near = np.zeros(len(points), dtype=bool)
+    for p_lo, p_hi in parts:
+        near |= ((lo < p_hi + margin_m).all(axis=2) & (hi > p_lo - margin_m).all(axis=2)).any(axis=1)
+    return near
