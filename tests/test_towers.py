@@ -159,6 +159,26 @@ def _tower_on(bottom: str) -> Instance:
                     {o: cat.shape(s) for o, s in names.items()}).under(PHYSICS)
 
 
+def test_a_goal_part_that_offers_no_top_has_no_plan_at_the_first_horizon_and_is_named():
+    """Nothing is on the standing bolt at the start and a goal puts a part above it: some move puts
+    a part directly onto it, and no part can stand on a standing bolt.  INT and PRE end at their
+    first horizon; the loop asks the bolt again, not the part that was to go on it."""
+    from seeplan.endtoend.asking import doubted_shapes
+
+    cat = packaged_catalogue()
+    init = State.of({"a": "loc_0x0", "b": "loc_0x1", "c": "loc_1x0"}, {"a": V, "b": Y, "c": V})
+    goal = Goal(below=(("a", "b"),), orientation=(("a", V),))
+    for bottom, nothing in (("bolt_m20_100", False), ("aluprofil_s40_100_black", True)):
+        inst = Instance(Problem("on-a-bolt", Grid(rows=2, cols=3), init, goal, 6),
+                        {"a": cat.shape(bottom), "b": cat.shape("nut_m20"), "c": cat.shape("nut_m30")})
+        assert (unreachable_goals(inst.problem, truth_decide(inst)) == []) is nothing
+        assert doubted_shapes(inst.problem, inst.shapes) == ([] if nothing else ["a"])
+        for strategy in ("int", "pre"):
+            r = seeplan.plan(inst, strategy=strategy, stability="rule", reach="rule").result
+            assert (r.status.value == "solved") is nothing, (bottom, strategy)
+            assert nothing or r.horizon == r.from_horizon
+
+
 def test_a_goal_part_that_cannot_bear_the_goal_above_it_has_no_plan_and_is_named():
     """Goals below hold through stacks, so three goal parts above a lying bolt end in its
     column: at the last one's placement the bolt bears three parts or more, which it cannot, on

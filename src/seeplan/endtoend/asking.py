@@ -20,7 +20,7 @@ from seeplan.endtoend.record import LoopSettings
 from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception
 from seeplan.world.catalogue import Catalogue
-from seeplan.world.checks import decide
+from seeplan.world.checks import StackCheck, decide
 from seeplan.world.lower_bound import unreachable_goals
 from seeplan.world.shapes import Shape
 from seeplan.world.task import Problem
@@ -52,7 +52,8 @@ def doubted_shapes(problem: Problem, known: dict[str, Shape]) -> list[str]:
     th, anything = problem.thresholds, tuple(problem.catalogue.shapes.values())
     cands = lambda o: (known[o],) if o in known else anything  # noqa: E731
     checks = unreachable_goals(problem, lambda c: decide(c, cands, th))
-    return sorted({o for c in checks for o in c.needs if o in known})
+    at_fault = [(c.lower,) if isinstance(c, StackCheck) else c.needs for c in checks]  # nothing can stand on a lower
+    return sorted({o for objs in at_fault for o in objs if o in known})
 
 
 REPLAN_CAP_S = 15.0  # a replan's search before the shapes it relied on are doubted (most take under 1 s)

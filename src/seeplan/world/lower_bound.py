@@ -61,7 +61,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from seeplan.world.checks import Basis, Blocks, CarryCheck, Check, on_side
+from seeplan.world.checks import Basis, Blocks, CarryCheck, Check, StackCheck, on_side
 from seeplan.world.reach import near_cell
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import MAX_LOAD
@@ -256,15 +256,18 @@ def unreachable_goals(p: Problem, decide: Callable[[Check], bool | None]) -> lis
     (``decide``: True, the check is known to fail), one check that makes it so (its object's
     shape is the reason).  Any: the problem has no plan, however long.
 
-    Only when the relation judges whole towers.  Goals ``below`` hold through stacks, so the
-    goal's objects above ``X`` (those the ``below`` goals put over it, directly or through one
-    another), ``k`` of them, end in ``X``'s column; the last of them to be placed, when its goal
-    does not hold at the start, is placed onto that column, so ``X`` then bears ``k`` parts or
-    more (nothing under it can change later).  ``X`` cannot, when every carry check of it is
-    known to fail with any load from ``k`` up, in every orientation the goal leaves it, on the
-    table or on any object in any orientation."""
-    if not p.stability.has_loads:
-        return []
+    Goals ``below`` hold through stacks, so the goal's objects above ``X`` (those the ``below``
+    goals put over it, directly or through one another) end in ``X``'s column.  When nothing is
+    on ``X`` at the start, some move puts a part directly onto ``X``, in the orientation ``X``
+    keeps from then on (nothing moves from under a part): ``X`` cannot take one when every stack
+    check of every other object, in any orientation, onto ``X``, in every orientation the goal
+    leaves it, is known to fail (a standing bolt offers no top; the check returned names the
+    goal's part above and ``X``, whose shape is the reason).  When the relation judges whole
+    towers, ``k`` such objects: the last of them to be placed, when its goal does not hold at
+    the start, is placed onto that column, so ``X`` then bears ``k`` parts or more (nothing under
+    it can change later).  ``X`` cannot, when every carry check of it is known to fail with any
+    load from ``k`` up, in every orientation the goal leaves it, on the table or on any object in
+    any orientation."""
     init, oris = p.init, dict(p.goal.orientation)
     over = _goal_above(p)  # each goal object's goal objects above it
     out: list[Check] = []
@@ -272,8 +275,14 @@ def unreachable_goals(p: Problem, decide: Callable[[Check], bool | None]) -> lis
         if x not in init.is_at or all(init.is_below(x, o) for o in above):
             continue
         r_x = (oris[x],) if x in oris else tuple(Orientation)
-        loads = range(min(len(above), MAX_LOAD), MAX_LOAD + 1)
-        supports = [(None, None)] + [(y, r) for y in p.objects if y != x for r in Orientation]
-        if all(decide(CarryCheck(x, r, y, ry, k)) is True for r in r_x for k in loads for y, ry in supports):
-            out.append(CarryCheck(x, r_x[0], None, None, loads[0]))
+        if p.stability.has_loads:
+            loads = range(min(len(above), MAX_LOAD), MAX_LOAD + 1)
+            supports = [(None, None)] + [(y, r) for y in p.objects if y != x for r in Orientation]
+            if all(decide(CarryCheck(x, r, y, ry, k)) is True for r in r_x for k in loads for y, ry in supports):
+                out.append(CarryCheck(x, r_x[0], None, None, loads[0]))
+                continue
+        if x not in init.is_at.values():  # nothing on it: a part is put directly onto it
+            onto = [StackCheck(u, r_u, x, r) for u in sorted(p.objects) if u != x for r_u in Orientation for r in r_x]
+            if onto and all(decide(c) is True for c in onto):
+                out.append(next((c for c in onto if c.upper in above), onto[0]))
     return out
