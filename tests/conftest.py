@@ -112,7 +112,7 @@ def toy_reach(catalogue=None, levels=False):
 
 RAISED = """
 name: raised_in_front
-grid: {rows: 5, cols: 3}
+grid: {rows: 4, cols: 2}
 objects:
   nut: {shape: nut_m20, at: loc_3x1, orientation: vert}
   tube: {shape: tube_r20, at: TUBE, orientation: vert}
@@ -129,5 +129,5 @@ def raised_instance(raised: bool):
     the raised bolt blocks the nut's reach (2 moves), the bolt on the table does not (1)."""
     from seeplan.world.loader import parse_instance
 
-    text = RAISED.replace("TUBE", "loc_2x1" if raised else "loc_0x2").replace("BOLT", "tube" if raised else "loc_2x1")
+    text = RAISED.replace("TUBE", "loc_2x1" if raised else "loc_1x0").replace("BOLT", "tube" if raised else "loc_2x1")
     return parse_instance(text).under(toy_reach(levels=True))

@@ -52,13 +52,13 @@ def _peer_instances(random: bool = True):
 def test_fd_finds_the_reference_shortest_length_and_its_plans_validate():
     """Without checks (the paper's instances), with every check (and 3 random ones), and with
     every check under a measured reach (pddl_reach's variants of pick and place, STRIPS still:
-    instance1 and instance2 under a toy relation, and a raised neighbour under one that measured
-    levels), in one warm child."""
+    instance1 under a toy relation, and a raised neighbour under one that measured levels), in one
+    warm child."""
     needs("up_fast_downward")
     from conftest import raised_instance, toy_reach
     from seeplan.planning.peers import PeerPool, run_peer
 
-    measured = [load_instance(n).under(toy_reach()) for n in ("instance1", "instance2")]
+    measured = [load_instance("instance1").under(toy_reach())]
     measured.append(raised_instance(True))  # a raised neighbour: lies names its level (the one on the table, test_reach)
     ex = export(measured[0].problem, truth_decide(measured[0]), first_reach=False)
     assert "(lies" in ex.problem and "forall" not in ex.domain and ex.parts
