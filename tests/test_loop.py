@@ -422,6 +422,30 @@ def test_a_replan_past_its_cap_asks_the_goal_shapes_again_of_a_new_look():
     assert robot.last_plan_s is not None and robot.last_plan_s > 0
 
 
+def test_a_first_plan_past_its_cap_asks_every_shape_and_searches_on_uncapped():
+    """A first plan's search past its cap (INT at depth, finding what to ask) doubts nothing: every
+    part's shape is asked, as PRE asks them, and the search goes on uncapped to the shortest plan."""
+    from seeplan.endtoend.record import LoopSettings
+    from seeplan.endtoend.robot import Robot
+    from seeplan.perception import models
+    from seeplan.world.stability import RULE
+
+    inst = seeplan.load_instance("instance1").under(RULE)
+    robot = Robot(inst, LoopSettings(), models.get(inst.catalogue))
+    problem, perception = robot.first_look()
+    caps: list = []
+    once = robot._plan_once
+
+    def counted(pr, pe, cap):
+        caps.append(cap)
+        return once(pr, pe, cap)
+
+    robot._plan_once = counted  # type: ignore[method-assign]
+    plan = robot.plan(problem, perception, cap=1e-6, ask_all=True)
+    assert plan is not None and len(plan) == len(seeplan.plan(inst, stability=RULE).result.best.plan)
+    assert caps == [1e-6, None] and set(robot.known) == set(problem.objects) and robot.ep.doubted == []
+
+
 def test_an_answer_that_does_not_fit_the_size_seen_is_asked_again_of_a_new_look():
     """A part measured too large for the answer (a nut, for a part the look measured as a profile)
     is asked once more, of a new look; the second answer is taken when it fits, else the first."""

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import replace
 
-from seeplan.endtoend.asking import REPLAN_CAP_S, EpisodeOver
+from seeplan.endtoend.asking import FIRST_CAP_S, REPLAN_CAP_S, EpisodeOver
 from seeplan.endtoend.record import Episode, LoopSettings, Step, state_json
 from seeplan.endtoend.robot import Robot
 from seeplan.endtoend.verify import MAX_REPAIRS, verify
@@ -59,7 +59,7 @@ def _episode(robot: Robot, on_step) -> None:
     ep.problem = problem
     belief = problem.init
     q0 = ep.queries
-    plan = robot.plan(problem, perception)
+    plan = robot.plan(problem, perception, FIRST_CAP_S, ask_all=True)
     truth, _ = robot.truth()
     _record(robot, Step(_look_json(None, perception), ep.queries - q0, [str(m) for m in plan.moves] if plan else None,
                         None, None, state_json(belief), state_json(truth), None, asked=robot.asked,

@@ -41,12 +41,15 @@ class Planning:
     remaining: Callable[[], float]
     _relook: Callable[[State, int], Perception | None]
 
-    def plan(self, problem: Problem, perception: Perception, cap: float | None = None) -> Plan | None:
+    def plan(self, problem: Problem, perception: Perception, cap: float | None = None,
+             ask_all: bool = False) -> Plan | None:
         """A plan from what is known, asking what it needs.  Asked again (up to :data:`DOUBTS`
         times): when there is none because a goal part recognised before cannot bear the goal
         above it (a wrong answer), that part's shape; when the search runs past ``cap`` seconds
         (a replan refuting horizon after horizon, most often under a wrong answer), the shapes
-        it asked and those of the goal's parts.  The last try has the episode's time left;
+        it asked and those of the goal's parts; with ``ask_all`` (a first plan: nothing is in
+        doubt yet, the search is slow), every part's shape instead (PRE's way: the search then
+        needs no query) and the search goes on uncapped.  The last try has the episode's time left;
         ``last_plan_s`` counts every try."""
         spent = 0.0
         try:
@@ -58,6 +61,10 @@ class Planning:
                     spent += self.last_plan_s or 0.0
                 if plan is not None:
                     return plan
+                if capped is not None and ask_all:
+                    self.ask([o for o in problem.objects if o not in self.known], problem.init, perception)
+                    cap, ask_all = None, False
+                    continue
                 doubted = doubted_shapes(problem, self.known) if capped is None else capped
                 if capped is None and not doubted:
                     return None
