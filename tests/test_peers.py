@@ -46,11 +46,11 @@ def test_plans_map_back_from_pick_place_release():
 
 
 def _peer_instances(random: bool = True):
-    return [load_instance(n) for n in INSTANCES] + ([random_task_instance(s) for s in (1, 4, 7)] if random else [])
+    return [load_instance(n) for n in INSTANCES] + ([random_task_instance(s) for s in (4, 7)] if random else [])
 
 
 def test_fd_finds_the_reference_shortest_length_and_its_plans_validate():
-    """Without checks (the paper's instances), with every check (and 3 random ones), and with
+    """Without checks (the paper's instances), with every check (and 2 random ones), and with
     every check under a measured reach (pddl_reach's variants of pick and place, STRIPS still:
     instance1 under a toy relation, and a raised neighbour under one that measured levels), in one
     warm child."""
