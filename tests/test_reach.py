@@ -214,7 +214,7 @@ def _every_step(monkeypatch) -> None:
     """Trials step the world all along the path (no box clears the neighbour, the hand is near a part)."""
     import seeplan.physics.reach as rc
 
-    monkeypatch.setattr(rc, "near_route", lambda boxes, route, parts, margin: np.ones(len(route), dtype=bool))
+    monkeypatch.setattr(rc, "near_route", lambda boxes, route, part, margin: np.ones(len(route), dtype=bool))
 
 
 def test_a_neighbour_beside_all_the_hand_sweeps_is_clear_unsimulated_and_simulated_it_is_untouched(monkeypatch):

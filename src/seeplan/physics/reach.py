@@ -25,8 +25,8 @@ rolls by itself rolls less, which the margin holds).  The full measurement
 with these steps differs from the one without them in the touched count of
 10 of its 28 800 reaches and in the verdict of 1 physical reach (a lying tube
 raised diagonally, 1 of 10 to 0 of 10), and in none on the table, and takes
-13 minutes on 2 cores instead of 28.  Every configuration is measured with the neighbour on the table and
-raised on a pedestal (a box of its footprint, part of the table, so the hand
+13 minutes on 2 cores instead of 28.  Every configuration is measured with the
+neighbour on the table and raised on a pedestal (a box of its footprint, part of the table, so the hand
 touching it is not counted) to each level of :data:`seeplan.world.reach.LEVELS`,
 in each trial to a height drawn over the level's range for the catalogue
 (:func:`level_ranges_mm`): the pedestal stands in for the parts under the
@@ -185,9 +185,9 @@ def trial(hand: Hand, target: Shape, r_t: Orientation, neighbour: Shape | None, 
     route = path(hand, jaw, heading, p.timestep_s)
     part = mesh_box(target, bodies[0][2])
     boxes = hand_boxes(hand, target, r_t, heading, (part[0] - jaw, part[1] - jaw))
-    near = near_route(boxes, route, [part], p.skip_gap_mm / 1000)
+    near = near_route(boxes, route, part, p.skip_gap_mm / 1000)
     for _, shape, pose in bodies[1:]:
-        reaching = near_route(boxes, route, [mesh_box(shape, pose)], p.skip_gap_mm / 1000)
+        reaching = near_route(boxes, route, mesh_box(shape, pose), p.skip_gap_mm / 1000)
         if not reaching.any():  # the neighbour is clear of every box the hand and its part pass through
             return False, 0.0, []
         near |= reaching

@@ -131,14 +131,11 @@ def hand_boxes(hand: Hand, target: Shape, r: Orientation, heading_deg: float, pa
 
 
 def near_route(boxes: tuple[np.ndarray, np.ndarray], route: list[np.ndarray],
-               parts: list[tuple[np.ndarray, np.ndarray]], margin_m: float) -> np.ndarray:
+               part: tuple[np.ndarray, np.ndarray], margin_m: float) -> np.ndarray:
     """For each point of ``route`` (the jaw centre's), whether any of the hand's boxes
-    (:func:`hand_boxes`, about the jaw centre) comes within ``margin_m`` of any of the parts' boxes
+    (:func:`hand_boxes`, about the jaw centre) comes within ``margin_m`` of a part's box
     (:func:`mesh_box`)."""
     points = np.asarray(route)
     lo = points[:, None, :] + boxes[0][None]
     hi = points[:, None, :] + boxes[1][None]
-    near = np.zeros(len(points), dtype=bool)
-    for p_lo, p_hi in parts:
-        near |= ((lo < p_hi + margin_m).all(axis=2) & (hi > p_lo - margin_m).all(axis=2)).any(axis=1)
-    return near
+    return ((lo < part[1] + margin_m).all(axis=2) & (hi > part[0] - margin_m).all(axis=2)).any(axis=1)
