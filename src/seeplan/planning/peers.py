@@ -93,10 +93,15 @@ def _serve(planner: str, inbox: Any, out: Any, scratch: str | None = None, marke
         os.environ[ENV] = marker  # this child's own environment, inherited by its planners
     try:
         _engine(planner)
+        import pyparsing  # unified-planning's parser
         from unified_planning.io import PDDLReader  # lazy: the optional peers extra
         from unified_planning.shortcuts import get_environment
 
         get_environment().credits_stream = None
+        # importing unified_planning.io switches on pyparsing's packrat cache for the whole process
+        # (its ANML grammar does); the PDDL grammar reads a task in half the time without it, to the
+        # same problem (a raised neighbour's 85 kB domain: 5.8 s -> 3.3 s)
+        pyparsing.ParserElement.disable_memoization()
     except Exception as e:  # every task is answered with the reason
         failure = f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
     else:
