@@ -45,7 +45,7 @@ import hashlib
 import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from functools import cache, cached_property
+from functools import cache, cached_property, lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -91,12 +91,14 @@ TURNED = "_turned"  # a side's name with this suffix: an approach a quarter turn
 LEVEL = "_l"  # a side's name with this suffix and a number: the neighbour raised to that level
 
 
+@lru_cache(maxsize=4096)  # pure, and asked for every check of every move a search or a replay weighs
 def leveled(side: str) -> tuple[str, int]:
     """(the side without its level, the level: 0 when it names none)."""
     head, _, k = side.rpartition(LEVEL)
     return (head, int(k)) if head and k.isdigit() else (side, 0)
 
 
+@lru_cache(maxsize=4096)
 def turned(side: str) -> tuple[str, bool]:
     """(the side measured, whether the approach is a quarter turn from the measured one: the
     parts' horizontal orientations swap, horiz_x for horiz_y); any level is dropped."""
@@ -113,6 +115,7 @@ def swap(r: Orientation) -> Orientation:
     return {Orientation.HORIZ_X: Orientation.HORIZ_Y, Orientation.HORIZ_Y: Orientation.HORIZ_X}.get(r, r)
 
 
+@lru_cache(maxsize=65536)  # a grid is a frozen value: the same cell and side name the same neighbour
 def near_cell(grid: Grid, cell: str, side: str | None) -> str | None:
     """The cell whose objects can block a reach to ``cell``: under the rule (``side`` None) the
     cell in front, toward the shoulder (the paper's ``in_front``); under a measured relation the
