@@ -99,11 +99,11 @@ class State:
         return {}
 
     def moved(self, obj: str, to: str, r: Orientation) -> State:
-        at = dict(self.at)
-        ori = dict(self.ori)
-        at[obj] = to
-        ori[obj] = r
-        return State.of(at, ori)
+        if obj not in self.is_at:
+            return State.of({**self.is_at, obj: to}, {**self.ori_is, obj: r})
+        # the same objects in the same (sorted) order: only obj's entries change
+        return State(tuple((o, to if o == obj else loc) for o, loc in self.at),
+                     tuple((o, r if o == obj else x) for o, x in self.ori))
 
     def validate(self, grid: Grid) -> None:
         """Raise StateError unless every object stands on a grid cell or an
