@@ -131,3 +131,15 @@ def test_physics_study_quick_writes_its_outputs(tmp_path):
     assert set(reach["agreement"]) >= {"front", "diagonal_front"} and reach["summary"]["all"]["instances"] == 2
     assert "| crowded |" in (tmp_path / "reach_study.md").read_text()
     assert (tmp_path / "fig_reach.png").stat().st_size > 5000
+
+
+def test_the_reach_summary_counts_plans_that_fell_untouched_and_stand_as_a_lift_and_place():
+    from seeplan.experiments.reach_study import reach_report, reach_summary
+
+    recs = [{"instance": f"i{k}", "family": "towers", "physics": p} for k, p in enumerate(
+        [{"clean": False, "collisions": [], "kinematic_matches": True},
+         {"clean": False, "collisions": [], "kinematic_matches": False},
+         {"clean": False, "collisions": [{"t": 0}]}, {"clean": True}])]
+    f = reach_summary(recs)
+    assert f["all"]["fell_untouched_kinematic"] == [1, 2] and f["all"]["physics_clean"] == [1, 4]
+    assert "fell with the hand touching nothing: 2; of those, 1 replay as predicted" in reach_report(f, {})

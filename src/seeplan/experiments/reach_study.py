@@ -102,6 +102,8 @@ def _carried(inst: Instance, error: tuple[float, float], timeout: float, seed: i
         r = replay(inst, found.plans[0], error, seed, packaged_hand())
         rec.update(length=len(found.plans[0]), collisions=r.collisions, matches=r.matches,
                    clean=not r.collisions and r.matches)
+        if not r.collisions and not r.matches:  # fell untouched: does it stand as a lift-and-place, same seed?
+            rec["kinematic_matches"] = replay(inst, found.plans[0], error, seed).matches
     return rec
 
 
@@ -184,6 +186,9 @@ def reach_summary(records: list[dict]) -> dict:
             "blind_collide": _count(recs, lambda r: r["blind"]["collided"] if r.get("blind") else None),
             "blind_collide_mostly": _count(recs, lambda r: r["blind"]["collided"] if _mostly(r) is True else None),
             "blind_collide_seldom": _count(recs, lambda r: r["blind"]["collided"] if _mostly(r) is False else None),
+            # physics plans that fell with the hand touching nothing: [those that stand as a kinematic
+            # lift-and-place with the same seed (the hand's moves take the world longer), of all such]
+            "fell_untouched_kinematic": _count(recs, lambda r: r.get("physics", {}).get("kinematic_matches")),
             "errors": sum("message" in r for r in recs),
         }
     return out
@@ -220,6 +225,12 @@ def reach_report(f: dict, agree: dict[str, dict[str, int]]) -> str:
               f"their measured trials, {_share(a['blind_collide_mostly'])} collide; of those that touched in "
               f"half or fewer (blocked all the same: a reach is clear only when nearly all its trials touch "
               f"nothing, min_share), {_share(a['blind_collide_seldom'])}."]
+    k = a.get("fell_untouched_kinematic", [0, 0])
+    if k[1]:
+        lines.append(f"- Shortest plans under physics that fell with the hand touching nothing: {k[1]}; of those, "
+                     f"{k[0]} replay as predicted as a lift-and-place with the same seed (each move with the hand "
+                     f"gives the world a few seconds more, and the stability relation judges a pair over 2 s, a "
+                     f"load over 1 s a placement).")
     if a["errors"]:
         lines.append(f"- {a['errors']} instances raised (their message is in reach_study.json).")
     return "\n".join(lines) + "\n"
