@@ -185,7 +185,8 @@ def test_the_quick_study_survives_sigkill_and_resumes(tmp_path):
 
 def test_one_account_per_episode(tmp_path):
     """The printed lines, episode.json and the summary agree on moves, replans and events, and a
-    fault's words say what it changed: on an episode that replans and ends by failing mid-step."""
+    fault's words say what it changed: on an episode that is knocked, replans three times and
+    succeeds (seed 3; an episode that fails names its reason at its last step)."""
     out = tmp_path / "ep"
     r = runner.invoke(app, ["run", "instance3", "--faults", "recognition=0.2,placement=8,knock=2,drop=0.1",
                             "--seed", "3", "--stability", "rule", "--out", str(out)])
