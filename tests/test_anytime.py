@@ -75,8 +75,10 @@ def test_the_anytime_driver_stops_when_time_is_up():
 def _deep():
     cat = packaged_catalogue()
     rel = packaged_relation(cat)
-    out = [deep_instance(DEEP["towers"][3], s, cat, rel) for s in range(3)]  # towers of 6 (PRE's first plan is longer on the third)
-    return out + [load_instance("instance3").under(rel), deep_instance(DEEP["crowded"][0], 0, cat, rel)]
+    # a tower of 6 on whose seed 2 PRE's first plan is longer (seeds 0 and 1: one plan each, the
+    # same property on a single plan, left to the crowded task and instance3)
+    return [deep_instance(DEEP["towers"][3], 2, cat, rel), load_instance("instance3").under(rel),
+            deep_instance(DEEP["crowded"][0], 0, cat, rel)]
 
 
 @pytest.mark.parametrize("strategy", ["pre", "int"])

@@ -55,25 +55,35 @@ def test_quick_run_shows_the_papers_pattern(tmp_path):
         assert cs[(inst, "int", 1)].mean("perception_queries") == least  # INT reaches the bound
 
 
-def _spawn(out: Path, *extra: str) -> subprocess.Popen:
+def _spawn(out: Path, workers: int) -> subprocess.Popen:
     args = [sys.executable, "-m", "seeplan.cli", "experiment", "--out", str(out), "--perception", "oracle",
             "--instances", "instance3,instance1", "--strategies", "filt,pre", "--targets", "1",
-            "--runs", "3", *(extra or ("--workers", "1"))]
+            "--runs", "3", "--workers", str(workers)]
     return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def test_resume_after_kill_loses_only_the_running_run(tmp_path):
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
+def test_kill_9_leaves_no_worker_behind_and_a_resume_loses_only_the_running_runs(tmp_path):
+    """Killed with SIGKILL mid-study, a pool of two leaves no worker behind, and the study run
+    again (in this process) finishes with what was recorded kept, nothing run twice, and a
+    truncated last line, as a crash mid-write would leave, ignored."""
     out = tmp_path / "killed"
-    proc = _spawn(out)
+    proc = _spawn(out, 2)
     runs = out / "runs.jsonl"
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and (not runs.exists() or len(runs.read_text().splitlines()) < 1):
+    while time.monotonic() < deadline and (not runs.exists() or not runs.read_text().strip()):
         time.sleep(0.2)
+    workers = children(proc.pid)
+    assert workers, "the pool has workers"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline and any(alive(w) for w in workers):
+        time.sleep(0.2)
+    assert not [w for w in workers if alive(w)], "a worker outlived the killed study"
     before = _records(out)
     assert 1 <= len(before) < 12
-    with open(runs, "ab") as f:  # and a truncated last line, as a crash mid-write would leave
+    with open(runs, "ab") as f:
         f.write(b'{"instance": "instance1", "strategy": "pre", "tar')
     r = cli.invoke(app, ["experiment", "--out", str(out), "--perception", "oracle",
                          "--instances", "instance3,instance1", "--strategies", "filt,pre", "--targets", "1",
@@ -147,21 +157,3 @@ def test_plan_runs_covers_every_cell():
     assert len(runs) == len(set(runs)) == 3 * 5 * 2 * 2
 
 
-@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
-def test_kill_9_leaves_no_worker_behind(tmp_path):
-    out = tmp_path / "pool"
-    proc = _spawn(out, "--workers", "2")
-    runs = out / "runs.jsonl"
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and (not runs.exists() or not runs.read_text().strip()):
-        time.sleep(0.2)
-    workers = children(proc.pid)
-    assert workers, "the pool has workers"
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    deadline = time.monotonic() + 15
-    while time.monotonic() < deadline and any(alive(w) for w in workers):
-        time.sleep(0.2)
-    assert not [w for w in workers if alive(w)]
-    keys = [(x["instance"], x["strategy"], x["target"], x["seed"]) for x in _records(out)]
-    assert len(keys) == len(set(keys)) >= 1  # no row lost or duplicated so far

@@ -17,7 +17,6 @@ from typer.testing import CliRunner
 pytest.importorskip("mujoco")
 
 import seeplan  # noqa: E402
-from procs import alive, children  # noqa: E402
 from seeplan.cli import app  # noqa: E402
 from seeplan.endtoend.faults import FaultError, Faults, parse_faults  # noqa: E402
 
@@ -143,28 +142,22 @@ def _records(path: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines()]
 
 
-@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
 def test_the_quick_study_survives_sigkill_and_resumes(tmp_path):
-    """`seeplan run --quick`: killed with SIGKILL after a few episodes, it leaves no worker behind,
-    and a second run finishes with nothing lost or run twice, then writes the report."""
+    """`seeplan run --quick`: killed with SIGKILL after its first episode, a second run finishes
+    with nothing lost or run twice, then writes the report.  The killed run is in one process: a
+    killed pool leaving no worker behind is the one runner's (cli.study, experiments.executors),
+    tested with the experiment's pool (tests/test_experiments.py)."""
     out = tmp_path / "loop"
-    cmd = [str(Path(sys.executable).parent / "seeplan"), "run", "--quick", "--out", str(out), "--workers", "2"]
+    cmd = [str(Path(sys.executable).parent / "seeplan"), "run", "--quick", "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     runs = out / "runs.jsonl"
     deadline = time.monotonic() + 180
-    workers: list[int] = []
     while time.monotonic() < deadline and (not runs.exists() or not runs.read_text().splitlines()):
-        workers = children(proc.pid) or workers
-        time.sleep(0.2)
-    workers = children(proc.pid) or workers
+        time.sleep(0.1)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     before = _records(runs)
     assert len(before) >= 1
-    deadline = time.monotonic() + 20
-    while time.monotonic() < deadline and any(alive(w) for w in workers):
-        time.sleep(0.2)
-    assert not [w for w in workers if alive(w)], "a worker outlived the killed study"
     r = runner.invoke(app, ["run", "--quick", "--out", str(out), "--json", "--workers", "1"])  # in this process
     assert r.exit_code == 0, r.output
     after = _records(runs)

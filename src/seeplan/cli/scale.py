@@ -13,8 +13,10 @@ from seeplan.experiments.scale import ScaleSettings
 from seeplan.world.families import FAMILIES, Variant
 
 _D = ScaleSettings()
-# SymK times out: shown as such; the deep families at small sizes
-QUICK = ScaleSettings(objects=(3,), grids=("5x3",), runs=1, timeout=2.0,
+# a peer that runs out of time is shown as such (SymK's 100 plans of 3 objects take it 30 s, and a
+# timed-out peer spends its whole timeout: 1 s keeps the smoke test short); the deep families at
+# small sizes
+QUICK = ScaleSettings(objects=(3,), grids=("5x3",), runs=1, timeout=1.0,
                       deep=(Variant("towers", 5, 3, 6, (3,)), Variant("rearrange", 5, 3, 6, (2,))))
 
 
