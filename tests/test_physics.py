@@ -118,7 +118,7 @@ def test_physics_study_quick_writes_its_outputs(tmp_path):
     assert r.exit_code == 0, r.output
     data = json.loads((tmp_path / "study.json").read_text())
     recs = data["records"]
-    assert {x["relation"] for x in recs} == {"rule", "physics"} and len(recs) == 2 * 15
+    assert {x["relation"] for x in recs} == {"rule", "physics"} and len(recs) == 2 * 11
     assert not [x for x in recs if x["status"] == "error"], [x.get("message") for x in recs]
     assert any(x["tower"] >= 3 and x["replayed"] is not None for x in recs)
     md = (tmp_path / "study.md").read_text()

@@ -350,7 +350,7 @@ def simulate(
 @physics_app.command("study")
 def study(
     out: Annotated[Path, typer.Option("--out", "-o", help="write study.json, study.md and fig_replay.png here")],
-    quick: Annotated[bool, typer.Option(help="15 instances instead of 323: the smoke test")] = False,
+    quick: Annotated[bool, typer.Option(help="11 instances instead of 323: the smoke test")] = False,
     placement_error: Annotated[str, typer.Option(help=PLACEMENT_HELP)] = "5,5",
     side: Annotated[str, typer.Option(
         "--side", help="both; stability (study.md, .json, fig_replay.png); or reach: the measured reach "

@@ -42,7 +42,7 @@ class StudySettings:
 
     @staticmethod
     def quick() -> StudySettings:
-        return StudySettings(random=6, towers=6)
+        return StudySettings(random=4, towers=4)  # towers of both heights (3 + seed % 2)
 
 
 def study_instances(s: StudySettings) -> list[Instance]:
