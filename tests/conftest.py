@@ -40,16 +40,18 @@ def instance(request):
 
 
 SLOW_FIRST = (  # the longest tests, longest first (`make test` prints them under --durations), started first
-    "test_the_quick_study_survives_sigkill_and_resumes", "test_scale_quick_writes_all_four_outputs",
-    "test_accuracy_on_covering_scenes", "test_fd_finds_the_reference_shortest_length_and_its_plans_validate",
-    "test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length", "test_quick_run_shows_the_papers_pattern",
-    "test_recognition_of_the_lab_objects", "test_strategies_agree_with_bfs",
-    "test_every_readme_console_block_prints_what_it_shows",
-    "test_the_planner_finds_every_shortest_plan_of_small_deep_tasks",
-    "test_a_cycle_of_at_goals_costs_one_move_more_and_the_bound_stays_admissible", "test_bench_int_quick",
-    "test_accuracy_on_rendered_scenes", "test_one_account_per_episode", "test_physics_study_quick_writes_its_outputs",
-    "test_ctrl_c_and_timeout_bind_while_clingo_grounds", "test_no_planner_outlives_its_killed_caller",
-    "test_the_lower_bound_is_admissible_and_the_levers_keep_the_shortest_length",
+    "test_the_quick_study_survives_sigkill_and_resumes",
+    "test_fd_finds_the_reference_shortest_length_and_its_plans_validate", "test_accuracy_on_covering_scenes",
+    "test_scale_quick_writes_all_four_outputs", "test_quick_run_shows_the_papers_pattern",
+    "test_every_readme_console_block_prints_what_it_shows", "test_physics_study_quick_writes_its_outputs",
+    "test_symk_40_plans_of_instance1_match_clingo_below_the_longest_length",
+    "test_the_planner_finds_every_shortest_plan_of_small_deep_tasks", "test_recognition_of_the_lab_objects",
+    "test_kill_9_leaves_no_worker_behind_and_a_resume_loses_only_the_running_runs",
+    "test_ctrl_c_and_timeout_bind_while_clingo_grounds", "test_accuracy_on_rendered_scenes",
+    "test_one_account_per_episode", "test_the_lower_bound_is_admissible_and_the_levers_keep_the_shortest_length",
+    "test_anytime_plans_are_feasible_never_grow_and_end_at_the_shortest", "test_bench_int_quick",
+    "test_strategies_agree_with_bfs", "test_a_cycle_of_at_goals_costs_one_move_more_and_the_bound_stays_admissible",
+    "test_no_planner_outlives_its_killed_caller",
     "test_ctrl_c_to_the_process_group_of_a_study_is_one_line_and_no_worker_traceback",
     "test_a_task_that_outlasts_its_timeout_while_read_leaves_the_warm_child_warm",
 )
