@@ -30,7 +30,8 @@ from pathlib import Path
 from seeplan.endtoend.instance import plan_instance
 from seeplan.feasibility.judge import truth_decide
 from seeplan.files import save_figure, write_text_atomic
-from seeplan.physics.replay import replay
+from seeplan.physics.replay import SETTLE_S, replay
+from seeplan.physics.table import PARAMETERS
 from seeplan.planning.planner import plan_problem
 from seeplan.pool import run_all
 from seeplan.strategies import Options
@@ -157,7 +158,8 @@ def run_reach_study(s: ReachSettings, reach: ReachRelation, catalogue: Catalogue
     write_text_atomic(out / "reach_study.json", json.dumps(
         {"settings": asdict(s), "reach": reach.to_json(), "agreement": agree, "summary": f, "records": records},
         indent=1))
-    write_text_atomic(out / "reach_study.md", reach_report(f, agree))
+    horizons = (float(stability.parameters.get("duration_s", PARAMETERS.duration_s)), SETTLE_S)
+    write_text_atomic(out / "reach_study.md", reach_report(f, agree, horizons))
     reach_figure(f, out / "fig_reach.png")
     return f
 
@@ -198,7 +200,8 @@ def _share(c: list[int]) -> str:
     return f"{c[0]} of {c[1]} ({c[0] / c[1]:.1%})" if c[1] else "–"
 
 
-def reach_report(f: dict, agree: dict[str, dict[str, int]]) -> str:
+def reach_report(f: dict, agree: dict[str, dict[str, int]],
+                 horizons: tuple[float, float] = (PARAMETERS.duration_s, SETTLE_S)) -> str:
     lines = ["# The reach relation against the paper's rule", "", "## In the relation", "",
              "| side | pairs | the rule agrees | rule blocks, the hand reaches | the hand touches, rule allows |",
              "|---|---|---|---|---|"]
@@ -229,8 +232,8 @@ def reach_report(f: dict, agree: dict[str, dict[str, int]]) -> str:
     if k[1]:
         lines.append(f"- Shortest plans under physics that fell with the hand touching nothing: {k[1]}; of those, "
                      f"{k[0]} replay as predicted as a lift-and-place with the same seed (each move with the hand "
-                     f"gives the world a few seconds more, and the stability relation judges a pair over 2 s, a "
-                     f"load over 1 s a placement).")
+                     f"gives the world a few seconds more, and the stability relation judges a pair over "
+                     f"{horizons[0]:g} s, a load over {horizons[1]:g} s a placement).")
     if a["errors"]:
         lines.append(f"- {a['errors']} instances raised (their message is in reach_study.json).")
     return "\n".join(lines) + "\n"
