@@ -29,7 +29,9 @@ seeded random signs, on the canonical problem: INT's first 20 plans on the
 three instances are others, its statuses and queries the same; and when NONE, PRE and FILT planned
 with their checks settled before grounding, the failing bases as facts and no check external
 declared: their statuses and queries the same, other plans first among the equally short, so
-FILT's infeasible count on instance3 moved with the order, 4605 -> 23078).  Recorded under the paper's rules
+FILT's infeasible count on instance3 moved with the order, 4605 -> 23078; and when INT's planner
+settled what its knowledge decides when it is built (the catalogue prior decides most of instance1's
+bases): INT's first 20 plans on instance1 are others, its status and queries the same).  Recorded under the paper's rules
 for both checks (``stability="rule", reach="rule"``; the measured reach relation, the default since,
 is not what was recorded)."""
 

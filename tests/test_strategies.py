@@ -190,3 +190,33 @@ def test_query_latency_counts_as_perception_time():
     r = STRATEGIES["pre"](p.problem, o, Options())
     assert r.time_perception >= 4 * 0.05
     assert r.time_total >= r.time_perception
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(instances(), st.booleans(), st.integers(0, 3))
+def test_int_with_shapes_known_before_settles_them_and_finds_pres_plans(inst, reach, unknown):
+    """Shapes given from an earlier look: INT's planner settles what they decide into facts (as
+    PRE's are) and keeps externals for the rest; its plans of the shortest length are PRE's, all."""
+    from seeplan.planning import knowing
+
+    inst = inst.under(REACH) if reach else inst
+    p = inst.problem
+    expected = bfs_shortest_length(p, inst.shapes)
+    settled = []
+    built = knowing.KnowledgePlanner.__init__
+
+    def spy(self, *a, **kw):
+        built(self, *a, **kw)
+        settled.append(self.settled)
+
+    given = {o: inst.shapes[o] for o in sorted(p.objects)[unknown:]}
+    runs = {}
+    for name in ("pre", "int"):
+        oracle = Oracle(GroundTruth(inst.shapes), given if name == "int" else None)
+        opts = Options(n_plans=10**4, max_steps=expected or 0, prior=simple_prior("catalogue"))
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(knowing.KnowledgePlanner, "__init__", spy)
+            runs[name] = run_strategy(name, p, oracle, opts, TruthJudge(p, inst.shapes))
+    assert settled and (settled[0] or unknown > 0)  # every shape given: every basis is decided
+    assert {jp.plan for jp in runs["int"].plans} == {jp.plan for jp in runs["pre"].plans}
+    assert runs["int"].infeasible_plans == 0

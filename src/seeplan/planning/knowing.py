@@ -82,21 +82,36 @@ def stack_odds(problem: Problem, knowledge: Knowledge) -> str:
 class KnowledgePlanner:
     """The planner of one problem, with a knowledge kept in its externals."""
 
-    def __init__(self, problem: Problem, knowledge: Knowledge, seed: int = 0, levers: bool = True) -> None:
+    def __init__(self, problem: Problem, knowledge: Knowledge, seed: int = 0, levers: bool = True,
+                 settle: bool = False) -> None:
+        """``settle``: when ``knowledge`` decides at least half the bases now (shapes known from
+        an earlier look, a narrow prior), those become facts (failing) or nothing (passing) and only
+        the open ones keep externals, so a check decided before the search grounds as PRE's do
+        (``settled``).  Each open basis then costs a fact, so with less decided the externals stay
+        for all.  Sound only while the knowledge grows (INT's): a :meth:`sync` with another
+        knowledge then raises."""
         self.problem, self.knowledge = problem, knowledge
         self.names = canonical(problem)
         back = self.names.back
-        self.planner = Planner(self.names.problem(problem), seed=seed, extra=("knowledge.lp",), levers=levers,
-                               facts=stack_odds(problem, knowledge),
-                               known=lambda b: knowledge.fails(renamed(b, back)))
         # every basis the externals name (seeplan.world.checks.all_bases), in canonical names, paired with
         # itself in the problem's; those of two objects decided once per pattern of what they read, the
         # rule's reach bases (one object) on their own
-        self._paired: list[tuple[Basis, Basis]] = []
-        self._blocks: list[tuple[Basis, Basis]] = []
-        for b in all_bases(sorted(back), model=problem.check_model):
-            rule_reach = isinstance(b, Blocks) and b.part is None
-            (self._blocks if rule_reach else self._paired).append((b, renamed(b, back)))
+        bases = [(b, renamed(b, back)) for b in all_bases(sorted(back), model=problem.check_model)]
+        decided: list[bool | None] = [None] * len(bases)
+        self._patterns: dict[tuple, bool | None] = {}  # decided per pattern, under the knowledge of the first sync
+        if settle:
+            sig = {o: knowledge.signature(o) for o in problem.objects}
+            decided = [self._decided(orig, sig, self._patterns) for _, orig in bases]
+        open_now = decided.count(None)
+        self.settled = settle and 2 * open_now <= len(bases)
+        kept = [bd for bd, d in zip(bases, decided, strict=True) if d is None or not self.settled]
+        self._paired = [bd for bd in kept if not (isinstance(bd[0], Blocks) and bd[0].part is None)]
+        self._blocks = [bd for bd in kept if isinstance(bd[0], Blocks) and bd[0].part is None]
+        failing = [basis_atom(b) for (b, _), d in zip(bases, decided, strict=True) if d] if self.settled else None
+        self.planner = Planner(self.names.problem(problem), seed=seed, extra=("knowledge.lp",), levers=levers,
+                               facts=stack_odds(problem, knowledge),
+                               known=lambda b: knowledge.fails(renamed(b, back)), settled=failing,
+                               still_open=[basis_atom(b) for b, _ in kept] if self.settled else ())
         self._state: dict[Basis, tuple[bool, ...]] = {}  # absent: OPEN
         self._known: set[str] = set()
         self._synced: set[str] | None = None  # the objects known at the last sync
@@ -111,6 +126,8 @@ class KnowledgePlanner:
         only grows, so only the bases that need a newly answered object can
         have changed; a new ``knowledge`` replaces the old and is synced in full."""
         if knowledge is not None:
+            if self.settled:
+                raise ValueError("a settled KnowledgePlanner holds only knowledge that grows from its own")
             self.knowledge, self._synced = knowledge, None
         kn = self.knowledge
         now = set(kn.oracle.known)
@@ -118,16 +135,12 @@ class KnowledgePlanner:
         self._synced = now
         sig = {o: kn.signature(o) for o in self.problem.objects}
         values: list[tuple[Symbol, bool]] = []
-        patterns: dict[tuple, tuple[bool, ...]] = {}
+        patterns, self._patterns = (self._patterns if new is None else {}), {}
         for b, orig in self._paired:
             if new is not None and not new.intersection(orig.needs):
                 continue
-            key = (type(orig), orig.pattern, *(sig[o] for o in orig.needs))
-            value = patterns.get(key)
-            if value is None:
-                d = kn.decide(orig)
-                value = patterns[key] = (d is True, d is False)
-            self._set(b, value, values)
+            d = self._decided(orig, sig, patterns)
+            self._set(b, (d is True, d is False), values)
         for c, orig_c in self._blocks:
             if new is None or new.intersection(orig_c.needs):
                 d = kn.decide(orig_c)
@@ -137,6 +150,16 @@ class KnowledgePlanner:
                 values.append((Function("known", [const(k)]), kn.oracle.knows(o)))
                 (self._known.add if kn.oracle.knows(o) else self._known.discard)(k)
         self.planner.assign_each(values)
+
+    def _decided(self, orig: Basis, sig: Mapping[str, object], patterns: dict[tuple, bool | None]) -> bool | None:
+        """:meth:`Knowledge.decide` of a basis, once per pattern of what it reads (a rule's reach
+        basis, of one object, on its own)."""
+        if isinstance(orig, Blocks) and orig.part is None:
+            return self.knowledge.decide(orig)
+        key = (type(orig), orig.pattern, *(sig[o] for o in orig.needs))
+        if key not in patterns:
+            patterns[key] = self.knowledge.decide(orig)
+        return patterns[key]
 
     def _set(self, b: Basis, value: tuple[bool, ...], out: list[tuple[Symbol, bool]]) -> None:
         old = self._state.get(b, OPEN)

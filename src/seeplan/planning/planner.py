@@ -93,6 +93,7 @@ class Planner:
         facts: str = "",
         known: Known | None = None,
         settled: Sequence[Symbol] | None = None,
+        still_open: Sequence[Symbol] = (),
     ) -> None:
         """``extra``: encoding files beside the domain's; ``facts``: more
         ASP text for the base program (grounded with it, once);
@@ -100,12 +101,15 @@ class Planner:
         rules 5 to 7: only for a search that respects the checks);
         ``settled``: every check decided before the search, these the externals of the bases that
         fail (none: the checks ignored). They become facts and no check external is declared, so a
-        check that passes grounds nothing (NONE, PRE, FILT; the same plans as assigning them)."""
+        check that passes grounds nothing (NONE, PRE, FILT; the same plans as assigning them);
+        ``still_open``, with ``settled``: the bases not decided yet, whose externals stay (INT's,
+        :class:`~seeplan.planning.knowing.KnowledgePlanner`: the rest were decided when it was built)."""
         self.problem = problem
         self.levers = levers
-        self.settled = None if settled is None else tuple(settled)
-        if self.settled is not None:
-            facts = "settled.\n" + "".join(f"{a}.\n" for a in self.settled) + facts
+        self.settled = None if settled is None or still_open else tuple(settled)
+        if settled is not None:
+            facts = ("settled.\n" + "".join(f"{a}.\n" for a in settled)
+                     + "".join(f"open_basis({a}).\n" for a in still_open) + facts)
         if problem.check_model.levels:  # raised neighbours measured: each part's level (levels.lp)
             extra = (*extra, "levels.lp")
         if levers:
@@ -304,8 +308,14 @@ class Planner:
         """The last model of one optimising search (each better than the one before), its first
         priority's cost, and whether the search proved it optimal; None when it found none."""
         last, cost = None, 0
-        for symbols in self._models(h, deadline, atoms=False):
-            last, cost = symbols, self.last_cost[0] if self.last_cost else 0
+        models = self._models(h, deadline, atoms=False)
+        try:
+            for symbols in models:
+                if not self.last_cost:  # nothing to minimise (every check settled): any model is optimal,
+                    return symbols, 0, True  # and an optimising search would enumerate them all
+                last, cost = symbols, self.last_cost[0]
+        finally:
+            models.close()
         return None if last is None or self.interrupted else (last, cost, self.exhausted)
 
     def _first_then_improved(self, h: int, deadline: Deadline | None,

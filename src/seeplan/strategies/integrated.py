@@ -4,7 +4,9 @@ Every check basis (:mod:`seeplan.world.checks`) is three-valued under the
 knowledge so far (the oracle's answers and the prior's candidate shapes):
 known to fail, known to pass, or open.  The planner holds that knowledge as
 externals (``checks.lp``, ``knowledge.lp``), so no knowledge is ever
-re-grounded.  Within each horizon:
+re-grounded; what is decided when the planner is built (shapes given from an
+earlier look, the prior's candidates) is settled into facts, as PRE's checks
+are, and only the open bases keep externals.  Within each horizon:
 
 1. **The cheapest candidate.**  Solve with ``#minimize`` over the unknown
    objects that a plan's open checks need: a plan needing the fewest new
@@ -99,7 +101,7 @@ def _proven(ctx: Run, kp: KnowledgePlanner, h: int, give_up: int | None = None) 
 
 def run(problem: Problem, oracle: Oracle, options: Options) -> StrategyResult:
     ctx = Run("int", problem, oracle, options)
-    kp = KnowledgePlanner(problem, ctx.knowledge, options.seed, options.levers)
+    kp = KnowledgePlanner(problem, ctx.knowledge, options.seed, options.levers, settle=True)
     planner = kp.planner
     if ctx.result.anytime is not None:
         allow_idle(planner, True)  # a horizon holds every shorter plan too
@@ -143,7 +145,7 @@ def _rebuilt(kp: KnowledgePlanner, problem: Problem, ctx: Run, options: Options)
     grounded: an answer showed an object that every plan must move out of the way.  The times
     and calls of the one it replaces carry over."""
     old = kp.planner
-    new = KnowledgePlanner(problem, ctx.knowledge, options.seed, options.levers)
+    new = KnowledgePlanner(problem, ctx.knowledge, options.seed, options.levers, settle=True)
     new.planner.ground_time += old.ground_time
     new.planner.solve_time += old.solve_time
     new.planner.solver_calls += old.solver_calls

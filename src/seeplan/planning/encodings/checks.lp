@@ -3,7 +3,8 @@
 % Input : externals unstackable/4, blocks/2 (the rule's reach) or, with
 %         reach_parts, blocks/5, and, with towers, overload/5
 %         (assigned by the strategy; false by default, i.e. the check passes),
-%         or, with the fact settled, those that fail as facts,
+%         or, with the fact settled, those that fail as facts (and with open_basis/1,
+%         the externals of the bases still open),
 %         in_front/2, moved/2, dest/2, rot/2, tcell/3, dest_cell/2, ori_is/3,
 %         is_at/3, below/3; facts towers and max_load/1 when the stability
 %         relation judges whole towers; reach_parts, side/1 and near(S,Cb,C)
@@ -56,6 +57,14 @@
 load(1..K) :- max_load(K).
 #external overload(X,R,Y,Ry,K) : towers, object(X), object(Y), X != Y, orient(R), orient(Ry), load(K), not settled.
 #external overload(X,R,0,0,K) : towers, object(X), orient(R), load(K), not settled.
+% With settled and open_basis/1 (INT's planner, seeplan.planning.knowing, settles what its knowledge
+% decided when it was built): the bases still open keep their externals, the failing ones are facts,
+% and a basis decided to pass is neither, so its checks ground nothing.
+#defined open_basis/1.
+#external unstackable(O,R,P,Rp) : open_basis(unstackable(O,R,P,Rp)).
+#external blocks(B,R) : open_basis(blocks(B,R)).
+#external blocks(B,Rb,O,Ro,S) : open_basis(blocks(B,Rb,O,Ro,S)).
+#external overload(X,R,Y,Ry,K) : open_basis(overload(X,R,Y,Ry,K)).
 
 #program step(t).
 

@@ -21,7 +21,10 @@
 #defined near_at/3. #defined on_side/3. #defined side_level/2. #defined next_level/3. #defined always/3.
 #defined blocks_raised/3.
 #external blocks_raised(Rb,Ro,S) : always(Rb,Ro,S), not settled.
-#external passes_raised(Rb,Ro,S) : always(Rb,Ro,S).  % INT's knowledge: never read, a raised basis is never open
+#external blocks_raised(Rb,Ro,S) : open_basis(blocks_raised(Rb,Ro,S)).  % settled, still open (checks.lp)
+#external passes_raised(Rb,Ro,S) : always(Rb,Ro,S), not settled.  % INT's knowledge: never read, a raised basis is never open
+#external passes_raised(Rb,Ro,S) : open_basis(blocks_raised(Rb,Ro,S)).
+#defined open_basis/1.
 % A part's level (seeplan.world.reach.level_of): 0 on a cell, else one up from the part under it,
 % by that part's orientation.
 level(O,0,0) :- is_at(O,C,0), cell(C).
