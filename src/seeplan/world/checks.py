@@ -38,6 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from itertools import product
 
 from seeplan.world.geometry import CheckModel, Thresholds, blocks, blocks_part, unstackable
@@ -305,15 +306,13 @@ def carry_bases(objs: Sequence[str]) -> Iterator[CarryCheck]:
                     yield CarryCheck(x, r, y, r_y, k)
 
 
-def _blockers(grid: Grid, s: State, cell: str, exclude: str, side: str | None = None,
-              levels: bool = False) -> list[tuple[str, str]]:
-    """(object, its table cell) for every object ≠ exclude on the cell that can block a reach to
-    ``cell`` (:func:`seeplan.world.reach.near_cell`: the rule's cell in front, or ``side``'s);
-    with ``levels``, those at the side's level alone (:func:`seeplan.world.reach.level_of`)."""
-    name = near_cell(grid, cell, side)
+def _blockers(grid: Grid, s: State, cell: str, exclude: str) -> list[tuple[str, str]]:
+    """(object, its table cell) for every object ≠ exclude on the cell in front of ``cell`` that
+    can block a reach to it under the rule (:func:`seeplan.world.reach.near_cell`)."""
+    name = near_cell(grid, cell, None)
     if name is None:
         return []
-    return [(b, name) for b in s.in_cell(name) if b != exclude and (side is None or on_side(s, b, side, levels))]
+    return [(b, name) for b in s.in_cell(name) if b != exclude]
 
 
 def on_side(s: State, b: str, side: str, levels: bool) -> bool:
@@ -351,10 +350,18 @@ def move_checks(grid: Grid, s: State, m: Move, *, model: CheckModel) -> list[Che
             checks.append(ReachCheck(b, c_b, s.ori_is[b], m.to, c_d))
         return checks
     for target, cell, r_part in ((m.obj, c_o, s.ori_is[m.obj]), (m.to, c_d, m.orientation)):
-        for side in model.reach:
-            for b, c_b in _blockers(grid, s, cell, m.obj, side, model.levels):
-                checks.append(ReachCheck(b, c_b, s.ori_is[b], target, cell, m.obj, r_part, side))
+        for side, c_b in near_cells(grid, cell, model.reach):
+            for b in s.in_cell(c_b):
+                if b != m.obj and on_side(s, b, side, model.levels):
+                    checks.append(ReachCheck(b, c_b, s.ori_is[b], target, cell, m.obj, r_part, side))
     return checks
+
+
+@lru_cache(maxsize=65536)
+def near_cells(grid: Grid, cell: str, sides: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
+    """(side, its cell) for each of ``sides``, in order, that has a cell near ``cell`` on the hand's
+    approach (:func:`seeplan.world.reach.near_cell`; most sides of a relation have none there)."""
+    return tuple((side, c) for side in sides if (c := near_cell(grid, cell, side)) is not None)
 
 
 def plan_checks(grid: Grid, init: State, moves: Iterable[Move], *, model: CheckModel) -> Iterator[tuple[int, Check]]:
