@@ -42,6 +42,13 @@ QUICK = {"shallow": (Variant("shallow", 5, 3, 12),), "towers": (DEEP["towers"][1
 WALL_S, PRE_MEDIAN_S, INT_PRE, DEEP8_S, FIRST_S, SHORTEST_SHARE = 10.0, 1.0, 1.5, 30.0, 1.0, 0.9
 
 
+def family_instances(variants: dict, runs: int, cat, stability, reach) -> list:
+    """(family, instance) for ``runs`` seeds of every variant: the instances every depth benchmark
+    (this one, bench_reach, bench_settle) plans, under ``reach``."""
+    return [(fam, family_instance(v, 1000 * v.objects + s if not v.deep else s, cat, stability).under(reach))
+            for fam, vs in variants.items() for v in vs for s in range(runs)]
+
+
 def _timed(inst, strategy: str, options: Options) -> tuple[float, object]:
     start = time.perf_counter()
     r = plan_instance(inst, strategy, options)
@@ -133,8 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     reach = physics_reach(cat) if a.reach == "physics" else RULE
     variants = QUICK if a.quick else {"shallow": SHALLOW, **DEEP}
     runs, reps = (1, 1) if a.quick else (a.runs, a.reps)
-    insts = [(fam, family_instance(v, 1000 * v.objects + s if not v.deep else s, cat, rel).under(reach))
-             for fam, vs in variants.items() for v in vs for s in range(runs)]
+    insts = family_instances(variants, runs, cat, rel, reach)
     print(f"reach: {reach.label()}")
     families: dict[str, list[dict]] = defaultdict(list)
     rows = []

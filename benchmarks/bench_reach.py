@@ -25,7 +25,7 @@ from rich.console import Console
 from rich.progress import track
 from rich.table import Table
 
-from bench_depth import SHALLOW, measure
+from bench_depth import SHALLOW, family_instances, measure
 from seeplan.endtoend.instance import plan_instance
 from seeplan.feasibility.judge import truth_decide
 from seeplan.physics.reach import physics_reach
@@ -33,7 +33,7 @@ from seeplan.physics.replay import replay
 from seeplan.strategies import Options
 from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.checks import ReachCheck, plan_checks
-from seeplan.world.families import DEEP, Variant, family_instance
+from seeplan.world.families import DEEP, Variant
 from seeplan.world.hand import packaged_hand
 from seeplan.world.reach import RULE
 from seeplan.world.stability import packaged_relation
@@ -71,8 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     stab, reach = packaged_relation(cat), physics_reach(cat)
     variants = QUICK if a.quick else {"shallow": SHALLOW, **DEEP}
     runs, reps = (1, 1) if a.quick else (a.runs, a.reps)
-    insts = [(fam, family_instance(v, 1000 * v.objects + s if not v.deep else s, cat, stab))
-             for fam, vs in variants.items() for v in vs for s in range(runs)]
+    insts = family_instances(variants, runs, cat, stab, RULE)  # each planned under both reaches below
     rows: dict[str, list[dict]] = defaultdict(list)
     for fam, inst in track(insts, description="instances", console=Console(stderr=True)):
         rule = measure(inst.under(RULE), reps, a.timeout, None)

@@ -26,14 +26,14 @@ from rich.progress import track
 from rich.table import Table
 
 import seeplan.strategies.integrated as integrated
-from bench_depth import QUICK, SHALLOW
+from bench_depth import QUICK, SHALLOW, family_instances
 from seeplan.endtoend.compose import plan_with
 from seeplan.feasibility.oracle import GroundTruth
 from seeplan.physics.reach import physics_reach
 from seeplan.planning.knowing import KnowledgePlanner
 from seeplan.strategies import Options
 from seeplan.world.catalogue import packaged_catalogue
-from seeplan.world.families import DEEP, family_instance
+from seeplan.world.families import DEEP
 from seeplan.world.stability import packaged_relation
 
 AMOUNTS = ("none", "half", "all")
@@ -75,8 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     stab, reach = packaged_relation(cat), physics_reach(cat)
     variants = QUICK if a.quick else {"shallow": SHALLOW, **DEEP}
     runs, reps = (1, 1) if a.quick else (a.runs, a.reps)
-    insts = [(fam, family_instance(v, 1000 * v.objects + s if not v.deep else s, cat, stab).under(reach))
-             for fam, vs in variants.items() for v in vs for s in range(runs)]
+    insts = family_instances(variants, runs, cat, stab, reach)
     ratios: dict[tuple[str, str], list[float]] = defaultdict(list)
     differ = []
     for fam, inst in track(insts, description="instances", console=Console(stderr=True)):
