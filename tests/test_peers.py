@@ -226,7 +226,9 @@ def test_no_planner_outlives_its_killed_caller():
     proc = subprocess.Popen([sys.executable, "-c", script])
     try:
         deadline = time.monotonic() + 180  # a condition, not a timing: the planner starts in seconds when idle
-        while time.monotonic() < deadline and not _peer_processes(proc.pid):  # the planner, marked by the child
+        seen = 0  # polls in a row that found the planner (marked by the child): a helper the planner's
+        while time.monotonic() < deadline and seen < 5:  # driver runs first can be marked for an instant
+            seen = seen + 1 if _peer_processes(proc.pid) else 0
             time.sleep(0.2)
         assert _peer_processes(proc.pid)
         children = [c for c in _children(proc.pid) if c not in _watchdogs(proc.pid)]  # the warm child
