@@ -42,6 +42,16 @@ QUICK = {"shallow": (Variant("shallow", 5, 3, 12),), "towers": (DEEP["towers"][1
 WALL_S, PRE_MEDIAN_S, INT_PRE, DEEP8_S, FIRST_S, SHORTEST_SHARE = 10.0, 1.0, 1.5, 30.0, 1.0, 0.9
 
 
+def depth_parser(doc: str, runs: int, reps: int, timeout: float, quick: str) -> argparse.ArgumentParser:
+    """The arguments every depth benchmark (this one, bench_reach, bench_settle) takes."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=runs, help="instances per variant")
+    ap.add_argument("--reps", type=int, default=reps, help="runs of each planner per instance (best taken)")
+    ap.add_argument("--timeout", type=float, default=timeout)
+    ap.add_argument("--quick", action="store_true", help=quick)
+    return ap
+
+
 def family_instances(variants: dict, runs: int, cat, stability, reach) -> list:
     """(family, instance) for ``runs`` seeds of every variant: the instances every depth benchmark
     (this one, bench_reach, bench_settle) plans, under ``reach``."""
@@ -126,14 +136,10 @@ def report(rows: list[dict], families: dict[str, list[dict]], anytime: bool, con
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=3, help="instances per variant")
-    ap.add_argument("--reps", type=int, default=3, help="runs of each strategy per instance (best taken)")
-    ap.add_argument("--timeout", type=float, default=60.0)
+    ap = depth_parser(__doc__, 3, 3, 60.0, "one instance of four variants, one rep: the smoke test")
     ap.add_argument("--anytime", action="store_true", help="also the anytime runs")
     ap.add_argument("--anytime-timeout", type=float, default=5.0)
     ap.add_argument("--reach", choices=("physics", "rule"), default="physics", help="what decides the reach checks")
-    ap.add_argument("--quick", action="store_true", help="one instance of four variants, one rep: the smoke test")
     a = ap.parse_args(argv)
     cat = packaged_catalogue()
     rel = packaged_relation(cat)

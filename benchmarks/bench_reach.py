@@ -16,7 +16,6 @@ the deep task families, each reported on its own (issue #37's targets):
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 from collections import defaultdict
@@ -25,7 +24,7 @@ from rich.console import Console
 from rich.progress import track
 from rich.table import Table
 
-from bench_depth import SHALLOW, family_instances, measure
+from bench_depth import SHALLOW, depth_parser, family_instances, measure
 from seeplan.endtoend.instance import plan_instance
 from seeplan.feasibility.judge import truth_decide
 from seeplan.physics.reach import physics_reach
@@ -61,11 +60,7 @@ def blind_rejection(inst, timeout: float) -> tuple[bool, bool] | None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=2, help="instances per variant")
-    ap.add_argument("--reps", type=int, default=2, help="runs of each strategy per instance (best taken)")
-    ap.add_argument("--timeout", type=float, default=60.0)
-    ap.add_argument("--quick", action="store_true", help="one shallow and one tower instance, one rep")
+    ap = depth_parser(__doc__, 2, 2, 60.0, "one shallow and one tower instance, one rep")
     a = ap.parse_args(argv)
     cat = packaged_catalogue()
     stab, reach = packaged_relation(cat), physics_reach(cat)

@@ -15,7 +15,6 @@ length or queries differ between the two.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import sys
 import time
@@ -26,7 +25,7 @@ from rich.progress import track
 from rich.table import Table
 
 import seeplan.strategies.integrated as integrated
-from bench_depth import QUICK, SHALLOW, family_instances
+from bench_depth import QUICK, SHALLOW, depth_parser, family_instances
 from seeplan.endtoend.compose import plan_with
 from seeplan.feasibility.oracle import GroundTruth
 from seeplan.physics.reach import physics_reach
@@ -65,11 +64,7 @@ def _int_run(inst, given: dict, settle: bool, timeout: float) -> tuple[float, tu
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=1, help="instances per variant")
-    ap.add_argument("--reps", type=int, default=1, help="runs of each planner per instance (best taken)")
-    ap.add_argument("--timeout", type=float, default=120.0)
-    ap.add_argument("--quick", action="store_true", help="one instance of four families, one rep")
+    ap = depth_parser(__doc__, 1, 1, 120.0, "one instance of four families, one rep")
     a = ap.parse_args(argv)
     cat = packaged_catalogue()
     stab, reach = packaged_relation(cat), physics_reach(cat)
