@@ -11,6 +11,7 @@ from seeplan.planning.planner import Deadline, Planner, enumerate_plans
 from seeplan.world.catalogue import packaged_catalogue
 from seeplan.world.families import DEEP, FamilyError, Variant, deep_instance, family_names
 from seeplan.world.geometry import stable
+from seeplan.world.goal_towers import goal_towers, unbuildable_towers
 from seeplan.world.lower_bound import lower_bound
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import RULE, packaged_relation
@@ -46,6 +47,14 @@ def _above(up, x):
     return out
 
 
+def _part_on_part(chain, shapes, th) -> bool:
+    """Some orientations stand every object of ``chain`` (bottom first) on the one below it."""
+    ok = {r: True for r in Orientation}
+    for lower, upper in zip(chain, chain[1:], strict=False):
+        ok = {r: any(okl and stable(shapes[upper], r, shapes[lower], rl, th) for rl, okl in ok.items()) for r in ok}
+    return any(ok.values())
+
+
 @pytest.mark.parametrize("variant", [v for vs in DEEP.values() for v in vs], ids=lambda v: v.label)
 def test_every_deep_variant_is_seeded_and_its_towers_can_stand(variant):
     a, b = deep_instance(variant, 3, stability=PHYSICS), deep_instance(variant, 3, stability=PHYSICS)
@@ -62,12 +71,17 @@ def test_every_deep_variant_is_seeded_and_its_towers_can_stand(variant):
     assert sorted(len(t) - 1 for t in towers) == sorted(variant.param)
     for cell, *chain in towers:
         assert p.init.on(cell) is None  # a free cell
-        # some orientations stand every object on the one below it, under the relation in use
-        ok = {r: True for r in Orientation}
-        for lower, upper in zip(chain, chain[1:], strict=False):
-            ok = {r: any(okl and stable(a.shapes[upper], r, a.shapes[lower], rl, p.thresholds)
-                         for rl, okl in ok.items()) for r in ok}
-        assert any(ok.values()), (a.name, chain)
+        assert _part_on_part(chain, a.shapes, p.thresholds), (a.name, chain)  # under the relation in use
+    # the world's reading of the same towers (the loop's doubt): each stands part on part, loads and all;
+    # a wrong answer for a part that leaves no orientations standing each on the one below brings it down
+    assert sorted(goal_towers(p)) == sorted(tuple(chain) for _, *chain in towers)
+    assert unbuildable_towers(p, a.shapes) == []
+    for _, *chain in towers:
+        for o, x in ((o, x) for o in chain for x in p.catalogue.shapes.values()):
+            wrong = {**a.shapes, o: x}
+            if not _part_on_part(chain, wrong, p.thresholds):
+                assert tuple(chain) in unbuildable_towers(p, wrong), (chain, o, x.name)
+                assert tuple(chain) not in unbuildable_towers(p, {u: y for u, y in wrong.items() if u != o})  # not all known
 
 
 def test_families_are_named_once_and_bad_names_get_one_line():

@@ -416,6 +416,49 @@ def test_a_replan_past_its_cap_asks_the_goal_shapes_again_of_a_new_look():
     assert robot.last_plan_s is not None and robot.last_plan_s > 0
 
 
+TOWER = """name: tower2
+grid: {rows: 5, cols: 3}
+objects:
+  obj1: {shape: aluprofil_s40_100_gray, at: loc_3x1, orientation: horiz_x}
+  obj2: {shape: nut_m20, at: loc_4x2, orientation: vert}
+  obj3: {shape: tube_r20, at: loc_0x2, orientation: vert}
+goal:
+  - below: [loc_1x1, obj1]
+  - below: [obj1, obj2]
+max_steps: 3
+"""
+
+
+def test_a_goal_tower_that_cannot_stand_by_the_shapes_known_is_asked_again_before_the_search(tmp_path):
+    """A wrong answer that leaves a goal tower no way to stand part on part (a bolt, which offers
+    no top, at its foot) is asked again of a new look, with the tower's other parts, before any
+    search: the plan is then the shortest, and no try ran under the wrong answer."""
+    from seeplan.endtoend.record import LoopSettings
+    from seeplan.endtoend.robot import Robot
+    from seeplan.perception import models
+    from seeplan.world.stability import RULE
+
+    (tmp_path / "tower2.yaml").write_text(TOWER)
+    inst = seeplan.load_instance(tmp_path / "tower2.yaml").under(RULE)
+    robot = Robot(inst, LoopSettings(), models.get(inst.catalogue))
+    problem, perception = robot.first_look()
+    name = {robot.body[o]: o for o in problem.objects}  # the instance's names to the look's
+    foot, top = name["obj1"], name["obj2"]
+    robot.known = {foot: inst.catalogue.shapes["bolt_m20_100"], top: inst.shapes["obj2"]}
+    tried: list[dict] = []
+    once = robot._plan_once
+
+    def counted(pr, pe, cap):
+        tried.append(dict(robot.known))
+        return once(pr, pe, cap)
+
+    robot._plan_once = counted  # type: ignore[method-assign]
+    plan = robot.plan(problem, perception)
+    assert robot.ep.doubted == sorted([foot, top])
+    assert tried and tried[0][foot] == inst.shapes["obj1"]  # asked again before the first try
+    assert plan is not None and len(plan) == 2
+
+
 def test_a_first_plan_past_its_cap_asks_every_shape_and_searches_on_uncapped():
     """A first plan's search past its cap (INT at depth, finding what to ask) doubts nothing: every
     part's shape is asked, as PRE asks them, and the search goes on uncapped to the shortest plan."""

@@ -21,6 +21,7 @@ from seeplan.perception.models import ModelDatabase
 from seeplan.perception.perceive import Perception
 from seeplan.perception.scene import ScenePlanning
 from seeplan.strategies import Options
+from seeplan.world.goal_towers import unbuildable_towers
 from seeplan.world.shapes import Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Plan, Problem
@@ -49,11 +50,13 @@ class Planning:
         (a replan refuting horizon after horizon, most often under a wrong answer), the shapes
         it asked and those of the goal's parts; with ``ask_all`` (a first plan: nothing is in
         doubt yet, the search is slow), every part's shape instead (PRE's way: the search then
-        needs no query) and the search goes on uncapped.  The last try has the episode's time left;
-        ``last_plan_s`` counts every try."""
+        needs no query) and the search goes on uncapped.  Before each try, the parts of a goal tower
+        that cannot stand part on part by the shapes known (:meth:`_doubt_towers`).  The last try has
+        the episode's time left; ``last_plan_s`` counts every try."""
         spent = 0.0
         try:
             for attempt in range(DOUBTS + 1):
+                perception = self._doubt_towers(problem, perception)
                 self.last_plan_s = None
                 try:
                     plan, capped = self._plan_once(problem, perception, None if attempt == DOUBTS else cap)
@@ -78,6 +81,22 @@ class Planning:
             return None
         finally:
             self.last_plan_s = spent
+
+    def _doubt_towers(self, problem: Problem, perception: Perception) -> Perception:
+        """A goal tower whose parts are all recognised and cannot stand part on part
+        (:func:`seeplan.world.goal_towers.unbuildable_towers`) is the sign of a wrong answer among
+        them: they are asked again of a new look (up to :data:`DOUBTS` times), before a search that
+        would refute horizon after horizon.  The look then used."""
+        for attempt in range(DOUBTS):
+            parts = sorted({o for t in unbuildable_towers(problem, self.known) for o in t})
+            if not parts:
+                break
+            perception = self._relook(problem.init, attempt) or perception
+            for o in parts:
+                self.known.pop(o, None)
+            self.ep.doubted += parts
+            self.ask(parts, problem.init, perception)
+        return perception
 
     def _plan_once(self, problem: Problem, perception: Perception,
                    cap: float | None) -> tuple[Plan | None, list[str] | None]:
