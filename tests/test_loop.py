@@ -299,9 +299,10 @@ def test_a_look_that_misses_a_fault_never_reads_as_predicted(tmp_path):
             assert st["truth"] == st["predicted"], ln
 
 
-def test_the_study_draws_its_instances_by_count_not_by_time(monkeypatch):
+def test_the_study_draws_its_instances_by_count_not_by_time(monkeypatch, tmp_path):
     """Which seed a study episode's task comes from is decided by a conflict budget: a clock that
-    runs a thousand times fast (a loaded machine) draws the same deep instance."""
+    runs a thousand times fast (a loaded machine) draws the same deep instance.  Each verdict is
+    cached: drawn again with the search broken, the same instance, from the cache."""
     import itertools
 
     from seeplan.experiments import loop_study
@@ -311,7 +312,14 @@ def test_the_study_draws_its_instances_by_count_not_by_time(monkeypatch):
     cat = packaged_catalogue()
     s = loop_study.LoopStudySettings(episodes=4, relations=(packaged_relation(cat),), catalogue=cat,
                                      tasks=("crowded",))
+    monkeypatch.setenv("SEEPLAN_CACHE_DIR", str(tmp_path / "calm"))
     calm = loop_study.study_instance(0, s).name
+    assert list((tmp_path / "calm").glob("solvable-*.json"))
+    with monkeypatch.context() as m:
+        m.setattr(loop_study.Planner, "attempt", lambda *a: pytest.fail("searched again"))
+        loop_study.study_instance.cache_clear()
+        assert loop_study.study_instance(0, s).name == calm
+    monkeypatch.setenv("SEEPLAN_CACHE_DIR", str(tmp_path / "loaded"))  # searched afresh under the fast clock
     ticks = itertools.count(0, 1000.0)
     monkeypatch.setattr(time, "monotonic", lambda: next(ticks))
     monkeypatch.setattr(time, "perf_counter", lambda: next(ticks))

@@ -15,21 +15,27 @@ like the other studies: one line per finished episode in ``runs.jsonl``; then
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from importlib import resources
 from pathlib import Path
 
+import clingo
+
+from seeplan.cache import cached_path, fetch
 from seeplan.endtoend.faults import Faults, parse_faults
 from seeplan.endtoend.loop import run_episode
 from seeplan.endtoend.record import LoopSettings
 from seeplan.experiments.loop_report import LEVELS, write_report
 from seeplan.experiments.store import RunStore, claim_folder, folder_lock
 from seeplan.feasibility.judge import truth_decide
+from seeplan.files import write_atomic
 from seeplan.perception import models
-from seeplan.planning.facts import failing_check_atoms
-from seeplan.planning.levers import allow_idle
-from seeplan.planning.planner import Planner
+from seeplan.planning.facts import failing_check_atoms, problem_facts
+from seeplan.planning.levers import allow_idle, spare_facts
+from seeplan.planning.planner import Planner, read_encoding
 from seeplan.world.catalogue import Catalogue, packaged_catalogue
 from seeplan.world.families import DEEP, FAMILIES, Variant, family_instance
 from seeplan.world.random_instances import random_task_instance
@@ -94,11 +100,40 @@ SOLVABLE_CONFLICTS = 200_000  # the budget of the search for some plan (deep tas
 def solvable(inst: Instance) -> bool:
     """Some plan of at most ``max_steps`` moves under the true shapes, found by clingo within a
     conflict budget: a count, not a time, so the instances a study draws never depend on the
-    machine's speed or load."""
+    machine's speed or load.  The verdict is cached (:mod:`seeplan.cache`) under everything
+    clingo is given: a resumed or repeated study draws its instances without searching again
+    (a deep draw can take minutes)."""
     p = inst.problem
-    planner = Planner(p, seed=0, settled=failing_check_atoms(truth_decide(inst), p.objects, model=p.check_model))
-    allow_idle(planner, True)
-    return isinstance(planner.attempt(p.max_steps, SOLVABLE_CONFLICTS), Plan)
+    settled = failing_check_atoms(truth_decide(inst), p.objects, model=p.check_model)
+
+    def search() -> bool:
+        planner = Planner(p, seed=0, settled=settled)
+        allow_idle(planner, True)
+        return isinstance(planner.attempt(p.max_steps, SOLVABLE_CONFLICTS), Plan)
+
+    path = cached_path("solvable", ".json", encodings=_encodings(), facts=problem_facts(p), spare=spare_facts(p),
+                       settled=[str(a) for a in settled], budget=SOLVABLE_CONFLICTS, clingo=clingo.__version__)
+    verdict, _, _ = fetch(path, _read_verdict, search, _write_verdict)
+    return verdict
+
+
+@lru_cache(maxsize=1)
+def _encodings() -> str:
+    """Every encoding the package ships (a change to any one draws afresh)."""
+    return "\n".join(read_encoding(f.name) for f in sorted(resources.files("seeplan.planning").joinpath("encodings")
+                                                           .iterdir(), key=lambda f: f.name) if f.name.endswith(".lp"))
+
+
+def _write_verdict(verdict: bool, path: Path) -> None:
+    write_atomic(path, lambda f: f.write(json.dumps({"solvable": verdict}).encode()))
+
+
+def _read_verdict(path: Path) -> bool | None:
+    try:
+        v = json.loads(path.read_text()).get("solvable")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return v if isinstance(v, bool) else None
 
 
 @lru_cache(maxsize=8)
