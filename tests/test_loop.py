@@ -439,8 +439,9 @@ max_steps: 3
 
 def test_a_goal_tower_that_cannot_stand_by_the_shapes_known_is_asked_again_before_the_search(tmp_path):
     """A wrong answer that leaves a goal tower no way to stand part on part (a bolt, which offers
-    no top, at its foot) is asked again of a new look, with the tower's other parts, before any
-    search: the plan is then the shortest, and no try ran under the wrong answer."""
+    no top, at its foot) is asked again of new looks, with the tower's other parts, before any
+    search, until two answers agree: the top's second answer agrees with its first, the foot's
+    needs a third; the plan is then the shortest, and no try ran under the wrong answer."""
     from seeplan.endtoend.record import LoopSettings
     from seeplan.endtoend.robot import Robot
     from seeplan.perception import models
@@ -453,23 +454,25 @@ def test_a_goal_tower_that_cannot_stand_by_the_shapes_known_is_asked_again_befor
     name = {robot.body[o]: o for o in problem.objects}  # the instance's names to the look's
     foot, top = name["obj1"], name["obj2"]
     robot.known = {foot: inst.catalogue.shapes["bolt_m20_100"], top: inst.shapes["obj2"]}
-    tried: list[dict] = []
+    tried: list[tuple[dict, int]] = []  # what each try began knowing, and the queries asked by then
     once = robot._plan_once
 
     def counted(pr, pe, cap):
-        tried.append(dict(robot.known))
+        tried.append((dict(robot.known), robot.ep.queries))
         return once(pr, pe, cap)
 
     robot._plan_once = counted  # type: ignore[method-assign]
     plan = robot.plan(problem, perception)
     assert robot.ep.doubted == sorted([foot, top])
-    assert tried and tried[0][foot] == inst.shapes["obj1"]  # asked again before the first try
+    assert tried and tried[0][0][foot] == robot.confirmed[foot] == inst.shapes["obj1"]  # before the first try
+    assert tried[0][1] == 3  # the foot asked twice more, the top once
     assert plan is not None and len(plan) == 2
 
 
 def test_a_first_plan_past_its_cap_asks_every_shape_and_searches_on_uncapped():
-    """A first plan's search past its cap (INT at depth, finding what to ask) doubts nothing: every
-    part's shape is asked, as PRE asks them, and the search goes on uncapped to the shortest plan."""
+    """A first plan's search past its cap (INT at depth, finding what to ask, or searching under a
+    wrong answer): every part's shape is asked, as PRE asks them, and confirmed by a new look (two
+    answers agree), and the search goes on uncapped to the shortest plan."""
     from seeplan.endtoend.record import LoopSettings
     from seeplan.endtoend.robot import Robot
     from seeplan.perception import models
@@ -488,7 +491,9 @@ def test_a_first_plan_past_its_cap_asks_every_shape_and_searches_on_uncapped():
     robot._plan_once = counted  # type: ignore[method-assign]
     plan = robot.plan(problem, perception, cap=1e-6, ask_all=True)
     assert plan is not None and len(plan) == len(seeplan.plan(inst, stability=RULE).result.best.plan)
-    assert caps == [1e-6, None] and set(robot.known) == set(problem.objects) and robot.ep.doubted == []
+    assert caps == [1e-6, None] and set(robot.known) == set(problem.objects)
+    assert sorted(robot.ep.doubted) == sorted(robot.confirmed) == sorted(problem.objects)
+    assert robot.ep.queries >= 2 * len(problem.objects)  # no faults: each confirmed by its second answer
 
 
 def test_an_answer_that_does_not_fit_the_size_seen_is_asked_again_of_a_new_look():

@@ -72,7 +72,7 @@ class Episode:
     looks: int = 0
     collisions: int = 0  # the hand's (or its part's) contacts with other parts, over every move
     wrong_recognitions: list[str] = field(default_factory=list)
-    doubted: list[str] = field(default_factory=list)  # shapes asked again: with them the goal was impossible
+    doubted: list[str] = field(default_factory=list)  # shapes asked again until two answers agreed (Planning.confirm)
     learned: list[str] = field(default_factory=list)  # pairs seen to fall where placed (Robot.learn_fall)
     times: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
         ("render", "perception", "recognition", "planning", "simulation"), 0.0))

@@ -62,6 +62,7 @@ class Robot(Planning):
         self.sensor = SensorModel()
         self.known: dict[str, Shape] = {}
         self.answered: dict[str, Shape] = {}  # every object's last answer, even when forgotten since
+        self.confirmed: dict[str, Shape] = {}  # the shapes two answers agreed on (Planning.confirm)
         self.signatures: dict[str, Signature] = {}
         self.measured: dict[tuple[str, Orientation], float] = {}
         self.body: dict[str, str] = {}  # the robot's name -> the simulator's body

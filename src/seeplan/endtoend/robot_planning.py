@@ -26,6 +26,14 @@ from seeplan.world.shapes import Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Plan, Problem
 
+ANSWERS = 3  # the most answers a doubted shape is asked for, until two agree
+
+
+def _agreed(answers: list[Shape]) -> Shape | None:
+    """The shape two of ``answers`` agree on, if any."""
+    names = [a.name for a in answers]
+    return next((a for a in answers if names.count(a.name) >= 2), None)
+
 
 class Planning:
     """The robot's planning and asking (a part of :class:`~seeplan.endtoend.robot.Robot`)."""
@@ -37,6 +45,7 @@ class Planning:
     ep: Episode
     known: dict[str, Shape]
     answered: dict[str, Shape]
+    confirmed: dict[str, Shape]  # the shapes two answers agreed on (or the last of ANSWERS), as known then
     asked: list[str]
     last_plan_s: float | None
     remaining: Callable[[], float]
@@ -44,19 +53,22 @@ class Planning:
 
     def plan(self, problem: Problem, perception: Perception, cap: float | None = None,
              ask_all: bool = False) -> Plan | None:
-        """A plan from what is known, asking what it needs.  Asked again (up to :data:`DOUBTS`
-        times): when there is none because a goal part recognised before cannot bear the goal
-        above it (a wrong answer), that part's shape; when the search runs past ``cap`` seconds
-        (a replan refuting horizon after horizon, most often under a wrong answer), the shapes
-        it asked and those of the goal's parts; with ``ask_all`` (a first plan: nothing is in
-        doubt yet, the search is slow), every part's shape instead (PRE's way: the search then
-        needs no query) and the search goes on uncapped.  Before each try, the parts of a goal tower
-        that cannot stand part on part by the shapes known (:meth:`_doubt_towers`).  The last try has
-        the episode's time left; ``last_plan_s`` counts every try."""
+        """A plan from what is known, asking what it needs.  Doubted (up to :data:`DOUBTS` times),
+        and then confirmed (:meth:`confirm`): when there is none because a goal part recognised
+        before cannot bear the goal above it (a wrong answer), that part's shape; when the search
+        runs past ``cap`` seconds (a replan refuting horizon after horizon, most often under a
+        wrong answer), the shapes it asked and those of the goal's parts; with ``ask_all`` (a
+        first plan: nothing is in doubt yet, the search is slow), every part's shape instead
+        (PRE's way: the search then needs no query), and the search goes on uncapped.  Before each
+        try, the parts of a goal tower that cannot stand part on part by the shapes known
+        (:func:`seeplan.world.goal_towers.unbuildable_towers`).  A shape confirmed already is not
+        doubted again: with nothing left to doubt, the search goes on uncapped, or there is no
+        plan.  The last try has the episode's time left; ``last_plan_s`` counts every try."""
         spent = 0.0
         try:
             for attempt in range(DOUBTS + 1):
-                perception = self._doubt_towers(problem, perception)
+                towers = sorted({o for t in unbuildable_towers(problem, self.known) for o in t})
+                perception = self.confirm(towers, problem.init, perception)
                 self.last_plan_s = None
                 try:
                     plan, capped = self._plan_once(problem, perception, None if attempt == DOUBTS else cap)
@@ -65,38 +77,56 @@ class Planning:
                 if plan is not None:
                     return plan
                 if capped is not None and ask_all:
-                    self.ask([o for o in problem.objects if o not in self.known], problem.init, perception)
+                    perception = self.confirm(list(problem.objects), problem.init, perception)
                     cap, ask_all = None, False
                     continue
-                doubted = doubted_shapes(problem, self.known) if capped is None else capped
+                doubted = [o for o in (doubted_shapes(problem, self.known) if capped is None else capped)
+                           if not self._confirmed(o)]
                 if capped is None and not doubted:
                     return None
                 if capped is not None and not doubted:  # nothing to doubt: the search goes on, uncapped
                     cap = None
-                if capped:  # asked again of a new look: the same points would give the same answers
-                    perception = self._relook(problem.init, attempt) or perception
-                for o in doubted:
-                    self.known.pop(o, None)
-                self.ep.doubted += doubted
+                perception = self.confirm(doubted, problem.init, perception)
             return None
         finally:
             self.last_plan_s = spent
 
-    def _doubt_towers(self, problem: Problem, perception: Perception) -> Perception:
-        """A goal tower whose parts are all recognised and cannot stand part on part
-        (:func:`seeplan.world.goal_towers.unbuildable_towers`) is the sign of a wrong answer among
-        them: they are asked again of a new look (up to :data:`DOUBTS` times), before a search that
-        would refute horizon after horizon.  The look then used."""
-        for attempt in range(DOUBTS):
-            parts = sorted({o for t in unbuildable_towers(problem, self.known) for o in t})
-            if not parts:
+    def confirm(self, objs: list[str], belief: State, perception: Perception) -> Perception:
+        """Each of ``objs`` not confirmed yet asked again, of new looks (from the grid's other
+        side first: the same points would give the same answer), until two answers agree (at most
+        :data:`ANSWERS`; none agreeing, the last).  A wrong answer, one in five at the study's
+        heaviest level, then stands only when a second one agrees with it; without a new look
+        there is no second opinion worth having, so an object a new look does not show keeps the
+        answer it had, and is not confirmed.  ``ep.doubted`` lists them; the look last used is returned."""
+        todo = [o for o in objs if not self._confirmed(o)]
+        if not todo:
+            return perception
+        self.ep.doubted += todo
+        first = [o for o in todo if o not in self.known]
+        if first:
+            self.ask(first, belief, perception)
+        answers = {o: [self.known[o]] for o in todo}
+        for k in range(ANSWERS - 1):
+            pending = [o for o in todo if _agreed(answers[o]) is None]
+            if not pending:
                 break
-            perception = self._relook(problem.init, attempt) or perception
-            for o in parts:
-                self.known.pop(o, None)
-            self.ep.doubted += parts
-            self.ask(parts, problem.init, perception)
+            look = self._relook(belief, k)
+            if look is None:
+                break
+            perception = look
+            self.ask(pending, belief, perception)
+            for o in pending:
+                answers[o].append(self.known[o])
+        for o in todo:
+            agreed = _agreed(answers[o])
+            self.known[o] = self.answered[o] = agreed or answers[o][-1]
+            if agreed is not None or len(answers[o]) == ANSWERS:
+                self.confirmed[o] = self.known[o]
         return perception
+
+    def _confirmed(self, o: str) -> bool:
+        """Whether ``o``'s shape as known is the one :meth:`confirm` settled on."""
+        return o in self.confirmed and o in self.known and self.confirmed[o].name == self.known[o].name
 
     def _plan_once(self, problem: Problem, perception: Perception,
                    cap: float | None) -> tuple[Plan | None, list[str] | None]:
