@@ -26,7 +26,7 @@ from seeplan.world.shapes import Shape
 from seeplan.world.state import State
 from seeplan.world.task import Instance, Plan, Problem
 
-ANSWERS = 3  # the most answers a doubted shape is asked for, until two agree
+ANSWERS = 4  # the most answers a doubted shape is asked for, until two agree (at 1 in 5 wrong, 3.4 % stand wrong)
 
 
 def _agreed(answers: list[Shape]) -> Shape | None:
