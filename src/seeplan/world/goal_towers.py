@@ -6,8 +6,8 @@ Goals ``below`` hold through stacks, so a plan may put other parts in between, a
 cannot stand part on part is no proof that the task has no plan
 (:func:`seeplan.world.lower_bound.unreachable_goals` gives the proofs).  But the tasks people set
 and the study's families build their towers part on part, so such a tower is the sign of a
-wrong recognition among its parts: the loop asks them again before it searches
-(:mod:`seeplan.endtoend.robot_planning`).
+wrong recognition among its parts: the loop confirms them (asks them again of new looks until
+two answers agree) before it searches (:mod:`seeplan.endtoend.robot_planning`).
 
 Input: a problem and the shapes known.  Output: the towers that no orientations of their
 parts let stand part on part (every stack and, under a relation that judges towers, every
