@@ -60,7 +60,7 @@ REPLAN_CAP_S = 15.0  # a replan's search before the shapes it relied on are doub
 FIRST_CAP_S = 30.0  # a first plan's search before every shape is asked, as PRE asks them (INT at depth can take
 # minutes to find what to ask: a two-towers task among 20 parts, INT over 150 s, with every shape known 29 s;
 # INT now settles the shapes it is given, so with every shape known it plans as PRE does)
-DOUBTS = 2  # the times a plan is sought again, the shapes that made the goal impossible asked again
+DOUBTS = 2  # the times a plan is sought again, the shapes in doubt confirmed first (Planning.confirm)
 
 
 class TimedSource:
