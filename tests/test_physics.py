@@ -128,6 +128,9 @@ def test_physics_study_quick_writes_its_outputs(tmp_path):
     assert [x["family"] for x in reach["records"]] == ["shallow", "crowded"]
     assert not [x for x in reach["records"] if "message" in x], reach["records"]
     assert all(x["physics"]["length"] is not None and "clean" in x["physics"] for x in reach["records"])
+    for x in reach["records"]:  # --quick carries out up to one other shortest plan, of the first's length
+        assert len(x["physics"]["others"]) <= 1
+        assert all(len(o["plan"]) == x["physics"]["length"] and "clean" in o for o in x["physics"]["others"])
     assert set(reach["agreement"]) >= {"front", "diagonal_front"} and reach["summary"]["all"]["instances"] == 2
     assert "| crowded |" in (tmp_path / "reach_study.md").read_text()
     assert (tmp_path / "fig_reach.png").stat().st_size > 5000
@@ -143,3 +146,11 @@ def test_the_reach_summary_counts_plans_that_fell_untouched_and_stand_as_a_lift_
     f = reach_summary(recs)
     assert f["all"]["fell_untouched_kinematic"] == [1, 2] and f["all"]["physics_clean"] == [1, 4]
     assert "fell with the hand touching nothing: 2; of those, 1 replay as predicted" in reach_report(f, {})
+    assert f["all"]["physics_clean_every"] == [1, 4] and "Every shortest plan" not in reach_report(f, {})
+    # other plans of the same length are counted beside the planner's first, never in its figure
+    recs[3]["physics"]["others"] = [{"clean": False}, {"clean": True}]
+    recs[0]["physics"]["others"] = [{"clean": True}]
+    f = reach_summary(recs)
+    assert f["all"]["physics_clean"] == [1, 4] and f["all"]["physics_clean_every"] == [3, 7]
+    assert f["all"]["physics_clean_all_of_instance"] == [0, 4]
+    assert "the same length: 3 of 7 (42.9%) touch nothing" in reach_report(f, {})

@@ -44,7 +44,7 @@ from seeplan.world.loader import load_instance
 from seeplan.world.reach import FRONTS, RULE, SIDES, ReachRelation
 from seeplan.world.shapes import Orientation
 from seeplan.world.stability import StabilityRelation
-from seeplan.world.task import Instance
+from seeplan.world.task import Instance, Plan
 
 CLEAN, REAL = 0.99, 0.90  # the targets: shortest plans touching nothing, rejections that really collide
 SHALLOW = (Variant("shallow", 5, 3, 12), Variant("shallow", 8, 6, 16))
@@ -59,10 +59,11 @@ class ReachSettings:
     paper: bool = True  # the paper's three instances too
     error: tuple[float, float] = (5.0, 5.0)  # placement error, MM and DEG (the stability side's)
     timeout: float = 60.0
+    plans: int = 3  # the shortest plans under physics carried out per instance (the planner's first, then others)
 
     @staticmethod
     def quick() -> ReachSettings:
-        return ReachSettings(runs=1, families=("shallow", "crowded"), variants=1, paper=False)
+        return ReachSettings(runs=1, families=("shallow", "crowded"), variants=1, paper=False, plans=2)
 
 
 def reach_instances(s: ReachSettings, catalogue: Catalogue | None,
@@ -94,17 +95,28 @@ def agreement(relation: ReachRelation, catalogue: Catalogue) -> dict[str, dict[s
     return {s: out[s] for s in SIDES if s in out}
 
 
-def _carried(inst: Instance, error: tuple[float, float], timeout: float, seed: int) -> dict:
-    """PRE's shortest plan of ``inst`` (true shapes), carried out by the hand."""
+def _carried_plan(inst: Instance, plan: Plan, error: tuple[float, float], seed: int) -> dict:
+    """One plan carried out by the hand: what it touched, whether it came out as predicted and,
+    when it fell untouched, whether it stands as a lift-and-place with the same seed."""
+    r = replay(inst, plan, error, seed, packaged_hand())
+    rec = {"collisions": r.collisions, "matches": r.matches, "clean": not r.collisions and r.matches}
+    if not r.collisions and not r.matches:
+        rec["kinematic_matches"] = replay(inst, plan, error, seed).matches
+    return rec
+
+
+def _carried(inst: Instance, error: tuple[float, float], timeout: float, seed: int, n: int = 1) -> dict:
+    """PRE's shortest plan of ``inst`` (true shapes), carried out by the hand; with ``n`` > 1, up to
+    ``n - 1`` other plans of the same length too (``others``): one plan per instance makes the
+    figure depend on which of its equal plans the planner's search meets first."""
     start = time.perf_counter()
-    found = plan_problem(inst.problem, inst.shapes, timeout=timeout)
+    found = plan_problem(inst.problem, inst.shapes, n_plans=n, timeout=timeout)
     rec: dict = {"status": found.status.value, "plan_s": round(time.perf_counter() - start, 4), "length": None}
     if found.plans:
-        r = replay(inst, found.plans[0], error, seed, packaged_hand())
-        rec.update(length=len(found.plans[0]), collisions=r.collisions, matches=r.matches,
-                   clean=not r.collisions and r.matches)
-        if not r.collisions and not r.matches:  # fell untouched: does it stand as a lift-and-place, same seed?
-            rec["kinematic_matches"] = replay(inst, found.plans[0], error, seed).matches
+        first, *rest = [p for p in found.plans if len(p) == len(found.plans[0])]
+        rec.update(length=len(first), **_carried_plan(inst, first, error, seed))
+        if n > 1:
+            rec["others"] = [{"plan": [str(m) for m in p.moves], **_carried_plan(inst, p, error, seed)} for p in rest]
     return rec
 
 
@@ -128,11 +140,11 @@ def _blind(inst: Instance, error: tuple[float, float], timeout: float, seed: int
 
 
 def measure(family: str, inst: Instance, reach: ReachRelation, error: tuple[float, float], timeout: float,
-            seed: int) -> dict:
+            seed: int, plans: int = 1) -> dict:
     """One instance (in a worker; never raises)."""
     rec: dict = {"instance": inst.name, "family": family}
     try:
-        rec["physics"] = _carried(inst.under(reach), error, timeout, seed)
+        rec["physics"] = _carried(inst.under(reach), error, timeout, seed, plans)
         rec["rule"] = _carried(inst.under(RULE), error, timeout, seed)
         rec["blind"] = _blind(inst.under(reach), error, timeout, seed)
     except Exception as e:  # recorded, never lost
@@ -145,7 +157,7 @@ def run_reach_study(s: ReachSettings, reach: ReachRelation, catalogue: Catalogue
                     progress: Callable[[int, int], None] | None = None) -> dict:
     """Every instance measured, then the files written; the summary returned."""
     insts = reach_instances(s, catalogue, stability)
-    jobs = [(fam, inst, reach, s.error, s.timeout, REPLAY_SEED + k) for k, (fam, inst) in enumerate(insts)]
+    jobs = [(fam, inst, reach, s.error, s.timeout, REPLAY_SEED + k, s.plans) for k, (fam, inst) in enumerate(insts)]
     records = []
     for i, rec in enumerate(run_all(measure, jobs, workers)):
         records.append(rec)
@@ -176,6 +188,12 @@ def _mostly(r: dict) -> bool | None:
     return None if not b else 2 * b["measured"][0] > b["measured"][1]
 
 
+def _cleans(r: dict) -> list[bool]:
+    """Whether each shortest plan carried out under physics touched nothing and came out as predicted."""
+    p = r.get("physics", {})
+    return [] if p.get("clean") is None else [p["clean"], *(o["clean"] for o in p.get("others", []))]
+
+
 def reach_summary(records: list[dict]) -> dict:
     """Per family and over all: [yes, of] for each figure."""
     fams = list(dict.fromkeys(r["family"] for r in records))
@@ -184,6 +202,9 @@ def reach_summary(records: list[dict]) -> dict:
         out[fam] = {
             "instances": len(recs),
             "physics_clean": _count(recs, lambda r: r.get("physics", {}).get("clean")),
+            # every shortest plan carried out under physics: the planner's first and the others
+            "physics_clean_every": [sum(sum(_cleans(r)) for r in recs), sum(len(_cleans(r)) for r in recs)],
+            "physics_clean_all_of_instance": _count(recs, lambda r: all(_cleans(r)) if _cleans(r) else None),
             "rule_clean": _count(recs, lambda r: r.get("rule", {}).get("clean")),
             "blind_collide": _count(recs, lambda r: r["blind"]["collided"] if r.get("blind") else None),
             "blind_collide_mostly": _count(recs, lambda r: r["blind"]["collided"] if _mostly(r) is True else None),
@@ -224,6 +245,11 @@ def reach_report(f: dict, agree: dict[str, dict[str, int]],
               f"predicted: {clean:.1%} ({'met' if clean >= CLEAN else 'missed'}).",
               f"- Target: ≥ {REAL:.0%} of the blind plans the relation rejects for reach really collide: "
               f"{real:.1%} ({'met' if real >= REAL else 'missed'})."]
+    every = a.get("physics_clean_every", [0, 0])
+    if every[1] > a["physics_clean"][1]:
+        lines.append(f"- Every shortest plan carried out under physics, the planner's first and others of the same "
+                     f"length: {_share(every)} touch nothing and replay as predicted; the instances all of whose "
+                     f"plans do: {_share(a['physics_clean_all_of_instance'])}.")
     lines += [f"- The blind rejections by the reach that rejected them: of those that touched in most of "
               f"their measured trials, {_share(a['blind_collide_mostly'])} collide; of those that touched in "
               f"half or fewer (blocked all the same: a reach is clear only when nearly all its trials touch "
@@ -247,16 +273,18 @@ def reach_figure(f: dict, path: Path) -> None:
 
     fams = [k for k in f if k != "all"] + ["all"]
     bars = [("physics_clean", "shortest under physics: touch nothing"),
+            ("physics_clean_every", "every shortest carried out under physics: touch nothing"),
             ("rule_clean", "shortest under the rule: touch nothing"),
             ("blind_collide", "blind, rejected for reach: really collide")]
     fig, ax = plt.subplots(figsize=(8, 4), dpi=110)
     width = 0.8 / len(bars)
     for k, (key, name) in enumerate(bars):
-        xs = [i + (k - 1) * width for i in range(len(fams))]
-        ys = [100 * f[fam][key][0] / f[fam][key][1] if f[fam][key][1] else 0 for fam in fams]
+        xs = [i + (k - (len(bars) - 1) / 2) * width for i in range(len(fams))]
+        counts = [f[fam].get(key, [0, 0]) for fam in fams]
+        ys = [100 * c[0] / c[1] if c[1] else 0 for c in counts]
         drawn = ax.bar(xs, ys, width, label=name)
-        for b, fam in zip(drawn, fams, strict=True):
-            ax.text(b.get_x() + b.get_width() / 2, b.get_height() + 1, "{}/{}".format(*f[fam][key]),
+        for b, c in zip(drawn, counts, strict=True):
+            ax.text(b.get_x() + b.get_width() / 2, b.get_height() + 1, "{}/{}".format(*c),
                     ha="center", va="bottom", fontsize=6, rotation=90)
     ax.axhline(100 * CLEAN, color="black", lw=0.8, ls="--", label=f"target {100 * CLEAN:g} %")
     ax.set_xticks(range(len(fams)), fams)
