@@ -154,3 +154,11 @@ def test_the_reach_summary_counts_plans_that_fell_untouched_and_stand_as_a_lift_
     assert f["all"]["physics_clean"] == [1, 4] and f["all"]["physics_clean_every"] == [3, 7]
     assert f["all"]["physics_clean_all_of_instance"] == [0, 4]
     assert "the same length: 3 of 7 (42.9%) touch nothing" in reach_report(f, {})
+    # blind rejections carried out again in other placements: counted apart from the first placement's figure
+    recs[0]["blind"] = {"measured": [9, 10], "collided": True, "again": [True, False]}
+    recs[1]["blind"] = {"measured": [1, 10], "collided": False, "again": [False, True]}
+    recs[2]["blind"] = {"measured": [2, 10], "collided": False, "again": [False, False]}
+    f = reach_summary(recs)
+    assert f["all"]["blind_collide"] == [1, 3] and f["all"]["blind_collide_any"] == [2, 3]
+    assert f["all"]["blind_placements_mostly"] == [2, 3] and f["all"]["blind_placements_seldom"] == [1, 6]
+    assert "2 of 3 (66.7%) collide in at least one of their placements" in reach_report(f, {})

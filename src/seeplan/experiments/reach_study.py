@@ -59,11 +59,12 @@ class ReachSettings:
     paper: bool = True  # the paper's three instances too
     error: tuple[float, float] = (5.0, 5.0)  # placement error, MM and DEG (the stability side's)
     timeout: float = 60.0
+    again: int = 4  # each blind rejection's plan carried out again this many times, to its rejected move, other seeds
     plans: int = 3  # the shortest plans under physics carried out per instance (the planner's first, then others)
 
     @staticmethod
     def quick() -> ReachSettings:
-        return ReachSettings(runs=1, families=("shallow", "crowded"), variants=1, paper=False, plans=2)
+        return ReachSettings(runs=1, families=("shallow", "crowded"), variants=1, paper=False, plans=2, again=0)
 
 
 def reach_instances(s: ReachSettings, catalogue: Catalogue | None,
@@ -120,9 +121,11 @@ def _carried(inst: Instance, error: tuple[float, float], timeout: float, seed: i
     return rec
 
 
-def _blind(inst: Instance, error: tuple[float, float], timeout: float, seed: int) -> dict | None:
+def _blind(inst: Instance, error: tuple[float, float], timeout: float, seed: int, again: int = 0) -> dict | None:
     """NONE's first plan, when the relation rejects it first for a reach check: that check, and
-    whether the hand really collided at its move."""
+    whether the hand really collided at its move; with ``again``, whether it collides there in each
+    of that many more placements (other seeds, the plan carried out to that move): the relation
+    blocks a reach that touched in a few of its trials, and one placement seldom meets them."""
     r = plan_instance(inst, "none", Options(timeout=timeout))
     if not r.plans:
         return None
@@ -135,18 +138,22 @@ def _blind(inst: Instance, error: tuple[float, float], timeout: float, seed: int
     assert c.part is not None and c.r_part is not None  # a measured reach names the part in the hand
     touched, trials = p.reach.measured(shape(c.blocker).name, c.r_blocker, shape(c.part).name, c.r_part, c.side)
     hit = replay(inst, plan, error, seed, packaged_hand())
+    prefix = Plan(plan.moves[: first[0] + 1])
+    more = [any(x["t"] == first[0] for x in replay(inst, prefix, error, seed + 7919 * (j + 1), packaged_hand()).collisions)
+            for j in range(again)]
     return {"step": first[0], "check": str(c), "measured": [touched, trials],
-            "collided": any(x["t"] == first[0] for x in hit.collisions), "collisions": hit.collisions}
+            "collided": any(x["t"] == first[0] for x in hit.collisions), "collisions": hit.collisions,
+            **({"again": more} if again else {})}
 
 
 def measure(family: str, inst: Instance, reach: ReachRelation, error: tuple[float, float], timeout: float,
-            seed: int, plans: int = 1) -> dict:
+            seed: int, plans: int = 1, again: int = 0) -> dict:
     """One instance (in a worker; never raises)."""
     rec: dict = {"instance": inst.name, "family": family}
     try:
         rec["physics"] = _carried(inst.under(reach), error, timeout, seed, plans)
         rec["rule"] = _carried(inst.under(RULE), error, timeout, seed)
-        rec["blind"] = _blind(inst.under(reach), error, timeout, seed)
+        rec["blind"] = _blind(inst.under(reach), error, timeout, seed, again)
     except Exception as e:  # recorded, never lost
         rec["message"] = f"{type(e).__name__}: {e}"
     return rec
@@ -157,7 +164,8 @@ def run_reach_study(s: ReachSettings, reach: ReachRelation, catalogue: Catalogue
                     progress: Callable[[int, int], None] | None = None) -> dict:
     """Every instance measured, then the files written; the summary returned."""
     insts = reach_instances(s, catalogue, stability)
-    jobs = [(fam, inst, reach, s.error, s.timeout, REPLAY_SEED + k, s.plans) for k, (fam, inst) in enumerate(insts)]
+    jobs = [(fam, inst, reach, s.error, s.timeout, REPLAY_SEED + k, s.plans, s.again)
+            for k, (fam, inst) in enumerate(insts)]
     records = []
     for i, rec in enumerate(run_all(measure, jobs, workers)):
         records.append(rec)
@@ -188,6 +196,17 @@ def _mostly(r: dict) -> bool | None:
     return None if not b else 2 * b["measured"][0] > b["measured"][1]
 
 
+def _again(r: dict) -> bool:
+    return bool(r.get("blind") and r["blind"].get("again"))
+
+
+def _placements(recs: list[dict], mostly: bool) -> list[int]:
+    """[placements whose hand collided at the rejected move, of all], over the blind rejections carried out
+    again whose reach touched in most of its trials (``mostly``) or in half or fewer."""
+    hits = [[r["blind"]["collided"], *r["blind"]["again"]] for r in recs if _again(r) and _mostly(r) is mostly]
+    return [sum(sum(h) for h in hits), sum(len(h) for h in hits)]
+
+
 def _cleans(r: dict) -> list[bool]:
     """Whether each shortest plan carried out under physics touched nothing and came out as predicted."""
     p = r.get("physics", {})
@@ -209,6 +228,12 @@ def reach_summary(records: list[dict]) -> dict:
             "blind_collide": _count(recs, lambda r: r["blind"]["collided"] if r.get("blind") else None),
             "blind_collide_mostly": _count(recs, lambda r: r["blind"]["collided"] if _mostly(r) is True else None),
             "blind_collide_seldom": _count(recs, lambda r: r["blind"]["collided"] if _mostly(r) is False else None),
+            # carried out again to the rejected move in other placements: [rejections that collided in any, of those
+            # carried out again]; [placements that collided, of all], of the mostly and the seldom rejections
+            "blind_collide_any": _count(recs, lambda r: r["blind"]["collided"] or any(r["blind"]["again"])
+                                        if _again(r) else None),
+            "blind_placements_mostly": _placements(recs, True),
+            "blind_placements_seldom": _placements(recs, False),
             # physics plans that fell with the hand touching nothing: [those that stand as a kinematic
             # lift-and-place with the same seed (the hand's moves take the world longer), of all such]
             "fell_untouched_kinematic": _count(recs, lambda r: r.get("physics", {}).get("kinematic_matches")),
@@ -254,6 +279,12 @@ def reach_report(f: dict, agree: dict[str, dict[str, int]],
               f"their measured trials, {_share(a['blind_collide_mostly'])} collide; of those that touched in "
               f"half or fewer (blocked all the same: a reach is clear only when nearly all its trials touch "
               f"nothing, min_share), {_share(a['blind_collide_seldom'])}."]
+    if a.get("blind_collide_any", [0, 0])[1]:
+        lines.append(f"- The blind rejections carried out again, to the rejected move, in other placements: "
+                     f"{_share(a['blind_collide_any'])} collide in at least one of their placements (the first "
+                     f"and those again); the placements that collide, "
+                     f"of the rejections by a reach that touched in most of its trials, "
+                     f"{_share(a['blind_placements_mostly'])}, in half or fewer, {_share(a['blind_placements_seldom'])}.")
     k = a.get("fell_untouched_kinematic", [0, 0])
     if k[1]:
         lines.append(f"- Shortest plans under physics that fell with the hand touching nothing: {k[1]}; of those, "
