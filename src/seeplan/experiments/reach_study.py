@@ -96,6 +96,12 @@ def agreement(relation: ReachRelation, catalogue: Catalogue) -> dict[str, dict[s
     return {s: out[s] for s in SIDES if s in out}
 
 
+def _other(seed: int, j: int) -> int:
+    """The placements' seed of the ``j``-th other plan or placement of an instance carried out with ``seed``:
+    with one seed, equal plans would draw the same placement error at each step, and fail together."""
+    return seed + 7919 * (j + 1)
+
+
 def _carried_plan(inst: Instance, plan: Plan, error: tuple[float, float], seed: int) -> dict:
     """One plan carried out by the hand: what it touched, whether it came out as predicted and,
     when it fell untouched, whether it stands as a lift-and-place with the same seed."""
@@ -108,8 +114,9 @@ def _carried_plan(inst: Instance, plan: Plan, error: tuple[float, float], seed: 
 
 def _carried(inst: Instance, error: tuple[float, float], timeout: float, seed: int, n: int = 1) -> dict:
     """PRE's shortest plan of ``inst`` (true shapes), carried out by the hand; with ``n`` > 1, up to
-    ``n - 1`` other plans of the same length too (``others``): one plan per instance makes the
-    figure depend on which of its equal plans the planner's search meets first."""
+    ``n - 1`` other plans of the same length too (``others``, each with placements of its own): one
+    plan per instance makes the figure depend on which of its equal plans the planner's search
+    meets first."""
     start = time.perf_counter()
     found = plan_problem(inst.problem, inst.shapes, n_plans=n, timeout=timeout)
     rec: dict = {"status": found.status.value, "plan_s": round(time.perf_counter() - start, 4), "length": None}
@@ -117,7 +124,8 @@ def _carried(inst: Instance, error: tuple[float, float], timeout: float, seed: i
         first, *rest = [p for p in found.plans if len(p) == len(found.plans[0])]
         rec.update(length=len(first), **_carried_plan(inst, first, error, seed))
         if n > 1:
-            rec["others"] = [{"plan": [str(m) for m in p.moves], **_carried_plan(inst, p, error, seed)} for p in rest]
+            rec["others"] = [{"plan": [str(m) for m in p.moves], **_carried_plan(inst, p, error, _other(seed, j))}
+                             for j, p in enumerate(rest)]
     return rec
 
 
@@ -139,7 +147,7 @@ def _blind(inst: Instance, error: tuple[float, float], timeout: float, seed: int
     touched, trials = p.reach.measured(shape(c.blocker).name, c.r_blocker, shape(c.part).name, c.r_part, c.side)
     hit = replay(inst, plan, error, seed, packaged_hand())
     prefix = Plan(plan.moves[: first[0] + 1])
-    more = [any(x["t"] == first[0] for x in replay(inst, prefix, error, seed + 7919 * (j + 1), packaged_hand()).collisions)
+    more = [any(x["t"] == first[0] for x in replay(inst, prefix, error, _other(seed, j), packaged_hand()).collisions)
             for j in range(again)]
     return {"step": first[0], "check": str(c), "measured": [touched, trials],
             "collided": any(x["t"] == first[0] for x in hit.collisions), "collisions": hit.collisions,
