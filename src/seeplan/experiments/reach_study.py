@@ -327,7 +327,7 @@ def reach_figure(f: dict, path: Path) -> None:
                     ha="center", va="bottom", fontsize=6, rotation=90)
     ax.axhline(100 * CLEAN, color="black", lw=0.8, ls="--", label=f"target {100 * CLEAN:g} %")
     ax.set_xticks(range(len(fams)), fams)
-    ax.set_ylim(0, 125)
+    ax.set_ylim(0, 150)  # room for the legend above the bars and their counts
     ax.set_yticks(range(0, 101, 20))
     ax.set_ylabel("plans (%)")
     ax.set_title("Plans carried out by the hand in MuJoCo, per task family", fontsize=9)
