@@ -116,7 +116,7 @@ def _carried(inst: Instance, error: tuple[float, float], timeout: float, seed: i
     """PRE's shortest plan of ``inst`` (true shapes), carried out by the hand; with ``n`` > 1, up to
     ``n - 1`` other plans of the same length too (``others``, each with placements of its own): one
     plan per instance makes the figure depend on which of its equal plans the planner's search
-    meets first."""
+    meets first.  ``plan_s`` is the search for all of them."""
     start = time.perf_counter()
     found = plan_problem(inst.problem, inst.shapes, n_plans=n, timeout=timeout)
     rec: dict = {"status": found.status.value, "plan_s": round(time.perf_counter() - start, 4), "length": None}
