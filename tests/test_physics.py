@@ -146,8 +146,17 @@ def test_the_reach_summary_counts_plans_that_fell_untouched_and_stand_as_a_lift_
     f = reach_summary(recs)
     assert f["all"]["fell_untouched_kinematic"] == [1, 2] and f["all"]["physics_clean"] == [1, 4]
     assert "fell with the hand touching nothing: 2; of those, 1 replay as predicted" in reach_report(f, {})
+
+
+def test_the_reach_summary_counts_other_plans_and_placements_apart_from_the_first():
+    """Other shortest plans of an instance, and a blind rejection's placements carried out again, have
+    figures of their own; the planner's first plan and the first placement keep theirs."""
+    from seeplan.experiments.reach_study import reach_report, reach_summary
+
+    recs = [{"instance": f"i{k}", "family": "towers", "physics": {"clean": c}} for k, c in enumerate(
+        [False, False, False, True])]
+    f = reach_summary(recs)
     assert f["all"]["physics_clean_every"] == [1, 4] and "Every shortest plan" not in reach_report(f, {})
-    # other plans of the same length are counted beside the planner's first, never in its figure
     recs[3]["physics"]["others"] = [{"clean": False}, {"clean": True}]
     recs[0]["physics"]["others"] = [{"clean": True}]
     f = reach_summary(recs)
